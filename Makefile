@@ -1,0 +1,74 @@
+# mrtm: `make test` (and later `make demo`) from a fresh Debian 12 machine, nothing else.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+
+VENV    := .venv
+PY      := $(VENV)/bin/python
+WS      := build/catkin_ws
+LCMOUT  := build/lcm
+STAMP   := build/stamps
+LCMJAR   = $(shell $(PY) -c 'import lcm, os; print(os.path.realpath(os.path.join(os.path.dirname(lcm.__file__), "..", "share", "java", "lcm.jar")))')
+
+# Debian's ROS 1 (Noetic-era, built for /usr/bin/python3) and the tools the tests use.
+APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostest \
+	python3-rosservice python3-rosnode python3-rostopic python3-rosgraph catkin rosbash \
+	ros-message-generation python3-genpy python3-genmsg python3-std-msgs libstd-msgs-dev \
+	python3-catkin-pkg python3-venv default-jdk-headless iproute2 espeak-ng
+
+LCM_FILES := $(wildcard lcmtypes/*.lcm)
+ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
+
+.PHONY: help setup test check-generated clean
+help:
+	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
+	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
+	@echo "make clean   remove build/ and .venv/"
+
+setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm
+
+$(STAMP)/apt: Makefile
+	@mkdir -p $(STAMP)
+	@missing=$$(dpkg-query -W -f='$${Package} $${Status}\n' $(APT_PACKAGES) 2>/dev/null \
+		| awk '$$NF == "installed" {print $$1}' | sort | comm -13 - <(tr ' ' '\n' <<< "$(APT_PACKAGES)" | grep . | sort)); \
+	if [ -n "$$missing" ]; then \
+		echo "installing Debian packages: $$missing"; \
+		export DEBIAN_FRONTEND=noninteractive; \
+		apt-get update -qq && apt-get install -y -qq --no-install-recommends $$missing >/dev/null; \
+	fi
+	@touch $@
+
+$(STAMP)/venv: $(STAMP)/apt requirements.txt setup.py
+	@[ -x $(PY) ] || /usr/bin/python3 -m venv --system-site-packages $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
+	$(PY) -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation \
+		--config-settings editable_mode=compat -e .
+	@# the catkin devel space (mrtm.srv, mrtm.msg) and the generated LCM types, for the venv
+	@printf '%s\n' "$(CURDIR)/$(WS)/devel/lib/python3/dist-packages" "$(CURDIR)/$(LCMOUT)/python" \
+		> $$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/mrtm-generated.pth
+	@touch $@
+
+check-generated: $(STAMP)/venv
+	@$(VENV)/bin/mrtm-codegen --check
+
+$(STAMP)/catkin: $(STAMP)/venv $(ROS_FILES)
+	@mkdir -p $(WS)/src
+	@ln -sfn ../../.. $(WS)/src/mrtm
+	cd $(WS) && catkin_make --force-cmake -DPYTHON_EXECUTABLE=$(CURDIR)/$(PY) \
+		-DCATKIN_ENABLE_TESTING=OFF > $(CURDIR)/build/catkin_make.log 2>&1 \
+		|| { tail -30 $(CURDIR)/build/catkin_make.log; exit 1; }
+	@touch $@
+
+$(STAMP)/lcm: $(STAMP)/venv $(LCM_FILES)
+	@rm -rf $(LCMOUT) && mkdir -p $(LCMOUT)/python $(LCMOUT)/java/src $(LCMOUT)/java/classes
+	$(VENV)/bin/lcm-gen -p --ppath $(LCMOUT)/python $(LCM_FILES)
+	$(VENV)/bin/lcm-gen -j --jpath $(LCMOUT)/java/src $(LCM_FILES)
+	javac -nowarn -cp $(LCMJAR) -d $(LCMOUT)/java/classes $$(find $(LCMOUT)/java/src -name '*.java')
+	jar cf $(LCMOUT)/mrtm_lcmtypes.jar -C $(LCMOUT)/java/classes .
+	@touch $@
+
+# The whole suite, in a private network namespace with multicast on loopback.
+test: setup
+	launch_scripts/isolated $(PY) -m pytest tests $(PYTEST_ARGS)
+
+clean:
+	rm -rf build $(VENV)

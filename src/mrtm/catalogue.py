@@ -1,0 +1,143 @@
+"""The behaviour catalogue: the paper's Slice module MultiRobotServices (§6.1).
+
+This is the one definition of the team's behaviours. ``mrtm.codegen`` writes the ROS
+``srv/`` files and the per-method ``lcmtypes/`` from it, and the bridges map fields by
+the names and types given here. Time windows are real times (ROS ``time`` on a CoBot,
+ISO 8601 strings on LCM), not the paper's split date/hour/minute/period strings.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+
+__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "methods",
+           "method", "catalogue_fingerprint", "method_fingerprint"]
+
+#: Catalogue field types and how each is carried by ROS and by LCM.
+FIELD_TYPES = {
+    #        ROS type  LCM type
+    "string": ("string", "string"),
+    "int32": ("int32", "int32_t"),
+    "bool": ("bool", "boolean"),
+    "time": ("time", "string"),      # ISO 8601 on LCM
+}
+
+
+@dataclass(frozen=True)
+class Field:
+    name: str
+    type: str
+
+    def __post_init__(self):
+        if self.type not in FIELD_TYPES:
+            raise ValueError(f"field {self.name!r}: unknown type {self.type!r}")
+
+
+@dataclass(frozen=True)
+class Method:
+    interface: str
+    name: str
+    args: tuple[Field, ...]
+    returns: tuple[Field, ...]
+    doc: str
+    #: Default deadline of a call, seconds.
+    deadline_s: float = 2.0
+
+    @property
+    def qualname(self) -> str:
+        return f"{self.interface}.{self.name}"
+
+    @property
+    def srv_name(self) -> str:
+        """ROS service type name, e.g. ``EscortCancelTask``."""
+        return self.interface + self.name[0].upper() + self.name[1:]
+
+    @property
+    def lcm_base(self) -> str:
+        """Stem of the LCM struct names, e.g. ``escort_cancel_task``."""
+        return _snake(self.interface) + "_" + _snake(self.name)
+
+    @property
+    def lcm_request(self) -> str:
+        return self.lcm_base + "_req_t"
+
+    @property
+    def lcm_reply(self) -> str:
+        return self.lcm_base + "_rep_t"
+
+
+@dataclass(frozen=True)
+class Interface:
+    name: str
+    methods: tuple[Method, ...]
+
+
+def _snake(name: str) -> str:
+    out = []
+    for i, ch in enumerate(name):
+        if ch.isupper() and i and not name[i - 1].isupper():
+            out.append("_")
+        out.append(ch.lower())
+    return "".join(out)
+
+
+_WINDOW = (Field("start", "time"), Field("end", "time"))
+_TASK_ID = (Field("taskId", "string"),)
+_STATUS = (Field("status", "int32"),)
+
+
+def _iface(name, *methods):
+    return Interface(name, tuple(Method(name, *m) for m in methods))
+
+
+CATALOGUE: tuple[Interface, ...] = (
+    _iface("Directory",
+           ("people2office", (Field("personName", "string"),), (Field("office", "string"),),
+            "The office of a person.")),
+    _iface("Speech",
+           ("say", (Field("message", "string"),), (),
+            "Speak a message aloud.", 10.0)),
+    _iface("Escort",
+           ("escort", (Field("room", "string"),) + _WINDOW, _TASK_ID,
+            "Book an escort to a room in a time window; returns the task id."),
+           ("cancelTask", _TASK_ID, _STATUS,
+            "Cancel a booked escort; status 0 when it was freed.")),
+    _iface("Navigation",
+           ("goto", (Field("place", "string"),) + _WINDOW, _TASK_ID,
+            "Book a trip to a place in a time window; returns the task id."),
+           ("cancelTask", _TASK_ID, _STATUS,
+            "Cancel a booked trip; status 0 when it was freed.")),
+    _iface("TourGuide",
+           ("startTour", (Field("startPlace", "string"),) + _WINDOW,
+            _TASK_ID + (Field("meetPlace", "string"),),
+            "Book a tour guide; returns the task id and where to meet it.")),
+)
+
+
+def methods() -> tuple[Method, ...]:
+    """Every method of the catalogue, in catalogue order."""
+    return tuple(m for iface in CATALOGUE for m in iface.methods)
+
+
+def method(interface: str, name: str) -> Method:
+    """The method ``interface.name``; KeyError names what is unknown."""
+    for iface in CATALOGUE:
+        if iface.name == interface:
+            for m in iface.methods:
+                if m.name == name:
+                    return m
+            raise KeyError(f"interface {interface} has no method {name!r}")
+    raise KeyError(f"unknown interface {interface!r}")
+
+
+def method_fingerprint(m: Method) -> str:
+    """Short hash of one method's signature; differs when its fields differ."""
+    sig = "%s(%s)->(%s)" % (m.qualname, ",".join(f"{f.type} {f.name}" for f in m.args),
+                            ",".join(f"{f.type} {f.name}" for f in m.returns))
+    return hashlib.sha256(sig.encode()).hexdigest()[:16]
+
+
+def catalogue_fingerprint() -> str:
+    """Hash of the whole catalogue, carried by announces to detect drift."""
+    joined = ";".join(method_fingerprint(m) for m in methods())
+    return hashlib.sha256(joined.encode()).hexdigest()[:16]
