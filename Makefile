@@ -68,7 +68,7 @@ $(STAMP)/lcm: $(STAMP)/venv $(LCM_FILES)
 
 # The whole suite, in a private network namespace with multicast on loopback.
 test: setup
-	launch_scripts/isolated $(PY) -m pytest tests $(PYTEST_ARGS)
+	launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
 
 clean:
 	rm -rf build $(VENV)

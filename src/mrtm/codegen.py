@@ -30,8 +30,8 @@ def srv_text(m: Method) -> str:
 def lcm_text(m: Method) -> str:
     """The LCM request and reply structs of one catalogue method."""
     def fields(fs):
-        return "".join(f"    {FIELD_TYPES[f.type][1]} {f.name};"
-                       + ("  // ISO 8601" if f.type == "time" else "") + "\n" for f in fs)
+        return "".join(("    // ISO 8601 time\n" if f.type == "time" else "")
+                       + f"    {FIELD_TYPES[f.type][1]} {f.name};\n" for f in fs)
     return (f"// {m.qualname}: {m.doc}\n// {_HEADER}\npackage {LCM_PACKAGE};\n\n"
             f"struct {m.lcm_request}\n{{\n    call_header_t header;\n{fields(m.args)}}}\n\n"
             f"struct {m.lcm_reply}\n{{\n    reply_header_t header;\n{fields(m.returns)}}}\n")

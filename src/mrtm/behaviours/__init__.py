@@ -1,0 +1,1 @@
+"""Behaviours a robot performs itself (the MRTM's task providers), as plain Python."""

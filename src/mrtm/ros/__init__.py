@@ -1,0 +1,1 @@
+"""The ROS 1 edge: rospy services, parameters and logging live here and nowhere else."""

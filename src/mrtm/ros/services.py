@@ -1,0 +1,97 @@
+"""Catalogue methods as ROS services: srv classes, field conversion, safe handlers.
+
+Fields are converted by the catalogue's names and types, generically; ``check_srv``
+fails at start-up, naming the field, when a srv class does not line up with the
+catalogue (a workspace built from another catalogue).
+"""
+from __future__ import annotations
+
+import logging
+
+import rospy
+
+from mrtm.catalogue import FIELD_TYPES, Method
+
+__all__ = ["srv_class", "check_srv", "args_from_request", "make_response", "offer",
+           "service_name", "MappingError"]
+
+log = logging.getLogger(__name__)
+
+
+class MappingError(RuntimeError):
+    """A ROS srv class and the catalogue disagree on a field."""
+
+
+def srv_class(m: Method):
+    import mrtm.srv
+    try:
+        return getattr(mrtm.srv, m.srv_name)
+    except AttributeError:
+        raise MappingError(f"{m.qualname}: no ROS service type mrtm/{m.srv_name} "
+                           "(rebuild the catkin workspace: make setup)") from None
+
+
+def _slots(msg_cls) -> dict[str, str]:
+    return dict(zip(msg_cls.__slots__, msg_cls._slot_types))
+
+
+def check_srv(m: Method) -> None:
+    """Raise MappingError naming the first field that does not line up."""
+    cls = srv_class(m)
+    want_req = {f.name: FIELD_TYPES[f.type][0] for f in m.args}
+    want_res = {"success": "bool", "error": "string",
+                **{f.name: FIELD_TYPES[f.type][0] for f in m.returns}}
+    for part, msg_cls, want in (("request", cls._request_class, want_req),
+                                ("response", cls._response_class, want_res)):
+        have = _slots(msg_cls)
+        for name, typ in want.items():
+            if name not in have:
+                raise MappingError(f"mrtm/{m.srv_name} {part}: field {name!r} is missing")
+            if have[name] != typ:
+                raise MappingError(f"mrtm/{m.srv_name} {part}: field {name!r} is "
+                                   f"{have[name]}, the catalogue says {typ}")
+        for name in have:
+            if name not in want:
+                raise MappingError(f"mrtm/{m.srv_name} {part}: field {name!r} is not "
+                                   "in the catalogue")
+
+
+def args_from_request(m: Method, req) -> dict:
+    """Request message -> catalogue arguments (``time`` as epoch seconds)."""
+    out = {}
+    for f in m.args:
+        value = getattr(req, f.name)
+        out[f.name] = value.to_sec() if f.type == "time" else value
+    return out
+
+
+def make_response(m: Method, result: dict | None = None, error: str = ""):
+    """A response of ``m``'s srv: the result fields, or success False and the error."""
+    res = srv_class(m)._response_class()
+    res.success = not error
+    res.error = error
+    for f in m.returns:
+        if result and f.name in result:
+            value = result[f.name]
+            setattr(res, f.name, rospy.Time.from_sec(value) if f.type == "time" else value)
+    return res
+
+
+def service_name(prefix: str, m: Method) -> str:
+    """Relative service name, e.g. ``mrtm/Escort/escort``; resolved in the node's namespace."""
+    return f"{prefix}/{m.interface}/{m.name}" if prefix else f"{m.interface}/{m.name}"
+
+
+def offer(m: Method, name: str, handler) -> "rospy.Service":
+    """Serve ``m`` as ``name``; ``handler(args) -> result dict``. A raising handler
+    becomes ``success: false`` with the error text, never a dead service."""
+    check_srv(m)
+
+    def _serve(req):
+        try:
+            return make_response(m, handler(args_from_request(m, req)))
+        except Exception as exc:  # the caller gets the reason; the node stays up
+            log.debug("%s failed", m.qualname, exc_info=True)
+            return make_response(m, error=str(exc) or type(exc).__name__)
+
+    return rospy.Service(name, srv_class(m), _serve)

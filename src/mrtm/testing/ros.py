@@ -1,0 +1,103 @@
+"""A real roscore on a free port, and ROS nodes started with rosrun."""
+from __future__ import annotations
+
+import os
+import time
+import xmlrpc.client
+from pathlib import Path
+
+from mrtm.testing.processes import ManagedProcess, free_port
+
+
+class Roscore:
+    """A roscore with its own port, ROS_HOME and log folder; ``env`` points clients at it."""
+
+    def __init__(self, workdir: Path):
+        self.workdir = Path(workdir)
+        self.port = free_port()
+        self.uri = f"http://127.0.0.1:{self.port}"
+        home = self.workdir / "ros_home"
+        self.env = dict(os.environ, ROS_MASTER_URI=self.uri, ROS_HOME=str(home),
+                        ROS_LOG_DIR=str(home / "log"), ROS_IP="127.0.0.1")
+        self.env.pop("ROS_HOSTNAME", None)
+        self.process = ManagedProcess(["roscore", "-p", self.port],
+                                      self.workdir / "roscore.log", env=self.env)
+
+    def start(self, timeout: float = 30.0) -> "Roscore":
+        self.process.start()
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if self.online() and self._has_node("/rosout"):
+                return self
+            if not self.process.alive():
+                break
+            time.sleep(0.1)
+        out = self.process.output()
+        self.process.stop()
+        raise RuntimeError(f"roscore on port {self.port} did not come up:\n{out[-3000:]}")
+
+    def online(self) -> bool:
+        try:
+            code, _, _ = self._master().getPid("/mrtm_test")
+            return code == 1
+        except OSError:
+            return False
+
+    def _master(self):
+        return xmlrpc.client.ServerProxy(self.uri)
+
+    def _has_node(self, name: str) -> bool:
+        code, _, state = self._master().getSystemState("/mrtm_test")
+        return code == 1 and any(name in nodes for _, nodes in state[0])
+
+    def services(self) -> list[str]:
+        code, _, state = self._master().getSystemState("/mrtm_test")
+        return sorted(name for name, _ in state[2])
+
+    def stop(self) -> None:
+        self.process.stop()
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc):
+        self.stop()
+
+
+def wait_for_service(master_uri: str, service: str, timeout: float = 15.0,
+                     process: ManagedProcess | None = None) -> str:
+    """Wait until ``service`` is registered with the master; return its URI."""
+    master = xmlrpc.client.ServerProxy(master_uri)
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        code, _, uri = master.lookupService("/mrtm_test", service)
+        if code == 1:
+            return uri
+        if process is not None and not process.alive():
+            raise RuntimeError(f"node exited before offering {service}:\n"
+                               f"{process.output()[-3000:]}")
+        time.sleep(0.05)
+    detail = f":\n{process.output()[-3000:]}" if process is not None else ""
+    raise TimeoutError(f"service {service} did not appear within {timeout} s{detail}")
+
+
+def start_node(roscore: Roscore, node: str, *args, namespace: str = "/",
+               services=(), timeout: float = 20.0, log_dir: Path | None = None,
+               env: dict | None = None) -> ManagedProcess:
+    """``rosrun mrtm NODE ARGS`` against ``roscore``; wait for its services (names
+    relative to ``namespace``)."""
+    node_env = dict(roscore.env, ROS_NAMESPACE=namespace, PYTHONUNBUFFERED="1")
+    node_env.update(env or {})
+    log_dir = Path(log_dir or roscore.workdir)
+    name = f"{namespace.strip('/').replace('/', '_') or 'root'}_{node}"
+    proc = ManagedProcess(["rosrun", "mrtm", node, *args], log_dir / f"{name}.log",
+                          env=node_env).start()
+    try:
+        for service in services:
+            full = service if service.startswith("/") else \
+                "/" + "/".join(p for p in (namespace.strip("/"), service) if p)
+            wait_for_service(roscore.uri, full, timeout, proc)
+    except Exception:
+        proc.stop()
+        raise
+    return proc

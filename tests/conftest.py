@@ -1,0 +1,81 @@
+"""Fixtures, rostest-style: a real roscore per test, an LCM bus URL per test, and
+helpers that start nodes (rosrun) and LCM processes as real processes."""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _needs_isolation():
+    return os.environ.get("MRTM_ISOLATED") != "1"
+
+
+@pytest.fixture
+def isolated():
+    """Bus tests must run inside launch_scripts/isolated (as `make test` does); fail clearly otherwise."""
+    if _needs_isolation():
+        pytest.fail("LCM bus tests must run in a private network namespace: use `make test` "
+                    "or launch_scripts/isolated .venv/bin/python -m pytest ...")
+
+
+@pytest.fixture
+def roscore(tmp_path, isolated):
+    """A real roscore on a free port, with its own ROS_HOME; torn down with its children."""
+    core = Roscore(tmp_path / "roscore").start()
+    yield core
+    core.stop()
+
+
+@pytest.fixture
+def lcm_url(isolated):
+    """A udpm:// URL that no other bus of this run uses."""
+    return unique_lcm_url()
+
+
+@pytest.fixture
+def nodes(tmp_path):
+    """``nodes.start(roscore, name, *args, namespace=, services=[...])`` runs
+    ``rosrun mrtm name``; every node started is stopped at teardown."""
+    started: list[ManagedProcess] = []
+
+    class Nodes:
+        def start(self, core, name, *args, **kw):
+            kw.setdefault("log_dir", tmp_path / "nodes")
+            proc = start_node(core, name, *args, **kw)
+            started.append(proc)
+            return proc
+
+    yield Nodes()
+    for proc in reversed(started):
+        proc.stop()
+
+
+@pytest.fixture
+def processes(tmp_path):
+    """``processes.start(argv, ready=TEXT, env=...)`` runs a real process (an LCM
+    program, a console script) and waits for TEXT in its output; stopped at teardown."""
+    started: list[ManagedProcess] = []
+
+    class Processes:
+        python = sys.executable
+
+        def start(self, argv, ready=None, env=None, timeout=15.0, name=None, stdin=None):
+            name = name or Path(str(argv[0])).name
+            proc = ManagedProcess(argv, tmp_path / "procs" / f"{name}-{len(started)}.log",
+                                  env=dict(os.environ, PYTHONUNBUFFERED="1", **(env or {})),
+                                  cwd=ROOT, stdin=stdin).start()
+            started.append(proc)
+            if ready:
+                proc.wait_for_output(ready, timeout)
+            return proc
+
+    yield Processes()
+    for proc in reversed(started):
+        proc.stop()
