@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 
-__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "methods",
+__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError", "methods",
            "method", "catalogue_fingerprint", "method_fingerprint"]
 
 #: Catalogue field types and how each is carried by ROS and by LCM.
@@ -141,3 +141,7 @@ def catalogue_fingerprint() -> str:
     """Hash of the whole catalogue, carried by announces to detect drift."""
     joined = ";".join(method_fingerprint(m) for m in methods())
     return hashlib.sha256(joined.encode()).hexdigest()[:16]
+
+
+class MappingError(RuntimeError):
+    """A ROS srv class or LCM struct does not line up with the catalogue (named field)."""

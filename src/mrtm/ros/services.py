@@ -10,16 +10,12 @@ import logging
 
 import rospy
 
-from mrtm.catalogue import FIELD_TYPES, Method
+from mrtm.catalogue import FIELD_TYPES, MappingError, Method
 
 __all__ = ["srv_class", "check_srv", "args_from_request", "make_response", "offer",
            "service_name", "MappingError"]
 
 log = logging.getLogger(__name__)
-
-
-class MappingError(RuntimeError):
-    """A ROS srv class and the catalogue disagree on a field."""
 
 
 def srv_class(m: Method):

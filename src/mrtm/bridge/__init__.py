@@ -1,0 +1,1 @@
+"""The MRTM itself, transport-neutral: config, request/reply, registry and calls."""

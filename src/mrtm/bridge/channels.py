@@ -1,0 +1,40 @@
+"""Channel names of the request/reply protocol, on the team bus and on a local bus.
+
+``{prefix}REQ.{target}.{Interface}.{method}``  request to a robot (one struct per method)
+``{prefix}REP.{caller}.{Interface}.{method}``  its reply
+``{prefix}ACK.{caller}``                       "accepted, executing" for a request id
+``MRTM_ANNOUNCE`` / ``MRTM_PROBE``             the registry's soft state
+"""
+from __future__ import annotations
+
+import re
+
+TEAM_PREFIX = "MRTM_"
+ANNOUNCE = "MRTM_ANNOUNCE"
+PROBE = "MRTM_PROBE"
+ROBOT_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
+
+
+def request(prefix: str, target: str, interface: str, method: str) -> str:
+    return f"{prefix}REQ.{target}.{interface}.{method}"
+
+
+def reply(prefix: str, caller: str, interface: str, method: str) -> str:
+    return f"{prefix}REP.{caller}.{interface}.{method}"
+
+
+def ack(prefix: str, caller: str) -> str:
+    return f"{prefix}ACK.{caller}"
+
+
+def requests_to(prefix: str, robot: str) -> str:
+    """Regex of every request channel addressed to ``robot``."""
+    return re.escape(f"{prefix}REQ.{robot}.") + r"[A-Za-z]+\.[A-Za-z0-9]+"
+
+
+def replies_to(prefix: str, robot: str) -> str:
+    return re.escape(f"{prefix}REP.{robot}.") + r"[A-Za-z]+\.[A-Za-z0-9]+"
+
+
+def acks_to(prefix: str, robot: str) -> str:
+    return re.escape(ack(prefix, robot))

@@ -1,0 +1,156 @@
+"""Bridge config YAML: read once at start-up into frozen values, validated.
+
+Every error names the file and the key. Example (config/cobot1.yaml)::
+
+    robot: cobot1
+    kind: companion                 # companion | receptionist | agent
+    team_bus: udpm://239.255.76.67:7667?ttl=1
+    lease_s: 6.0                    # optional
+    announce_period_s: 2.0          # optional
+    ack_timeout_s: 0.5              # optional
+    deadlines: {Speech.say: 15}     # optional, seconds, per catalogue method
+    providers:                      # interfaces this robot performs itself
+      Navigation: {ros: behaviours} # ROS services behaviours/Navigation/<method>
+      Speech: {lcm: speech}         # LCM target "speech" on local_bus
+      Directory: {builtin: directory, table: directory.yaml}
+    local_bus: udpm://...           # Tank: the robot's own LCM bus
+"""
+from __future__ import annotations
+
+import types
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+
+import yaml
+
+from mrtm import catalogue
+from mrtm.bridge.channels import ROBOT_ID
+
+__all__ = ["ConfigError", "ProviderConfig", "BridgeConfig", "load_config", "parse_config"]
+
+KINDS = ("companion", "receptionist", "agent")
+PROVIDER_KINDS = ("ros", "lcm", "builtin")
+BUILTINS = ("directory",)
+
+
+class ConfigError(ValueError):
+    """A bridge config that cannot be used; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class ProviderConfig:
+    """How this robot reaches its own provider of ``interface``."""
+    interface: str
+    via: str                 # ros | lcm | builtin
+    address: str             # ROS service prefix, LCM target, or builtin name
+    options: Mapping[str, object] = field(default_factory=dict, hash=False)
+
+
+@dataclass(frozen=True)
+class BridgeConfig:
+    robot: str
+    kind: str
+    team_bus: str
+    providers: Mapping[str, ProviderConfig]
+    lease_s: float = 6.0
+    announce_period_s: float = 2.0
+    ack_timeout_s: float = 0.5
+    deadlines: Mapping[str, float] = field(default_factory=dict, hash=False)
+    local_bus: str | None = None
+    local_prefix: str = "LOCAL_"
+    source: str = "<config>"
+
+    def deadline(self, m: catalogue.Method) -> float:
+        """Seconds a call of ``m`` may take, end to end."""
+        return self.deadlines.get(m.qualname, m.deadline_s)
+
+
+_KEYS = {"robot", "kind", "team_bus", "providers", "lease_s", "announce_period_s",
+         "ack_timeout_s", "deadlines", "local_bus", "local_prefix"}
+
+
+def load_config(path) -> BridgeConfig:
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    return parse_config(data, str(path))
+
+
+def parse_config(data, source: str = "<config>") -> BridgeConfig:
+    def fail(key, problem):
+        raise ConfigError(f"{source}: key '{key}': {problem}")
+
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: must be a mapping of keys to values")
+    for key in data:
+        if key not in _KEYS:
+            fail(key, f"unknown key (known: {', '.join(sorted(_KEYS))})")
+    for key in ("robot", "kind", "team_bus"):
+        if not isinstance(data.get(key), str) or not data[key]:
+            fail(key, "required, a non-empty string")
+    if not ROBOT_ID.fullmatch(data["robot"]):
+        fail("robot", "letters, digits, '_' and '-' only (it is part of channel names)")
+    if data["kind"] not in KINDS:
+        fail("kind", f"one of {', '.join(KINDS)}, not {data['kind']!r}")
+    for key in ("team_bus", "local_bus"):
+        if key in data and not str(data[key]).startswith(("udpm://", "memq://", "file://")):
+            fail(key, f"an LCM URL (udpm://group:port?ttl=N), not {data[key]!r}")
+    numbers = {}
+    for key in ("lease_s", "announce_period_s", "ack_timeout_s"):
+        if key in data:
+            value = data[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+                fail(key, f"a positive number of seconds, not {value!r}")
+            numbers[key] = float(value)
+    if numbers.get("announce_period_s", 2.0) * 2 > numbers.get("lease_s", 6.0):
+        fail("announce_period_s", "at most half of lease_s, or one lost announce expires "
+             "the robot")
+    deadlines = {}
+    for name, value in (data.get("deadlines") or {}).items():
+        iface, _, meth = str(name).partition(".")
+        try:
+            catalogue.method(iface, meth)
+        except KeyError as exc:
+            fail(f"deadlines.{name}", exc.args[0])
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+            fail(f"deadlines.{name}", f"a positive number of seconds, not {value!r}")
+        deadlines[name] = float(value)
+    providers = {}
+    raw = data.get("providers") or {}
+    if not isinstance(raw, dict):
+        fail("providers", "a mapping of interface names to how to reach them")
+    interfaces = {i.name for i in catalogue.CATALOGUE}
+    for iface, spec in raw.items():
+        key = f"providers.{iface}"
+        if iface not in interfaces:
+            fail(key, f"not a catalogue interface (known: {', '.join(sorted(interfaces))})")
+        if not isinstance(spec, dict):
+            fail(key, "a mapping such as {ros: behaviours}")
+        vias = [v for v in PROVIDER_KINDS if v in spec]
+        if len(vias) != 1:
+            fail(key, f"exactly one of {', '.join(PROVIDER_KINDS)}")
+        via = vias[0]
+        address = spec[via]
+        if not isinstance(address, str) or not address:
+            fail(f"{key}.{via}", "a non-empty string")
+        if via == "lcm" and "local_bus" not in data:
+            fail(f"{key}.lcm", "an LCM provider needs 'local_bus'")
+        if via == "lcm" and not ROBOT_ID.fullmatch(address):
+            fail(f"{key}.lcm", "an LCM target id: letters, digits, '_' and '-'")
+        if via == "builtin" and address not in BUILTINS:
+            fail(f"{key}.builtin", f"one of {', '.join(BUILTINS)}")
+        options = {k: v for k, v in spec.items() if k != via}
+        providers[iface] = ProviderConfig(iface, via, address, types.MappingProxyType(options))
+    prefix = data.get("local_prefix", "LOCAL_")
+    if not isinstance(prefix, str) or not prefix or prefix == "MRTM_":
+        fail("local_prefix", "a channel prefix other than the team bus's MRTM_")
+    return BridgeConfig(robot=data["robot"], kind=data["kind"], team_bus=data["team_bus"],
+                        providers=types.MappingProxyType(providers),
+                        deadlines=types.MappingProxyType(deadlines),
+                        local_bus=data.get("local_bus"), local_prefix=prefix, source=source,
+                        **numbers)

@@ -1,0 +1,236 @@
+"""The Multi-Robot Task Module (paper §4): behaviour location transparency.
+
+A caller on the robot asks ``Mrtm.call(interface, method, args)``; the locator picks the
+robot (this one first, then an available one), and the call runs on a local provider or
+goes over the team bus to that robot's MRTM. The registry is soft state from announces.
+"""
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from typing import Callable, Mapping, Protocol
+
+from mrtm import catalogue
+from mrtm.bridge import channels
+from mrtm.bridge.config import BridgeConfig
+from mrtm.bridge.rpc import NotAccepted, RpcEndpoint
+from mrtm.core.calls import IdGenerator, Reply, Request
+from mrtm.core.clock import Clock, WallClock
+from mrtm.core.errors import Busy, MrtmError, NoProvider, ProviderFailed
+from mrtm.core.locator import Locator, resolve_method
+from mrtm.core.registry import Announce, Position, Registry
+from mrtm.lcmbus import codec
+
+__all__ = ["Mrtm", "Provider"]
+
+log = logging.getLogger(__name__)
+
+
+class Provider(Protocol):
+    """A behaviour this robot performs: ``(method, args, deadline) -> result``."""
+
+    def __call__(self, m: catalogue.Method, args: Mapping, deadline: float) -> Mapping: ...
+
+
+class Mrtm:
+    """One robot's MRTM on the team bus ``transport``. ``providers`` maps interface
+    names to the robot's own providers."""
+
+    def __init__(self, config: BridgeConfig, transport, providers: Mapping[str, Provider],
+                 clock: Clock | None = None):
+        missing = set(config.providers) - set(providers)
+        if missing:
+            raise ValueError(f"{config.source}: no provider object for {sorted(missing)}")
+        self.config = config
+        self.me = config.robot
+        self.transport = transport
+        self.providers = dict(providers)
+        self.clock = clock or WallClock()
+        self.counters = transport.counters
+        self.registry = Registry(codec.wire_fingerprints())
+        self.locator = Locator(self.registry, self.me, self.providers,
+                               lambda now: self._available)
+        self.rpc = RpcEndpoint(transport, self.me, clock=self.clock, counters=self.counters)
+        self._ids = IdGenerator(self.me)
+        self._available = True
+        self._position = Position()
+        self._seq = 0
+        self._lock = threading.Lock()
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._last_probe_answer = 0.0
+        self._thread = threading.Thread(target=self._announcer, daemon=True,
+                                        name=f"announce-{self.me}")
+        self.on_change: Callable[[], None] | None = None
+
+    # -- life cycle -------------------------------------------------------------------
+
+    def start(self) -> "Mrtm":
+        self.rpc.serve(self._serve)
+        self.transport.subscribe(channels.ANNOUNCE, self._on_announce)
+        self.transport.subscribe(channels.PROBE, self._on_probe)
+        self._thread.start()
+        self.transport.publish(channels.PROBE, codec.encode_probe(self.me, self._utime()))
+        return self
+
+    def stop(self) -> None:
+        """Leave the team: a lease-0 announce removes this robot from every registry."""
+        self._stop.set()
+        self._wake.set()
+        if self._thread.is_alive():
+            self._thread.join(2)
+        try:
+            self.transport.publish(channels.ANNOUNCE, codec.encode_announce(
+                self._announce(), self._utime(), leaving=True))
+        except Exception:  # the bus may already be gone at shutdown
+            log.debug("leaving announce not sent", exc_info=True)
+        self.rpc.close()
+
+    def wait_for(self, interface: str, timeout: float = 10.0, robot: str | None = None) -> bool:
+        """Wait until some robot (or ``robot``) offers ``interface`` in the registry."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if any(robot in (None, e.robot_id) and interface in e.announce.provides
+                   for e in self.registry.entries(self.clock.now())):
+                return True
+            time.sleep(0.02)
+        return False
+
+    # -- state this robot announces ---------------------------------------------------
+
+    def set_state(self, available: bool | None = None, position: Position | None = None):
+        """Update what this robot announces; a change of availability goes out at once."""
+        with self._lock:
+            changed = available is not None and available != self._available
+            if available is not None:
+                self._available = available
+            if position is not None:
+                self._position = position
+        if changed:
+            self.announce_now()
+
+    def announce_now(self) -> None:
+        self.transport.publish(channels.ANNOUNCE,
+                               codec.encode_announce(self._announce(), self._utime()))
+
+    def _announce(self) -> Announce:
+        with self._lock:
+            self._seq += 1
+            return Announce(self.me, self.config.kind, frozenset(self.providers),
+                            self._available, self._position, self._seq, self.config.lease_s,
+                            codec.wire_fingerprints(self.providers),
+                            catalogue.catalogue_fingerprint())
+
+    def _announcer(self) -> None:
+        while not self._stop.is_set():
+            try:
+                self.announce_now()
+                for robot in self.registry.expire(self.clock.now()):
+                    log.info("%s: %s left the team (lease expired)", self.me, robot)
+                    self._changed()
+            except Exception:  # keep announcing whatever one round did
+                log.exception("announce round")
+            self._wake.wait(self.config.announce_period_s)
+            self._wake.clear()
+
+    def _on_announce(self, channel: str, data: bytes) -> None:
+        try:
+            kind, value = codec.decode(data)
+        except codec.DecodeError as exc:
+            self.counters.drop(exc.reason)
+            return
+        if kind != "announce":
+            self.counters.drop("wrong_channel")
+            return
+        robot = value if isinstance(value, str) else value.robot_id
+        if robot == self.me:
+            return
+        if isinstance(value, codec.Leaving):
+            if self.registry.remove(value):
+                log.info("%s: %s left the team", self.me, value)
+                self._changed()
+            return
+        if self.registry.update(value, self.clock.now()):
+            self._changed()
+
+    def _on_probe(self, channel: str, data: bytes) -> None:
+        try:
+            kind, probe = codec.decode(data)
+        except codec.DecodeError as exc:
+            self.counters.drop(exc.reason)
+            return
+        now = time.monotonic()
+        if kind == "probe" and probe.robot != self.me and now - self._last_probe_answer > 0.2:
+            self._last_probe_answer = now
+            self._wake.set()
+
+    def _changed(self) -> None:
+        if self.on_change is not None:
+            self.on_change()
+
+    def _utime(self) -> int:
+        return int(self.clock.now() * 1e6)
+
+    # -- calls ------------------------------------------------------------------------
+
+    def call(self, interface: str, method: str, args: Mapping,
+             deadline_s: float | None = None) -> dict:
+        """Invoke ``interface.method`` wherever it runs; MrtmError when it cannot."""
+        m = resolve_method(interface, method)
+        codec.check_args(m, args)
+        now = self.clock.now()
+        deadline = now + (deadline_s if deadline_s is not None else self.config.deadline(m))
+        plan = self.locator.plan(interface, method, now, args, deadline)
+        refusals = []
+        while (robot := plan.next_candidate()) is not None:
+            try:
+                if robot == self.me:
+                    return self._run_local(m, args, deadline)
+                req = Request(self._ids(), self.me, robot, interface, method, dict(args),
+                              deadline)
+                ack_by = plan.attempt_deadline(self.clock.now()) - self.clock.now()
+                reply = self.rpc.call(req, min(self.config.ack_timeout_s, max(ack_by, 0.01)))
+                return dict(reply.unwrap())
+            except NotAccepted as exc:
+                log.info("%s: %s on %s: %s; trying the next provider", self.me,
+                         m.qualname, robot, exc)
+                plan.mark_failed(robot, executed=False)
+                refusals.append(f"{robot}: no answer")
+            except Busy as exc:          # refused before doing anything: try the next
+                plan.mark_failed(robot, executed=False)
+                refusals.append(f"{robot}: {exc}")
+        if refusals and not any(r.endswith("no answer") for r in refusals):
+            raise NoProvider(f"no robot available for {m.qualname} ({'; '.join(refusals)})")
+        raise plan.error()
+
+    def _run_local(self, m: catalogue.Method, args: Mapping, deadline: float) -> dict:
+        try:
+            return dict(self.providers[m.interface](m, args, deadline) or {})
+        except MrtmError:
+            raise
+        except Exception as exc:  # the caller gets the reason, the bridge stays up
+            log.exception("local provider of %s", m.qualname)
+            raise ProviderFailed(f"{self.me}: {type(exc).__name__}: {exc}") from None
+
+    def _serve(self, req: Request) -> Reply:
+        """A team-bus request addressed to this robot."""
+        m = resolve_method(req.interface, req.method)
+        if m.interface not in self.providers:
+            raise NoProvider(f"{self.me} does not provide {m.interface}")
+        return Reply.success(req, self.me, self._run_local(m, req.args, req.deadline))
+
+    # -- introspection ----------------------------------------------------------------
+
+    def team(self) -> list[dict]:
+        """The live registry, this robot first, as plain rows."""
+        now = self.clock.now()
+        rows = [dict(robot=self.me, kind=self.config.kind, provides=sorted(self.providers),
+                     available=self._available, lease_left=None, position=self._position,
+                     mismatches=[], local=True)]
+        for e in self.registry.entries(now):
+            a = e.announce
+            rows.append(dict(robot=a.robot_id, kind=a.kind, provides=sorted(a.provides),
+                             available=a.available, lease_left=e.lease_left(now),
+                             position=a.position, mismatches=list(e.mismatches), local=False))
+        return rows

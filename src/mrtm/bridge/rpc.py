@@ -1,0 +1,190 @@
+"""Request/reply over a ``Transport``: at most once, acked, never hanging.
+
+A caller publishes the request and waits for an ack ("accepted, executing") for at most
+``ack_timeout``, resending the request meanwhile; no ack means the request was certainly
+not executed (``NotAccepted``), so another provider may be tried. After the ack it waits
+for the reply until the call's deadline (``Timeout``). The serving side executes each
+request id once (``ReplyCache``): a repeated id is answered from the cache or, while it
+runs, re-acked.
+"""
+from __future__ import annotations
+
+import logging
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable
+
+from mrtm import catalogue
+from mrtm.bridge import channels
+from mrtm.bus.transport import BusCounters
+from mrtm.core.calls import Claim, PendingCalls, Reply, ReplyCache, Request
+from mrtm.core.clock import Clock, WallClock
+from mrtm.core.errors import BadArguments, CatalogueMismatch, Timeout
+from mrtm.lcmbus import codec
+
+__all__ = ["RpcEndpoint", "NotAccepted"]
+
+log = logging.getLogger(__name__)
+
+
+class NotAccepted(Timeout):
+    """No ack before the ack timeout: the provider did not execute the call."""
+
+
+class RpcEndpoint:
+    """The request/reply protocol for robot ``me`` on ``transport``."""
+
+    def __init__(self, transport, me: str, prefix: str = channels.TEAM_PREFIX,
+                 clock: Clock | None = None, workers: int = 8,
+                 counters: BusCounters | None = None, resends: int = 2):
+        self.transport = transport
+        self.me = me
+        self.prefix = prefix
+        self.clock = clock or WallClock()
+        self.counters = counters or getattr(transport, "counters", None) or BusCounters()
+        self.resends = resends
+        self.pending = PendingCalls(self.clock)
+        self.cache = ReplyCache(max_size=4096, ttl_s=120.0)
+        self._acks: dict[str, threading.Event] = {}
+        self._lock = threading.Lock()
+        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"rpc-{me}")
+        self._fingerprints = codec.wire_fingerprints()
+        self._handler: Callable[[Request], Reply] | None = None
+        transport.subscribe(channels.replies_to(prefix, me), self._on_reply)
+        transport.subscribe(channels.acks_to(prefix, me), self._on_ack)
+
+    # -- caller side ------------------------------------------------------------------
+
+    def call(self, req: Request, ack_timeout: float) -> Reply:
+        """Send ``req`` and return its reply; NotAccepted or Timeout otherwise."""
+        data = codec.encode_request(req, self._fingerprints[req.qualname])
+        channel = channels.request(self.prefix, req.target, req.interface, req.method)
+        accepted = threading.Event()
+        with self._lock:
+            self._acks[req.id] = accepted
+        self.pending.add(req.id, req.deadline, robot=req.target)
+        try:
+            ack_by = min(self.clock.now() + ack_timeout, req.deadline)
+            tries = self.resends + 1
+            for i in range(tries):
+                self.transport.publish(channel, data)
+                step_end = self.clock.now() + (ack_by - self.clock.now()) / (tries - i)
+                if self.clock.wait(accepted, max(0.0, step_end - self.clock.now())):
+                    break
+            if not accepted.is_set():
+                self.pending.cancel(req.id)
+                raise NotAccepted(f"{req.target} did not accept {req.qualname} within "
+                                  f"{ack_timeout:g} s")
+            return self.pending.wait(req.id)
+        finally:
+            with self._lock:
+                self._acks.pop(req.id, None)
+
+    def _on_ack(self, channel: str, data: bytes) -> None:
+        ack = self._decode(data, "ack")
+        if ack is None:
+            return
+        with self._lock:
+            event = self._acks.get(ack.id)
+        if event is None:
+            self.counters.drop("unexpected_ack")
+            return
+        event.set()
+
+    def _on_reply(self, channel: str, data: bytes) -> None:
+        reply = self._decode(data, "reply")
+        if reply is None:
+            return
+        with self._lock:
+            event = self._acks.get(reply.id)
+        if not self.pending.resolve(reply):
+            self.counters.drop("unexpected_reply")
+            return
+        if event is not None:   # a reply is an ack too (it may overtake the ack)
+            event.set()
+
+    # -- serving side -----------------------------------------------------------------
+
+    def serve(self, handler: Callable[[Request], Reply]) -> None:
+        """Execute requests addressed to ``me`` with ``handler`` (on a worker thread)."""
+        self._handler = handler
+        self.transport.subscribe(channels.requests_to(self.prefix, self.me), self._on_request)
+
+    def _on_request(self, channel: str, data: bytes) -> None:
+        try:
+            kind, value = codec.decode(data)
+        except codec.DecodeError as exc:
+            self.counters.drop(exc.reason)
+            log.warning("dropped a request on %s: %s", channel, exc)
+            if exc.header is not None and exc.header.caller and exc.header.target == self.me:
+                self._send_error(exc.header.caller, exc.header.iface, exc.header.method,
+                                 exc.header.id, BadArguments(str(exc)))
+            return
+        if kind != "request":
+            self.counters.drop("wrong_channel")
+            return
+        req, fingerprint = value
+        if req.target != self.me or channel != channels.request(
+                self.prefix, self.me, req.interface, req.method):
+            self.counters.drop("misaddressed")
+            return
+        now = self.clock.now()
+        if fingerprint != self._fingerprints.get(req.qualname):
+            self._send_error(req.caller, req.interface, req.method, req.id, CatalogueMismatch(
+                f"{self.me} was built from a different catalogue for {req.qualname}"))
+            return
+        claim = self.cache.claim(req.id, now, req.deadline)
+        if claim is Claim.EXPIRED:
+            self.counters.drop("expired")
+        elif claim is Claim.IN_PROGRESS:
+            self._publish_ack(req)
+        elif claim is Claim.CACHED:
+            self._publish_reply(req, self.cache.get(req.id))
+        else:
+            self._publish_ack(req)
+            self._pool.submit(self._execute, req)
+
+    def _execute(self, req: Request) -> None:
+        try:
+            reply = self._handler(req)
+        except Exception as exc:  # a provider failure is a reply, never a crash
+            log.debug("%s from %s failed", req.qualname, req.caller, exc_info=True)
+            reply = Reply.failure(req, self.me, exc)
+        self.cache.complete(req.id, reply, self.clock.now())
+        self._publish_reply(req, reply)
+
+    def _publish_ack(self, req: Request) -> None:
+        self.transport.publish(channels.ack(self.prefix, req.caller),
+                               codec.encode_ack(req.id, self.me))
+
+    def _publish_reply(self, req: Request, reply: Reply) -> None:
+        m = catalogue.method(req.interface, req.method)
+        try:
+            data = codec.encode_reply(m, reply)
+        except BadArguments as exc:   # the provider returned a value of the wrong type
+            data = codec.encode_reply(m, Reply.failure(req, self.me, exc))
+        self.transport.publish(channels.reply(self.prefix, req.caller, req.interface,
+                                              req.method), data)
+
+    def _send_error(self, caller, interface, method, rid, exc) -> None:
+        try:
+            m = catalogue.method(interface, method)
+        except KeyError:
+            return
+        reply = Reply(rid, self.me, exc.code, str(exc))
+        self.transport.publish(channels.reply(self.prefix, caller, interface, method),
+                               codec.encode_reply(m, reply))
+
+    def _decode(self, data: bytes, want: str):
+        try:
+            kind, value = codec.decode(data)
+        except codec.DecodeError as exc:
+            self.counters.drop(exc.reason)
+            return None
+        if kind != want:
+            self.counters.drop("wrong_channel")
+            return None
+        return value
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=False, cancel_futures=True)

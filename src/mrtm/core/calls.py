@@ -1,0 +1,293 @@
+"""Requests and replies independent of transport, the reply cache and pending calls.
+
+* ``Request`` / ``Reply``: frozen values; ``deadline`` is absolute epoch seconds.
+* ``IdGenerator``: ids ``"<caller>-<counter>-<random>"``, unique across restarts.
+* ``ReplyCache`` (provider side): a repeated request id is answered from the cache and never
+  executed twice, nor while its first execution is still in progress.
+* ``PendingCalls`` (caller side): correlates replies with waiting callers by id; the
+  receive thread calls ``resolve``, callers block in ``wait`` until the deadline.
+"""
+from __future__ import annotations
+
+import enum
+import itertools
+import logging
+import secrets
+import threading
+import types
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+from .clock import Clock, WallClock
+from .errors import OK, Busy, Timeout, error_from_code, status_of
+
+__all__ = ["Request", "Reply", "IdGenerator", "Claim", "ReplyCache", "PendingCalls"]
+
+log = logging.getLogger(__name__)
+
+
+def _frozen(mapping: Mapping | None) -> Mapping:
+    return types.MappingProxyType(dict(mapping or {}))
+
+
+@dataclass(frozen=True)
+class Request:
+    """A call of ``interface.method`` on ``target`` by ``caller``."""
+    id: str
+    caller: str
+    target: str
+    interface: str
+    method: str
+    args: Mapping[str, object] = field(default_factory=dict, hash=False)
+    deadline: float = float("inf")
+
+    def __post_init__(self):
+        object.__setattr__(self, "args", _frozen(self.args))
+
+    @property
+    def qualname(self) -> str:
+        return f"{self.interface}.{self.method}"
+
+    def expired(self, now: float) -> bool:
+        return now >= self.deadline
+
+
+@dataclass(frozen=True)
+class Reply:
+    """The answer to request ``id`` from ``robot``: status 0 and a result, or an error."""
+    id: str
+    robot: str
+    status: int = OK
+    error: str = ""
+    result: Mapping[str, object] = field(default_factory=dict, hash=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "result", _frozen(self.result))
+
+    @property
+    def ok(self) -> bool:
+        return self.status == OK
+
+    @classmethod
+    def success(cls, request: Request, robot: str, result: Mapping | None = None) -> "Reply":
+        return cls(request.id, robot, OK, "", result or {})
+
+    @classmethod
+    def failure(cls, request: Request, robot: str, exc: BaseException) -> "Reply":
+        """The reply for an exception: an MrtmError keeps its code, others are
+        ProviderFailed."""
+        code, text = status_of(exc)
+        return cls(request.id, robot, code, text)
+
+    def unwrap(self) -> Mapping[str, object]:
+        """The result, or raise the error the status stands for."""
+        if not self.ok:
+            raise error_from_code(self.status, self.error)
+        return self.result
+
+
+class IdGenerator:
+    """Thread-safe unique call ids for one caller."""
+
+    def __init__(self, caller: str, token: str | None = None):
+        self.caller = caller
+        self._token = token or secrets.token_hex(4)
+        self._counter = itertools.count(1)
+        self._lock = threading.Lock()
+
+    def __call__(self) -> str:
+        with self._lock:
+            n = next(self._counter)
+        return f"{self.caller}-{n}-{self._token}"
+
+
+class Claim(enum.Enum):
+    """What ``ReplyCache.claim`` tells the provider side to do with a request."""
+    EXECUTE = "execute"          # first sight: execute it, then ``complete``
+    IN_PROGRESS = "in_progress"  # being executed: drop this copy, the reply will follow
+    CACHED = "cached"            # done: resend ``ReplyCache.get(id)``
+    EXPIRED = "expired"          # past its deadline: never execute
+    REFUSED = "refused"          # cache full of live entries: do not execute (reply Busy)
+
+
+@dataclass
+class _Slot:
+    reply: Reply | None
+    deadline: float
+    keep_until: float = float("inf")
+
+
+class ReplyCache:
+    """Bounded, thread-safe cache of replies by request id.
+
+    A completed reply is kept for ``ttl_s`` after completion and at least until its
+    request's deadline, so a copy that arrives later is past its deadline and refused as
+    EXPIRED. At most ``max_size`` entries: when full, the oldest completed entries already
+    past their deadline make room; if none can, a new request is REFUSED rather than
+    risk executing a duplicate. In-progress entries are never dropped. A request without a
+    deadline (``inf``) is protected for ``ttl_s`` only.
+    """
+
+    def __init__(self, max_size: int = 1024, ttl_s: float = 60.0):
+        if max_size < 1 or ttl_s <= 0:
+            raise ValueError("reply cache needs max_size >= 1 and ttl_s > 0")
+        self.max_size = max_size
+        self.ttl_s = ttl_s
+        self._slots: OrderedDict[str, _Slot] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._slots)
+
+    def claim(self, request_id: str, now: float, deadline: float = float("inf")) -> Claim:
+        """Register a request id; tells whether to execute it."""
+        with self._lock:
+            self._purge(now)
+            slot = self._slots.get(request_id)
+            if slot is not None:
+                return Claim.IN_PROGRESS if slot.reply is None else Claim.CACHED
+            if now >= deadline:
+                return Claim.EXPIRED
+            if not self._make_room(now):
+                log.warning("reply cache full: refusing request %s", request_id)
+                return Claim.REFUSED
+            self._slots[request_id] = _Slot(None, deadline)
+            return Claim.EXECUTE
+
+    def complete(self, request_id: str, reply: Reply, now: float) -> None:
+        """Store the reply of an executed request."""
+        with self._lock:
+            old = self._slots.get(request_id)
+            deadline = now if old is None else old.deadline
+            keep = now + self.ttl_s
+            if deadline != float("inf"):
+                keep = max(keep, deadline)
+            self._slots[request_id] = _Slot(reply, deadline, keep)
+            self._slots.move_to_end(request_id)
+
+    def abandon(self, request_id: str) -> None:
+        """Forget an in-progress request that produced no reply."""
+        with self._lock:
+            slot = self._slots.get(request_id)
+            if slot is not None and slot.reply is None:
+                del self._slots[request_id]
+
+    def get(self, request_id: str) -> Reply | None:
+        with self._lock:
+            slot = self._slots.get(request_id)
+            return None if slot is None else slot.reply
+
+    def handle(self, request: Request, now: float,
+               execute: Callable[[Request], Reply], clock: Clock | None = None) -> Reply | None:
+        """Claim, execute at most once, complete: the reply to send, or None for a copy of
+        a request still in progress or expired. ``execute`` must return a Reply; if it
+        raises, the exception becomes a failure reply. ``clock`` times the completion."""
+        claim = self.claim(request.id, now, request.deadline)
+        if claim is Claim.CACHED:
+            return self.get(request.id)
+        if claim is Claim.REFUSED:
+            return Reply.failure(request, request.target,
+                                 Busy(f"{request.target} is overloaded: reply cache full"))
+        if claim is not Claim.EXECUTE:
+            log.debug("request %s not executed: %s", request.id, claim.value)
+            return None
+        try:
+            reply = execute(request)
+        except Exception as exc:  # a provider failure is a reply, never a crash
+            log.exception("provider of %s raised", request.qualname)
+            reply = Reply.failure(request, request.target, exc)
+        self.complete(request.id, reply, clock.now() if clock else now)
+        return reply
+
+    def _purge(self, now: float) -> None:
+        for rid in [r for r, s in self._slots.items() if s.reply is not None
+                    and now >= s.keep_until]:
+            del self._slots[rid]
+
+    def _make_room(self, now: float) -> bool:
+        if len(self._slots) < self.max_size:
+            return True
+        for rid, slot in self._slots.items():
+            if slot.reply is not None and (now >= slot.deadline or now >= slot.keep_until):
+                del self._slots[rid]
+                return True
+        return False
+
+
+class _Pending:
+    __slots__ = ("deadline", "robot", "event", "reply")
+
+    def __init__(self, deadline: float, robot: str | None):
+        self.deadline = deadline
+        self.robot = robot
+        self.event = threading.Event()
+        self.reply: Reply | None = None
+
+
+class PendingCalls:
+    """Calls awaiting their reply, by request id. Thread-safe."""
+
+    def __init__(self, clock: Clock | None = None):
+        self.clock = clock or WallClock()
+        self._calls: dict[str, _Pending] = {}
+        self._lock = threading.Lock()
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._calls)
+
+    def add(self, request_id: str, deadline: float, robot: str | None = None) -> None:
+        """Expect a reply to ``request_id`` by ``deadline``, from ``robot`` if given."""
+        with self._lock:
+            if request_id in self._calls:
+                raise ValueError(f"call {request_id} is already pending")
+            self._calls[request_id] = _Pending(deadline, robot)
+
+    def resolve(self, reply: Reply) -> bool:
+        """Hand a received reply to its waiter; False when nobody waits for it (late,
+        duplicate, unknown, or from another robot than expected)."""
+        with self._lock:
+            p = self._calls.get(reply.id)
+            if p is None or p.reply is not None or (p.robot and p.robot != reply.robot):
+                return False
+            p.reply = reply
+        p.event.set()
+        return True
+
+    def wait(self, request_id: str) -> Reply:
+        """Block until the reply arrives or the deadline passes (``Timeout``). The call is
+        no longer pending afterwards, either way."""
+        with self._lock:
+            p = self._calls.get(request_id)
+        if p is None:
+            raise KeyError(f"no pending call {request_id}")
+        try:
+            while not p.event.is_set():
+                left = p.deadline - self.clock.now()
+                if left <= 0:
+                    break
+                self.clock.wait(p.event, left)
+        finally:
+            with self._lock:
+                self._calls.pop(request_id, None)
+        if p.reply is None:
+            raise Timeout(f"no reply to {request_id} before the deadline"
+                          + (f" from {p.robot}" if p.robot else ""))
+        return p.reply
+
+    def cancel(self, request_id: str) -> None:
+        """Stop waiting for a call (a waiter gets Timeout); a later reply is ignored."""
+        with self._lock:
+            p = self._calls.pop(request_id, None)
+        if p is not None:
+            p.event.set()
+
+    def expire(self, now: float) -> list[str]:
+        """Drop the calls past their deadline (a waiter gets Timeout); their ids."""
+        with self._lock:
+            gone = [r for r, p in self._calls.items() if now >= p.deadline]
+            for r in gone:
+                self._calls.pop(r).event.set()
+        return gone

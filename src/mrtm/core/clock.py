@@ -1,0 +1,105 @@
+"""Clocks injected into the core and the simulated robot.
+
+A clock has ``now()`` (seconds) and ``wait(event, timeout)``, which waits up to ``timeout``
+seconds of *its own* time for a ``threading.Event`` and returns whether it is set.
+
+* ``WallClock``: real time, ``time.time()`` (deadlines on the team bus are epoch times).
+* ``ScaledClock``: simulated time that runs ``scale`` times faster than real time.
+* ``ManualClock``: time moves only when a test advances it (or waits on it); actions
+  scheduled with ``call_at`` run, in time order, as time passes them.
+"""
+from __future__ import annotations
+
+import heapq
+import itertools
+import threading
+import time
+from typing import Callable, Protocol
+
+__all__ = ["Clock", "WallClock", "ScaledClock", "ManualClock"]
+
+
+class Clock(Protocol):
+    def now(self) -> float: ...
+
+    def wait(self, event: threading.Event, timeout: float) -> bool: ...
+
+
+class WallClock:
+    """Real time since the epoch."""
+
+    def now(self) -> float:
+        return time.time()
+
+    def wait(self, event: threading.Event, timeout: float) -> bool:
+        return event.wait(max(0.0, timeout))
+
+
+class ScaledClock:
+    """Simulated time: starts at ``start`` (default: now) and runs ``scale`` times faster
+    than ``real`` (a monotonic real clock, injectable for tests)."""
+
+    def __init__(self, scale: float = 1.0, start: float | None = None,
+                 real: Callable[[], float] = time.monotonic):
+        if scale <= 0:
+            raise ValueError(f"time scale must be positive, not {scale}")
+        self.scale = float(scale)
+        self._real = real
+        self._real0 = real()
+        self._sim0 = time.time() if start is None else float(start)
+
+    def now(self) -> float:
+        return self._sim0 + (self._real() - self._real0) * self.scale
+
+    def wait(self, event: threading.Event, timeout: float) -> bool:
+        return event.wait(max(0.0, timeout) / self.scale)
+
+
+class ManualClock:
+    """Deterministic time for tests. ``wait`` on an unset event advances time (running any
+    scheduled actions) until the event is set or the timeout is used up."""
+
+    def __init__(self, start: float = 0.0):
+        self._now = float(start)
+        self._lock = threading.RLock()
+        self._actions: list[tuple[float, int, Callable[[], None]]] = []
+        self._order = itertools.count()
+
+    def now(self) -> float:
+        with self._lock:
+            return self._now
+
+    def call_at(self, when: float, action: Callable[[], None]) -> None:
+        """Run ``action`` when time reaches ``when`` (at once if already past)."""
+        with self._lock:
+            heapq.heappush(self._actions, (float(when), next(self._order), action))
+        self._run_due()
+
+    def advance(self, seconds: float) -> None:
+        self.advance_to(self.now() + seconds)
+
+    def advance_to(self, when: float) -> None:
+        """Move time forward to ``when``, running due actions in time order."""
+        while True:
+            with self._lock:
+                if self._actions and self._actions[0][0] <= when:
+                    t, _, action = heapq.heappop(self._actions)
+                    self._now = max(self._now, t)
+                else:
+                    self._now = max(self._now, when)
+                    return
+            action()
+
+    def wait(self, event: threading.Event, timeout: float) -> bool:
+        end = self.now() + max(0.0, timeout)
+        while not event.is_set():
+            with self._lock:
+                nxt = self._actions[0][0] if self._actions else None
+            if nxt is None or nxt > end:
+                self.advance_to(end)
+                break
+            self.advance_to(nxt)
+        return event.is_set()
+
+    def _run_due(self) -> None:
+        self.advance_to(self.now())

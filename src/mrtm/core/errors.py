@@ -1,0 +1,114 @@
+"""The one MRTM exception family; every error has a stable ``code`` carried in replies.
+
+::
+
+    MrtmError                 1  anything else that went wrong
+    ├── UnknownInterface      2  interface not in the catalogue
+    ├── UnknownMethod         3  interface known, method not
+    ├── NoProvider            4  no robot available for Interface.method
+    ├── Timeout               5  no reply before the deadline
+    ├── ProviderFailed        6  the provider raised
+    ├── BadArguments          7  malformed or missing arguments
+    │   └── UnknownPlace      7  a place not in the building graph
+    ├── CatalogueMismatch     8  the robot was built from a different catalogue
+    ├── Busy                  9  the scheduler refused the booking
+    │   └── Overlap          10  ... because it overlaps a booked task
+    └── UnknownTask          11  no task with that id
+
+Code 0 is reserved for OK. ``error_from_code(code, text)`` rebuilds the error on the caller
+side; an unknown code gives a plain ``MrtmError`` that keeps the code.
+"""
+from __future__ import annotations
+
+__all__ = ["OK", "MrtmError", "UnknownInterface", "UnknownMethod", "NoProvider", "Timeout",
+           "ProviderFailed", "BadArguments", "UnknownPlace", "CatalogueMismatch", "Busy",
+           "Overlap", "UnknownTask", "error_from_code", "status_of"]
+
+OK = 0
+
+
+class MrtmError(Exception):
+    """Base of every MRTM error; ``code`` is the status sent in replies."""
+    code = 1
+
+    def __init__(self, text: str = "", code: int | None = None):
+        super().__init__(text)
+        self.text = text
+        if code is not None:
+            self.code = code
+
+    def __str__(self) -> str:
+        return self.text or type(self).__name__
+
+
+class UnknownInterface(MrtmError):
+    code = 2
+
+
+class UnknownMethod(MrtmError):
+    code = 3
+
+
+class NoProvider(MrtmError):
+    code = 4
+
+
+class Timeout(MrtmError):
+    code = 5
+
+
+class ProviderFailed(MrtmError):
+    code = 6
+
+
+class BadArguments(MrtmError):
+    code = 7
+
+
+class UnknownPlace(BadArguments):
+    """A place name that the building graph does not hold."""
+
+
+class CatalogueMismatch(MrtmError):
+    code = 8
+
+
+class Busy(MrtmError):
+    code = 9
+
+
+class Overlap(Busy):
+    """A booking overlaps ``conflict`` (the task id), when known."""
+    code = 10
+
+    def __init__(self, text: str = "", code: int | None = None, conflict: str | None = None):
+        super().__init__(text, code)
+        self.conflict = conflict
+
+
+class UnknownTask(MrtmError):
+    code = 11
+
+
+_BY_CODE: dict[int, type[MrtmError]] = {
+    cls.code: cls for cls in (MrtmError, UnknownInterface, UnknownMethod, NoProvider, Timeout,
+                              ProviderFailed, BadArguments, CatalogueMismatch, Busy, Overlap,
+                              UnknownTask)}
+
+
+def error_from_code(code: int, text: str = "") -> MrtmError:
+    """The error a reply's ``status`` stands for; ValueError for 0 (OK is no error)."""
+    if code == OK:
+        raise ValueError("status 0 is OK, not an error")
+    cls = _BY_CODE.get(code)
+    if cls is None:
+        return MrtmError(text, code=code)
+    return cls(text)
+
+
+def status_of(exc: BaseException) -> tuple[int, str]:
+    """``(code, text)`` for a reply: an MrtmError keeps its code, anything else a provider
+    raised is ProviderFailed with the exception's type and message."""
+    if isinstance(exc, MrtmError):
+        return exc.code, str(exc)
+    return ProviderFailed.code, f"{type(exc).__name__}: {exc}"

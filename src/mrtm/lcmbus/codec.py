@@ -1,0 +1,288 @@
+"""The team-bus wire format: catalogue calls, replies and announces as LCM structs.
+
+Each catalogue method has its own request and reply struct (``lcmtypes/``, written by
+mrtm-codegen), so every message is typed and lcm-spy decodes it. ``decode`` finds the
+struct by the 8-byte LCM fingerprint that starts every message; anything else raises
+``DecodeError`` with a reason the receiver counts.
+"""
+from __future__ import annotations
+
+import hashlib
+import struct
+
+import mrtm_lcm
+from mrtm import catalogue
+from mrtm.catalogue import FIELD_TYPES, MappingError, Method
+from mrtm.core.calls import Reply, Request
+from mrtm.core.errors import BadArguments
+from mrtm.core.registry import Announce, Position
+from mrtm.timewin import from_iso, to_iso
+
+__all__ = ["DecodeError", "Probe", "Ack", "decode", "encode_request", "encode_reply",
+           "encode_ack", "encode_announce", "encode_probe", "wire_fingerprint", "check_lcm",
+           "wire_fingerprints", "check_args", "Leaving", "ACCEPTED"]
+
+#: Reply status of an ack: the provider took the request and is executing it.
+ACCEPTED = -1
+#: Longest lease an announce may ask for; a longer (or NaN) one is malformed.
+MAX_LEASE_S = 3600.0
+_INT32 = (-2 ** 31, 2 ** 31 - 1)
+
+
+class DecodeError(ValueError):
+    """A message that cannot be taken; ``reason`` is the drop counter's key."""
+
+    def __init__(self, reason: str, text: str, header=None):
+        super().__init__(text)
+        self.reason = reason
+        #: the request header when the struct decoded but its arguments did not
+        self.header = header
+
+
+class Probe(tuple):
+    """``(robot, utime)``: a robot asking everyone to announce now."""
+    robot = property(lambda self: self[0])
+
+
+class Ack(tuple):
+    """``(request id, robot)``: the provider accepted the request."""
+    id = property(lambda self: self[0])
+    robot = property(lambda self: self[1])
+
+
+def _classes(m: Method):
+    return getattr(mrtm_lcm, m.lcm_request), getattr(mrtm_lcm, m.lcm_reply)
+
+
+def check_lcm(m: Method) -> None:
+    """Raise MappingError naming the first field where the LCM structs and ``m`` differ."""
+    try:
+        req_cls, rep_cls = _classes(m)
+    except AttributeError:
+        raise MappingError(f"{m.qualname}: no LCM type mrtm_lcm.{m.lcm_request} "
+                           "(regenerate the LCM types: make setup)") from None
+    for part, cls, fields, head in (("request", req_cls, m.args, "mrtm_lcm.call_header_t"),
+                                    ("reply", rep_cls, m.returns, "mrtm_lcm.reply_header_t")):
+        have = dict(zip(cls.__slots__, cls.__typenames__))
+        want = {"header": head, **{f.name: FIELD_TYPES[f.type][1] for f in fields}}
+        for name, typ in want.items():
+            if name not in have:
+                raise MappingError(f"mrtm_lcm.{cls.__name__} ({part}): field {name!r} is missing")
+            if have[name] != typ:
+                raise MappingError(f"mrtm_lcm.{cls.__name__} ({part}): field {name!r} is "
+                                   f"{have[name]}, the catalogue says {typ}")
+        for name in have:
+            if name not in want:
+                raise MappingError(f"mrtm_lcm.{cls.__name__} ({part}): field {name!r} is "
+                                   "not in the catalogue")
+
+
+def wire_fingerprint(m: Method) -> str:
+    """The catalogue signature and both LCM struct hashes of ``m``, as one short hash."""
+    req_cls, rep_cls = _classes(m)
+    raw = (catalogue.method_fingerprint(m).encode() + req_cls._get_packed_fingerprint()
+           + rep_cls._get_packed_fingerprint())
+    return hashlib.sha256(raw).hexdigest()[:16]
+
+
+def wire_fingerprints(interfaces=None) -> dict[str, str]:
+    """``qualname -> wire_fingerprint`` for the methods of ``interfaces`` (default all)."""
+    return {m.qualname: wire_fingerprint(m) for m in catalogue.methods()
+            if interfaces is None or m.interface in interfaces}
+
+
+# -- encoding -----------------------------------------------------------------
+
+def _to_lcm(m: Method, field: catalogue.Field, value):
+    where = f"{m.qualname}: argument {field.name!r}"
+    if field.type == "string":
+        if not isinstance(value, str):
+            raise BadArguments(f"{where} must be a string, not {type(value).__name__}")
+        return value
+    if field.type == "int32":
+        if isinstance(value, bool) or not isinstance(value, int) or \
+                not _INT32[0] <= value <= _INT32[1]:
+            raise BadArguments(f"{where} must be a 32-bit integer, not {value!r}")
+        return value
+    if field.type == "bool":
+        if not isinstance(value, bool):
+            raise BadArguments(f"{where} must be true or false, not {value!r}")
+        return value
+    if isinstance(value, str):   # time: ISO 8601 text is taken as it is, once checked
+        try:
+            from_iso(value)
+        except ValueError as exc:
+            raise BadArguments(f"{where}: {exc}") from None
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise BadArguments(f"{where} must be a time (epoch seconds or ISO 8601), not {value!r}")
+    return to_iso(float(value))
+
+
+def _from_lcm(m: Method, field: catalogue.Field, value):
+    if field.type == "time":
+        try:
+            return from_iso(value)
+        except ValueError as exc:
+            raise BadArguments(f"{m.qualname}: argument {field.name!r}: {exc}") from None
+    return value
+
+
+def check_args(m: Method, args) -> None:
+    """BadArguments naming the first missing, unknown or ill-typed argument."""
+    names = [f.name for f in m.args]
+    for name in args:
+        if name not in names:
+            raise BadArguments(f"{m.qualname} takes no argument {name!r} "
+                               f"(it takes: {', '.join(names) or 'none'})")
+    for f in m.args:
+        if f.name not in args:
+            raise BadArguments(f"{m.qualname}: argument {f.name!r} is missing")
+        _to_lcm(m, f, args[f.name])
+
+
+def encode_request(req: Request, fingerprint: str) -> bytes:
+    m = catalogue.method(req.interface, req.method)
+    check_args(m, req.args)
+    msg = _classes(m)[0]()
+    h = msg.header
+    h.id, h.caller, h.target = req.id, req.caller, req.target
+    h.iface, h.method, h.fingerprint = req.interface, req.method, fingerprint
+    h.deadline_utime = int(min(req.deadline, 2 ** 62 / 1e6) * 1e6)
+    for f in m.args:
+        setattr(msg, f.name, _to_lcm(m, f, req.args[f.name]))
+    return msg.encode()
+
+
+def encode_reply(m: Method, reply: Reply) -> bytes:
+    msg = _classes(m)[1]()
+    _fill_reply_header(msg.header, reply.id, reply.robot, reply.status, reply.error)
+    for f in m.returns:
+        if reply.ok and f.name in reply.result:
+            setattr(msg, f.name, _to_lcm(m, f, reply.result[f.name]))
+    return msg.encode()
+
+
+def encode_ack(request_id: str, robot: str) -> bytes:
+    h = mrtm_lcm.reply_header_t()
+    _fill_reply_header(h, request_id, robot, ACCEPTED, "")
+    return h.encode()
+
+
+def _fill_reply_header(h, rid, robot, status, error):
+    h.id, h.robot, h.status, h.error = rid, robot, status, error[:1000]
+
+
+def encode_announce(a: Announce, utime: int, leaving: bool = False) -> bytes:
+    msg = mrtm_lcm.announce_t()
+    msg.robot, msg.kind, msg.seq, msg.utime = a.robot_id, a.kind, a.seq, utime
+    msg.lease_s = 0.0 if leaving else a.lease_s
+    msg.available = a.available
+    p = a.position
+    msg.place, msg.floor, msg.x, msg.y = p.place, p.floor, p.x, p.y
+    msg.catalogue_fp = a.catalogue_fingerprint
+    msg.provides = sorted(a.provides)
+    msg.n_provides = len(msg.provides)
+    msg.methods = []
+    for qualname, fp in sorted(a.fingerprints.items()):
+        item = mrtm_lcm.method_fp_t()
+        item.qualname, item.fingerprint = qualname, fp
+        msg.methods.append(item)
+    msg.n_methods = len(msg.methods)
+    return msg.encode()
+
+
+def encode_probe(robot: str, utime: int) -> bytes:
+    msg = mrtm_lcm.probe_t()
+    msg.robot, msg.utime = robot, utime
+    return msg.encode()
+
+
+# -- decoding -----------------------------------------------------------------
+
+def _decoders():
+    table = {}
+    for m in catalogue.methods():
+        req_cls, rep_cls = _classes(m)
+        table[req_cls._get_packed_fingerprint()] = ("request", m, req_cls)
+        table[rep_cls._get_packed_fingerprint()] = ("reply", m, rep_cls)
+    for kind, cls in (("announce", mrtm_lcm.announce_t), ("probe", mrtm_lcm.probe_t),
+                      ("ack", mrtm_lcm.reply_header_t)):
+        table[cls._get_packed_fingerprint()] = (kind, None, cls)
+    return table
+
+
+_DECODERS = _decoders()
+
+
+def decode(data: bytes):
+    """``(kind, value)``: ``("request", (Request, fingerprint))``, ``("reply", Reply)``,
+    ``("ack", Ack)``, ``("announce", Announce | Leaving)``,
+    ``("probe", Probe)``. DecodeError otherwise."""
+    if len(data) < 8:
+        raise DecodeError("truncated", f"message of {len(data)} bytes has no LCM fingerprint")
+    entry = _DECODERS.get(bytes(data[:8]))
+    if entry is None:
+        raise DecodeError("unknown_type", "not an mrtm message (unknown LCM fingerprint)")
+    kind, m, cls = entry
+    try:
+        msg = cls.decode(data)
+    except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError) as exc:
+        raise DecodeError("malformed", f"malformed {cls.__name__}: {exc}") from None
+    if kind == "request":
+        return kind, _request(m, msg)
+    if kind == "reply":
+        h = msg.header
+        result = {f.name: _reply_value(m, f, getattr(msg, f.name)) for f in m.returns} \
+            if h.status == 0 else {}
+        return kind, Reply(h.id, h.robot, h.status, h.error, result)
+    if kind == "ack":
+        if msg.status != ACCEPTED:
+            raise DecodeError("malformed", f"bare reply header with status {msg.status}")
+        return kind, Ack((msg.id, msg.robot))
+    if kind == "probe":
+        return kind, Probe((msg.robot, msg.utime))
+    return kind, _announce(msg)
+
+
+def _reply_value(m, f, value):
+    if f.type != "time":
+        return value
+    try:
+        return from_iso(value)
+    except ValueError:
+        raise DecodeError("malformed", f"{m.qualname} reply: {f.name!r} is not a time") from None
+
+
+def _request(m: Method, msg):
+    h = msg.header
+    if (h.iface, h.method) != (m.interface, m.name):
+        raise DecodeError("malformed", f"{m.lcm_request} names {h.iface}.{h.method}", h)
+    if not h.id or not h.caller:
+        raise DecodeError("malformed", f"{m.qualname} request without id or caller", h)
+    try:
+        args = {f.name: _from_lcm(m, f, getattr(msg, f.name)) for f in m.args}
+    except BadArguments as exc:
+        raise DecodeError("bad_arguments", str(exc), h) from None
+    req = Request(h.id, h.caller, h.target, h.iface, h.method, args, h.deadline_utime / 1e6)
+    return req, h.fingerprint
+
+
+def _announce(msg):
+    if not msg.robot:
+        raise DecodeError("malformed", "announce without a robot id")
+    if msg.lease_s == 0:
+        return Leaving(msg.robot)
+    if not 0 < msg.lease_s <= MAX_LEASE_S:   # also refuses NaN
+        raise DecodeError("malformed", f"announce of {msg.robot}: lease {msg.lease_s} s")
+    try:
+        return Announce(msg.robot, msg.kind, frozenset(msg.provides), msg.available,
+                        Position(msg.place, msg.floor, msg.x, msg.y), msg.seq,
+                        float(msg.lease_s), {i.qualname: i.fingerprint for i in msg.methods},
+                        msg.catalogue_fp)
+    except ValueError as exc:
+        raise DecodeError("malformed", f"announce of {msg.robot}: {exc}") from None
+
+
+class Leaving(str):
+    """The id of a robot whose announce says it is leaving now (lease 0)."""

@@ -1,0 +1,170 @@
+"""The MRTM over the in-memory bus: location transparency, errors as replies, at most once."""
+import threading
+import time
+
+import pytest
+
+from mrtm.bridge.config import parse_config
+from mrtm.bridge.mrtm import Mrtm
+from mrtm.bus import MemoryBus
+from mrtm.core.errors import (BadArguments, Busy, NoProvider, ProviderFailed, Timeout,
+                              UnknownInterface, UnknownMethod)
+
+BUS = "udpm://239.255.1.1:7000?ttl=0"
+
+
+def _config(robot, kind="companion", providers=(), **extra):
+    data = dict(robot=robot, kind=kind, team_bus=BUS, lease_s=1.0, announce_period_s=0.2,
+                ack_timeout_s=0.3, providers={p: {"builtin": "directory"} for p in providers})
+    data.update(extra)
+    return data
+
+
+class Booker:
+    """A provider that books one task at a time, like a CoBot's scheduler."""
+
+    def __init__(self, robot):
+        self.robot, self.booked, self.calls = robot, None, 0
+        self.mrtm = None
+
+    def __call__(self, m, args, deadline):
+        self.calls += 1
+        if m.name == "cancelTask":
+            self.booked = None
+            self.mrtm.set_state(available=True)
+            return {"status": 0}
+        if self.booked:
+            raise Busy(f"{self.robot} is booked with {self.booked}")
+        self.booked = f"{self.robot}:t-{self.calls}"
+        self.mrtm.set_state(available=False)
+        return {"taskId": self.booked}
+
+
+@pytest.fixture
+def team():
+    bus = MemoryBus()
+    made = []
+
+    def make(robot, providers=None, **extra):
+        providers = providers or {}
+        cfg = parse_config(_config(robot, providers=list(providers), **extra), f"{robot}.yaml")
+        mrtm = Mrtm(cfg, bus.transport(), providers).start()
+        for p in providers.values():
+            if isinstance(p, Booker):
+                p.mrtm = mrtm
+        made.append(mrtm)
+        return mrtm
+
+    yield make
+    for m in made:
+        m.stop()
+        m.transport.close()
+
+
+def _office(m, args, deadline):
+    if args["personName"] == "boom":
+        raise RuntimeError("table corrupted")
+    return {"office": "Office-7412"}
+
+
+def test_remote_call_looks_local(team):
+    tank = team("tank", kind="receptionist")
+    team("agent", {"Directory": _office}, kind="agent")
+    assert tank.wait_for("Directory", 5)
+    assert tank.call("Directory", "people2office", {"personName": "Anna"}) == \
+        {"office": "Office-7412"}
+
+
+def test_errors_are_replies(team):
+    tank = team("tank", kind="receptionist")
+    team("agent", {"Directory": _office}, kind="agent")
+    assert tank.wait_for("Directory", 5)
+    with pytest.raises(ProviderFailed, match="RuntimeError: table corrupted"):
+        tank.call("Directory", "people2office", {"personName": "boom"})
+    with pytest.raises(UnknownInterface, match="'Teleport'"):
+        tank.call("Teleport", "go", {})
+    with pytest.raises(UnknownMethod, match="no method 'fly'"):
+        tank.call("Directory", "fly", {})
+    with pytest.raises(BadArguments, match="'personName' must be a string"):
+        tank.call("Directory", "people2office", {"personName": 7})
+    with pytest.raises(BadArguments, match="'personName' is missing"):
+        tank.call("Directory", "people2office", {})
+    with pytest.raises(NoProvider, match="no robot available for Speech.say"):
+        tank.call("Speech", "say", {"message": "hello"})
+
+
+def test_provider_timeout_is_an_error_within_the_deadline(team):
+    tank = team("tank", kind="receptionist")
+    release = threading.Event()
+    team("agent", {"Directory": lambda m, a, d: release.wait(5) and {"office": "x"}},
+         kind="agent")
+    assert tank.wait_for("Directory", 5)
+    t0 = time.monotonic()
+    with pytest.raises(Timeout):
+        tank.call("Directory", "people2office", {"personName": "Anna"}, deadline_s=0.5)
+    assert time.monotonic() - t0 < 1.0
+    release.set()
+
+
+def test_bookings_spread_over_two_cobots_then_no_robot_available(team):
+    tank = team("tank", kind="receptionist")
+    b1, b2 = Booker("cobot1"), Booker("cobot2")
+    team("cobot1", {"Escort": b1})
+    team("cobot2", {"Escort": b2})
+    assert tank.wait_for("Escort", 5, "cobot1") and tank.wait_for("Escort", 5, "cobot2")
+    args = {"room": "Office-7412", "start": 100.0, "end": 200.0}
+    first = tank.call("Escort", "escort", args)["taskId"]
+    assert first.startswith("cobot1:")
+    second = tank.call("Escort", "escort", args)["taskId"]
+    assert second.startswith("cobot2:")
+    with pytest.raises(NoProvider, match="no robot available for Escort.escort"):
+        tank.call("Escort", "escort", args)
+
+
+def test_busy_refusal_moves_to_the_next_robot_even_with_a_stale_registry(team):
+    tank = team("tank", kind="receptionist")
+    b1, b2 = Booker("cobot1"), Booker("cobot2")
+    b1.booked = "cobot1:earlier"         # booked, but still announcing available
+    team("cobot1", {"Escort": b1})
+    team("cobot2", {"Escort": b2})
+    assert tank.wait_for("Escort", 5, "cobot1") and tank.wait_for("Escort", 5, "cobot2")
+    got = tank.call("Escort", "escort", {"room": "Office-7412", "start": 1.0, "end": 2.0})
+    assert got["taskId"].startswith("cobot2:")
+
+
+def test_a_silent_robot_leaves_the_registry_and_calls_go_to_the_other(team):
+    tank = team("tank", kind="receptionist")
+    a = team("agent1", {"Directory": lambda m, a, d: {"office": "from-1"}}, kind="agent")
+    team("agent2", {"Directory": lambda m, a, d: {"office": "from-2"}}, kind="agent")
+    assert tank.wait_for("Directory", 5, "agent1") and tank.wait_for("Directory", 5, "agent2")
+    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-1"}
+    a._stop.set()                 # silent from now on: no leaving announce
+    a.transport.close()
+    t0 = time.monotonic()
+    while any(r["robot"] == "agent1" for r in tank.team()):
+        assert time.monotonic() - t0 < 2.0, "agent1 still registered past its lease"
+        time.sleep(0.05)
+    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-2"}
+
+
+def test_an_unanswering_robot_is_skipped_when_it_did_not_execute(team):
+    tank = team("tank", kind="receptionist")
+    a = team("agent1", {"Directory": lambda m, a, d: {"office": "from-1"}}, kind="agent")
+    team("agent2", {"Directory": lambda m, a, d: {"office": "from-2"}}, kind="agent")
+    assert tank.wait_for("Directory", 5, "agent1") and tank.wait_for("Directory", 5, "agent2")
+    a.transport._subs.clear()    # deaf, but its last announce is still live
+    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-2"}
+
+
+def test_a_repeated_request_id_is_executed_once(team):
+    from mrtm.core.calls import Request
+    tank = team("tank", kind="receptionist")
+    booker = Booker("cobot1")
+    team("cobot1", {"Escort": booker})
+    assert tank.wait_for("Escort", 5)
+    req = Request("tank-dup-1", "tank", "cobot1", "Escort", "escort",
+                  {"room": "Office-7412", "start": 1.0, "end": 2.0}, time.time() + 5)
+    first = tank.rpc.call(req, 0.5)
+    again = tank.rpc.call(req, 0.5)
+    assert first.result["taskId"] == again.result["taskId"]
+    assert booker.calls == 1

@@ -1,0 +1,209 @@
+import threading
+import time
+
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from mrtm.core.calls import Claim, IdGenerator, PendingCalls, Reply, ReplyCache, Request
+from mrtm.core.clock import ManualClock
+from mrtm.core.errors import Busy, NoProvider, ProviderFailed, Timeout
+
+
+def req(rid="tank-1-aa", deadline=100.0, **args):
+    return Request(rid, "tank", "cobot1", "Escort", "escort", args or {"room": "Office-7412"},
+                   deadline)
+
+
+def test_request_and_reply_values():
+    r = req()
+    assert r.qualname == "Escort.escort" and not r.expired(99.0) and r.expired(100.0)
+    with pytest.raises(TypeError):
+        r.args["room"] = "x"
+    ok = Reply.success(r, "cobot1", {"taskId": "cobot1:a-1"})
+    assert ok.ok and ok.unwrap() == {"taskId": "cobot1:a-1"} and ok.id == r.id
+    bad = Reply.failure(r, "cobot1", NoProvider("no robot available for Escort.escort"))
+    assert not bad.ok and bad.status == 4
+    with pytest.raises(NoProvider, match="no robot available"):
+        bad.unwrap()
+    crash = Reply.failure(r, "cobot1", KeyError("room"))
+    assert crash.status == ProviderFailed.code and "KeyError" in crash.error
+    assert hash(ok) == hash(Reply(r.id, "cobot1", 0, "", {}))
+
+
+def test_ids_are_unique_across_threads_and_generators():
+    gen = IdGenerator("tank")
+    out = []
+    threads = [threading.Thread(target=lambda: out.extend(gen() for _ in range(500)))
+               for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(set(out)) == 2000 and all(i.startswith("tank-") for i in out)
+    assert IdGenerator("tank")() != IdGenerator("tank")()     # a restarted caller
+
+
+def test_claim_execute_in_progress_cached():
+    cache = ReplyCache()
+    assert cache.claim("a", 0.0, 10.0) is Claim.EXECUTE
+    assert cache.claim("a", 1.0, 10.0) is Claim.IN_PROGRESS
+    reply = Reply("a", "cobot1", 0, "", {"taskId": "t"})
+    cache.complete("a", reply, 2.0)
+    assert cache.claim("a", 3.0, 10.0) is Claim.CACHED and cache.get("a") == reply
+    assert cache.claim("b", 11.0, 10.0) is Claim.EXPIRED and cache.get("b") is None
+
+
+def test_entries_live_for_ttl_and_at_least_until_the_deadline():
+    cache = ReplyCache(ttl_s=5.0)
+    cache.claim("short", 0.0, 1.0)
+    cache.complete("short", Reply("short", "r"), 0.5)
+    cache.claim("long", 0.0, 60.0)
+    cache.complete("long", Reply("long", "r"), 0.5)
+    assert cache.claim("short", 5.4, 1.0) is Claim.CACHED
+    assert cache.claim("short", 5.6, 1.0) is Claim.EXPIRED       # gone, and past deadline
+    assert cache.claim("long", 30.0, 60.0) is Claim.CACHED       # kept until its deadline
+    assert cache.claim("long", 61.0, 60.0) is Claim.EXPIRED
+
+
+def test_size_bound_makes_room_only_from_entries_past_their_deadline():
+    cache = ReplyCache(max_size=3, ttl_s=100.0)
+    assert cache.claim("busy", 0.0, 50.0) is Claim.EXECUTE
+    for rid, deadline in (("a", 5.0), ("b", 50.0)):
+        cache.claim(rid, 0.0, deadline)
+        cache.complete(rid, Reply(rid, "r"), 0.0)
+    assert cache.claim("c", 1.0, 50.0) is Claim.REFUSED       # nothing may be dropped yet
+    assert cache.claim("c", 6.0, 50.0) is Claim.EXECUTE       # "a" is past its deadline
+    assert len(cache) == 3 and cache.get("a") is None and cache.get("b") is not None
+    assert cache.claim("busy", 7.0, 50.0) is Claim.IN_PROGRESS
+    assert cache.claim("b", 7.0, 50.0) is Claim.CACHED
+
+
+def test_handle_answers_busy_when_refused():
+    cache = ReplyCache(max_size=1)
+    cache.claim("other", 0.0, 50.0)
+    reply = cache.handle(req(), 0.0, lambda r: pytest.fail("must not execute"))
+    assert reply.status == Busy.code
+
+
+def test_abandon_allows_a_retry():
+    cache = ReplyCache()
+    cache.claim("a", 0.0)
+    cache.abandon("a")
+    assert cache.claim("a", 0.0) is Claim.EXECUTE
+
+
+def test_handle_executes_once_and_turns_exceptions_into_replies():
+    cache, runs = ReplyCache(), []
+
+    def execute(r):
+        runs.append(r.id)
+        raise RuntimeError("motor fault")
+
+    first = cache.handle(req(), 0.0, execute)
+    again = cache.handle(req(), 1.0, execute)
+    assert runs == ["tank-1-aa"] and first == again
+    assert first.status == ProviderFailed.code and "motor fault" in first.error
+    assert cache.handle(req("late", deadline=1.0), 2.0, execute) is None
+
+
+def test_handle_under_concurrent_duplicates_executes_once():
+    cache, runs = ReplyCache(), []
+    gate = threading.Event()
+
+    def execute(r):
+        runs.append(r.id)
+        gate.wait(1.0)
+        return Reply.success(r, "cobot1", {"taskId": "x"})
+
+    replies = []
+    threads = [threading.Thread(target=lambda: replies.append(cache.handle(req(), 0.0, execute)))
+               for _ in range(6)]
+    for t in threads:
+        t.start()
+    time.sleep(0.05)
+    gate.set()
+    for t in threads:
+        t.join()
+    assert runs == ["tank-1-aa"]
+    assert any(r is not None for r in replies) and all(r is None or r.ok for r in replies)
+
+
+@settings(max_examples=200)
+@given(st.lists(st.tuples(st.integers(0, 15), st.floats(0, 3), st.booleans()), max_size=80),
+       st.integers(1, 8))
+def test_property_no_id_executed_twice(events, size):
+    """Random repeats, delays and completions: every id runs at most once."""
+    cache = ReplyCache(max_size=size, ttl_s=2.0)
+    executed, in_progress, now = [], [], 0.0
+    for n, dt, finish in events:
+        now += dt
+        rid = f"id{n}"
+        if cache.claim(rid, now, deadline=n + 4.0) is Claim.EXECUTE:
+            executed.append(rid)
+            in_progress.append(rid)
+        if finish and in_progress:
+            done = in_progress.pop(0)
+            cache.complete(done, Reply(done, "r"), now)
+    assert len(executed) == len(set(executed))
+
+
+def test_pending_resolve_then_wait():
+    pending = PendingCalls()
+    pending.add("a", time.time() + 5.0, robot="cobot1")
+    assert not pending.resolve(Reply("a", "cobot2"))      # from another robot: ignored
+    assert pending.resolve(Reply("a", "cobot1", 0, "", {"office": "Office-7412"}))
+    assert not pending.resolve(Reply("a", "cobot1"))      # duplicate
+    assert pending.wait("a").result["office"] == "Office-7412"
+    assert len(pending) == 0 and not pending.resolve(Reply("a", "cobot1"))   # late
+    with pytest.raises(KeyError):
+        pending.wait("a")
+    with pytest.raises(ValueError):
+        pending.add("b", 1.0)
+        pending.add("b", 1.0)
+
+
+def test_pending_wait_times_out_at_the_deadline_with_a_manual_clock():
+    clock = ManualClock(100.0)
+    pending = PendingCalls(clock)
+    pending.add("a", 102.0, robot="cobot1")
+    with pytest.raises(Timeout, match="cobot1"):
+        pending.wait("a")
+    assert clock.now() == 102.0 and len(pending) == 0
+
+
+def test_pending_reply_from_a_receive_thread_wakes_the_waiter():
+    pending = PendingCalls()
+    pending.add("a", time.time() + 5.0)
+    t = threading.Timer(0.02, lambda: pending.resolve(Reply("a", "cobot1")))
+    t.start()
+    t0 = time.monotonic()
+    assert pending.wait("a").robot == "cobot1"
+    assert time.monotonic() - t0 < 1.0
+    t.join()
+
+
+def test_pending_many_concurrent_callers():
+    pending = PendingCalls()
+    ids = [f"c{i}" for i in range(50)]
+    for rid in ids:
+        pending.add(rid, time.time() + 5.0)
+    results = {}
+    waiters = [threading.Thread(target=lambda r=rid: results.__setitem__(r, pending.wait(r)))
+               for rid in ids]
+    for w in waiters:
+        w.start()
+    for rid in reversed(ids):
+        pending.resolve(Reply(rid, "cobot1", 0, "", {"echo": rid}))
+    for w in waiters:
+        w.join()
+    assert all(results[r].result["echo"] == r for r in ids)
+
+
+def test_pending_cancel_and_expire():
+    clock = ManualClock(0.0)
+    pending = PendingCalls(clock)
+    pending.add("a", 10.0)
+    pending.add("b", 1.0)
+    assert pending.expire(5.0) == ["b"]
+    pending.cancel("a")
+    assert len(pending) == 0 and not pending.resolve(Reply("a", "x"))

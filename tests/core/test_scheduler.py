@@ -1,0 +1,140 @@
+import threading
+from datetime import datetime, timezone
+
+import pytest
+from hypothesis import given, strategies as st
+
+from mrtm.core.errors import BadArguments, Busy, Overlap, UnknownTask
+from mrtm.core.scheduler import Scheduler, task_robot, to_epoch
+
+
+def test_book_returns_distinct_task_ids_of_this_robot():
+    s = Scheduler("cobot1")
+    a = s.book("escort", "Office-7412", 0.0, 10.0)
+    b = s.book("goto", "Office-3001", 10.0, 20.0)          # touching windows are fine
+    assert a.id != b.id and task_robot(a.id) == task_robot(b.id) == "cobot1"
+    assert [t.id for t in s.tasks()] == [a.id, b.id]
+
+
+def test_restarted_scheduler_does_not_reuse_ids():
+    assert Scheduler("cobot1").book("tour", "Elevator-1", 0, 1).id != \
+        Scheduler("cobot1").book("tour", "Elevator-1", 0, 1).id
+
+
+def test_overlap_is_refused_naming_the_conflicting_task():
+    s = Scheduler("cobot1")
+    a = s.book("escort", "Office-7412", 100.0, 200.0)
+    with pytest.raises(Overlap) as err:
+        s.book("tour", "Elevator-1", 150.0, 250.0)
+    assert err.value.conflict == a.id and a.id in str(err.value)
+    assert isinstance(err.value, Busy)
+    with pytest.raises(Overlap):
+        s.book("goto", "Office-3001", 50.0, 300.0)         # containing it
+    assert len(s.tasks()) == 1
+
+
+def test_cancel_frees_and_unknown_task_is_an_error():
+    s = Scheduler("cobot1")
+    a = s.book("escort", "Office-7412", 100.0, 200.0)
+    assert s.cancel(a.id) == 0
+    s.book("escort", "Office-7001", 100.0, 200.0)
+    with pytest.raises(UnknownTask):
+        s.cancel(a.id)
+    with pytest.raises(UnknownTask):
+        s.get("cobot1:zz-9")
+
+
+@pytest.mark.parametrize("args", [
+    ("fly", "Office-7412", 0.0, 1.0),
+    ("escort", "", 0.0, 1.0),
+    ("escort", "Office-7412", 5.0, 5.0),
+    ("escort", "Office-7412", 6.0, 5.0),
+    ("escort", "Office-7412", "noon", 5.0),
+])
+def test_bad_bookings(args):
+    with pytest.raises(BadArguments):
+        Scheduler("cobot1").book(*args)
+
+
+def test_a_window_already_over_is_refused_and_ended_tasks_do_not_block():
+    s = Scheduler("cobot1")
+    s.book("goto", "Office-7412", 0.0, 10.0)
+    with pytest.raises(BadArguments):
+        s.book("goto", "Office-7412", 0.0, 10.0, now=11.0)
+    s.book("goto", "Office-3001", 5.0, 30.0, now=11.0)     # overlaps only a finished task
+    assert s.prune(11.0) and len(s.tasks()) == 1
+
+
+def test_datetimes_are_accepted():
+    s = Scheduler("cobot1")
+    start = datetime(2011, 12, 4, 12, 0, tzinfo=timezone.utc)
+    t = s.book("escort", "Office-7412", start, datetime(2011, 12, 4, 12, 30))  # naive = UTC
+    assert t.start == to_epoch(start) and t.end - t.start == 1800.0
+
+
+def test_availability_and_current():
+    s = Scheduler("cobot1")
+    assert s.is_available(0.0) and s.current(0.0) is None
+    t = s.book("escort", "Office-7412", 100.0, 200.0)
+    assert not s.is_available(0.0)             # allocated: holds a booking still to come
+    assert s.current(50.0) is None and s.current(150.0) == t
+    assert s.upcoming(150.0) == [t]
+    assert s.is_available(200.0)
+    s.cancel(t.id)
+    assert s.is_available(150.0)
+
+
+def test_task_robot():
+    assert task_robot("cobot1:ab12-3") == "cobot1"
+    assert task_robot("nonsense") is None and task_robot(":x") is None
+    with pytest.raises(ValueError):
+        Scheduler("bad:id")
+
+
+def test_concurrent_bookings_of_one_window_accept_exactly_one():
+    s = Scheduler("cobot1")
+    won, lost = [], []
+    barrier = threading.Barrier(8)
+
+    def book():
+        barrier.wait()
+        try:
+            won.append(s.book("escort", "Office-7412", 0.0, 10.0))
+        except Overlap:
+            lost.append(1)
+
+    threads = [threading.Thread(target=book) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(won) == 1 and len(lost) == 7
+
+
+windows = st.tuples(st.integers(0, 100), st.integers(1, 30)).map(lambda w: (w[0], w[0] + w[1]))
+ops = st.lists(st.one_of(st.tuples(st.just("book"), windows),
+                         st.tuples(st.just("cancel"), st.integers(0, 20))), max_size=60)
+
+
+@given(ops)
+def test_property_no_two_accepted_bookings_overlap_and_cancel_frees(operations):
+    s = Scheduler("cobot1")
+    held = []
+    for op, arg in operations:
+        if op == "book":
+            start, end = arg
+            clash = any(t.overlaps(start, end) for t in held)
+            try:
+                held.append(s.book("goto", "Office-7412", start, end))
+                assert not clash
+            except Overlap:
+                assert clash
+        elif held:
+            victim = held.pop(arg % len(held))
+            assert s.cancel(victim.id) == 0
+            again = s.book("goto", "Office-7412", victim.start, victim.end)   # freed
+            s.cancel(again.id)
+        tasks = s.tasks()
+        assert sorted(t.id for t in tasks) == sorted(t.id for t in held)
+        for a, b in zip(tasks, tasks[1:]):
+            assert a.end <= b.start
