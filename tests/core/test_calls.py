@@ -6,7 +6,7 @@ from hypothesis import given, settings, strategies as st
 
 from mrtm.core.calls import Claim, IdGenerator, PendingCalls, Reply, ReplyCache, Request
 from mrtm.core.clock import ManualClock
-from mrtm.core.errors import Busy, NoProvider, ProviderFailed, Timeout
+from mrtm.core.errors import BadArguments, Busy, NoProvider, ProviderFailed, Timeout
 
 
 def req(rid="tank-1-aa", deadline=100.0, **args):
@@ -207,3 +207,39 @@ def test_pending_cancel_and_expire():
     assert pending.expire(5.0) == ["b"]
     pending.cancel("a")
     assert len(pending) == 0 and not pending.resolve(Reply("a", "x"))
+
+
+def test_request_new_carries_the_local_fingerprint_and_validates():
+    from mrtm import catalogue
+    from mrtm.core.calls import validate_request
+    r = Request.new("i", "tank", "cobot1", "Escort", "escort",
+                    {"room": "Office-7412", "start": 10.0, "end": 20}, 30.0)
+    assert r.fingerprint == catalogue.method_fingerprint(catalogue.method("Escort", "escort"))
+    assert validate_request(r).qualname == "Escort.escort"
+
+
+@pytest.mark.parametrize("args, match", [
+    ({"room": "Office-7412", "start": 1.0}, "missing end"),
+    ({"room": "Office-7412", "start": 1.0, "end": 2.0, "x": 1}, "unexpected x"),
+    ({"room": 7412, "start": 1.0, "end": 2.0}, "room must be string"),
+    ({"room": "Office-7412", "start": True, "end": 2.0}, "start must be time"),
+])
+def test_validate_request_names_the_bad_field(args, match):
+    from mrtm.core.calls import validate_request
+    from mrtm.core.errors import BadArguments
+    with pytest.raises(BadArguments, match=match):
+        validate_request(Request("i", "tank", "cobot1", "Escort", "escort", args, 30.0))
+
+
+def test_validate_request_rejects_unknown_names_and_drift():
+    from mrtm.core.calls import validate_request
+    from mrtm.core.errors import CatalogueMismatch, UnknownInterface, UnknownMethod
+    with pytest.raises(UnknownInterface):
+        Request.new("i", "t", "c", "Teleport", "beam", {}, 1.0)
+    with pytest.raises(UnknownMethod):
+        validate_request(Request("i", "t", "c", "Speech", "shout", {}, 1.0))
+    with pytest.raises(CatalogueMismatch, match="Speech.say"):
+        validate_request(Request("i", "t", "c", "Speech", "say", {"message": "hi"}, 1.0,
+                                 "0000000000000000"))
+    with pytest.raises(BadArguments, match="taskId must be string"):
+        validate_request(Request("i", "t", "c", "Escort", "cancelTask", {"taskId": 1}, 1.0))

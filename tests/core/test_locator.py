@@ -153,3 +153,13 @@ def test_plan_never_offers_a_candidate_after_an_executed_failure(executed_flags)
     first_exec = next((i for i, e in enumerate(executed_flags) if e), None)
     expected = len(cands) if first_exec is None else first_exec + 1
     assert offered == cands[:expected]
+
+
+def test_only_drifted_providers_is_a_catalogue_mismatch():
+    from mrtm.core.errors import CatalogueMismatch
+    reg = Registry()
+    fps = local_fingerprints(COBOT)
+    fps["Escort.escort"] = "differs"
+    reg.update(Announce("cobot3", "cobot", COBOT, True, Position(), 0, 5.0, fps), 0.0)
+    with pytest.raises(CatalogueMismatch, match="cobot3"):
+        Locator(reg, "tank").plan("Escort", "escort", 1.0)

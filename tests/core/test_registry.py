@@ -137,3 +137,15 @@ def test_remove_and_entry_fields():
     assert e.received == 1.0 and e.lease_left(2.0) == pytest.approx(3.0)
     assert e.announce.position.place == "Office-7001"
     assert reg.remove("cobot1") and not reg.remove("cobot1")
+
+
+def test_compact_announce_relies_on_the_catalogue_fingerprint():
+    reg = Registry()
+    a = make_announce("cobot1", "cobot", {"Escort"}, True, HERE, 1, 3.0, compact=True)
+    assert dict(a.fingerprints) == {}
+    reg.update(a, 0.0)
+    assert reg.mismatches("cobot1") == []
+    other = Announce("cobot2", "cobot", {"Escort"}, True, HERE, 1, 3.0, {}, "feedfacefeedface")
+    reg.update(other, 0.0)
+    assert reg.mismatches("cobot2") == ["Escort.cancelTask", "Escort.escort"]
+    assert [x.robot_id for x in reg.providers_of("Escort", "escort", 1.0)] == ["cobot1"]

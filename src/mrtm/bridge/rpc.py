@@ -19,7 +19,7 @@ from mrtm.bridge import channels
 from mrtm.bus.transport import BusCounters
 from mrtm.core.calls import Claim, PendingCalls, Reply, ReplyCache, Request
 from mrtm.core.clock import Clock, WallClock
-from mrtm.core.errors import BadArguments, CatalogueMismatch, Timeout
+from mrtm.core.errors import BadArguments, Busy, CatalogueMismatch, Timeout
 from mrtm.lcmbus import codec
 
 __all__ = ["RpcEndpoint", "NotAccepted"]
@@ -140,6 +140,9 @@ class RpcEndpoint:
             self._publish_ack(req)
         elif claim is Claim.CACHED:
             self._publish_reply(req, self.cache.get(req.id))
+        elif claim is Claim.REFUSED:      # cache full of live calls: refuse, never run blind
+            self._send_error(req.caller, req.interface, req.method, req.id,
+                             Busy(f"{self.me} is serving too many calls"))
         else:
             self._publish_ack(req)
             self._pool.submit(self._execute, req)

@@ -1,6 +1,8 @@
 """Requests and replies independent of transport, the reply cache and pending calls.
 
 * ``Request`` / ``Reply``: frozen values; ``deadline`` is absolute epoch seconds.
+* ``resolve_method`` / ``validate_request``: the provider side's checks against the
+  catalogue (names, fingerprint, argument names and types), raising the named errors.
 * ``IdGenerator``: ids ``"<caller>-<counter>-<random>"``, unique across restarts.
 * ``ReplyCache`` (provider side): a repeated request id is answered from the cache and never
   executed twice, nor while its first execution is still in progress.
@@ -19,10 +21,13 @@ from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
+from .. import catalogue
 from .clock import Clock, WallClock
-from .errors import OK, Busy, Timeout, error_from_code, status_of
+from .errors import (OK, BadArguments, Busy, CatalogueMismatch, Timeout, UnknownInterface,
+                     UnknownMethod, error_from_code, status_of)
 
-__all__ = ["Request", "Reply", "IdGenerator", "Claim", "ReplyCache", "PendingCalls"]
+__all__ = ["Request", "Reply", "IdGenerator", "Claim", "ReplyCache", "PendingCalls",
+           "resolve_method", "validate_request"]
 
 log = logging.getLogger(__name__)
 
@@ -41,9 +46,18 @@ class Request:
     method: str
     args: Mapping[str, object] = field(default_factory=dict, hash=False)
     deadline: float = float("inf")
+    #: ``catalogue.method_fingerprint`` of the caller's catalogue; "" when not given.
+    fingerprint: str = ""
 
     def __post_init__(self):
         object.__setattr__(self, "args", _frozen(self.args))
+
+    @classmethod
+    def new(cls, id: str, caller: str, target: str, interface: str, method: str,
+            args: Mapping[str, object], deadline: float) -> "Request":
+        """A request fingerprinted from the local catalogue (UnknownInterface/Method)."""
+        fp = catalogue.method_fingerprint(resolve_method(interface, method))
+        return cls(id, caller, target, interface, method, args, deadline, fp)
 
     @property
     def qualname(self) -> str:
@@ -85,6 +99,47 @@ class Reply:
         if not self.ok:
             raise error_from_code(self.status, self.error)
         return self.result
+
+
+_PY_TYPES = {"string": (str,), "int32": (int,), "bool": (bool,), "time": (int, float)}
+
+
+def resolve_method(interface: str, method: str) -> catalogue.Method:
+    """The catalogue method, or UnknownInterface / UnknownMethod."""
+    if interface not in {i.name for i in catalogue.CATALOGUE}:
+        raise UnknownInterface(f"unknown interface {interface!r}")
+    try:
+        return catalogue.method(interface, method)
+    except KeyError:
+        raise UnknownMethod(f"interface {interface} has no method {method!r}") from None
+
+
+def validate_request(request: Request) -> catalogue.Method:
+    """Check a request against the local catalogue: the method exists, the caller's
+    fingerprint (if any) matches, and the arguments are exactly the catalogue's fields
+    with Python values of their types (``time`` is epoch seconds)."""
+    m = resolve_method(request.interface, request.method)
+    if request.fingerprint and request.fingerprint != catalogue.method_fingerprint(m):
+        raise CatalogueMismatch(f"{m.qualname}: caller {request.caller} was built from "
+                                f"another catalogue")
+    names = [f.name for f in m.args]
+    missing = [n for n in names if n not in request.args]
+    extra = sorted(set(request.args) - set(names))
+    if missing or extra:
+        raise BadArguments(f"{m.qualname}: " + "; ".join(
+            ([f"missing {', '.join(missing)}"] if missing else [])
+            + ([f"unexpected {', '.join(extra)}"] if extra else [])))
+    for f in m.args:
+        value = request.args[f.name]
+        ok = isinstance(value, _PY_TYPES[f.type])
+        if f.type != "bool" and isinstance(value, bool):
+            ok = False
+        if not ok:
+            raise BadArguments(f"{m.qualname}: {f.name} must be {f.type}, "
+                               f"not {type(value).__name__}")
+        if f.type == "int32" and not -2**31 <= value < 2**31:
+            raise BadArguments(f"{m.qualname}: {f.name} = {value} does not fit an int32")
+    return m
 
 
 class IdGenerator:

@@ -10,7 +10,8 @@ Candidate order, for ``Locator.plan``:
    string order (``"cobot1" < "cobot2"``).
 4. A *booking* method (one with a ``start``/``end`` time window: escort, goto, startTour)
    never goes to an allocated robot, the local one included; with none left the caller
-   gets ``NoProvider("no robot available for Escort.escort")``.
+   gets ``NoProvider("no robot available for Escort.escort")`` (``CatalogueMismatch`` when
+   the only robots offering it were built from another catalogue).
 
 A ``CallPlan`` walks the candidates. The bridge moves to the next one only after
 ``mark_failed(robot, executed=False)``: the robot certainly did not perform the call (no
@@ -24,23 +25,14 @@ import threading
 from typing import Callable, Iterable, Mapping
 
 from .. import catalogue
-from .errors import MrtmError, NoProvider, Timeout, UnknownInterface, UnknownMethod, UnknownTask
+from .calls import resolve_method
+from .errors import CatalogueMismatch, MrtmError, NoProvider, Timeout, UnknownTask
 from .registry import Registry
 from .scheduler import task_robot
 
 __all__ = ["Locator", "CallPlan", "is_booking", "task_argument", "resolve_method"]
 
 log = logging.getLogger(__name__)
-
-
-def resolve_method(interface: str, method: str) -> catalogue.Method:
-    """The catalogue method, or UnknownInterface / UnknownMethod."""
-    if interface not in {i.name for i in catalogue.CATALOGUE}:
-        raise UnknownInterface(f"unknown interface {interface!r}")
-    try:
-        return catalogue.method(interface, method)
-    except KeyError:
-        raise UnknownMethod(f"interface {interface} has no method {method!r}") from None
 
 
 def is_booking(m: catalogue.Method) -> bool:
@@ -149,5 +141,10 @@ class Locator:
             if key is not None and args is not None:
                 raise NoProvider(f"robot {task_robot(str(args.get(key)))} holding task "
                                  f"{args.get(key)} is not available for {qualname}")
+            drifted = [e.robot_id for e in self.registry.entries(now)
+                       if qualname in e.mismatches]
+            if drifted:
+                raise CatalogueMismatch(f"no robot available for {qualname}: "
+                                        f"{', '.join(drifted)} built from another catalogue")
             raise NoProvider(f"no robot available for {qualname}")
         return CallPlan(qualname, order, deadline)

@@ -5,7 +5,9 @@ with a sequence number not above the entry's are stale or out of order and ignor
 an entry has expired any sequence number is accepted again (a restarted robot counts from
 0). Each announce carries the fingerprint of every method the robot provides; a method
 whose fingerprint differs from the local catalogue's is *drifted* and never offered from
-that robot.
+that robot. A *compact* announce leaves the per-method fingerprints out and carries only
+the catalogue fingerprint: equal to ours means no drift, different means every method of
+its interfaces is drifted (which ones cannot be told).
 """
 from __future__ import annotations
 
@@ -63,11 +65,14 @@ def local_fingerprints(interfaces: Iterable[str] | None = None) -> dict[str, str
 
 
 def make_announce(robot_id: str, kind: str, provides: Iterable[str], available: bool,
-                  position: Position, seq: int, lease_s: float) -> Announce:
-    """An announce of this robot, fingerprinted from the local catalogue."""
+                  position: Position, seq: int, lease_s: float,
+                  compact: bool = False) -> Announce:
+    """An announce of this robot, fingerprinted from the local catalogue; ``compact``
+    leaves out the per-method fingerprints (fewer bytes on the bus)."""
     provides = frozenset(provides)
     return Announce(robot_id, kind, provides, available, position, seq, lease_s,
-                    local_fingerprints(provides), catalogue.catalogue_fingerprint())
+                    {} if compact else local_fingerprints(provides),
+                    catalogue.catalogue_fingerprint())
 
 
 @dataclass(frozen=True)
@@ -87,11 +92,15 @@ class Entry:
 
 
 class Registry:
-    """Thread-safe table of the live robots. ``local`` is the catalogue's fingerprints to
-    compare against (default: this process's catalogue)."""
+    """Thread-safe table of the live robots. ``local`` (method fingerprints) and
+    ``local_catalogue`` (catalogue fingerprint) are what announces are compared against;
+    by default this process's catalogue."""
 
-    def __init__(self, local: Mapping[str, str] | None = None):
+    def __init__(self, local: Mapping[str, str] | None = None,
+                 local_catalogue: str | None = None):
         self._local = dict(local_fingerprints() if local is None else local)
+        self._local_catalogue = (catalogue.catalogue_fingerprint() if local_catalogue is None
+                                 else local_catalogue)
         self._entries: dict[str, Entry] = {}
         self._lock = threading.Lock()
 
@@ -156,6 +165,8 @@ class Registry:
 
     def _drift(self, announce: Announce) -> tuple[str, ...]:
         theirs = announce.fingerprints
+        if not theirs and announce.catalogue_fingerprint == self._local_catalogue:
+            return ()
         drift = set()
         for qualname, fp in self._local.items():
             if qualname.split(".", 1)[0] in announce.provides and theirs.get(qualname) != fp:

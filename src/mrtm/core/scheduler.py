@@ -103,7 +103,9 @@ class Scheduler:
         log.info("cancelled %s", task_id)
         return OK
 
-    finish = cancel
+    def finish(self, task_id: str) -> int:
+        """Mark a task done, freeing its booking; as ``cancel``."""
+        return self.cancel(task_id)
 
     def get(self, task_id: str) -> Task:
         with self._lock:

@@ -1,0 +1,289 @@
+# The demo building: nine storeys, an elevator area per floor, a corridor of halls and
+# ten offices per floor (Office-<floor><room>), plus Office-7412 at floor 7's corridor end.
+# Written from mrtm.robot.building.generate(); edges without a length use the
+# straight-line distance; elevator rides cost wait_m + per_floor_m * floors (metres-equivalent).
+name: 9-storey building
+elevator: {wait_m: 10.0, per_floor_m: 4.0}
+places:
+  - {id: Elevator-1, kind: elevator, floor: 1, x: 0.0, y: 0.0}
+  - {id: Hall-1-1, kind: corridor, floor: 1, x: 8.0, y: 0.0}
+  - {id: Hall-1-2, kind: corridor, floor: 1, x: 16.0, y: 0.0}
+  - {id: Hall-1-3, kind: corridor, floor: 1, x: 24.0, y: 0.0}
+  - {id: Hall-1-4, kind: corridor, floor: 1, x: 32.0, y: 0.0}
+  - {id: Hall-1-5, kind: corridor, floor: 1, x: 40.0, y: 0.0}
+  - {id: Office-1001, kind: office, floor: 1, x: 8.0, y: 4.0}
+  - {id: Office-1002, kind: office, floor: 1, x: 8.0, y: -4.0}
+  - {id: Office-1003, kind: office, floor: 1, x: 16.0, y: 4.0}
+  - {id: Office-1004, kind: office, floor: 1, x: 16.0, y: -4.0}
+  - {id: Office-1005, kind: office, floor: 1, x: 24.0, y: 4.0}
+  - {id: Office-1006, kind: office, floor: 1, x: 24.0, y: -4.0}
+  - {id: Office-1007, kind: office, floor: 1, x: 32.0, y: 4.0}
+  - {id: Office-1008, kind: office, floor: 1, x: 32.0, y: -4.0}
+  - {id: Office-1009, kind: office, floor: 1, x: 40.0, y: 4.0}
+  - {id: Office-1010, kind: office, floor: 1, x: 40.0, y: -4.0}
+  - {id: Elevator-2, kind: elevator, floor: 2, x: 0.0, y: 0.0}
+  - {id: Hall-2-1, kind: corridor, floor: 2, x: 8.0, y: 0.0}
+  - {id: Hall-2-2, kind: corridor, floor: 2, x: 16.0, y: 0.0}
+  - {id: Hall-2-3, kind: corridor, floor: 2, x: 24.0, y: 0.0}
+  - {id: Hall-2-4, kind: corridor, floor: 2, x: 32.0, y: 0.0}
+  - {id: Hall-2-5, kind: corridor, floor: 2, x: 40.0, y: 0.0}
+  - {id: Office-2001, kind: office, floor: 2, x: 8.0, y: 4.0}
+  - {id: Office-2002, kind: office, floor: 2, x: 8.0, y: -4.0}
+  - {id: Office-2003, kind: office, floor: 2, x: 16.0, y: 4.0}
+  - {id: Office-2004, kind: office, floor: 2, x: 16.0, y: -4.0}
+  - {id: Office-2005, kind: office, floor: 2, x: 24.0, y: 4.0}
+  - {id: Office-2006, kind: office, floor: 2, x: 24.0, y: -4.0}
+  - {id: Office-2007, kind: office, floor: 2, x: 32.0, y: 4.0}
+  - {id: Office-2008, kind: office, floor: 2, x: 32.0, y: -4.0}
+  - {id: Office-2009, kind: office, floor: 2, x: 40.0, y: 4.0}
+  - {id: Office-2010, kind: office, floor: 2, x: 40.0, y: -4.0}
+  - {id: Elevator-3, kind: elevator, floor: 3, x: 0.0, y: 0.0}
+  - {id: Hall-3-1, kind: corridor, floor: 3, x: 8.0, y: 0.0}
+  - {id: Hall-3-2, kind: corridor, floor: 3, x: 16.0, y: 0.0}
+  - {id: Hall-3-3, kind: corridor, floor: 3, x: 24.0, y: 0.0}
+  - {id: Hall-3-4, kind: corridor, floor: 3, x: 32.0, y: 0.0}
+  - {id: Hall-3-5, kind: corridor, floor: 3, x: 40.0, y: 0.0}
+  - {id: Office-3001, kind: office, floor: 3, x: 8.0, y: 4.0}
+  - {id: Office-3002, kind: office, floor: 3, x: 8.0, y: -4.0}
+  - {id: Office-3003, kind: office, floor: 3, x: 16.0, y: 4.0}
+  - {id: Office-3004, kind: office, floor: 3, x: 16.0, y: -4.0}
+  - {id: Office-3005, kind: office, floor: 3, x: 24.0, y: 4.0}
+  - {id: Office-3006, kind: office, floor: 3, x: 24.0, y: -4.0}
+  - {id: Office-3007, kind: office, floor: 3, x: 32.0, y: 4.0}
+  - {id: Office-3008, kind: office, floor: 3, x: 32.0, y: -4.0}
+  - {id: Office-3009, kind: office, floor: 3, x: 40.0, y: 4.0}
+  - {id: Office-3010, kind: office, floor: 3, x: 40.0, y: -4.0}
+  - {id: Elevator-4, kind: elevator, floor: 4, x: 0.0, y: 0.0}
+  - {id: Hall-4-1, kind: corridor, floor: 4, x: 8.0, y: 0.0}
+  - {id: Hall-4-2, kind: corridor, floor: 4, x: 16.0, y: 0.0}
+  - {id: Hall-4-3, kind: corridor, floor: 4, x: 24.0, y: 0.0}
+  - {id: Hall-4-4, kind: corridor, floor: 4, x: 32.0, y: 0.0}
+  - {id: Hall-4-5, kind: corridor, floor: 4, x: 40.0, y: 0.0}
+  - {id: Office-4001, kind: office, floor: 4, x: 8.0, y: 4.0}
+  - {id: Office-4002, kind: office, floor: 4, x: 8.0, y: -4.0}
+  - {id: Office-4003, kind: office, floor: 4, x: 16.0, y: 4.0}
+  - {id: Office-4004, kind: office, floor: 4, x: 16.0, y: -4.0}
+  - {id: Office-4005, kind: office, floor: 4, x: 24.0, y: 4.0}
+  - {id: Office-4006, kind: office, floor: 4, x: 24.0, y: -4.0}
+  - {id: Office-4007, kind: office, floor: 4, x: 32.0, y: 4.0}
+  - {id: Office-4008, kind: office, floor: 4, x: 32.0, y: -4.0}
+  - {id: Office-4009, kind: office, floor: 4, x: 40.0, y: 4.0}
+  - {id: Office-4010, kind: office, floor: 4, x: 40.0, y: -4.0}
+  - {id: Elevator-5, kind: elevator, floor: 5, x: 0.0, y: 0.0}
+  - {id: Hall-5-1, kind: corridor, floor: 5, x: 8.0, y: 0.0}
+  - {id: Hall-5-2, kind: corridor, floor: 5, x: 16.0, y: 0.0}
+  - {id: Hall-5-3, kind: corridor, floor: 5, x: 24.0, y: 0.0}
+  - {id: Hall-5-4, kind: corridor, floor: 5, x: 32.0, y: 0.0}
+  - {id: Hall-5-5, kind: corridor, floor: 5, x: 40.0, y: 0.0}
+  - {id: Office-5001, kind: office, floor: 5, x: 8.0, y: 4.0}
+  - {id: Office-5002, kind: office, floor: 5, x: 8.0, y: -4.0}
+  - {id: Office-5003, kind: office, floor: 5, x: 16.0, y: 4.0}
+  - {id: Office-5004, kind: office, floor: 5, x: 16.0, y: -4.0}
+  - {id: Office-5005, kind: office, floor: 5, x: 24.0, y: 4.0}
+  - {id: Office-5006, kind: office, floor: 5, x: 24.0, y: -4.0}
+  - {id: Office-5007, kind: office, floor: 5, x: 32.0, y: 4.0}
+  - {id: Office-5008, kind: office, floor: 5, x: 32.0, y: -4.0}
+  - {id: Office-5009, kind: office, floor: 5, x: 40.0, y: 4.0}
+  - {id: Office-5010, kind: office, floor: 5, x: 40.0, y: -4.0}
+  - {id: Elevator-6, kind: elevator, floor: 6, x: 0.0, y: 0.0}
+  - {id: Hall-6-1, kind: corridor, floor: 6, x: 8.0, y: 0.0}
+  - {id: Hall-6-2, kind: corridor, floor: 6, x: 16.0, y: 0.0}
+  - {id: Hall-6-3, kind: corridor, floor: 6, x: 24.0, y: 0.0}
+  - {id: Hall-6-4, kind: corridor, floor: 6, x: 32.0, y: 0.0}
+  - {id: Hall-6-5, kind: corridor, floor: 6, x: 40.0, y: 0.0}
+  - {id: Office-6001, kind: office, floor: 6, x: 8.0, y: 4.0}
+  - {id: Office-6002, kind: office, floor: 6, x: 8.0, y: -4.0}
+  - {id: Office-6003, kind: office, floor: 6, x: 16.0, y: 4.0}
+  - {id: Office-6004, kind: office, floor: 6, x: 16.0, y: -4.0}
+  - {id: Office-6005, kind: office, floor: 6, x: 24.0, y: 4.0}
+  - {id: Office-6006, kind: office, floor: 6, x: 24.0, y: -4.0}
+  - {id: Office-6007, kind: office, floor: 6, x: 32.0, y: 4.0}
+  - {id: Office-6008, kind: office, floor: 6, x: 32.0, y: -4.0}
+  - {id: Office-6009, kind: office, floor: 6, x: 40.0, y: 4.0}
+  - {id: Office-6010, kind: office, floor: 6, x: 40.0, y: -4.0}
+  - {id: Elevator-7, kind: elevator, floor: 7, x: 0.0, y: 0.0}
+  - {id: Hall-7-1, kind: corridor, floor: 7, x: 8.0, y: 0.0}
+  - {id: Hall-7-2, kind: corridor, floor: 7, x: 16.0, y: 0.0}
+  - {id: Hall-7-3, kind: corridor, floor: 7, x: 24.0, y: 0.0}
+  - {id: Hall-7-4, kind: corridor, floor: 7, x: 32.0, y: 0.0}
+  - {id: Hall-7-5, kind: corridor, floor: 7, x: 40.0, y: 0.0}
+  - {id: Office-7001, kind: office, floor: 7, x: 8.0, y: 4.0}
+  - {id: Office-7002, kind: office, floor: 7, x: 8.0, y: -4.0}
+  - {id: Office-7003, kind: office, floor: 7, x: 16.0, y: 4.0}
+  - {id: Office-7004, kind: office, floor: 7, x: 16.0, y: -4.0}
+  - {id: Office-7005, kind: office, floor: 7, x: 24.0, y: 4.0}
+  - {id: Office-7006, kind: office, floor: 7, x: 24.0, y: -4.0}
+  - {id: Office-7007, kind: office, floor: 7, x: 32.0, y: 4.0}
+  - {id: Office-7008, kind: office, floor: 7, x: 32.0, y: -4.0}
+  - {id: Office-7009, kind: office, floor: 7, x: 40.0, y: 4.0}
+  - {id: Office-7010, kind: office, floor: 7, x: 40.0, y: -4.0}
+  - {id: Office-7412, kind: office, floor: 7, x: 44.0, y: -2.0}
+  - {id: Elevator-8, kind: elevator, floor: 8, x: 0.0, y: 0.0}
+  - {id: Hall-8-1, kind: corridor, floor: 8, x: 8.0, y: 0.0}
+  - {id: Hall-8-2, kind: corridor, floor: 8, x: 16.0, y: 0.0}
+  - {id: Hall-8-3, kind: corridor, floor: 8, x: 24.0, y: 0.0}
+  - {id: Hall-8-4, kind: corridor, floor: 8, x: 32.0, y: 0.0}
+  - {id: Hall-8-5, kind: corridor, floor: 8, x: 40.0, y: 0.0}
+  - {id: Office-8001, kind: office, floor: 8, x: 8.0, y: 4.0}
+  - {id: Office-8002, kind: office, floor: 8, x: 8.0, y: -4.0}
+  - {id: Office-8003, kind: office, floor: 8, x: 16.0, y: 4.0}
+  - {id: Office-8004, kind: office, floor: 8, x: 16.0, y: -4.0}
+  - {id: Office-8005, kind: office, floor: 8, x: 24.0, y: 4.0}
+  - {id: Office-8006, kind: office, floor: 8, x: 24.0, y: -4.0}
+  - {id: Office-8007, kind: office, floor: 8, x: 32.0, y: 4.0}
+  - {id: Office-8008, kind: office, floor: 8, x: 32.0, y: -4.0}
+  - {id: Office-8009, kind: office, floor: 8, x: 40.0, y: 4.0}
+  - {id: Office-8010, kind: office, floor: 8, x: 40.0, y: -4.0}
+  - {id: Elevator-9, kind: elevator, floor: 9, x: 0.0, y: 0.0}
+  - {id: Hall-9-1, kind: corridor, floor: 9, x: 8.0, y: 0.0}
+  - {id: Hall-9-2, kind: corridor, floor: 9, x: 16.0, y: 0.0}
+  - {id: Hall-9-3, kind: corridor, floor: 9, x: 24.0, y: 0.0}
+  - {id: Hall-9-4, kind: corridor, floor: 9, x: 32.0, y: 0.0}
+  - {id: Hall-9-5, kind: corridor, floor: 9, x: 40.0, y: 0.0}
+  - {id: Office-9001, kind: office, floor: 9, x: 8.0, y: 4.0}
+  - {id: Office-9002, kind: office, floor: 9, x: 8.0, y: -4.0}
+  - {id: Office-9003, kind: office, floor: 9, x: 16.0, y: 4.0}
+  - {id: Office-9004, kind: office, floor: 9, x: 16.0, y: -4.0}
+  - {id: Office-9005, kind: office, floor: 9, x: 24.0, y: 4.0}
+  - {id: Office-9006, kind: office, floor: 9, x: 24.0, y: -4.0}
+  - {id: Office-9007, kind: office, floor: 9, x: 32.0, y: 4.0}
+  - {id: Office-9008, kind: office, floor: 9, x: 32.0, y: -4.0}
+  - {id: Office-9009, kind: office, floor: 9, x: 40.0, y: 4.0}
+  - {id: Office-9010, kind: office, floor: 9, x: 40.0, y: -4.0}
+edges:
+  - [Elevator-1, Hall-1-1]
+  - [Hall-1-1, Hall-1-2]
+  - [Hall-1-2, Hall-1-3]
+  - [Hall-1-3, Hall-1-4]
+  - [Hall-1-4, Hall-1-5]
+  - [Hall-1-1, Office-1001]
+  - [Hall-1-1, Office-1002]
+  - [Hall-1-2, Office-1003]
+  - [Hall-1-2, Office-1004]
+  - [Hall-1-3, Office-1005]
+  - [Hall-1-3, Office-1006]
+  - [Hall-1-4, Office-1007]
+  - [Hall-1-4, Office-1008]
+  - [Hall-1-5, Office-1009]
+  - [Hall-1-5, Office-1010]
+  - [Elevator-2, Hall-2-1]
+  - [Hall-2-1, Hall-2-2]
+  - [Hall-2-2, Hall-2-3]
+  - [Hall-2-3, Hall-2-4]
+  - [Hall-2-4, Hall-2-5]
+  - [Hall-2-1, Office-2001]
+  - [Hall-2-1, Office-2002]
+  - [Hall-2-2, Office-2003]
+  - [Hall-2-2, Office-2004]
+  - [Hall-2-3, Office-2005]
+  - [Hall-2-3, Office-2006]
+  - [Hall-2-4, Office-2007]
+  - [Hall-2-4, Office-2008]
+  - [Hall-2-5, Office-2009]
+  - [Hall-2-5, Office-2010]
+  - [Elevator-3, Hall-3-1]
+  - [Hall-3-1, Hall-3-2]
+  - [Hall-3-2, Hall-3-3]
+  - [Hall-3-3, Hall-3-4]
+  - [Hall-3-4, Hall-3-5]
+  - [Hall-3-1, Office-3001]
+  - [Hall-3-1, Office-3002]
+  - [Hall-3-2, Office-3003]
+  - [Hall-3-2, Office-3004]
+  - [Hall-3-3, Office-3005]
+  - [Hall-3-3, Office-3006]
+  - [Hall-3-4, Office-3007]
+  - [Hall-3-4, Office-3008]
+  - [Hall-3-5, Office-3009]
+  - [Hall-3-5, Office-3010]
+  - [Elevator-4, Hall-4-1]
+  - [Hall-4-1, Hall-4-2]
+  - [Hall-4-2, Hall-4-3]
+  - [Hall-4-3, Hall-4-4]
+  - [Hall-4-4, Hall-4-5]
+  - [Hall-4-1, Office-4001]
+  - [Hall-4-1, Office-4002]
+  - [Hall-4-2, Office-4003]
+  - [Hall-4-2, Office-4004]
+  - [Hall-4-3, Office-4005]
+  - [Hall-4-3, Office-4006]
+  - [Hall-4-4, Office-4007]
+  - [Hall-4-4, Office-4008]
+  - [Hall-4-5, Office-4009]
+  - [Hall-4-5, Office-4010]
+  - [Elevator-5, Hall-5-1]
+  - [Hall-5-1, Hall-5-2]
+  - [Hall-5-2, Hall-5-3]
+  - [Hall-5-3, Hall-5-4]
+  - [Hall-5-4, Hall-5-5]
+  - [Hall-5-1, Office-5001]
+  - [Hall-5-1, Office-5002]
+  - [Hall-5-2, Office-5003]
+  - [Hall-5-2, Office-5004]
+  - [Hall-5-3, Office-5005]
+  - [Hall-5-3, Office-5006]
+  - [Hall-5-4, Office-5007]
+  - [Hall-5-4, Office-5008]
+  - [Hall-5-5, Office-5009]
+  - [Hall-5-5, Office-5010]
+  - [Elevator-6, Hall-6-1]
+  - [Hall-6-1, Hall-6-2]
+  - [Hall-6-2, Hall-6-3]
+  - [Hall-6-3, Hall-6-4]
+  - [Hall-6-4, Hall-6-5]
+  - [Hall-6-1, Office-6001]
+  - [Hall-6-1, Office-6002]
+  - [Hall-6-2, Office-6003]
+  - [Hall-6-2, Office-6004]
+  - [Hall-6-3, Office-6005]
+  - [Hall-6-3, Office-6006]
+  - [Hall-6-4, Office-6007]
+  - [Hall-6-4, Office-6008]
+  - [Hall-6-5, Office-6009]
+  - [Hall-6-5, Office-6010]
+  - [Elevator-7, Hall-7-1]
+  - [Hall-7-1, Hall-7-2]
+  - [Hall-7-2, Hall-7-3]
+  - [Hall-7-3, Hall-7-4]
+  - [Hall-7-4, Hall-7-5]
+  - [Hall-7-1, Office-7001]
+  - [Hall-7-1, Office-7002]
+  - [Hall-7-2, Office-7003]
+  - [Hall-7-2, Office-7004]
+  - [Hall-7-3, Office-7005]
+  - [Hall-7-3, Office-7006]
+  - [Hall-7-4, Office-7007]
+  - [Hall-7-4, Office-7008]
+  - [Hall-7-5, Office-7009]
+  - [Hall-7-5, Office-7010]
+  - [Hall-7-5, Office-7412]
+  - [Elevator-8, Hall-8-1]
+  - [Hall-8-1, Hall-8-2]
+  - [Hall-8-2, Hall-8-3]
+  - [Hall-8-3, Hall-8-4]
+  - [Hall-8-4, Hall-8-5]
+  - [Hall-8-1, Office-8001]
+  - [Hall-8-1, Office-8002]
+  - [Hall-8-2, Office-8003]
+  - [Hall-8-2, Office-8004]
+  - [Hall-8-3, Office-8005]
+  - [Hall-8-3, Office-8006]
+  - [Hall-8-4, Office-8007]
+  - [Hall-8-4, Office-8008]
+  - [Hall-8-5, Office-8009]
+  - [Hall-8-5, Office-8010]
+  - [Elevator-9, Hall-9-1]
+  - [Hall-9-1, Hall-9-2]
+  - [Hall-9-2, Hall-9-3]
+  - [Hall-9-3, Hall-9-4]
+  - [Hall-9-4, Hall-9-5]
+  - [Hall-9-1, Office-9001]
+  - [Hall-9-1, Office-9002]
+  - [Hall-9-2, Office-9003]
+  - [Hall-9-2, Office-9004]
+  - [Hall-9-3, Office-9005]
+  - [Hall-9-3, Office-9006]
+  - [Hall-9-4, Office-9007]
+  - [Hall-9-4, Office-9008]
+  - [Hall-9-5, Office-9009]
+  - [Hall-9-5, Office-9010]
