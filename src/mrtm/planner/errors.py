@@ -1,0 +1,14 @@
+"""Errors of the tour planner.
+
+    PlannerError          the planner was handed objects it cannot plan with
+     +-- ScenarioError    a scenario file is not valid (names the problem)
+"""
+from __future__ import annotations
+
+
+class PlannerError(ValueError):
+    """The planner cannot work with what it was given (for example an unknown location)."""
+
+
+class ScenarioError(PlannerError):
+    """A scenario file is not valid; the message names the problem in one line."""
