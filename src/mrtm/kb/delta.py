@@ -1,0 +1,216 @@
+"""Deltas: what a peer robot lacks, in a compact line format (paper §5.3).
+
+A delta is UTF-8 text, one record a line, fields separated by spaces::
+
+    MRTMD1 <sender> <peer>                       header
+    T <tour> <content> <guide> <timestamp> <participant>...   a guided tour
+    F <subject> <predicate> <object>             a profile fact (users, the sender robot)
+
+A term is a bare id (the data namespace), ``gt:name`` (the ontology), ``<full IRI>``, or
+an N-Triples literal (``"34"^^xsd:integer``). Tours go when the sender has no
+``hasTourKnowledge(peer, tour)``, and again with only the participants a sent tour gained
+(rule 1 adds a robot's new participant to its past tours); a user's profile facts go once
+(``hasProfileKnowledge``).
+With nothing new the delta is empty (0 bytes). Importing it makes the peer infer, through
+the same ontology and rules, the knowledge the sender has of those participants.
+"""
+from __future__ import annotations
+
+import logging
+import re
+from datetime import datetime
+
+from rdflib import BNode, Literal, URIRef
+from rdflib.util import from_n3
+
+from mrtm.kb.errors import DeltaError, KbError
+from mrtm.kb.vocab import GT, RDF, RDFS, XSD, is_schema
+
+log = logging.getLogger(__name__)
+
+__all__ = ["export_delta", "import_delta", "MAGIC"]
+
+MAGIC = "MRTMD1"
+_TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"(?:\^\^\S+|@[A-Za-z0-9-]+)?|\S+')
+_LITERAL = re.compile(r'"(?:[^"\\]|\\.)*"(?:\^\^\S+|@[A-Za-z0-9-]+)?')
+_BARE = re.compile(r"^[A-Za-z0-9_.\-]+$")
+_ROBOT_PRIVATE = {GT.hasActivity, GT.hasParticipant, GT.hasTourKnowledge,
+                  GT.hasProfileKnowledge, GT.atLocation}
+_PREFIXES = (("gt:", str(GT)), ("rdfs:", str(RDFS)))
+_ANNOTATIONS = {RDF.type, RDFS.label, RDFS.comment}
+
+
+def _encode(kb, term) -> str:
+    if isinstance(term, Literal):
+        lit = term.n3()
+        if term.datatype is not None and str(term.datatype).startswith(str(XSD)):
+            lit = lit.replace(f"<{term.datatype}>", "xsd:" + str(term.datatype)[len(str(XSD)):])
+        return lit
+    text = str(term)
+    for prefix, ns in (("", kb.ns),) + _PREFIXES:
+        if text.startswith(ns) and _BARE.match(text[len(ns):]):
+            return prefix + text[len(ns):]
+    return f"<{text}>"
+
+
+def _decode(kb, token: str):
+    if token.startswith('"'):
+        if not _LITERAL.fullmatch(token):
+            raise ValueError(f"unterminated or malformed literal {token!r}")
+        lex, sep, dt = token.rpartition('"^^xsd:')
+        if sep:
+            if not _BARE.match(dt):
+                raise ValueError(f"bad datatype xsd:{dt}")
+            token = f'{lex}"^^<{XSD}{dt}>'
+        term = from_n3(token)
+        if not isinstance(term, Literal):
+            raise ValueError(f"not a literal: {token!r}")
+        return term
+    if token.startswith("<") and token.endswith(">") and len(token) > 2:
+        return URIRef(token[1:-1])
+    for prefix, ns in _PREFIXES:
+        if token.startswith(prefix) and _BARE.match(token[len(prefix):]):
+            return URIRef(ns + token[len(prefix):])
+    if _BARE.match(token):
+        return URIRef(kb.ns + token)
+    raise ValueError(f"not a term: {token!r}")
+
+
+def _profile(kb, subject, private=frozenset()) -> set:
+    asserted = kb.engine.asserted
+    return {(subject, p, o) for p, o in kb.graph.predicate_objects(subject)
+            if (subject, p, o) in asserted and p not in private and not isinstance(o, BNode)}
+
+
+def export_delta(kb, peer: str, participants=()) -> bytes:
+    """The delta of what ``peer`` lacks; marks it as sent in ``kb`` (hasTourKnowledge)."""
+    if not _BARE.match(peer):
+        raise KbError(f"peer id {peer!r} must be a bare id ([A-Za-z0-9_.-]+)")
+    p_iri = kb.iri(peer)
+    me = kb.iri(kb.robot_id) if kb.robot_id else None
+    facts = kb.engine.facts
+    lines, marks = [], []
+    users = {kb.iri(u) for u in participants}
+    if me is not None:
+        users |= kb.engine.objects(me, GT.hasParticipant)
+    sent = kb.sent.setdefault(peer, {})
+    pending = []
+    for t in sorted(kb.engine.subjects(RDF.type, GT.GuidedTour), key=str):
+        if (t, GT.hasTourGuide, p_iri) in facts:
+            continue
+        people = kb.engine.objects(t, GT.hasTourParticipant)
+        known = (p_iri, GT.hasTourKnowledge, t) in facts
+        if known:      # re-send a known tour only for participants it gained since
+            if t not in sent:
+                continue
+            people = {u for u in people if (t, GT.hasTourParticipant, u) not in sent[t]}
+            if not people:
+                continue
+        if kb._obj(t, GT.hasContent) is None or kb._obj(t, GT.hasTourGuide) is None:
+            log.warning("tour %s lacks content or guide: not exported", t)
+            continue
+        stamp = kb._obj(t, GT.timestamp)
+        people = sorted(people, key=str)
+        users.update(people)
+        pending.append((t, {(t, GT.hasTourParticipant, u) for u in people}))
+        fields = ["T", _encode(kb, t), _encode(kb, kb._obj(t, GT.hasContent)),
+                  _encode(kb, kb._obj(t, GT.hasTourGuide)),
+                  str(stamp) if stamp is not None else "-"] + [_encode(kb, u) for u in people]
+        lines.append(" ".join(fields))
+        if not known:
+            marks.append((p_iri, GT.hasTourKnowledge, t))
+    subjects = [(me, _ROBOT_PRIVATE)] if me is not None else []
+    subjects += [(u, frozenset()) for u in sorted(users, key=str) if u != p_iri]
+    for subject, private in subjects:
+        if subject not in sent and (p_iri, GT.hasProfileKnowledge, subject) in facts:
+            continue
+        new = _profile(kb, subject, private) - sent.get(subject, set())
+        for s, p, o in sorted(new, key=lambda t: (str(t[1]), str(t[2]))):
+            pred = "a" if p == RDF.type else _encode(kb, p)
+            lines.append(f"F {_encode(kb, s)} {pred} {_encode(kb, o)}")
+        if new:
+            pending.append((subject, new))
+            if subject != me:
+                marks.append((p_iri, GT.hasProfileKnowledge, subject))
+    if not lines:
+        return b""
+    kb.add(marks)
+    for subject, new in pending:
+        sent.setdefault(subject, set()).update(new)
+    header = f"{MAGIC} {kb.robot_id or '-'} {peer}"
+    return ("\n".join([header] + lines) + "\n").encode("utf-8")
+
+
+def _parse(kb, data: bytes):
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DeltaError(f"delta is not UTF-8 (byte {exc.start})", line=None) from exc
+    rows = text.splitlines()
+    head = rows[0].split() if rows else []
+    if len(head) != 3 or head[0] != MAGIC:
+        raise DeltaError(f"delta line 1: expected '{MAGIC} <sender> <peer>', got {rows[0]!r}"
+                         if rows else "delta line 1: empty", line=1)
+    sender, peer = head[1], head[2]
+    tours, facts = [], []
+    for n, row in enumerate(rows[1:], start=2):
+        if not row.strip():
+            continue
+        tokens = _TOKEN.findall(row)
+        try:
+            if tokens[0] == "T" and len(tokens) >= 5:
+                t, c, g = (_decode(kb, x) for x in tokens[1:4])
+                stamp = tokens[4]
+                if stamp != "-":
+                    datetime.fromisoformat(stamp)
+                people = [_decode(kb, x) for x in tokens[5:]]
+                terms = [t, c, g] + people
+                if not all(isinstance(x, URIRef) and not is_schema(x) for x in terms):
+                    raise ValueError("tour, content, guide and participants must be IRIs")
+                tours.append((t, c, g, stamp, people))
+            elif tokens[0] == "F" and len(tokens) == 4:
+                s = _decode(kb, tokens[1])
+                p = RDF.type if tokens[2] == "a" else _decode(kb, tokens[2])
+                o = _decode(kb, tokens[3])
+                if not isinstance(s, URIRef) or not isinstance(p, URIRef) or o is None:
+                    raise ValueError("subject and predicate must be IRIs")
+                if (p not in _ANNOTATIONS and is_schema(p)) or (p == RDF.type and is_schema(o)):
+                    raise ValueError("schema triples are not allowed in a delta")
+                facts.append((s, p, o))
+            else:
+                raise ValueError("expected 'T tour content guide timestamp participant...' "
+                                 "or 'F subject predicate object'")
+        except (ValueError, TypeError, KeyError, IndexError) as exc:
+            raise DeltaError(f"delta line {n}: {exc}: {row!r}", line=n) from exc
+    return sender, peer, tours, facts
+
+
+def import_delta(kb, data: bytes) -> list[tuple]:
+    """Apply a delta; return the facts new to the closure. DeltaError leaves kb unchanged."""
+    if not data or not data.strip():
+        return []
+    sender, peer, tours, facts = _parse(kb, data)
+    if kb.robot_id and peer != kb.robot_id:
+        raise DeltaError(f"delta line 1: delta is for {peer!r}, this is {kb.robot_id!r}", line=1)
+    me = kb.iri(kb.robot_id) if kb.robot_id else None
+    s_iri = kb.iri(sender) if sender != "-" else None
+    triples = list(facts)
+    for t, c, g, stamp, people in tours:
+        triples += [(t, RDF.type, GT.GuidedTour), (t, GT.hasContent, c),
+                    (t, GT.hasTourGuide, g)]
+        if stamp != "-":
+            triples.append((t, GT.timestamp, Literal(stamp, datatype=XSD.dateTime)))
+        triples += [(t, GT.hasTourParticipant, u) for u in people]
+        triples += [(r, GT.hasTourKnowledge, t) for r in (me, s_iri) if r is not None]
+    users = {s for s, p, o in facts if p == RDF.type and o == GT.User}
+    triples += [(r, GT.hasProfileKnowledge, u) for u in users for r in (me, s_iri)
+                if r is not None and r != u]
+    new = kb.add(triples)
+    if sender != "-":
+        back = kb.sent.setdefault(sender, {})
+        for fact in facts:
+            back.setdefault(fact[0], set()).add(fact)
+        for t, c, g, stamp, people in tours:
+            back.setdefault(t, set()).update((t, GT.hasTourParticipant, u) for u in people)
+    log.debug("imported %d tours and %d profile facts from %s", len(tours), len(facts), sender)
+    return new

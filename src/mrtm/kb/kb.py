@@ -1,0 +1,310 @@
+"""The knowledge base of one robot: an rdflib graph kept closed under the ontology's rules.
+
+The ontology's own OWL RL consequences come compiled and cached (``mrtm.kb.tbox``); every
+update (a tour, a participant, some knowledge) goes through the incremental engine, and the
+graph receives exactly the facts that entered or left the closure. Reads build the plain
+semantic concepts of ``mrtm.semantic``.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Iterable
+from pathlib import Path
+
+from rdflib import BNode, Graph, Literal, URIRef
+from rdflib.namespace import NamespaceManager
+
+from mrtm.kb.delta import export_delta, import_delta
+from mrtm.kb.engine import Engine
+from mrtm.kb.errors import KbError, QueryError
+from mrtm.kb.tbox import compile_ontology, parse_turtle
+from mrtm.kb.vocab import DATA, GT, ONTOLOGY_FILE, RDF, XSD
+from mrtm.semantic.concepts import (DETAILS, INTRODUCTION, Content, GuidedTour, Location,
+                                    Participant, Robot, Topic)
+
+log = logging.getLogger(__name__)
+
+__all__ = ["KnowledgeBase", "PROFILE_FIELDS"]
+
+PROFILE_FIELDS = {"name": GT.name, "age": GT.age, "picture": GT.picture,
+                  "origin": GT.placeOfOrigin, "city": GT.city}
+"""Participant.profile keys and the data properties they are stored in."""
+
+_KINDS = ((GT.Elevator, "elevator"), (GT.Floor, "floor"), (GT.Building, "building"),
+          (GT.Office, "office"))
+
+
+def _check_triple(t) -> tuple:
+    if len(t) != 3:
+        raise KbError(f"not a triple: {t!r}")
+    s, p, o = t
+    if not isinstance(s, (URIRef, BNode)) or not isinstance(p, URIRef) \
+            or not isinstance(o, (URIRef, BNode, Literal)):
+        shown = " ".join(x.n3() if hasattr(x, "n3") else repr(x) for x in (s, p, o))
+        raise KbError(f"malformed triple {shown} : subject must be an IRI or "
+                      f"blank node, predicate an IRI, object an RDF term")
+    return (s, p, o)
+
+
+class KnowledgeBase:
+    """Ontology + data + inferred facts of one robot (``robot`` is its id, optional).
+
+    ``graph`` holds everything (for SPARQL); ``engine`` holds the same facts indexed.
+    ``last_update_ms`` is the time the last update spent in the engine and the graph.
+    """
+
+    def __init__(self, ontology: str | Path | Iterable[str | Path] | None = None,
+                 robot: str | None = None, data_namespace: str = str(DATA),
+                 use_cache: bool = True):
+        if ontology is None:
+            ontology = [ONTOLOGY_FILE]
+        elif isinstance(ontology, (str, Path)):
+            ontology = [ontology]
+        started = time.perf_counter()
+        self.ontology_files = [Path(p) for p in ontology]
+        self.compiled = compile_ontology(self.ontology_files, use_cache=use_cache)
+        self.ns = data_namespace
+        self.robot_id = robot
+        self.engine = Engine(self.compiled.rules)
+        new = self.engine.load_base(self.compiled.closure, self.compiled.individuals)
+        self.graph = Graph()
+        nm = NamespaceManager(self.graph, bind_namespaces="core")
+        nm.bind("gt", GT)
+        nm.bind("", URIRef(self.ns))
+        self.graph.namespace_manager = nm
+        self.graph.addN((s, p, o, self.graph) for s, p, o in self.compiled.closure)
+        self.graph.addN((s, p, o, self.graph) for s, p, o in new)
+        self.sent: dict[str, dict[URIRef, set]] = {}   # peer -> user -> profile triples sent
+        self.last_update_ms = (time.perf_counter() - started) * 1000.0
+        log.debug("knowledge base ready in %.1f ms (ontology from cache: %s)",
+                  self.last_update_ms, self.compiled.from_cache)
+
+    # -- ids ------------------------------------------------------------------
+    def iri(self, ident: str) -> URIRef:
+        """The IRI of an id: full IRIs stay, other ids are in the data namespace."""
+        if isinstance(ident, URIRef) or "://" in ident or ident.startswith("urn:"):
+            return URIRef(ident)
+        return URIRef(self.ns + ident)
+
+    def topic_iri(self, name: str) -> URIRef:
+        """A topic's IRI: the ontology's subject of that name if there is one."""
+        if (GT[name], RDF.type, GT.Subject) in self.engine.facts:
+            return GT[name]
+        return self.iri(name)
+
+    def id_of(self, term) -> str:
+        """The id of a term: its local name in the data or ontology namespace, else itself."""
+        text = str(term)
+        for ns in (self.ns, str(GT)):
+            if text.startswith(ns):
+                return text[len(ns):]
+        return text
+
+    # -- updates --------------------------------------------------------------
+    def add(self, triples: Iterable[tuple]) -> list[tuple]:
+        """Assert triples; return the facts new to the closure. KbError leaves it unchanged."""
+        checked = [_check_triple(t) for t in triples]
+        started = time.perf_counter()
+        new = self.engine.insert(checked)
+        self.graph.addN((s, p, o, self.graph) for s, p, o in new)
+        self.last_update_ms = (time.perf_counter() - started) * 1000.0
+        return new
+
+    def remove(self, triples: Iterable[tuple]) -> list[tuple]:
+        """Retract asserted triples; return the facts that left the closure."""
+        checked = [_check_triple(t) for t in triples]
+        started = time.perf_counter()
+        gone = self.engine.delete(checked)
+        for t in gone:
+            self.graph.remove(t)
+        self.last_update_ms = (time.perf_counter() - started) * 1000.0
+        return gone
+
+    def add_graph(self, graph: Graph) -> list[tuple]:
+        """Assert every triple of ``graph``."""
+        return self.add(graph)
+
+    def load(self, path: str | Path) -> list[tuple]:
+        """Assert the triples of a Turtle file; KbSyntaxError names the line."""
+        return self.add(parse_turtle(path))
+
+    def load_turtle(self, text: str | bytes, name: str = "<string>") -> list[tuple]:
+        """Assert the triples of Turtle text; KbSyntaxError names the line."""
+        return self.add(parse_turtle(None, data=text, name=name))
+
+    def query(self, sparql: str) -> list[tuple]:
+        """Answer a SPARQL SELECT over the closed graph: rows of RDF terms (or None)."""
+        try:
+            result = self.graph.query(sparql, initNs={"gt": GT, "": URIRef(self.ns)})
+        except Exception as exc:  # rdflib raises pyparsing and assorted errors for bad queries
+            raise QueryError(f"cannot answer the query: {exc}") from exc
+        if result.type != "SELECT":
+            raise QueryError(f"only SELECT queries are answered, not {result.type}")
+        return [tuple(row) for row in result]
+
+    # -- semantic concepts ----------------------------------------------------
+    def _obj(self, s, p):
+        values = sorted(self.engine.objects(s, p), key=str)
+        return values[0] if values else None
+
+    def _ids(self, s, p) -> list[str]:
+        return sorted(self.id_of(o) for o in self.engine.objects(s, p))
+
+    def _instances(self, cls) -> list:
+        return sorted((s for s in self.engine.subjects(RDF.type, cls)
+                       if isinstance(s, URIRef)), key=str)
+
+    def _is(self, s, cls) -> bool:
+        return (s, RDF.type, cls) in self.engine.facts
+
+    def location(self, term) -> Location:
+        """The Location of an IRI (floor from floorNumber or its floor's number)."""
+        floor = self._obj(term, GT.floorNumber)
+        if floor is None:
+            f = self._obj(term, GT.onFloor)
+            floor = self._obj(f, GT.floorNumber) if f is not None else None
+        kind = next((k for cls, k in _KINDS if self._is(term, cls)), "office")
+        x, y = self._obj(term, GT.x), self._obj(term, GT.y)
+        return Location(self.id_of(term), int(floor.toPython()) if floor is not None else 0,
+                        float(x.toPython()) if x is not None else 0.0,
+                        float(y.toPython()) if y is not None else 0.0, kind)
+
+    def locations(self) -> list[Location]:
+        """Every Location, sorted by id."""
+        return [self.location(t) for t in self._instances(GT.Location)]
+
+    def topics(self) -> list[Topic]:
+        """Every Subject, sorted by name."""
+        return sorted((Topic(self.id_of(t)) for t in self._instances(GT.Subject)),
+                      key=lambda t: t.name)
+
+    def content(self, term) -> Content:
+        """The Content of an IRI."""
+        meta = self.engine.objects(term, GT.hasMetadata)
+        topics = sorted(self.id_of(m) for m in meta if self._is(m, GT.Subject))
+        levels = sorted(self.id_of(m) for m in meta if self._is(m, GT.LevelOfDetail))
+        if levels and levels[0] in (INTRODUCTION, DETAILS):
+            level = levels[0]
+        else:
+            level = DETAILS if self.engine.subjects(GT.hasDetails, term) else INTRODUCTION
+        loc = self._obj(term, GT.onLocation)
+        info = self._obj(term, GT.tourInformation)
+        return Content(self.id_of(term), topics[0] if topics else "", level,
+                       self.id_of(loc) if loc is not None else "",
+                       str(info) if info is not None else "",
+                       tuple(self._ids(term, GT.hasDetails)))
+
+    def contents(self) -> list[Content]:
+        """Every Content, sorted by id."""
+        return [self.content(t) for t in self._instances(GT.Content)]
+
+    def participant(self, ident: str) -> Participant:
+        """The Participant (a User) of that id, with interests, knowledge and profile."""
+        u = self.iri(ident)
+        profile = {}
+        for key, prop in PROFILE_FIELDS.items():
+            value = self._obj(u, prop)
+            if value is not None:
+                profile[key] = str(value)
+        return Participant(self.id_of(u), frozenset(self._ids(u, GT.hasInterest)),
+                           frozenset(self._ids(u, GT.hasKnowledge)), profile)
+
+    def participants(self, robot: str | None = None) -> list[Participant]:
+        """The participants of ``robot``'s group (hasParticipant), or every User."""
+        if robot is None:
+            users = self._instances(GT.User)
+        else:
+            users = sorted(self.engine.objects(self.iri(robot), GT.hasParticipant), key=str)
+        return [self.participant(self.id_of(u)) for u in users]
+
+    def robot(self, ident: str) -> Robot:
+        """The Robot of that id; KbError if no MobileRobot has it."""
+        r = self.iri(ident)
+        if not self._is(r, GT.MobileRobot):
+            raise KbError(f"no MobileRobot {ident!r} in the knowledge base")
+        loc = self._obj(r, GT.atLocation)
+        return Robot(self.id_of(r), "receptionist" if self._is(r, GT.Receptionist) else "companion",
+                     frozenset(self._ids(r, GT.hasInterest)),
+                     self.id_of(loc) if loc is not None else None,
+                     tuple(self._ids(r, GT.hasParticipant)))
+
+    def robots(self) -> list[Robot]:
+        """Every MobileRobot, sorted by id."""
+        return [self.robot(self.id_of(r)) for r in self._instances(GT.MobileRobot)]
+
+    def tour(self, term) -> GuidedTour:
+        """The GuidedTour of an IRI."""
+        content, guide, stamp = (self._obj(term, p) for p in
+                                 (GT.hasContent, GT.hasTourGuide, GT.timestamp))
+        return GuidedTour(self.id_of(term), self.id_of(content) if content is not None else "",
+                          self.id_of(guide) if guide is not None else "",
+                          tuple(self._ids(term, GT.hasTourParticipant)),
+                          str(stamp) if stamp is not None else "")
+
+    def tours(self, robot: str | None = None) -> list[GuidedTour]:
+        """Tours given by ``robot`` (or all), sorted by timestamp then id."""
+        if robot is None:
+            terms = self._instances(GT.GuidedTour)
+        else:
+            terms = self.engine.subjects(GT.hasTourGuide, self.iri(robot))
+        return sorted((self.tour(t) for t in terms), key=lambda t: (t.timestamp, t.id))
+
+    def knowledge(self, participant: str) -> frozenset[str]:
+        """Content ids the participant knows (hasKnowledge, inferred included)."""
+        return frozenset(self._ids(self.iri(participant), GT.hasKnowledge))
+
+    # -- recording ------------------------------------------------------------
+    def record_tour(self, tour: GuidedTour) -> list[tuple]:
+        """Record a tour given by ``tour.guide``: the guide's activity, the content, the
+        timestamp, the participants and the guide's own tour knowledge."""
+        if not tour.content or not tour.guide:
+            raise KbError(f"tour {tour.id!r}: content and guide are required")
+        t, r = self.iri(tour.id), self.iri(tour.guide)
+        triples = [(t, RDF.type, GT.GuidedTour), (t, GT.hasContent, self.iri(tour.content)),
+                   (r, GT.hasActivity, t), (r, GT.hasTourKnowledge, t)]
+        if tour.timestamp:
+            triples.append((t, GT.timestamp, Literal(tour.timestamp, datatype=XSD.dateTime)))
+        triples += [(t, GT.hasTourParticipant, self.iri(p)) for p in tour.participants]
+        return self.add(triples)
+
+    def profile_triples(self, participant: Participant) -> list[tuple]:
+        """The triples stating a participant: User, interests, own knowledge, profile."""
+        u = self.iri(participant.id)
+        triples = [(u, RDF.type, GT.User)]
+        triples += [(u, GT.hasInterest, self.topic_iri(i)) for i in sorted(participant.interests)]
+        triples += [(u, GT.hasKnowledge, self.iri(c)) for c in sorted(participant.knowledge)]
+        for key, value in sorted(participant.profile.items()):
+            if key not in PROFILE_FIELDS:
+                raise KbError(f"participant {participant.id!r}: unknown profile field {key!r} "
+                              f"(known: {', '.join(PROFILE_FIELDS)})")
+            dt = XSD.integer if key == "age" else XSD.anyURI if key == "picture" else None
+            triples.append((u, PROFILE_FIELDS[key], Literal(value, datatype=dt)))
+        return triples
+
+    def add_participant(self, robot: str, participant: Participant | str) -> list[tuple]:
+        """Put a participant in ``robot``'s group (with its profile when one is given)."""
+        if isinstance(participant, Participant):
+            triples = self.profile_triples(participant)
+            ident = participant.id
+        else:
+            triples, ident = [(self.iri(participant), RDF.type, GT.User)], participant
+        triples.append((self.iri(robot), GT.hasParticipant, self.iri(ident)))
+        return self.add(triples)
+
+    def remove_participant(self, robot: str, participant: str) -> list[tuple]:
+        """Take a participant out of ``robot``'s group."""
+        return self.remove([(self.iri(robot), GT.hasParticipant, self.iri(participant))])
+
+    def add_knowledge(self, participant: str, content: str) -> list[tuple]:
+        """State that a participant knows a content item."""
+        return self.add([(self.iri(participant), GT.hasKnowledge, self.iri(content))])
+
+    # -- deltas ---------------------------------------------------------------
+    def export_delta(self, peer: str, participants: Iterable[str] = ()) -> bytes:
+        """What ``peer`` lacks, as a compact delta (see ``mrtm.kb.delta``)."""
+        return export_delta(self, peer, participants)
+
+    def import_delta(self, data: bytes) -> list[tuple]:
+        """Apply a delta from a peer; DeltaError names the line and leaves the KB unchanged."""
+        return import_delta(self, data)

@@ -1,0 +1,122 @@
+"""Inference on the paper's example; rules read from the file; incremental retraction."""
+from __future__ import annotations
+
+import shutil
+
+import pytest
+from rdflib import Graph, Literal
+
+from mrtm.kb import EXAMPLE_FILE, GT, ONTOLOGY_FILE, KnowledgeBase, RuleError
+from mrtm.kb import oracle
+from mrtm.kb.tbox import full_owlrl_closure
+from mrtm.kb.vocab import DATA, RDF
+from mrtm.semantic import GuidedTour
+
+TOUR, COBOT, ANNA, CARLOS, LAB = (DATA.Robotics_tour, DATA.Cobot_1, DATA.Anna, DATA.Carlos,
+                                 DATA.Robotics_lab)
+
+
+def test_paper_example_infers_guide_participants_and_knowledge(example_kb):
+    facts, asserted = example_kb.engine.facts, example_kb.engine.asserted
+    assert (TOUR, GT.hasTourGuide, COBOT) in facts          # owl:inverseOf hasActivity
+    assert (TOUR, GT.hasTourGuide, COBOT) not in asserted
+    for user in (ANNA, CARLOS):
+        assert (TOUR, GT.hasTourParticipant, user) in facts    # rule 1
+        assert (user, GT.hasKnowledge, LAB) in facts           # rule 2
+        assert (user, GT.hasKnowledge, LAB) not in asserted
+    assert (COBOT, RDF.type, GT.MobileRobot) in facts          # Companion subClassOf
+    assert example_kb.knowledge("Carlos") == {"Robotics_lab"}
+    rows = example_kb.query("SELECT ?u WHERE { ?u gt:hasKnowledge :Robotics_lab } ORDER BY ?u")
+    assert [r[0] for r in rows] == [ANNA, CARLOS]
+
+
+def test_graph_and_engine_hold_the_same_facts_as_the_sparql_oracle(example_kb):
+    expected = oracle.closure(example_kb.engine.asserted, example_kb.compiled.swrl)
+    assert example_kb.engine.facts == expected
+    assert set(example_kb.graph) == expected
+
+
+def test_knowledge_agrees_with_a_full_owlrl_closure(example_kb):
+    g = Graph()
+    g.parse(ONTOLOGY_FILE)
+    g.parse(EXAMPLE_FILE)
+    rules = [oracle.rule_to_sparql(r) for r in example_kb.compiled.swrl]
+    for _ in range(3):                       # owlrl has no SWRL: alternate it with the rules
+        full_owlrl_closure(g)
+        for r in rules:
+            g.update(r)
+    for p in (GT.hasKnowledge, GT.hasTourParticipant, GT.hasTourGuide):
+        assert set(g.subject_objects(p)) == set(
+            (s, o) for s, pp, o in example_kb.engine.facts if pp == p)
+
+
+RULE = """
+@prefix gt: <http://example.org/mrtm/guided_tour#> .
+@prefix swrl: <http://www.w3.org/2003/11/swrl#> .
+@prefix swrlb: <http://www.w3.org/2003/11/swrlb#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix var: <urn:swrl:var#> .
+gt:AdultVisitor a owl:Class ; rdfs:subClassOf gt:User .
+gt:hasGiven a owl:ObjectProperty .
+var:r a swrl:Variable . var:t a swrl:Variable . var:c a swrl:Variable .
+var:u a swrl:Variable . var:a a swrl:Variable .
+[ a swrl:Imp ; rdfs:label "guideGaveContent" ;
+  swrl:body ( [ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate gt:hasTourGuide ;
+                swrl:argument1 var:t ; swrl:argument2 var:r ]
+              [ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate gt:hasContent ;
+                swrl:argument1 var:t ; swrl:argument2 var:c ] ) ;
+  swrl:head ( [ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate gt:hasGiven ;
+                swrl:argument1 var:r ; swrl:argument2 var:c ] ) ] .
+[ a swrl:Imp ; rdfs:label "adult" ;
+  swrl:body ( [ a swrl:ClassAtom ; swrl:classPredicate gt:User ; swrl:argument1 var:u ]
+              [ a swrl:DatavaluedPropertyAtom ; swrl:propertyPredicate gt:age ;
+                swrl:argument1 var:u ; swrl:argument2 var:a ]
+              [ a swrl:BuiltinAtom ; swrl:builtin swrlb:greaterThan ;
+                swrl:arguments ( var:a 30 ) ] ) ;
+  swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate gt:AdultVisitor ;
+                swrl:argument1 var:u ] ) ] .
+"""
+
+
+def test_a_rule_added_to_the_ontology_works_without_code_change(tmp_path):
+    copy = tmp_path / "guided_tour_plus.ttl"
+    shutil.copy(ONTOLOGY_FILE, copy)
+    with open(copy, "a") as fh:
+        fh.write(RULE)
+    kb = KnowledgeBase(copy)
+    kb.load(EXAMPLE_FILE)
+    assert len(kb.compiled.swrl) == 4
+    assert (COBOT, GT.hasGiven, LAB) in kb.engine.facts
+    assert (ANNA, RDF.type, GT.AdultVisitor) in kb.engine.facts        # 34 > 30
+    assert (CARLOS, RDF.type, GT.AdultVisitor) not in kb.engine.facts  # 27
+    kb.add([(CARLOS, GT.age, Literal(31))])
+    assert (CARLOS, RDF.type, GT.AdultVisitor) in kb.engine.facts
+    assert kb.engine.facts == oracle.closure(kb.engine.asserted, kb.compiled.swrl)
+
+
+def test_a_rule_with_an_unbound_head_variable_is_refused(tmp_path):
+    bad = RULE.replace("swrl:argument1 var:r ; swrl:argument2 var:c ] ) ] .",
+                       "swrl:argument1 var:zz ; swrl:argument2 var:c ] ) ] .")
+    copy = tmp_path / "bad_rule.ttl"
+    copy.write_text(ONTOLOGY_FILE.read_text() + bad)
+    with pytest.raises(RuleError, match="guideGaveContent.*zz"):
+        KnowledgeBase(copy)
+
+
+def test_new_tour_and_participant_changes_update_only_what_they_reach(example_kb):
+    kb = example_kb
+    kb.add_participant("Cobot_1", "Dana")
+    assert (TOUR, GT.hasTourParticipant, DATA.Dana) in kb.engine.facts   # rule 1, as written
+    assert kb.knowledge("Dana") == {"Robotics_lab"}
+    new = kb.record_tour(GuidedTour("T2", "Robotics_projects", "Cobot_1", ("Anna",),
+                                    "2011-12-18T07:40:00"))
+    assert (DATA.T2, GT.hasTourGuide, COBOT) in new
+    assert kb.knowledge("Anna") == {"Robotics_lab", "Robotics_projects"}
+    assert kb.knowledge("Carlos") == {"Robotics_lab", "Robotics_projects"}   # in the group
+    gone = kb.remove_participant("Cobot_1", "Carlos")
+    assert (CARLOS, GT.hasKnowledge, LAB) in gone
+    assert kb.knowledge("Carlos") == frozenset()
+    assert kb.knowledge("Anna") == {"Robotics_lab", "Robotics_projects"}   # stated on T2
+    assert (CARLOS, GT.hasKnowledge, LAB) not in set(kb.graph)
+    assert kb.engine.facts == oracle.closure(kb.engine.asserted, kb.compiled.swrl)
