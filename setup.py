@@ -21,5 +21,9 @@ setup(**generate_distutils_setup(
         "mrtm-kb = mrtm.kb.cli:main",
         "mrtm-plan = mrtm.planner.cli:main",
         "mrtm-bench = mrtm.bench:main",
+        "mrtm-lcm = mrtm.lcmbus.lcm_mrtm:main",
+        "mrtm-lcm-speech = mrtm.lcmbus.speech_agent:main",
+        "mrtm-receptionist = mrtm.lcmbus.receptionist:main",
+        "mrtm-team = mrtm.lcmbus.team_cli:main",
     ]},
 ))

@@ -4,4 +4,4 @@ offices:
   Brian Coltrane: Office-7412
   Reid Simmons: Office-3001
   Anna Hristoskova: Office-7001
-  Carlos Aguero: Office-5105
+  Carlos Aguero: Office-5005

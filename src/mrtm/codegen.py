@@ -22,7 +22,8 @@ def srv_text(m: Method) -> str:
     """The ROS service definition of one catalogue method."""
     lines = [f"# {m.qualname}: {m.doc}", f"# {_HEADER}"]
     lines += [f"{FIELD_TYPES[f.type][0]} {f.name}" for f in m.args]
-    lines += ["---", "bool success", "string error"]
+    lines += ["---", "bool success", "int8 code       # 0 when success, else the mrtm error code",
+              "string error"]
     lines += [f"{FIELD_TYPES[f.type][0]} {f.name}" for f in m.returns]
     return "\n".join(lines) + "\n"
 

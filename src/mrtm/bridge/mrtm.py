@@ -24,6 +24,9 @@ from mrtm.lcmbus import codec
 
 __all__ = ["Mrtm", "Provider"]
 
+#: Probes within this many seconds of each other are answered by one announce.
+PROBE_ANSWER_SPACING_S = 0.02
+
 log = logging.getLogger(__name__)
 
 
@@ -59,7 +62,8 @@ class Mrtm:
         self._lock = threading.Lock()
         self._wake = threading.Event()
         self._stop = threading.Event()
-        self._last_probe_answer = 0.0
+        self._registry_changed = threading.Event()
+        self._started = float("inf")
         self._thread = threading.Thread(target=self._announcer, daemon=True,
                                         name=f"announce-{self.me}")
         self.on_change: Callable[[], None] | None = None
@@ -67,6 +71,7 @@ class Mrtm:
     # -- life cycle -------------------------------------------------------------------
 
     def start(self) -> "Mrtm":
+        self._started = self.clock.now()
         self.rpc.serve(self._serve)
         self.transport.subscribe(channels.ANNOUNCE, self._on_announce)
         self.transport.subscribe(channels.PROBE, self._on_probe)
@@ -132,6 +137,7 @@ class Mrtm:
             except Exception:  # keep announcing whatever one round did
                 log.exception("announce round")
             self._wake.wait(self.config.announce_period_s)
+            self._stop.wait(PROBE_ANSWER_SPACING_S)   # coalesce probes arriving together
             self._wake.clear()
 
     def _on_announce(self, channel: str, data: bytes) -> None:
@@ -160,12 +166,11 @@ class Mrtm:
         except codec.DecodeError as exc:
             self.counters.drop(exc.reason)
             return
-        now = time.monotonic()
-        if kind == "probe" and probe.robot != self.me and now - self._last_probe_answer > 0.2:
-            self._last_probe_answer = now
-            self._wake.set()
+        if kind == "probe" and probe.robot != self.me:
+            self._wake.set()      # the announcer answers; a burst of probes is one announce
 
     def _changed(self) -> None:
+        self._registry_changed.set()
         if self.on_change is not None:
             self.on_change()
 
@@ -181,7 +186,7 @@ class Mrtm:
         codec.check_args(m, args)
         now = self.clock.now()
         deadline = now + (deadline_s if deadline_s is not None else self.config.deadline(m))
-        plan = self.locator.plan(interface, method, now, args, deadline)
+        plan = self._plan(interface, method, args, deadline)
         refusals = []
         while (robot := plan.next_candidate()) is not None:
             try:
@@ -203,6 +208,20 @@ class Mrtm:
         if refusals and not any(r.endswith("no answer") for r in refusals):
             raise NoProvider(f"no robot available for {m.qualname} ({'; '.join(refusals)})")
         raise plan.error()
+
+    def _plan(self, interface, method, args, deadline):
+        """The locator's plan. A robot that joined less than an announce period ago has
+        not heard everyone yet, so it waits for announces before saying NoProvider."""
+        settle_until = min(self._started + self.config.announce_period_s, deadline)
+        while True:
+            self._registry_changed.clear()
+            try:
+                return self.locator.plan(interface, method, self.clock.now(), args, deadline)
+            except NoProvider:
+                left = settle_until - self.clock.now()
+                if left <= 0:
+                    raise
+                self.clock.wait(self._registry_changed, left)
 
     def _run_local(self, m: catalogue.Method, args: Mapping, deadline: float) -> dict:
         try:

@@ -81,7 +81,7 @@ class RpcEndpoint:
                 self._acks.pop(req.id, None)
 
     def _on_ack(self, channel: str, data: bytes) -> None:
-        ack = self._decode(data, "ack")
+        ack = self._decode(data, "ack", channel)
         if ack is None:
             return
         with self._lock:
@@ -92,7 +92,7 @@ class RpcEndpoint:
         event.set()
 
     def _on_reply(self, channel: str, data: bytes) -> None:
-        reply = self._decode(data, "reply")
+        reply = self._decode(data, "reply", channel)
         if reply is None:
             return
         with self._lock:
@@ -112,7 +112,7 @@ class RpcEndpoint:
 
     def _on_request(self, channel: str, data: bytes) -> None:
         try:
-            kind, value = codec.decode(data)
+            kind, value = codec.decode(data, channel)
         except codec.DecodeError as exc:
             self.counters.drop(exc.reason)
             log.warning("dropped a request on %s: %s", channel, exc)
@@ -178,9 +178,9 @@ class RpcEndpoint:
         self.transport.publish(channels.reply(self.prefix, caller, interface, method),
                                codec.encode_reply(m, reply))
 
-    def _decode(self, data: bytes, want: str):
+    def _decode(self, data: bytes, want: str, channel: str):
         try:
-            kind, value = codec.decode(data)
+            kind, value = codec.decode(data, channel)
         except codec.DecodeError as exc:
             self.counters.drop(exc.reason)
             return None

@@ -201,35 +201,53 @@ def encode_probe(robot: str, utime: int) -> bytes:
 # -- decoding -----------------------------------------------------------------
 
 def _decoders():
+    # LCM hashes field names and types, not struct names: methods with the same fields
+    # (Escort.cancelTask, Navigation.cancelTask) share a fingerprint, so each fingerprint
+    # maps to a list, told apart by the channel's Interface.method.
     table = {}
     for m in catalogue.methods():
         req_cls, rep_cls = _classes(m)
-        table[req_cls._get_packed_fingerprint()] = ("request", m, req_cls)
-        table[rep_cls._get_packed_fingerprint()] = ("reply", m, rep_cls)
+        table.setdefault(req_cls._get_packed_fingerprint(), []).append(("request", m, req_cls))
+        table.setdefault(rep_cls._get_packed_fingerprint(), []).append(("reply", m, rep_cls))
     for kind, cls in (("announce", mrtm_lcm.announce_t), ("probe", mrtm_lcm.probe_t),
                       ("ack", mrtm_lcm.reply_header_t)):
-        table[cls._get_packed_fingerprint()] = (kind, None, cls)
+        table.setdefault(cls._get_packed_fingerprint(), []).append((kind, None, cls))
     return table
 
 
 _DECODERS = _decoders()
 
 
-def decode(data: bytes):
+def _pick(entries, channel: str | None):
+    if len(entries) == 1 or channel is None:
+        return entries[0]
+    suffix = channel.split(".")[-2:]
+    for entry in entries:
+        m = entry[1]
+        if m is not None and suffix == [m.interface, m.name]:
+            return entry
+    return entries[0]
+
+
+def decode(data: bytes, channel: str | None = None):
     """``(kind, value)``: ``("request", (Request, fingerprint))``, ``("reply", Reply)``,
-    ``("ack", Ack)``, ``("announce", Announce | Leaving)``,
-    ``("probe", Probe)``. DecodeError otherwise."""
+    ``("ack", Ack)``, ``("announce", Announce | Leaving)``, ``("probe", Probe)``.
+    ``channel`` tells apart methods whose structs have the same layout; a request also
+    names its method in its header. DecodeError otherwise."""
     if len(data) < 8:
         raise DecodeError("truncated", f"message of {len(data)} bytes has no LCM fingerprint")
-    entry = _DECODERS.get(bytes(data[:8]))
-    if entry is None:
+    entries = _DECODERS.get(bytes(data[:8]))
+    if entries is None:
         raise DecodeError("unknown_type", "not an mrtm message (unknown LCM fingerprint)")
-    kind, m, cls = entry
+    kind, m, cls = _pick(entries, channel)
     try:
         msg = cls.decode(data)
     except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError) as exc:
         raise DecodeError("malformed", f"malformed {cls.__name__}: {exc}") from None
     if kind == "request":
+        if len(entries) > 1 and channel is None:    # same layout: the header says which
+            m = next((e[1] for e in entries
+                      if (e[1].interface, e[1].name) == (msg.header.iface, msg.header.method)), m)
         return kind, _request(m, msg)
     if kind == "reply":
         h = msg.header

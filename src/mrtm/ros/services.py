@@ -11,9 +11,10 @@ import logging
 import rospy
 
 from mrtm.catalogue import FIELD_TYPES, MappingError, Method
+from mrtm.core.errors import ProviderFailed, error_from_code, status_of
 
 __all__ = ["srv_class", "check_srv", "args_from_request", "make_response", "offer",
-           "service_name", "MappingError"]
+           "service_name", "MappingError", "request_from_args", "result_from_response"]
 
 log = logging.getLogger(__name__)
 
@@ -35,7 +36,7 @@ def check_srv(m: Method) -> None:
     """Raise MappingError naming the first field that does not line up."""
     cls = srv_class(m)
     want_req = {f.name: FIELD_TYPES[f.type][0] for f in m.args}
-    want_res = {"success": "bool", "error": "string",
+    want_res = {"success": "bool", "code": "int8", "error": "string",
                 **{f.name: FIELD_TYPES[f.type][0] for f in m.returns}}
     for part, msg_cls, want in (("request", cls._request_class, want_req),
                                 ("response", cls._response_class, want_res)):
@@ -61,11 +62,30 @@ def args_from_request(m: Method, req) -> dict:
     return out
 
 
-def make_response(m: Method, result: dict | None = None, error: str = ""):
-    """A response of ``m``'s srv: the result fields, or success False and the error."""
+def request_from_args(m: Method, args) -> object:
+    """Catalogue arguments -> a request message of ``m``'s srv."""
+    req = srv_class(m)._request_class()
+    for f in m.args:
+        value = args[f.name]
+        setattr(req, f.name, rospy.Time.from_sec(float(value)) if f.type == "time" else value)
+    return req
+
+
+def result_from_response(m: Method, res) -> dict:
+    """A successful response -> the catalogue result; the error it carries otherwise."""
+    if not res.success:
+        raise error_from_code(res.code or ProviderFailed.code, res.error)
+    return {f.name: (getattr(res, f.name).to_sec() if f.type == "time"
+                     else getattr(res, f.name)) for f in m.returns}
+
+
+def make_response(m: Method, result: dict | None = None, error: Exception | None = None):
+    """A response of ``m``'s srv: the result fields, or success False, the error's mrtm
+    code and its text."""
     res = srv_class(m)._response_class()
-    res.success = not error
-    res.error = error
+    res.success = error is None
+    if error is not None:
+        res.code, res.error = status_of(error)
     for f in m.returns:
         if result and f.name in result:
             value = result[f.name]
@@ -88,6 +108,6 @@ def offer(m: Method, name: str, handler) -> "rospy.Service":
             return make_response(m, handler(args_from_request(m, req)))
         except Exception as exc:  # the caller gets the reason; the node stays up
             log.debug("%s failed", m.qualname, exc_info=True)
-            return make_response(m, error=str(exc) or type(exc).__name__)
+            return make_response(m, error=exc)
 
     return rospy.Service(name, srv_class(m), _serve)

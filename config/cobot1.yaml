@@ -1,0 +1,11 @@
+# Bridge config of CoBot 1: a ROS robot; its own behaviours are ROS services.
+robot: cobot1
+kind: companion
+team_bus: udpm://239.255.76.67:7667?ttl=1
+lease_s: 6.0
+announce_period_s: 2.0
+ack_timeout_s: 0.5
+providers:
+  Navigation: {ros: behaviours}   # behaviours/Navigation/goto, .../cancelTask
+  Escort: {ros: behaviours}
+  TourGuide: {ros: behaviours}

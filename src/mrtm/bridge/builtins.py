@@ -1,0 +1,31 @@
+"""Providers that run inside the MRTM process itself (``providers: {X: {builtin: name}}``)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from mrtm.behaviours.directory import Directory
+from mrtm.bridge.config import ConfigError, ProviderConfig
+from mrtm.paths import config_path
+
+__all__ = ["make_builtin", "object_provider"]
+
+
+def object_provider(obj):
+    """A Provider that calls ``obj.<method name>(**args)``."""
+    def provide(m, args, deadline):
+        return getattr(obj, m.name)(**args)
+    return provide
+
+
+def make_builtin(pc: ProviderConfig, source: str):
+    if pc.address == "directory":
+        table = pc.options.get("table", "directory.yaml")
+        path = Path(table) if Path(table).is_absolute() else \
+            (Path(source).parent / table if (Path(source).parent / table).exists()
+             else config_path(str(table)))
+        try:
+            return object_provider(Directory.load(path))
+        except (OSError, ValueError) as exc:
+            raise ConfigError(f"{source}: key 'providers.{pc.interface}.table': {exc}") from None
+    raise ConfigError(f"{source}: key 'providers.{pc.interface}.builtin': unknown "
+                      f"{pc.address!r}")

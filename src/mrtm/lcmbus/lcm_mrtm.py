@@ -1,0 +1,99 @@
+"""The MRTM of a robot without ROS (Tank) or of an agent: an LCM process.
+
+``mrtm-lcm CONFIG.yaml`` joins the team bus; with ``local_bus`` in the config it also
+serves the robot's apps on that bus (target = the robot id) and reaches its ``lcm``
+providers there. Nothing in this process imports ROS.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import sys
+import threading
+import time
+
+from mrtm import catalogue
+from mrtm.bridge.builtins import make_builtin
+from mrtm.bridge.config import ConfigError, load_config
+from mrtm.bridge.mrtm import Mrtm
+from mrtm.bridge.rpc import RpcEndpoint
+from mrtm.core.calls import Reply, Request
+from mrtm.lcmbus.codec import check_lcm
+from mrtm.lcmbus.local import LcmProvider
+from mrtm.lcmbus.transport import LcmTransport
+
+__all__ = ["LcmMrtm", "main"]
+
+log = logging.getLogger(__name__)
+
+#: Time kept back from an app's deadline so that an error reply still reaches it in time.
+REPLY_MARGIN_S = 0.05
+
+
+class LcmMrtm:
+    """The team-bus MRTM plus, when configured, the robot's local LCM bus."""
+
+    def __init__(self, config):
+        for m in catalogue.methods():
+            check_lcm(m)
+        self.config = config
+        self.team = LcmTransport(config.team_bus)
+        self.local = LcmTransport(config.local_bus) if config.local_bus else None
+        self.local_rpc = RpcEndpoint(self.local, config.robot, prefix=config.local_prefix) \
+            if self.local else None
+        providers = {}
+        for iface, pc in config.providers.items():
+            if pc.via == "lcm":
+                providers[iface] = LcmProvider(self.local_rpc, pc.address, config.ack_timeout_s)
+            elif pc.via == "builtin":
+                providers[iface] = make_builtin(pc, config.source)
+            else:
+                raise ConfigError(f"{config.source}: key 'providers.{iface}': an LCM robot "
+                                  "has no ROS; use lcm or builtin")
+        self.mrtm = Mrtm(config, self.team, providers)
+
+    def start(self) -> "LcmMrtm":
+        self.mrtm.start()
+        if self.local_rpc is not None:
+            self.local_rpc.serve(self._serve_app)
+        return self
+
+    def _serve_app(self, req: Request) -> Reply:
+        left = req.deadline - time.time() - REPLY_MARGIN_S
+        result = self.mrtm.call(req.interface, req.method, req.args, deadline_s=max(left, 0.01))
+        return Reply.success(req, self.config.robot, result)
+
+    def stop(self) -> None:
+        self.mrtm.stop()
+        for t in (self.team, self.local):
+            if t is not None:
+                t.close()
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="mrtm-lcm", description=__doc__.splitlines()[0])
+    parser.add_argument("config", help="bridge config YAML")
+    parser.add_argument("-v", "--verbose", action="store_true")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
+                        format="%(asctime)s %(name)s %(levelname)s: %(message)s")
+    try:
+        bridge = LcmMrtm(load_config(args.config)).start()
+    except (ConfigError, catalogue.MappingError, RuntimeError) as exc:
+        print(f"mrtm-lcm: {exc}", file=sys.stderr)
+        return 2
+    done = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: done.set())
+    c = bridge.config
+    print(f"mrtm-lcm {c.robot} ({c.kind}) up: providers {', '.join(sorted(c.providers)) or 'none'}"
+          f"; team bus {c.team_bus}" + (f"; local bus {c.local_bus}" if c.local_bus else ""),
+          flush=True)
+    done.wait()
+    bridge.stop()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

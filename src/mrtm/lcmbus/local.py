@@ -1,0 +1,64 @@
+"""A robot's own LCM bus (Tank's): the app calls its MRTM, the MRTM calls its providers.
+
+Both directions use the team bus's request/reply protocol on the local bus, with the
+config's ``local_prefix`` on every channel.
+"""
+from __future__ import annotations
+
+import time
+from typing import Mapping
+
+from mrtm import catalogue
+from mrtm.bridge.rpc import RpcEndpoint
+from mrtm.core.calls import IdGenerator, Request
+from mrtm.core.errors import NoProvider
+from mrtm.core.locator import resolve_method
+from mrtm.lcmbus import codec
+
+__all__ = ["LocalClient", "LcmProvider", "serve_behaviour"]
+
+
+class LocalClient:
+    """Calls catalogue methods on ``target`` over a local bus, as an app does its MRTM."""
+
+    def __init__(self, endpoint: RpcEndpoint, target: str, ack_timeout: float = 0.5):
+        self.endpoint = endpoint
+        self.target = target
+        self.ack_timeout = ack_timeout
+        self._ids = IdGenerator(endpoint.me)
+
+    def call(self, interface: str, method: str, args: Mapping,
+             deadline_s: float | None = None) -> dict:
+        m = resolve_method(interface, method)
+        codec.check_args(m, args)
+        deadline = time.time() + (deadline_s if deadline_s is not None else m.deadline_s + 1.0)
+        req = Request(self._ids(), self.endpoint.me, self.target, interface, method,
+                      dict(args), deadline)
+        return dict(self.endpoint.call(req, self.ack_timeout).unwrap())
+
+
+class LcmProvider:
+    """An MRTM provider reached over the local bus at LCM target ``target``."""
+
+    def __init__(self, endpoint: RpcEndpoint, target: str, ack_timeout: float = 0.5):
+        self.endpoint = endpoint
+        self.target = target
+        self.ack_timeout = ack_timeout
+        self._ids = IdGenerator(endpoint.me)
+
+    def __call__(self, m: catalogue.Method, args: Mapping, deadline: float) -> dict:
+        req = Request(self._ids(), self.endpoint.me, self.target, m.interface, m.name,
+                      dict(args), deadline)
+        return dict(self.endpoint.call(req, self.ack_timeout).unwrap())
+
+
+def serve_behaviour(endpoint: RpcEndpoint, interface: str, obj) -> None:
+    """Serve ``interface``'s methods on ``endpoint`` by calling ``obj.<method>(**args)``."""
+    from mrtm.core.calls import Reply
+
+    def handle(req: Request):
+        if req.interface != interface:
+            raise NoProvider(f"{endpoint.me} provides {interface}, not {req.interface}")
+        return Reply.success(req, endpoint.me, getattr(obj, req.method)(**req.args) or {})
+
+    endpoint.serve(handle)

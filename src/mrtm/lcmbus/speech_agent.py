@@ -1,0 +1,40 @@
+"""Tank's speech: serves Speech.say on the robot's local LCM bus.
+
+``mrtm-lcm-speech --bus URL --target speech [--wav-dir DIR]``
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import sys
+import threading
+
+from mrtm.behaviours.speech import Speaker
+from mrtm.bridge.rpc import RpcEndpoint
+from mrtm.lcmbus.local import serve_behaviour
+from mrtm.lcmbus.transport import LcmTransport
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="mrtm-lcm-speech", description=__doc__.splitlines()[0])
+    parser.add_argument("--bus", required=True, help="the robot's local LCM URL")
+    parser.add_argument("--target", default="speech", help="LCM target id to serve as")
+    parser.add_argument("--prefix", default="LOCAL_", help="local channel prefix")
+    parser.add_argument("--wav-dir", help="render each message to a WAV file here")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    transport = LcmTransport(args.bus)
+    speaker = Speaker(args.target, args.wav_dir)
+    serve_behaviour(RpcEndpoint(transport, args.target, prefix=args.prefix), "Speech", speaker)
+    done = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: done.set())
+    print(f"speech {args.target} up on {args.bus}", flush=True)
+    done.wait()
+    transport.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

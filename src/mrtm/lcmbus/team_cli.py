@@ -1,0 +1,168 @@
+"""``mrtm-team``: the live team registry, and calls from the shell.
+
+  mrtm-team [--bus URL | --config FILE] [--wait S]     robots, kind, what each provides,
+                                                       available or allocated, lease, position
+  mrtm-team call Interface.method [ARG ...]            call a behaviour wherever it runs;
+                                                       ARG is name=value or positional, times
+                                                       are ISO 8601, 'now' or 'now+30m'
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+import time
+
+from mrtm import catalogue
+from mrtm.bridge import channels
+from mrtm.bridge.config import ConfigError, load_config, parse_config
+from mrtm.bridge.mrtm import Mrtm
+from mrtm.core.errors import MrtmError
+from mrtm.core.locator import resolve_method
+from mrtm.core.registry import Registry
+from mrtm.lcmbus import codec
+from mrtm.lcmbus.transport import LcmTransport
+from mrtm.timewin import from_iso
+
+DEFAULT_BUS = "udpm://239.255.76.67:7667?ttl=1"
+_REL = re.compile(r"now(?:\+(\d+(?:\.\d+)?)([smh]))?$")
+
+
+def parse_value(m, field, text: str):
+    """A command-line value of ``field``; BadArguments-style ValueError names it."""
+    if field.type == "int32":
+        try:
+            return int(text)
+        except ValueError:
+            raise ValueError(f"{m.qualname}: {field.name} must be an integer, not {text!r}") from None
+    if field.type == "bool":
+        if text.lower() not in ("true", "false", "yes", "no", "1", "0"):
+            raise ValueError(f"{m.qualname}: {field.name} must be true or false, not {text!r}")
+        return text.lower() in ("true", "yes", "1")
+    if field.type == "time":
+        rel = _REL.match(text)
+        if rel:
+            n = float(rel.group(1) or 0)
+            return time.time() + n * {"s": 1, "m": 60, "h": 3600, None: 1}[rel.group(2)]
+        return from_iso(text)
+    return text
+
+
+def parse_call_args(m, words: list[str]) -> dict:
+    names = [f.name for f in m.args]
+    fields = {f.name: f for f in m.args}
+    out, positional = {}, []
+    for w in words:
+        name, eq, value = w.partition("=")
+        if eq and name in fields:
+            out[name] = parse_value(m, fields[name], value)
+        else:
+            positional.append(w)
+    free = [n for n in names if n not in out]
+    if len(positional) > len(free):
+        raise ValueError(f"{m.qualname} takes {len(names)} argument(s): {', '.join(names)}")
+    for name, value in zip(free, positional):
+        out[name] = parse_value(m, fields[name], value)
+    missing = [n for n in names if n not in out]
+    if missing:
+        raise ValueError(f"{m.qualname}: missing {', '.join(missing)} "
+                         f"(usage: {m.qualname} {' '.join(names)})")
+    return out
+
+
+def _bus(args) -> str:
+    if args.config:
+        return load_config(args.config).team_bus
+    return args.bus or os.environ.get("MRTM_TEAM_BUS", DEFAULT_BUS)
+
+
+def list_team(bus: str, wait: float, out=sys.stdout) -> int:
+    transport = LcmTransport(bus)
+    registry = Registry(codec.wire_fingerprints())
+
+    def on_announce(channel, data):
+        try:
+            kind, a = codec.decode(data)
+        except codec.DecodeError:
+            return
+        if kind == "announce" and not isinstance(a, codec.Leaving):
+            registry.update(a, time.time())
+
+    transport.subscribe(channels.ANNOUNCE, on_announce)
+    transport.publish(channels.PROBE, codec.encode_probe(f"mrtm-team-{os.getpid()}",
+                                                         int(time.time() * 1e6)))
+    time.sleep(wait)
+    transport.close()
+    rows = registry.entries(time.time())
+    print(f"{'ROBOT':<12} {'KIND':<13} {'STATE':<10} {'LEASE':>6}  {'POSITION':<24} PROVIDES",
+          file=out)
+    for e in rows:
+        a = e.announce
+        pos = f"{a.position.place or '-'} (floor {a.position.floor})" if a.position.place else "-"
+        state = "available" if a.available else "allocated"
+        line = (f"{a.robot_id:<12} {a.kind:<13} {state:<10} {e.lease_left(time.time()):5.1f}s"
+                f"  {pos:<24} {', '.join(sorted(a.provides)) or '-'}")
+        if e.mismatches:
+            line += f"   DRIFT, not called: {', '.join(e.mismatches)}"
+        print(line, file=out)
+    if not rows:
+        print(f"(no robot answered on {bus} within {wait:g} s)", file=out)
+    return 0
+
+
+def call(bus: str, qualname: str, words: list[str], wait: float, deadline: float | None) -> int:
+    iface, _, meth = qualname.partition(".")
+    try:
+        m = resolve_method(iface, meth)
+        call_args = parse_call_args(m, words)
+    except (MrtmError, ValueError) as exc:
+        print(f"mrtm-team: {exc}", file=sys.stderr)
+        return 2
+    me = f"cli-{os.getpid()}"
+    config = parse_config({"robot": me, "kind": "agent", "team_bus": bus, "lease_s": 4.0,
+                           "announce_period_s": 2.0}, "mrtm-team")
+    transport = LcmTransport(bus)
+    mrtm = Mrtm(config, transport, {}).start()
+    try:
+        mrtm.wait_for(iface, wait)
+        result = mrtm.call(iface, meth, call_args, deadline_s=deadline)
+    except MrtmError as exc:
+        print(f"mrtm-team: {qualname} failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        mrtm.stop()
+        transport.close()
+    for f in m.returns:
+        print(f"{f.name}: {result.get(f.name)}")
+    if not m.returns:
+        print("ok")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="mrtm-team", description=__doc__.splitlines()[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter,
+                                     epilog=__doc__)
+    parser.add_argument("--bus", help=f"team-bus URL (default $MRTM_TEAM_BUS or {DEFAULT_BUS})")
+    parser.add_argument("--config", help="take the team-bus URL from this bridge config")
+    parser.add_argument("--wait", type=float, default=1.0, help="seconds to listen (1)")
+    parser.add_argument("--deadline", type=float, help="seconds a call may take")
+    parser.add_argument("command", nargs="?", choices=["list", "call"], default="list")
+    parser.add_argument("method", nargs="?", help="Interface.method, for call")
+    parser.add_argument("args", nargs="*", help="arguments, for call")
+    args = parser.parse_args(argv)
+    try:
+        bus = _bus(args)
+    except ConfigError as exc:
+        print(f"mrtm-team: {exc}", file=sys.stderr)
+        return 2
+    if args.command == "call":
+        if not args.method:
+            parser.error("call needs Interface.method")
+        return call(bus, args.method, args.args, max(args.wait, 2.0), args.deadline)
+    return list_team(bus, args.wait)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,44 @@
+"""A CoBot's own behaviour nodes as MRTM providers: ROS service calls with a deadline."""
+from __future__ import annotations
+
+import time
+from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import TimeoutError as FutureTimeout
+
+import rospy
+
+from mrtm.core.errors import ProviderFailed, Timeout
+from mrtm.ros.services import request_from_args, result_from_response, service_name, srv_class
+
+__all__ = ["RosServiceProvider"]
+
+
+class RosServiceProvider:
+    """Calls ``<prefix>/<Interface>/<method>`` in the node's namespace. A call that has
+    not answered by the deadline is a ``Timeout`` (rospy has no call timeout, so the
+    call runs on a worker and the caller stops waiting)."""
+
+    def __init__(self, prefix: str, pool: ThreadPoolExecutor):
+        self.prefix = prefix
+        self._pool = pool
+        self._proxies = {}
+
+    def _proxy(self, m):
+        proxy = self._proxies.get(m.qualname)
+        if proxy is None:
+            proxy = rospy.ServiceProxy(service_name(self.prefix, m), srv_class(m),
+                                       persistent=False)
+            self._proxies[m.qualname] = proxy
+        return proxy
+
+    def __call__(self, m, args, deadline: float) -> dict:
+        req = request_from_args(m, args)
+        name = rospy.resolve_name(service_name(self.prefix, m))
+        future = self._pool.submit(self._proxy(m).call, req)
+        try:
+            res = future.result(timeout=max(0.0, deadline - time.time()))
+        except FutureTimeout:
+            raise Timeout(f"{name} did not answer before the deadline") from None
+        except rospy.ServiceException as exc:
+            raise ProviderFailed(f"{name}: {exc}") from None
+        return result_from_response(m, res)

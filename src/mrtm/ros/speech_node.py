@@ -1,0 +1,22 @@
+"""ROS node serving Speech.say: logs the message, speaks it to WAV files with espeak-ng.
+
+ROS interface:
+  service  behaviours/Speech/say   (mrtm/SpeechSay)
+  param    ~wav_dir   folder for the WAV files (default: none, log only)
+"""
+from __future__ import annotations
+
+import rospy
+
+from mrtm.behaviours.speech import Speaker
+from mrtm.catalogue import method
+from mrtm.ros.services import offer, service_name
+
+
+def main(argv=None) -> None:
+    rospy.init_node("speech")
+    robot = rospy.get_namespace().strip("/").split("/")[-1] or "robot"
+    speaker = Speaker(robot, rospy.get_param("~wav_dir", "") or None)
+    m = method("Speech", "say")
+    offer(m, service_name("behaviours", m), lambda args: speaker.say(**args))
+    rospy.spin()

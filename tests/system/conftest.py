@@ -1,0 +1,105 @@
+"""A deployment on one machine: CoBots (ROS nodes), Tank (LCM processes), a directory
+agent, on an isolated team bus; every part a real process."""
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+import yaml
+
+from mrtm.testing import Roscore, unique_lcm_url
+from mrtm.testing.team import TeamWatcher
+
+ROOT = Path(__file__).resolve().parents[2]
+VENV_BIN = ROOT / ".venv" / "bin"
+#: Short leases keep the failure tests quick; the shipped configs use 6 s.
+TEST_TIMING = {"lease_s": 3.0, "announce_period_s": 1.0, "ack_timeout_s": 0.5}
+
+
+class Deployment:
+    def __init__(self, tmp_path, roscore, nodes, processes, team_bus):
+        self.tmp = tmp_path
+        self.roscore = roscore
+        self.nodes = nodes
+        self.processes = processes
+        self.team_bus = team_bus
+        self.tank_bus = unique_lcm_url()
+        self.watcher = TeamWatcher(team_bus)
+        self.cores = []
+        self.speech = None
+
+    def config(self, name: str, robot: str | None = None, **override) -> Path:
+        data = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+        data.update(TEST_TIMING, team_bus=self.team_bus)
+        if "local_bus" in data:
+            data["local_bus"] = self.tank_bus
+        if robot:
+            data["robot"] = robot
+        data.update(override)
+        if "providers" in data:
+            for spec in data["providers"].values():
+                if "table" in spec:
+                    spec["table"] = str(ROOT / "config" / spec["table"])
+        path = self.tmp / f"{data['robot']}.yaml"
+        path.write_text(yaml.safe_dump(data))
+        return path
+
+    def own_roscore(self) -> Roscore:
+        core = Roscore(self.tmp / f"roscore{len(self.cores)}").start()
+        self.cores.append(core)
+        return core
+
+    def cobot(self, robot: str, core: Roscore | None = None, **params):
+        core = core or self.roscore
+        ns = f"/{robot}"
+        args = [f"_{k}:={v}" for k, v in params.items()]
+        beh = self.nodes.start(core, "behaviours", *args, namespace=ns,
+                               services=["behaviours/Escort/escort"])
+        mrtm = self.nodes.start(core, "cobot_mrtm", str(self.config("cobot1", robot)),
+                                namespace=ns, services=["mrtm/Escort/escort"])
+        return beh, mrtm
+
+    def tank(self):
+        self.speech = self.processes.start(
+            [VENV_BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", "TANK_"],
+            ready="speech speech up", name="tank-speech")
+        return self.processes.start(
+            [self.processes.python, ROOT / "tests/helpers/no_ros.py", "mrtm.lcmbus.lcm_mrtm",
+             self.config("tank")], ready="mrtm-lcm tank", name="tank-mrtm")
+
+    def directory(self):
+        return self.processes.start([VENV_BIN / "mrtm-lcm", self.config("directory_agent")],
+                                    ready="mrtm-lcm directory", name="directory")
+
+    def receptionist(self, visitors: list[dict], timeout: float = 60.0) -> list[dict]:
+        script = self.tmp / "visitors.yaml"
+        script.write_text(yaml.safe_dump({"visitors": visitors}))
+        run = subprocess.run([self.processes.python, ROOT / "tests/helpers/no_ros.py",
+                              "mrtm.lcmbus.receptionist", self.config("tank"), "--script",
+                              script], capture_output=True, text=True, timeout=timeout)
+        assert run.returncode == 0, run.stdout + run.stderr
+        self.transcript = run.stdout
+        return [json.loads(line.split(":", 1)[1]) for line in run.stdout.splitlines()
+                if line.startswith("OUTCOME:")]
+
+    def state(self, robot: str, core: Roscore | None = None) -> dict:
+        """The robot's latched behaviours/state, as rostopic prints it."""
+        core = core or self.roscore
+        run = subprocess.run(["rostopic", "echo", "-n", "1", f"/{robot}/behaviours/state"],
+                             env=core.env, capture_output=True, text=True, timeout=30)
+        assert run.returncode == 0, run.stderr
+        return yaml.safe_load(run.stdout.split("\n---")[0])
+
+    def close(self):
+        self.watcher.close()
+        for core in self.cores:
+            core.stop()
+
+
+@pytest.fixture
+def deployment(tmp_path, roscore, nodes, processes, lcm_url):
+    d = Deployment(tmp_path, roscore, nodes, processes, lcm_url)
+    yield d
+    d.close()
