@@ -7,18 +7,13 @@ import time
 import lcm
 import pytest
 
-from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.errors import NoProvider
 from mrtm.lcmbus import codec
-from mrtm.lcmbus.local import LocalClient
-from mrtm.lcmbus.transport import LcmTransport
 
 VENV_BIN = Path(__file__).resolve().parents[2] / ".venv" / "bin"
 
 
-def _tank_client(d):
-    transport = LcmTransport(d.tank_bus)
-    return transport, LocalClient(RpcEndpoint(transport, "test-app", prefix="TANK_"), "tank")
+from tests_support import tank_client as _tank_client
 
 
 def test_case_1_escort_declined_then_accepted(deployment, processes):

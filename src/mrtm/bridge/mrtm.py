@@ -26,6 +26,8 @@ __all__ = ["Mrtm", "Provider"]
 
 #: Probes within this many seconds of each other are answered by one announce.
 PROBE_ANSWER_SPACING_S = 0.02
+#: How long after start-up the answers to this robot's probe are waited for.
+PROBE_SETTLE_S = 0.25
 
 log = logging.getLogger(__name__)
 
@@ -210,8 +212,12 @@ class Mrtm:
         raise plan.error()
 
     def _plan(self, interface, method, args, deadline):
-        """The locator's plan. A robot that joined less than an announce period ago has
-        not heard everyone yet, so it waits for announces before saying NoProvider."""
+        """The locator's plan. A robot that has just joined has not heard everyone yet: it
+        gives the answers to its start-up probe PROBE_SETTLE_S to arrive, and waits up to
+        an announce period for a provider before saying NoProvider."""
+        probe_settled = min(self._started + PROBE_SETTLE_S, deadline)
+        if self.clock.now() < probe_settled:
+            self._stop.wait(probe_settled - self.clock.now())
         settle_until = min(self._started + self.config.announce_period_s, deadline)
         while True:
             self._registry_changed.clear()
