@@ -18,10 +18,11 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
 
-.PHONY: help setup test check-generated clean
+.PHONY: help setup test bench check-generated clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
+	@echo "make bench   run the benchmarks, write results/bench.json"
 	@echo "make clean   remove build/ and .venv/"
 
 setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm
@@ -69,6 +70,10 @@ $(STAMP)/lcm: $(STAMP)/venv $(LCM_FILES)
 # The whole suite, in a private network namespace with multicast on loopback.
 test: setup
 	launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
+
+# Benchmarks (bridge latency/throughput/memory/bandwidth, reasoning, exchange bytes).
+bench: setup
+	launch_scripts/isolated $(PY) -m mrtm.bench --out results/bench.json $(BENCH_ARGS)
 
 clean:
 	rm -rf build $(VENV)

@@ -24,6 +24,8 @@ from mrtm.lcmbus import codec
 
 __all__ = ["RpcEndpoint", "NotAccepted"]
 
+REPLY_TTL_S = 1.0
+
 log = logging.getLogger(__name__)
 
 
@@ -44,7 +46,9 @@ class RpcEndpoint:
         self.counters = counters or getattr(transport, "counters", None) or BusCounters()
         self.resends = resends
         self.pending = PendingCalls(self.clock)
-        self.cache = ReplyCache(max_size=4096, ttl_s=120.0)
+        # A reply is kept until its request's deadline (a later copy is refused as
+        # expired, never run) and REPLY_TTL_S more: memory stays rate x deadline.
+        self.cache = ReplyCache(max_size=4096, ttl_s=REPLY_TTL_S)
         self._acks: dict[str, threading.Event] = {}
         self._lock = threading.Lock()
         self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"rpc-{me}")

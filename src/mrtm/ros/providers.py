@@ -1,6 +1,7 @@
 """A CoBot's own behaviour nodes as MRTM providers: ROS service calls with a deadline."""
 from __future__ import annotations
 
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from concurrent.futures import TimeoutError as FutureTimeout
@@ -16,25 +17,34 @@ __all__ = ["RosServiceProvider"]
 class RosServiceProvider:
     """Calls ``<prefix>/<Interface>/<method>`` in the node's namespace. A call that has
     not answered by the deadline is a ``Timeout`` (rospy has no call timeout, so the
-    call runs on a worker and the caller stops waiting)."""
+    call runs on a worker and the caller stops waiting). Each worker thread keeps a
+    persistent connection per service (rospy's are not thread-safe); a broken one is
+    dropped and the call made once more on a fresh connection."""
 
     def __init__(self, prefix: str, pool: ThreadPoolExecutor):
         self.prefix = prefix
         self._pool = pool
-        self._proxies = {}
+        self._local = threading.local()
 
-    def _proxy(self, m):
-        proxy = self._proxies.get(m.qualname)
-        if proxy is None:
-            proxy = rospy.ServiceProxy(service_name(self.prefix, m), srv_class(m),
-                                       persistent=False)
-            self._proxies[m.qualname] = proxy
-        return proxy
+    def _call(self, m, req):
+        proxies = self._local.__dict__.setdefault("proxies", {})
+        for attempt in (1, 2):
+            proxy = proxies.get(m.qualname)
+            if proxy is None:
+                proxy = proxies[m.qualname] = rospy.ServiceProxy(
+                    service_name(self.prefix, m), srv_class(m), persistent=True)
+            try:
+                return proxy.call(req)
+            except (rospy.ServiceException, rospy.exceptions.TransportException, OSError):
+                proxies.pop(m.qualname, None)
+                proxy.close()
+                if attempt == 2:
+                    raise
 
     def __call__(self, m, args, deadline: float) -> dict:
         req = request_from_args(m, args)
         name = rospy.resolve_name(service_name(self.prefix, m))
-        future = self._pool.submit(self._proxy(m).call, req)
+        future = self._pool.submit(self._call, m, req)
         try:
             res = future.result(timeout=max(0.0, deadline - time.time()))
         except FutureTimeout:

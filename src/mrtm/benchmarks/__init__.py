@@ -1,0 +1,1 @@
+"""Benchmarks behind ``make bench``: each part measures its baseline in the same run."""

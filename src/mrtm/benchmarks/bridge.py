@@ -1,0 +1,172 @@
+"""The ``bridge`` part of results/bench.json: a CoBot (roscore, behaviours, a directory
+node, its MRTM) and Tank (LCM MRTM, speech) as real processes on an isolated team bus.
+
+* direct_ros_rtt_ms: rospy client (persistent connection) -> the CoBot's own Directory
+  service, the baseline; direct_ros_default_proxy_rtt_ms: the same with rospy's default
+  proxy, a new connection per call;
+* tank_to_cobot_rtt_ms: an app on Tank's local bus -> Tank MRTM -> team bus -> CoBot MRTM
+  -> the same service; cobot_to_tank_rtt_ms: rospy client -> CoBot MRTM Speech.say ->
+  team bus -> Tank MRTM -> Tank's speech;
+* throughput with 8 concurrent callers; RSS of each MRTM; idle team-bus bytes per robot.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import yaml
+
+from mrtm.benchmarks.stats import summary_ms
+from mrtm.bridge.rpc import RpcEndpoint
+from mrtm.lcmbus.local import LocalClient
+from mrtm.lcmbus.transport import LcmTransport
+from mrtm.paths import ROOT, config_path
+from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
+from mrtm.testing.team import TeamWatcher
+
+__all__ = ["run"]
+
+N_CALLS = 1000
+CALLERS = 8
+LOAD_S = 5.0
+IDLE_S = 10.0
+
+
+def _config(tmp: Path, name: str, team: str, local: str | None, **extra) -> Path:
+    data = yaml.safe_load(config_path(f"{name}.yaml").read_text())
+    data["team_bus"] = team
+    if local:
+        data["local_bus"] = local
+    data.update(extra)
+    path = tmp / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _rss_mb(pid: int) -> float:
+    """Resident memory of a process and its children (a relay may exec the node)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return round(int(line.split()[1]) / 1024.0, 1)
+    return 0.0
+
+
+def _ros_client(core, service, qualname, n, *args, persistent=True) -> list[float]:
+    out = subprocess.run([sys.executable, "-m", "mrtm.benchmarks.ros_client", service, qualname,
+                          str(n), *args], env=dict(core.env, MRTM_BENCH_PERSISTENT=str(int(
+                              persistent))), capture_output=True, text=True, timeout=300,
+                         check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _timed_calls(client, n) -> list[float]:
+    samples = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        client.call("Directory", "people2office", {"personName": "Manuela Veloso"})
+        samples.append(time.perf_counter() - t0)
+    return samples
+
+
+def _throughput(tank_bus: str, seconds: float) -> float:
+    transport = LcmTransport(tank_bus)
+    clients = [LocalClient(RpcEndpoint(transport, f"load{i}", prefix="TANK_"), "tank")
+               for i in range(CALLERS)]
+    counts = [0] * CALLERS
+    stop = time.monotonic() + seconds
+
+    def caller(i):
+        while time.monotonic() < stop:
+            clients[i].call("Directory", "people2office", {"personName": "Reid Simmons"})
+            counts[i] += 1
+
+    threads = [threading.Thread(target=caller, args=(i,)) for i in range(CALLERS)]
+    t0 = time.monotonic()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    elapsed = time.monotonic() - t0
+    transport.close()
+    return round(sum(counts) / elapsed, 1)
+
+
+def _idle_bytes_per_robot(team_bus: str, robots: int, seconds: float) -> float:
+    transport = LcmTransport(team_bus)
+    seen = {"bytes": 0}
+
+    def count(channel, data):
+        seen["bytes"] += len(data) + len(channel)
+
+    transport.subscribe(".*", count)
+    time.sleep(seconds)
+    transport.close()
+    return round(seen["bytes"] / seconds / robots, 1)
+
+
+def run(n_calls: int = N_CALLS) -> dict:
+    tmp = Path(tempfile.mkdtemp(prefix="mrtm-bench-"))
+    team, tank_bus = unique_lcm_url(), unique_lcm_url()
+    core = Roscore(tmp).start()
+    procs = []
+    try:
+        procs.append(start_node(core, "behaviours", namespace="/cobot1",
+                                services=["behaviours/Escort/escort"], log_dir=tmp))
+        procs.append(start_node(core, "directory", namespace="/cobot1",
+                                services=["behaviours/Directory/people2office"], log_dir=tmp))
+        cobot_cfg = _config(tmp, "cobot1", team, None)
+        data = yaml.safe_load(cobot_cfg.read_text())
+        data["providers"]["Directory"] = {"ros": "behaviours"}
+        cobot_cfg.write_text(yaml.safe_dump(data))
+        cobot = start_node(core, "cobot_mrtm", str(cobot_cfg), namespace="/cobot1",
+                           services=["mrtm/Directory/people2office"], log_dir=tmp)
+        procs.append(cobot)
+        bin_dir = Path(sys.executable).parent
+        speech = ManagedProcess([bin_dir / "mrtm-lcm-speech", "--bus", tank_bus, "--prefix",
+                                 "TANK_"], tmp / "speech.log").start()
+        tank = ManagedProcess([bin_dir / "mrtm-lcm", _config(tmp, "tank", team, tank_bus)],
+                              tmp / "tank.log").start()
+        procs += [speech, tank]
+        speech.wait_for_output("up on", 15)
+        tank.wait_for_output("mrtm-lcm tank", 15)
+        watcher = TeamWatcher(team)
+        watcher.wait_for({"cobot1", "tank"})
+        watcher.close()
+        time.sleep(0.5)
+
+        direct = _ros_client(core, "/cobot1/behaviours/Directory/people2office",
+                             "Directory.people2office", n_calls, "personName=Manuela Veloso")
+        direct_default = _ros_client(core, "/cobot1/behaviours/Directory/people2office",
+                                     "Directory.people2office", n_calls // 2,
+                                     "personName=Manuela Veloso", persistent=False)
+        transport = LcmTransport(tank_bus)
+        client = LocalClient(RpcEndpoint(transport, "bench", prefix="TANK_"), "tank")
+        _timed_calls(client, 20)
+        bridged = _timed_calls(client, n_calls)
+        transport.close()
+        reverse = _ros_client(core, "/cobot1/mrtm/Speech/say", "Speech.say", n_calls // 2,
+                              "message=bench")
+        throughput = _throughput(tank_bus, LOAD_S)
+        rss = {"tank": _rss_mb(tank.pid), "cobot": _rss_mb(cobot.pid)}
+        idle = _idle_bytes_per_robot(team, 2, IDLE_S)
+        return {
+            "direct_ros_rtt_ms": summary_ms(direct),
+            # rospy's default ServiceProxy (a new connection per call), for context
+            "direct_ros_default_proxy_rtt_ms": summary_ms(direct_default),
+            "tank_to_cobot_rtt_ms": summary_ms(bridged),
+            "cobot_to_tank_rtt_ms": summary_ms(reverse),
+            "throughput_calls_s": throughput, "concurrent_callers": CALLERS,
+            "mrtm_rss_mb": rss,
+            "idle_bus_bytes_s_per_robot": idle,
+            "bridged_over_direct_p50": round(summary_ms(bridged)["p50"]
+                                             / summary_ms(direct)["p50"], 2),
+        }
+    finally:
+        for p in reversed(procs):
+            p.stop()
+        core.stop()

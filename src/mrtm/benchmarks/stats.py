@@ -1,0 +1,13 @@
+"""Latency summaries as results.md writes them."""
+from __future__ import annotations
+
+import statistics
+
+
+def summary_ms(samples_s: list[float]) -> dict:
+    """``{"p50", "p99", "n"}`` in milliseconds from samples in seconds."""
+    if not samples_s:
+        return {"p50": None, "p99": None, "n": 0}
+    ms = sorted(s * 1000.0 for s in samples_s)
+    p99 = ms[min(len(ms) - 1, int(round(0.99 * (len(ms) - 1))))]
+    return {"p50": round(statistics.median(ms), 3), "p99": round(p99, 3), "n": len(ms)}

@@ -1,0 +1,374 @@
+"""One guided tour of a test set in simulated time, with the project's own algorithms.
+
+Discrete events, one pending event per robot, taken in time order (ties: robot id). A
+robot goes to the next stop of its plan at ``speed_mps`` over the building's shortest
+paths; on arrival it tells the stop's content (``intro_s`` / ``details_s`` each) to its
+group as it is then, recording one GuidedTour per item in its own KnowledgeBase; when it
+has finished telling it decides: exchange participants (if its strategy says so and a
+peer is on its floor), then its next stop. Plans come from ``mrtm.planner``
+(``select_topic``: Fig. 7, Eq. 1; ``plan_delivery``), transfers from
+``mrtm.collab.matching.choose_transfers``, context from ``KnowledgeBase.export_delta`` /
+``import_delta``. A plan is redone when the group changed since it was made.
+
+Knowledge: the planner and the matching read ``hasKnowledge`` back from the deciding
+robot's KnowledgeBase (inferred by the ontology's SWRL rule 2 from the recorded tours and
+the tours received in deltas). Group membership is kept here, not as ``hasParticipant``:
+rule 1 has no time in it, so asserting it would make a participant who joins a robot
+"know" every tour that robot gave before. A ledger of what each participant really heard
+is kept for the metrics; ``knowledge="ledger"`` plans from it instead of the KB (same
+answers, see tests/evaluation; faster for the large beyond-the-paper runs).
+
+Exchanges (paper §5.3.2, taking over): ``interests`` once at the start; ``own_knowledge``
+and ``others_knowledge`` each time two robots are on the same floor. "Each time" is one
+exchange per encounter: a pair exchanges again only after one of them has changed floor
+(``exchange="every_stop"``: at every decision on a shared floor). A robot with nothing
+left to tell goes to the floor of the nearest robot still touring (exchange strategies
+only); the tour ends when every robot is idle and every pair of idle robots has met
+without a transfer.
+"""
+from __future__ import annotations
+
+import heapq
+import logging
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta
+
+from mrtm.evaluation.distances import BuildingDistances
+from mrtm.evaluation.generator import TestSet
+from mrtm.kb import KnowledgeBase
+from mrtm.planner import DETAIL_THRESHOLD, Coverage, Stop, plan_delivery, select_topic
+from mrtm.semantic.concepts import DETAILS, GuidedTour, Participant, Robot
+
+log = logging.getLogger(__name__)
+
+__all__ = ["EXPERIMENTS", "FLOOR_STRATEGIES", "SimConfig", "TourResult", "simulate"]
+
+EXPERIMENTS = ("random", "ordered", "interests", "own_knowledge", "others_knowledge")
+FLOOR_STRATEGIES = ("own_knowledge", "others_knowledge")
+_EPOCH = datetime(2011, 12, 18, 7, 30, 0)
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """How one tour is simulated; ``strategy`` is one of :data:`EXPERIMENTS`."""
+    strategy: str = "ordered"
+    speed_mps: float = 0.75
+    intro_s: float = 30.0
+    details_s: float = 30.0
+    transfer_cost: float = 0.0
+    exchange: str = "encounter"          # encounter | every_stop
+    knowledge: str = "kb"                # kb | ledger
+    detail_threshold: float = DETAIL_THRESHOLD
+    max_events: int = 200_000
+
+    def __post_init__(self):
+        if self.strategy not in EXPERIMENTS:
+            raise ValueError(f"unknown strategy {self.strategy!r}; one of {EXPERIMENTS}")
+        if self.exchange not in ("encounter", "every_stop"):
+            raise ValueError(f"exchange must be 'encounter' or 'every_stop', not {self.exchange!r}")
+        if self.knowledge not in ("kb", "ledger"):
+            raise ValueError(f"knowledge must be 'kb' or 'ledger', not {self.knowledge!r}")
+        if self.speed_mps <= 0:
+            raise ValueError("speed_mps must be positive")
+
+
+@dataclass
+class TourResult:
+    """What one simulated tour gave: per-participant hearing, the tours, the transfers."""
+    strategy: str
+    heard: dict[str, set[str]]               # participant -> content ids heard
+    relevant: dict[str, frozenset[str]]      # participant -> relevant content ids
+    provided: list[tuple[float, int]]        # (time, relevant new items) per told item
+    transfers: list[tuple[float, str, str, str]]   # (time, participant, from, to)
+    groups: dict[str, tuple[str, ...]]       # final groups
+    end_time: float
+    exchanges: int = 0
+    delta_bytes: int = 0
+    update_ms: list[float] = field(default_factory=list)
+    kbs: dict[str, KnowledgeBase] = field(default_factory=dict, repr=False)
+
+    def coverage(self, participant: str) -> float:
+        """Share of the participant's relevant content it heard (1.0 if nothing relevant)."""
+        rel = self.relevant[participant]
+        return len(self.heard[participant] & rel) / len(rel) if rel else 1.0
+
+    @property
+    def pooled_coverage(self) -> float:
+        """Relevant items heard over relevant items, summed over the participants."""
+        total = sum(len(r) for r in self.relevant.values())
+        got = sum(len(self.heard[p] & r) for p, r in self.relevant.items())
+        return got / total if total else 1.0
+
+
+class _Guide:
+    def __init__(self, robot: Robot, kb: KnowledgeBase, start: str):
+        self.id = robot.id
+        self.topics = frozenset(robot.topics)
+        self.kb = kb
+        self.group: list[str] = list(robot.participants)
+        self.location = start
+        self.origin = start
+        self.depart = self.arrive = 0.0
+        self.topic: str | None = None
+        self.plan: list[Stop] = []
+        self.planned_for: tuple[str, ...] | None = None
+        self.stop: Stop | None = None
+        self.idle = False
+        self.visits = 0          # floor changes so far (for encounters)
+        self.tours = 0
+        self.provided: set[str] = set()
+        self.pending = 0         # seq of the one event that counts
+        self.next_time = 0.0
+
+
+class _Tour:
+    def __init__(self, test: TestSet, cfg: SimConfig, matching=None):
+        self.test, self.cfg = test, cfg
+        self.matching = matching
+        self.dist = _distances(test)
+        self.contents = test.contents
+        self.content_list = sorted(test.contents.values(), key=lambda c: c.id)
+        self.people = test.participants
+        self.heard = {p: set() for p in self.people}
+        self.relevant = {p: test.relevant(p) for p in self.people}
+        self.guides: dict[str, _Guide] = {}
+        for r in test.robots:
+            kb = KnowledgeBase(robot=r.id)
+            for pid in r.participants:
+                kb.add(kb.profile_triples(self.people[pid]))
+            self.guides[r.id] = _Guide(r, kb, test.start)
+        self.events: list[tuple[float, str, int, str]] = []
+        self.seq = 0
+        self.provided_log: list[tuple[float, int]] = []
+        self.transfers: list[tuple[float, str, str, str]] = []
+        self.met: dict[tuple[str, str], tuple[int, int]] = {}
+        self.settled: set[tuple[str, str]] = set()
+        self.exchanges = self.delta_bytes = 0
+        self.update_ms: list[float] = []
+        self.now = 0.0
+
+    # -- state ------------------------------------------------------------------
+    def floor_at(self, g: _Guide, t: float) -> int | None:
+        """The robot's floor at t; None while riding the elevator between floors."""
+        here, there = self.dist.floor(g.origin), self.dist.floor(g.location)
+        if t >= g.arrive or here == there:
+            return there
+        return None
+
+    def knowledge(self, g: _Guide, pid: str) -> frozenset[str]:
+        if self.cfg.knowledge == "ledger":
+            return frozenset(self.heard[pid])
+        return g.kb.knowledge(pid)
+
+    def participants(self, g: _Guide, ids) -> tuple[Participant, ...]:
+        return tuple(Participant(pid, self.people[pid].interests, self.knowledge(g, pid))
+                     for pid in ids)
+
+    def check_groups(self) -> None:
+        seen = [p for g in self.guides.values() for p in g.group]
+        if sorted(seen) != sorted(self.people):
+            raise AssertionError(f"groups broken at t={self.now}: {seen}")
+
+    def schedule(self, t: float, g: _Guide, kind: str) -> None:
+        """Make (t, kind) g's one pending event; an earlier pending one is dropped."""
+        self.seq += 1
+        g.pending, g.next_time = self.seq, t
+        heapq.heappush(self.events, (t, g.id, self.seq, kind))
+
+    # -- planning -----------------------------------------------------------------
+    def others(self, g: _Guide) -> list[Coverage]:
+        return [Coverage(o.id, o.topic, o.location) for o in self.guides.values()
+                if o.id != g.id]
+
+    def replan(self, g: _Guide) -> None:
+        """A plan for g's group: the current topic's rest, else the next topic (Fig. 7)."""
+        group = self.participants(g, g.group)
+        g.planned_for = tuple(g.group)
+        others = self.others(g)
+        kw = {"detail_threshold": self.cfg.detail_threshold}
+        topics = set(g.topics)
+        topic = g.topic
+        while True:
+            if topic is not None:
+                robot = Robot(g.id, topics=frozenset(topics), location=g.location,
+                              participants=tuple(g.group), current_topic=topic)
+                plan = plan_delivery(robot, topic, group, self.content_list, self.dist,
+                                     others, **kw)
+                if plan:
+                    g.topic, g.plan = topic, list(plan)
+                    return
+                topics.discard(topic)
+            robot = Robot(g.id, topics=frozenset(topics), location=g.location,
+                          participants=tuple(g.group))
+            sel = select_topic(robot, group, self.content_list, self.dist, others, **kw)
+            if sel.selected is None:
+                g.topic, g.plan = None, []
+                return
+            topic = (min(row.topic for row in sel.ranking) if self.cfg.strategy == "random"
+                     else sel.selected)
+
+    # -- telling --------------------------------------------------------------------
+    def tell(self, g: _Guide, stop: Stop, t: float) -> float:
+        """Record the stop's tours in g's KB; return how long the telling takes."""
+        stamp = (_EPOCH + timedelta(seconds=int(t))).isoformat()
+        duration = 0.0
+        for cid in stop.contents:
+            g.tours += 1
+            g.kb.record_tour(GuidedTour(f"{g.id}_t{g.tours}", cid, g.id, tuple(g.group), stamp))
+            self.update_ms.append(g.kb.last_update_ms)
+            gain = 0
+            for pid in g.group:
+                if cid not in self.heard[pid]:
+                    self.heard[pid].add(cid)
+                    gain += cid in self.relevant[pid]
+            g.provided.add(cid)
+            self.provided_log.append((t, gain))
+            duration += self.cfg.details_s if self.contents[cid].level == DETAILS \
+                else self.cfg.intro_s
+        return duration
+
+    # -- exchange -------------------------------------------------------------------
+    def view(self, at: _Guide, of: _Guide):
+        """``of`` as ``at`` knows it after the exchange of context."""
+        provided = frozenset(t.content for t in at.kb.tours(of.id)) \
+            if self.cfg.knowledge == "kb" else frozenset(of.provided)
+        return self.matching.GuideView(of.id, of.topics, provided,
+                                       self.participants(at, of.group))
+
+    def exchange(self, a: _Guide, b: _Guide, t: float) -> int:
+        """Deltas both ways, then each robot takes over the other's better-fitting
+        participants (lower id first). Returns the number of participants moved."""
+        self.exchanges += 1
+        for src, dst in ((a, b), (b, a)):
+            data = src.kb.export_delta(dst.id, src.group)
+            self.delta_bytes += len(data)
+            dst.kb.import_delta(data)
+        moved = 0
+        for taker, owner in sorted(((a, b), (b, a)), key=lambda pair: pair[0].id):
+            ids = self.matching.choose_transfers(
+                self.cfg.strategy, self.view(taker, owner), self.view(taker, taker),
+                self.contents, transfer_cost=self.cfg.transfer_cost)
+            for pid in ids:
+                owner.group.remove(pid)
+                taker.group.append(pid)
+                self.transfers.append((t, pid, owner.id, taker.id))
+                log.debug("t=%.0f %s takes over %s from %s", t, taker.id, pid, owner.id)
+            moved += len(ids)
+        if moved:
+            self.check_groups()
+        return moved
+
+    def meet(self, g: _Guide, t: float) -> None:
+        """Exchange with every robot on g's floor that g has not met there yet (two idle
+        robots that have not settled always exchange)."""
+        if self.cfg.strategy not in FLOOR_STRATEGIES:
+            return
+        floor = self.dist.floor(g.location)
+        for o in sorted(self.guides.values(), key=lambda x: x.id):
+            if o is g or self.floor_at(o, t) != floor:
+                continue
+            pair = tuple(sorted((g.id, o.id)))
+            stamp = (g.visits, o.visits) if g.id < o.id else (o.visits, g.visits)
+            both_idle = g.idle and o.idle and pair not in self.settled
+            if self.cfg.exchange == "encounter" and self.met.get(pair) == stamp \
+                    and not both_idle:
+                continue
+            self.met[pair] = stamp
+            moved = self.exchange(g, o, t)
+            if moved:
+                self.settled.clear()
+                if o.idle:
+                    o.idle = False
+                    self.schedule(max(t, o.arrive), o, "decide")
+            elif g.idle and o.idle:
+                self.settled.add(pair)
+
+    # -- events ---------------------------------------------------------------------
+    def go(self, g: _Guide, place: str, t: float, kind: str, stop: Stop | None = None):
+        g.origin, g.depart = g.location, t
+        if self.dist.floor(place) != self.dist.floor(g.location):
+            g.visits += 1
+        g.arrive = t + self.dist.distance(g.location, place) / self.cfg.speed_mps
+        g.location, g.stop = place, stop
+        self.schedule(g.arrive, g, kind)
+
+    def decide(self, g: _Guide, t: float) -> None:
+        self.meet(g, t)
+        if g.planned_for != tuple(g.group) or not g.plan:
+            self.replan(g)
+        if g.plan:
+            g.idle = False
+            self.go(g, g.plan[0].location, t, "arrive", g.plan.pop(0))
+            return
+        g.idle = True
+        self.wander(g, t)
+
+    def wander(self, g: _Guide, t: float) -> None:
+        """An idle robot of a floor strategy goes where it may still meet someone: the
+        nearest robot still touring, else the nearest lower-id idle robot it has not
+        settled with (the lowest id waits), so idle robots never chase each other."""
+        if self.cfg.strategy not in FLOOR_STRATEGIES:
+            return
+        active = [o for o in self.guides.values() if not o.idle]
+        pool = active or [o for o in self.guides.values() if o.id < g.id
+                          and tuple(sorted((g.id, o.id))) not in self.settled]
+        if not pool:
+            return
+        target = min(pool, key=lambda o: (self.dist.distance(g.location, o.location), o.id))
+        lift = self.test.building.elevator(self.dist.floor(target.location))
+        if self.dist.floor(lift) != self.dist.floor(g.location):
+            self.go(g, lift, t, "decide")
+        elif active:
+            self.schedule(max(t, target.next_time) + 1e-3, g, "decide")
+        elif target.next_time > t:
+            self.schedule(target.next_time + 1e-3, g, "decide")
+
+    def run(self) -> TourResult:
+        if self.cfg.strategy == "interests":
+            ids = sorted(self.guides)
+            for i, a in enumerate(ids):
+                for b in ids[i + 1:]:
+                    self.exchange(self.guides[a], self.guides[b], 0.0)
+        for g in sorted(self.guides.values(), key=lambda x: x.id):
+            self.schedule(0.0, g, "decide")
+        n = 0
+        while self.events:
+            t, rid, seq, kind = heapq.heappop(self.events)
+            g = self.guides[rid]
+            if seq != g.pending:
+                continue
+            self.now = t
+            n += 1
+            if n > self.cfg.max_events:
+                raise RuntimeError(f"tour of set {self.test.seed} did not end in "
+                                   f"{self.cfg.max_events} events")
+            if kind == "arrive":
+                if g.planned_for != tuple(g.group):
+                    self.decide(g, t)
+                else:
+                    self.schedule(t + self.tell(g, g.stop, t), g, "decide")
+            else:
+                self.decide(g, t)
+        self.check_groups()
+        return TourResult(self.cfg.strategy, self.heard, self.relevant, self.provided_log,
+                          self.transfers, {g.id: tuple(g.group) for g in self.guides.values()},
+                          self.now, self.exchanges, self.delta_bytes, self.update_ms,
+                          {g.id: g.kb for g in self.guides.values()})
+
+
+_DISTANCES: dict[int, BuildingDistances] = {}
+
+
+def _distances(test: TestSet) -> BuildingDistances:
+    b = test.building
+    if id(b) not in _DISTANCES:
+        _DISTANCES[id(b)] = BuildingDistances(b)
+    return _DISTANCES[id(b)]
+
+
+def simulate(test: TestSet, cfg: SimConfig = SimConfig()) -> TourResult:
+    """Simulate one tour of ``test`` under ``cfg``; every robot starts at t = 0."""
+    matching = None
+    if cfg.strategy not in ("random", "ordered"):
+        from mrtm.collab import matching
+    return _Tour(test, cfg, matching).run()
