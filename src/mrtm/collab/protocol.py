@@ -29,7 +29,9 @@ is above every epoch it knows, for its current incarnation; so duplicated, reord
 stale messages change nothing, and it acknowledges every Commit it has seen. Before the
 commit nothing changes ownership: a Give without Accept before ``timeout`` is abandoned and
 the owner simply keeps the participant; a Take is honoured only for the epoch it names.
-After the commit the owner resends Commit until Ack; it never rolls back.
+After the commit the owner resends Commit until Ack; it never rolls back. A Context leads
+to a decision only when it answers an outstanding request (``rid``), once; with
+``keep_one`` the owner never commits its last member.
 
 **Re-homing (crashes).** Every guide beats every ``beat`` seconds with its holdings. A
 guide incarnation not heard for ``lease`` seconds, or superseded by a higher incarnation
@@ -37,7 +39,9 @@ guide incarnation not heard for ``lease`` seconds, or superseded by a higher inc
 every participant it last knew held by it, including those it committed to it and those it
 was offered by it. Safety assumes the lease is a perfect failure detector (a live guide
 is heard within a lease); a guide that learns its epoch is superseded drops the
-participant. Proven for two guides; with more, two survivors could re-home the same one.
+participant. Argued and tested for two guides; with more, two survivors could re-home the
+same one. A participant admitted by a guide that dies before its next beat is known to
+nobody else and is not re-homed.
 """
 from __future__ import annotations
 
@@ -49,7 +53,7 @@ from typing import Protocol
 from mrtm.collab.matching import GuideView, choose_transfers
 from mrtm.collab.messages import (GIVE, TAKE, Accept, Ack, Beat, Commit, Context,
                                   ContextRequest, Give, Message, Refuse, Take)
-from mrtm.collab.roster import GIVEN, HELD, Roster
+from mrtm.collab.roster import HELD, Roster
 from mrtm.core.errors import BadArguments
 from mrtm.semantic.concepts import Content
 
