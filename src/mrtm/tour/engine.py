@@ -1,0 +1,251 @@
+"""TourGuideApp: one CoBot's guided tour, with the planner, the knowledge base and the
+participant exchange.
+
+Each round it selects a topic for its group as it is then (``mrtm.planner.select_topic``,
+Fig. 7), plans the stops (``plan_delivery``: farthest from the guides covering the same
+topic first; details when enough of the group is interested), drives to each stop, tells
+its content and records one GuidedTour per item in the knowledge base. Between stops it
+shares its status (topic, location, next stop) and, when another guide is on its floor
+(``exchange_on: proximity``) or at the start of the tour (``start``), starts an exchange
+(``mrtm.collab``): only deltas travel, a participant moves when the matching strategy says
+the other guide serves them better, and is in exactly one group at every instant. Group
+membership lives in the exchange's roster, not as ``hasParticipant`` (the paper's rule 1
+would credit a newcomer with every tour the robot gave before they joined).
+
+The dialogue carries over: a participant is asked for their country of origin only when
+no guide has asked before, then for their city.
+"""
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from typing import Callable
+
+from rdflib import Literal
+
+from mrtm.collab.messages import GIVE, TAKE, Message
+from mrtm.collab.protocol import Guide, GuideConfig
+from mrtm.kb import KnowledgeBase
+from mrtm.kb.kb import PROFILE_FIELDS
+from mrtm.kb.vocab import GT, RDF
+from mrtm.lcmbus.collab_codec import GuideStatus
+from mrtm.planner import Coverage, plan_delivery, select_topic
+from mrtm.semantic.concepts import GuidedTour, Participant, Robot
+from mrtm.tour.context import KbContext
+
+__all__ = ["GuideSettings", "TourGuideApp", "QUESTIONS"]
+
+log = logging.getLogger(__name__)
+
+QUESTIONS = {"origin": "Where are you from?", "city": "Which city were you born in?"}
+EXCHANGE_ON = ("proximity", "start", "both", "never")
+
+
+@dataclass(frozen=True)
+class GuideSettings:
+    strategy: str = "own_knowledge"     # interests | own_knowledge | others_knowledge
+    exchange_on: str = "proximity"      # proximity | start | both | never
+    mode: str = TAKE                    # take (B, §5.3.2) or give (A, §5.3.1)
+    detail_threshold: float = 0.5
+    transfer_cost: float = 0.0
+    keep_one: bool = True
+
+    def __post_init__(self):
+        if self.exchange_on not in EXCHANGE_ON:
+            raise ValueError(f"exchange_on {self.exchange_on!r}: one of {', '.join(EXCHANGE_ON)}")
+        if self.mode not in (GIVE, TAKE):
+            raise ValueError(f"mode {self.mode!r}: give or take")
+
+
+class TourGuideApp:
+    """``drive(place) -> bool`` moves the robot (True on arrival); ``say(text)`` speaks;
+    ``ask(pid, key, question) -> str`` is the visitor's answer; ``send(msg)`` and
+    ``publish(status)`` reach the other guides; ``floor_of(place)`` and the planner's
+    ``places`` give the building."""
+
+    def __init__(self, robot: str, kb: KnowledgeBase, topics, places, start_place: str,
+                 drive: Callable[[str], bool], say: Callable[[str], None],
+                 ask: Callable[[str, str, str], str], send: Callable[[Message], None],
+                 publish: Callable[[GuideStatus], None], floor_of: Callable[[str], int],
+                 settings: GuideSettings = GuideSettings(),
+                 clock: Callable[[], float] = time.time, incarnation: int | None = None):
+        self.robot = robot
+        self.kb = kb
+        self.topics = frozenset(topics)
+        self.places = places
+        self.location = start_place
+        self.drive, self.say, self.ask = drive, say, ask
+        self.publish_status = publish
+        self.floor_of = floor_of
+        self.settings = settings
+        self.clock = clock
+        self.lock = threading.RLock()
+        r = kb.iri(robot)
+        kb.add([(r, RDF.type, GT.Companion)]
+               + [(r, GT.hasInterest, kb.topic_iri(t)) for t in sorted(self.topics)])
+        self.context = KbContext(kb)
+        self.guide = Guide(robot, send, clock, self.context,
+                           GuideConfig(strategy=settings.strategy,
+                                       transfer_cost=settings.transfer_cost,
+                                       keep_one=settings.keep_one),
+                           incarnation or int(time.time() * 1000))
+        self.peers: dict[str, GuideStatus] = {}
+        self.topic: str | None = None
+        self.next_location = ""
+        self.told: list[tuple[str, tuple[str, ...]]] = []    # (content id, group then)
+        self.greeted: set[str] = set()
+        self.exchanges = 0
+        self._met: set[tuple[str, int]] = set()               # (peer, floor) exchanged at
+        self._planned_for: tuple[str, ...] = ()
+
+    # -- visitors ---------------------------------------------------------------------
+    def admit(self, participant: Participant) -> None:
+        """A visitor joins this guide's group (from the receptionist)."""
+        with self.lock:
+            self.kb.add(self.kb.profile_triples(participant))
+            self.guide.admit(participant.id)
+
+    def members(self) -> tuple[str, ...]:
+        with self.lock:
+            return self.guide.roster.members()
+
+    def group(self) -> list[Participant]:
+        with self.lock:
+            return [self.kb.participant(p) for p in self.guide.roster.members()]
+
+    def converse(self) -> None:
+        """Talk with the members met for the first time: ask what no guide asked yet."""
+        for p in self.group():
+            if p.id in self.greeted:
+                continue
+            self.greeted.add(p.id)
+            name = p.profile.get("name", p.id)
+            for key in ("origin", "city"):
+                if key in p.profile:
+                    continue
+                self.say(f"{name}, {QUESTIONS[key].lower()}")
+                answer = self.ask(p.id, key, QUESTIONS[key]).strip()
+                if answer:
+                    with self.lock:
+                        self.kb.add([(self.kb.iri(p.id), PROFILE_FIELDS[key], _literal(answer))])
+                break           # one question at a time: the next guide asks the next one
+
+    # -- messages from the other guides -----------------------------------------------
+    def handle(self, msg: Message) -> None:
+        with self.lock:
+            self.guide.handle(msg)
+
+    def on_status(self, status: GuideStatus) -> None:
+        if status.robot == self.robot:
+            return
+        with self.lock:
+            new = status.robot not in self.peers
+            self.peers[status.robot] = status
+            if new:
+                self.guide.meet(status.robot)
+
+    def tick(self) -> None:
+        with self.lock:
+            self.guide.tick()
+
+    # -- the tour ---------------------------------------------------------------------
+    def status(self) -> GuideStatus:
+        return GuideStatus(self.robot, int(self.clock() * 1e6), self.topic or "",
+                           self.location, self.next_location, self.floor_of(self.location),
+                           self.members(), len(self.told))
+
+    def _others(self) -> list[Coverage]:
+        return [Coverage(s.robot, s.topic or None, s.location or None)
+                for s in self.peers.values()]
+
+    def maybe_exchange(self, at_start: bool = False) -> None:
+        """Start an exchange with each guide on this floor (or every guide at the start)."""
+        on = self.settings.exchange_on
+        if on == "never" or (at_start and on == "proximity") or (not at_start and on == "start"):
+            return
+        floor = self.floor_of(self.location)
+        with self.lock:
+            if self.guide.busy():
+                return
+            for peer, s in sorted(self.peers.items()):
+                if not at_start and (s.floor != floor or (peer, floor) in self._met):
+                    continue
+                self._met.add((peer, floor))
+                self.exchanges += 1
+                log.info("%s: exchange with %s (%s)", self.robot, peer, self.settings.mode)
+                self.guide.start(peer, self.settings.mode)
+
+    def plan(self):
+        """The topic and stops for the group as it is now (None when nothing is left)."""
+        with self.lock:
+            group = [self.kb.participant(p) for p in self.guide.roster.members()]
+            contents = list(self.context.contents.values())
+        if not group:
+            return None, ()
+        me = Robot(self.robot, topics=self.topics, location=self.location)
+        sel = select_topic(me, group, contents, self.places, self._others(),
+                           detail_threshold=self.settings.detail_threshold)
+        if sel.selected is None:
+            return None, ()
+        stops = plan_delivery(me, sel.selected, group, contents, self.places, self._others(),
+                              detail_threshold=self.settings.detail_threshold)
+        return sel.selected, stops
+
+    def run_topic(self) -> str | None:
+        """Give one topic; returns it, or None when nothing interesting is left."""
+        self.converse()
+        topic, stops = self.plan()
+        self.topic = topic
+        if topic is None:
+            self.publish_status(self.status())
+            return None
+        self.say(f"Let us talk about {topic}.")
+        for stop in stops:
+            self.next_location = stop.location
+            self.publish_status(self.status())
+            if not self.drive(stop.location):
+                log.warning("%s: could not reach %s", self.robot, stop.location)
+                break
+            self.location = stop.location
+            self.tell(stop)
+            self.maybe_exchange()
+            self.converse()
+            if set(self.members()) != set(self._planned_for):
+                break                     # the group changed: plan again for the new one
+        self.next_location = ""
+        return topic
+
+    def tell(self, stop) -> None:
+        members = self.members()
+        self._planned_for = members
+        for cid in stop.contents:
+            content = self.context.contents[cid]
+            self.say(content.information or f"This is {cid}.")
+            with self.lock:
+                tour_id = f"{self.robot}_tour_{len(self.told) + 1}_{int(self.clock())}"
+                self.kb.record_tour(_tour(tour_id, cid, self.robot, members, self.clock()))
+            self.told.append((cid, members))
+        self.publish_status(self.status())
+
+    def run(self, stop: threading.Event, idle_wait: float = 1.0) -> None:
+        """Tour until ``stop``: exchange at the start, then topic after topic."""
+        self._planned_for = self.members()
+        self.publish_status(self.status())
+        self.maybe_exchange(at_start=True)
+        while not stop.is_set():
+            self._planned_for = self.members()
+            if self.run_topic() is None:
+                self.maybe_exchange()
+                stop.wait(idle_wait)
+
+
+def _tour(tour_id, content, robot, members, now):
+    stamp = datetime.fromtimestamp(now, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%S")
+    return GuidedTour(tour_id, content, robot, tuple(members), stamp)
+
+
+def _literal(text: str):
+    return Literal(text)

@@ -1,0 +1,134 @@
+"""Two tour guides (TourGuideApp) on the in-memory bus: topics, deltas, a participant
+moving to the guide that serves them better, and the dialogue carried over."""
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from mrtm.bus import MemoryBus
+from mrtm.kb import KnowledgeBase
+from mrtm.lcmbus import collab_codec
+from mrtm.planner import Floorplan
+from mrtm.semantic.concepts import Participant
+from mrtm.tour import GuideSettings, TourGuideApp
+
+DATA = Path(__file__).with_name("two_guides.ttl")
+
+
+def _guide(bus, robot, topics, settings, transcript, answers):
+    kb = KnowledgeBase(robot=robot)
+    kb.load(DATA)
+    places = Floorplan(kb.locations())
+    transport = bus.transport()
+    app = TourGuideApp(
+        robot, kb, topics, places, "Elevator-7",
+        drive=lambda place: True,
+        say=lambda text: transcript.append((robot, text)),
+        ask=lambda pid, key, q: answers[pid][key],
+        send=lambda msg: transport.publish(collab_codec.channel(msg.to), collab_codec.encode(msg)),
+        publish=lambda s: transport.publish(collab_codec.STATUS_CHANNEL,
+                                            collab_codec.encode_status(s)),
+        floor_of=lambda place: places.get(place).floor, settings=settings)
+    transport.subscribe(collab_codec.channel(robot).replace(".", r"\."),
+                        lambda ch, data: app.handle(collab_codec.decode(data)))
+    transport.subscribe(collab_codec.STATUS_CHANNEL,
+                        lambda ch, data: app.on_status(collab_codec.decode_status(data)))
+    return app, transport
+
+
+ANSWERS = {"anna": {"origin": "Spain", "city": "Madrid"},
+           "bob": {"origin": "Belgium", "city": "Ghent"},
+           "carl": {"origin": "Chile", "city": "Santiago"},
+           "dana": {"origin": "Denmark", "city": "Aarhus"}}
+
+
+@pytest.fixture
+def pair():
+    bus = MemoryBus()
+    transcript = []
+    settings = GuideSettings(strategy="interests", exchange_on="start")
+    a, ta = _guide(bus, "cobot1", {"research", "people"}, settings, transcript, ANSWERS)
+    b, tb = _guide(bus, "cobot2", {"architecture"}, settings, transcript, ANSWERS)
+    a.admit(Participant("anna", frozenset({"research"}), profile={"name": "Anna"}))
+    a.admit(Participant("bob", frozenset({"architecture"}), profile={"name": "Bob"}))
+    b.admit(Participant("carl", frozenset({"architecture"}), profile={"name": "Carl"}))
+    stop = threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            a.tick()
+            b.tick()
+            time.sleep(0.01)
+
+    t = threading.Thread(target=ticker, daemon=True)
+    t.start()
+    yield a, b, transcript
+    stop.set()
+    ta.close()
+    tb.close()
+
+
+def _wait(cond, timeout=5.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def test_a_participant_moves_to_the_better_guide_and_both_agree_on_knowledge(pair):
+    a, b, transcript = pair
+    # cobot1 tells research first, with Bob still in its group
+    a.publish_status(a.status())
+    b.publish_status(b.status())
+    assert _wait(lambda: "cobot2" in a.peers and "cobot1" in b.peers)
+    a.converse()
+    assert a.run_topic() == "research"
+    told_bob = {c for c, group in a.told if "bob" in group}
+    assert told_bob == {"lab_intro", "lab_projects", "vision_intro"}
+    sent_before = a.context.bytes_sent
+    b.maybe_exchange(at_start=True)         # cobot2 takes over (B) whoever fits it better
+    assert _wait(lambda: "bob" in b.members() and "bob" not in a.members())
+    assert a.members() == ("anna",) and set(b.members()) == {"bob", "carl"}
+    assert a.context.bytes_sent > sent_before
+    # both knowledge bases infer the same knowledge for Bob from the exchanged tours
+    assert b.kb.knowledge("bob") == a.kb.knowledge("bob") == told_bob
+    # a second exchange with nothing new sends no knowledge
+    first_delta = a.context.deltas_sent[-1]
+    assert first_delta > 0
+    b._met.clear()
+    b.maybe_exchange(at_start=True)
+    assert _wait(lambda: not b.guide.busy() and not a.guide.busy())
+    assert a.context.deltas_sent[-1] < first_delta
+    assert a.context.deltas_sent[-1] <= 16
+
+
+def test_the_dialogue_carries_over_between_guides(pair):
+    a, b, transcript = pair
+    a.publish_status(a.status())
+    b.publish_status(b.status())
+    assert _wait(lambda: "cobot2" in a.peers and "cobot1" in b.peers)
+    a.converse()                             # cobot1 asks Bob his country
+    assert ("cobot1", "Bob, where are you from?") in transcript
+    b.maybe_exchange(at_start=True)
+    assert _wait(lambda: "bob" in b.members())
+    b.converse()                             # cobot2 knows the country: asks the city
+    said_by_b = [text for robot, text in transcript if robot == "cobot2"]
+    assert "Bob, which city were you born in?" in said_by_b
+    assert "Bob, where are you from?" not in said_by_b
+    assert b.kb.participant("bob").profile["origin"] == "Belgium"
+    assert b.kb.participant("bob").profile["city"] == "Ghent"
+
+
+def test_a_guide_plans_topics_until_nothing_is_left(pair):
+    a, b, transcript = pair
+    topics = []
+    while (t := a.run_topic()) is not None:
+        topics.append(t)
+    # cobot1 knows research and people; nobody in its group cares for people, and
+    # architecture (Bob's) is not a topic cobot1 knows
+    assert topics == ["research"]
+    assert a.kb.knowledge("anna") == {"lab_intro", "lab_projects", "vision_intro"}
+    assert a.plan() == (None, ())
