@@ -13,7 +13,7 @@ import threading
 from typing import Callable
 
 from mrtm.core.clock import Clock
-from mrtm.core.errors import UnknownPlace, UnknownTask
+from mrtm.core.errors import Busy, UnknownPlace, UnknownTask
 from mrtm.core.scheduler import Scheduler, Task
 from mrtm.robot.building import Building
 from mrtm.robot.escort import Escort
@@ -91,6 +91,15 @@ class CobotBehaviours:
         self.history.append((taskId, "cancel", "cancelled"))
         self._changed()
         return {"status": status}
+
+    def drive(self, place: str) -> bool:
+        """Move now (the robot's own tour guide, during a tour); refused while an escort or
+        a booked trip is under way."""
+        with self._lock:
+            busy = [t for t, run in self._running.items() if not isinstance(run, _Hold)]
+        if busy:
+            raise Busy(f"{self.robot_id} is carrying out {busy[0]}")
+        return self.base.travel(self._place(place))
 
     def visitor_arrived(self, task_id: str) -> None:
         """The visitor of escort ``task_id`` is at the meeting place."""

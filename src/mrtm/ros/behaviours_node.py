@@ -5,6 +5,7 @@ ROS interface (names relative to the robot's namespace):
             behaviours/Escort/escort, behaviours/Escort/cancelTask,
             behaviours/TourGuide/startTour       (mrtm/<Interface><Method>)
             behaviours/visitor_arrived           (mrtm/VisitorArrived)
+            behaviours/drive_to                  (mrtm/DriveTo), for the robot's own guide
   topics    behaviours/pose   (mrtm/RobotPose, 5 Hz)
             behaviours/state  (mrtm/RobotState, latched, on every booking change)
   params    ~robot        robot id (default: the namespace's last part)
@@ -33,7 +34,7 @@ def robot_id_param() -> str:
 
 def main(argv=None) -> None:
     from mrtm.msg import RobotPose, RobotState
-    from mrtm.srv import VisitorArrived, VisitorArrivedResponse
+    from mrtm.srv import DriveTo, DriveToResponse, VisitorArrived, VisitorArrivedResponse
 
     rospy.init_node("behaviours")
     robot = robot_id_param()
@@ -72,6 +73,15 @@ def main(argv=None) -> None:
             return VisitorArrivedResponse(False, str(exc))
 
     services.append(rospy.Service("behaviours/visitor_arrived", VisitorArrived, on_visitor))
+
+    def on_drive(req):
+        try:
+            arrived = cobot.drive(req.place)
+            return DriveToResponse(arrived, "" if arrived else "stopped before arriving")
+        except Exception as exc:  # an unknown place or a busy robot is an answer
+            return DriveToResponse(False, str(exc))
+
+    services.append(rospy.Service("behaviours/drive_to", DriveTo, on_drive))
     cobot.start()
     publish_state()
     rospy.loginfo("%s behaviours up at %s", robot, cobot.pose().place)

@@ -1,0 +1,142 @@
+"""ROS node of a CoBot's tour guide: plans topics, drives, speaks, records tours, and
+exchanges participants with the other guides over the team bus.
+
+ROS interface (relative to the robot's namespace):
+  calls     behaviours/drive_to (mrtm/DriveTo): moves the robot during its tour
+            mrtm/Speech/say (mrtm/SpeechSay): speaks, wherever Speech runs
+  services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange)
+  params    ~config      the robot's bridge config (robot id, team bus)
+            ~topics      topics this guide knows (list)
+            ~content     Turtle file(s) with the building's content (list or one path)
+            ~group       YAML of the starting group (mrtm.tour.group)
+            ~start_place where the guide starts (default Elevator-1)
+            ~strategy    interests | own_knowledge | others_knowledge (default own_knowledge)
+            ~exchange_on proximity | start | both | never (default proximity)
+            ~mode        take | give (default take)
+            ~autostart   start touring at once (default true)
+"""
+from __future__ import annotations
+
+import logging
+import sys
+import threading
+
+import rospy
+
+from mrtm.bridge.config import load_config
+from mrtm.catalogue import method
+from mrtm.kb import KnowledgeBase
+from mrtm.lcmbus import collab_codec
+from mrtm.lcmbus.codec import DecodeError
+from mrtm.lcmbus.transport import LcmTransport
+from mrtm.planner import Floorplan
+from mrtm.ros.services import request_from_args, srv_class
+from mrtm.tour import GuideSettings, TourGuideApp
+from mrtm.tour.group import load_group
+
+
+def _list(value):
+    return [value] if isinstance(value, str) else list(value or [])
+
+
+def main(argv=None) -> None:
+    from mrtm.srv import DriveTo, Exchange, ExchangeResponse, GuideReport, GuideReportResponse
+
+    argv = rospy.myargv(sys.argv if argv is None else argv)
+    rospy.init_node("tour_guide")
+    logging.getLogger("mrtm").setLevel(logging.INFO)
+    config = load_config(rospy.get_param("~config", argv[1] if len(argv) > 1 else ""))
+    robot = config.robot
+    kb = KnowledgeBase(robot=robot)
+    for path in _list(rospy.get_param("~content", [])):
+        kb.load(path)
+    places = Floorplan(kb.locations())
+    group, answers = load_group(rospy.get_param("~group")) if rospy.has_param("~group") \
+        else ([], {})
+    settings = GuideSettings(strategy=rospy.get_param("~strategy", "own_knowledge"),
+                             exchange_on=rospy.get_param("~exchange_on", "proximity"),
+                             mode=rospy.get_param("~mode", "take"))
+    transport = LcmTransport(config.team_bus)
+    drive_srv = rospy.ServiceProxy("behaviours/drive_to", DriveTo)
+    say_m = method("Speech", "say")
+    say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(say_m))
+    counters = transport.counters
+
+    def drive(place):
+        res = drive_srv(place)
+        if not res.success:
+            rospy.logwarn("%s: drive to %s: %s", robot, place, res.error)
+        return res.success
+
+    def say(text):
+        rospy.loginfo("%s says: %s", robot, text)
+        try:
+            res = say_srv(request_from_args(say_m, {"message": text}))
+            if not res.success:
+                rospy.logwarn("%s: Speech.say: %s", robot, res.error)
+        except rospy.ServiceException as exc:
+            rospy.logwarn("%s: Speech.say unavailable: %s", robot, exc)
+
+    def publish_status(status):
+        transport.publish(collab_codec.STATUS_CHANNEL, collab_codec.encode_status(status))
+
+    def send(msg):
+        transport.publish(collab_codec.channel(msg.to), collab_codec.encode(msg))
+
+    app = TourGuideApp(robot, kb, rospy.get_param("~topics", []), places,
+                       rospy.get_param("~start_place", "Elevator-1"), drive, say,
+                       lambda pid, key, q: answers.get(pid, {}).get(key, ""), send,
+                       publish_status, lambda p: places.get(p).floor if p in places else 0,
+                       settings)
+    for p in group:
+        app.admit(p)
+
+    def on_collab(channel, data):
+        try:
+            app.handle(collab_codec.decode(data))
+        except DecodeError as exc:
+            counters.drop(exc.reason)
+
+    def on_status(channel, data):
+        try:
+            app.on_status(collab_codec.decode_status(data))
+        except DecodeError as exc:
+            counters.drop(exc.reason)
+
+    transport.subscribe(collab_codec.channel(robot).replace(".", r"\."), on_collab)
+    transport.subscribe(collab_codec.STATUS_CHANNEL, on_status)
+
+    def report(req):
+        return GuideReportResponse(
+            members=list(app.members()),
+            knowledge=sorted(kb.knowledge(req.participant)) if req.participant else [],
+            deltas_sent=list(app.context.deltas_sent), told=len(app.told),
+            exchanges=app.exchanges, topic=app.topic or "")
+
+    def exchange(req):
+        before = app.exchanges
+        app._met.clear()
+        app.maybe_exchange(at_start=req.all)
+        return ExchangeResponse(app.exchanges - before)
+
+    rospy.Service("tour_guide/report", GuideReport, report)
+    rospy.Service("tour_guide/exchange", Exchange, exchange)
+    stop = threading.Event()
+    rospy.on_shutdown(stop.set)
+    rospy.wait_for_service("behaviours/drive_to", timeout=30)
+    if rospy.get_param("~autostart", True):
+        threading.Thread(target=app.run, args=(stop,), daemon=True, name="tour").start()
+    rospy.loginfo("tour guide %s: %d participants, %d content items, strategy %s", robot,
+                  len(group), len(app.context.contents), settings.strategy)
+    rate = rospy.Rate(20)
+    beat = 0
+    while not rospy.is_shutdown():
+        app.tick()
+        beat += 1
+        if beat % 20 == 0:
+            publish_status(app.status())
+        try:
+            rate.sleep()
+        except rospy.ROSInterruptException:
+            break
+    transport.close()
