@@ -132,3 +132,14 @@ def test_a_guide_plans_topics_until_nothing_is_left(pair):
     assert topics == ["research"]
     assert a.kb.knowledge("anna") == {"lab_intro", "lab_projects", "vision_intro"}
     assert a.plan() == (None, ())
+
+
+def test_on_an_overlap_the_higher_id_takes_another_stop(pair):
+    a, b, transcript = pair
+    from mrtm.lcmbus.collab_codec import GuideStatus
+    from mrtm.planner import Stop
+    stops = [Stop("Office-7001", ("lab_intro",), False), Stop("Office-7002", ("vision_intro",), False)]
+    b.on_status(GuideStatus("cobot1", next_location="Office-7001", floor=7))
+    assert b._next_stop(list(stops)).location == "Office-7002"    # cobot2 > cobot1: re-plans
+    a.on_status(GuideStatus("cobot2", next_location="Office-7001", floor=7))
+    assert a._next_stop(list(stops)).location == "Office-7001"    # the lower id keeps its path

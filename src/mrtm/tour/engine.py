@@ -5,7 +5,8 @@ Each round it selects a topic for its group as it is then (``mrtm.planner.select
 Fig. 7), plans the stops (``plan_delivery``: farthest from the guides covering the same
 topic first; details when enough of the group is interested), drives to each stop, tells
 its content and records one GuidedTour per item in the knowledge base. Between stops it
-shares its status (topic, location, next stop) and, when another guide is on its floor
+shares its status (topic, location, next stop); when its next stop is the next stop of a
+guide with a lower id (string order), it takes another of its stops (``replan_next``); and, when another guide is on its floor
 (``exchange_on: proximity``) or at the start of the tour (``start``), starts an exchange
 (``mrtm.collab``): only deltas travel, a participant moves when the matching strategy says
 the other guide serves them better, and is in exactly one group at every instant. Group
@@ -32,7 +33,7 @@ from mrtm.kb import KnowledgeBase
 from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
 from mrtm.lcmbus.collab_codec import GuideStatus
-from mrtm.planner import Coverage, plan_delivery, select_topic
+from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
 
@@ -42,6 +43,8 @@ log = logging.getLogger(__name__)
 
 QUESTIONS = {"origin": "Where are you from?", "city": "Which city were you born in?"}
 EXCHANGE_ON = ("proximity", "start", "both", "never")
+#: How long a guide whose every stop overlaps a lower id's next point waits before going.
+OVERLAP_WAIT_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -203,7 +206,10 @@ class TourGuideApp:
             self.publish_status(self.status())
             return None
         self.say(f"Let us talk about {topic}.")
-        for stop in stops:
+        remaining = list(stops)
+        while remaining:
+            stop = self._next_stop(remaining)
+            remaining.remove(stop)
             self.next_location = stop.location
             self.publish_status(self.status())
             if not self.drive(stop.location):
@@ -217,6 +223,19 @@ class TourGuideApp:
                 break                     # the group changed: plan again for the new one
         self.next_location = ""
         return topic
+
+    def _next_stop(self, remaining):
+        """The next stop under the overlap rule: on the same next point as a guide with a
+        lower id, this guide takes another of its stops (or waits once, then goes)."""
+        for attempt in range(2):
+            with self.lock:
+                announced = {r: s.next_location or None for r, s in self.peers.items()}
+            nxt = replan_next(self.robot, self.location, [s.location for s in remaining],
+                              announced, self.places)
+            if nxt is not None:
+                return next(s for s in remaining if s.location == nxt)
+            time.sleep(OVERLAP_WAIT_S)
+        return remaining[0]
 
     def tell(self, stop) -> None:
         members = self.members()
