@@ -13,6 +13,7 @@ except ImportError:  # pip without Debian's catkin_pkg: same fields, by hand
 
 setup(**generate_distutils_setup(
     packages=find_packages(os.path.join(HERE, "src")),
+    package_data={"mrtm.interface": ["page.html"]},
     package_dir={"": "src"},
     python_requires=">=3.11",
     install_requires=["lcm>=1.5", "rdflib>=7", "owlrl>=7", "pyparsing>=3.1", "PyYAML>=6"],
@@ -25,5 +26,8 @@ setup(**generate_distutils_setup(
         "mrtm-lcm-speech = mrtm.lcmbus.speech_agent:main",
         "mrtm-receptionist = mrtm.lcmbus.receptionist:main",
         "mrtm-team = mrtm.lcmbus.team_cli:main",
+        "mrtm-guide-interface = mrtm.interface.server:main",
+        "mrtm-keygen = mrtm.bus.keys:main",
+        "mrtm-eval = mrtm.evaluation.cli:main",
     ]},
 ))

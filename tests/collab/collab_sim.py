@@ -104,7 +104,11 @@ class Net:
         self.steps += 1
         rosters = self.rosters()
         for pid in self.world.participants:
-            robot, inc = owner_of(pid, rosters)    # raises if records disagree
+            owner = owner_of(pid, rosters)         # raises if records disagree
+            if owner is None:                      # dismissed: left the tour
+                assert not any(pid in g.roster for g in self.guides.values())
+                continue
+            robot, inc = owner
             live = self.guides.get(robot)
             if live is None or live.inc != inc:
                 key = (robot, inc)

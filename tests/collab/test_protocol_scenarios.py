@@ -83,3 +83,14 @@ def test_restart_comes_back_empty_and_its_group_is_rehomed_at_once():
     c2b = net.restart("c2", 2)
     run(net)
     assert c2b.roster.members() == () and c1.roster.members() == ("ann", "bob", "kim")
+
+
+def test_a_dismissed_participant_leaves_every_group_and_cannot_be_taken():
+    net, c1, c2 = two()
+    assert c1.dismiss("kim")
+    assert "kim" not in c1.roster.members()
+    assert owner_of("kim", [c1.roster, c2.roster]) is None
+    assert not c1.dismiss("kim")            # not held any more
+    c2.start("c1", TAKE)
+    run(net)
+    assert "kim" not in c2.roster.members() and "kim" not in c1.roster.members()

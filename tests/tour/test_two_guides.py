@@ -25,7 +25,7 @@ def _guide(bus, robot, topics, settings, transcript, answers):
         robot, kb, topics, places, "Elevator-7",
         drive=lambda place: True,
         say=lambda text: transcript.append((robot, text)),
-        ask=lambda pid, key, q: answers[pid][key],
+        ask=lambda pid, key, q: answers.get(pid, {}).get(key, ""),
         send=lambda msg: transport.publish(collab_codec.channel(msg.to), collab_codec.encode(msg)),
         publish=lambda s: transport.publish(collab_codec.STATUS_CHANNEL,
                                             collab_codec.encode_status(s)),
@@ -132,6 +132,22 @@ def test_a_guide_plans_topics_until_nothing_is_left(pair):
     assert topics == ["research"]
     assert a.kb.knowledge("anna") == {"lab_intro", "lab_projects", "vision_intro"}
     assert a.plan() == (None, ())
+    members = {m.id: m for m in a.status().group}
+    assert members["anna"].coverage == 1.0 and members["anna"].name == "Anna"
+    assert members["bob"].coverage == 0.0 and members["bob"].interests == ("architecture",)
+
+
+def test_operator_commands_change_the_running_guide(pair):
+    a, b, transcript = pair
+    from mrtm.lcmbus.collab_codec import GuideCommand, Member
+    assert a.command(GuideCommand("cobot1", "admit", Member("eve", "Eve", interests=("people",)))) \
+        == "admitted eve"
+    assert "eve" in a.members()
+    assert a.command(GuideCommand("cobot1", "remove", Member("bob"))) == "removed bob"
+    assert "bob" not in a.members()
+    assert a.command(GuideCommand("cobot1", "set_topics", topics=("people",))) == "topics now people"
+    assert a.kb.robot("cobot1").topics == {"people"}
+    assert a.run_topic() == "people"
 
 
 def test_on_an_overlap_the_higher_id_takes_another_stop(pair):

@@ -116,7 +116,8 @@ class _Peer:
 
 def owner_of(pid: str, rosters) -> tuple[str, int] | None:
     """The guide incarnation ``(robot, inc)`` that a participant belongs to: the one named
-    by the records with the highest epoch over ``rosters``; ValueError if they disagree."""
+    by the records with the highest epoch over ``rosters`` (None once it left the tour);
+    ValueError if they disagree."""
     best, names = 0, set()
     for roster in rosters:
         rec = roster.record(pid)
@@ -127,7 +128,8 @@ def owner_of(pid: str, rosters) -> tuple[str, int] | None:
         names.add((rec.holder, rec.holder_inc))
     if len(names) > 1:
         raise ValueError(f"{pid}: records at epoch {best} name {sorted(names)}")
-    return next(iter(names)) if names else None
+    owner = next(iter(names)) if names else None
+    return None if owner == ("", 0) else owner      # ("", 0): the participant left
 
 
 class Guide:
@@ -160,6 +162,18 @@ class Guide:
         if self.roster.record(pid) is not None or pid in self._belief:
             raise BadArguments(f"{pid} is already known; it moves only by hand-over")
         self._hold(pid, 1)
+
+    def dismiss(self, pid: str) -> bool:
+        """The participant leaves the tour; False while it is in a hand-over or not held.
+        (A peer that still believes this guide holds it would re-home it, were this guide
+        to die before the peer heard a later epoch: a departed visitor, not a lost one.)"""
+        if not self._free(pid):
+            return False
+        epoch = self.roster.epoch(pid) + 1
+        self.roster._leave(pid, epoch)
+        self._believe(pid, epoch, "", 0)
+        self.log.append(f"left {pid} {epoch}")
+        return True
 
     def learn(self, peer: str, inc: int, holdings) -> None:
         """Seed what a peer holds, as a Beat from it would (for start-up)."""

@@ -14,12 +14,13 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 
-__all__ = ["HELD", "GIVEN", "Record", "Roster"]
+__all__ = ["HELD", "GIVEN", "LEFT", "Record", "Roster"]
 
 log = logging.getLogger(__name__)
 
 HELD = "held"
 GIVEN = "given"
+LEFT = "left"       # the participant left the tour (dismissed by this guide)
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,10 @@ class Roster:
     def _hold(self, pid: str, epoch: int) -> None:
         log.debug("%s holds %s at epoch %d", self.robot, pid, epoch)
         self._records[pid] = Record(epoch, self.robot, self.incarnation, HELD)
+
+    def _leave(self, pid: str, epoch: int) -> None:
+        log.debug("%s: %s left the tour at epoch %d", self.robot, pid, epoch)
+        self._records[pid] = Record(epoch, "", 0, LEFT)
 
     def _give(self, pid: str, epoch: int, to: str, to_inc: int) -> None:
         log.debug("%s gave %s to %s#%d at epoch %d", self.robot, pid, to, to_inc, epoch)

@@ -9,8 +9,9 @@ import mrtm_lcm
 from mrtm.collab import messages as msgs
 from mrtm.lcmbus.codec import DecodeError
 
-__all__ = ["encode", "decode", "channel", "GuideStatus", "encode_status", "decode_status",
-           "COLLAB_PREFIX", "STATUS_CHANNEL"]
+__all__ = ["encode", "decode", "channel", "Member", "GuideStatus", "encode_status",
+           "decode_status", "GuideCommand", "encode_command", "decode_command",
+           "command_channel", "COLLAB_PREFIX", "STATUS_CHANNEL", "COMMANDS"]
 
 COLLAB_PREFIX = "MRTM_COLLAB."
 STATUS_CHANNEL = "MRTM_GUIDE_STATUS"
@@ -18,6 +19,18 @@ KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Cont
                                        msgs.Give, msgs.Accept, msgs.Refuse, msgs.Take,
                                        msgs.Commit, msgs.Ack)}
 _MAX_DELTA = 1 << 20
+
+
+@dataclasses.dataclass(frozen=True)
+class Member:
+    """A participant as the guide interface shows them."""
+    id: str
+    name: str = ""
+    age: str = ""
+    origin: str = ""
+    city: str = ""
+    interests: tuple[str, ...] = ()
+    coverage: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -29,8 +42,74 @@ class GuideStatus:
     location: str = ""
     next_location: str = ""
     floor: int = 0
-    group: tuple[str, ...] = ()
+    group: tuple[Member, ...] = ()
     told: int = 0
+    topics: tuple[str, ...] = ()
+    transfers_in: int = 0
+
+    @property
+    def members(self) -> tuple[str, ...]:
+        return tuple(m.id for m in self.group)
+
+
+@dataclasses.dataclass(frozen=True)
+class GuideCommand:
+    """An operator's change to a running guide: admit, remove or set_topics."""
+    robot: str
+    command: str
+    participant: Member | None = None
+    topics: tuple[str, ...] = ()
+    id: str = ""
+
+
+COMMANDS = ("admit", "remove", "set_topics")
+COMMAND_PREFIX = "MRTM_GUIDE_CMD."
+
+
+def command_channel(robot: str) -> str:
+    return COMMAND_PREFIX + robot
+
+
+def _member_to_lcm(m: Member):
+    out = mrtm_lcm.participant_t()
+    out.id, out.name, out.age, out.origin, out.city = m.id, m.name, m.age, m.origin, m.city
+    out.interests = list(m.interests)
+    out.n_interests = len(out.interests)
+    out.coverage = m.coverage
+    return out
+
+
+def _member_from_lcm(raw) -> Member:
+    return Member(raw.id, raw.name, raw.age, raw.origin, raw.city, tuple(raw.interests),
+                  float(raw.coverage))
+
+
+def encode_command(c: GuideCommand) -> bytes:
+    out = mrtm_lcm.guide_command_t()
+    out.robot, out.command, out.id = c.robot, c.command, c.id
+    out.participant = _member_to_lcm(c.participant or Member(""))
+    out.topics = list(c.topics)
+    out.n_topics = len(out.topics)
+    return out.encode()
+
+
+def decode_command(data: bytes) -> GuideCommand:
+    raw = _decode_struct(mrtm_lcm.guide_command_t, data)
+    if raw.command not in COMMANDS or not raw.robot:
+        raise DecodeError("malformed", f"guide command {raw.command!r} for {raw.robot!r}")
+    member = _member_from_lcm(raw.participant) if raw.participant.id else None
+    if raw.command in ("admit", "remove") and member is None:
+        raise DecodeError("malformed", f"{raw.command} without a participant id")
+    return GuideCommand(raw.robot, raw.command, member, tuple(raw.topics), raw.id)
+
+
+def _decode_struct(cls, data: bytes):
+    if len(data) < 8 or bytes(data[:8]) != cls._get_packed_fingerprint():
+        raise DecodeError("unknown_type", f"not a {cls.__name__} message")
+    try:
+        return cls.decode(data)
+    except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError) as exc:
+        raise DecodeError("malformed", f"malformed {cls.__name__}: {exc}") from None
 
 
 def channel(to: str) -> str:
@@ -56,14 +135,7 @@ def encode(m: msgs.Message) -> bytes:
 
 def decode(data: bytes) -> msgs.Message:
     """A collaboration message; DecodeError (with a reason) for anything else."""
-    if len(data) < 8:
-        raise DecodeError("truncated", f"message of {len(data)} bytes")
-    if bytes(data[:8]) != mrtm_lcm.collab_t._get_packed_fingerprint():
-        raise DecodeError("unknown_type", "not a collab_t message")
-    try:
-        raw = mrtm_lcm.collab_t.decode(data)
-    except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError) as exc:
-        raise DecodeError("malformed", f"malformed collab_t: {exc}") from None
+    raw = _decode_struct(mrtm_lcm.collab_t, data)
     cls = KINDS.get(raw.kind)
     if cls is None:
         raise DecodeError("malformed", f"unknown collaboration message kind {raw.kind!r}")
@@ -83,20 +155,19 @@ def decode(data: bytes) -> msgs.Message:
 def encode_status(s: GuideStatus) -> bytes:
     out = mrtm_lcm.guide_status_t()
     for f in dataclasses.fields(s):
-        setattr(out, f.name, list(getattr(s, f.name)) if f.name == "group"
-                else getattr(s, f.name))
-    out.n_group = len(s.group)
+        if f.name not in ("group", "topics"):
+            setattr(out, f.name, getattr(s, f.name))
+    out.group = [_member_to_lcm(m) for m in s.group]
+    out.n_group = len(out.group)
+    out.topics = list(s.topics)
+    out.n_topics = len(out.topics)
     return out.encode()
 
 
 def decode_status(data: bytes) -> GuideStatus:
-    if len(data) < 8 or bytes(data[:8]) != mrtm_lcm.guide_status_t._get_packed_fingerprint():
-        raise DecodeError("unknown_type", "not a guide_status_t message")
-    try:
-        raw = mrtm_lcm.guide_status_t.decode(data)
-    except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError) as exc:
-        raise DecodeError("malformed", f"malformed guide_status_t: {exc}") from None
+    raw = _decode_struct(mrtm_lcm.guide_status_t, data)
     if not raw.robot:
         raise DecodeError("malformed", "guide status without a robot")
     return GuideStatus(raw.robot, raw.utime, raw.topic, raw.location, raw.next_location,
-                       raw.floor, tuple(raw.group), raw.told)
+                       raw.floor, tuple(_member_from_lcm(m) for m in raw.group), raw.told,
+                       tuple(raw.topics), raw.transfers_in)

@@ -5,6 +5,8 @@ ROS interface (relative to the robot's namespace):
   calls     behaviours/drive_to (mrtm/DriveTo): moves the robot during its tour
             mrtm/Speech/say (mrtm/SpeechSay): speaks, wherever Speech runs
   services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange)
+  LCM       MRTM_COLLAB.<robot> (exchange), MRTM_GUIDE_STATUS (out, 1 Hz and on change),
+            MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface)
   params    ~config      the robot's bridge config (robot id, team bus)
             ~topics      topics this guide knows (list)
             ~content     Turtle file(s) with the building's content (list or one path)
@@ -103,7 +105,19 @@ def main(argv=None) -> None:
         except DecodeError as exc:
             counters.drop(exc.reason)
 
+    def on_command(channel, data):
+        try:
+            cmd = collab_codec.decode_command(data)
+        except DecodeError as exc:
+            counters.drop(exc.reason)
+            return
+        if cmd.robot == robot:
+            rospy.loginfo("%s: operator command %s: %s", robot, cmd.id or cmd.command,
+                          app.command(cmd))
+            publish_status(app.status())
+
     transport.subscribe(collab_codec.channel(robot).replace(".", r"\."), on_collab)
+    transport.subscribe(collab_codec.command_channel(robot).replace(".", r"\."), on_command)
     transport.subscribe(collab_codec.STATUS_CHANNEL, on_status)
 
     def report(req):

@@ -32,7 +32,8 @@ from mrtm.collab.protocol import Guide, GuideConfig
 from mrtm.kb import KnowledgeBase
 from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
-from mrtm.lcmbus.collab_codec import GuideStatus
+from mrtm.core.errors import MrtmError
+from mrtm.lcmbus.collab_codec import GuideCommand, GuideStatus, Member
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
@@ -156,9 +157,55 @@ class TourGuideApp:
 
     # -- the tour ---------------------------------------------------------------------
     def status(self) -> GuideStatus:
+        with self.lock:
+            group = tuple(self._member(p) for p in self.group())
         return GuideStatus(self.robot, int(self.clock() * 1e6), self.topic or "",
                            self.location, self.next_location, self.floor_of(self.location),
-                           self.members(), len(self.told))
+                           group, len(self.told), tuple(sorted(self.topics)),
+                           self.transfers_in())
+
+    def coverage(self, p: Participant) -> float:
+        """Share of the building's content on ``p``'s interests that ``p`` has heard."""
+        relevant = {c.id for c in self.context.contents.values() if c.topic in p.interests}
+        return len(relevant & p.knowledge) / len(relevant) if relevant else 1.0
+
+    def _member(self, p: Participant) -> Member:
+        pr = p.profile
+        return Member(p.id, pr.get("name", ""), pr.get("age", ""), pr.get("origin", ""),
+                      pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p))
+
+    def transfers_in(self) -> int:
+        """Participants this guide has received from other guides (or re-homed)."""
+        return sum(1 for line in self.guide.log
+                   if line.startswith("hold ") and int(line.split()[2]) > 1)
+
+    # -- operator commands (Robot Guide Interface) ------------------------------------
+    def command(self, cmd: GuideCommand) -> str:
+        """Apply an operator's change; returns what was done, for the log."""
+        if cmd.command == "admit":
+            m = cmd.participant
+            profile = {k: v for k, v in (("name", m.name), ("age", m.age),
+                                          ("origin", m.origin), ("city", m.city)) if v}
+            try:
+                self.admit(Participant(m.id, frozenset(m.interests), profile=profile))
+            except MrtmError as exc:
+                return f"admit {m.id} refused: {exc}"
+            return f"admitted {m.id}"
+        if cmd.command == "remove":
+            with self.lock:
+                done = self.guide.dismiss(cmd.participant.id)
+            return f"removed {cmd.participant.id}" if done else \
+                f"remove {cmd.participant.id} refused: not in this group or being handed over"
+        self.set_topics(cmd.topics)
+        return f"topics now {', '.join(sorted(self.topics))}"
+
+    def set_topics(self, topics) -> None:
+        with self.lock:
+            r = self.kb.iri(self.robot)
+            old = [(r, GT.hasInterest, self.kb.topic_iri(t)) for t in self.topics]
+            self.topics = frozenset(topics)
+            self.kb.remove(old)
+            self.kb.add([(r, GT.hasInterest, self.kb.topic_iri(t)) for t in sorted(self.topics)])
 
     def _others(self) -> list[Coverage]:
         return [Coverage(s.robot, s.topic or None, s.location or None)

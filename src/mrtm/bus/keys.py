@@ -1,0 +1,135 @@
+"""Team key files: read one safely, write a new one (``mrtm-keygen PATH``).
+
+A key file holds at least MIN_KEY_BYTES bytes of key, either as hex text (a file whose
+content, whitespace stripped, is an even number of hex digits) or raw bytes. It must be a
+regular file that no other user can read or write, and no group member can write:
+``chmod 600`` it. ``generate_key`` writes 32 random bytes as hex, mode 0600.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import secrets
+import stat
+import string
+import sys
+import tempfile
+from pathlib import Path
+
+from mrtm.bus.signing import MIN_KEY_BYTES
+
+__all__ = ["KeyFileError", "load_key", "generate_key", "main", "MAX_KEY_FILE"]
+
+log = logging.getLogger(__name__)
+
+#: A key file larger than this is not a key file.
+MAX_KEY_FILE = 4096
+_HEX = frozenset(string.hexdigits.encode())
+#: Permission bits that make a key file unsafe: group write, any access by others.
+_UNSAFE = stat.S_IWGRP | stat.S_IRWXO
+
+
+class KeyFileError(ValueError):
+    """A key file that cannot be used; the message names the path and the fix."""
+
+
+def load_key(path) -> bytes:
+    """The key in ``path``; KeyFileError if it is missing, unsafe, or too short."""
+    path = Path(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise KeyFileError(f"team key file {path}: cannot open: {exc.strerror} "
+                           f"(make one with: mrtm-keygen {path})") from None
+    try:
+        st = os.fstat(fd)                # the file opened, not a name that may change
+        if not stat.S_ISREG(st.st_mode):
+            raise KeyFileError(f"team key file {path}: not a regular file")
+        mode = stat.S_IMODE(st.st_mode)
+        if mode & _UNSAFE:
+            who = "readable or writable by other users" if mode & stat.S_IRWXO \
+                else "writable by its group"
+            raise KeyFileError(f"team key file {path} is {who} (mode {mode:04o}): "
+                               f"run chmod 600 {path}")
+        data = _read(fd, MAX_KEY_FILE + 1)
+    finally:
+        os.close(fd)
+    if len(data) > MAX_KEY_FILE:
+        raise KeyFileError(f"team key file {path}: over {MAX_KEY_FILE} bytes, not a key file")
+    key = _parse(data)
+    if len(key) < MIN_KEY_BYTES:
+        raise KeyFileError(f"team key file {path}: key of {len(key)} bytes, need at least "
+                           f"{MIN_KEY_BYTES} (make a new one with: mrtm-keygen {path})")
+    return key
+
+
+def _read(fd: int, limit: int) -> bytes:
+    chunks, size = [], 0
+    while size < limit:
+        chunk = os.read(fd, limit - size)
+        if not chunk:
+            break
+        chunks.append(chunk)
+        size += len(chunk)
+    return b"".join(chunks)
+
+
+def _parse(data: bytes) -> bytes:
+    text = b"".join(data.split())
+    if text and len(text) % 2 == 0 and _HEX.issuperset(text):
+        return bytes.fromhex(text.decode("ascii"))
+    return data
+
+
+def generate_key(path, overwrite: bool = False) -> bytes:
+    """Write 32 random bytes as hex to ``path`` (mode 0600) and return them.
+
+    FileExistsError if ``path`` exists, unless ``overwrite`` (then replaced atomically)."""
+    path = Path(path)
+    key = secrets.token_bytes(MIN_KEY_BYTES)
+    text = (key.hex() + "\n").encode("ascii")
+    if not overwrite:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        _write(fd, text)
+        return key
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")  # mode 0600
+    try:
+        _write(fd, text)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return key
+
+
+def _write(fd: int, text: bytes) -> None:
+    with os.fdopen(fd, "wb") as f:
+        os.fchmod(f.fileno(), 0o600)
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def main(argv=None) -> int:
+    """``mrtm-keygen PATH [--force]``: write a new team key file."""
+    parser = argparse.ArgumentParser(prog="mrtm-keygen", description=(
+        "Write a new team-bus key (32 random bytes, hex) to PATH with mode 0600. "
+        "Copy the same file to every robot of the team."))
+    parser.add_argument("path", metavar="PATH")
+    parser.add_argument("--force", action="store_true", help="replace an existing file")
+    args = parser.parse_args(argv)
+    try:
+        generate_key(args.path, overwrite=args.force)
+    except FileExistsError:
+        print(f"mrtm-keygen: {args.path} exists; use --force to replace it", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        print(f"mrtm-keygen: {args.path}: {exc.strerror}", file=sys.stderr)
+        return 1
+    print(f"wrote a team key to {args.path} (mode 0600)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,316 @@
+"""Signed team-bus messages: an HMAC-SHA256 envelope around every payload, with replay,
+staleness and size checks on receive.
+
+Envelope, version 1 (integers big-endian)::
+
+    offset    size  field
+    0         3     magic b"MRS"
+    3         1     version (1)
+    4         1     L: sender id length, 1..64
+    5         L     sender id, UTF-8
+    5+L       8     boot id: random, drawn once per SignedTransport
+    13+L      8     sequence, u64, 1, 2, 3 ... per boot
+    21+L      8     timestamp, i64 microseconds since the epoch (sender's wall clock)
+    29+L      4     N: payload length, <= MAX_PAYLOAD
+    33+L      N     payload (the inner message, e.g. an LCM struct)
+    33+L+N    32    HMAC-SHA256(key, u16 len(channel) | channel | bytes [0, 33+L+N))
+
+The channel is inside the MAC, so a message cannot be moved to another channel.
+
+Replay protection. A receiver keeps, per ``(sender, boot id)``, the highest sequence
+seen and a bitmap of the REPLAY_WINDOW sequences below it: a higher sequence is taken, a
+lower one inside the window is taken once (reordering), anything else is "replayed".
+A message is also refused unless its timestamp is within ``window_s`` of the local clock
+("stale" / "future"). A restarted sender draws a new boot id, so its sequence may start
+again at 1 and is taken at once. The state of a boot is forgotten once every message it
+took is older than ``now - window_s`` (its newest timestamp plus ``window_s`` has passed,
+plus a margin): from then on the timestamp check alone refuses those messages, so old
+boots cannot be replayed and the table stays small. This assumes the wall clock is
+slewed, not stepped back by more than the margin (NTP).
+
+The team key is shared: a valid MAC proves the message came from a key holder, not from
+the robot it names. Messages this process publishes come back by multicast (LCM
+delivers them, MemoryBus too) and are verified and delivered like any other, once.
+
+Each ``subscribe`` keeps its own replay state, so two overlapping subscriptions each get
+a message once; a bad message is counted once per subscription it matched.
+"""
+from __future__ import annotations
+
+import hashlib
+import hmac
+import logging
+import os
+import struct
+import threading
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+from mrtm.bus.transport import BusCounters, Transport
+
+__all__ = ["SignedTransport", "EnvelopeCodec", "Envelope", "EnvelopeError", "ReplayGuard",
+           "MAGIC", "VERSION", "MAX_PAYLOAD", "MAX_SENDER", "MAX_ENVELOPE", "MIN_KEY_BYTES",
+           "REPLAY_WINDOW", "DEFAULT_WINDOW_S", "REASONS"]
+
+log = logging.getLogger(__name__)
+
+MAGIC = b"MRS"
+VERSION = 1
+#: Largest payload a signed message may carry (bytes).
+MAX_PAYLOAD = 64 * 1024
+MAX_SENDER = 64
+MAC_LEN = 32
+MIN_KEY_BYTES = 32
+#: Sequences below the highest one seen that may still arrive (once each).
+REPLAY_WINDOW = 64
+DEFAULT_WINDOW_S = 10.0
+#: Extra time a boot's replay state is kept beyond what the timestamp window needs.
+EXPIRY_MARGIN_S = 2.0
+#: Most (sender, boot) states kept; a new one beyond that is refused ("too_many_senders").
+MAX_PEERS = 1024
+
+_TAIL = struct.Struct(">8sQqI")        # boot id, sequence, timestamp, payload length
+_CHANNEL_LEN = struct.Struct(">H")
+_HEAD = 5                              # magic, version, sender length
+MAX_ENVELOPE = _HEAD + MAX_SENDER + _TAIL.size + MAX_PAYLOAD + MAC_LEN
+
+#: Every reason a receiver drops a message for, with what it means.
+REASONS = {
+    "unsigned": "no envelope magic: a plain (unsigned) message or noise",
+    "bad_version": "an envelope of a version this code does not read",
+    "truncated": "shorter than its header or its length fields say",
+    "garbage": "envelope header invalid (sender length, trailing bytes, sender text)",
+    "oversized": "longer than MAX_ENVELOPE, or a payload length above MAX_PAYLOAD",
+    "bad_signature": "MAC does not match: wrong key, other channel, or altered bytes",
+    "stale": "timestamp older than the window",
+    "future": "timestamp newer than the window",
+    "replayed": "sequence already seen, or below the replay window",
+    "too_many_senders": "replay table full (MAX_PEERS live boots)",
+    "internal_error": "a bug in verification (logged); never expected",
+}
+
+
+class EnvelopeError(ValueError):
+    """A message that fails verification; ``reason`` is a key of REASONS."""
+
+    def __init__(self, reason: str, text: str = ""):
+        super().__init__(text or reason)
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """A verified envelope's header fields and its payload."""
+    sender: str
+    boot: bytes
+    seq: int
+    utime: int
+    payload: bytes
+
+
+class EnvelopeCodec:
+    """Seal and open envelopes with one key (the MAC state is keyed once, then copied)."""
+
+    def __init__(self, key: bytes):
+        if not isinstance(key, (bytes, bytearray)) or len(key) < MIN_KEY_BYTES:
+            raise ValueError(f"team key must be at least {MIN_KEY_BYTES} bytes")
+        self._mac = hmac.new(bytes(key), digestmod=hashlib.sha256)
+
+    def _digest(self, channel: bytes, signed: bytes) -> bytes:
+        mac = self._mac.copy()
+        mac.update(_CHANNEL_LEN.pack(len(channel)))
+        mac.update(channel)
+        mac.update(signed)
+        return mac.digest()
+
+    def seal(self, channel: str, sender: str, boot: bytes, seq: int, utime: int,
+             payload: bytes) -> bytes:
+        """The envelope bytes; ValueError when a field is out of range."""
+        name = sender.encode("utf-8")
+        if not 1 <= len(name) <= MAX_SENDER:
+            raise ValueError(f"sender id must be 1..{MAX_SENDER} bytes of UTF-8: {sender!r}")
+        if len(payload) > MAX_PAYLOAD:
+            raise EnvelopeError("oversized", f"payload of {len(payload)} bytes on {channel} "
+                                f"is over MAX_PAYLOAD ({MAX_PAYLOAD})")
+        if len(boot) != 8:
+            raise ValueError("boot id must be 8 bytes")
+        signed = b"".join((MAGIC, bytes((VERSION, len(name))), name,
+                           _TAIL.pack(boot, seq, utime, len(payload)), payload))
+        return signed + self._digest(_channel_bytes(channel), signed)
+
+    def open(self, channel: str, data: bytes) -> Envelope:
+        """Check layout and MAC (not freshness nor replay); EnvelopeError otherwise."""
+        n = len(data)
+        if n > MAX_ENVELOPE:
+            raise EnvelopeError("oversized", f"{n} bytes, over MAX_ENVELOPE")
+        if data[:3] != MAGIC:
+            if n < 3 and MAGIC.startswith(bytes(data)):
+                raise EnvelopeError("truncated", f"{n} bytes of envelope magic")
+            raise EnvelopeError("unsigned", "no envelope magic")
+        if n < _HEAD:
+            raise EnvelopeError("truncated", f"{n}-byte envelope header")
+        if data[3] != VERSION:
+            raise EnvelopeError("bad_version", f"envelope version {data[3]}")
+        slen = data[4]
+        if not 1 <= slen <= MAX_SENDER:
+            raise EnvelopeError("garbage", f"sender id length {slen}")
+        off = _HEAD + slen
+        if n < off + _TAIL.size:
+            raise EnvelopeError("truncated", f"{n}-byte envelope header")
+        boot, seq, utime, plen = _TAIL.unpack_from(data, off)
+        if plen > MAX_PAYLOAD:
+            raise EnvelopeError("oversized", f"payload length {plen}")
+        end = off + _TAIL.size + plen
+        if n < end + MAC_LEN:
+            raise EnvelopeError("truncated", f"{n} bytes, the header says {end + MAC_LEN}")
+        if n > end + MAC_LEN:
+            raise EnvelopeError("garbage", f"{n - end - MAC_LEN} bytes after the MAC")
+        try:
+            chan = _channel_bytes(channel)
+        except ValueError:
+            raise EnvelopeError("garbage", "channel name not encodable") from None
+        want = self._digest(chan, bytes(data[:end]))
+        if not hmac.compare_digest(want, bytes(data[end:])):
+            raise EnvelopeError("bad_signature", "MAC mismatch")
+        try:
+            sender = bytes(data[_HEAD:off]).decode("utf-8")
+        except UnicodeDecodeError:
+            raise EnvelopeError("garbage", "sender id is not UTF-8") from None
+        return Envelope(sender, bytes(boot), seq, utime, bytes(data[off + _TAIL.size:end]))
+
+
+def _channel_bytes(channel: str) -> bytes:
+    raw = channel.encode("utf-8")
+    if len(raw) > 0xFFFF:
+        raise ValueError("channel name over 65535 bytes")
+    return raw
+
+
+class _Peer:
+    __slots__ = ("top", "bits", "newest")
+
+    def __init__(self, seq: int, utime: int):
+        self.top, self.bits, self.newest = seq, 1, utime
+
+
+class ReplayGuard:
+    """Freshness and replay state of one receiver, keyed by ``(sender, boot id)``."""
+
+    def __init__(self, window_s: float = DEFAULT_WINDOW_S,
+                 clock: Callable[[], float] = time.time, max_peers: int = MAX_PEERS):
+        if not window_s > 0:
+            raise ValueError("window_s must be positive")
+        self.window_us = int(window_s * 1e6)
+        self.clock = clock
+        self.max_peers = max_peers
+        self._peers: dict[tuple[str, bytes], _Peer] = {}
+        self._lock = threading.Lock()
+        self._next_sweep = float("-inf")
+
+    def __len__(self) -> int:
+        return len(self._peers)
+
+    def check(self, env: Envelope) -> None:
+        """Take ``env`` (recording its sequence) or raise EnvelopeError."""
+        now = self.clock()
+        now_us = int(now * 1e6)
+        if env.utime < now_us - self.window_us:
+            raise EnvelopeError("stale", f"{env.sender}: {(now_us - env.utime) / 1e6:.3f} s old")
+        if env.utime > now_us + self.window_us:
+            raise EnvelopeError("future", f"{env.sender}: {(env.utime - now_us) / 1e6:.3f} s ahead")
+        key = (env.sender, env.boot)
+        with self._lock:
+            if now >= self._next_sweep or len(self._peers) >= self.max_peers:
+                self._sweep(now_us)
+                self._next_sweep = now + 1.0
+            peer = self._peers.get(key)
+            if peer is None:
+                if len(self._peers) >= self.max_peers:
+                    raise EnvelopeError("too_many_senders", f"{len(self._peers)} live boots")
+                self._peers[key] = _Peer(env.seq, env.utime)
+                return
+            if env.seq > peer.top:
+                shift = env.seq - peer.top
+                peer.bits = ((peer.bits << shift) | 1) if shift < REPLAY_WINDOW else 1
+                peer.bits &= (1 << REPLAY_WINDOW) - 1
+                peer.top = env.seq
+            else:
+                back = peer.top - env.seq
+                if back >= REPLAY_WINDOW or peer.bits >> back & 1:
+                    raise EnvelopeError("replayed", f"{env.sender}: sequence {env.seq}")
+                peer.bits |= 1 << back
+            peer.newest = max(peer.newest, env.utime)
+
+    def _sweep(self, now_us: int) -> None:
+        horizon = now_us - self.window_us - int(EXPIRY_MARGIN_S * 1e6)
+        for key in [k for k, p in self._peers.items() if p.newest < horizon]:
+            del self._peers[key]
+
+
+Handler = Callable[[str, bytes], None]
+
+
+class SignedTransport:
+    """A ``Transport`` that signs what it publishes and verifies what it receives.
+
+    ``clock`` is the wall clock in seconds (``time.time``; not simulated time).
+    Drops are counted in ``counters`` (the inner transport's when it has them).
+    """
+
+    def __init__(self, inner: Transport, key: bytes, sender: str,
+                 clock: Callable[[], float] = time.time,
+                 window_s: float = DEFAULT_WINDOW_S, counters: BusCounters | None = None):
+        name = sender.encode("utf-8")
+        if not 1 <= len(name) <= MAX_SENDER:
+            raise ValueError(f"sender id must be 1..{MAX_SENDER} bytes of UTF-8: {sender!r}")
+        self.inner = inner
+        self.sender = sender
+        self.clock = clock
+        self.window_s = window_s
+        self.counters = counters or getattr(inner, "counters", None) or BusCounters()
+        self.boot_id = os.urandom(8)
+        self._codec = EnvelopeCodec(key)
+        self._seq = 0
+        self._lock = threading.Lock()
+        ReplayGuard(window_s, clock)        # validate window_s now, not at subscribe
+
+    def publish(self, channel: str, data: bytes) -> None:
+        """Sign and publish; EnvelopeError ("oversized") for a payload over MAX_PAYLOAD."""
+        with self._lock:
+            self._seq += 1
+            seq = self._seq
+            utime = int(self.clock() * 1e6)
+        self.inner.publish(channel, self._codec.seal(channel, self.sender, self.boot_id,
+                                                     seq, utime, bytes(data)))
+
+    def subscribe(self, pattern: str, handler: Handler) -> None:
+        """Deliver verified payloads of channels matching ``pattern`` to ``handler``."""
+        guard = ReplayGuard(self.window_s, self.clock)
+
+        def on_message(channel: str, data: bytes) -> None:
+            self.receive(channel, data, handler, guard)
+        self.inner.subscribe(pattern, on_message)
+
+    def receive(self, channel: str, data: bytes, handler: Handler, guard: ReplayGuard) -> bool:
+        """Verify one message; hand its payload to ``handler`` (True) or count a drop
+        (False). Never raises."""
+        try:
+            env = self._codec.open(channel, data)
+            guard.check(env)
+        except EnvelopeError as exc:
+            self.counters.drop(exc.reason)
+            log.debug("dropped message on %s: %s (%s)", channel, exc.reason, exc)
+            return False
+        except Exception:   # a verification bug must not stop the receive loop
+            self.counters.drop("internal_error")
+            log.exception("verifying a message on %s", channel)
+            return False
+        try:
+            handler(channel, env.payload)
+        except Exception:   # a handler bug must not stop the receive loop
+            log.exception("handler for %s raised", channel)
+        return True
+
+    def close(self) -> None:
+        self.inner.close()

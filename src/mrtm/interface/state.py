@@ -1,0 +1,77 @@
+"""The team as the interface shows it, built from announces and guide status (plain Python)."""
+from __future__ import annotations
+
+import threading
+import time
+
+from mrtm.core.registry import Announce
+from mrtm.lcmbus.collab_codec import GuideStatus
+
+__all__ = ["TeamView"]
+
+
+class TeamView:
+    """Latest announce and guide status of every robot; ``snapshot()`` is JSON-ready."""
+
+    def __init__(self, building=None, stale_s: float = 10.0):
+        self.building = building
+        self.stale_s = stale_s
+        self._announces: dict[str, tuple[Announce, float]] = {}
+        self._status: dict[str, tuple[GuideStatus, float]] = {}
+        self._lock = threading.Lock()
+        self.commands: list[dict] = []
+
+    def on_announce(self, a: Announce) -> None:
+        with self._lock:
+            self._announces[a.robot_id] = (a, time.monotonic() + a.lease_s)
+
+    def on_leave(self, robot: str) -> None:
+        with self._lock:
+            self._announces.pop(robot, None)
+
+    def on_status(self, s: GuideStatus) -> None:
+        with self._lock:
+            self._status[s.robot] = (s, time.monotonic())
+
+    def floors(self) -> list[dict]:
+        if self.building is None:
+            return []
+        out = []
+        for f in self.building.floors():
+            out.append({"floor": f, "places": [
+                {"id": p.id, "kind": p.kind, "x": p.x, "y": p.y}
+                for p in self.building.places(floor=f)]})
+        return out
+
+    def snapshot(self) -> dict:
+        now = time.monotonic()
+        with self._lock:
+            announces = {r: a for r, (a, until) in self._announces.items() if now < until}
+            status = {r: s for r, (s, heard) in self._status.items()
+                      if now - heard < self.stale_s}
+        robots = []
+        for robot in sorted(set(announces) | set(status)):
+            a, s = announces.get(robot), status.get(robot)
+            pos = a.position if a else None
+            place = (s.location if s else "") or (pos.place if pos else "")
+            xy = self._xy(place, pos)
+            robots.append({
+                "robot": robot, "kind": a.kind if a else "companion",
+                "available": a.available if a else None,
+                "provides": sorted(a.provides) if a else [],
+                "place": place, "floor": (s.floor if s and s.floor else (pos.floor if pos else 0)),
+                "x": xy[0], "y": xy[1],
+                "guide": None if s is None else {
+                    "topic": s.topic, "next": s.next_location, "told": s.told,
+                    "topics": list(s.topics), "transfers_in": s.transfers_in,
+                    "group": [m.__dict__ | {"interests": list(m.interests)} for m in s.group]},
+            })
+        return {"robots": robots, "commands": self.commands[-20:]}
+
+    def _xy(self, place: str, pos) -> tuple[float, float]:
+        if pos is not None and pos.place == place and (pos.x or pos.y):
+            return pos.x, pos.y
+        if self.building is not None and place in self.building:
+            p = self.building.place(place)
+            return p.x, p.y
+        return (pos.x, pos.y) if pos is not None else (0.0, 0.0)
