@@ -19,14 +19,15 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
 
-.PHONY: help setup test bench check-generated clean
+.PHONY: help setup test bench eval check-generated clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
 	@echo "make bench   run the benchmarks, write results/bench.json"
+	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"
 	@echo "make clean   remove build/ and .venv/"
 
-setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm
+setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm build/team.key
 
 $(STAMP)/apt: Makefile
 	@mkdir -p $(STAMP)
@@ -68,6 +69,10 @@ $(STAMP)/lcm: $(STAMP)/venv $(LCM_FILES)
 	jar cf $(LCMOUT)/mrtm_lcmtypes.jar -C $(LCMOUT)/java/classes .
 	@touch $@
 
+# The team-bus key the shipped configs name; made once, never committed.
+build/team.key: $(STAMP)/venv
+	$(VENV)/bin/mrtm-keygen $@
+
 # The whole suite, in a private network namespace with multicast on loopback.
 test: setup
 	launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
@@ -75,6 +80,10 @@ test: setup
 # Benchmarks (bridge latency/throughput/memory/bandwidth, reasoning, exchange bytes).
 bench: setup
 	launch_scripts/isolated $(PY) -m mrtm.bench --out results/bench.json $(BENCH_ARGS)
+
+# The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/.
+eval: setup
+	$(VENV)/bin/mrtm-eval --out results/eval --beyond $(EVAL_ARGS)
 
 clean:
 	rm -rf build $(VENV)

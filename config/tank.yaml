@@ -3,6 +3,7 @@
 robot: tank
 kind: receptionist
 team_bus: udpm://239.255.76.67:7667?ttl=1
+team_key_file: ../build/team.key    # made by make setup (mrtm-keygen); 0600, never committed
 local_bus: udpm://239.255.76.68:7668?ttl=0
 local_prefix: TANK_
 lease_s: 6.0

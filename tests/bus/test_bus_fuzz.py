@@ -26,8 +26,9 @@ def test_short_fuzz_has_no_crashes():
     assert r["decoded"] > 0
     if importlib.util.find_spec("mrtm.lcmbus.collab_codec"):
         assert "collab.decode" in r["decoders"]
+    # (oversized envelopes, over 64 KiB, are tried in test_signing's cases, not here)
     want = {"malformed", "truncated", "unknown_type", "bad_signature", "garbage", "unsigned",
-            "oversized", "stale", "future"}
+            "stale", "future"}
     assert want <= set(r["rejected_by_reason"]), r["rejected_by_reason"]
 
 

@@ -93,13 +93,13 @@ def test_round_trip_and_own_loopback(team):
 
 def test_envelope_layout_is_as_documented():
     data = seal(seq=7, utime=NOW, payload=b"PAY", sender="tank", boot=b"12345678")
-    assert data[:4] == b"MRS\x01" and data[4] == 4 and data[5:9] == b"tank"
-    boot, seq, utime, n = struct.unpack(">8sQqI", data[9:37])
-    assert (boot, seq, utime, n) == (b"12345678", 7, int(NOW * 1e6), 3)
-    assert data[37:40] == b"PAY" and len(data) == 40 + 32
-    mac = hmac.new(KEY, struct.pack(">H", len(CHAN)) + CHAN.encode() + data[:40],
+    assert data[:3] == b"PAY" and data[3:7] == b"tank"      # the payload comes first
+    boot, seq, utime, slen, version, magic = struct.unpack(">8sQqBB3s", data[7:36])
+    assert (boot, seq, utime) == (b"12345678", 7, int(NOW * 1e6))
+    assert (slen, version, magic) == (4, 2, b"MRS") and len(data) == 36 + 32
+    mac = hmac.new(KEY, struct.pack(">H", len(CHAN)) + CHAN.encode() + data[:36],
                    hashlib.sha256).digest()
-    assert data[40:] == mac
+    assert data[36:] == mac
     assert EnvelopeCodec(KEY).open(CHAN, data) == Envelope("tank", b"12345678", 7,
                                                            int(NOW * 1e6), b"PAY")
 
@@ -124,23 +124,23 @@ CASES = {
     "other channel": seal(channel="MRTM_ANNOUNCE"),
     "stale": seal(utime=NOW - 5.001),
     "future": seal(utime=NOW + 5.001),
-    "oversized envelope": b"MRS\x01" + bytes(MAX_ENVELOPE),
-    "oversized length field": GOOD[:33] + struct.pack(">I", MAX_PAYLOAD + 1) + GOOD[37:],
+    "oversized envelope": bytes(MAX_ENVELOPE) + GOOD[-35:],
+    "oversized payload": bytes(MAX_PAYLOAD + 1) + GOOD[-(36 + 32 - 3):],
     "truncated MAC": GOOD[:-1],
-    "truncated header": GOOD[:20],
-    "truncated magic": b"MR",
+    "truncated trailer": GOOD[-40:],
+    "trailer alone": b"\x05\x02MRS" + bytes(32),
     "trailing junk": GOOD + b"\0",
-    "empty sender": b"MRS\x01\x00" + GOOD[5:],
+    "empty sender": GOOD[:-37] + b"\x00" + GOOD[-36:],
     "random bytes": bytes(range(200)),
-    "newer version": b"MRS\x02" + GOOD[4:],
+    "newer version": GOOD[:-36] + b"\x03" + GOOD[-35:],
 }
 REASON = {"unsigned": "unsigned", "wrong key": "bad_signature",
           "flipped payload byte": "bad_signature", "flipped sender byte": "bad_signature",
           "flipped MAC byte": "bad_signature", "other channel": "bad_signature",
           "stale": "stale", "future": "future", "oversized envelope": "oversized",
-          "oversized length field": "oversized", "truncated MAC": "truncated",
-          "truncated header": "truncated", "truncated magic": "truncated",
-          "trailing junk": "garbage", "empty sender": "garbage", "random bytes": "unsigned",
+          "oversized payload": "oversized", "truncated MAC": "unsigned",
+          "truncated trailer": "truncated", "trailer alone": "truncated",
+          "trailing junk": "unsigned", "empty sender": "garbage", "random bytes": "unsigned",
           "newer version": "bad_version"}
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from mrtm.bus.keys import generate_key
 from mrtm.testing import Roscore, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
 
@@ -26,13 +27,15 @@ class Deployment:
         self.processes = processes
         self.team_bus = team_bus
         self.tank_bus = unique_lcm_url()
-        self.watcher = TeamWatcher(team_bus)
+        self.key_file = tmp_path / "team.key"
+        generate_key(self.key_file)
+        self.watcher = TeamWatcher(team_bus, str(self.key_file))
         self.cores = []
         self.speech = None
 
     def config(self, name: str, robot: str | None = None, **override) -> Path:
         data = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
-        data.update(TEST_TIMING, team_bus=self.team_bus)
+        data.update(TEST_TIMING, team_bus=self.team_bus, team_key_file=str(self.key_file))
         if "local_bus" in data:
             data["local_bus"] = self.tank_bus
         if robot:

@@ -8,6 +8,8 @@ import lcm
 import pytest
 
 from mrtm.core.errors import NoProvider
+from mrtm.bus.keys import load_key
+from mrtm.bus.signing import EnvelopeCodec
 from mrtm.lcmbus import codec
 
 VENV_BIN = Path(__file__).resolve().parents[2] / ".venv" / "bin"
@@ -44,10 +46,14 @@ def test_case_1_escort_declined_then_accepted(deployment, processes):
     time.sleep(0.5)
     logger.stop()
     kinds = {}
+    envelopes = EnvelopeCodec(load_key(d.key_file))
     for event in lcm.EventLog(str(log), "r"):
         if event.channel == "LCM_SELF_TEST":    # LCM's own udpm start-up probe
             continue
+        # the struct comes first (lcm-spy decodes it as it is); the signature trails it
         kind, _ = codec.decode(event.data, event.channel)
+        inner = envelopes.open(event.channel, event.data).payload
+        assert codec.decode(inner, event.channel)[0] == kind
         kinds[kind] = kinds.get(kind, 0) + 1
     assert kinds.get("request", 0) >= 4 and kinds.get("reply", 0) >= 4
     assert kinds.get("announce", 0) >= 3 and kinds.get("ack", 0) >= 4

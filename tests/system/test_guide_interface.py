@@ -60,7 +60,7 @@ def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, p
                   "_exchange_on:=never", "_start_place:=Elevator-7", namespace="/cobot1",
                   services=["tour_guide/report"])
     ui = processes.start([ROOT / ".venv/bin/mrtm-guide-interface", "--bus", d.team_bus,
-                          "--port", "0"], ready="guide interface on", name="guide-interface")
+                          "--key", d.key_file, "--port", "0"], ready="guide interface on", name="guide-interface")
     url = next(w for w in ui.output().split() if w.startswith("http://"))
     browser = _browser()
     try:

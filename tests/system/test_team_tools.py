@@ -12,7 +12,8 @@ TEAM = str(ROOT / ".venv/bin/mrtm-team")
 
 
 def _team(d, *args, timeout=30):
-    return subprocess.run([TEAM, "--bus", d.team_bus, *args], capture_output=True, text=True,
+    return subprocess.run([TEAM, "--bus", d.team_bus, "--key", d.key_file, *args],
+                          capture_output=True, text=True,
                           timeout=timeout)
 
 
@@ -71,9 +72,14 @@ def test_garbage_on_the_bus_is_dropped_and_the_team_keeps_working(deployment):
     import lcm
     d = deployment
     d.directory()
+    d.cobot("cobot1")
     tank = d.tank()
-    d.watcher.wait_for({"directory", "tank"})
+    d.watcher.wait_for({"directory", "tank", "cobot1"})
     bus = lcm.LCM(d.team_bus)
+    captured = []
+    bus.subscribe("MRTM_ANNOUNCE", lambda ch, data: captured.append(data))
+    while not captured:
+        bus.handle_timeout(500)
     from mrtm.lcmbus import codec
     from mrtm_lcm import announce_t, directory_people2office_req_t
     req = directory_people2office_req_t()
@@ -81,16 +87,31 @@ def test_garbage_on_the_bus_is_dropped_and_the_team_keeps_working(deployment):
     good = req.encode()
     forged = announce_t()
     forged.robot, forged.kind, forged.lease_s = "ghost", "agent", float("nan")
+    from mrtm.bus.signing import EnvelopeCodec
+    wrong_key = EnvelopeCodec(b"k" * 32).seal("MRTM_ANNOUNCE", "evil", b"12345678", 1,
+                                             int(time.time() * 1e6), forged.encode())
     junk = [b"", b"\x00" * 3, b"garbage bytes of no type", good[:12], good[:-3],
-            good + b"tail", forged.encode(), bytes(range(256)) * 4]
+            good + b"tail", forged.encode(), bytes(range(256)) * 4, wrong_key,
+            captured[0][:-1] + bytes([captured[0][-1] ^ 1])]
     for payload in junk:
         for channel in ("MRTM_ANNOUNCE", "MRTM_PROBE", "MRTM_REQ.tank.Directory.people2office",
                         "MRTM_REQ.directory.Directory.people2office", "MRTM_REP.tank.Speech.say",
                         "MRTM_ACK.tank"):
             bus.publish(channel, payload)
+    for _ in range(3):
+        bus.publish("MRTM_ANNOUNCE", captured[0])          # a replay of a signed announce
     time.sleep(0.5)
     assert tank.alive()
     assert "ghost" not in d.watcher.robots()
+    drops = _tank_drops(d)
+    assert drops.get("unsigned", 0) >= 40 and drops.get("bad_signature", 0) >= 6
+    assert drops.get("replayed", 0) >= 3
+    diag = subprocess.run(["rostopic", "echo", "-n", "1", "/cobot1/mrtm/diagnostics"],
+                          env=d.roscore.env, capture_output=True, text=True, timeout=30)
+    import yaml
+    cobot = yaml.safe_load(diag.stdout.split("\n---")[0])
+    cobot_drops = dict(zip(cobot["drop_reasons"], cobot["drop_counts"]))
+    assert cobot_drops.get("unsigned", 0) >= 8 and cobot_drops.get("replayed", 0) >= 3
     from tests_support import tank_client
     transport, client = tank_client(d)
     try:
@@ -99,3 +120,17 @@ def test_garbage_on_the_bus_is_dropped_and_the_team_keeps_working(deployment):
     finally:
         transport.close()
     assert "Traceback" not in tank.output()
+
+
+def _tank_drops(d) -> dict:
+    """Tank's team-bus drop counts, from its diagnostics on its local bus."""
+    import lcm
+    from mrtm_lcm import diagnostics_t
+    bus = lcm.LCM(d.tank_bus)
+    got = []
+    bus.subscribe("TANK_DIAGNOSTICS", lambda ch, data: got.append(diagnostics_t.decode(data)))
+    end = time.monotonic() + 5
+    while not got and time.monotonic() < end:
+        bus.handle_timeout(200)
+    assert got, "no diagnostics from Tank"
+    return dict(zip(got[-1].drop_reasons, got[-1].drop_counts))

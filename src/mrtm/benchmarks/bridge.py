@@ -22,6 +22,7 @@ from pathlib import Path
 import yaml
 
 from mrtm.benchmarks.stats import summary_ms
+from mrtm.bus.keys import generate_key
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
@@ -40,6 +41,7 @@ IDLE_S = 10.0
 def _config(tmp: Path, name: str, team: str, local: str | None, **extra) -> Path:
     data = yaml.safe_load(config_path(f"{name}.yaml").read_text())
     data["team_bus"] = team
+    data["team_key_file"] = str(tmp / "team.key")
     if local:
         data["local_bus"] = local
     data.update(extra)
@@ -112,6 +114,7 @@ def _idle_bytes_per_robot(team_bus: str, robots: int, seconds: float) -> float:
 def run(n_calls: int = N_CALLS) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="mrtm-bench-"))
     team, tank_bus = unique_lcm_url(), unique_lcm_url()
+    generate_key(tmp / "team.key")
     core = Roscore(tmp).start()
     procs = []
     try:
@@ -134,7 +137,7 @@ def run(n_calls: int = N_CALLS) -> dict:
         procs += [speech, tank]
         speech.wait_for_output("up on", 15)
         tank.wait_for_output("mrtm-lcm tank", 15)
-        watcher = TeamWatcher(team)
+        watcher = TeamWatcher(team, str(tmp / "team.key"))
         watcher.wait_for({"cobot1", "tank"})
         watcher.close()
         time.sleep(0.5)

@@ -5,6 +5,7 @@ Every error names the file and the key. Example (config/cobot1.yaml)::
     robot: cobot1
     kind: companion                 # companion | receptionist | agent
     team_bus: udpm://239.255.76.67:7667?ttl=1
+    team_key_file: ../build/team.key  # HMAC key of the team bus (relative to this file)
     lease_s: 6.0                    # optional
     announce_period_s: 2.0          # optional
     ack_timeout_s: 0.5              # optional
@@ -59,6 +60,7 @@ class BridgeConfig:
     deadlines: Mapping[str, float] = field(default_factory=dict, hash=False)
     local_bus: str | None = None
     local_prefix: str = "LOCAL_"
+    team_key_file: str | None = None
     source: str = "<config>"
 
     def deadline(self, m: catalogue.Method) -> float:
@@ -67,7 +69,7 @@ class BridgeConfig:
 
 
 _KEYS = {"robot", "kind", "team_bus", "providers", "lease_s", "announce_period_s",
-         "ack_timeout_s", "deadlines", "local_bus", "local_prefix"}
+         "ack_timeout_s", "deadlines", "local_bus", "local_prefix", "team_key_file"}
 
 
 def load_config(path) -> BridgeConfig:
@@ -146,11 +148,18 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
             fail(f"{key}.builtin", f"one of {', '.join(BUILTINS)}")
         options = {k: v for k, v in spec.items() if k != via}
         providers[iface] = ProviderConfig(iface, via, address, types.MappingProxyType(options))
+    key_file = data.get("team_key_file")
+    if key_file is not None:
+        if not isinstance(key_file, str) or not key_file:
+            fail("team_key_file", "the path of the team key file (mrtm-keygen PATH)")
+        if source != "<config>" and not Path(key_file).is_absolute():
+            key_file = str(Path(source).parent / key_file)
     prefix = data.get("local_prefix", "LOCAL_")
     if not isinstance(prefix, str) or not prefix or prefix == "MRTM_":
         fail("local_prefix", "a channel prefix other than the team bus's MRTM_")
     return BridgeConfig(robot=data["robot"], kind=data["kind"], team_bus=data["team_bus"],
                         providers=types.MappingProxyType(providers),
                         deadlines=types.MappingProxyType(deadlines),
-                        local_bus=data.get("local_bus"), local_prefix=prefix, source=source,
+                        local_bus=data.get("local_bus"), local_prefix=prefix,
+                        team_key_file=key_file, source=source,
                         **numbers)

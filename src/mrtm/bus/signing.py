@@ -1,20 +1,22 @@
 """Signed team-bus messages: an HMAC-SHA256 envelope around every payload, with replay,
 staleness and size checks on receive.
 
-Envelope, version 1 (integers big-endian)::
+Envelope, version 2 (integers big-endian): a trailer after the payload, so that the
+payload, an LCM struct, still starts the message and lcm-spy and lcm-logger decode it
+(LCM decoders read their fields and ignore what follows)::
 
-    offset    size  field
-    0         3     magic b"MRS"
-    3         1     version (1)
-    4         1     L: sender id length, 1..64
-    5         L     sender id, UTF-8
-    5+L       8     boot id: random, drawn once per SignedTransport
-    13+L      8     sequence, u64, 1, 2, 3 ... per boot
-    21+L      8     timestamp, i64 microseconds since the epoch (sender's wall clock)
-    29+L      4     N: payload length, <= MAX_PAYLOAD
-    33+L      N     payload (the inner message, e.g. an LCM struct)
-    33+L+N    32    HMAC-SHA256(key, u16 len(channel) | channel | bytes [0, 33+L+N))
+    offset       size  field
+    0            N     payload (the inner message, e.g. an LCM struct)
+    N            L     sender id, UTF-8
+    N+L          8     boot id: random, drawn once per SignedTransport
+    N+L+8        8     sequence, u64, 1, 2, 3 ... per boot
+    N+L+16       8     timestamp, i64 microseconds since the epoch (sender's wall clock)
+    N+L+24       1     L: sender id length, 1..64
+    N+L+25       1     version (2)
+    N+L+26       3     magic b"MRS"
+    N+L+29       32    HMAC-SHA256(key, u16 len(channel) | channel | bytes [0, N+L+29))
 
+A receiver reads the envelope from its end.
 The channel is inside the MAC, so a message cannot be moved to another channel.
 
 Replay protection. A receiver keeps, per ``(sender, boot id)``, the highest sequence
@@ -56,7 +58,7 @@ __all__ = ["SignedTransport", "EnvelopeCodec", "Envelope", "EnvelopeError", "Rep
 log = logging.getLogger(__name__)
 
 MAGIC = b"MRS"
-VERSION = 1
+VERSION = 2
 #: Largest payload a signed message may carry (bytes).
 MAX_PAYLOAD = 64 * 1024
 MAX_SENDER = 64
@@ -70,17 +72,17 @@ EXPIRY_MARGIN_S = 2.0
 #: Most (sender, boot) states kept; a new one beyond that is refused ("too_many_senders").
 MAX_PEERS = 1024
 
-_TAIL = struct.Struct(">8sQqI")        # boot id, sequence, timestamp, payload length
+_TAIL = struct.Struct(">8sQqBB3s")     # boot id, sequence, timestamp, L, version, magic
 _CHANNEL_LEN = struct.Struct(">H")
-_HEAD = 5                              # magic, version, sender length
-MAX_ENVELOPE = _HEAD + MAX_SENDER + _TAIL.size + MAX_PAYLOAD + MAC_LEN
+_FIXED = _TAIL.size + MAC_LEN          # the trailer without the sender id
+MAX_ENVELOPE = MAX_PAYLOAD + MAX_SENDER + _FIXED
 
 #: Every reason a receiver drops a message for, with what it means.
 REASONS = {
-    "unsigned": "no envelope magic: a plain (unsigned) message or noise",
+    "unsigned": "no envelope magic at the end: a plain (unsigned) message or noise",
     "bad_version": "an envelope of a version this code does not read",
     "truncated": "shorter than its header or its length fields say",
-    "garbage": "envelope header invalid (sender length, trailing bytes, sender text)",
+    "garbage": "envelope trailer invalid (sender length, sender text)",
     "oversized": "longer than MAX_ENVELOPE, or a payload length above MAX_PAYLOAD",
     "bad_signature": "MAC does not match: wrong key, other channel, or altered bytes",
     "stale": "timestamp older than the window",
@@ -135,8 +137,8 @@ class EnvelopeCodec:
                                 f"is over MAX_PAYLOAD ({MAX_PAYLOAD})")
         if len(boot) != 8:
             raise ValueError("boot id must be 8 bytes")
-        signed = b"".join((MAGIC, bytes((VERSION, len(name))), name,
-                           _TAIL.pack(boot, seq, utime, len(payload)), payload))
+        signed = b"".join((payload, name,
+                           _TAIL.pack(boot, seq, utime, len(name), VERSION, MAGIC)))
         return signed + self._digest(_channel_bytes(channel), signed)
 
     def open(self, channel: str, data: bytes) -> Envelope:
@@ -144,40 +146,32 @@ class EnvelopeCodec:
         n = len(data)
         if n > MAX_ENVELOPE:
             raise EnvelopeError("oversized", f"{n} bytes, over MAX_ENVELOPE")
-        if data[:3] != MAGIC:
-            if n < 3 and MAGIC.startswith(bytes(data)):
-                raise EnvelopeError("truncated", f"{n} bytes of envelope magic")
-            raise EnvelopeError("unsigned", "no envelope magic")
-        if n < _HEAD:
-            raise EnvelopeError("truncated", f"{n}-byte envelope header")
-        if data[3] != VERSION:
-            raise EnvelopeError("bad_version", f"envelope version {data[3]}")
-        slen = data[4]
+        if n < MAC_LEN + 3 or bytes(data[n - MAC_LEN - 3:n - MAC_LEN]) != MAGIC:
+            raise EnvelopeError("unsigned", "no envelope magic at the end")
+        if n < _FIXED + 1:
+            raise EnvelopeError("truncated", f"{n}-byte envelope")
+        boot, seq, utime, slen, version, _ = _TAIL.unpack_from(data, n - _FIXED)
+        if version != VERSION:
+            raise EnvelopeError("bad_version", f"envelope version {version}")
         if not 1 <= slen <= MAX_SENDER:
             raise EnvelopeError("garbage", f"sender id length {slen}")
-        off = _HEAD + slen
-        if n < off + _TAIL.size:
-            raise EnvelopeError("truncated", f"{n}-byte envelope header")
-        boot, seq, utime, plen = _TAIL.unpack_from(data, off)
-        if plen > MAX_PAYLOAD:
-            raise EnvelopeError("oversized", f"payload length {plen}")
-        end = off + _TAIL.size + plen
-        if n < end + MAC_LEN:
-            raise EnvelopeError("truncated", f"{n} bytes, the header says {end + MAC_LEN}")
-        if n > end + MAC_LEN:
-            raise EnvelopeError("garbage", f"{n - end - MAC_LEN} bytes after the MAC")
+        start = n - _FIXED - slen
+        if start < 0:
+            raise EnvelopeError("truncated", f"{n} bytes, the trailer needs {_FIXED + slen}")
+        if start > MAX_PAYLOAD:
+            raise EnvelopeError("oversized", f"payload of {start} bytes")
         try:
             chan = _channel_bytes(channel)
         except ValueError:
             raise EnvelopeError("garbage", "channel name not encodable") from None
-        want = self._digest(chan, bytes(data[:end]))
-        if not hmac.compare_digest(want, bytes(data[end:])):
+        want = self._digest(chan, bytes(data[:n - MAC_LEN]))
+        if not hmac.compare_digest(want, bytes(data[n - MAC_LEN:])):
             raise EnvelopeError("bad_signature", "MAC mismatch")
         try:
-            sender = bytes(data[_HEAD:off]).decode("utf-8")
+            sender = bytes(data[start:start + slen]).decode("utf-8")
         except UnicodeDecodeError:
             raise EnvelopeError("garbage", "sender id is not UTF-8") from None
-        return Envelope(sender, bytes(boot), seq, utime, bytes(data[off + _TAIL.size:end]))
+        return Envelope(sender, bytes(boot), seq, utime, bytes(data[:start]))
 
 
 def _channel_bytes(channel: str) -> bytes:

@@ -15,13 +15,16 @@ robot's KnowledgeBase (inferred by the ontology's SWRL rule 2 from the recorded 
 the tours received in deltas). Group membership is kept here, not as ``hasParticipant``:
 rule 1 has no time in it, so asserting it would make a participant who joins a robot
 "know" every tour that robot gave before. A ledger of what each participant really heard
-is kept for the metrics; ``knowledge="ledger"`` plans from it instead of the KB (same
-answers, see tests/evaluation; faster for the large beyond-the-paper runs).
+is kept for the metrics; ``knowledge="ledger"`` plans from it and runs no knowledge base
+at all (no tours recorded, no deltas: same plans, see tests/evaluation; for the large
+beyond-the-paper runs).
 
 Exchanges (paper §5.3.2, taking over): ``interests`` once at the start; ``own_knowledge``
 and ``others_knowledge`` each time two robots are on the same floor. "Each time" is one
 exchange per encounter: a pair exchanges again only after one of them has changed floor
-(``exchange="every_stop"``: at every decision on a shared floor). A robot with nothing
+(``exchange="every_stop"``: at every decision on a shared floor). Transfers use
+``keep_one=False`` by default (a robot may give its whole group away; measured +1.3
+points of coverage on the default setting over ``keep_one=True``). A robot with nothing
 left to tell goes to the floor of the nearest robot still touring (exchange strategies
 only); the tour ends when every robot is idle and every pair of idle robots has met
 without a transfer.
@@ -56,8 +59,10 @@ class SimConfig:
     intro_s: float = 30.0
     details_s: float = 30.0
     transfer_cost: float = 0.0
+    keep_one: bool = False               # True: a taker never empties the owner's group
     exchange: str = "encounter"          # encounter | every_stop
     knowledge: str = "kb"                # kb | ledger
+    full_kb: bool = False                # load the whole test set into every robot's KB
     detail_threshold: float = DETAIL_THRESHOLD
     max_events: int = 200_000
 
@@ -84,7 +89,8 @@ class TourResult:
     end_time: float
     exchanges: int = 0
     delta_bytes: int = 0
-    update_ms: list[float] = field(default_factory=list)
+    update_ms: list[float] = field(default_factory=list)    # per recorded tour
+    delta_ms: list[float] = field(default_factory=list)     # per imported delta
     kbs: dict[str, KnowledgeBase] = field(default_factory=dict, repr=False)
 
     def coverage(self, participant: str) -> float:
@@ -101,7 +107,7 @@ class TourResult:
 
 
 class _Guide:
-    def __init__(self, robot: Robot, kb: KnowledgeBase, start: str):
+    def __init__(self, robot: Robot, kb: KnowledgeBase | None, start: str):
         self.id = robot.id
         self.topics = frozenset(robot.topics)
         self.kb = kb
@@ -133,9 +139,13 @@ class _Tour:
         self.relevant = {p: test.relevant(p) for p in self.people}
         self.guides: dict[str, _Guide] = {}
         for r in test.robots:
-            kb = KnowledgeBase(robot=r.id)
-            for pid in r.participants:
-                kb.add(kb.profile_triples(self.people[pid]))
+            kb = None
+            if cfg.knowledge == "kb":
+                kb = KnowledgeBase(robot=r.id)
+                if cfg.full_kb:
+                    kb.add_graph(test.to_graph())
+                for pid in r.participants:
+                    kb.add(kb.profile_triples(self.people[pid]))
             self.guides[r.id] = _Guide(r, kb, test.start)
         self.events: list[tuple[float, str, int, str]] = []
         self.seq = 0
@@ -145,6 +155,7 @@ class _Tour:
         self.settled: set[tuple[str, str]] = set()
         self.exchanges = self.delta_bytes = 0
         self.update_ms: list[float] = []
+        self.delta_ms: list[float] = []
         self.now = 0.0
 
     # -- state ------------------------------------------------------------------
@@ -214,8 +225,10 @@ class _Tour:
         duration = 0.0
         for cid in stop.contents:
             g.tours += 1
-            g.kb.record_tour(GuidedTour(f"{g.id}_t{g.tours}", cid, g.id, tuple(g.group), stamp))
-            self.update_ms.append(g.kb.last_update_ms)
+            if g.kb is not None:
+                g.kb.record_tour(GuidedTour(f"{g.id}_t{g.tours}", cid, g.id, tuple(g.group),
+                                            stamp))
+                self.update_ms.append(g.kb.last_update_ms)
             gain = 0
             for pid in g.group:
                 if cid not in self.heard[pid]:
@@ -239,15 +252,16 @@ class _Tour:
         """Deltas both ways, then each robot takes over the other's better-fitting
         participants (lower id first). Returns the number of participants moved."""
         self.exchanges += 1
-        for src, dst in ((a, b), (b, a)):
+        for src, dst in ((a, b), (b, a)) if self.cfg.knowledge == "kb" else ():
             data = src.kb.export_delta(dst.id, src.group)
             self.delta_bytes += len(data)
             dst.kb.import_delta(data)
+            self.delta_ms.append(dst.kb.last_update_ms)
         moved = 0
         for taker, owner in sorted(((a, b), (b, a)), key=lambda pair: pair[0].id):
             ids = self.matching.choose_transfers(
                 self.cfg.strategy, self.view(taker, owner), self.view(taker, taker),
-                self.contents, transfer_cost=self.cfg.transfer_cost)
+                self.contents, transfer_cost=self.cfg.transfer_cost, keep_one=self.cfg.keep_one)
             for pid in ids:
                 owner.group.remove(pid)
                 taker.group.append(pid)
@@ -352,8 +366,8 @@ class _Tour:
         self.check_groups()
         return TourResult(self.cfg.strategy, self.heard, self.relevant, self.provided_log,
                           self.transfers, {g.id: tuple(g.group) for g in self.guides.values()},
-                          self.now, self.exchanges, self.delta_bytes, self.update_ms,
-                          {g.id: g.kb for g in self.guides.values()})
+                          self.now, self.exchanges, self.delta_bytes, self.update_ms, self.delta_ms,
+                          {g.id: g.kb for g in self.guides.values() if g.kb is not None})
 
 
 _DISTANCES: dict[int, BuildingDistances] = {}

@@ -1,6 +1,6 @@
 """``mrtm-guide-interface``: serves the Robot Guide Interface and relays operator commands.
 
-  mrtm-guide-interface --bus URL [--port 8080] [--host 127.0.0.1] [--building FILE]
+  mrtm-guide-interface --bus URL [--key FILE] [--port 8080] [--host 127.0.0.1] [--building FILE]
 
 GET /            the page (live: it polls /api/state)
 GET /api/state   robots, positions, groups with profiles, tours told, coverage
@@ -24,7 +24,7 @@ from pathlib import Path
 from mrtm.bridge import channels
 from mrtm.lcmbus import codec, collab_codec
 from mrtm.lcmbus.collab_codec import COMMANDS, GuideCommand, Member
-from mrtm.lcmbus.transport import LcmTransport
+from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.interface.state import TeamView
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
@@ -70,9 +70,10 @@ def parse_command(body: dict) -> GuideCommand:
 class GuideInterface:
     """Listens to the team bus and serves the page; ``send(cmd)`` reaches a guide."""
 
-    def __init__(self, bus_url: str, building: Building | None = None):
+    def __init__(self, bus_url: str, building: Building | None = None,
+                 key_file: str | None = None):
         self.view = TeamView(building)
-        self.transport = LcmTransport(bus_url)
+        self.transport = open_team_bus(bus_url, "guide-interface", key_file)
         self.transport.subscribe(channels.ANNOUNCE, self._on_announce)
         self.transport.subscribe(collab_codec.STATUS_CHANNEL, self._on_status)
         self.transport.publish(channels.PROBE, codec.encode_probe("guide-interface", 0))
@@ -159,9 +160,10 @@ def main(argv=None) -> int:
     parser.add_argument("--host", default="127.0.0.1")
     parser.add_argument("--port", type=int, default=8080)
     parser.add_argument("--building", default=str(config_path("building.yaml")))
+    parser.add_argument("--key", help="team key file, when the team bus is signed")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
-    ui = GuideInterface(args.bus, Building.from_yaml(args.building))
+    ui = GuideInterface(args.bus, Building.from_yaml(args.building), args.key)
     server = ui.serve(args.host, args.port)
     print(f"guide interface on http://{args.host}:{server.server_port}/", flush=True)
     done = threading.Event()

@@ -13,6 +13,7 @@ import sys
 import threading
 import time
 
+import mrtm_lcm
 from mrtm import catalogue
 from mrtm.bridge.builtins import make_builtin
 from mrtm.bridge.config import ConfigError, load_config
@@ -21,6 +22,7 @@ from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.calls import Reply, Request
 from mrtm.lcmbus.codec import check_lcm
 from mrtm.lcmbus.local import LcmProvider
+from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.lcmbus.transport import LcmTransport
 
 __all__ = ["LcmMrtm", "main"]
@@ -38,7 +40,7 @@ class LcmMrtm:
         for m in catalogue.methods():
             check_lcm(m)
         self.config = config
-        self.team = LcmTransport(config.team_bus)
+        self.team = open_team_bus(config.team_bus, config.robot, config.team_key_file)
         self.local = LcmTransport(config.local_bus) if config.local_bus else None
         self.local_rpc = RpcEndpoint(self.local, config.robot, prefix=config.local_prefix) \
             if self.local else None
@@ -58,6 +60,22 @@ class LcmMrtm:
         if self.local_rpc is not None:
             self.local_rpc.serve(self._serve_app)
         return self
+
+    def publish_diagnostics(self) -> None:
+        """The team-bus counters on the local bus (``<local_prefix>DIAGNOSTICS``)."""
+        if self.local is None:
+            return
+        c = self.team.counters.snapshot()
+        msg = mrtm_lcm.diagnostics_t()
+        msg.robot, msg.utime = self.config.robot, int(time.time() * 1e6)
+        msg.messages_sent = c["sent"].get("messages", 0)
+        msg.bytes_sent = c["sent"].get("bytes", 0)
+        msg.messages_received = c["received"].get("messages", 0)
+        msg.bytes_received = c["received"].get("bytes", 0)
+        msg.drop_reasons = sorted(c["dropped"])
+        msg.drop_counts = [c["dropped"][r] for r in msg.drop_reasons]
+        msg.n_drops = len(msg.drop_reasons)
+        self.local.publish(self.config.local_prefix + "DIAGNOSTICS", msg.encode())
 
     def _serve_app(self, req: Request) -> Reply:
         left = req.deadline - time.time() - REPLY_MARGIN_S
@@ -80,7 +98,7 @@ def main(argv=None) -> int:
                         format="%(asctime)s %(name)s %(levelname)s: %(message)s")
     try:
         bridge = LcmMrtm(load_config(args.config)).start()
-    except (ConfigError, catalogue.MappingError, RuntimeError) as exc:
+    except (ConfigError, catalogue.MappingError, RuntimeError, ValueError) as exc:
         print(f"mrtm-lcm: {exc}", file=sys.stderr)
         return 2
     done = threading.Event()
@@ -90,7 +108,11 @@ def main(argv=None) -> int:
     print(f"mrtm-lcm {c.robot} ({c.kind}) up: providers {', '.join(sorted(c.providers)) or 'none'}"
           f"; team bus {c.team_bus}" + (f"; local bus {c.local_bus}" if c.local_bus else ""),
           flush=True)
-    done.wait()
+    while not done.wait(1.0):
+        bridge.publish_diagnostics()
+    dropped = bridge.team.counters.snapshot()["dropped"]
+    if dropped:
+        print(f"mrtm-lcm {c.robot}: dropped team-bus messages: {dropped}", flush=True)
     bridge.stop()
     return 0
 

@@ -14,7 +14,6 @@ import re
 import sys
 import time
 
-from mrtm import catalogue
 from mrtm.bridge import channels
 from mrtm.bridge.config import ConfigError, load_config, parse_config
 from mrtm.bridge.mrtm import Mrtm
@@ -22,7 +21,7 @@ from mrtm.core.errors import MrtmError
 from mrtm.core.locator import resolve_method
 from mrtm.core.registry import Registry
 from mrtm.lcmbus import codec
-from mrtm.lcmbus.transport import LcmTransport
+from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.timewin import from_iso
 
 DEFAULT_BUS = "udpm://239.255.76.67:7667?ttl=1"
@@ -71,14 +70,16 @@ def parse_call_args(m, words: list[str]) -> dict:
     return out
 
 
-def _bus(args) -> str:
+def _bus(args) -> tuple[str, str | None]:
+    """The team-bus URL and key file, from --config or --bus/--key."""
     if args.config:
-        return load_config(args.config).team_bus
-    return args.bus or os.environ.get("MRTM_TEAM_BUS", DEFAULT_BUS)
+        cfg = load_config(args.config)
+        return cfg.team_bus, cfg.team_key_file
+    return args.bus or os.environ.get("MRTM_TEAM_BUS", DEFAULT_BUS), args.key
 
 
-def list_team(bus: str, wait: float, out=sys.stdout) -> int:
-    transport = LcmTransport(bus)
+def list_team(bus: str, wait: float, key: str | None = None, out=sys.stdout) -> int:
+    transport = open_team_bus(bus, f"mrtm-team-{os.getpid()}", key)
     registry = Registry(codec.wire_fingerprints())
 
     def on_announce(channel, data):
@@ -111,7 +112,8 @@ def list_team(bus: str, wait: float, out=sys.stdout) -> int:
     return 0
 
 
-def call(bus: str, qualname: str, words: list[str], wait: float, deadline: float | None) -> int:
+def call(bus: str, qualname: str, words: list[str], wait: float, deadline: float | None,
+         key: str | None = None) -> int:
     iface, _, meth = qualname.partition(".")
     try:
         m = resolve_method(iface, meth)
@@ -122,7 +124,7 @@ def call(bus: str, qualname: str, words: list[str], wait: float, deadline: float
     me = f"cli-{os.getpid()}"
     config = parse_config({"robot": me, "kind": "agent", "team_bus": bus, "lease_s": 4.0,
                            "announce_period_s": 2.0}, "mrtm-team")
-    transport = LcmTransport(bus)
+    transport = open_team_bus(bus, me, key)
     mrtm = Mrtm(config, transport, {}).start()
     try:
         mrtm.wait_for(iface, wait)
@@ -145,7 +147,8 @@ def main(argv=None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter,
                                      epilog=__doc__)
     parser.add_argument("--bus", help=f"team-bus URL (default $MRTM_TEAM_BUS or {DEFAULT_BUS})")
-    parser.add_argument("--config", help="take the team-bus URL from this bridge config")
+    parser.add_argument("--config", help="take the team-bus URL and key from this bridge config")
+    parser.add_argument("--key", help="team key file, when the team bus is signed")
     parser.add_argument("--wait", type=float, default=1.0, help="seconds to listen (1)")
     parser.add_argument("--deadline", type=float, help="seconds a call may take")
     parser.add_argument("command", nargs="?", choices=["list", "call"], default="list")
@@ -153,15 +156,15 @@ def main(argv=None) -> int:
     parser.add_argument("args", nargs="*", help="arguments, for call")
     args = parser.parse_args(argv)
     try:
-        bus = _bus(args)
-    except ConfigError as exc:
+        bus, key = _bus(args)
+    except (ConfigError, ValueError) as exc:
         print(f"mrtm-team: {exc}", file=sys.stderr)
         return 2
     if args.command == "call":
         if not args.method:
             parser.error("call needs Interface.method")
-        return call(bus, args.method, args.args, max(args.wait, 2.0), args.deadline)
-    return list_team(bus, args.wait)
+        return call(bus, args.method, args.args, max(args.wait, 2.0), args.deadline, key)
+    return list_team(bus, args.wait, key)
 
 
 if __name__ == "__main__":

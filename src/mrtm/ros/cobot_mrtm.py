@@ -7,6 +7,7 @@ ROS interface (names relative to the robot's namespace):
   services  mrtm/<Interface>/<method> for every catalogue method (mrtm/<Interface><Method>)
   topics    behaviours/state (mrtm/RobotState, in): availability for the announces
             behaviours/pose  (mrtm/RobotPose, in): position for the announces
+            mrtm/diagnostics (mrtm/BusDiagnostics, out, 1 Hz): team-bus counters and drops
   params    ~config  the bridge config YAML (or the first command-line argument)
 """
 from __future__ import annotations
@@ -23,7 +24,7 @@ from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.registry import Position
 from mrtm.lcmbus.codec import check_lcm
-from mrtm.lcmbus.transport import LcmTransport
+from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.ros.providers import RosServiceProvider
 from mrtm.ros.services import check_srv, offer, service_name
 
@@ -56,8 +57,8 @@ def main(argv=None) -> None:
             check_lcm(m)
         pool = ThreadPoolExecutor(max_workers=16, thread_name_prefix="provider")
         providers = build_providers(config, pool)
-        transport = LcmTransport(config.team_bus)
-    except (ConfigError, catalogue.MappingError, RuntimeError) as exc:
+        transport = open_team_bus(config.team_bus, config.robot, config.team_key_file)
+    except (ConfigError, catalogue.MappingError, RuntimeError, ValueError) as exc:
         rospy.logfatal("cobot_mrtm: %s", exc)
         sys.exit(2)
     mrtm = Mrtm(config, transport, providers).start()
@@ -75,6 +76,20 @@ def main(argv=None) -> None:
 
     services = [offer(m, service_name("mrtm", m), serve(m)) for m in catalogue.methods()]
     rospy.on_shutdown(mrtm.stop)
+    from mrtm.msg import BusDiagnostics
+    diag = rospy.Publisher("mrtm/diagnostics", BusDiagnostics, queue_size=1)
+
+    def publish_diagnostics(event):
+        c = transport.counters.snapshot()
+        reasons = sorted(c["dropped"])
+        diag.publish(BusDiagnostics(
+            stamp=rospy.Time.now(), robot=config.robot,
+            messages_sent=c["sent"].get("messages", 0), bytes_sent=c["sent"].get("bytes", 0),
+            messages_received=c["received"].get("messages", 0),
+            bytes_received=c["received"].get("bytes", 0),
+            drop_reasons=reasons, drop_counts=[c["dropped"][r] for r in reasons]))
+
+    rospy.Timer(rospy.Duration(1.0), publish_diagnostics)
     rospy.loginfo("cobot_mrtm %s: %d services, providers %s, team bus %s", config.robot,
                   len(services), ", ".join(sorted(providers)) or "none", config.team_bus)
     rospy.spin()

@@ -30,7 +30,7 @@ from mrtm.catalogue import method
 from mrtm.kb import KnowledgeBase
 from mrtm.lcmbus import collab_codec
 from mrtm.lcmbus.codec import DecodeError
-from mrtm.lcmbus.transport import LcmTransport
+from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.planner import Floorplan
 from mrtm.ros.services import request_from_args, srv_class
 from mrtm.tour import GuideSettings, TourGuideApp
@@ -58,7 +58,7 @@ def main(argv=None) -> None:
     settings = GuideSettings(strategy=rospy.get_param("~strategy", "own_knowledge"),
                              exchange_on=rospy.get_param("~exchange_on", "proximity"),
                              mode=rospy.get_param("~mode", "take"))
-    transport = LcmTransport(config.team_bus)
+    transport = open_team_bus(config.team_bus, f"{robot}-guide", config.team_key_file)
     drive_srv = rospy.ServiceProxy("behaviours/drive_to", DriveTo)
     say_m = method("Speech", "say")
     say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(say_m))

@@ -6,15 +6,15 @@ import time
 from mrtm.bridge import channels
 from mrtm.core.registry import Registry
 from mrtm.lcmbus import codec
-from mrtm.lcmbus.transport import LcmTransport
+from mrtm.lcmbus.team_bus import open_team_bus
 
 
 class TeamWatcher:
     """A passive registry of the team bus ``url`` (it never announces itself)."""
 
-    def __init__(self, url: str):
+    def __init__(self, url: str, key_file: str | None = None):
         self.registry = Registry(codec.wire_fingerprints())
-        self.transport = LcmTransport(url)
+        self.transport = open_team_bus(url, "watcher", key_file)
         self.transport.subscribe(channels.ANNOUNCE, self._on_announce)
         self.transport.publish(channels.PROBE, codec.encode_probe("watcher", 0))
 

@@ -1,0 +1,147 @@
+"""``mrtm-eval``: the evaluation of paper §6.2 (Fig. 9, Fig. 10, Table 1) and beyond.
+
+``mrtm-eval --sets N --robots R --participants P --seed S --out DIR`` writes
+``DIR/results.json`` (spec/results.md), ``DIR/fig9.png``, ``DIR/fig10.png`` and
+``DIR/table1.json`` (also printed). ``--beyond`` adds ``DIR/beyond.json``,
+``DIR/fig_tradeoff.png`` and ``DIR/fig_fairness.png``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import platform
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from mrtm.evaluation import beyond, figures, table1
+from mrtm.evaluation.experiments import aggregate, run_experiments
+from mrtm.evaluation.generator import SetConfig
+from mrtm.evaluation.simulation import EXPERIMENTS, SimConfig
+
+log = logging.getLogger(__name__)
+
+PAPER = {"coverage_best": 0.90, "interests_over_ordered": 0.10,
+         "own_knowledge_over_interests": 0.08, "others_knowledge_over_interests": 0.09}
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="mrtm-eval", description=__doc__.splitlines()[0])
+    p.add_argument("--sets", type=int, default=10, help="test sets (default 10)")
+    p.add_argument("--robots", type=int, default=2, help="robots (default 2)")
+    p.add_argument("--participants", type=int, default=5,
+                   help="participants per robot (default 5)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first set (default 0)")
+    p.add_argument("--out", type=Path, default=Path("results/eval"), help="output folder")
+    p.add_argument("--offices", type=int, default=SetConfig.offices_per_floor,
+                   help="offices per floor (default %(default)s)")
+    p.add_argument("--floors", type=int, default=9, help="floors (default 9)")
+    p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
+                   help="worker processes (default: min(2, cpus))")
+    p.add_argument("--transfer-cost", type=float, default=0.0,
+                   help="transfer cost of the exchange strategies (default 0)")
+    p.add_argument("--no-table1", action="store_true", help="skip Table 1")
+    p.add_argument("--beyond", action="store_true",
+                   help="also more robots, larger groups, transfer cost, fairness")
+    p.add_argument("--beyond-sets", type=int, default=3,
+                   help="test sets of each beyond-the-paper setting (default 3)")
+    p.add_argument("-v", "--verbose", action="store_true")
+    return p
+
+
+def _checks(strategies: dict) -> dict:
+    """The issue's targets, measured."""
+    cov = {k: v["coverage"] for k, v in strategies.items()}
+    best = max(("own_knowledge", "others_knowledge"), key=lambda k: cov[k])
+    return {"best_knowledge_strategy": best,
+            "best_knowledge_coverage_ge_0_90": cov[best] >= 0.90,
+            "interests_minus_ordered": round(cov["interests"] - cov["ordered"], 4),
+            "interests_ge_ordered_plus_0_05": cov["interests"] >= cov["ordered"] + 0.05,
+            "ordered_area_minus_random_area": round(strategies["ordered"]["curve_area"]
+                                                    - strategies["random"]["curve_area"], 4),
+            "ordered_curve_above_random": all(
+                o[1] >= r[1] - 1e-9 for o, r in zip(strategies["ordered"]["curve"],
+                                                    strategies["random"]["curve"]))}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        config = SetConfig(robots=args.robots, participants_per_robot=args.participants,
+                           floors=args.floors, offices_per_floor=args.offices)
+    except ValueError as exc:
+        print(f"mrtm-eval: {exc}", file=sys.stderr)
+        return 2
+    if args.sets < 1:
+        print("mrtm-eval: --sets must be at least 1", file=sys.stderr)
+        return 2
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    sims = {name: SimConfig(strategy=name, transfer_cost=args.transfer_cost)
+            for name in EXPERIMENTS}
+    runs = run_experiments(config, args.sets, args.seed, sims, args.jobs)
+    strategies = {name: aggregate(rows) for name, rows in runs.items()}
+    eval_s = time.perf_counter() - started
+    results = {
+        "config": {"sets": args.sets, "robots": args.robots,
+                   "participants_per_robot": args.participants, "floors": args.floors,
+                   "seed": args.seed, "generator": config.to_dict(),
+                   "simulation": {k: v for k, v in vars(SimConfig()).items()
+                                  if k != "strategy"},
+                   "jobs": args.jobs},
+        "strategies": strategies,
+        "targets": _checks(strategies),
+        "paper": PAPER,
+        "timing": {"evaluation_s": round(eval_s, 2),
+                   "cpus": os.cpu_count(), "python": platform.python_version()},
+    }
+    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    figures.fig9(strategies, out / "fig9.png")
+    figures.fig10(strategies, out / "fig10.png")
+    for name in EXPERIMENTS:
+        s = strategies[name]
+        print(f"{name:17s} coverage {100 * s['coverage']:5.1f}%  transfers/participant "
+              f"{s['transfers_per_participant']:.2f}  curve area {s['curve_area']:.3f}")
+    print(f"evaluation: {args.sets} sets x {len(EXPERIMENTS)} strategies in {eval_s:.1f} s")
+    if not args.no_table1:
+        start = time.perf_counter()
+        t1 = table1.measure(config, args.sets, args.seed)
+        t1["measure_s"] = round(time.perf_counter() - start, 2)
+        (out / "table1.json").write_text(json.dumps(t1, indent=2) + "\n")
+        print(table1.format_table(t1))
+    if args.beyond:
+        _beyond(config, args, strategies, out)
+    return 0
+
+
+def _beyond(config: SetConfig, args, strategies: dict, out: Path) -> None:
+    start = time.perf_counter()
+    base = replace(config, robots=2, participants_per_robot=5)
+    points = beyond.tradeoff(base, args.sets, args.seed, args.jobs)
+    best_name = max(strategies, key=lambda k: strategies[k]["coverage"])
+    best = dict(strategies[best_name], strategy=best_name)
+    best.pop("curve", None)
+    pick = beyond.pick_tradeoff(best, points)
+    grown = beyond.scale(base, args.beyond_sets, args.seed, args.jobs)
+    data = {"tradeoff": points, "tradeoff_pick": pick, "scale": grown,
+            "beyond_s": round(time.perf_counter() - start, 1),
+            "note": "knowledge read from the simulation ledger (equal to the KBs', tested)"}
+    (out / "beyond.json").write_text(json.dumps(data, indent=2) + "\n")
+    figures.tradeoff_figure(points, out / "fig_tradeoff.png")
+    figures.fairness_figure(grown["robots"], out / "fig_fairness.png")
+    print(f"trade-off: {'found' if pick['found'] else 'NOT found'}: {pick['strategy']} at "
+          f"cost {pick['transfer_cost']:g}: coverage {100 * pick['coverage']:.1f}% "
+          f"(best {100 * pick['best_coverage']:.1f}%), transfers/participant "
+          f"{pick['transfers_per_participant']:.2f} (best "
+          f"{pick['best_transfers_per_participant']:.2f})")
+    print(f"beyond the paper in {data['beyond_s']} s")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

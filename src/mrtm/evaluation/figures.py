@@ -1,0 +1,114 @@
+"""The evaluation's figures, drawn with matplotlib's Agg backend (no display needed).
+
+``fig9``: random, ordered and interests; ``fig10``: interests, own knowledge and others'
+knowledge; both as the paper draws them: ContentGain (% of the relevant content) against
+the share of the content provided (% of what is provided by the end of the tour).
+``fig_tradeoff``: coverage against transfers per participant as the transfer cost varies;
+``fig_fairness``: coverage of the least-served participant per strategy and team size.
+"""
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+
+log = logging.getLogger(__name__)
+
+__all__ = ["curve_figure", "fig9", "fig10", "tradeoff_figure", "fairness_figure"]
+
+LABELS = {"random": "Random", "ordered": "Ordered", "interests": "Interests",
+          "own_knowledge": "Own knowledge", "others_knowledge": "Others knowledge"}
+STYLES = {"random": ("tab:gray", "--"), "ordered": ("tab:blue", "-"),
+          "interests": ("tab:green", "-"), "own_knowledge": ("tab:orange", "-"),
+          "others_knowledge": ("tab:red", ":")}
+
+
+def curve_figure(strategies: dict, names: tuple[str, ...], path: str | Path,
+                 title: str) -> Path:
+    """Curves of ``names`` from results.json's ``strategies`` into ``path`` (PNG)."""
+    fig, ax = plt.subplots(figsize=(6.0, 4.2), dpi=120)
+    for name in names:
+        if name not in strategies:
+            continue
+        xs = [100 * x for x, _ in strategies[name]["curve"]]
+        ys = [100 * y for _, y in strategies[name]["curve"]]
+        color, style = STYLES.get(name, (None, "-"))
+        ax.plot(xs, ys, style, color=color, marker="o", markersize=3,
+                label=f"{LABELS.get(name, name)} ({100 * strategies[name]['coverage']:.1f}%)")
+    ax.set_xlabel("Provided content (% of the content provided by the end of the tour)")
+    ax.set_ylabel("ContentGain (% of the relevant content)")
+    ax.set_xlim(0, 100)
+    ax.set_ylim(0, 100)
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def fig9(strategies: dict, path: str | Path) -> Path:
+    """Fig. 9: random against ordered, and a one-off exchange by interests."""
+    return curve_figure(strategies, ("random", "ordered", "interests"), path,
+                        "Fig. 9: random, ordered and exchange by interests")
+
+
+def fig10(strategies: dict, path: str | Path) -> Path:
+    """Fig. 10: the three exchange strategies."""
+    return curve_figure(strategies, ("interests", "own_knowledge", "others_knowledge"), path,
+                        "Fig. 10: exchange by interests, own and others' knowledge")
+
+
+def tradeoff_figure(points: dict[str, list[dict]], path: str | Path) -> Path:
+    """Coverage (%) against transfers per participant, one line per strategy; each
+    point is a transfer cost, annotated."""
+    fig, ax = plt.subplots(figsize=(6.0, 4.2), dpi=120)
+    for name, rows in points.items():
+        xs = [r["transfers_per_participant"] for r in rows]
+        ys = [100 * r["coverage"] for r in rows]
+        color, _ = STYLES.get(name, (None, "-"))
+        ax.plot(xs, ys, "-o", color=color, markersize=4, label=LABELS.get(name, name))
+        for r, x, y in zip(rows, xs, ys):
+            ax.annotate(f"{r['transfer_cost']:g}", (x, y), fontsize=7,
+                        textcoords="offset points", xytext=(3, 3))
+    ax.set_xlabel("Transfers per participant")
+    ax.set_ylabel("Coverage (% of the relevant content)")
+    ax.grid(True, alpha=0.3)
+    ax.set_title("Coverage against transfers as the transfer cost varies (labels: cost)",
+                 fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def fairness_figure(rows: dict[str, dict[int, dict]], path: str | Path) -> Path:
+    """Least-served participant's coverage (solid) and mean coverage (dotted) against the
+    number of robots, one colour per strategy."""
+    fig, ax = plt.subplots(figsize=(6.0, 4.2), dpi=120)
+    for name, by_robots in rows.items():
+        ns = sorted(by_robots)
+        color, _ = STYLES.get(name, (None, "-"))
+        ax.plot(ns, [100 * by_robots[n]["least_served_coverage"] for n in ns], "-o",
+                color=color, markersize=4, label=f"{LABELS.get(name, name)}: least served")
+        ax.plot(ns, [100 * by_robots[n]["coverage"] for n in ns], ":", color=color,
+                label=f"{LABELS.get(name, name)}: all")
+    ax.set_xlabel("Robots")
+    ax.set_ylabel("Coverage (% of the relevant content)")
+    ax.set_ylim(0, 100)
+    ax.grid(True, alpha=0.3)
+    ax.set_title("Fairness: coverage of the least-served participant", fontsize=10)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
