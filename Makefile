@@ -70,7 +70,7 @@ $(STAMP)/lcm: $(STAMP)/venv $(LCM_FILES)
 	@touch $@
 
 # The team-bus key the shipped configs name; made once, never committed.
-build/team.key: $(STAMP)/venv
+build/team.key: | $(STAMP)/venv
 	$(VENV)/bin/mrtm-keygen $@
 
 # The whole suite, in a private network namespace with multicast on loopback.
