@@ -19,9 +19,10 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
 
-.PHONY: help setup test bench eval check-generated clean
+.PHONY: help setup test demo bench eval check-generated clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
+	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
 	@echo "make bench   run the benchmarks, write results/bench.json"
 	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"
@@ -53,9 +54,15 @@ $(STAMP)/venv: $(STAMP)/apt requirements.txt setup.py
 check-generated: $(STAMP)/venv
 	@$(VENV)/bin/mrtm-codegen --check
 
+# The workspace's src/mrtm links to each part of the package, not to the repository
+# itself, so nothing loops back into build/ (rosrun's find would warn of it).
+PKG_LINKS := package.xml CMakeLists.txt setup.py msg srv nodes src config launch_scripts \
+	lcmtypes ontologies
+
 $(STAMP)/catkin: $(STAMP)/venv $(ROS_FILES)
-	@mkdir -p $(WS)/src
-	@ln -sfn ../../.. $(WS)/src/mrtm
+	@[ ! -L $(WS)/src/mrtm ] || rm $(WS)/src/mrtm
+	@mkdir -p $(WS)/src/mrtm
+	@for f in $(PKG_LINKS); do ln -sfn $(CURDIR)/$$f $(WS)/src/mrtm/$$f; done
 	cd $(WS) && catkin_make --force-cmake -DPYTHON_EXECUTABLE=$(CURDIR)/$(PY) \
 		-DCATKIN_ENABLE_TESTING=OFF > $(CURDIR)/build/catkin_make.log 2>&1 \
 		|| { tail -30 $(CURDIR)/build/catkin_make.log; exit 1; }
@@ -76,6 +83,10 @@ build/team.key: | $(STAMP)/venv
 # The whole suite, in a private network namespace with multicast on loopback.
 test: setup
 	launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
+
+# A day of reception and tours, every part a real process -> results/demo/.
+demo: setup
+	launch_scripts/isolated $(PY) -m mrtm.demo.run --out results/demo $(DEMO_ARGS)
 
 # Benchmarks (bridge latency/throughput/memory/bandwidth, reasoning, exchange bytes).
 bench: setup

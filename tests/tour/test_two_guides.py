@@ -159,3 +159,14 @@ def test_on_an_overlap_the_higher_id_takes_another_stop(pair):
     assert b._next_stop(list(stops)).location == "Office-7002"    # cobot2 > cobot1: re-plans
     a.on_status(GuideStatus("cobot2", next_location="Office-7001", floor=7))
     assert a._next_stop(list(stops)).location == "Office-7001"    # the lower id keeps its path
+
+
+def test_details_too_few_care_for_end_the_tour_instead_of_looping(pair):
+    a, b, transcript = pair
+    # only Anna of Anna, Bob and Cora cares for research: once she has heard the
+    # introductions, the details (lab_projects) are for 1 of 3 < 50%: nothing to deliver
+    a.admit(Participant("cora", frozenset({"architecture"})))
+    a.kb.add_knowledge("anna", "lab_intro")
+    a.kb.add_knowledge("anna", "vision_intro")
+    assert a.plan() == (None, ())
+    assert a.run_topic() is None

@@ -96,10 +96,21 @@ class CobotBehaviours:
         """Move now (the robot's own tour guide, during a tour); refused while an escort or
         a booked trip is under way."""
         with self._lock:
-            busy = [t for t, run in self._running.items() if not isinstance(run, _Hold)]
-        if busy:
-            raise Busy(f"{self.robot_id} is carrying out {busy[0]}")
+            running = dict(self._running)
+        for task_id, run in running.items():
+            if isinstance(run, _Hold):
+                continue
+            if self._kind(task_id) == "tour":   # still on its way to meet the group
+                self.base.wait_arrival()
+                continue
+            raise Busy(f"{self.robot_id} is carrying out {task_id}")
         return self.base.travel(self._place(place))
+
+    def _kind(self, task_id: str) -> str | None:
+        try:
+            return self.scheduler.get(task_id).kind
+        except UnknownTask:
+            return None
 
     def visitor_arrived(self, task_id: str) -> None:
         """The visitor of escort ``task_id`` is at the meeting place."""

@@ -16,7 +16,12 @@ import threading
 import time
 from typing import Callable, Protocol
 
-__all__ = ["Clock", "WallClock", "ScaledClock", "ManualClock"]
+__all__ = ["Clock", "WallClock", "ScaledClock", "ManualClock", "shared_sim_clock"]
+
+#: Environment of a simulated day shared by several processes: the wall time (epoch
+#: seconds) at which simulated time starts, and how much faster it runs.
+SIM_EPOCH_ENV = "MRTM_SIM_EPOCH"
+SIM_SCALE_ENV = "MRTM_TIME_SCALE"
 
 
 class Clock(Protocol):
@@ -37,15 +42,16 @@ class WallClock:
 
 class ScaledClock:
     """Simulated time: starts at ``start`` (default: now) and runs ``scale`` times faster
-    than ``real`` (a monotonic real clock, injectable for tests)."""
+    than ``real`` (a monotonic real clock, injectable for tests), counted from ``real0``
+    (default: ``real()`` now)."""
 
     def __init__(self, scale: float = 1.0, start: float | None = None,
-                 real: Callable[[], float] = time.monotonic):
+                 real: Callable[[], float] = time.monotonic, real0: float | None = None):
         if scale <= 0:
             raise ValueError(f"time scale must be positive, not {scale}")
         self.scale = float(scale)
         self._real = real
-        self._real0 = real()
+        self._real0 = real() if real0 is None else float(real0)
         self._sim0 = time.time() if start is None else float(start)
 
     def now(self) -> float:
@@ -53,6 +59,19 @@ class ScaledClock:
 
     def wait(self, event: threading.Event, timeout: float) -> bool:
         return event.wait(max(0.0, timeout) / self.scale)
+
+
+def shared_sim_clock(default_scale: float = 1.0, environ=None) -> "ScaledClock":
+    """The simulated time every process of a demo agrees on: with MRTM_SIM_EPOCH set,
+    ``now = epoch + (time.time() - epoch) * MRTM_TIME_SCALE``; otherwise a ScaledClock
+    of ``default_scale`` from now."""
+    import os
+    env = os.environ if environ is None else environ
+    if SIM_EPOCH_ENV not in env:
+        return ScaledClock(default_scale)
+    epoch = float(env[SIM_EPOCH_ENV])
+    scale = float(env.get(SIM_SCALE_ENV, default_scale))
+    return ScaledClock(scale, start=epoch, real=time.time, real0=epoch)
 
 
 class ManualClock:

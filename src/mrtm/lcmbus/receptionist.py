@@ -20,6 +20,7 @@ import yaml
 
 from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.rpc import RpcEndpoint
+from mrtm.core.clock import shared_sim_clock
 from mrtm.core.errors import MrtmError
 from mrtm.core.scheduler import task_robot
 from mrtm.lcmbus.local import LocalClient
@@ -164,15 +165,16 @@ def main(argv=None) -> int:
     def log(line):
         print(line, flush=True)
 
+    now = shared_sim_clock().now     # real time, or a demo's simulated day
     if script is None:
-        tank = Receptionist(client, lambda key, q: input("> "), log)
+        tank = Receptionist(client, lambda key, q: input("> "), log, now=now)
         try:
             while True:
                 tank.serve()
         except (EOFError, KeyboardInterrupt):
             pass
     else:
-        tank = Receptionist(client, script.answer, log)
+        tank = Receptionist(client, script.answer, log, now=now)
         for visitor in script.visitors:
             script.current = visitor
             outcome = tank.serve()

@@ -12,7 +12,8 @@ ROS interface (names relative to the robot's namespace):
             ~building     building YAML (default: the package's config/building.yaml)
             ~start_place  where the robot starts (default: Elevator-1)
             ~speed        m/s (default 1.0)
-            ~time_scale   simulated seconds per wall second (default 1.0)
+            ~time_scale   simulated seconds per wall second (default 1.0; a demo's
+                          MRTM_SIM_EPOCH / MRTM_TIME_SCALE environment wins)
             ~visitor_wait seconds an escort waits for its visitor (default 300)
 """
 from __future__ import annotations
@@ -21,7 +22,7 @@ import rospy
 
 from mrtm.behaviours.cobot import CobotBehaviours
 from mrtm.catalogue import method
-from mrtm.core.clock import ScaledClock
+from mrtm.core.clock import shared_sim_clock
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
 from mrtm.ros.services import offer, service_name
@@ -39,7 +40,7 @@ def main(argv=None) -> None:
     rospy.init_node("behaviours")
     robot = robot_id_param()
     building = Building.from_yaml(rospy.get_param("~building", str(config_path("building.yaml"))))
-    clock = ScaledClock(float(rospy.get_param("~time_scale", 1.0)))
+    clock = shared_sim_clock(float(rospy.get_param("~time_scale", 1.0)))
     cobot = CobotBehaviours(robot, building, clock, rospy.get_param("~start_place", "Elevator-1"),
                             float(rospy.get_param("~speed", 1.0)),
                             float(rospy.get_param("~visitor_wait", 300.0)))

@@ -11,6 +11,8 @@ ROS interface (relative to the robot's namespace):
             ~topics      topics this guide knows (list)
             ~content     Turtle file(s) with the building's content (list or one path)
             ~group       YAML of the starting group (mrtm.tour.group)
+            ~answers     YAML {participant: {origin, city}}: what visitors joining later
+                         answer when asked
             ~start_place where the guide starts (default Elevator-1)
             ~strategy    interests | own_knowledge | others_knowledge (default own_knowledge)
             ~exchange_on proximity | start | both | never (default proximity)
@@ -24,6 +26,7 @@ import sys
 import threading
 
 import rospy
+import yaml
 
 from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
@@ -55,6 +58,9 @@ def main(argv=None) -> None:
     places = Floorplan(kb.locations())
     group, answers = load_group(rospy.get_param("~group")) if rospy.has_param("~group") \
         else ([], {})
+    if rospy.has_param("~answers"):       # answers of visitors who join later
+        with open(rospy.get_param("~answers")) as f:
+            answers.update({k: dict(v) for k, v in (yaml.safe_load(f) or {}).items()})
     settings = GuideSettings(strategy=rospy.get_param("~strategy", "own_knowledge"),
                              exchange_on=rospy.get_param("~exchange_on", "proximity"),
                              mode=rospy.get_param("~mode", "take"))

@@ -104,6 +104,8 @@ class TourGuideApp:
         self.exchanges = 0
         self._met: set[tuple[str, int]] = set()               # (peer, floor) exchanged at
         self._planned_for: tuple[str, ...] = ()
+        self._toured: set[str] = set()     # members whose tour has started
+        self.stalled = False               # the last topic stopped: the robot could not drive
 
     # -- visitors ---------------------------------------------------------------------
     def admit(self, participant: Participant) -> None:
@@ -242,16 +244,24 @@ class TourGuideApp:
             return None, ()
         stops = plan_delivery(me, sel.selected, group, contents, self.places, self._others(),
                               detail_threshold=self.settings.detail_threshold)
+        if not any(stop.contents for stop in stops):
+            # what is left are details too few in the group care for (ContentGain 0)
+            return None, ()
         return sel.selected, stops
 
     def run_topic(self) -> str | None:
         """Give one topic; returns it, or None when nothing interesting is left."""
         self.converse()
+        joined = set(self.members()) - self._toured
+        if joined:                        # a new group (or newcomers) starts its tour
+            self._toured |= joined
+            self.maybe_exchange(at_start=True)
         topic, stops = self.plan()
         self.topic = topic
         if topic is None:
             self.publish_status(self.status())
             return None
+        self.stalled = False
         self.say(f"Let us talk about {topic}.")
         remaining = list(stops)
         while remaining:
@@ -261,6 +271,7 @@ class TourGuideApp:
             self.publish_status(self.status())
             if not self.drive(stop.location):
                 log.warning("%s: could not reach %s", self.robot, stop.location)
+                self.stalled = True
                 break
             self.location = stop.location
             self.tell(stop)
@@ -300,10 +311,9 @@ class TourGuideApp:
         """Tour until ``stop``: exchange at the start, then topic after topic."""
         self._planned_for = self.members()
         self.publish_status(self.status())
-        self.maybe_exchange(at_start=True)
         while not stop.is_set():
             self._planned_for = self.members()
-            if self.run_topic() is None:
+            if self.run_topic() is None or self.stalled:
                 self.maybe_exchange()
                 stop.wait(idle_wait)
 

@@ -1,0 +1,1 @@
+"""``make demo``: a day of reception and tours with every part a real process."""

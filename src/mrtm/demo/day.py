@@ -1,0 +1,71 @@
+"""The day of config/visitors.yaml, validated into plain values."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+__all__ = ["Arrival", "Day", "load_day"]
+
+
+@dataclass(frozen=True)
+class Arrival:
+    at_min: float
+    visitor: dict | None = None          # a visit: id, name, person, escort
+    tour: tuple[dict, ...] = ()          # a tour group: its members' profiles
+
+
+@dataclass(frozen=True)
+class Day:
+    time_scale: float
+    content_seed: int
+    guides: dict
+    strategy: str
+    exchange_on: str
+    arrivals: tuple[Arrival, ...]
+    answers: dict = field(default_factory=dict)
+
+    @property
+    def visitors(self) -> int:
+        return sum(1 if a.visitor else len(a.tour) for a in self.arrivals)
+
+
+def load_day(path) -> Day:
+    """ValueError names the file and the entry that is wrong."""
+    path = Path(path)
+    data = yaml.safe_load(path.read_text()) or {}
+
+    def fail(where, problem):
+        raise ValueError(f"{path}: {where}: {problem}")
+
+    if not isinstance(data.get("day"), list) or not data["day"]:
+        fail("day", "a list of arrivals")
+    guides = data.get("guides") or {}
+    if not isinstance(guides, dict) or not guides:
+        fail("guides", "a mapping of robot ids to {topics, start}")
+    arrivals = []
+    for i, item in enumerate(data["day"]):
+        where = f"day[{i}]"
+        if not isinstance(item, dict) or not isinstance(item.get("at"), (int, float)):
+            fail(where, "needs 'at' (simulated minutes)")
+        if ("visitor" in item) == ("tour" in item):
+            fail(where, "exactly one of 'visitor' or 'tour'")
+        if "visitor" in item:
+            v = item["visitor"]
+            if not isinstance(v, dict) or v.get("wants") != "visit" or "person" not in v:
+                fail(f"{where}.visitor", "needs id, name, wants: visit, person, escort")
+            arrivals.append(Arrival(float(item["at"]), visitor=v))
+        else:
+            group = item["tour"]
+            if not isinstance(group, list) or not all(isinstance(m, dict) and "id" in m
+                                                      for m in group):
+                fail(f"{where}.tour", "a list of members with ids")
+            arrivals.append(Arrival(float(item["at"]), tour=tuple(group)))
+    ids = [a.visitor["id"] for a in arrivals if a.visitor] + \
+        [m["id"] for a in arrivals for m in a.tour]
+    if len(ids) != len(set(ids)):
+        fail("day", "visitor ids must be unique")
+    return Day(float(data.get("time_scale", 30)), int(data.get("content_seed", 0)), guides,
+               data.get("strategy", "own_knowledge"), data.get("exchange_on", "both"),
+               tuple(sorted(arrivals, key=lambda a: a.at_min)), data.get("answers") or {})

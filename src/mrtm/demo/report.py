@@ -1,0 +1,102 @@
+"""results/demo/report.html: the day in plots (coverage, paths, exchanges) and words."""
+from __future__ import annotations
+
+import base64
+import html
+import io
+from pathlib import Path
+
+__all__ = ["write_report"]
+
+
+def _png(fig) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+def _coverage(summary, plt):
+    cov = summary["coverage_by_participant"]
+    fig, ax = plt.subplots(figsize=(7, 3))
+    ids = sorted(cov)
+    ax.bar(ids, [100 * cov[i] for i in ids], color="#3a7")
+    ax.set_ylabel("coverage (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title("Content heard on each participant's interests")
+    return fig
+
+
+def _paths(history, building, plt):
+    tracks: dict[str, list] = {}
+    for _, s in history:
+        if s.location and s.location in building:
+            t = tracks.setdefault(s.robot, [])
+            if not t or t[-1] != s.location:
+                t.append(s.location)
+    floors = sorted({building.place(p).floor for t in tracks.values() for p in t}) or [1]
+    cols = min(3, len(floors))
+    rows = (len(floors) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 2.4 * rows), squeeze=False)
+    colours = ["#c33", "#36c", "#393", "#c80"]
+    for ax, floor in zip(axes.flat, floors):
+        places = building.places(floor=floor)
+        ax.scatter([p.x for p in places], [p.y for p in places], s=12, c="#bbb")
+        for i, (robot, track) in enumerate(sorted(tracks.items())):
+            pts = [building.place(p) for p in track if building.place(p).floor == floor]
+            if pts:
+                ax.plot([p.x for p in pts], [p.y for p in pts], "-o", ms=3,
+                        color=colours[i % 4], label=robot)
+        ax.set_title(f"floor {floor}")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.legend(fontsize=7, loc="upper right")
+    for ax in list(axes.flat)[len(floors):]:
+        ax.axis("off")
+    fig.suptitle("The guides' paths (stops in order)")
+    return fig
+
+
+def _exchanges(history, plt):
+    fig, ax = plt.subplots(figsize=(7, 3))
+    by_robot: dict[str, list] = {}
+    for t, s in history:
+        by_robot.setdefault(s.robot, []).append((t, len(s.group), s.transfers_in))
+    for robot, rows in sorted(by_robot.items()):
+        ax.step([r[0] for r in rows], [r[1] for r in rows], where="post", label=f"{robot} group")
+        ax.step([r[0] for r in rows], [r[2] for r in rows], where="post", linestyle="--",
+                label=f"{robot} taken over")
+    ax.set_xlabel("simulated minutes after opening")
+    ax.set_ylabel("participants")
+    ax.set_title("Groups and participants taken over from the other guide")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def write_report(out: Path, summary: dict, history, building, transcript) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figures = []
+    for title, make in (("Coverage", lambda: _coverage(summary, plt)),
+                        ("Paths", lambda: _paths(history, building, plt)),
+                        ("Exchanges", lambda: _exchanges(history, plt))):
+        fig = make()
+        figures.append((title, _png(fig)))
+        plt.close(fig)
+    rows = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(str(v))}</td></tr>"
+                   for k, v in summary.items() if k not in ("reception", "coverage_by_participant"))
+    shot = out / "guide_interface.png"
+    shot_html = (f'<h2>Robot Guide Interface at the end of the day</h2><img src="data:image/png;'
+                 f'base64,{base64.b64encode(shot.read_bytes()).decode()}" width="900">'
+                 if shot.exists() else "")
+    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>mrtm demo day</title>
+<style>body{{font-family:sans-serif;margin:1.5em}}td,th{{text-align:left;padding:.1em .6em;
+border-bottom:1px solid #ddd;font-size:.9em}}pre{{background:#f4f4f4;padding:.5em;font-size:.8em}}
+</style></head><body><h1>A day of reception and tours</h1><table>{rows}</table>
+{''.join(f'<h2>{t}</h2><img src="data:image/png;base64,{b}">' for t, b in figures)}
+{shot_html}<h2>At Tank's desk</h2><pre>{html.escape(chr(10).join(transcript))}</pre>
+</body></html>"""
+    path = out / "report.html"
+    path.write_text(page)
+    return path

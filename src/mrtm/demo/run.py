@@ -1,0 +1,91 @@
+"""``make demo``: a day of reception and tours, every part a real process, in simulated
+time that runs faster than real time; ends by itself and writes results/demo/.
+
+Started (inside launch_scripts/isolated): a roscore per CoBot, on each CoBot its
+behaviours, speech, MRTM and tour guide; Tank's MRTM and speech; the directory agent;
+an lcm-logger on the team bus; the Robot Guide Interface. The day of
+config/visitors.yaml is played through Tank's receptionist (mrtm-receptionist): visitors
+are told their office and escorted or not; groups get a tour guide, meet it, and join
+its group; the guides exchange participants on the way.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import shutil
+import sys
+import threading
+import time
+from pathlib import Path
+
+import yaml
+
+from mrtm.bus.keys import generate_key
+from mrtm.demo.day import Day, load_day
+from mrtm.demo.report import write_report
+from mrtm.demo.world import World
+from mrtm.paths import ROOT
+
+log = logging.getLogger("mrtm.demo")
+
+TEAM_BUS = "udpm://239.255.76.67:7667?ttl=0"
+TANK_BUS = "udpm://239.255.76.68:7668?ttl=0"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="mrtm-demo", description=__doc__.splitlines()[0])
+    parser.add_argument("--visitors", default=str(ROOT / "config" / "visitors.yaml"))
+    parser.add_argument("--out", default=str(ROOT / "results" / "demo"))
+    parser.add_argument("--max-seconds", type=float, default=95.0,
+                        help="real seconds the day may take at most (120 with start-up)")
+    parser.add_argument("--port", type=int, default=8080, help="guide interface port")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", datefmt="%H:%M:%S")
+    if os.environ.get("MRTM_ISOLATED") != "1":
+        print("mrtm-demo: run it through `make demo` (a private network namespace)",
+              file=sys.stderr)
+        return 2
+    try:
+        day = load_day(args.visitors)
+    except (OSError, ValueError) as exc:
+        print(f"mrtm-demo: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out).resolve()
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "logs").mkdir(parents=True)
+    key = out / "team.key"
+    generate_key(key)
+    world = World(day, out, TEAM_BUS, TANK_BUS, key, args.port)
+    t0 = time.monotonic()
+    try:
+        world.start()
+        log.info("all robots up in %.1f s; the day begins (x%g)", time.monotonic() - t0,
+                 day.time_scale)
+        world.play(deadline=time.monotonic() + args.max_seconds)
+        summary = world.summary()
+        world.screenshot(out / "guide_interface.png")
+    finally:
+        world.stop()
+    summary["team_bus"] = world.bus_log_summary()
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_report(out, summary, world.history, world.building, world.transcript)
+    print(_summary_text(summary, time.monotonic() - t0))
+    return 0 if summary["participants_lost"] == 0 and summary["participants_duplicated"] == 0 \
+        else 1
+
+
+def _summary_text(s: dict, seconds: float) -> str:
+    return (f"\nthe day is over ({seconds:.0f} s): {s['visitors']} visitors, {s['escorted']} "
+            f"escorted, {s['escorts_declined']} declined an escort, {s['toured']} toured; "
+            f"coverage {s['coverage']:.0%}, {s['transfers']} transfers, "
+            f"{s['participants_lost']} lost, {s['participants_duplicated']} duplicated; "
+            f"team bus {s['team_bus']['messages']} messages, {s['team_bus']['bytes']} bytes\n"
+            f"results in {Path(s['team_bus']['log']).parent}/ (summary.json, report.html, "
+            "team_bus.lcmlog)")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

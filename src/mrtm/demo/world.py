@@ -1,0 +1,339 @@
+"""The processes of the demo day and the simulated visitors that walk through it."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import os
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import yaml
+
+from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
+from mrtm.demo.day import Arrival, Day
+from mrtm.evaluation.generator import SetConfig, generate_set
+from mrtm.lcmbus import collab_codec
+from mrtm.lcmbus.collab_codec import GuideCommand, Member
+from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.paths import ROOT, config_path
+from mrtm.robot.building import Building
+from mrtm.testing import ManagedProcess, Roscore, start_node
+from mrtm.testing.team import TeamWatcher
+
+__all__ = ["World"]
+
+log = logging.getLogger("mrtm.demo")
+BIN = Path(sys.executable).parent
+#: Real seconds every guide must stay idle (no topic, nothing new told) to end the day.
+IDLE_TO_END_S = 4.0
+
+
+class World:
+    def __init__(self, day: Day, out: Path, team_bus: str, tank_bus: str, key: Path, port: int):
+        self.day, self.out, self.team_bus, self.tank_bus = day, out, team_bus, tank_bus
+        self.key, self.port = key, port
+        self.epoch = time.time()
+        self.sim_env = {SIM_EPOCH_ENV: repr(self.epoch), SIM_SCALE_ENV: str(day.time_scale)}
+        self.env = dict(os.environ, PYTHONUNBUFFERED="1", **self.sim_env)
+        self.building = Building.from_yaml(config_path("building.yaml"))
+        self.procs: list[ManagedProcess] = []
+        self.cores: dict[str, Roscore] = {}
+        self.latest: dict[str, collab_codec.GuideStatus] = {}
+        self.history: list[tuple[float, collab_codec.GuideStatus]] = []
+        self.outcomes: list[dict] = []
+        self.transcript: list[str] = []
+        self.admitted: list[str] = []
+        self.escorts: dict[str, dict] = {}
+        self._threads: list[threading.Thread] = []
+        self._lock = threading.Lock()
+        self.opening = None
+
+    # -- time -------------------------------------------------------------------------
+    def sim_now(self) -> float:
+        return self.epoch + (time.time() - self.epoch) * self.day.time_scale
+
+    def sim_minutes(self) -> float:
+        return (self.sim_now() - self.opening) / 60.0
+
+    # -- start-up ---------------------------------------------------------------------
+    def _config(self, name: str, robot: str, **extra) -> Path:
+        data = yaml.safe_load(config_path(f"{name}.yaml").read_text())
+        data.update(robot=robot, team_bus=self.team_bus, team_key_file=str(self.key), **extra)
+        if "local_bus" in data:
+            data["local_bus"] = self.tank_bus
+        for spec in (data.get("providers") or {}).values():
+            if "table" in spec:
+                spec["table"] = str(config_path(spec["table"]))
+        path = self.out / "config" / f"{robot}.yaml"
+        path.parent.mkdir(exist_ok=True)
+        path.write_text(yaml.safe_dump(data))
+        return path
+
+    def _proc(self, argv, name, ready=None, timeout=20.0) -> ManagedProcess:
+        p = ManagedProcess(argv, self.out / "logs" / f"{name}.log", env=self.env,
+                           cwd=ROOT).start()
+        self.procs.append(p)
+        if ready:
+            p.wait_for_output(ready, timeout)
+        return p
+
+    def start(self) -> None:
+        content = self.out / "config" / "content.ttl"
+        content.parent.mkdir(exist_ok=True)
+        test_set = generate_set(SetConfig(offices_per_floor=10), seed=self.day.content_seed)
+        content.write_text(dataclasses.replace(test_set, robots=[], participants={}).to_turtle())
+        self.contents = test_set.contents
+        answers = self.out / "config" / "answers.yaml"
+        answers.write_text(yaml.safe_dump(self.day.answers))
+        self._proc([BIN / "lcm-logger", f"--lcm-url={self.team_bus}", "-q",
+                    self.out / "team_bus.lcmlog"], "lcm-logger")
+        for robot, spec in self.day.guides.items():
+            core = Roscore(self.out / "logs" / f"roscore-{robot}").start()
+            self.cores[robot] = core
+            ns, logs = f"/{robot}", self.out / "logs"
+            start = spec.get("start", "Elevator-1")
+            self.procs.append(start_node(core, "behaviours", f"_start_place:={start}",
+                                         namespace=ns, services=["behaviours/drive_to"],
+                                         log_dir=logs, env=self.sim_env))
+            self.procs.append(start_node(core, "speech", namespace=ns,
+                                         services=["behaviours/Speech/say"], log_dir=logs,
+                                         env=self.sim_env))
+            cfg = self._config("cobot1", robot)
+            data = yaml.safe_load(cfg.read_text())
+            data["providers"]["Speech"] = {"ros": "behaviours"}
+            cfg.write_text(yaml.safe_dump(data))
+            self.procs.append(start_node(core, "cobot_mrtm", str(cfg), namespace=ns,
+                                         services=["mrtm/Escort/escort"], log_dir=logs,
+                                         env=self.sim_env))
+            topics = yaml.safe_dump(list(spec["topics"]), default_flow_style=True).strip()
+            self.procs.append(start_node(
+                core, "tour_guide", f"_config:={cfg}", f"_content:={content}",
+                f"_topics:={topics}", f"_strategy:={self.day.strategy}",
+                f"_exchange_on:={self.day.exchange_on}", f"_start_place:={start}",
+                f"_answers:={answers}", namespace=ns, services=["tour_guide/report"],
+                log_dir=logs, env=self.sim_env, timeout=60))
+        self._proc([BIN / "mrtm-lcm", self._config("directory_agent", "directory")],
+                   "directory", ready="mrtm-lcm directory")
+        self._proc([BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", "TANK_"],
+                   "tank-speech", ready="up on")
+        self.tank_config = self._config("tank", "tank")
+        self._proc([BIN / "mrtm-lcm", self.tank_config], "tank-mrtm", ready="mrtm-lcm tank")
+        ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.team_bus, "--key", self.key,
+                         "--port", str(self.port)], "guide-interface", ready="guide interface on")
+        self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
+        watcher = TeamWatcher(self.team_bus, str(self.key))
+        try:
+            watcher.wait_for({"tank", "directory", *self.day.guides}, timeout=30)
+        finally:
+            watcher.close()
+        self.bus = open_team_bus(self.team_bus, "visitors", str(self.key))
+        self.bus.subscribe(collab_codec.STATUS_CHANNEL, self._on_status)
+        self.opening = self.sim_now()
+
+    def _on_status(self, channel, data):
+        try:
+            s = collab_codec.decode_status(data)
+        except ValueError:
+            return
+        with self._lock:
+            self.latest[s.robot] = s
+            self.history.append((self.sim_minutes() if self.opening else 0.0, s))
+
+    # -- the day ----------------------------------------------------------------------
+    def play(self, deadline: float) -> None:
+        for arrival in self.day.arrivals:
+            while self.sim_minutes() < arrival.at_min and time.monotonic() < deadline:
+                time.sleep(0.05)
+            if time.monotonic() >= deadline:
+                log.warning("the day ran out of time before every arrival")
+                break
+            if arrival.visitor:
+                self._visit(arrival)
+            else:
+                self._tour(arrival)
+        for t in self._threads:
+            t.join(max(0.0, deadline - time.monotonic()))
+        self._wait_idle(deadline)
+
+    def _reception(self, visitor: dict) -> dict:
+        script = self.out / "config" / f"desk-{visitor.get('id', 'group')}.yaml"
+        script.write_text(yaml.safe_dump({"visitors": [visitor]}))
+        run = subprocess.run([BIN / "mrtm-receptionist", self.tank_config, "--script", script],
+                             env=self.env, capture_output=True, text=True, timeout=60)
+        self.transcript += run.stdout.splitlines()
+        outcome = next((json.loads(line.split(":", 1)[1]) for line in run.stdout.splitlines()
+                        if line.startswith("OUTCOME:")), None)
+        if run.returncode != 0 or outcome is None:
+            raise RuntimeError(f"the receptionist failed: {run.stdout}{run.stderr}")
+        outcome["at_min"] = round(self.sim_minutes(), 1)
+        self.outcomes.append(outcome)
+        log.info("min %5.1f  reception: %s", self.sim_minutes(),
+                 {k: outcome.get(k) for k in ("name", "result", "robot", "office", "meet")})
+        return outcome
+
+    def _visit(self, arrival: Arrival) -> None:
+        outcome = self._reception(arrival.visitor)
+        if outcome["result"] == "escorted":
+            t = threading.Thread(target=self._walk_to_escort, args=(outcome,), daemon=True)
+            t.start()
+            self._threads.append(t)
+
+    def _walk_to_escort(self, outcome: dict) -> None:
+        """The visitor reaches the elevator area, tells the robot, and is led to the room."""
+        robot, task = outcome["robot"], outcome["task"]
+        core = self.cores[robot]
+        self.escorts[task] = {"robot": robot, "delivered": False}
+        end = time.monotonic() + 60
+        while time.monotonic() < end:
+            run = subprocess.run(["rosservice", "call", f"/{robot}/behaviours/visitor_arrived",
+                                  f"taskId: '{task}'"], env=core.env, capture_output=True,
+                                 text=True, timeout=30)
+            if "success: True" in run.stdout:
+                log.info("min %5.1f  %s met %s at the elevator", self.sim_minutes(),
+                         outcome["name"], robot)
+                break
+            time.sleep(0.5)
+        while time.monotonic() < end:
+            state = subprocess.run(["rostopic", "echo", "-n", "1", f"/{robot}/behaviours/state"],
+                                   env=core.env, capture_output=True, text=True, timeout=30)
+            if task not in state.stdout:
+                self.escorts[task]["delivered"] = True
+                log.info("min %5.1f  %s led %s to %s", self.sim_minutes(), robot,
+                         outcome["name"], outcome["office"])
+                return
+            time.sleep(0.5)
+
+    def _tour(self, arrival: Arrival) -> None:
+        leader = arrival.tour[0]
+        outcome = self._reception({"name": leader.get("name", leader["id"]), "wants": "tour"})
+        if outcome["result"] != "tour_booked":
+            log.warning("no guide for the group of %s", leader["id"])
+            return
+        robot = outcome["robot"]
+        for m in arrival.tour:          # they meet the guide and join its group
+            member = Member(m["id"], str(m.get("name", "")), str(m.get("age", "")),
+                            str(m.get("origin", "")), str(m.get("city", "")),
+                            tuple(m.get("interests", ())))
+            self.bus.publish(collab_codec.command_channel(robot), collab_codec.encode_command(
+                GuideCommand(robot, "admit", member, (), f"desk-{m['id']}")))
+            self.admitted.append(m["id"])
+        log.info("min %5.1f  %d visitors joined %s", self.sim_minutes(), len(arrival.tour), robot)
+
+    def _wait_idle(self, deadline: float) -> None:
+        """Until every guide has had nothing left to tell for IDLE_TO_END_S."""
+        idle_since, last = None, None
+        while time.monotonic() < deadline:
+            with self._lock:
+                snap = {r: (s.topic, s.told, s.members) for r, s in self.latest.items()}
+            busy = any(topic for topic, _, _ in snap.values()) or snap != last or \
+                not all(e["delivered"] for e in self.escorts.values())
+            last = snap
+            if busy:
+                idle_since = None
+            elif idle_since is None:
+                idle_since = time.monotonic()
+            elif time.monotonic() - idle_since >= IDLE_TO_END_S:
+                return
+            time.sleep(0.5)
+        log.warning("the day's time ran out with guides still touring")
+
+    # -- results ----------------------------------------------------------------------
+    def summary(self) -> dict:
+        time.sleep(1.5)                  # one more status from every guide
+        with self._lock:
+            latest = dict(self.latest)
+        groups = {r: s.members for r, s in latest.items()}
+        where: dict[str, list[str]] = {}
+        for robot, members in groups.items():
+            for pid in members:
+                where.setdefault(pid, []).append(robot)
+        lost = [p for p in self.admitted if p not in where]
+        dup = [p for p, robots in where.items() if len(robots) > 1]
+        cover = [m.coverage for s in latest.values() for m in s.group]
+        r = [o["result"] for o in self.outcomes]
+        return {
+            "visitors": self.day.visitors, "escorted": sum(
+                1 for o in self.outcomes if o["result"] == "escorted"
+                and self.escorts.get(o["task"], {}).get("delivered")),
+            "escorts_declined": r.count("declined"), "toured": len(self.admitted),
+            "robots": ["tank", *sorted(self.day.guides)],
+            "coverage": round(sum(cover) / len(cover), 4) if cover else 0.0,
+            "transfers": sum(s.transfers_in for s in latest.values()),
+            "participants_lost": len(lost), "participants_duplicated": len(dup),
+            "lost": lost, "duplicated": dup,
+            "groups": {robot: list(m) for robot, m in groups.items()},
+            "coverage_by_participant": {m.id: round(m.coverage, 4)
+                                        for s in latest.values() for m in s.group},
+            "told": {robot: s.told for robot, s in latest.items()},
+            "reception": self.outcomes,
+            "simulated_minutes": round(self.sim_minutes(), 1),
+            "time_scale": self.day.time_scale,
+        }
+
+    def bus_log_summary(self) -> dict:
+        import lcm
+        from mrtm.bus.keys import load_key
+        from mrtm.bus.signing import EnvelopeCodec
+        from mrtm.lcmbus import codec
+        log_path = self.out / "team_bus.lcmlog"
+        opener = EnvelopeCodec(load_key(self.key))
+        n = size = undecoded = 0
+        kinds: dict[str, int] = {}
+        for event in lcm.EventLog(str(log_path), "r"):
+            if event.channel == "LCM_SELF_TEST":
+                continue
+            n += 1
+            size += len(event.data)
+            try:
+                payload = opener.open(event.channel, event.data).payload
+                if event.channel.startswith(collab_codec.COLLAB_PREFIX):
+                    kind = "collab:" + type(collab_codec.decode(payload)).__name__
+                elif event.channel == collab_codec.STATUS_CHANNEL:
+                    collab_codec.decode_status(payload)
+                    kind = "guide_status"
+                elif event.channel.startswith(collab_codec.COMMAND_PREFIX):
+                    collab_codec.decode_command(payload)
+                    kind = "guide_command"
+                else:
+                    kind = codec.decode(payload, event.channel)[0]
+            except ValueError:
+                undecoded += 1
+                continue
+            kinds[kind] = kinds.get(kind, 0) + 1
+        return {"messages": n, "bytes": size, "log": str(log_path), "undecoded": undecoded,
+                "kinds": kinds}
+
+    def screenshot(self, path: Path) -> None:
+        """The Robot Guide Interface as the day ends (skipped without chromium)."""
+        if not Path("/usr/bin/chromium").exists():
+            return
+        try:
+            from selenium import webdriver
+            from selenium.webdriver.chrome.service import Service
+            opts = webdriver.ChromeOptions()
+            opts.binary_location = "/usr/bin/chromium"
+            for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                         "--disable-background-networking", "--disable-component-update",
+                         "--disable-sync", "--window-size=1280,1000", "--disable-dev-shm-usage"):
+                opts.add_argument(flag)
+            browser = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+            try:
+                browser.get(self.interface_url)
+                time.sleep(2.0)
+                browser.save_screenshot(str(path))
+            finally:
+                browser.quit()
+        except Exception as exc:  # a missing browser must not lose the day's results
+            log.warning("no screenshot of the guide interface: %s", exc)
+
+    def stop(self) -> None:
+        if getattr(self, "bus", None) is not None:
+            self.bus.close()
+        for p in reversed(self.procs):
+            p.stop()
+        for core in self.cores.values():
+            core.stop()

@@ -1,0 +1,38 @@
+"""`make demo`'s day, run as the user runs it (minus make): it ends by itself, serves every
+visitor, loses and duplicates nobody, and leaves a decodable team-bus log and a report."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import lcm
+
+from mrtm.bus.keys import load_key
+from mrtm.bus.signing import EnvelopeCodec
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_the_demo_day(tmp_path, isolated):
+    out = tmp_path / "demo"
+    run = subprocess.run([sys.executable, "-m", "mrtm.demo.run", "--out", out, "--port", "0"],
+                         capture_output=True, text=True, timeout=240, cwd=ROOT)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    s = json.loads((out / "summary.json").read_text())
+    assert s["visitors"] == 9 and s["escorted"] == 1 and s["escorts_declined"] == 1
+    assert s["toured"] == 7 and s["robots"] == ["tank", "cobot1", "cobot2"]
+    assert s["participants_lost"] == 0 and s["participants_duplicated"] == 0
+    assert sorted(p for g in s["groups"].values() for p in g) == sorted(
+        ["anna", "carlos", "dmitri", "emma", "farah", "george", "hana"])
+    assert 0.5 < s["coverage"] <= 1.0 and s["transfers"] >= 1
+    assert s["team_bus"]["messages"] > 100 and s["team_bus"]["undecoded"] == 0
+    assert s["team_bus"]["kinds"]["collab:Commit"] >= 1
+    log = Path(s["team_bus"]["log"])
+    assert log == out / "team_bus.lcmlog"
+    opener = EnvelopeCodec(load_key(out / "team.key"))
+    events = [e for e in lcm.EventLog(str(log), "r") if e.channel != "LCM_SELF_TEST"]
+    assert len(events) == s["team_bus"]["messages"]
+    assert all(opener.open(e.channel, e.data) for e in events)     # every one signed
+    report = (out / "report.html").read_text()
+    assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
+    assert "the day is over" in run.stdout
