@@ -1,7 +1,7 @@
 """``mrtm-bench``: writes results/bench.json as spec/results.md lays it out.
 
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
-starts a roscore, ROS nodes and LCM buses). ``--only bridge`` or ``--only reasoning``
+starts a roscore, ROS nodes and LCM buses). ``--only bridge|reasoning|security|load``
 runs one part; the file keeps the other parts of an earlier run.
 """
 from __future__ import annotations
@@ -20,7 +20,7 @@ __all__ = ["main"]
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="mrtm-bench", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/bench.json")
-    parser.add_argument("--only", choices=["bridge", "reasoning"])
+    parser.add_argument("--only", choices=["bridge", "reasoning", "load", "security"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     out = Path(args.out)
@@ -36,6 +36,16 @@ def main(argv=None) -> int:
         result.update(parts)
         print("reasoning:", json.dumps(parts["reasoning"]), flush=True)
         print("exchange:", json.dumps(parts["exchange"]), flush=True)
+    if args.only in (None, "security"):
+        from mrtm.bus.fuzz import fuzz_decoders
+        fuzz = fuzz_decoders(100_000, seed=1)
+        result["security"] = {"fuzz": {k: fuzz[k] for k in (
+            "inputs", "crashes", "seconds", "inputs_per_s", "decoded", "rejected_by_reason")}}
+        print("security:", json.dumps(result["security"]), flush=True)
+    if args.only in (None, "load"):
+        from mrtm.benchmarks import load
+        result["load"] = load.run()
+        print("load:", json.dumps(result["load"]), flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {out}")

@@ -1,0 +1,122 @@
+"""The ``load`` part of results/bench.json: 20 robots' MRTMs on one signed team bus,
+at least 200 calls/s for 60 s, spread over all of them; every reply accounted for,
+latency percentiles, and each MRTM's memory sampled through the run (flat or not)."""
+from __future__ import annotations
+
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import yaml
+
+from mrtm.benchmarks.stats import summary_ms
+from mrtm.bridge.rpc import RpcEndpoint
+from mrtm.bus.keys import generate_key
+from mrtm.core.calls import IdGenerator, Request
+from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.paths import config_path
+from mrtm.testing import ManagedProcess, unique_lcm_url
+from mrtm.testing.team import TeamWatcher
+
+__all__ = ["run"]
+
+ROBOTS = 20
+RATE = 220.0          # calls per second, aimed at (above the 200 target)
+SECONDS = 60.0
+CALLERS = 4
+
+
+def _rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return 0.0
+
+
+def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS) -> dict:
+    tmp = Path(tempfile.mkdtemp(prefix="mrtm-load-"))
+    key = tmp / "team.key"
+    generate_key(key)
+    team = unique_lcm_url()
+    procs = []
+    base = yaml.safe_load(config_path("directory_agent.yaml").read_text())
+    for i in range(robots):
+        robot = f"agent{i:02d}"
+        data = dict(base, robot=robot, team_bus=team, team_key_file=str(key))
+        data["providers"] = {"Directory": {"builtin": "directory",
+                                           "table": str(config_path("directory.yaml"))}}
+        cfg = tmp / f"{robot}.yaml"
+        cfg.write_text(yaml.safe_dump(data))
+        procs.append(ManagedProcess([Path(sys.executable).parent / "mrtm-lcm", cfg],
+                                    tmp / f"{robot}.log").start())
+    try:
+        for p in procs:
+            p.wait_for_output("mrtm-lcm", 30)
+        watcher = TeamWatcher(team, str(key))
+        names = [f"agent{i:02d}" for i in range(robots)]
+        watcher.wait_for(set(names), 30)
+        watcher.close()
+        transport = open_team_bus(team, "load", str(key))
+        endpoints = [RpcEndpoint(transport, f"load{c}") for c in range(CALLERS)]
+        results = {"ok": 0, "failed": 0, "lost": 0}
+        latencies: list[float] = []
+        lock = threading.Lock()
+        memory: list[list[float]] = []
+        stop = time.monotonic() + seconds
+        period = CALLERS / rate
+
+        def caller(c):
+            ids = IdGenerator(f"load{c}")
+            n = c
+            next_at = time.monotonic()
+            while time.monotonic() < stop:
+                target = names[n % robots]
+                n += CALLERS
+                req = Request(ids(), f"load{c}", target, "Directory", "people2office",
+                              {"personName": "Reid Simmons"}, time.time() + 2.0)
+                t0 = time.perf_counter()
+                try:
+                    reply = endpoints[c].call(req, 0.5)
+                    ok = reply.ok and reply.result.get("office") == "Office-3001"
+                except Exception:  # a Timeout: no reply at all, which counts as lost
+                    with lock:
+                        results["lost"] += 1
+                    continue
+                with lock:
+                    latencies.append(time.perf_counter() - t0)
+                    results["ok" if ok else "failed"] += 1
+                next_at += period
+                time.sleep(max(0.0, next_at - time.monotonic()))
+
+        def sampler():
+            while time.monotonic() < stop:
+                memory.append([_rss_mb(p.pid) for p in procs])
+                time.sleep(5.0)
+
+        threads = [threading.Thread(target=caller, args=(c,)) for c in range(CALLERS)]
+        threads.append(threading.Thread(target=sampler))
+        t0 = time.monotonic()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        elapsed = time.monotonic() - t0
+        transport.close()
+        calls = results["ok"] + results["failed"] + results["lost"]
+        first, last = memory[0], memory[-1]
+        growth = max(b - a for a, b in zip(first, last))
+        return {
+            "robots": robots, "seconds": round(elapsed, 1), "calls": calls,
+            "calls_s": round(calls / elapsed, 1), "replies_ok": results["ok"],
+            "replies_failed": results["failed"], "replies_lost": results["lost"],
+            "rtt_ms": summary_ms(latencies),
+            "mrtm_rss_mb": {"max": round(max(max(m) for m in memory), 1),
+                            "mean_first": round(sum(first) / len(first), 1),
+                            "mean_last": round(sum(last) / len(last), 1),
+                            "max_growth": round(growth, 1), "samples": len(memory)},
+        }
+    finally:
+        for p in procs:
+            p.stop()
