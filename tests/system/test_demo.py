@@ -36,3 +36,17 @@ def test_the_demo_day(tmp_path, isolated):
     report = (out / "report.html").read_text()
     assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
     assert "the day is over" in run.stdout
+
+
+def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
+    run = subprocess.run([ROOT / "launch_scripts/receptionist", "--out", tmp_path / "desk",
+                          "--port", "0"],
+                         input="Dana\ntour\nresearch, history\nEd\nvisit\nManuela Veloso\nyes\n",
+                         capture_output=True, text=True, timeout=180)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    out = run.stdout
+    assert "TANK: Your guide cobot1 will meet you at Elevator-1." in out
+    assert "(Dana meets cobot1 at Elevator-1 and joins the tour)" in out
+    assert "TANK: Manuela Veloso is in Office-7002." in out
+    assert "cobot2 will meet you at the elevator on floor 7" in out
+    assert "cobot1: group dana;" in out

@@ -178,9 +178,7 @@ class World:
     def _visit(self, arrival: Arrival) -> None:
         outcome = self._reception(arrival.visitor)
         if outcome["result"] == "escorted":
-            t = threading.Thread(target=self._walk_to_escort, args=(outcome,), daemon=True)
-            t.start()
-            self._threads.append(t)
+            self.escort_visitor(outcome)
 
     def _walk_to_escort(self, outcome: dict) -> None:
         """The visitor reaches the elevator area, tells the robot, and is led to the room."""
@@ -215,13 +213,23 @@ class World:
             return
         robot = outcome["robot"]
         for m in arrival.tour:          # they meet the guide and join its group
-            member = Member(m["id"], str(m.get("name", "")), str(m.get("age", "")),
-                            str(m.get("origin", "")), str(m.get("city", "")),
-                            tuple(m.get("interests", ())))
-            self.bus.publish(collab_codec.command_channel(robot), collab_codec.encode_command(
-                GuideCommand(robot, "admit", member, (), f"desk-{m['id']}")))
-            self.admitted.append(m["id"])
+            self.admit(robot, Member(m["id"], str(m.get("name", "")), str(m.get("age", "")),
+                                     str(m.get("origin", "")), str(m.get("city", "")),
+                                     tuple(m.get("interests", ()))))
         log.info("min %5.1f  %d visitors joined %s", self.sim_minutes(), len(arrival.tour), robot)
+
+    def admit(self, robot: str, member: Member) -> None:
+        """A visitor meets their guide and joins its group."""
+        self.bus.publish(collab_codec.command_channel(robot), collab_codec.encode_command(
+            GuideCommand(robot, "admit", member, (), f"desk-{member.id}")))
+        self.admitted.append(member.id)
+
+    def escort_visitor(self, outcome: dict) -> threading.Thread:
+        """The escorted visitor walks to the meeting place (in the background)."""
+        t = threading.Thread(target=self._walk_to_escort, args=(outcome,), daemon=True)
+        t.start()
+        self._threads.append(t)
+        return t
 
     def _wait_idle(self, deadline: float) -> None:
         """Until every guide has had nothing left to tell for IDLE_TO_END_S."""

@@ -34,6 +34,7 @@ QUESTIONS = {
     "wants": "Are you here to visit someone, or for a tour? [visit/tour]",
     "person": "Whom are you visiting?",
     "escort": "Shall a robot escort you there? [yes/no]",
+    "interests": "What would you like to hear about? (architecture, history, people, research)",
 }
 
 
@@ -115,9 +116,11 @@ class Receptionist:
             self.say(f"Sorry {name}, no tour guide is free right now ({exc}).")
             return {"wants": "tour", "result": "no_guide", "error": str(exc)}
         robot = task_robot(got["taskId"])
+        interests = [t.strip() for t in self._ask("interests").replace(";", ",").split(",")
+                     if t.strip()]
         self.say(f"Your guide {robot} will meet you at {got['meetPlace']}. Enjoy the tour!")
         return {"wants": "tour", "result": "tour_booked", "task": got["taskId"],
-                "robot": robot, "meet": got["meetPlace"]}
+                "robot": robot, "meet": got["meetPlace"], "interests": interests}
 
 
 class ScriptedVisitor:
@@ -142,6 +145,8 @@ class ScriptedVisitor:
         value = self.current.get(key, "")
         if isinstance(value, bool):
             return "yes" if value else "no"
+        if isinstance(value, (list, tuple)):
+            return ", ".join(map(str, value))
         return str(value)
 
 
@@ -170,7 +175,8 @@ def main(argv=None) -> int:
         tank = Receptionist(client, lambda key, q: input("> "), log, now=now)
         try:
             while True:
-                tank.serve()
+                outcome = tank.serve()
+                log(f"OUTCOME: {json.dumps(outcome, sort_keys=True)}")
         except (EOFError, KeyboardInterrupt):
             pass
     else:
