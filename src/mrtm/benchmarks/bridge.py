@@ -7,7 +7,8 @@ node, its MRTM) and Tank (LCM MRTM, speech) as real processes on an isolated tea
 * tank_to_cobot_rtt_ms: an app on Tank's local bus -> Tank MRTM -> team bus -> CoBot MRTM
   -> the same service; cobot_to_tank_rtt_ms: rospy client -> CoBot MRTM Speech.say ->
   team bus -> Tank MRTM -> Tank's speech;
-* throughput with 8 concurrent callers; RSS of each MRTM; idle team-bus bytes per robot.
+* throughput with 8 concurrent callers; RSS of each MRTM once the replies of that load
+  have left its caches; idle team-bus bytes per robot.
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ import yaml
 
 from mrtm.benchmarks.stats import summary_ms
 from mrtm.bus.keys import generate_key
-from mrtm.bridge.rpc import RpcEndpoint
+from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.paths import ROOT, config_path
@@ -155,6 +156,7 @@ def run(n_calls: int = N_CALLS) -> dict:
         reverse = _ros_client(core, "/cobot1/mrtm/Speech/say", "Speech.say", n_calls // 2,
                               "message=bench")
         throughput = _throughput(tank_bus, LOAD_S)
+        time.sleep(REPLY_TTL_S + 2.0)    # the replies of the burst leave the caches
         rss = {"tank": _rss_mb(tank.pid), "cobot": _rss_mb(cobot.pid)}
         idle = _idle_bytes_per_robot(team, 2, IDLE_S)
         return {

@@ -29,6 +29,14 @@ from mrtm.ros.providers import RosServiceProvider
 from mrtm.ros.services import check_srv, offer, service_name
 
 
+def _libc():
+    try:
+        import ctypes
+        return ctypes.CDLL("libc.so.6")
+    except OSError:
+        return None
+
+
 def build_providers(config, pool):
     providers = {}
     for iface, pc in config.providers.items():
@@ -79,7 +87,11 @@ def main(argv=None) -> None:
     from mrtm.msg import BusDiagnostics
     diag = rospy.Publisher("mrtm/diagnostics", BusDiagnostics, queue_size=1)
 
+    libc = _libc()
+
     def publish_diagnostics(event):
+        if libc is not None:
+            libc.malloc_trim(0)     # hand the heap freed after a burst of calls back to the OS
         c = transport.counters.snapshot()
         reasons = sorted(c["dropped"])
         diag.publish(BusDiagnostics(
