@@ -22,7 +22,7 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.benchmarks.stats import summary_ms
+from mrtm.benchmarks.stats import rss_mb, summary_ms
 from mrtm.bus.keys import generate_key
 from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
 from mrtm.lcmbus.local import LocalClient
@@ -49,14 +49,6 @@ def _config(tmp: Path, name: str, team: str, local: str | None, **extra) -> Path
     path = tmp / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
-
-
-def _rss_mb(pid: int) -> float:
-    """Resident memory of a process and its children (a relay may exec the node)."""
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return round(int(line.split()[1]) / 1024.0, 1)
-    return 0.0
 
 
 def _ros_client(core, service, qualname, n, *args, persistent=True) -> list[float]:
@@ -157,7 +149,7 @@ def run(n_calls: int = N_CALLS) -> dict:
                               "message=bench")
         throughput = _throughput(tank_bus, LOAD_S)
         time.sleep(REPLY_TTL_S + 2.0)    # the replies of the burst leave the caches
-        rss = {"tank": _rss_mb(tank.pid), "cobot": _rss_mb(cobot.pid)}
+        rss = {"tank": round(rss_mb(tank.pid), 1), "cobot": round(rss_mb(cobot.pid), 1)}
         idle = _idle_bytes_per_robot(team, 2, IDLE_S)
         return {
             "direct_ros_rtt_ms": summary_ms(direct),

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.benchmarks.stats import summary_ms
+from mrtm.benchmarks.stats import rss_mb, summary_ms
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.bus.keys import generate_key
 from mrtm.core.calls import IdGenerator, Request
@@ -26,13 +26,6 @@ ROBOTS = 20
 RATE = 220.0          # calls per second, aimed at (above the 200 target)
 SECONDS = 60.0
 CALLERS = 4
-
-
-def _rss_mb(pid: int) -> float:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024.0
-    return 0.0
 
 
 def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS) -> dict:
@@ -92,7 +85,7 @@ def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS) -> d
 
         def sampler():
             while time.monotonic() < stop:
-                memory.append([_rss_mb(p.pid) for p in procs])
+                memory.append([rss_mb(p.pid) for p in procs])
                 time.sleep(5.0)
 
         threads = [threading.Thread(target=caller, args=(c,)) for c in range(CALLERS)]

@@ -1,7 +1,16 @@
-"""Latency summaries as results.md writes them."""
+"""Latency summaries as results.md writes them, and process memory."""
 from __future__ import annotations
 
 import statistics
+from pathlib import Path
+
+
+def rss_mb(pid: int) -> float:
+    """Resident memory of a process, in MB."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return 0.0
 
 
 def summary_ms(samples_s: list[float]) -> dict:

@@ -18,25 +18,6 @@ from mrtm.lcmbus import codec
 __all__ = ["LocalClient", "LcmProvider", "serve_behaviour"]
 
 
-class LocalClient:
-    """Calls catalogue methods on ``target`` over a local bus, as an app does its MRTM."""
-
-    def __init__(self, endpoint: RpcEndpoint, target: str, ack_timeout: float = 0.5):
-        self.endpoint = endpoint
-        self.target = target
-        self.ack_timeout = ack_timeout
-        self._ids = IdGenerator(endpoint.me)
-
-    def call(self, interface: str, method: str, args: Mapping,
-             deadline_s: float | None = None) -> dict:
-        m = resolve_method(interface, method)
-        codec.check_args(m, args)
-        deadline = time.time() + (deadline_s if deadline_s is not None else m.deadline_s + 1.0)
-        req = Request(self._ids(), self.endpoint.me, self.target, interface, method,
-                      dict(args), deadline)
-        return dict(self.endpoint.call(req, self.ack_timeout).unwrap())
-
-
 class LcmProvider:
     """An MRTM provider reached over the local bus at LCM target ``target``."""
 
@@ -50,6 +31,21 @@ class LcmProvider:
         req = Request(self._ids(), self.endpoint.me, self.target, m.interface, m.name,
                       dict(args), deadline)
         return dict(self.endpoint.call(req, self.ack_timeout).unwrap())
+
+
+class LocalClient:
+    """Calls catalogue methods on ``target`` over a local bus, as an app does its MRTM."""
+
+    def __init__(self, endpoint: RpcEndpoint, target: str, ack_timeout: float = 0.5):
+        self._target = LcmProvider(endpoint, target, ack_timeout)
+
+    def call(self, interface: str, method: str, args: Mapping,
+             deadline_s: float | None = None) -> dict:
+        m = resolve_method(interface, method)
+        codec.check_args(m, args)
+        # the MRTM's own deadline for the method, and a second to reply
+        return self._target(m, args, time.time() + (
+            deadline_s if deadline_s is not None else m.deadline_s + 1.0))
 
 
 def serve_behaviour(endpoint: RpcEndpoint, interface: str, obj) -> None:
