@@ -13,7 +13,7 @@ LCMJAR   = $(shell $(PY) -c 'import lcm, os; print(os.path.realpath(os.path.join
 APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostest \
 	python3-rosservice python3-rosnode python3-rostopic python3-rosgraph catkin rosbash \
 	ros-message-generation python3-genpy python3-genmsg python3-std-msgs libstd-msgs-dev \
-	python3-catkin-pkg python3-venv default-jdk-headless iproute2 espeak-ng \
+	python3-catkin-pkg python3-venv default-jdk-headless iproute2 iptables espeak-ng \
 	chromium chromium-driver
 
 LCM_FILES := $(wildcard lcmtypes/*.lcm)

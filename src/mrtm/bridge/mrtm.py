@@ -196,8 +196,12 @@ class Mrtm:
                     return self._run_local(m, args, deadline)
                 req = Request(self._ids(), self.me, robot, interface, method, dict(args),
                               deadline)
-                ack_by = plan.attempt_deadline(self.clock.now()) - self.clock.now()
-                reply = self.rpc.call(req, min(self.config.ack_timeout_s, max(ack_by, 0.01)))
+                now = self.clock.now()
+                ack_by = plan.attempt_deadline(now) - now
+                ack_timeout = min(self.config.ack_timeout_s, max(ack_by, 0.01))
+                # the last robot to try gets the request resent until the deadline
+                window = deadline - now if plan.remaining == 0 else ack_timeout
+                reply = self.rpc.call(req, ack_timeout, window)
                 return dict(reply.unwrap())
             except NotAccepted as exc:
                 log.info("%s: %s on %s: %s; trying the next provider", self.me,

@@ -3,7 +3,8 @@
 A caller publishes the request and waits for an ack ("accepted, executing") for at most
 ``ack_timeout``, resending the request meanwhile; no ack means the request was certainly
 not executed (``NotAccepted``), so another provider may be tried. After the ack it waits
-for the reply until the call's deadline (``Timeout``). The serving side executes each
+for the reply until the call's deadline (``Timeout``), repeating the request every ack
+timeout so that a lost reply is sent again. The serving side executes each
 request id once (``ReplyCache``): a repeated id is answered from the cache or, while it
 runs, re-acked.
 """
@@ -38,7 +39,7 @@ class RpcEndpoint:
 
     def __init__(self, transport, me: str, prefix: str = channels.TEAM_PREFIX,
                  clock: Clock | None = None, workers: int = 8,
-                 counters: BusCounters | None = None, resends: int = 2):
+                 counters: BusCounters | None = None, resends: int = 4):
         self.transport = transport
         self.me = me
         self.prefix = prefix
@@ -50,6 +51,7 @@ class RpcEndpoint:
         # expired, never run) and REPLY_TTL_S more: memory stays rate x deadline.
         self.cache = ReplyCache(max_size=4096, ttl_s=REPLY_TTL_S)
         self._acks: dict[str, threading.Event] = {}
+        self._replied: dict[str, threading.Event] = {}
         self._lock = threading.Lock()
         self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"rpc-{me}")
         self._fingerprints = codec.wire_fingerprints()
@@ -59,30 +61,45 @@ class RpcEndpoint:
 
     # -- caller side ------------------------------------------------------------------
 
-    def call(self, req: Request, ack_timeout: float) -> Reply:
-        """Send ``req`` and return its reply; NotAccepted or Timeout otherwise."""
+    def call(self, req: Request, ack_timeout: float, ack_window: float | None = None) -> Reply:
+        """Send ``req`` and return its reply; NotAccepted or Timeout otherwise.
+
+        The request is resent every ``ack_timeout / (resends + 1)`` until acked, for
+        ``ack_window`` seconds (default ``ack_timeout``; a caller with no other provider to
+        turn to gives it the time left to the deadline)."""
         data = codec.encode_request(req, self._fingerprints[req.qualname])
         channel = channels.request(self.prefix, req.target, req.interface, req.method)
-        accepted = threading.Event()
+        accepted, replied = threading.Event(), threading.Event()
         with self._lock:
             self._acks[req.id] = accepted
+            self._replied[req.id] = replied
         self.pending.add(req.id, req.deadline, robot=req.target)
         try:
-            ack_by = min(self.clock.now() + ack_timeout, req.deadline)
-            tries = self.resends + 1
-            for i in range(tries):
+            window = ack_timeout if ack_window is None else max(ack_timeout, ack_window)
+            ack_by = min(self.clock.now() + window, req.deadline)
+            step = ack_timeout / (self.resends + 1)
+            while True:
                 self.transport.publish(channel, data)
-                step_end = self.clock.now() + (ack_by - self.clock.now()) / (tries - i)
-                if self.clock.wait(accepted, max(0.0, step_end - self.clock.now())):
+                left = ack_by - self.clock.now()
+                if left <= 0 or self.clock.wait(accepted, min(step, left)):
                     break
             if not accepted.is_set():
                 self.pending.cancel(req.id)
                 raise NotAccepted(f"{req.target} did not accept {req.qualname} within "
-                                  f"{ack_timeout:g} s")
+                                  f"{window:g} s")
+            # Accepted: a lost reply is recovered by repeating the request every ack
+            # timeout; the provider answers a repeat from its cache, or re-acks it while
+            # it runs, and never executes it twice.
+            while not self.clock.wait(replied, max(0.0, min(
+                    ack_timeout, req.deadline - self.clock.now()))):
+                if self.clock.now() >= req.deadline:
+                    break
+                self.transport.publish(channel, data)
             return self.pending.wait(req.id)
         finally:
             with self._lock:
                 self._acks.pop(req.id, None)
+                self._replied.pop(req.id, None)
 
     def _on_ack(self, channel: str, data: bytes) -> None:
         ack = self._decode(data, "ack", channel)
@@ -101,11 +118,14 @@ class RpcEndpoint:
             return
         with self._lock:
             event = self._acks.get(reply.id)
+            replied = self._replied.get(reply.id)
         if not self.pending.resolve(reply):
             self.counters.drop("unexpected_reply")
             return
         if event is not None:   # a reply is an ack too (it may overtake the ack)
             event.set()
+        if replied is not None:
+            replied.set()
 
     # -- serving side -----------------------------------------------------------------
 

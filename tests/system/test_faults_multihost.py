@@ -1,0 +1,369 @@
+"""Faults with several hosts (issue 8): Tank, cobot1 and cobot2 each on its own host (a
+network namespace on one bridge, mrtm.testing.netns), each CoBot with its own roscore;
+a CoBot killed mid-tour, a host cut off and healed, 10% of packets dropped."""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from mrtm.bridge.config import load_config
+from mrtm.bus.keys import generate_key
+from mrtm.core.errors import MrtmError, NoProvider
+from mrtm.lcmbus.lcm_mrtm import LcmMrtm
+from mrtm.lcmbus.local import LocalClient
+from mrtm.lcmbus.transport import LcmTransport
+from mrtm.bridge.rpc import RpcEndpoint
+from mrtm.testing import unique_lcm_url
+from mrtm.testing.netns import Network
+from mrtm.testing.team import TeamWatcher
+
+ROOT = Path(__file__).resolve().parents[2]
+VENV_BIN = ROOT / ".venv" / "bin"
+CONTENT = ROOT / "tests/tour/two_guides.ttl"
+#: As the one-host system tests: short leases keep the fault tests quick.
+TIMING = {"lease_s": 3.0, "announce_period_s": 1.0, "ack_timeout_s": 0.5}
+#: The guides' collaboration lease (mrtm.collab.protocol.GuideConfig) and beat.
+COLLAB_LEASE_S, COLLAB_BEAT_S = 10.0, 1.0
+GROUPS = {
+    "cobot1": [{"id": "anna", "name": "Anna", "interests": ["research"],
+                "answers": {"origin": "Spain", "city": "Madrid"}},
+               {"id": "bob", "name": "Bob", "interests": ["architecture"],
+                "answers": {"origin": "Belgium", "city": "Ghent"}}],
+    "cobot2": [{"id": "carl", "name": "Carl", "interests": ["architecture"],
+                "answers": {"origin": "Chile", "city": "Santiago"}}],
+}
+EVERYONE = sorted(p["id"] for g in GROUPS.values() for p in g)
+TOPICS = {"cobot1": ["research", "people"], "cobot2": ["architecture"]}
+
+
+def _wait(cond, timeout, what, step=0.2):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        got = cond()
+        if got:
+            return got
+        time.sleep(step)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+class Site:
+    """Tank, cobot1 and cobot2 on three hosts of one network, on a ttl=1 team bus."""
+
+    def __init__(self, tmp: Path, net: Network):
+        self.tmp = tmp
+        self.net = net
+        self.team_bus = unique_lcm_url(ttl=1)
+        self.tank_bus = unique_lcm_url(ttl=0)     # Tank's own bus never leaves its host
+        self.key_file = tmp / "team.key"
+        generate_key(self.key_file)
+        self.hosts = {name: net.add_host(name) for name in ("tank", "cobot1", "cobot2")}
+        self.cores = {}
+        self.procs = {}
+        self.watchers = {}
+        self._closers = []
+
+    def config(self, name: str, robot: str | None = None, **override) -> Path:
+        data = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+        data.update(TIMING, team_bus=self.team_bus, team_key_file=str(self.key_file))
+        if "local_bus" in data:
+            data["local_bus"] = self.tank_bus
+        if robot:
+            data["robot"] = robot
+        data.update(override)
+        for spec in (data.get("providers") or {}).values():
+            if "table" in spec:
+                spec["table"] = str(ROOT / "config" / spec["table"])
+        path = self.tmp / f"{data['robot']}.yaml"
+        path.write_text(yaml.safe_dump(data))
+        return path
+
+    def _lcm_process(self, host: str, name: str, argv, ready: str):
+        proc = self.hosts[host].popen(argv, self.tmp / "procs" / f"{name}.log", cwd=ROOT,
+                                      env=dict(os.environ, PYTHONUNBUFFERED="1"))
+        proc.wait_for_output(ready, 20)
+        self.procs[name] = proc
+        return proc
+
+    def tank(self):
+        """Tank's speech, Tank's MRTM and the directory agent, on the tank host."""
+        self._lcm_process("tank", "tank-speech", [VENV_BIN / "mrtm-lcm-speech", "--bus",
+                          self.tank_bus, "--prefix", "TANK_"], "speech speech up")
+        self._lcm_process("tank", "tank-mrtm", [sys.executable, ROOT / "tests/helpers/no_ros.py",
+                          "mrtm.lcmbus.lcm_mrtm", self.config("tank")], "mrtm-lcm tank")
+        self._lcm_process("tank", "directory", [VENV_BIN / "mrtm-lcm",
+                          self.config("directory_agent")], "mrtm-lcm directory")
+
+    def cobot(self, robot: str, **params):
+        """The CoBot's roscore, behaviours and MRTM, on its own host."""
+        host = self.hosts[robot]
+        core = self.cores[robot] = host.roscore(self.tmp / f"roscore-{robot}")
+        args = [f"_{k}:={v}" for k, v in params.items()]
+        logs = self.tmp / "nodes"
+        self.procs[f"{robot}-behaviours"] = host.start_node(
+            core, "behaviours", *args, namespace=f"/{robot}",
+            services=["behaviours/Escort/escort"], log_dir=logs)
+        self.procs[f"{robot}-mrtm"] = host.start_node(
+            core, "cobot_mrtm", str(self.config("cobot1", robot)), namespace=f"/{robot}",
+            services=["mrtm/Escort/escort"], log_dir=logs)
+
+    def guide(self, robot: str, time_scale: float = 20.0):
+        """A CoBot touring with its group (as test_tour_guides, exchange on proximity)."""
+        self.cobot(robot, time_scale=time_scale, start_place="Elevator-7")
+        group = self.tmp / f"{robot}-group.yaml"
+        group.write_text(yaml.safe_dump({"participants": GROUPS[robot]}))
+        topics = yaml.safe_dump(TOPICS[robot], default_flow_style=True).strip()
+        self.procs[f"{robot}-guide"] = self.hosts[robot].start_node(
+            self.cores[robot], "tour_guide", f"_config:={self.config('cobot1', robot)}",
+            f"_content:={CONTENT}", f"_group:={group}", f"_topics:={topics}",
+            "_strategy:=interests", "_exchange_on:=proximity", "_start_place:=Elevator-7",
+            namespace=f"/{robot}", services=["tour_guide/report"],
+            log_dir=self.tmp / "nodes")
+
+    def watch(self, *hosts: str) -> dict:
+        """A passive registry of the team bus on each of ``hosts`` (what that host hears)."""
+        for name in hosts:
+            w = self.hosts[name].call(TeamWatcher, self.team_bus, str(self.key_file))
+            self.watchers[name] = w
+            self._closers.append(w.close)
+        return self.watchers
+
+    def tank_app(self) -> LocalClient:
+        """An app on Tank's local bus (inside the tank host), calling Tank's MRTM."""
+        def client():     # LCM opens its receive socket at the first subscribe: in the host
+            transport = LcmTransport(self.tank_bus)
+            return transport, LocalClient(RpcEndpoint(transport, "test-app", prefix="TANK_"),
+                                          "tank")
+        transport, app = self.hosts["tank"].call(client)
+        self._closers.append(transport.close)
+        return app
+
+    def agent(self, host: str, robot: str) -> LcmMrtm:
+        """An MRTM with no providers of its own on ``host``, for calls across the network."""
+        cfg = load_config(self.config("directory_agent", robot, kind="agent", providers={}))
+        bridge = self.hosts[host].call(lambda: LcmMrtm(cfg).start())
+        self._closers.append(bridge.stop)
+        return bridge
+
+    def rosservice(self, robot: str, service: str, request: str) -> dict:
+        run = self.hosts[robot].run(["rosservice", "call", f"/{robot}/{service}", request],
+                                    env=self.cores[robot].env)
+        assert run.returncode == 0, run.stderr
+        return yaml.safe_load(run.stdout)
+
+    def members(self, robot: str) -> list[str]:
+        return list(self.rosservice(robot, "tour_guide/report", "participant: ''")["members"])
+
+    def state(self, robot: str) -> dict:
+        """The CoBot's latched behaviours/state (its scheduler's bookings)."""
+        run = self.hosts[robot].run(["rostopic", "echo", "-n", "1",
+                                     f"/{robot}/behaviours/state"], env=self.cores[robot].env)
+        assert run.returncode == 0, run.stderr
+        return yaml.safe_load(run.stdout.split("\n---")[0])
+
+    def close(self):
+        for close in reversed(self._closers):
+            close()
+
+
+@pytest.fixture
+def site(tmp_path, isolated):
+    net = Network()
+    s = None
+    try:
+        s = Site(tmp_path, net)
+        yield s
+    finally:
+        try:
+            if s is not None:
+                s.close()
+        finally:
+            net.close()
+
+
+def _gone(watchers: dict, robot: str, since: float, timeout: float) -> dict:
+    """Seconds from ``since`` until ``robot`` left each watcher's registry."""
+    gone = {}
+    while len(gone) < len(watchers):
+        now = time.monotonic()
+        for name, w in watchers.items():
+            if name not in gone and robot not in w.robots():
+                gone[name] = now - since
+        if now - since > timeout:
+            raise AssertionError(f"{robot} still registered on "
+                                 f"{sorted(set(watchers) - set(gone))} after {timeout} s")
+        time.sleep(0.02)
+    return gone
+
+
+def _groups(site, robots=("cobot1", "cobot2")) -> dict:
+    return {r: site.members(r) for r in robots}
+
+
+def _each_once(groups: dict) -> bool:
+    everyone = sorted(p for g in groups.values() for p in g)
+    return everyone == EVERYONE
+
+
+def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_rehomed(site):
+    site.tank()
+    site.guide("cobot1", time_scale=1.0)      # real time: still touring at the kill
+    site.guide("cobot2", time_scale=1.0)
+    watchers = site.watch("tank", "cobot2")
+    for w in watchers.values():
+        w.wait_for({"tank", "directory", "cobot1", "cobot2"}, timeout=15)
+    app = site.tank_app()
+    now = time.time()
+    booked = {}
+    for i in range(2):     # one escort on each CoBot (the second is taken once one is)
+        window = {"room": "Office-7412", "start": now + 3600 + i, "end": now + 4000}
+        task = app.call("Escort", "escort", window)["taskId"]
+        booked[task.split(":")[0]] = task
+        _wait(lambda: not watchers["tank"].robots()[task.split(":")[0]].available, 5,
+              "the booked CoBot to announce it is allocated")
+    assert set(booked) == {"cobot1", "cobot2"}, booked
+    # both guides are touring and know each other's group
+    _wait(lambda: site.members("cobot1") and site.members("cobot2"), 20, "both groups")
+    time.sleep(2 * COLLAB_BEAT_S)
+    before = _groups(site)
+    assert _each_once(before), before
+    topic = site.rosservice("cobot1", "tour_guide/report", "participant: ''")["topic"]
+    print("groups before the kill:", before, "cobot1 on topic", repr(topic))
+    assert topic, "cobot1's tour is already over"
+
+    for part in ("cobot1-guide", "cobot1-mrtm"):       # a robot losing power mid-tour
+        site.procs[part].kill()
+    killed = time.monotonic()
+    gone = _gone(watchers, "cobot1", killed, TIMING["lease_s"] + 3)
+    print("cobot1 left the registries after (s):", gone)
+    for name, after in gone.items():
+        assert after <= TIMING["lease_s"] + TIMING["announce_period_s"], (name, after)
+
+    # its booking fails with an error naming it; a new booking goes to the survivor
+    with pytest.raises(NoProvider, match="cobot1"):
+        app.call("Escort", "cancelTask", {"taskId": booked["cobot1"]})
+    assert app.call("Escort", "cancelTask", {"taskId": booked["cobot2"]}) == {"status": 0}
+    again = app.call("Escort", "escort", {"room": "Office-7412", "start": now + 3600,
+                                          "end": now + 4000})["taskId"]
+    assert again.startswith("cobot2:"), again
+    assert site.state("cobot2")["task_ids"] == [again]
+
+    # the survivor re-homes cobot1's group after the collaboration lease, once each
+    def rehomed():
+        got = site.members("cobot2")
+        return got if sorted(got) == EVERYONE else None
+
+    members = _wait(rehomed, COLLAB_LEASE_S + 6, "cobot2 to re-home cobot1's participants")
+    print(f"cobot2 guides {members} {time.monotonic() - killed:.1f} s after the kill")
+    assert sorted(members) == EVERYONE and len(members) == len(set(members))
+
+
+def test_a_host_cut_off_and_healed_loses_and_duplicates_no_one(site):
+    site.tank()
+    site.guide("cobot1")
+    site.guide("cobot2")
+    watchers = site.watch("tank", "cobot1", "cobot2")
+    everyone = {"tank", "directory", "cobot1", "cobot2"}
+    for w in watchers.values():
+        w.wait_for(everyone, timeout=15)
+    _wait(lambda: site.members("cobot1") and site.members("cobot2"), 20, "both groups")
+    time.sleep(2 * COLLAB_BEAT_S)
+    assert _each_once(_groups(site))
+
+    # an exchange starts, and cobot2 is cut off in the middle of it
+    site.rosservice("cobot1", "tour_guide/exchange", "all: true")
+    site.hosts["cobot2"].cut()
+    cut_at = time.monotonic()
+    lease = TIMING["lease_s"]
+    gone = _gone({k: watchers[k] for k in ("tank", "cobot1")}, "cobot2", cut_at, lease + 3)
+    gone["cobot2 (losing tank)"] = _gone({"cobot2": watchers["cobot2"]}, "tank", cut_at,
+                                         lease + 3)["cobot2"]
+    print("expired during the cut after (s):", gone)
+    assert all(t <= lease + TIMING["announce_period_s"] for t in gone.values()), gone
+    during = _groups(site)
+    print("groups during the cut:", during)
+    assert _each_once(during), during
+    # heal well inside the guides' lease: a cut is not a crash
+    time.sleep(max(0.0, COLLAB_LEASE_S - 4 - (time.monotonic() - cut_at)))
+    site.hosts["cobot2"].heal()
+    healed = time.monotonic()
+    for w in watchers.values():
+        w.wait_for(everyone, timeout=2 * TIMING["announce_period_s"] + 2)
+    print(f"registries converged {time.monotonic() - healed:.2f} s after the heal "
+          f"(cut {healed - cut_at:.1f} s)")
+    # the exchange finishes or is abandoned; no one is lost or in two groups
+    time.sleep(COLLAB_LEASE_S)
+    after = _groups(site)
+    print("groups after the heal:", after)
+    assert _each_once(after), after
+
+
+def test_ten_percent_loss_every_call_completes_by_retry_and_nothing_is_booked_twice(site):
+    site.tank()
+    site.cobot("cobot1")
+    site.cobot("cobot2")
+    watchers = site.watch("tank")
+    watchers["tank"].wait_for({"tank", "directory", "cobot1", "cobot2"}, timeout=15)
+    caller = site.agent("cobot2", "caller")     # calls the directory across the network
+    app = site.tank_app()
+    caller.mrtm.wait_for("Directory", 10)
+    requests = []      # every request the caller publishes: one a call, the rest resends
+    publish = caller.team.publish
+    caller.team.publish = lambda ch, data: (requests.append(ch) if "_REQ." in ch else None,
+                                            publish(ch, data))[1]
+    for host in site.hosts.values():
+        host.drop(10)
+
+    offices = [caller.mrtm.call("Directory", "people2office",
+                                {"personName": "Reid Simmons"})["office"]
+               for _ in range(100)]
+    assert offices == ["Office-3001"] * 100
+
+    # 20 bookings, each cancelled but the last two (a booked CoBot takes no other
+    # escort, so two can be live at once); a CoBot's "free again" announce may be lost,
+    # and then a booking finds no robot free: the app waits an announce period and asks
+    # again, at most twice
+    now = time.time()
+    got, cancelled, errors, busy = [], [], [], 0
+    for i in range(20):
+        window = {"room": "Office-7412", "start": now + 3600 + 600 * i,
+                  "end": now + 3600 + 600 * i + 300}
+        task = None
+        for attempt in range(3):
+            try:
+                task = app.call("Escort", "escort", window)["taskId"]
+                break
+            except NoProvider as exc:
+                busy += 1
+                if attempt == 2:
+                    errors.append(f"escort {i}: {exc}")
+                time.sleep(TIMING["announce_period_s"])
+            except MrtmError as exc:
+                errors.append(f"escort {i}: {type(exc).__name__}: {exc}")
+                break
+        if task is None:
+            continue
+        got.append(task)
+        if i < 18:
+            try:
+                assert app.call("Escort", "cancelTask", {"taskId": task}) == {"status": 0}
+                cancelled.append(task)
+            except MrtmError as exc:
+                errors.append(f"cancel {task}: {type(exc).__name__}: {exc}")
+    dropped = {name: host.dropped() for name, host in site.hosts.items()}
+    for host in site.hosts.values():
+        host.drop(0)
+    failovers = site.procs["tank-mrtm"].output().count("trying the next provider")
+    print("packets dropped per host:", dropped)
+    print(f"caller: 100 calls, {len(requests)} requests published "
+          f"({len(requests) - 100} resends); Tank MRTM fail-overs: {failovers}; "
+          f"bookings asked again after NoProvider: {busy}")
+    assert not errors, errors
+    assert sum(dropped.values()) > 0
+    live = sorted(set(got) - set(cancelled))
+    booked = sorted(t for r in ("cobot1", "cobot2") for t in site.state(r)["task_ids"])
+    assert booked == live, f"the schedulers hold {booked}, the callers got {live}"
