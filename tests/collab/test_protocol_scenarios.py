@@ -94,3 +94,24 @@ def test_a_dismissed_participant_leaves_every_group_and_cannot_be_taken():
     c2.start("c1", TAKE)
     run(net)
     assert "kim" not in c2.roster.members() and "kim" not in c1.roster.members()
+
+
+def test_a_partition_longer_than_the_lease_heals_to_one_group_each():
+    net, c1, c2 = two()
+    c1.start("c2", GIVE)
+    run(net)
+    assert c2.roster.members() == ("ann", "bob") and c1.roster.members() == ("kim",)
+    for _ in range(12):                  # cut: nothing gets through, beats neither
+        net.inflight.clear()
+        net.now += 1.0
+        c1.tick()
+        c2.tick()
+    # each believes the other dead and has re-homed its group (the partition's duplicates)
+    assert c1.roster.members() == ("ann", "bob", "kim") == c2.roster.members()
+    for _ in range(4):                   # healed (the invariant is checked once it settled)
+        net.advance(1.0)
+        while net.inflight:
+            net.deliver(0)
+    held = {p: [g.robot for g in (c1, c2) if p in g.roster] for p in ("ann", "bob", "kim")}
+    assert all(len(robots) == 1 for robots in held.values()), held
+    owner_of("ann", [c1.roster, c2.roster])     # the records agree

@@ -90,11 +90,14 @@ class RpcEndpoint:
             # Accepted: a lost reply is recovered by repeating the request every ack
             # timeout; the provider answers a repeat from its cache, or re-acks it while
             # it runs, and never executes it twice.
+            # (backing off from the ack step to the ack timeout, so that a long call is
+            # not flooded with repeats)
             while not self.clock.wait(replied, max(0.0, min(
-                    ack_timeout, req.deadline - self.clock.now()))):
+                    step, req.deadline - self.clock.now()))):
                 if self.clock.now() >= req.deadline:
                     break
                 self.transport.publish(channel, data)
+                step = min(2 * step, ack_timeout)
             return self.pending.wait(req.id)
         finally:
             with self._lock:

@@ -242,8 +242,15 @@ class Guide:
         if peer is None:
             self._peers[name] = _Peer(inc, now)
             return True
-        if inc < peer.inc or inc in peer.dead:
+        if inc < peer.inc:
             return False
+        if inc in peer.dead:
+            # heard again after a partition longer than the lease: alive after all. Both
+            # sides re-homed the other's group at a higher epoch; the beats now exchanged
+            # make each drop what the other holds at a higher epoch, so the duplicates
+            # the partition made resolve to one group each.
+            log.warning("%s: %s#%d is back after its lease ran out", self.robot, name, inc)
+            peer.dead.discard(inc)
         if inc > peer.inc:
             old = peer.inc
             peer.inc = inc
