@@ -22,7 +22,7 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.benchmarks.stats import rss_mb, summary_ms
+from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.bus.keys import generate_key
 from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
 from mrtm.lcmbus.local import LocalClient
@@ -80,13 +80,7 @@ def _throughput(tank_bus: str, seconds: float) -> float:
             clients[i].call("Directory", "people2office", {"personName": "Reid Simmons"})
             counts[i] += 1
 
-    threads = [threading.Thread(target=caller, args=(i,)) for i in range(CALLERS)]
-    t0 = time.monotonic()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    elapsed = time.monotonic() - t0
+    elapsed = run_timed([threading.Thread(target=caller, args=(i,)) for i in range(CALLERS)])
     transport.close()
     return round(sum(counts) / elapsed, 1)
 

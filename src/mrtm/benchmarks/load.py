@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.benchmarks.stats import rss_mb, summary_ms
+from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.bus.keys import generate_key
 from mrtm.core.calls import IdGenerator, Request
@@ -90,12 +90,7 @@ def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS) -> d
 
         threads = [threading.Thread(target=caller, args=(c,)) for c in range(CALLERS)]
         threads.append(threading.Thread(target=sampler))
-        t0 = time.monotonic()
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        elapsed = time.monotonic() - t0
+        elapsed = run_timed(threads)
         transport.close()
         calls = results["ok"] + results["failed"] + results["lost"]
         first, last = memory[0], memory[-1]

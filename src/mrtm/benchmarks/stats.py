@@ -2,7 +2,18 @@
 from __future__ import annotations
 
 import statistics
+import time
 from pathlib import Path
+
+
+def run_timed(threads) -> float:
+    """Start the threads, wait for them all; the seconds that took."""
+    t0 = time.monotonic()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return time.monotonic() - t0
 
 
 def rss_mb(pid: int) -> float:
