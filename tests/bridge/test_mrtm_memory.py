@@ -168,3 +168,16 @@ def test_a_repeated_request_id_is_executed_once(team):
     again = tank.rpc.call(req, 0.5)
     assert first.result["taskId"] == again.result["taskId"]
     assert booker.calls == 1
+
+
+def test_a_booking_is_never_sent_to_a_second_robot_after_silence(team):
+    tank = team("tank", kind="receptionist")
+    b1, b2 = Booker("cobot1"), Booker("cobot2")
+    c1 = team("cobot1", {"Escort": b1})
+    team("cobot2", {"Escort": b2})
+    assert tank.wait_for("Escort", 5, "cobot1") and tank.wait_for("Escort", 5, "cobot2")
+    c1.transport._subs.clear()    # deaf: it might have booked, its acks might be lost
+    with pytest.raises(Timeout, match="cobot1 did not answer Escort.escort .*may hold"):
+        tank.call("Escort", "escort", {"room": "Office-7412", "start": 1.0, "end": 2.0},
+                  deadline_s=0.8)
+    assert b2.calls == 0

@@ -17,8 +17,8 @@ from mrtm.bridge.config import BridgeConfig
 from mrtm.bridge.rpc import NotAccepted, RpcEndpoint
 from mrtm.core.calls import IdGenerator, Reply, Request
 from mrtm.core.clock import Clock, WallClock
-from mrtm.core.errors import Busy, MrtmError, NoProvider, ProviderFailed
-from mrtm.core.locator import Locator, resolve_method
+from mrtm.core.errors import Busy, MrtmError, NoProvider, ProviderFailed, Timeout
+from mrtm.core.locator import Locator, is_booking, resolve_method
 from mrtm.core.registry import Announce, Position, Registry
 from mrtm.lcmbus import codec
 
@@ -189,6 +189,7 @@ class Mrtm:
         now = self.clock.now()
         deadline = now + (deadline_s if deadline_s is not None else self.config.deadline(m))
         plan = self._plan(interface, method, args, deadline)
+        booking = is_booking(m)
         refusals = []
         while (robot := plan.next_candidate()) is not None:
             try:
@@ -199,11 +200,17 @@ class Mrtm:
                 now = self.clock.now()
                 ack_by = plan.attempt_deadline(now) - now
                 ack_timeout = min(self.config.ack_timeout_s, max(ack_by, 0.01))
-                # the last robot to try gets the request resent until the deadline
-                window = deadline - now if plan.remaining == 0 else ack_timeout
+                # the last robot to try, and the robot asked for a booking, get the
+                # request resent until the deadline
+                window = deadline - now if plan.remaining == 0 or booking else ack_timeout
                 reply = self.rpc.call(req, ack_timeout, window)
                 return dict(reply.unwrap())
             except NotAccepted as exc:
+                if booking:
+                    # its acks may all have been lost after it booked: asking another robot
+                    # could book the visitor twice
+                    raise Timeout(f"{robot} did not answer {m.qualname} before the deadline "
+                                  "(not asked elsewhere: it may hold the booking)") from None
                 log.info("%s: %s on %s: %s; trying the next provider", self.me,
                          m.qualname, robot, exc)
                 plan.mark_failed(robot, executed=False)
