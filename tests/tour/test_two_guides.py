@@ -139,7 +139,7 @@ def test_a_guide_plans_topics_until_nothing_is_left(pair):
 
 def test_operator_commands_change_the_running_guide(pair):
     a, b, transcript = pair
-    from mrtm.lcmbus.collab_codec import GuideCommand, Member
+    from mrtm.collab.status import GuideCommand, Member
     assert a.command(GuideCommand("cobot1", "admit", Member("eve", "Eve", interests=("people",)))) \
         == "admitted eve"
     assert "eve" in a.members()
@@ -152,7 +152,7 @@ def test_operator_commands_change_the_running_guide(pair):
 
 def test_on_an_overlap_the_higher_id_takes_another_stop(pair):
     a, b, transcript = pair
-    from mrtm.lcmbus.collab_codec import GuideStatus
+    from mrtm.collab.status import GuideStatus
     from mrtm.planner import Stop
     stops = [Stop("Office-7001", ("lab_intro",), False), Stop("Office-7002", ("vision_intro",), False)]
     b.on_status(GuideStatus("cobot1", next_location="Office-7001", floor=7))

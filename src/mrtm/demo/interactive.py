@@ -22,7 +22,7 @@ from mrtm.bus.keys import generate_key
 from mrtm.demo.day import load_day
 from mrtm.demo.run import TANK_BUS, TEAM_BUS
 from mrtm.demo.world import BIN, World
-from mrtm.lcmbus.collab_codec import Member
+from mrtm.collab.status import Member
 from mrtm.paths import ROOT
 
 

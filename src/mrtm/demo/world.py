@@ -17,7 +17,7 @@ from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.lcmbus import collab_codec
-from mrtm.lcmbus.collab_codec import GuideCommand, Member
+from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
@@ -42,8 +42,8 @@ class World:
         self.building = Building.from_yaml(config_path("building.yaml"))
         self.procs: list[ManagedProcess] = []
         self.cores: dict[str, Roscore] = {}
-        self.latest: dict[str, collab_codec.GuideStatus] = {}
-        self.history: list[tuple[float, collab_codec.GuideStatus]] = []
+        self.latest: dict[str, GuideStatus] = {}
+        self.history: list[tuple[float, GuideStatus]] = []
         self.outcomes: list[dict] = []
         self.transcript: list[str] = []
         self.admitted: list[str] = []

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from mrtm.bridge import channels
 from mrtm.lcmbus import codec, collab_codec
-from mrtm.lcmbus.collab_codec import COMMANDS, GuideCommand, Member
+from mrtm.collab.status import COMMANDS, GuideCommand, Member
 from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.interface.state import TeamView
 from mrtm.paths import config_path

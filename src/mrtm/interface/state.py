@@ -5,7 +5,7 @@ import threading
 import time
 
 from mrtm.core.registry import Announce
-from mrtm.lcmbus.collab_codec import GuideStatus
+from mrtm.collab.status import GuideStatus
 
 __all__ = ["TeamView"]
 

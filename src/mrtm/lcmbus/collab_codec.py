@@ -7,6 +7,7 @@ import struct
 
 import mrtm_lcm
 from mrtm.collab import messages as msgs
+from mrtm.collab.status import COMMANDS, GuideCommand, GuideStatus, Member
 from mrtm.lcmbus.codec import DecodeError
 
 __all__ = ["encode", "decode", "channel", "Member", "GuideStatus", "encode_status",
@@ -21,48 +22,6 @@ KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Cont
 _MAX_DELTA = 1 << 20
 
 
-@dataclasses.dataclass(frozen=True)
-class Member:
-    """A participant as the guide interface shows them."""
-    id: str
-    name: str = ""
-    age: str = ""
-    origin: str = ""
-    city: str = ""
-    interests: tuple[str, ...] = ()
-    coverage: float = 0.0
-
-
-@dataclasses.dataclass(frozen=True)
-class GuideStatus:
-    """What a guide announces while touring."""
-    robot: str
-    utime: int = 0
-    topic: str = ""
-    location: str = ""
-    next_location: str = ""
-    floor: int = 0
-    group: tuple[Member, ...] = ()
-    told: int = 0
-    topics: tuple[str, ...] = ()
-    transfers_in: int = 0
-
-    @property
-    def members(self) -> tuple[str, ...]:
-        return tuple(m.id for m in self.group)
-
-
-@dataclasses.dataclass(frozen=True)
-class GuideCommand:
-    """An operator's change to a running guide: admit, remove or set_topics."""
-    robot: str
-    command: str
-    participant: Member | None = None
-    topics: tuple[str, ...] = ()
-    id: str = ""
-
-
-COMMANDS = ("admit", "remove", "set_topics")
 COMMAND_PREFIX = "MRTM_GUIDE_CMD."
 
 

@@ -33,7 +33,7 @@ from mrtm.kb import KnowledgeBase
 from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
 from mrtm.core.errors import MrtmError
-from mrtm.lcmbus.collab_codec import GuideCommand, GuideStatus, Member
+from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
