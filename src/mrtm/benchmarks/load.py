@@ -86,7 +86,8 @@ def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS) -> d
         def sampler():
             while time.monotonic() < stop:
                 memory.append([rss_mb(p.pid) for p in procs])
-                time.sleep(5.0)
+                time.sleep(min(5.0, max(0.0, stop - time.monotonic())))
+            memory.append([rss_mb(p.pid) for p in procs])     # at the end of the run
 
         threads = [threading.Thread(target=caller, args=(c,)) for c in range(CALLERS)]
         threads.append(threading.Thread(target=sampler))
