@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 
-__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError", "methods",
+__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError", "check_fields", "methods",
            "method", "catalogue_fingerprint", "method_fingerprint"]
 
 #: Catalogue field types and how each is carried by ROS and by LCM.
@@ -145,3 +145,17 @@ def catalogue_fingerprint() -> str:
 
 class MappingError(RuntimeError):
     """A ROS srv class or LCM struct does not line up with the catalogue (named field)."""
+
+
+def check_fields(where: str, have: dict[str, str], want: dict[str, str]) -> None:
+    """MappingError naming the first field of ``where`` (a srv or struct) that is missing,
+    of another type, or not in the catalogue: ``have``/``want`` map names to types."""
+    for name, typ in want.items():
+        if name not in have:
+            raise MappingError(f"{where}: field {name!r} is missing")
+        if have[name] != typ:
+            raise MappingError(f"{where}: field {name!r} is {have[name]}, the catalogue says "
+                               f"{typ}")
+    for name in have:
+        if name not in want:
+            raise MappingError(f"{where}: field {name!r} is not in the catalogue")

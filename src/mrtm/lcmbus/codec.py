@@ -12,7 +12,7 @@ import struct
 
 import mrtm_lcm
 from mrtm import catalogue
-from mrtm.catalogue import FIELD_TYPES, MappingError, Method
+from mrtm.catalogue import FIELD_TYPES, MappingError, Method, check_fields
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import BadArguments
 from mrtm.core.registry import Announce, Position
@@ -63,18 +63,9 @@ def check_lcm(m: Method) -> None:
                            "(regenerate the LCM types: make setup)") from None
     for part, cls, fields, head in (("request", req_cls, m.args, "mrtm_lcm.call_header_t"),
                                     ("reply", rep_cls, m.returns, "mrtm_lcm.reply_header_t")):
-        have = dict(zip(cls.__slots__, cls.__typenames__))
-        want = {"header": head, **{f.name: FIELD_TYPES[f.type][1] for f in fields}}
-        for name, typ in want.items():
-            if name not in have:
-                raise MappingError(f"mrtm_lcm.{cls.__name__} ({part}): field {name!r} is missing")
-            if have[name] != typ:
-                raise MappingError(f"mrtm_lcm.{cls.__name__} ({part}): field {name!r} is "
-                                   f"{have[name]}, the catalogue says {typ}")
-        for name in have:
-            if name not in want:
-                raise MappingError(f"mrtm_lcm.{cls.__name__} ({part}): field {name!r} is "
-                                   "not in the catalogue")
+        check_fields(f"mrtm_lcm.{cls.__name__} ({part})",
+                     dict(zip(cls.__slots__, cls.__typenames__)),
+                     {"header": head, **{f.name: FIELD_TYPES[f.type][1] for f in fields}})
 
 
 def wire_fingerprint(m: Method) -> str:

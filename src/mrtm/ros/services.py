@@ -10,7 +10,7 @@ import logging
 
 import rospy
 
-from mrtm.catalogue import FIELD_TYPES, MappingError, Method
+from mrtm.catalogue import FIELD_TYPES, MappingError, Method, check_fields
 from mrtm.core.errors import ProviderFailed, error_from_code, status_of
 
 __all__ = ["srv_class", "check_srv", "args_from_request", "make_response", "offer",
@@ -40,17 +40,7 @@ def check_srv(m: Method) -> None:
                 **{f.name: FIELD_TYPES[f.type][0] for f in m.returns}}
     for part, msg_cls, want in (("request", cls._request_class, want_req),
                                 ("response", cls._response_class, want_res)):
-        have = _slots(msg_cls)
-        for name, typ in want.items():
-            if name not in have:
-                raise MappingError(f"mrtm/{m.srv_name} {part}: field {name!r} is missing")
-            if have[name] != typ:
-                raise MappingError(f"mrtm/{m.srv_name} {part}: field {name!r} is "
-                                   f"{have[name]}, the catalogue says {typ}")
-        for name in have:
-            if name not in want:
-                raise MappingError(f"mrtm/{m.srv_name} {part}: field {name!r} is not "
-                                   "in the catalogue")
+        check_fields(f"mrtm/{m.srv_name} {part}", _slots(msg_cls), want)
 
 
 def args_from_request(m: Method, req) -> dict:
