@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from mrtm.bridge.config import derived_config
 from mrtm.bus.keys import generate_key
 from mrtm.testing import Roscore, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
@@ -34,20 +35,9 @@ class Deployment:
         self.speech = None
 
     def config(self, name: str, robot: str | None = None, **override) -> Path:
-        data = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
-        data.update(TEST_TIMING, team_bus=self.team_bus, team_key_file=str(self.key_file))
-        if "local_bus" in data:
-            data["local_bus"] = self.tank_bus
-        if robot:
-            data["robot"] = robot
-        data.update(override)
-        if "providers" in data:
-            for spec in data["providers"].values():
-                if "table" in spec:
-                    spec["table"] = str(ROOT / "config" / spec["table"])
-        path = self.tmp / f"{data['robot']}.yaml"
-        path.write_text(yaml.safe_dump(data))
-        return path
+        return derived_config(name, self.tmp, robot, self.tank_bus, **{
+            **TEST_TIMING, "team_bus": self.team_bus, "team_key_file": str(self.key_file),
+            **override})
 
     def own_roscore(self) -> Roscore:
         core = Roscore(self.tmp / f"roscore{len(self.cores)}").start()

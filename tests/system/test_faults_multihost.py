@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from mrtm.bridge.config import load_config
+from mrtm.bridge.config import derived_config, load_config
 from mrtm.bus.keys import generate_key
 from mrtm.core.errors import MrtmError, NoProvider
 from mrtm.lcmbus.lcm_mrtm import LcmMrtm
@@ -68,19 +68,9 @@ class Site:
         self._closers = []
 
     def config(self, name: str, robot: str | None = None, **override) -> Path:
-        data = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
-        data.update(TIMING, team_bus=self.team_bus, team_key_file=str(self.key_file))
-        if "local_bus" in data:
-            data["local_bus"] = self.tank_bus
-        if robot:
-            data["robot"] = robot
-        data.update(override)
-        for spec in (data.get("providers") or {}).values():
-            if "table" in spec:
-                spec["table"] = str(ROOT / "config" / spec["table"])
-        path = self.tmp / f"{data['robot']}.yaml"
-        path.write_text(yaml.safe_dump(data))
-        return path
+        return derived_config(name, self.tmp, robot, self.tank_bus, **{
+            **TIMING, "team_bus": self.team_bus, "team_key_file": str(self.key_file),
+            **override})
 
     def _lcm_process(self, host: str, name: str, argv, ready: str):
         proc = self.hosts[host].popen(argv, self.tmp / "procs" / f"{name}.log", cwd=ROOT,

@@ -1,13 +1,11 @@
 """The Robot Guide Interface in headless Chromium (Debian's chromium, driven by Selenium):
 it shows a running guide live, and an operator's changes reach it."""
 import json
-import os
 import subprocess
 import time
 import urllib.request
 from pathlib import Path
 
-import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -65,7 +63,7 @@ def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, p
     browser = _browser()
     try:
         browser.get(url)
-        card = _until(lambda: browser.find_element(By.ID, "robot-cobot1"), 20, "cobot1's card")
+        _until(lambda: browser.find_element(By.ID, "robot-cobot1"), 20, "cobot1's card")
         try:
             _until(lambda: len(browser.find_elements(By.CSS_SELECTOR,
                                                      "#robot-cobot1 tr.member")) == 2,

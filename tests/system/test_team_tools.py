@@ -80,7 +80,6 @@ def test_garbage_on_the_bus_is_dropped_and_the_team_keeps_working(deployment):
     bus.subscribe("MRTM_ANNOUNCE", lambda ch, data: captured.append(data))
     while not captured:
         bus.handle_timeout(500)
-    from mrtm.lcmbus import codec
     from mrtm_lcm import announce_t, directory_people2office_req_t
     req = directory_people2office_req_t()
     req.header.id, req.header.caller, req.header.target = "x-1", "evil", "tank"

@@ -24,10 +24,10 @@ import yaml
 
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.bus.keys import generate_key
+from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
-from mrtm.paths import ROOT, config_path
 from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
 
@@ -39,16 +39,9 @@ LOAD_S = 5.0
 IDLE_S = 10.0
 
 
-def _config(tmp: Path, name: str, team: str, local: str | None, **extra) -> Path:
-    data = yaml.safe_load(config_path(f"{name}.yaml").read_text())
-    data["team_bus"] = team
-    data["team_key_file"] = str(tmp / "team.key")
-    if local:
-        data["local_bus"] = local
-    data.update(extra)
-    path = tmp / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return path
+def _config(tmp: Path, name: str, team: str, local: str | None) -> Path:
+    return derived_config(name, tmp, local_bus=local, team_bus=team,
+                          team_key_file=str(tmp / "team.key"))
 
 
 def _ros_client(core, service, qualname, n, *args, persistent=True) -> list[float]:

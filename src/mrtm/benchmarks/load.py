@@ -9,14 +9,12 @@ import threading
 import time
 from pathlib import Path
 
-import yaml
-
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
+from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.bus.keys import generate_key
 from mrtm.core.calls import IdGenerator, Request
 from mrtm.lcmbus.team_bus import open_team_bus
-from mrtm.paths import config_path
 from mrtm.testing import ManagedProcess, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
 
@@ -34,14 +32,10 @@ def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS) -> d
     generate_key(key)
     team = unique_lcm_url()
     procs = []
-    base = yaml.safe_load(config_path("directory_agent.yaml").read_text())
     for i in range(robots):
         robot = f"agent{i:02d}"
-        data = dict(base, robot=robot, team_bus=team, team_key_file=str(key))
-        data["providers"] = {"Directory": {"builtin": "directory",
-                                           "table": str(config_path("directory.yaml"))}}
-        cfg = tmp / f"{robot}.yaml"
-        cfg.write_text(yaml.safe_dump(data))
+        cfg = derived_config("directory_agent", tmp, robot, team_bus=team,
+                             team_key_file=str(key))
         procs.append(ManagedProcess([Path(sys.executable).parent / "mrtm-lcm", cfg],
                                     tmp / f"{robot}.log").start())
     try:

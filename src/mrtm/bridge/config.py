@@ -27,8 +27,10 @@ import yaml
 
 from mrtm import catalogue
 from mrtm.bridge.channels import ROBOT_ID
+from mrtm.paths import config_path
 
-__all__ = ["ConfigError", "ProviderConfig", "BridgeConfig", "load_config", "parse_config"]
+__all__ = ["ConfigError", "ProviderConfig", "BridgeConfig", "load_config", "parse_config",
+           "derived_config"]
 
 KINDS = ("companion", "receptionist", "agent")
 PROVIDER_KINDS = ("ros", "lcm", "builtin")
@@ -163,3 +165,23 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
                         local_bus=data.get("local_bus"), local_prefix=prefix,
                         team_key_file=key_file, source=source,
                         **numbers)
+
+
+def derived_config(name: str, dest_dir, robot: str | None = None, local_bus: str | None = None,
+                   **changes) -> Path:
+    """Write ``dest_dir/<robot>.yaml``: the shipped ``config/<name>.yaml`` with ``changes``
+    (its own bus URLs, key file, timing ...) for a test, a demo or a benchmark. A new
+    ``local_bus`` only replaces one the robot has; directory tables become absolute."""
+    data = yaml.safe_load(config_path(f"{name}.yaml").read_text())
+    data.update(changes)
+    if robot:
+        data["robot"] = robot
+    if local_bus and "local_bus" in data:
+        data["local_bus"] = local_bus
+    for spec in (data.get("providers") or {}).values():
+        if "table" in spec:
+            spec["table"] = str(config_path(spec["table"]))
+    path = Path(dest_dir) / f"{data['robot']}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(data))
+    return path

@@ -16,14 +16,11 @@ import logging
 import os
 import shutil
 import sys
-import threading
 import time
 from pathlib import Path
 
-import yaml
-
 from mrtm.bus.keys import generate_key
-from mrtm.demo.day import Day, load_day
+from mrtm.demo.day import load_day
 from mrtm.demo.report import write_report
 from mrtm.demo.world import World
 from mrtm.paths import ROOT

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import yaml
 
+from mrtm.bridge.config import derived_config
 from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
@@ -61,17 +62,8 @@ class World:
 
     # -- start-up ---------------------------------------------------------------------
     def _config(self, name: str, robot: str, **extra) -> Path:
-        data = yaml.safe_load(config_path(f"{name}.yaml").read_text())
-        data.update(robot=robot, team_bus=self.team_bus, team_key_file=str(self.key), **extra)
-        if "local_bus" in data:
-            data["local_bus"] = self.tank_bus
-        for spec in (data.get("providers") or {}).values():
-            if "table" in spec:
-                spec["table"] = str(config_path(spec["table"]))
-        path = self.out / "config" / f"{robot}.yaml"
-        path.parent.mkdir(exist_ok=True)
-        path.write_text(yaml.safe_dump(data))
-        return path
+        return derived_config(name, self.out / "config", robot, self.tank_bus,
+                              team_bus=self.team_bus, team_key_file=str(self.key), **extra)
 
     def _proc(self, argv, name, ready=None, timeout=20.0) -> ManagedProcess:
         p = ManagedProcess(argv, self.out / "logs" / f"{name}.log", env=self.env,
