@@ -34,7 +34,7 @@ class Ctx:
         self.world.delta_bytes += len(data)
 
     def view(self, robot, members):
-        return GuideView(robot, self.world.topics[robot], frozenset(),
+        return GuideView(robot, self.world.topics[robot],
                          tuple(self.world.participants[p] for p in members))
 
 

@@ -21,8 +21,8 @@ def P(pid, interests=(), knowledge=()):
     return Participant(pid, frozenset(interests), frozenset(knowledge))
 
 
-def G(robot, topics, provided=(), group=()):
-    return GuideView(robot, frozenset(topics), frozenset(provided), tuple(group))
+def G(robot, topics, group=()):
+    return GuideView(robot, frozenset(topics), tuple(group))
 
 
 ANN = P("ann", {"architecture", "people"}, {"a1"})
@@ -38,26 +38,46 @@ def test_interests_counts_matching_topics():
     assert benefit("interests", ANN, G("c2", {"research"}), CONTENTS) == 0.0
 
 
-def test_own_knowledge_removes_participant_and_guide_knowledge():
-    # architecture: a1 known by ann, a2 provided by the guide -> a3 left; people: p1, p2
-    guide = G("c1", {"architecture", "people"}, provided={"a2"})
-    assert benefit("own_knowledge", ANN, guide, CONTENTS) == 3.0
-    # a guide that already told everything on people and architecture gives nothing
-    spent = G("c2", {"architecture", "people"}, provided={"a2", "a3", "p1", "p2"})
-    assert benefit("own_knowledge", ANN, spent, CONTENTS) == 0.0
-    assert benefit("interests", ANN, spent, CONTENTS) == 2.0
+def test_own_knowledge_counts_what_the_participant_has_not_heard():
+    # architecture: a1 known by ann -> a2, a3; people: p1, p2; research is not hers
+    guide = G("c1", {"architecture", "people", "research"})
+    assert benefit("own_knowledge", ANN, guide, CONTENTS) == 4.0
+    # the rest of the group having heard it all changes nothing: the planner retells
+    # an item to any interested participant who has not heard it
+    heard_all = P("bob", {"architecture", "people"}, set(CONTENTS))
+    assert benefit("own_knowledge", ANN, G("c1", {"architecture", "people"}, (heard_all,)),
+                   CONTENTS) == 4.0
+    everything = P("ann", {"architecture", "people"}, set(CONTENTS))
+    assert benefit("own_knowledge", everything, guide, CONTENTS) == 0.0
+    assert benefit("interests", everything, guide, CONTENTS) == 2.0
 
 
-def test_others_knowledge_removes_rest_of_group_but_not_self():
-    bob = P("bob", {"research"}, {"p1", "r1"})
-    cid = P("cid", set(), {"a3"})
-    guide = G("c1", {"architecture", "people"}, provided={"a2"}, group=(ANN, bob, cid))
-    # own: a3, p1, p2 -> 3; others: minus p1 (bob) and a3 (cid) -> p2 only
-    assert benefit("own_knowledge", ANN, guide, CONTENTS) == 3.0
-    assert benefit("others_knowledge", ANN, guide, CONTENTS) == 1.0
-    # ann's own knowledge is not "the rest of the group": same as without her in it
-    alone = G("c1", {"architecture", "people"}, provided={"a2"}, group=(ANN,))
-    assert benefit("others_knowledge", ANN, alone, CONTENTS) == 3.0
+def test_others_knowledge_counts_what_the_planner_would_tell_her():
+    bob = P("bob", {"research"})
+    cid = P("cid", set())
+    # alone, or with another keen architecture fan, ann hears the details a2
+    assert benefit("others_knowledge", ANN, G("c1", {"architecture", "people"}),
+                   CONTENTS) == 4.0
+    dan = P("dan", {"architecture"})
+    assert benefit("others_knowledge", ANN, G("c1", {"architecture", "people"}, (dan, cid)),
+                   CONTENTS) == 4.0
+    # in a group of three where she alone wants architecture, the details are not told
+    assert benefit("others_knowledge", ANN, G("c1", {"architecture", "people"},
+                                              (ANN, bob, cid)), CONTENTS) == 3.0
+    # dan has heard a2: he is no longer keen on it, so ann is alone again
+    dan_heard = P("dan", {"architecture"}, {"a2"})
+    assert benefit("others_knowledge", ANN, G("c1", {"architecture", "people"},
+                                              (dan_heard, cid)), CONTENTS) == 3.0
+    # own_knowledge ignores the group
+    assert benefit("own_knowledge", ANN, G("c1", {"architecture", "people"},
+                                           (ANN, bob, cid)), CONTENTS) == 4.0
+
+
+def test_others_knowledge_follows_the_detail_threshold():
+    bob, cid = P("bob", {"research"}), P("cid", set())
+    guide = G("c1", {"architecture", "people"}, (ANN, bob, cid))
+    assert benefit("others_knowledge", ANN, guide, CONTENTS, detail_threshold=0.3) == 4.0
+    assert benefit("others_knowledge", ANN, guide, CONTENTS, detail_threshold=0.5) == 3.0
 
 
 def test_unknown_strategy():
@@ -84,22 +104,45 @@ def test_choose_transfers_interests():
     assert choose_transfers("interests", peer, peer, CONTENTS) == []
 
 
-def test_transfer_cost_must_be_exceeded():
-    owner, peer = _pair()
-    # own_knowledge gains: ann 3 (a1..a3), bob 2 (p1, p2)
-    assert gains("own_knowledge", owner, peer, CONTENTS) == {"ann": 3.0, "bob": 2.0,
+def test_transfer_cost_must_be_exceeded_unless_nothing_is_left():
+    ann, bob = P("ann", {"architecture", "people"}), P("bob", {"people"})
+    owner = G("c1", {"architecture", "research"}, (ann, bob, P("eve", {"research"})))
+    peer = G("c2", {"architecture", "people"})
+    # ann: 3 items here, 5 there; bob: nothing here, 2 there; eve: 1 here, none there
+    assert gains("own_knowledge", owner, peer, CONTENTS) == {"ann": 2.0, "bob": 2.0,
                                                               "eve": -1.0}
     assert choose_transfers("own_knowledge", owner, peer, CONTENTS) == ["ann", "bob"]
     assert choose_transfers("own_knowledge", owner, peer, CONTENTS,
-                            transfer_cost=2.0) == ["ann"]   # 2 > 2 is false: bob stays
-    assert choose_transfers("own_knowledge", owner, peer, CONTENTS, transfer_cost=3.0) == []
+                            transfer_cost=1.0) == ["ann", "bob"]
+    # 2 > 2 is false: ann stays; bob has nothing left here, so he moves whatever the cost
+    assert choose_transfers("own_knowledge", owner, peer, CONTENTS,
+                            transfer_cost=2.0) == ["bob"]
+    assert choose_transfers("own_knowledge", owner, peer, CONTENTS,
+                            transfer_cost=100.0) == ["bob"]
+
+
+def test_each_move_is_scored_against_the_groups_the_earlier_moves_left():
+    ann, amy = P("ann", {"architecture"}), P("amy", {"architecture"})
+    fans = [P(pid, {"people"}) for pid in ("bob", "cy", "dan")]
+    owner = G("c1", {"architecture"}, (ann, amy, *fans))
+    peer = G("c2", {"architecture", "people"})
+    # as the groups are now, everyone would gain: ann and amy are 2 of 5 (no details a2)
+    assert gains("others_knowledge", owner, peer, CONTENTS) == {
+        "ann": 1.0, "amy": 1.0, "bob": 2.0, "cy": 2.0, "dan": 2.0}
+    # once the people fans have gone, ann and amy are the majority and hear a2 at c1
+    assert choose_transfers("others_knowledge", owner, peer, CONTENTS,
+                            keep_one=False) == ["bob", "cy", "dan"]
 
 
 def test_others_knowledge_can_change_the_choice():
-    owner, _ = _pair()
-    # zed has heard all of people at the peer: bob gains nothing there any more
-    peer = G("c2", {"architecture", "people"}, group=(P("zed", {"people"}, {"p1", "p2"}),))
-    assert choose_transfers("own_knowledge", owner, peer, CONTENTS) == ["ann", "bob"]
+    ann = P("ann", {"architecture"})
+    owner = G("c1", {"architecture"}, (ann, P("bob", {"people"}), P("eve", {"research"})))
+    # the same items are left for ann at both guides: own_knowledge sees no gain ...
+    peer = G("c2", {"architecture"}, (P("dan", {"architecture"}),))
+    assert gains("own_knowledge", owner, peer, CONTENTS)["ann"] == 0.0
+    assert choose_transfers("own_knowledge", owner, peer, CONTENTS) == []
+    # ... but only with dan will the details be told to her
+    assert gains("others_knowledge", owner, peer, CONTENTS)["ann"] == 1.0
     assert choose_transfers("others_knowledge", owner, peer, CONTENTS) == ["ann"]
 
 

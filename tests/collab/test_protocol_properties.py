@@ -91,7 +91,7 @@ def _expected(world, groups, starter, mode, strategy):
     owner, peer = (starter, other) if mode == GIVE else (other, starter)
 
     def view(r):
-        return GuideView(r, world.topics[r], frozenset(),
+        return GuideView(r, world.topics[r],
                          tuple(world.participants[p] for p in groups[r]))
     return owner, peer, choose_transfers(strategy, view(owner), view(peer), CONTENTS)
 

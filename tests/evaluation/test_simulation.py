@@ -69,11 +69,24 @@ def test_planning_from_kb_or_ledger_gives_the_same_tour(small_set):
         assert a.provided == b.provided
 
 
-def test_transfer_cost_never_adds_transfers(small_set):
+def test_transfer_cost_never_adds_transfers(small_set, monkeypatch):
+    from mrtm.collab import matching
     free = simulate(small_set, SimConfig("own_knowledge", knowledge="ledger"))
+    choose, moved = matching.choose_transfers, []
+
+    def spy(strategy, owner, peer, contents, **kw):
+        ids = choose(strategy, owner, peer, contents, **kw)
+        for p in owner.group:
+            if p.id in ids:
+                moved.append(matching.benefit(strategy, p, owner, contents))
+        return ids
+
+    monkeypatch.setattr(matching, "choose_transfers", spy)
     dear = simulate(small_set, SimConfig("own_knowledge", knowledge="ledger",
                                          transfer_cost=1e9))
-    assert not dear.transfers and len(free.transfers) >= len(dear.transfers)
+    # at any cost a participant whose guide has nothing left for it still moves
+    assert 0 < len(dear.transfers) < len(free.transfers)
+    assert moved == [0.0] * len(dear.transfers)
 
 
 def test_more_robots_keep_the_invariant(monkeypatch):

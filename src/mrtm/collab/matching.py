@@ -1,25 +1,28 @@
 """Matching participants to guides (paper §5.3.3): three strategies and the transfer choice.
 
 ``benefit(strategy, participant, guide, contents)`` scores what ``guide`` can still offer
-``participant``:
+``participant``, over the topics both share (``participant.interests & guide.topics``):
 
-* ``interests``: the number of the participant's interests the guide knows,
-  ``|participant.interests & guide.topics|``.
-* ``own_knowledge``: the number of content items (introductions and details alike) on
-  those matching topics that are known by none of the "three parties": not in the
-  participant's knowledge and not in the guide's ``provided`` content (what it already
-  told on its tours, so will not tell again). A topic with nothing left counts nothing.
-* ``others_knowledge``: as ``own_knowledge``, and also not known by any *other* member of
-  that guide's group (the union of their knowledge; the participant itself is left out of
-  ``guide.group`` when it is in it), since the future content depends on all participants.
+* ``interests``: the number of those topics.
+* ``own_knowledge``: the items (introductions and details alike) of those topics that the
+  participant has not heard. What a guide told on its tours counts only through its
+  hearers' knowledge (SWRL rule 2): the planner tells an item again to any interested
+  participant who has not heard it (spec/plan-scenario.md, R(t)).
+* ``others_knowledge``: of those items, the ones the guide's planner would tell the group
+  it would have with the participant in it (``mrtm.planner.told_items``): details are
+  told at a stop only when enough of that group is interested and has not heard them, so
+  the rest of the group's interests and knowledge decide what the participant gets.
 
-``choose_transfers(strategy, owner, peer, contents)`` scores every participant of the owner
-against the groups as they are now (a snapshot: earlier choices of the same call do not
-change the later scores). A participant moves when ``benefit(peer) - benefit(owner) >
-transfer_cost``; a tie or a smaller gain stays. The result is sorted by gain, largest
-first, then by participant id. With ``keep_one=True`` (the default) the owner is never left
-with an empty group: when every member would move, the one with the smallest gain (then the
-largest id) stays. Participants are compared by id; an unknown strategy is BadArguments.
+``choose_transfers(strategy, owner, peer, contents)`` moves the owner's participants one
+at a time, each time the one with the largest gain ``benefit(peer) - benefit(owner)``
+(then the smallest id), scored against the groups as the earlier moves left them (under
+``others_knowledge`` who else is in a group changes what a participant hears). A
+participant moves when its gain is more than ``transfer_cost``, or when the owner has
+nothing left for it and the peer has (paper §5.3: a robot unable to deliver any more
+interesting information hands the participant to one that can), so no cost strands a
+participant; a tie stays. With ``keep_one=True`` (the default) the owner is never left
+with an empty group: the move that would empty it is not made. The result is in the
+order of the moves. Participants are compared by id; an unknown strategy is BadArguments.
 """
 from __future__ import annotations
 
@@ -28,6 +31,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from mrtm.core.errors import BadArguments
+from mrtm.planner import DETAIL_THRESHOLD, told_items
 from mrtm.semantic.concepts import Content, Participant
 
 log = logging.getLogger(__name__)
@@ -39,10 +43,9 @@ STRATEGIES = ("interests", "own_knowledge", "others_knowledge")
 
 @dataclass(frozen=True)
 class GuideView:
-    """What matching needs to know of a guide: its topics, what it told, its group."""
+    """What matching needs to know of a guide: its topics and its group."""
     robot: str
     topics: frozenset[str]            # topics the guide knows / talks about
-    provided: frozenset[str]          # content ids this guide has already given on its tours
     group: tuple[Participant, ...]    # its current participants
 
 
@@ -52,37 +55,60 @@ def _check(strategy: str) -> None:
 
 
 def benefit(strategy: str, participant: Participant, guide: GuideView,
-            contents: Mapping[str, Content]) -> float:
+            contents: Mapping[str, Content], *,
+            detail_threshold: float = DETAIL_THRESHOLD) -> float:
     """How much ``guide`` can still give ``participant`` under ``strategy`` (see module)."""
     _check(strategy)
     topics = participant.interests & guide.topics
     if strategy == "interests":
         return float(len(topics))
-    known = set(participant.knowledge) | set(guide.provided)
-    if strategy == "others_knowledge":
-        for other in guide.group:
-            if other.id != participant.id:
-                known |= other.knowledge
-    return float(sum(1 for cid, c in contents.items()
-                     if c.topic in topics and cid not in known))
+    unheard = [c for c in contents.values()
+               if c.topic in topics and c.id not in participant.knowledge]
+    if strategy == "own_knowledge":
+        return float(len(unheard))
+    group = [p for p in guide.group if p.id != participant.id] + [participant]
+    told: set[str] = set()
+    for topic in {c.topic for c in unheard}:
+        told |= told_items(topic, group, (c for c in contents.values() if c.topic == topic),
+                           detail_threshold)
+    return float(sum(1 for c in unheard if c.id in told))
 
 
 def gains(strategy: str, owner: GuideView, peer: GuideView,
-          contents: Mapping[str, Content]) -> dict[str, float]:
+          contents: Mapping[str, Content], *,
+          detail_threshold: float = DETAIL_THRESHOLD) -> dict[str, float]:
     """Participant id -> benefit at ``peer`` minus benefit at ``owner``, for owner's group."""
     _check(strategy)
-    return {p.id: benefit(strategy, p, peer, contents) - benefit(strategy, p, owner, contents)
+    return {p.id: benefit(strategy, p, peer, contents, detail_threshold=detail_threshold)
+            - benefit(strategy, p, owner, contents, detail_threshold=detail_threshold)
             for p in owner.group}
 
 
 def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
                      contents: Mapping[str, Content], *, transfer_cost: float = 0.0,
-                     keep_one: bool = True) -> list[str]:
-    """Ids of ``owner``'s participants that should move to ``peer``, best gain first."""
-    table = gains(strategy, owner, peer, contents)
-    moving = sorted((pid for pid, g in table.items() if g > transfer_cost),
-                    key=lambda pid: (-table[pid], pid))
-    if keep_one and moving and len(moving) == len(table):
-        stay = moving.pop()
-        log.debug("%s keeps %s so that its group is not empty", owner.robot, stay)
-    return moving
+                     keep_one: bool = True,
+                     detail_threshold: float = DETAIL_THRESHOLD) -> list[str]:
+    """Ids of ``owner``'s participants that should move to ``peer``, in the order moved."""
+    _check(strategy)
+    moved: list[str] = []
+    staying, joined = list(owner.group), list(peer.group)
+    while staying:
+        here, there = GuideView(owner.robot, owner.topics, tuple(staying)), \
+            GuideView(peer.robot, peer.topics, tuple(joined))
+        best = None
+        for p in staying:
+            now = benefit(strategy, p, here, contents, detail_threshold=detail_threshold)
+            gain = benefit(strategy, p, there, contents,
+                           detail_threshold=detail_threshold) - now
+            if gain > transfer_cost or (now == 0 and gain > 0):
+                if best is None or (-gain, p.id) < (-best[0], best[1].id):
+                    best = (gain, p)
+        if best is None:
+            break
+        if keep_one and len(staying) == 1:
+            log.debug("%s keeps %s so that its group is not empty", owner.robot, best[1].id)
+            break
+        staying.remove(best[1])
+        joined.append(best[1])
+        moved.append(best[1].id)
+    return moved

@@ -51,6 +51,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from mrtm.collab.matching import GuideView, choose_transfers
+from mrtm.planner import DETAIL_THRESHOLD
 from mrtm.collab.messages import (GIVE, TAKE, Accept, Ack, Beat, Commit, Context,
                                   ContextRequest, Give, Message, Refuse, Take)
 from mrtm.collab.roster import HELD, Roster
@@ -83,6 +84,7 @@ class GuideConfig:
     strategy: str = "interests"
     transfer_cost: float = 0.0
     keep_one: bool = True
+    detail_threshold: float = DETAIL_THRESHOLD   # the planner's, for others_knowledge
     timeout: float = 5.0      # a Give or Take not answered by then is abandoned
     retry: float = 1.0        # resend interval of Give, Take, Commit
     beat: float = 1.0         # heartbeat interval
@@ -354,13 +356,15 @@ class Guide:
         mine = self._context.view(self.robot, self.roster.members())
         if msg.mode == GIVE:        # A.2: I am the owner, the sender the peer
             chosen = choose_transfers(cfg.strategy, mine, theirs, self._context.contents,
-                                      transfer_cost=cfg.transfer_cost, keep_one=cfg.keep_one)
+                                      transfer_cost=cfg.transfer_cost, keep_one=cfg.keep_one,
+                                      detail_threshold=cfg.detail_threshold)
             for pid in chosen:
                 if self._free(pid):
                     self._offer(pid, msg.sender, msg.sender_inc)
         else:                       # B.2: I am the peer, the sender the owner
             chosen = choose_transfers(cfg.strategy, theirs, mine, self._context.contents,
-                                      transfer_cost=cfg.transfer_cost, keep_one=cfg.keep_one)
+                                      transfer_cost=cfg.transfer_cost, keep_one=cfg.keep_one,
+                                      detail_threshold=cfg.detail_threshold)
             epochs = dict(msg.holdings)
             now = self._clock()
             for pid in chosen:

@@ -5,7 +5,8 @@
   least-served participant's coverage.
 * ``tradeoff``: the default setting with a transfer cost in the exchange decision
   (``choose_transfers(..., transfer_cost=c)``: a participant moves only when the peer
-  offers more than ``c`` extra content items), for the knowledge-aware strategies; and
+  offers more than ``c`` extra content items, or its guide has nothing left for it), for
+  the knowledge-aware strategies; and
   the cheapest cost whose coverage is within 2 points of the best strategy's while
   needing at most half its transfers per participant, if there is one.
 
@@ -25,7 +26,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["COSTS", "ROBOTS", "GROUPS", "scale", "tradeoff", "pick_tradeoff"]
 
-COSTS = (0.0, 2.0, 5.0, 10.0, 20.0, 40.0, 80.0)
+COSTS = (0.0, 2.0, 5.0, 10.0, 20.0, 40.0, 80.0, 160.0)
 ROBOTS = (2, 4, 6, 10)
 GROUPS = (10, 20)
 SCALE_STRATEGIES = ("ordered", "interests", "others_knowledge")

@@ -23,8 +23,9 @@ Exchanges (paper §5.3.2, taking over): ``interests`` once at the start; ``own_k
 and ``others_knowledge`` each time two robots are on the same floor. "Each time" is one
 exchange per encounter: a pair exchanges again only after one of them has changed floor
 (``exchange="every_stop"``: at every decision on a shared floor). Transfers use
-``keep_one=False`` by default (a robot may give its whole group away; measured +1.3
-points of coverage on the default setting over ``keep_one=True``). A robot with nothing
+``keep_one=False`` by default (a robot may give its whole group away; measured +1.0
+(own) and +0.4 (others' knowledge) points of coverage on the default setting over
+``keep_one=True``). A robot with nothing
 left to tell goes to the floor of the nearest robot still touring (exchange strategies
 only); the tour ends when every robot is idle and every pair of idle robots has met
 without a transfer.
@@ -243,10 +244,7 @@ class _Tour:
     # -- exchange -------------------------------------------------------------------
     def view(self, at: _Guide, of: _Guide):
         """``of`` as ``at`` knows it after the exchange of context."""
-        provided = frozenset(t.content for t in at.kb.tours(of.id)) \
-            if self.cfg.knowledge == "kb" else frozenset(of.provided)
-        return self.matching.GuideView(of.id, of.topics, provided,
-                                       self.participants(at, of.group))
+        return self.matching.GuideView(of.id, of.topics, self.participants(at, of.group))
 
     def exchange(self, a: _Guide, b: _Guide, t: float) -> int:
         """Deltas both ways, then each robot takes over the other's better-fitting
@@ -261,7 +259,8 @@ class _Tour:
         for taker, owner in sorted(((a, b), (b, a)), key=lambda pair: pair[0].id):
             ids = self.matching.choose_transfers(
                 self.cfg.strategy, self.view(taker, owner), self.view(taker, taker),
-                self.contents, transfer_cost=self.cfg.transfer_cost, keep_one=self.cfg.keep_one)
+                self.contents, transfer_cost=self.cfg.transfer_cost, keep_one=self.cfg.keep_one,
+                detail_threshold=self.cfg.detail_threshold)
             for pid in ids:
                 owner.group.remove(pid)
                 taker.group.append(pid)

@@ -50,6 +50,13 @@ def _stops(topic: str, group: list[Participant], contents: Iterable[Content],
     return stops
 
 
+def told_items(topic: str, participants: Iterable[Participant], contents: Iterable[Content],
+               detail_threshold: float = DETAIL_THRESHOLD) -> frozenset[str]:
+    """Ids of the items of ``topic`` that a plan for this group would tell (every stop)."""
+    stops = _stops(topic, list(participants), contents, detail_threshold)
+    return frozenset(cid for stop in stops.values() for cid in stop.contents)
+
+
 def plan_delivery(robot: Robot, topic: str, participants: Iterable[Participant],
                   contents: Iterable[Content],
                   locations: Places,

@@ -35,6 +35,5 @@ class KbContext:
             topics = self.kb.robot(robot).topics
         except KbError:          # a peer whose profile has not reached us yet
             topics = frozenset()
-        provided = frozenset(t.content for t in self.kb.tours(robot))
-        return GuideView(robot, topics, provided,
+        return GuideView(robot, topics,
                          tuple(self.kb.participant(p) for p in members))

@@ -94,7 +94,8 @@ class TourGuideApp:
         self.guide = Guide(robot, send, clock, self.context,
                            GuideConfig(strategy=settings.strategy,
                                        transfer_cost=settings.transfer_cost,
-                                       keep_one=settings.keep_one),
+                                       keep_one=settings.keep_one,
+                                       detail_threshold=settings.detail_threshold),
                            incarnation or int(time.time() * 1000))
         self.peers: dict[str, GuideStatus] = {}
         self.topic: str | None = None
