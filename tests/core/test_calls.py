@@ -53,29 +53,61 @@ def test_claim_execute_in_progress_cached():
     assert cache.claim("b", 11.0, 10.0) is Claim.EXPIRED and cache.get("b") is None
 
 
-def test_entries_live_for_ttl_and_at_least_until_the_deadline():
-    cache = ReplyCache(ttl_s=5.0)
+def test_replies_live_for_ttl_then_tombstones_until_the_deadline():
+    cache = ReplyCache(ttl_s=5.0)           # replies dropped 5 to 6.25 s after completion
     cache.claim("short", 0.0, 1.0)
     cache.complete("short", Reply("short", "r"), 0.5)
     cache.claim("long", 0.0, 60.0)
     cache.complete("long", Reply("long", "r"), 0.5)
+    cache.claim("open", 0.0)                                      # no deadline
+    cache.complete("open", Reply("open", "r"), 0.5)
     assert cache.claim("short", 5.4, 1.0) is Claim.CACHED
-    assert cache.claim("short", 5.6, 1.0) is Claim.EXPIRED       # gone, and past deadline
-    assert cache.claim("long", 30.0, 60.0) is Claim.CACHED       # kept until its deadline
+    assert cache.claim("long", 5.4, 60.0) is Claim.CACHED
+    assert cache.claim("short", 6.3, 1.0) is Claim.EXPIRED       # gone, and past deadline
+    # the reply is dropped after the ttl, the id is still known until the deadline
+    assert cache.claim("long", 30.0, 60.0) is Claim.ANSWERED and cache.get("long") is None
+    assert len(cache) == 0 and cache.tombstones == 1
+    assert cache.claim("open", 30.0) is Claim.EXECUTE            # protected for ttl only
     assert cache.claim("long", 61.0, 60.0) is Claim.EXPIRED
+    assert cache.claim("x", 61.5, 90.0) is Claim.EXECUTE and cache.tombstones == 0
 
 
-def test_size_bound_makes_room_only_from_entries_past_their_deadline():
+def test_when_full_old_replies_make_room_but_running_requests_never_do():
     cache = ReplyCache(max_size=3, ttl_s=100.0)
     assert cache.claim("busy", 0.0, 50.0) is Claim.EXECUTE
-    for rid, deadline in (("a", 5.0), ("b", 50.0)):
-        cache.claim(rid, 0.0, deadline)
+    for rid in ("a", "b"):
+        cache.claim(rid, 0.0, 50.0)
         cache.complete(rid, Reply(rid, "r"), 0.0)
-    assert cache.claim("c", 1.0, 50.0) is Claim.REFUSED       # nothing may be dropped yet
-    assert cache.claim("c", 6.0, 50.0) is Claim.EXECUTE       # "a" is past its deadline
-    assert len(cache) == 3 and cache.get("a") is None and cache.get("b") is not None
+    assert cache.claim("c", 1.0, 50.0) is Claim.EXECUTE       # the replies of a, b go
+    assert cache.get("a") is None and len(cache) == 2
+    assert cache.claim("a", 2.0, 50.0) is Claim.ANSWERED      # still never run twice
+    assert cache.claim("d", 2.0, 50.0) is Claim.EXECUTE
+    assert cache.claim("e", 2.0, 50.0) is Claim.REFUSED       # three running: no room
     assert cache.claim("busy", 7.0, 50.0) is Claim.IN_PROGRESS
-    assert cache.claim("b", 7.0, 50.0) is Claim.CACHED
+
+
+def test_tombstone_bound_refuses_new_requests():
+    cache = ReplyCache(max_size=10, ttl_s=1.0, max_tombstones=2)
+    for rid in ("a", "b"):
+        cache.claim(rid, 0.0, 100.0)
+        cache.complete(rid, Reply(rid, "r"), 0.0)
+    assert cache.claim("c", 2.0, 100.0) is Claim.REFUSED and cache.tombstones == 2
+    assert cache.claim("a", 2.0, 100.0) is Claim.ANSWERED
+    assert cache.claim("c", 102.0, 200.0) is Claim.EXECUTE    # the tombstones expired
+
+
+def test_memory_stays_rate_times_ttl():
+    cache = ReplyCache(max_size=4096, ttl_s=1.0)
+    now = 0.0
+    for n in range(5000):              # 1000 calls/s, deadlines 3 s ahead
+        now = n / 1000.0
+        assert cache.claim(f"id{n}", now, now + 3.0) is Claim.EXECUTE
+        cache.complete(f"id{n}", b"reply", now)
+        assert len(cache) <= 1251 and cache.tombstones <= 4001
+    assert cache.claim("id4900", now, 7.9) is Claim.CACHED      # within the ttl
+    assert cache.claim("id3000", now, 6.0) is Claim.ANSWERED    # before its deadline
+    cache.sweep(100.0)
+    assert len(cache) == 0 and cache.tombstones == 0            # idle: everything goes
 
 
 def test_handle_answers_busy_when_refused():

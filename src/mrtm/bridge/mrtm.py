@@ -133,6 +133,7 @@ class Mrtm:
         while not self._stop.is_set():
             try:
                 self.announce_now()
+                self.rpc.sweep()
                 for robot in self.registry.expire(self.clock.now()):
                     log.info("%s: %s left the team (lease expired)", self.me, robot)
                     self._changed()

@@ -5,8 +5,8 @@ A caller publishes the request and waits for an ack ("accepted, executing") for 
 not executed (``NotAccepted``), so another provider may be tried. After the ack it waits
 for the reply until the call's deadline (``Timeout``), repeating the request every ack
 timeout so that a lost reply is sent again. The serving side executes each
-request id once (``ReplyCache``): a repeated id is answered from the cache or, while it
-runs, re-acked.
+request id once (``ReplyCache``): a repeated id is answered from the cache (for
+``REPLY_TTL_S``; later copies are dropped until the deadline) or, while it runs, re-acked.
 """
 from __future__ import annotations
 
@@ -47,8 +47,8 @@ class RpcEndpoint:
         self.counters = counters or getattr(transport, "counters", None) or BusCounters()
         self.resends = resends
         self.pending = PendingCalls(self.clock)
-        # A reply is kept until its request's deadline (a later copy is refused as
-        # expired, never run) and REPLY_TTL_S more: memory stays rate x deadline.
+        # A reply is kept REPLY_TTL_S, then a tombstone until its request's deadline (a
+        # later copy is dropped, never run): memory is rate x TTL replies.
         self.cache = ReplyCache(max_size=4096, ttl_s=REPLY_TTL_S)
         self._acks: dict[str, threading.Event] = {}
         self._replied: dict[str, threading.Event] = {}
@@ -163,10 +163,12 @@ class RpcEndpoint:
         claim = self.cache.claim(req.id, now, req.deadline)
         if claim is Claim.EXPIRED:
             self.counters.drop("expired")
+        elif claim is Claim.ANSWERED:     # executed; its reply is no longer kept
+            self.counters.drop("answered")
         elif claim is Claim.IN_PROGRESS:
             self._publish_ack(req)
         elif claim is Claim.CACHED:
-            self._publish_reply(req, self.cache.get(req.id))
+            self._send_reply(req, self.cache.get(req.id))
         elif claim is Claim.REFUSED:      # cache full of live calls: refuse, never run blind
             self._send_error(req.caller, req.interface, req.method, req.id,
                              Busy(f"{self.me} is serving too many calls"))
@@ -180,19 +182,22 @@ class RpcEndpoint:
         except Exception as exc:  # a provider failure is a reply, never a crash
             log.debug("%s from %s failed", req.qualname, req.caller, exc_info=True)
             reply = Reply.failure(req, self.me, exc)
-        self.cache.complete(req.id, reply, self.clock.now())
-        self._publish_reply(req, reply)
+        data = self._encode_reply(req, reply)
+        self.cache.complete(req.id, data, self.clock.now())   # kept encoded: compact
+        self._send_reply(req, data)
 
     def _publish_ack(self, req: Request) -> None:
         self.transport.publish(channels.ack(self.prefix, req.caller),
                                codec.encode_ack(req.id, self.me))
 
-    def _publish_reply(self, req: Request, reply: Reply) -> None:
+    def _encode_reply(self, req: Request, reply: Reply) -> bytes:
         m = catalogue.method(req.interface, req.method)
         try:
-            data = codec.encode_reply(m, reply)
+            return codec.encode_reply(m, reply)
         except BadArguments as exc:   # the provider returned a value of the wrong type
-            data = codec.encode_reply(m, Reply.failure(req, self.me, exc))
+            return codec.encode_reply(m, Reply.failure(req, self.me, exc))
+
+    def _send_reply(self, req: Request, data: bytes) -> None:
         self.transport.publish(channels.reply(self.prefix, req.caller, req.interface,
                                               req.method), data)
 
@@ -215,6 +220,10 @@ class RpcEndpoint:
             self.counters.drop("wrong_channel")
             return None
         return value
+
+    def sweep(self) -> None:
+        """Forget replies and tombstones past their time, also when no request comes."""
+        self.cache.sweep(self.clock.now())
 
     def close(self) -> None:
         self._pool.shutdown(wait=False, cancel_futures=True)

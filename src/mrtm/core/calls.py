@@ -12,12 +12,12 @@
 from __future__ import annotations
 
 import enum
+import heapq
 import itertools
 import logging
 import secrets
 import threading
 import types
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
@@ -162,77 +162,139 @@ class Claim(enum.Enum):
     EXECUTE = "execute"          # first sight: execute it, then ``complete``
     IN_PROGRESS = "in_progress"  # being executed: drop this copy, the reply will follow
     CACHED = "cached"            # done: resend ``ReplyCache.get(id)``
+    ANSWERED = "answered"        # done, its reply no longer kept: drop this copy
     EXPIRED = "expired"          # past its deadline: never execute
     REFUSED = "refused"          # cache full of live entries: do not execute (reply Busy)
 
 
-@dataclass
-class _Slot:
-    reply: Reply | None
-    deadline: float
-    keep_until: float = float("inf")
+#: Tombstones are grouped by deadline into buckets this long (seconds).
+TOMBSTONE_BUCKET_S = 1.0
+
+
+class _Buckets:
+    """Values grouped by a time bucket, dropped a whole bucket at a time (few objects
+    per entry, freed together)."""
+    __slots__ = ("width", "groups", "order", "count")
+
+    def __init__(self, width: float):
+        self.width = width
+        self.groups: dict[int, dict | set] = {}
+        self.order: list[int] = []          # heap of the bucket numbers
+        self.count = 0
+
+    def group(self, t: float, factory):
+        b = int(t // self.width)
+        g = self.groups.get(b)
+        if g is None:
+            g = self.groups[b] = factory()
+            heapq.heappush(self.order, b)
+        return g
+
+    def drop_until(self, t: float) -> None:
+        """Drop the buckets that end at or before ``t``."""
+        while self.order and (self.order[0] + 1) * self.width <= t:
+            self.count -= len(self.groups.pop(heapq.heappop(self.order)))
+
+    def drop_oldest(self) -> bool:
+        if not self.order:
+            return False
+        self.count -= len(self.groups.pop(heapq.heappop(self.order)))
+        return True
 
 
 class ReplyCache:
-    """Bounded, thread-safe cache of replies by request id.
+    """Bounded, thread-safe record of executed request ids, with their recent replies.
 
-    A completed reply is kept for ``ttl_s`` after completion and at least until its
-    request's deadline, so a copy that arrives later is past its deadline and refused as
-    EXPIRED. At most ``max_size`` entries: when full, the oldest completed entries already
-    past their deadline make room; if none can, a new request is REFUSED rather than
-    risk executing a duplicate. In-progress entries are never dropped. A request without a
-    deadline (``inf``) is protected for ``ttl_s`` only.
+    A completed reply is kept for ``ttl_s`` (to a quarter more), so that a repeat of a
+    request whose reply was lost gets it again. Until the request's deadline a tombstone
+    (a 64-bit key of the id, grouped by deadline) is kept as well: a copy arriving after
+    its reply was dropped is ANSWERED, dropped and never executed; after the deadline it
+    is EXPIRED. A request without a deadline (``inf``) is protected for ``ttl_s`` only.
+    Memory is rate x ttl replies plus rate x deadline tombstones of about 60 bytes.
+
+    At most ``max_size`` requests in progress or with a reply, and ``max_tombstones``
+    tombstones. When full, the oldest replies are dropped (their tombstones still guard
+    them); in-progress entries never are, and a new request that finds no room is
+    REFUSED rather than risk executing a duplicate. The reply may be any value (the
+    bridge keeps the encoded message).
     """
 
-    def __init__(self, max_size: int = 1024, ttl_s: float = 60.0):
+    def __init__(self, max_size: int = 1024, ttl_s: float = 60.0,
+                 max_tombstones: int | None = None):
         if max_size < 1 or ttl_s <= 0:
             raise ValueError("reply cache needs max_size >= 1 and ttl_s > 0")
         self.max_size = max_size
         self.ttl_s = ttl_s
-        self._slots: OrderedDict[str, _Slot] = OrderedDict()
+        self.max_tombstones = 64 * max_size if max_tombstones is None else max_tombstones
+        self._running: dict[str, float] = {}            # id -> deadline
+        self._replies = _Buckets(ttl_s / 4)              # completion time -> {id: reply}
+        self._tombs = _Buckets(TOMBSTONE_BUCKET_S)       # deadline -> {hash(id)}
         self._lock = threading.Lock()
 
     def __len__(self) -> int:
+        """Requests in progress or holding a reply (tombstones not counted)."""
         with self._lock:
-            return len(self._slots)
+            return len(self._running) + self._replies.count
+
+    @property
+    def tombstones(self) -> int:
+        with self._lock:
+            return self._tombs.count
+
+    def _reply(self, request_id: str):
+        for group in self._replies.groups.values():
+            if request_id in group:
+                return True, group[request_id]
+        return False, None
 
     def claim(self, request_id: str, now: float, deadline: float = float("inf")) -> Claim:
         """Register a request id; tells whether to execute it."""
         with self._lock:
             self._purge(now)
-            slot = self._slots.get(request_id)
-            if slot is not None:
-                return Claim.IN_PROGRESS if slot.reply is None else Claim.CACHED
+            if request_id in self._running:
+                return Claim.IN_PROGRESS
+            if self._reply(request_id)[0]:
+                return Claim.CACHED
             if now >= deadline:
                 return Claim.EXPIRED
-            if not self._make_room(now):
+            key = hash(request_id)
+            if any(key in keys for keys in self._tombs.groups.values()):
+                return Claim.ANSWERED
+            while len(self._running) + self._replies.count >= self.max_size:
+                if not self._replies.drop_oldest():
+                    break
+            if (len(self._running) >= self.max_size
+                    or self._tombs.count >= self.max_tombstones):
                 log.warning("reply cache full: refusing request %s", request_id)
                 return Claim.REFUSED
-            self._slots[request_id] = _Slot(None, deadline)
+            self._running[request_id] = deadline
             return Claim.EXECUTE
 
-    def complete(self, request_id: str, reply: Reply, now: float) -> None:
+    def sweep(self, now: float) -> None:
+        """Drop what has outlived its time (``claim`` does this too; call it when idle)."""
+        with self._lock:
+            self._purge(now)
+
+    def complete(self, request_id: str, reply, now: float) -> None:
         """Store the reply of an executed request."""
         with self._lock:
-            old = self._slots.get(request_id)
-            deadline = now if old is None else old.deadline
-            keep = now + self.ttl_s
-            if deadline != float("inf"):
-                keep = max(keep, deadline)
-            self._slots[request_id] = _Slot(reply, deadline, keep)
-            self._slots.move_to_end(request_id)
+            deadline = self._running.pop(request_id, now)
+            group = self._replies.group(now, dict)
+            if request_id not in group:
+                self._replies.count += 1
+            group[request_id] = reply
+            if now < deadline < float("inf"):
+                self._tombs.group(deadline, set).add(hash(request_id))
+                self._tombs.count += 1
 
     def abandon(self, request_id: str) -> None:
         """Forget an in-progress request that produced no reply."""
         with self._lock:
-            slot = self._slots.get(request_id)
-            if slot is not None and slot.reply is None:
-                del self._slots[request_id]
+            self._running.pop(request_id, None)
 
     def get(self, request_id: str) -> Reply | None:
         with self._lock:
-            slot = self._slots.get(request_id)
-            return None if slot is None else slot.reply
+            return self._reply(request_id)[1]
 
     def handle(self, request: Request, now: float,
                execute: Callable[[Request], Reply], clock: Clock | None = None) -> Reply | None:
@@ -257,18 +319,9 @@ class ReplyCache:
         return reply
 
     def _purge(self, now: float) -> None:
-        for rid in [r for r, s in self._slots.items() if s.reply is not None
-                    and now >= s.keep_until]:
-            del self._slots[rid]
-
-    def _make_room(self, now: float) -> bool:
-        if len(self._slots) < self.max_size:
-            return True
-        for rid, slot in self._slots.items():
-            if slot.reply is not None and (now >= slot.deadline or now >= slot.keep_until):
-                del self._slots[rid]
-                return True
-        return False
+        self._replies.drop_until(now - self.ttl_s)
+        # a bucket's deadlines have all passed once its end has: later copies are EXPIRED
+        self._tombs.drop_until(now)
 
 
 class _Pending:

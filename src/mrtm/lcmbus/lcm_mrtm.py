@@ -82,6 +82,12 @@ class LcmMrtm:
         result = self.mrtm.call(req.interface, req.method, req.args, deadline_s=max(left, 0.01))
         return Reply.success(req, self.config.robot, result)
 
+    def sweep(self) -> None:
+        """Forget the app's old replies when no request comes (the team side's are swept
+        by the MRTM's announcer)."""
+        if self.local_rpc is not None:
+            self.local_rpc.sweep()
+
     def stop(self) -> None:
         self.mrtm.stop()
         for t in (self.team, self.local):
@@ -110,6 +116,7 @@ def main(argv=None) -> int:
           flush=True)
     while not done.wait(1.0):
         bridge.publish_diagnostics()
+        bridge.sweep()
     dropped = bridge.team.counters.snapshot()["dropped"]
     if dropped:
         print(f"mrtm-lcm {c.robot}: dropped team-bus messages: {dropped}", flush=True)
