@@ -7,6 +7,9 @@ node, its MRTM) and Tank (LCM MRTM, speech) as real processes on an isolated tea
 * tank_to_cobot_rtt_ms: an app on Tank's local bus -> Tank MRTM -> team bus -> CoBot MRTM
   -> the same service; cobot_to_tank_rtt_ms: rospy client -> CoBot MRTM Speech.say ->
   team bus -> Tank MRTM -> Tank's speech;
+* lcm_round_trip_ms: one bare LCM request/reply between two Python processes
+  (``lcm_floor``); bridged_floor_ms = direct + 2 of them (Tank's app <-> its MRTM, Tank
+  <-> CoBot MRTM), the least the bridged path can cost however lean the MRTMs are;
 * throughput with 8 concurrent callers; RSS of each MRTM once the replies of that load
   have left its caches; idle team-bus bytes per robot.
 """
@@ -22,6 +25,7 @@ from pathlib import Path
 
 import yaml
 
+from mrtm.benchmarks import lcm_floor
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.bus.keys import generate_key
 from mrtm.bridge.config import derived_config
@@ -132,6 +136,7 @@ def run(n_calls: int = N_CALLS) -> dict:
         _timed_calls(client, 20)
         bridged = _timed_calls(client, n_calls)
         transport.close()
+        floor_rtt = lcm_floor.round_trips(unique_lcm_url(), n_calls)
         reverse = _ros_client(core, "/cobot1/mrtm/Speech/say", "Speech.say", n_calls // 2,
                               "message=bench")
         throughput = _throughput(tank_bus, LOAD_S)
@@ -149,6 +154,11 @@ def run(n_calls: int = N_CALLS) -> dict:
             "idle_bus_bytes_s_per_robot": idle,
             "bridged_over_direct_p50": round(summary_ms(bridged)["p50"]
                                              / summary_ms(direct)["p50"], 2),
+            "lcm_round_trip_ms": summary_ms(floor_rtt),
+            "bridged_floor_ms": round(summary_ms(direct)["p50"]
+                                      + 2 * summary_ms(floor_rtt)["p50"], 3),
+            "floor_over_direct_p50": round((summary_ms(direct)["p50"] + 2 * summary_ms(
+                floor_rtt)["p50"]) / summary_ms(direct)["p50"], 2),
         }
     finally:
         for p in reversed(procs):
