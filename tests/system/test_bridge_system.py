@@ -55,8 +55,10 @@ def test_case_1_escort_declined_then_accepted(deployment, processes):
         inner = envelopes.open(event.channel, event.data).payload
         assert codec.decode(inner, event.channel)[0] == kind
         kinds[kind] = kinds.get(kind, 0) + 1
+    # (acks only for calls still running ACK_DELAY_S after they arrived: a quick
+    # reply is its own ack)
     assert kinds.get("request", 0) >= 4 and kinds.get("reply", 0) >= 4
-    assert kinds.get("announce", 0) >= 3 and kinds.get("ack", 0) >= 4
+    assert kinds.get("announce", 0) >= 3
 
 
 def test_case_2_start_tour_books_a_guide_and_says_where_to_meet(deployment):

@@ -7,11 +7,15 @@ for the reply until the call's deadline (``Timeout``), repeating the request eve
 timeout so that a lost reply is sent again. The serving side executes each
 request id once (``ReplyCache``): a repeated id is answered from the cache (for
 ``REPLY_TTL_S``; later copies are dropped until the deadline) or, while it runs, re-acked.
+A reply is an ack too, so the first ack of a request is sent only if it is still running
+``ACK_DELAY_S`` after it arrived: a quick call costs a request and a reply, no more.
 """
 from __future__ import annotations
 
+import collections
 import logging
 import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
@@ -26,6 +30,9 @@ from mrtm.lcmbus import codec
 __all__ = ["RpcEndpoint", "NotAccepted"]
 
 REPLY_TTL_S = 1.0
+#: A request still running this long after it arrived is acked (well under a caller's
+#: first resend, ack_timeout / (resends + 1): 0.1 s with the defaults).
+ACK_DELAY_S = 0.02
 
 log = logging.getLogger(__name__)
 
@@ -34,12 +41,62 @@ class NotAccepted(Timeout):
     """No ack before the ack timeout: the provider did not execute the call."""
 
 
+class _DelayedAcks:
+    """Acks the requests still running ``delay`` seconds after they arrived, from one
+    thread that wakes at most every ``delay / 2``."""
+
+    def __init__(self, send, delay: float):
+        self._send = send
+        self.delay = delay
+        self._due: collections.deque = collections.deque()   # (due, request, done), FIFO
+        self._cv = threading.Condition()
+        self._closed = False
+        self._thread = threading.Thread(target=self._run, daemon=True, name="rpc-acks")
+        self._thread.start()
+
+    def arm(self, req: Request) -> threading.Event:
+        """Ack ``req`` later unless the returned event is set first (by its reply)."""
+        done = threading.Event()
+        with self._cv:
+            self._due.append((time.monotonic() + self.delay, req, done))
+            if len(self._due) == 1:
+                self._cv.notify()
+        return done
+
+    def _run(self) -> None:
+        while True:
+            with self._cv:
+                while not self._due and not self._closed:
+                    self._cv.wait()
+                if self._closed:
+                    return
+                wait = self._due[0][0] - time.monotonic()
+                if wait > 0:
+                    self._cv.wait(max(wait, self.delay / 2))
+                horizon = time.monotonic() + self.delay / 2
+                ready = []
+                while self._due and self._due[0][0] <= horizon:
+                    ready.append(self._due.popleft())
+            for _, req, done in ready:
+                if not done.is_set():
+                    try:
+                        self._send(req)
+                    except Exception:   # a failed ack is a lost ack: the caller resends
+                        log.exception("ack of %s", req.id)
+
+    def close(self) -> None:
+        with self._cv:
+            self._closed = True
+            self._cv.notify()
+
+
 class RpcEndpoint:
     """The request/reply protocol for robot ``me`` on ``transport``."""
 
     def __init__(self, transport, me: str, prefix: str = channels.TEAM_PREFIX,
                  clock: Clock | None = None, workers: int = 8,
-                 counters: BusCounters | None = None, resends: int = 4):
+                 counters: BusCounters | None = None, resends: int = 4,
+                 ack_delay: float = ACK_DELAY_S):
         self.transport = transport
         self.me = me
         self.prefix = prefix
@@ -56,6 +113,8 @@ class RpcEndpoint:
         self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"rpc-{me}")
         self._fingerprints = codec.wire_fingerprints()
         self._handler: Callable[[Request], Reply] | None = None
+        self._ack_delay = ack_delay
+        self._delayed: _DelayedAcks | None = None
         transport.subscribe(channels.replies_to(prefix, me), self._on_reply)
         transport.subscribe(channels.acks_to(prefix, me), self._on_ack)
 
@@ -135,6 +194,8 @@ class RpcEndpoint:
     def serve(self, handler: Callable[[Request], Reply]) -> None:
         """Execute requests addressed to ``me`` with ``handler`` (on a worker thread)."""
         self._handler = handler
+        if self._ack_delay > 0 and self._delayed is None:
+            self._delayed = _DelayedAcks(self._publish_ack, self._ack_delay)
         self.transport.subscribe(channels.requests_to(self.prefix, self.me), self._on_request)
 
     def _on_request(self, channel: str, data: bytes) -> None:
@@ -172,11 +233,13 @@ class RpcEndpoint:
         elif claim is Claim.REFUSED:      # cache full of live calls: refuse, never run blind
             self._send_error(req.caller, req.interface, req.method, req.id,
                              Busy(f"{self.me} is serving too many calls"))
+        elif self._delayed is not None:
+            self._pool.submit(self._execute, req, self._delayed.arm(req))
         else:
             self._publish_ack(req)
             self._pool.submit(self._execute, req)
 
-    def _execute(self, req: Request) -> None:
+    def _execute(self, req: Request, replied: threading.Event | None = None) -> None:
         try:
             reply = self._handler(req)
         except Exception as exc:  # a provider failure is a reply, never a crash
@@ -184,6 +247,8 @@ class RpcEndpoint:
             reply = Reply.failure(req, self.me, exc)
         data = self._encode_reply(req, reply)
         self.cache.complete(req.id, data, self.clock.now())   # kept encoded: compact
+        if replied is not None:
+            replied.set()          # the reply is the ack
         self._send_reply(req, data)
 
     def _publish_ack(self, req: Request) -> None:
@@ -226,4 +291,6 @@ class RpcEndpoint:
         self.cache.sweep(self.clock.now())
 
     def close(self) -> None:
+        if self._delayed is not None:
+            self._delayed.close()
         self._pool.shutdown(wait=False, cancel_futures=True)

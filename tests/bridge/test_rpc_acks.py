@@ -1,0 +1,86 @@
+"""Acks on the request/reply protocol: a quick reply is its own ack; a slow call is acked."""
+import threading
+import time
+
+from mrtm.bridge import channels
+from mrtm.bridge.rpc import ACK_DELAY_S, RpcEndpoint
+from mrtm.bus import MemoryBus
+from mrtm.core.calls import Reply, Request
+
+ACKS = channels.acks_to(channels.TEAM_PREFIX, "tank")
+REPLIES = channels.replies_to(channels.TEAM_PREFIX, "tank")
+
+
+def _pair(handler):
+    bus = MemoryBus()
+    watcher, caller_t, server_t = bus.transport(), bus.transport(), bus.transport()
+    acks = []
+    watcher.subscribe(ACKS, lambda ch, data: acks.append(ch))
+    server = RpcEndpoint(server_t, "cobot1")
+    server.serve(handler)
+    caller = RpcEndpoint(caller_t, "tank")
+    return caller, server, acks, (watcher, caller_t, server_t)
+
+
+def _request(n, deadline_s=3.0):
+    return Request(f"tank-{n}-aa", "tank", "cobot1", "Directory", "people2office",
+                   {"personName": "Manuela Veloso"}, time.time() + deadline_s)
+
+
+def _office(req):
+    return Reply.success(req, "cobot1", {"office": "Office-7412"})
+
+
+def test_a_quick_call_sends_no_ack():
+    caller, server, acks, transports = _pair(_office)
+    try:
+        for n in range(20):
+            assert caller.call(_request(n), 0.5).result["office"] == "Office-7412"
+        time.sleep(3 * ACK_DELAY_S)
+        assert acks == []
+    finally:
+        for t in (caller, server, *transports):
+            t.close()
+
+
+def test_a_slow_call_is_acked_before_its_reply():
+    acked_at, replied_at = [], []
+
+    def slow(req):
+        time.sleep(0.3)
+        return _office(req)
+
+    caller, server, acks, transports = _pair(slow)
+    try:
+        watcher = transports[0]
+        watcher.subscribe(ACKS, lambda ch, data: acked_at.append(time.monotonic()))
+        watcher.subscribe(REPLIES, lambda ch, data: replied_at.append(time.monotonic()))
+        start = time.monotonic()
+        # an ack timeout shorter than the call: without the ack the caller would give up
+        reply = caller.call(_request(1), 0.2)
+        assert reply.ok and reply.result["office"] == "Office-7412"
+        assert len(acks) >= 1 and acked_at[0] - start < 0.2
+        assert not replied_at or acked_at[0] < replied_at[0]
+    finally:
+        for t in (caller, server, *transports):
+            t.close()
+
+
+def test_without_delay_every_request_is_acked_at_once():
+    bus = MemoryBus()
+    watcher, caller_t, server_t = bus.transport(), bus.transport(), bus.transport()
+    acks = []
+    watcher.subscribe(ACKS, lambda ch, data: acks.append(ch))
+    server = RpcEndpoint(server_t, "cobot1", ack_delay=0)
+    server.serve(_office)
+    caller = RpcEndpoint(caller_t, "tank")
+    try:
+        for n in range(5):
+            assert caller.call(_request(n), 0.5).ok
+        deadline = time.monotonic() + 1.0
+        while len(acks) < 5 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert len(acks) == 5
+    finally:
+        for t in (caller, server, watcher, caller_t, server_t):
+            t.close()
