@@ -2,10 +2,14 @@
 test delivers, drops, duplicates or reorders it; time moves only when the test says."""
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 
 from mrtm.collab import Beat, Guide, GuideConfig, GuideView, owner_of
 from mrtm.semantic.concepts import Content, Participant
+
+#: What the property tests ran, by kind (printed by conftest at the session end).
+INTERLEAVINGS: Counter = Counter()
 
 TOPICS = ("architecture", "people", "research")
 CONTENTS = {c.id: c for c in (

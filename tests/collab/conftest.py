@@ -1,7 +1,5 @@
-"""Counts the protocol interleavings the property tests ran; printed at the session end."""
-from collections import Counter
-
-INTERLEAVINGS = Counter()
+"""Prints, at the session end, the protocol interleavings the property tests ran."""
+from collab_sim import INTERLEAVINGS
 
 
 def pytest_terminal_summary(terminalreporter):

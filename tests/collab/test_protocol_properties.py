@@ -5,8 +5,7 @@ from __future__ import annotations
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from collab_sim import CONTENTS, TOPICS, Net, World
-from conftest import INTERLEAVINGS
+from collab_sim import CONTENTS, INTERLEAVINGS, TOPICS, Net, World
 from mrtm.collab import GIVE, STRATEGIES, TAKE, GuideConfig, GuideView, choose_transfers
 from mrtm.semantic.concepts import Participant
 
