@@ -28,7 +28,8 @@ help:
 	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"
 	@echo "make clean   remove build/ and .venv/"
 
-setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm build/team.key
+setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm build/team.key \
+	$(STAMP)/pycache
 
 $(STAMP)/apt: Makefile
 	@mkdir -p $(STAMP)
@@ -74,6 +75,16 @@ $(STAMP)/lcm: $(STAMP)/venv $(LCM_FILES)
 	$(VENV)/bin/lcm-gen -j --jpath $(LCMOUT)/java/src $(LCM_FILES)
 	javac -nowarn -cp $(LCMJAR) -d $(LCMOUT)/java/classes $$(find $(LCMOUT)/java/src -name '*.java')
 	jar cf $(LCMOUT)/mrtm_lcmtypes.jar -C $(LCMOUT)/java/classes .
+	@touch $@
+
+# The CoBot MRTM runs with -OO (nodes/cobot_mrtm) and Debian ships no -OO bytecode: compile
+# what it imports once into the cache it reads, so that no start pays for compiling.
+MRTM_PYCACHE ?= $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/mrtm/pycache
+$(STAMP)/pycache: $(STAMP)/catkin $(STAMP)/lcm
+	source $(WS)/devel/setup.bash && env -u PYTHONDONTWRITEBYTECODE \
+		PYTHONPYCACHEPREFIX=$(MRTM_PYCACHE) $(PY) -OO -c 'import sys; \
+		sys.modules["numpy"] = None; import rospy, rospy.impl.tcpros_service, \
+		mrtm.ros.cobot_mrtm, mrtm.msg, mrtm.srv'
 	@touch $@
 
 # The team-bus key the shipped configs name; made once, never committed.

@@ -84,3 +84,41 @@ def test_without_delay_every_request_is_acked_at_once():
     finally:
         for t in (caller, server, watcher, caller_t, server_t):
             t.close()
+
+
+def test_a_copy_after_the_reply_was_dropped_is_acked_not_run_again():
+    runs = []
+
+    def counted(req):
+        runs.append(req.id)
+        return _office(req)
+
+    caller, server, acks, transports = _pair(counted)
+    try:
+        req = _request(1, deadline_s=10.0)
+        assert caller.call(req, 0.5).ok and acks == []
+        time.sleep(1.4)             # past REPLY_TTL_S (to 1.25x): only the tombstone is left
+        from mrtm.lcmbus import codec
+        data = codec.encode_request(req, codec.wire_fingerprints()[req.qualname])
+        transports[1].publish(channels.request(channels.TEAM_PREFIX, "cobot1", "Directory",
+                                               "people2office"), data)
+        deadline = time.monotonic() + 1.0
+        while not acks and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert len(acks) == 1 and runs == [req.id]
+        assert server.counters.snapshot()["dropped"].get("answered") == 1
+    finally:
+        for t in (caller, server, *transports):
+            t.close()
+
+
+def test_a_reply_that_cannot_be_encoded_is_a_clear_failure():
+    caller, server, acks, transports = _pair(
+        lambda req: Reply.success(req, "cobot1", {"office": "bad\udcff"}))
+    try:
+        reply = caller.call(_request(1), 0.5)
+        assert not reply.ok and "cannot be encoded" in reply.error
+        assert len(server.cache) == 1 and not server.cache._running
+    finally:
+        for t in (caller, server, *transports):
+            t.close()

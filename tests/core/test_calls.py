@@ -275,3 +275,30 @@ def test_validate_request_rejects_unknown_names_and_drift():
                                  "0000000000000000"))
     with pytest.raises(BadArguments, match="taskId must be string"):
         validate_request(Request("i", "t", "c", "Escort", "cancelTask", {"taskId": 1}, 1.0))
+
+
+def test_an_evicted_reply_without_deadline_still_never_runs_twice():
+    cache = ReplyCache(max_size=2, ttl_s=60.0)
+    for rid in ("a", "b"):
+        assert cache.claim(rid, 0.0) is Claim.EXECUTE
+        cache.complete(rid, Reply(rid, "r"), 0.0)
+    assert cache.claim("c", 1.0) is Claim.EXECUTE          # evicts the replies of a, b
+    assert cache.claim("a", 3.0) is Claim.ANSWERED
+    assert cache.claim("a", 62.0) is Claim.EXECUTE         # protected for the ttl only
+
+
+def test_an_executed_request_without_a_reply_to_keep():
+    cache = ReplyCache(ttl_s=1.0)
+    cache.claim("a", 0.0, 10.0)
+    cache.complete("a", None, 0.5)
+    assert cache.claim("a", 0.6, 10.0) is Claim.ANSWERED and cache.get("a") is None
+
+
+def test_tombstones_are_capped_for_far_deadlines():
+    from mrtm.core.calls import TOMBSTONE_MAX_S
+    cache = ReplyCache(ttl_s=1.0)
+    cache.claim("a", 0.0, 1e12)
+    cache.complete("a", Reply("a", "r"), 0.0)
+    assert cache.claim("a", TOMBSTONE_MAX_S - 10, 1e12) is Claim.ANSWERED
+    cache.sweep(TOMBSTONE_MAX_S + 2)
+    assert cache.tombstones == 0

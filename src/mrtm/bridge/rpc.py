@@ -24,7 +24,7 @@ from mrtm.bridge import channels
 from mrtm.bus.transport import BusCounters
 from mrtm.core.calls import Claim, PendingCalls, Reply, ReplyCache, Request
 from mrtm.core.clock import Clock, WallClock
-from mrtm.core.errors import BadArguments, Busy, CatalogueMismatch, Timeout
+from mrtm.core.errors import BadArguments, Busy, CatalogueMismatch, ProviderFailed, Timeout
 from mrtm.lcmbus import codec
 
 __all__ = ["RpcEndpoint", "NotAccepted"]
@@ -221,15 +221,18 @@ class RpcEndpoint:
             self._send_error(req.caller, req.interface, req.method, req.id, CatalogueMismatch(
                 f"{self.me} was built from a different catalogue for {req.qualname}"))
             return
-        claim = self.cache.claim(req.id, now, req.deadline)
+        claim, cached = self.cache.claim_reply(req.id, now, req.deadline)
         if claim is Claim.EXPIRED:
             self.counters.drop("expired")
-        elif claim is Claim.ANSWERED:     # executed; its reply is no longer kept
+        elif claim is Claim.ANSWERED:
+            # executed, its reply no longer kept: an ack tells the caller it ran, so it
+            # waits for its deadline (Timeout) and never tries another provider
             self.counters.drop("answered")
+            self._publish_ack(req)
         elif claim is Claim.IN_PROGRESS:
             self._publish_ack(req)
         elif claim is Claim.CACHED:
-            self._send_reply(req, self.cache.get(req.id))
+            self._send_reply(req, cached)
         elif claim is Claim.REFUSED:      # cache full of live calls: refuse, never run blind
             self._send_error(req.caller, req.interface, req.method, req.id,
                              Busy(f"{self.me} is serving too many calls"))
@@ -245,7 +248,12 @@ class RpcEndpoint:
         except Exception as exc:  # a provider failure is a reply, never a crash
             log.debug("%s from %s failed", req.qualname, req.caller, exc_info=True)
             reply = Reply.failure(req, self.me, exc)
-        data = self._encode_reply(req, reply)
+        try:
+            data = self._encode_reply(req, reply)
+        except Exception:   # not even a failure reply encodes: it ran, nothing to send
+            log.exception("reply of %s %s cannot be encoded", req.qualname, req.id)
+            self.cache.complete(req.id, None, self.clock.now())
+            return
         self.cache.complete(req.id, data, self.clock.now())   # kept encoded: compact
         if replied is not None:
             replied.set()          # the reply is the ack
@@ -261,6 +269,9 @@ class RpcEndpoint:
             return codec.encode_reply(m, reply)
         except BadArguments as exc:   # the provider returned a value of the wrong type
             return codec.encode_reply(m, Reply.failure(req, self.me, exc))
+        except Exception as exc:      # e.g. a string LCM cannot encode
+            return codec.encode_reply(m, Reply.failure(req, self.me, ProviderFailed(
+                f"the reply of {req.qualname} cannot be encoded ({type(exc).__name__})")))
 
     def _send_reply(self, req: Request, data: bytes) -> None:
         self.transport.publish(channels.reply(self.prefix, req.caller, req.interface,

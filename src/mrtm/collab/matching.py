@@ -59,19 +59,35 @@ def benefit(strategy: str, participant: Participant, guide: GuideView,
             detail_threshold: float = DETAIL_THRESHOLD) -> float:
     """How much ``guide`` can still give ``participant`` under ``strategy`` (see module)."""
     _check(strategy)
+    return _benefit(strategy, participant, guide, _by_topic(contents), detail_threshold)
+
+
+def _by_topic(contents: Mapping[str, Content]) -> dict[str, list[Content]]:
+    table: dict[str, list[Content]] = {}
+    for c in contents.values():
+        table.setdefault(c.topic, []).append(c)
+    return table
+
+
+def _benefit(strategy: str, participant: Participant, guide: GuideView,
+             by_topic: dict[str, list[Content]], detail_threshold: float) -> float:
     topics = participant.interests & guide.topics
     if strategy == "interests":
         return float(len(topics))
-    unheard = [c for c in contents.values()
-               if c.topic in topics and c.id not in participant.knowledge]
-    if strategy == "own_knowledge":
-        return float(len(unheard))
-    group = [p for p in guide.group if p.id != participant.id] + [participant]
-    told: set[str] = set()
-    for topic in {c.topic for c in unheard}:
-        told |= told_items(topic, group, (c for c in contents.values() if c.topic == topic),
-                           detail_threshold)
-    return float(sum(1 for c in unheard if c.id in told))
+    total = 0
+    group = None
+    for topic in topics:
+        unheard = [c for c in by_topic.get(topic, ()) if c.id not in participant.knowledge]
+        if not unheard:
+            continue
+        if strategy == "own_knowledge":
+            total += len(unheard)
+            continue
+        if group is None:
+            group = [p for p in guide.group if p.id != participant.id] + [participant]
+        told = told_items(topic, group, by_topic[topic], detail_threshold)
+        total += sum(1 for c in unheard if c.id in told)
+    return float(total)
 
 
 def gains(strategy: str, owner: GuideView, peer: GuideView,
@@ -79,9 +95,12 @@ def gains(strategy: str, owner: GuideView, peer: GuideView,
           detail_threshold: float = DETAIL_THRESHOLD) -> dict[str, float]:
     """Participant id -> benefit at ``peer`` minus benefit at ``owner``, for owner's group."""
     _check(strategy)
-    return {p.id: benefit(strategy, p, peer, contents, detail_threshold=detail_threshold)
-            - benefit(strategy, p, owner, contents, detail_threshold=detail_threshold)
-            for p in owner.group}
+    return _gains(strategy, owner, peer, _by_topic(contents), detail_threshold)
+
+
+def _gains(strategy, owner, peer, by_topic, detail_threshold) -> dict[str, float]:
+    return {p.id: _benefit(strategy, p, peer, by_topic, detail_threshold)
+            - _benefit(strategy, p, owner, by_topic, detail_threshold) for p in owner.group}
 
 
 def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
@@ -90,6 +109,11 @@ def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
                      detail_threshold: float = DETAIL_THRESHOLD) -> list[str]:
     """Ids of ``owner``'s participants that should move to ``peer``, in the order moved."""
     _check(strategy)
+    by_topic = _by_topic(contents)
+    # only others_knowledge depends on who else is in a group: the rest is scored once
+    fixed = None if strategy == "others_knowledge" else {
+        p.id: (_benefit(strategy, p, owner, by_topic, detail_threshold),
+               _benefit(strategy, p, peer, by_topic, detail_threshold)) for p in owner.group}
     moved: list[str] = []
     staying, joined = list(owner.group), list(peer.group)
     while staying:
@@ -97,9 +121,12 @@ def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
             GuideView(peer.robot, peer.topics, tuple(joined))
         best = None
         for p in staying:
-            now = benefit(strategy, p, here, contents, detail_threshold=detail_threshold)
-            gain = benefit(strategy, p, there, contents,
-                           detail_threshold=detail_threshold) - now
+            if fixed is not None:
+                now, then = fixed[p.id]
+            else:
+                now = _benefit(strategy, p, here, by_topic, detail_threshold)
+                then = _benefit(strategy, p, there, by_topic, detail_threshold)
+            gain = then - now
             if gain > transfer_cost or (now == 0 and gain > 0):
                 if best is None or (-gain, p.id) < (-best[0], best[1].id):
                     best = (gain, p)

@@ -169,6 +169,9 @@ class Claim(enum.Enum):
 
 #: Tombstones are grouped by deadline into buckets this long (seconds).
 TOMBSTONE_BUCKET_S = 1.0
+#: No tombstone outlives this (s): a request with a deadline further ahead (or none) is
+#: guarded this long at most, so such requests cannot pin memory for ever.
+TOMBSTONE_MAX_S = 3600.0
 
 
 class _Buckets:
@@ -208,9 +211,10 @@ class ReplyCache:
     A completed reply is kept for ``ttl_s`` (to a quarter more), so that a repeat of a
     request whose reply was lost gets it again. Until the request's deadline a tombstone
     (a 64-bit key of the id, grouped by deadline) is kept as well: a copy arriving after
-    its reply was dropped is ANSWERED, dropped and never executed; after the deadline it
-    is EXPIRED. A request without a deadline (``inf``) is protected for ``ttl_s`` only.
-    Memory is rate x ttl replies plus rate x deadline tombstones of about 60 bytes.
+    its reply was dropped is ANSWERED, and never executed; after the deadline it is
+    EXPIRED. A request without a deadline (``inf``) is protected for ``ttl_s`` only, and
+    none for more than ``TOMBSTONE_MAX_S``. Memory is rate x ttl replies plus rate x
+    deadline tombstones of about 60 bytes.
 
     At most ``max_size`` requests in progress or with a reply, and ``max_tombstones``
     tombstones. When full, the oldest replies are dropped (their tombstones still guard
@@ -249,26 +253,33 @@ class ReplyCache:
 
     def claim(self, request_id: str, now: float, deadline: float = float("inf")) -> Claim:
         """Register a request id; tells whether to execute it."""
+        return self.claim_reply(request_id, now, deadline)[0]
+
+    def claim_reply(self, request_id: str, now: float,
+                    deadline: float = float("inf")) -> tuple[Claim, object]:
+        """``claim``, with the cached reply when the claim is CACHED (read under the same
+        lock: a sweep on another thread cannot drop it in between)."""
         with self._lock:
             self._purge(now)
             if request_id in self._running:
-                return Claim.IN_PROGRESS
-            if self._reply(request_id)[0]:
-                return Claim.CACHED
+                return Claim.IN_PROGRESS, None
+            found, reply = self._reply(request_id)
+            if found:
+                return Claim.CACHED, reply
             if now >= deadline:
-                return Claim.EXPIRED
+                return Claim.EXPIRED, None
             key = hash(request_id)
             if any(key in keys for keys in self._tombs.groups.values()):
-                return Claim.ANSWERED
+                return Claim.ANSWERED, None
             while len(self._running) + self._replies.count >= self.max_size:
                 if not self._replies.drop_oldest():
                     break
             if (len(self._running) >= self.max_size
                     or self._tombs.count >= self.max_tombstones):
                 log.warning("reply cache full: refusing request %s", request_id)
-                return Claim.REFUSED
+                return Claim.REFUSED, None
             self._running[request_id] = deadline
-            return Claim.EXECUTE
+            return Claim.EXECUTE, None
 
     def sweep(self, now: float) -> None:
         """Drop what has outlived its time (``claim`` does this too; call it when idle)."""
@@ -276,15 +287,19 @@ class ReplyCache:
             self._purge(now)
 
     def complete(self, request_id: str, reply, now: float) -> None:
-        """Store the reply of an executed request."""
+        """Store the reply of an executed request (None: executed, no reply to keep)."""
         with self._lock:
             deadline = self._running.pop(request_id, now)
-            group = self._replies.group(now, dict)
-            if request_id not in group:
-                self._replies.count += 1
-            group[request_id] = reply
-            if now < deadline < float("inf"):
-                self._tombs.group(deadline, set).add(hash(request_id))
+            if reply is not None:
+                group = self._replies.group(now, dict)
+                if request_id not in group:
+                    self._replies.count += 1
+                group[request_id] = reply
+            # the tombstone guards the id whenever its reply is gone, evicted early included
+            guard = min(deadline if deadline < float("inf") else now + self.ttl_s,
+                        now + TOMBSTONE_MAX_S)
+            if guard > now:
+                self._tombs.group(guard, set).add(hash(request_id))
                 self._tombs.count += 1
 
     def abandon(self, request_id: str) -> None:
@@ -301,9 +316,9 @@ class ReplyCache:
         """Claim, execute at most once, complete: the reply to send, or None for a copy of
         a request still in progress or expired. ``execute`` must return a Reply; if it
         raises, the exception becomes a failure reply. ``clock`` times the completion."""
-        claim = self.claim(request.id, now, request.deadline)
+        claim, cached = self.claim_reply(request.id, now, request.deadline)
         if claim is Claim.CACHED:
-            return self.get(request.id)
+            return cached
         if claim is Claim.REFUSED:
             return Reply.failure(request, request.target,
                                  Busy(f"{request.target} is overloaded: reply cache full"))

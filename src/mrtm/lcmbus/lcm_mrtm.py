@@ -90,6 +90,8 @@ class LcmMrtm:
 
     def stop(self) -> None:
         self.mrtm.stop()
+        if self.local_rpc is not None:
+            self.local_rpc.close()
         for t in (self.team, self.local):
             if t is not None:
                 t.close()

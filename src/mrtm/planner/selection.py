@@ -6,6 +6,7 @@ The meaning of every step, the tie rules and the JSON form are fixed by
 """
 from __future__ import annotations
 
+import functools
 import logging
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -72,6 +73,7 @@ class Selection:
                 "ranking": [row.to_dict() for row in self.ranking]}
 
 
+@functools.lru_cache(maxsize=64)
 def exact_share(threshold: float) -> Fraction:
     """The threshold as the decimal fraction it was written as (0.7 -> 7/10)."""
     value = Fraction(repr(float(threshold)))
