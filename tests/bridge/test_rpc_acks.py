@@ -11,12 +11,12 @@ ACKS = channels.acks_to(channels.TEAM_PREFIX, "tank")
 REPLIES = channels.replies_to(channels.TEAM_PREFIX, "tank")
 
 
-def _pair(handler):
+def _pair(handler, ack_delay=ACK_DELAY_S):
     bus = MemoryBus()
     watcher, caller_t, server_t = bus.transport(), bus.transport(), bus.transport()
     acks = []
     watcher.subscribe(ACKS, lambda ch, data: acks.append(ch))
-    server = RpcEndpoint(server_t, "cobot1")
+    server = RpcEndpoint(server_t, "cobot1", ack_delay=ack_delay)
     server.serve(handler)
     caller = RpcEndpoint(caller_t, "tank")
     return caller, server, acks, (watcher, caller_t, server_t)
@@ -32,11 +32,12 @@ def _office(req):
 
 
 def test_a_quick_call_sends_no_ack():
-    caller, server, acks, transports = _pair(_office)
+    # a delay no scheduling hiccup reaches, so the test proves the rule, not the timing
+    caller, server, acks, transports = _pair(_office, ack_delay=0.4)
     try:
         for n in range(20):
-            assert caller.call(_request(n), 0.5).result["office"] == "Office-7412"
-        time.sleep(3 * ACK_DELAY_S)
+            assert caller.call(_request(n), 1.0).result["office"] == "Office-7412"
+        time.sleep(0.5)
         assert acks == []
     finally:
         for t in (caller, server, *transports):
@@ -93,7 +94,7 @@ def test_a_copy_after_the_reply_was_dropped_is_acked_not_run_again():
         runs.append(req.id)
         return _office(req)
 
-    caller, server, acks, transports = _pair(counted)
+    caller, server, acks, transports = _pair(counted, ack_delay=0.4)
     try:
         req = _request(1, deadline_s=10.0)
         assert caller.call(req, 0.5).ok and acks == []
