@@ -25,6 +25,17 @@ def isolated():
                     "or launch_scripts/isolated .venv/bin/python -m pytest ...")
 
 
+@pytest.fixture(scope="session")
+def private_kb_cache(tmp_path_factory):
+    """One private folder that ontologies compile into for the session (MRTM_CACHE_DIR);
+    folders that want it make it autouse (tests/kb, tests/evaluation)."""
+    folder = tmp_path_factory.mktemp("mrtm-cache")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("MRTM_CACHE_DIR", str(folder))
+    yield folder
+    mp.undo()
+
+
 @pytest.fixture
 def roscore(tmp_path, isolated):
     """A real roscore on a free port, with its own ROS_HOME; torn down with its children."""

@@ -9,13 +9,9 @@ SMALL = SetConfig(floors=3, offices_per_floor=8)
 
 
 @pytest.fixture(scope="session", autouse=True)
-def kb_cache(tmp_path_factory):
-    """Ontologies compile into one private cache folder for the whole session."""
-    folder = tmp_path_factory.mktemp("mrtm-cache")
-    mp = pytest.MonkeyPatch()
-    mp.setenv("MRTM_CACHE_DIR", str(folder))
-    yield folder
-    mp.undo()
+def kb_cache(private_kb_cache):
+    """Every test of this folder compiles ontologies into the session's private cache."""
+    return private_kb_cache
 
 
 @pytest.fixture(scope="session")

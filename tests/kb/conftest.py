@@ -7,13 +7,9 @@ from mrtm.kb import EXAMPLE_FILE, KnowledgeBase
 
 
 @pytest.fixture(scope="session", autouse=True)
-def kb_cache(tmp_path_factory):
-    """Every test of this folder compiles ontologies into one private cache folder."""
-    folder = tmp_path_factory.mktemp("mrtm-cache")
-    mp = pytest.MonkeyPatch()
-    mp.setenv("MRTM_CACHE_DIR", str(folder))
-    yield folder
-    mp.undo()
+def kb_cache(private_kb_cache):
+    """Every test of this folder compiles ontologies into the session's private cache."""
+    return private_kb_cache
 
 
 @pytest.fixture

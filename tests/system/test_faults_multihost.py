@@ -21,24 +21,17 @@ from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.testing import unique_lcm_url
 from mrtm.testing.netns import Network
 from mrtm.testing.team import TeamWatcher
+from tests_support import TWO_GUIDES_CONTENT as CONTENT
+from tests_support import TWO_GUIDES_GROUPS as GROUPS
+from tests_support import TWO_GUIDES_TOPICS as TOPICS
 
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = ROOT / ".venv" / "bin"
-CONTENT = ROOT / "tests/tour/two_guides.ttl"
 #: As the one-host system tests: short leases keep the fault tests quick.
 TIMING = {"lease_s": 3.0, "announce_period_s": 1.0, "ack_timeout_s": 0.5}
 #: The guides' collaboration lease (mrtm.collab.protocol.GuideConfig) and beat.
 COLLAB_LEASE_S, COLLAB_BEAT_S = 10.0, 1.0
-GROUPS = {
-    "cobot1": [{"id": "anna", "name": "Anna", "interests": ["research"],
-                "answers": {"origin": "Spain", "city": "Madrid"}},
-               {"id": "bob", "name": "Bob", "interests": ["architecture"],
-                "answers": {"origin": "Belgium", "city": "Ghent"}}],
-    "cobot2": [{"id": "carl", "name": "Carl", "interests": ["architecture"],
-                "answers": {"origin": "Chile", "city": "Santiago"}}],
-}
 EVERYONE = sorted(p["id"] for g in GROUPS.values() for p in g)
-TOPICS = {"cobot1": ["research", "people"], "cobot2": ["architecture"]}
 
 
 def _wait(cond, timeout, what, step=0.2):

@@ -3,21 +3,12 @@ bus: they meet on a floor, exchange only deltas, and a participant moves to the 
 that matches them better; both knowledge bases then agree on what they know."""
 import subprocess
 import time
-from pathlib import Path
 
 import yaml
 
-ROOT = Path(__file__).resolve().parents[2]
-CONTENT = ROOT / "tests/tour/two_guides.ttl"
-GROUPS = {
-    "cobot1": [{"id": "anna", "name": "Anna", "interests": ["research"],
-                "answers": {"origin": "Spain", "city": "Madrid"}},
-               {"id": "bob", "name": "Bob", "interests": ["architecture"],
-                "answers": {"origin": "Belgium", "city": "Ghent"}}],
-    "cobot2": [{"id": "carl", "name": "Carl", "interests": ["architecture"],
-                "answers": {"origin": "Chile", "city": "Santiago"}}],
-}
-TOPICS = {"cobot1": ["research", "people"], "cobot2": ["architecture"]}
+from tests_support import TWO_GUIDES_CONTENT as CONTENT
+from tests_support import TWO_GUIDES_GROUPS as GROUPS
+from tests_support import TWO_GUIDES_TOPICS as TOPICS
 
 
 def _report(core, robot, participant=""):
