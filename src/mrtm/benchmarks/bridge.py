@@ -143,22 +143,21 @@ def run(n_calls: int = N_CALLS) -> dict:
         time.sleep(REPLY_TTL_S + 2.0)    # the replies of the burst leave the caches
         rss = {"tank": round(rss_mb(tank.pid), 1), "cobot": round(rss_mb(cobot.pid), 1)}
         idle = _idle_bytes_per_robot(team, 2, IDLE_S)
+        direct_ms, bridged_ms, floor_ms = (summary_ms(x) for x in (direct, bridged, floor_rtt))
+        floor_p50 = direct_ms["p50"] + 2 * floor_ms["p50"]
         return {
-            "direct_ros_rtt_ms": summary_ms(direct),
+            "direct_ros_rtt_ms": direct_ms,
             # rospy's default ServiceProxy (a new connection per call), for context
             "direct_ros_default_proxy_rtt_ms": summary_ms(direct_default),
-            "tank_to_cobot_rtt_ms": summary_ms(bridged),
+            "tank_to_cobot_rtt_ms": bridged_ms,
             "cobot_to_tank_rtt_ms": summary_ms(reverse),
             "throughput_calls_s": throughput, "concurrent_callers": CALLERS,
             "mrtm_rss_mb": rss,
             "idle_bus_bytes_s_per_robot": idle,
-            "bridged_over_direct_p50": round(summary_ms(bridged)["p50"]
-                                             / summary_ms(direct)["p50"], 2),
-            "lcm_round_trip_ms": summary_ms(floor_rtt),
-            "bridged_floor_ms": round(summary_ms(direct)["p50"]
-                                      + 2 * summary_ms(floor_rtt)["p50"], 3),
-            "floor_over_direct_p50": round((summary_ms(direct)["p50"] + 2 * summary_ms(
-                floor_rtt)["p50"]) / summary_ms(direct)["p50"], 2),
+            "bridged_over_direct_p50": round(bridged_ms["p50"] / direct_ms["p50"], 2),
+            "lcm_round_trip_ms": floor_ms,
+            "bridged_floor_ms": round(floor_p50, 3),
+            "floor_over_direct_p50": round(floor_p50 / direct_ms["p50"], 2),
         }
     finally:
         for p in reversed(procs):

@@ -161,7 +161,7 @@ class Claim(enum.Enum):
     """What ``ReplyCache.claim`` tells the provider side to do with a request."""
     EXECUTE = "execute"          # first sight: execute it, then ``complete``
     IN_PROGRESS = "in_progress"  # being executed: drop this copy, the reply will follow
-    CACHED = "cached"            # done: resend ``ReplyCache.get(id)``
+    CACHED = "cached"            # done: resend the reply (``claim_reply``)
     ANSWERED = "answered"        # done, its reply no longer kept: drop this copy
     EXPIRED = "expired"          # past its deadline: never execute
     REFUSED = "refused"          # cache full of live entries: do not execute (reply Busy)
@@ -246,10 +246,12 @@ class ReplyCache:
             return self._tombs.count
 
     def _reply(self, request_id: str):
+        """The kept reply (never None: ``complete`` keeps no None), or None."""
         for group in self._replies.groups.values():
-            if request_id in group:
-                return True, group[request_id]
-        return False, None
+            reply = group.get(request_id)
+            if reply is not None:
+                return reply
+        return None
 
     def claim(self, request_id: str, now: float, deadline: float = float("inf")) -> Claim:
         """Register a request id; tells whether to execute it."""
@@ -263,8 +265,8 @@ class ReplyCache:
             self._purge(now)
             if request_id in self._running:
                 return Claim.IN_PROGRESS, None
-            found, reply = self._reply(request_id)
-            if found:
+            reply = self._reply(request_id)
+            if reply is not None:
                 return Claim.CACHED, reply
             if now >= deadline:
                 return Claim.EXPIRED, None
@@ -309,7 +311,7 @@ class ReplyCache:
 
     def get(self, request_id: str) -> Reply | None:
         with self._lock:
-            return self._reply(request_id)[1]
+            return self._reply(request_id)
 
     def handle(self, request: Request, now: float,
                execute: Callable[[Request], Reply], clock: Clock | None = None) -> Reply | None:

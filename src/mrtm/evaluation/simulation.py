@@ -123,7 +123,6 @@ class _Guide:
         self.idle = False
         self.visits = 0          # floor changes so far (for encounters)
         self.tours = 0
-        self.provided: set[str] = set()
         self.pending = 0         # seq of the one event that counts
         self.next_time = 0.0
 
@@ -235,7 +234,6 @@ class _Tour:
                 if cid not in self.heard[pid]:
                     self.heard[pid].add(cid)
                     gain += cid in self.relevant[pid]
-            g.provided.add(cid)
             self.provided_log.append((t, gain))
             duration += self.cfg.details_s if self.contents[cid].level == DETAILS \
                 else self.cfg.intro_s
