@@ -10,6 +10,8 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 
+from mrtm.core.errors import CatalogueMismatch
+
 __all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError", "check_fields", "methods",
            "method", "catalogue_fingerprint", "method_fingerprint"]
 
@@ -143,7 +145,7 @@ def catalogue_fingerprint() -> str:
     return hashlib.sha256(joined.encode()).hexdigest()[:16]
 
 
-class MappingError(RuntimeError):
+class MappingError(CatalogueMismatch):
     """A ROS srv class or LCM struct does not line up with the catalogue (named field)."""
 
 

@@ -1,5 +1,4 @@
 """Acks on the request/reply protocol: a quick reply is its own ack; a slow call is acked."""
-import threading
 import time
 
 from mrtm.bridge import channels

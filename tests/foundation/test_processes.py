@@ -49,7 +49,8 @@ def test_a_failing_call_is_a_reply_not_a_dead_node(roscore, nodes):
                       "personName: 'Nobody'")
     assert run.returncode == 0, run.stderr
     assert "success: False" in run.stdout
-    assert "no office known for 'Nobody'" in run.stdout
+    assert "code: 12" in run.stdout                   # NotFound, not ProviderFailed
+    assert "No one called 'Nobody' is in the directory." in run.stdout
     assert node.alive()
 
 

@@ -50,10 +50,12 @@ def test_case_1_escort_declined_then_accepted(deployment, processes):
     for event in lcm.EventLog(str(log), "r"):
         if event.channel == "LCM_SELF_TEST":    # LCM's own udpm start-up probe
             continue
-        # the struct comes first (lcm-spy decodes it as it is); the signature trails it
-        kind, _ = codec.decode(event.data, event.channel)
+        # the struct comes first, so LCM's own decoder (lcm-spy's) reads it from the signed
+        # bytes as they are; the signature trails it
         inner = envelopes.open(event.channel, event.data).payload
-        assert codec.decode(inner, event.channel)[0] == kind
+        kind, _ = codec.decode(inner, event.channel)
+        lcm_type = codec._DECODERS[event.data[:8]][0][2]
+        assert lcm_type.decode(event.data).encode() == lcm_type.decode(inner).encode()
         kinds[kind] = kinds.get(kind, 0) + 1
     # (acks only for calls still running ACK_DELAY_S after they arrived: a quick
     # reply is its own ack)
@@ -138,9 +140,9 @@ def test_errors_come_back_as_replies_within_the_deadline(deployment):
     d.watcher.wait_for({"cobot1", "directory", "tank"})
     transport, tank = _tank_client(d)
     try:
-        from mrtm.core.errors import BadArguments, ProviderFailed
+        from mrtm.core.errors import BadArguments, NotFound
         t0 = time.monotonic()
-        with pytest.raises(ProviderFailed, match="no office known for 'Nobody'"):
+        with pytest.raises(NotFound, match="No one called 'Nobody' is in the directory"):
             tank.call("Directory", "people2office", {"personName": "Nobody"})
         with pytest.raises(BadArguments, match="'Office-9999' is not a place"):
             tank.call("Escort", "escort", {"room": "Office-9999", "start": time.time(),

@@ -45,7 +45,7 @@ def test_mrtm_team_lists_and_calls(deployment):
     assert bad.returncode == 2 and "missing start, end" in bad.stderr
     failed = _team(d, "call", "Directory.people2office", "Nobody")
     assert failed.returncode == 1
-    assert "ProviderFailed" in failed.stderr and "no office known for 'Nobody'" in failed.stderr
+    assert "failed: NotFound (12): No one called 'Nobody' is in the directory." in failed.stderr
 
 
 def test_a_robot_built_from_another_catalogue_is_reported_and_not_called(deployment):

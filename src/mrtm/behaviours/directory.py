@@ -5,11 +5,9 @@ from pathlib import Path
 
 import yaml
 
-__all__ = ["Directory", "UnknownPerson"]
+from mrtm.core.errors import BadArguments, NotFound, clip
 
-
-class UnknownPerson(LookupError):
-    """The directory has no office for that person."""
+__all__ = ["Directory"]
 
 
 class Directory:
@@ -32,10 +30,15 @@ class Directory:
         return cls({str(k): v for k, v in offices.items()})
 
     def people2office(self, personName: str) -> dict:
+        """``{"office": ...}``; NotFound for a name it does not know, BadArguments for
+        an empty one (texts a visitor may be shown)."""
+        if not personName.strip():
+            raise BadArguments("Directory.people2office: the person's name is empty")
         try:
             return {"office": self._offices[_key(personName)]}
         except KeyError:
-            raise UnknownPerson(f"no office known for {personName!r}") from None
+            raise NotFound(f"No one called {clip(personName.strip())!r} is in the "
+                           "directory.") from None
 
     def __len__(self):
         return len(self._offices)

@@ -7,6 +7,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from mrtm.core.errors import BadArguments, clip
+
 __all__ = ["Speaker"]
 
 log = logging.getLogger(__name__)
@@ -27,8 +29,8 @@ class Speaker:
 
     def say(self, message: str) -> dict:
         if not message.strip():
-            raise ValueError("nothing to say: the message is empty")
-        log.info("%s says: %s", self.robot, message)
+            raise BadArguments("Speech.say: the message is empty")
+        log.info("%s says: %s", self.robot, clip(message, 500))
         self.said.append(message)
         if self.wav_dir and self.espeak:
             self.wav_dir.mkdir(parents=True, exist_ok=True)

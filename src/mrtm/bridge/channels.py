@@ -28,8 +28,21 @@ def ack(prefix: str, caller: str) -> str:
 
 
 def requests_to(prefix: str, robot: str) -> str:
-    """Regex of every request channel addressed to ``robot``."""
-    return re.escape(f"{prefix}REQ.{robot}.") + r"[A-Za-z]+\.[A-Za-z0-9]+"
+    """Regex of every request channel addressed to ``robot`` (any tail: a request for an
+    unknown method is answered too)."""
+    return re.escape(f"{prefix}REQ.{robot}.") + r".+"
+
+
+def request_method(prefix: str, robot: str, channel: str) -> tuple[str, str] | None:
+    """``(Interface, method)`` named by a request channel to ``robot``, or None when its
+    tail is not of that form."""
+    head = f"{prefix}REQ.{robot}."
+    if not channel.startswith(head):
+        return None
+    iface, dot, meth = channel[len(head):].partition(".")
+    if not dot or not iface or not meth or "." in meth:
+        return None
+    return iface, meth
 
 
 def replies_to(prefix: str, robot: str) -> str:

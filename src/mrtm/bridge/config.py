@@ -27,6 +27,7 @@ import yaml
 
 from mrtm import catalogue
 from mrtm.bridge.channels import ROBOT_ID
+from mrtm.core.errors import MrtmError
 from mrtm.paths import config_path
 
 __all__ = ["ConfigError", "ProviderConfig", "BridgeConfig", "load_config", "parse_config",
@@ -37,7 +38,7 @@ PROVIDER_KINDS = ("ros", "lcm", "builtin")
 BUILTINS = ("directory",)
 
 
-class ConfigError(ValueError):
+class ConfigError(MrtmError, ValueError):
     """A bridge config that cannot be used; the message names the file and the key."""
 
 

@@ -13,7 +13,7 @@ from typing import Callable, Mapping, Protocol
 
 from mrtm import catalogue
 from mrtm.bridge import channels
-from mrtm.bridge.config import BridgeConfig
+from mrtm.bridge.config import BridgeConfig, ConfigError
 from mrtm.bridge.rpc import NotAccepted, RpcEndpoint
 from mrtm.core.calls import IdGenerator, Reply, Request
 from mrtm.core.clock import Clock, WallClock
@@ -46,7 +46,7 @@ class Mrtm:
                  clock: Clock | None = None):
         missing = set(config.providers) - set(providers)
         if missing:
-            raise ValueError(f"{config.source}: no provider object for {sorted(missing)}")
+            raise ConfigError(f"{config.source}: no provider object for {sorted(missing)}")
         self.config = config
         self.me = config.robot
         self.transport = transport

@@ -22,9 +22,12 @@ from typing import Callable
 from mrtm import catalogue
 from mrtm.bridge import channels
 from mrtm.bus.transport import BusCounters
-from mrtm.core.calls import Claim, PendingCalls, Reply, ReplyCache, Request
+from mrtm.core.calls import (Claim, PendingCalls, Reply, ReplyCache, Request, request_key,
+                             resolve_method)
 from mrtm.core.clock import Clock, WallClock
-from mrtm.core.errors import BadArguments, Busy, CatalogueMismatch, ProviderFailed, Timeout
+from mrtm.core.droplog import DropLog
+from mrtm.core.errors import (BadArguments, Busy, CatalogueMismatch, ProviderFailed, Timeout,
+                              UnknownInterface, UnknownMethod, clip)
 from mrtm.lcmbus import codec
 
 __all__ = ["RpcEndpoint", "NotAccepted"]
@@ -33,6 +36,9 @@ REPLY_TTL_S = 1.0
 #: A request still running this long after it arrived is acked (well under a caller's
 #: first resend, ack_timeout / (resends + 1): 0.1 s with the defaults).
 ACK_DELAY_S = 0.02
+#: The error a request that cannot be decoded is answered with, by DecodeError reason.
+_REFUSALS = {"bad_arguments": BadArguments, "malformed": BadArguments,
+             "unknown_type": CatalogueMismatch}
 
 log = logging.getLogger(__name__)
 
@@ -115,6 +121,7 @@ class RpcEndpoint:
         self._handler: Callable[[Request], Reply] | None = None
         self._ack_delay = ack_delay
         self._delayed: _DelayedAcks | None = None
+        self._drops = DropLog(log, "requests dropped or refused")
         transport.subscribe(channels.replies_to(prefix, me), self._on_reply)
         transport.subscribe(channels.acks_to(prefix, me), self._on_ack)
 
@@ -167,6 +174,9 @@ class RpcEndpoint:
         ack = self._decode(data, "ack", channel)
         if ack is None:
             return
+        if not ack.accepted:     # refused before reaching a method: the final answer
+            self._resolve(Reply(ack.id, ack.robot, ack.status, ack.error))
+            return
         with self._lock:
             event = self._acks.get(ack.id)
         if event is None:
@@ -176,8 +186,10 @@ class RpcEndpoint:
 
     def _on_reply(self, channel: str, data: bytes) -> None:
         reply = self._decode(data, "reply", channel)
-        if reply is None:
-            return
+        if reply is not None:
+            self._resolve(reply)
+
+    def _resolve(self, reply: Reply) -> None:
         with self._lock:
             event = self._acks.get(reply.id)
             replied = self._replied.get(reply.id)
@@ -202,26 +214,30 @@ class RpcEndpoint:
         try:
             kind, value = codec.decode(data, channel)
         except codec.DecodeError as exc:
-            self.counters.drop(exc.reason)
-            log.warning("dropped a request on %s: %s", channel, exc)
-            if exc.header is not None and exc.header.caller and exc.header.target == self.me:
-                self._send_error(exc.header.caller, exc.header.iface, exc.header.method,
-                                 exc.header.id, BadArguments(str(exc)))
+            header = exc.header or codec.peek_header(data)
+            error = _REFUSALS.get(exc.reason)
+            self._refuse(channel, header, exc.reason, error and error(
+                f"{self.me} cannot read this request ({exc.reason}): {clip(str(exc), 200)}"))
             return
         if kind != "request":
-            self.counters.drop("wrong_channel")
+            self._refuse(channel, None, "wrong_channel", None)
             return
         req, fingerprint = value
-        if req.target != self.me or channel != channels.request(
-                self.prefix, self.me, req.interface, req.method):
-            self.counters.drop("misaddressed")
+        if not channels.ROBOT_ID.fullmatch(req.caller):
+            self._refuse(channel, None, "bad_caller", None)
             return
-        now = self.clock.now()
+        if req.target != self.me or channels.request_method(
+                self.prefix, self.me, channel) != (req.interface, req.method):
+            self._refuse(channel, req, "misaddressed", BadArguments(
+                f"a {req.qualname} request for {clip(req.target)} on channel {clip(channel)}"))
+            return
         if fingerprint != self._fingerprints.get(req.qualname):
-            self._send_error(req.caller, req.interface, req.method, req.id, CatalogueMismatch(
+            self._refuse(channel, req, "catalogue_mismatch", CatalogueMismatch(
                 f"{self.me} was built from a different catalogue for {req.qualname}"))
             return
-        claim, cached = self.cache.claim_reply(req.id, now, req.deadline)
+        now = self.clock.now()
+        key = request_key(req)
+        claim, cached = self.cache.claim_reply(key, now, req.deadline)
         if claim is Claim.EXPIRED:
             self.counters.drop("expired")
         elif claim is Claim.ANSWERED:
@@ -237,12 +253,39 @@ class RpcEndpoint:
             self._send_error(req.caller, req.interface, req.method, req.id,
                              Busy(f"{self.me} is serving too many calls"))
         elif self._delayed is not None:
-            self._pool.submit(self._execute, req, self._delayed.arm(req))
+            self._pool.submit(self._execute, req, key, self._delayed.arm(req))
         else:
             self._publish_ack(req)
-            self._pool.submit(self._execute, req)
+            self._pool.submit(self._execute, req, key)
 
-    def _execute(self, req: Request, replied: threading.Event | None = None) -> None:
+    def _refuse(self, channel: str, header, reason: str, error) -> None:
+        """A request that is not executed: counted; answered with ``error`` when the
+        caller can be told (it names itself and the call's id), on the method's reply
+        channel, or on its ack channel when the channel names no catalogue method."""
+        self.counters.drop(reason)
+        caller = getattr(header, "caller", "") or ""
+        rid = getattr(header, "id", "") or ""
+        if error is None or not rid or len(rid) > codec.MAX_ID or \
+                not channels.ROBOT_ID.fullmatch(caller):
+            self._drops.note(reason, "%s dropped a request on %s it cannot answer: %s",
+                             self.me, clip(channel), reason)
+            return
+        self._drops.note(reason, "%s refused a request of %s on %s: %s", self.me, caller,
+                         clip(channel), clip(str(error), 200))
+        named = channels.request_method(self.prefix, self.me, channel)
+        try:
+            m = resolve_method(*named) if named else None
+        except (UnknownInterface, UnknownMethod) as exc:
+            error, m = exc, None
+        if m is None:
+            if named is None:
+                error = UnknownMethod(f"channel {clip(channel)} names no Interface.method")
+            self.transport.publish(channels.ack(self.prefix, caller),
+                                   codec.encode_ack(rid, self.me, error.code, str(error)))
+        else:
+            self._send_error(caller, m.interface, m.name, rid, error)
+
+    def _execute(self, req: Request, key: int, replied: threading.Event | None = None) -> None:
         try:
             reply = self._handler(req)
         except Exception as exc:  # a provider failure is a reply, never a crash
@@ -252,9 +295,9 @@ class RpcEndpoint:
             data = self._encode_reply(req, reply)
         except Exception:   # not even a failure reply encodes: it ran, nothing to send
             log.exception("reply of %s %s cannot be encoded", req.qualname, req.id)
-            self.cache.complete(req.id, None, self.clock.now())
+            self.cache.complete(key, None, self.clock.now())
             return
-        self.cache.complete(req.id, data, self.clock.now())   # kept encoded: compact
+        self.cache.complete(key, data, self.clock.now())   # kept encoded: compact
         if replied is not None:
             replied.set()          # the reply is the ack
         self._send_reply(req, data)

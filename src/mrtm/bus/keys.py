@@ -18,6 +18,7 @@ import tempfile
 from pathlib import Path
 
 from mrtm.bus.signing import MIN_KEY_BYTES
+from mrtm.core.errors import MrtmError
 
 __all__ = ["KeyFileError", "load_key", "generate_key", "main", "MAX_KEY_FILE"]
 
@@ -30,7 +31,7 @@ _HEX = frozenset(string.hexdigits.encode())
 _UNSAFE = stat.S_IWGRP | stat.S_IRWXO
 
 
-class KeyFileError(ValueError):
+class KeyFileError(MrtmError, ValueError):
     """A key file that cannot be used; the message names the path and the fix."""
 
 

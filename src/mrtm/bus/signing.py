@@ -49,6 +49,7 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
+from mrtm.core.errors import MrtmError
 from mrtm.bus.transport import BusCounters, Transport
 
 __all__ = ["SignedTransport", "EnvelopeCodec", "Envelope", "EnvelopeError", "ReplayGuard",
@@ -93,7 +94,7 @@ REASONS = {
 }
 
 
-class EnvelopeError(ValueError):
+class EnvelopeError(MrtmError, ValueError):
     """A message that fails verification; ``reason`` is a key of REASONS."""
 
     def __init__(self, reason: str, text: str = ""):

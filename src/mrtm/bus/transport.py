@@ -8,11 +8,17 @@ import threading
 from collections import Counter
 from typing import Callable, Protocol
 
-__all__ = ["Transport", "MemoryBus", "MemoryTransport", "BusCounters"]
+from mrtm.core.errors import MrtmError
+
+__all__ = ["Transport", "MemoryBus", "MemoryTransport", "BusCounters", "BusError"]
 
 log = logging.getLogger(__name__)
 
 Handler = Callable[[str, bytes], None]
+
+
+class BusError(MrtmError, RuntimeError):
+    """A bus that cannot be opened or used; the message names the URL and the fix."""
 
 
 class Transport(Protocol):

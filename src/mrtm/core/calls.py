@@ -4,8 +4,9 @@
 * ``resolve_method`` / ``validate_request``: the provider side's checks against the
   catalogue (names, fingerprint, argument names and types), raising the named errors.
 * ``IdGenerator``: ids ``"<caller>-<counter>-<random>"``, unique across restarts.
-* ``ReplyCache`` (provider side): a repeated request id is answered from the cache and never
-  executed twice, nor while its first execution is still in progress.
+* ``ReplyCache`` (provider side): a repeated request (``request_key``: same caller, id,
+  method and arguments) is answered from the cache and never executed twice, nor while its
+  first execution is still in progress.
 * ``PendingCalls`` (caller side): correlates replies with waiting callers by id; the
   receive thread calls ``resolve``, callers block in ``wait`` until the deadline.
 """
@@ -27,7 +28,7 @@ from .errors import (OK, BadArguments, Busy, CatalogueMismatch, Timeout, Unknown
                      UnknownMethod, error_from_code, status_of)
 
 __all__ = ["Request", "Reply", "IdGenerator", "Claim", "ReplyCache", "PendingCalls",
-           "resolve_method", "validate_request"]
+           "resolve_method", "validate_request", "request_key"]
 
 log = logging.getLogger(__name__)
 
@@ -142,6 +143,15 @@ def validate_request(request: Request) -> catalogue.Method:
     return m
 
 
+def request_key(req: Request) -> int:
+    """The reply cache's key of ``req``: a copy (a resend) has the same caller, id, method
+    and arguments. Another caller's request with the same id, or an id reused for another
+    call, is another request (apps number their calls independently). A 64-bit hash:
+    in-process only, and smaller than the strings it stands for."""
+    return hash((req.caller, req.id, req.interface, req.method,
+                 tuple(sorted((k, repr(v)) for k, v in req.args.items()))))
+
+
 class IdGenerator:
     """Thread-safe unique call ids for one caller."""
 
@@ -206,7 +216,10 @@ class _Buckets:
 
 
 class ReplyCache:
-    """Bounded, thread-safe record of executed request ids, with their recent replies.
+    """Bounded, thread-safe record of executed requests, with their recent replies.
+
+    Requests are named by a hashable key (the bridge's is ``request_key``: caller, id,
+    method and arguments, so that two callers' ids never meet).
 
     A completed reply is kept for ``ttl_s`` (to a quarter more), so that a repeat of a
     request whose reply was lost gets it again. Until the request's deadline a tombstone
@@ -318,7 +331,8 @@ class ReplyCache:
         """Claim, execute at most once, complete: the reply to send, or None for a copy of
         a request still in progress or expired. ``execute`` must return a Reply; if it
         raises, the exception becomes a failure reply. ``clock`` times the completion."""
-        claim, cached = self.claim_reply(request.id, now, request.deadline)
+        key = request_key(request)
+        claim, cached = self.claim_reply(key, now, request.deadline)
         if claim is Claim.CACHED:
             return cached
         if claim is Claim.REFUSED:
@@ -332,7 +346,7 @@ class ReplyCache:
         except Exception as exc:  # a provider failure is a reply, never a crash
             log.exception("provider of %s raised", request.qualname)
             reply = Reply.failure(request, request.target, exc)
-        self.complete(request.id, reply, clock.now() if clock else now)
+        self.complete(key, reply, clock.now() if clock else now)
         return reply
 
     def _purge(self, now: float) -> None:

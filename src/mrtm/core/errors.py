@@ -13,16 +13,27 @@
     ├── CatalogueMismatch     8  the robot was built from a different catalogue
     ├── Busy                  9  the scheduler refused the booking
     │   └── Overlap          10  ... because it overlaps a booked task
-    └── UnknownTask          11  no task with that id
+    ├── UnknownTask          11  no task with that id
+    └── NotFound             12  the thing asked for does not exist (a person the
+                                 directory does not know)
 
-Code 0 is reserved for OK. ``error_from_code(code, text)`` rebuilds the error on the caller
+Code 0 is reserved for OK and -1, on an ack, for "accepted, executing"
+(``docs/protocol.md``). ``error_from_code(code, text)`` rebuilds the error on the caller
 side; an unknown code gives a plain ``MrtmError`` that keeps the code.
+
+Errors raised before anything travels (a bad config, key file, scenario, wire message,
+mapping, knowledge-base input) are ``MrtmError`` too, each defined in its own room
+(``ConfigError``, ``KeyFileError``, ``PlannerError``, ``DecodeError``, ``EnvelopeError``,
+``MappingError``, ``KbError`` ...), so a main catches one root. ProviderFailed is for real
+faults only: an expected outcome (a miss, a refusal, bad input) has its own code, and its
+text is a sentence an app may show a visitor.
 """
 from __future__ import annotations
 
 __all__ = ["OK", "MrtmError", "UnknownInterface", "UnknownMethod", "NoProvider", "Timeout",
            "ProviderFailed", "BadArguments", "UnknownPlace", "CatalogueMismatch", "Busy",
-           "Overlap", "UnknownTask", "error_from_code", "status_of"]
+           "Overlap", "UnknownTask", "NotFound", "error_from_code", "status_of", "name_of",
+           "clip"]
 
 OK = 0
 
@@ -90,10 +101,15 @@ class UnknownTask(MrtmError):
     code = 11
 
 
+class NotFound(MrtmError):
+    """What was asked for does not exist (not a fault of the provider)."""
+    code = 12
+
+
 _BY_CODE: dict[int, type[MrtmError]] = {
     cls.code: cls for cls in (MrtmError, UnknownInterface, UnknownMethod, NoProvider, Timeout,
                               ProviderFailed, BadArguments, CatalogueMismatch, Busy, Overlap,
-                              UnknownTask)}
+                              UnknownTask, NotFound)}
 
 
 def error_from_code(code: int, text: str = "") -> MrtmError:
@@ -111,4 +127,27 @@ def status_of(exc: BaseException) -> tuple[int, str]:
     raised is ProviderFailed with the exception's type and message."""
     if isinstance(exc, MrtmError):
         return exc.code, str(exc)
-    return ProviderFailed.code, f"{type(exc).__name__}: {exc}"
+    return ProviderFailed.code, f"{type(exc).__name__}: {clip(str(exc))}"
+
+
+def name_of(code: int) -> str:
+    """The error name a status code stands for ("NotFound"); "OK", "accepted" for 0, -1."""
+    if code == OK:
+        return "OK"
+    if code == -1:
+        return "accepted"
+    cls = _BY_CODE.get(code)
+    return cls.__name__ if cls is not None else f"error {code}"
+
+
+#: Longest value (a name, a channel, an argument) quoted in an error text or a log line.
+CLIP = 80
+
+
+def clip(value, limit: int = CLIP) -> str:
+    """``value`` as text of at most ``limit`` characters, with how much was cut; values
+    that visitors or other programs give are quoted through this."""
+    text = value if isinstance(value, str) else repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text) - limit} more characters)"

@@ -24,6 +24,7 @@ from pathlib import Path
 from mrtm.bridge import channels
 from mrtm.lcmbus import codec, collab_codec
 from mrtm.collab.status import COMMANDS, GuideCommand, Member
+from mrtm.core.errors import MrtmError
 from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.interface.state import TeamView
 from mrtm.paths import config_path
@@ -36,7 +37,7 @@ PAGE = Path(__file__).with_name("page.html")
 _ids = itertools.count(1)
 
 
-class CommandError(ValueError):
+class CommandError(MrtmError, ValueError):
     """A command the interface cannot send; the message says why."""
 
 

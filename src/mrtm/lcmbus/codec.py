@@ -8,28 +8,32 @@ struct by the 8-byte LCM fingerprint that starts every message; anything else ra
 from __future__ import annotations
 
 import hashlib
+import io
 import struct
 
 import mrtm_lcm
 from mrtm import catalogue
 from mrtm.catalogue import FIELD_TYPES, MappingError, Method, check_fields
 from mrtm.core.calls import Reply, Request
-from mrtm.core.errors import BadArguments
+from mrtm.core.errors import BadArguments, MrtmError
 from mrtm.core.registry import Announce, Position
 from mrtm.timewin import from_iso, to_iso
 
 __all__ = ["DecodeError", "Probe", "Ack", "decode", "encode_request", "encode_reply",
            "encode_ack", "encode_announce", "encode_probe", "wire_fingerprint", "check_lcm",
-           "wire_fingerprints", "check_args", "Leaving", "ACCEPTED"]
+           "wire_fingerprints", "check_args", "Leaving", "ACCEPTED", "peek_header", "decode_exact",
+           "MAX_ID"]
 
 #: Reply status of an ack: the provider took the request and is executing it.
 ACCEPTED = -1
+#: Longest request id (characters); a longer one cannot be a counter and is malformed.
+MAX_ID = 128
 #: Longest lease an announce may ask for; a longer (or NaN) one is malformed.
 MAX_LEASE_S = 3600.0
 _INT32 = (-2 ** 31, 2 ** 31 - 1)
 
 
-class DecodeError(ValueError):
+class DecodeError(MrtmError, ValueError):
     """A message that cannot be taken; ``reason`` is the drop counter's key."""
 
     def __init__(self, reason: str, text: str, header=None):
@@ -45,9 +49,18 @@ class Probe(tuple):
 
 
 class Ack(tuple):
-    """``(request id, robot)``: the provider accepted the request."""
+    """``(request id, robot, status, error)`` on a caller's ack channel: status ACCEPTED
+    (-1), the provider is executing the request; an error code, the request was refused
+    before it reached a method (unknown interface or method, unreadable request): the
+    call's final answer."""
     id = property(lambda self: self[0])
     robot = property(lambda self: self[1])
+    status = property(lambda self: self[2])
+    error = property(lambda self: self[3])
+
+    @property
+    def accepted(self) -> bool:
+        return self.status == ACCEPTED
 
 
 def _classes(m: Method):
@@ -154,10 +167,27 @@ def encode_reply(m: Method, reply: Reply) -> bytes:
     return msg.encode()
 
 
-def encode_ack(request_id: str, robot: str) -> bytes:
+def encode_ack(request_id: str, robot: str, status: int = ACCEPTED, error: str = "") -> bytes:
+    """A bare ``reply_header_t`` for the caller's ack channel: ACCEPTED, or the error code
+    of a request refused before it reached a method."""
     h = mrtm_lcm.reply_header_t()
-    _fill_reply_header(h, request_id, robot, ACCEPTED, "")
+    _fill_reply_header(h, request_id, robot, status, error)
     return h.encode()
+
+
+def peek_header(data: bytes):
+    """The ``call_header_t`` at the start of a request struct, known or of another build
+    (LCM writes a nested struct without its fingerprint, right after the outer one), or
+    None when the bytes are another known type or do not start like a request. Lets a
+    refusal be addressed to a caller whose request cannot be decoded."""
+    entries = _DECODERS.get(bytes(data[:8]), ())
+    if len(data) < 8 or any(kind != "request" for kind, _, _ in entries):
+        return None
+    try:
+        return mrtm_lcm.call_header_t._decode_one(_Exact(bytes(data[8:])))
+    except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError,
+            OverflowError):
+        return None
 
 
 def _fill_reply_header(h, rid, robot, status, error):
@@ -209,6 +239,33 @@ def _decoders():
 _DECODERS = _decoders()
 
 
+class _Exact(io.BytesIO):
+    """A read buffer that fails a short read (LCM's generated Python decoders would take a
+    truncated string as a shorter one)."""
+
+    def read(self, n=-1):
+        out = super().read(n)
+        if n is not None and 0 <= n != len(out):
+            raise struct.error(f"{n} bytes wanted at offset {self.tell() - len(out)}, "
+                               f"{len(out)} left")
+        return out
+
+
+def decode_exact(cls, data: bytes):
+    """``cls.decode(data)`` that also refuses a truncated message or trailing bytes
+    (DecodeError "malformed"); the fingerprint must already be checked."""
+    buf = _Exact(bytes(data))
+    try:
+        msg = cls.decode(buf)
+    except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError,
+            OverflowError) as exc:
+        raise DecodeError("malformed", f"malformed {cls.__name__}: {exc}") from None
+    if buf.tell() != len(data):
+        raise DecodeError("malformed", f"malformed {cls.__name__}: "
+                          f"{len(data) - buf.tell()} bytes after its end")
+    return msg
+
+
 def _pick(entries, channel: str | None):
     if len(entries) == 1 or channel is None:
         return entries[0]
@@ -231,10 +288,7 @@ def decode(data: bytes, channel: str | None = None):
     if entries is None:
         raise DecodeError("unknown_type", "not an mrtm message (unknown LCM fingerprint)")
     kind, m, cls = _pick(entries, channel)
-    try:
-        msg = cls.decode(data)
-    except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError) as exc:
-        raise DecodeError("malformed", f"malformed {cls.__name__}: {exc}") from None
+    msg = decode_exact(cls, data)
     if kind == "request":
         if len(entries) > 1 and channel is None:    # same layout: the header says which
             m = next((e[1] for e in entries
@@ -246,9 +300,9 @@ def decode(data: bytes, channel: str | None = None):
             if h.status == 0 else {}
         return kind, Reply(h.id, h.robot, h.status, h.error, result)
     if kind == "ack":
-        if msg.status != ACCEPTED:
+        if msg.status == 0 or msg.status < ACCEPTED:
             raise DecodeError("malformed", f"bare reply header with status {msg.status}")
-        return kind, Ack((msg.id, msg.robot))
+        return kind, Ack((msg.id, msg.robot, msg.status, msg.error))
     if kind == "probe":
         return kind, Probe((msg.robot, msg.utime))
     return kind, _announce(msg)
@@ -267,8 +321,9 @@ def _request(m: Method, msg):
     h = msg.header
     if (h.iface, h.method) != (m.interface, m.name):
         raise DecodeError("malformed", f"{m.lcm_request} names {h.iface}.{h.method}", h)
-    if not h.id or not h.caller:
-        raise DecodeError("malformed", f"{m.qualname} request without id or caller", h)
+    if not h.id or not h.caller or len(h.id) > MAX_ID:
+        raise DecodeError("malformed", f"{m.qualname} request without caller, or without "
+                          f"an id of 1 to {MAX_ID} characters", h)
     try:
         args = {f.name: _from_lcm(m, f, getattr(msg, f.name)) for f in m.args}
     except BadArguments as exc:

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
-import struct
 
 import mrtm_lcm
 from mrtm.collab import messages as msgs
 from mrtm.collab.status import COMMANDS, GuideCommand, GuideStatus, Member
-from mrtm.lcmbus.codec import DecodeError
+from mrtm.lcmbus.codec import DecodeError, decode_exact
 
 __all__ = ["encode", "decode", "channel", "Member", "GuideStatus", "encode_status",
            "decode_status", "GuideCommand", "encode_command", "decode_command",
@@ -65,10 +64,7 @@ def decode_command(data: bytes) -> GuideCommand:
 def _decode_struct(cls, data: bytes):
     if len(data) < 8 or bytes(data[:8]) != cls._get_packed_fingerprint():
         raise DecodeError("unknown_type", f"not a {cls.__name__} message")
-    try:
-        return cls.decode(data)
-    except (ValueError, struct.error, UnicodeDecodeError, IndexError, MemoryError) as exc:
-        raise DecodeError("malformed", f"malformed {cls.__name__}: {exc}") from None
+    return decode_exact(cls, data)
 
 
 def channel(to: str) -> str:

@@ -20,6 +20,7 @@ from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.calls import Reply, Request
+from mrtm.core.errors import MrtmError
 from mrtm.lcmbus.codec import check_lcm
 from mrtm.lcmbus.local import LcmProvider
 from mrtm.lcmbus.team_bus import open_team_bus
@@ -106,7 +107,7 @@ def main(argv=None) -> int:
                         format="%(asctime)s %(name)s %(levelname)s: %(message)s")
     try:
         bridge = LcmMrtm(load_config(args.config)).start()
-    except (ConfigError, catalogue.MappingError, RuntimeError, ValueError) as exc:
+    except MrtmError as exc:
         print(f"mrtm-lcm: {exc}", file=sys.stderr)
         return 2
     done = threading.Event()

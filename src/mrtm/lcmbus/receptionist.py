@@ -129,7 +129,7 @@ class ScriptedVisitor:
     def __init__(self, visitors: list[dict], source: str = "script"):
         for i, v in enumerate(visitors):
             if not isinstance(v, dict) or "wants" not in v:
-                raise ValueError(f"{source}: visitors[{i}]: needs at least 'wants'")
+                raise ConfigError(f"{source}: visitors[{i}]: needs at least 'wants'")
         self.visitors = visitors
         self.current: dict = {}
 
@@ -138,7 +138,7 @@ class ScriptedVisitor:
         data = yaml.safe_load(open(path)) or {}
         visitors = data.get("visitors") if isinstance(data, dict) else None
         if not isinstance(visitors, list):
-            raise ValueError(f"{path}: key 'visitors' must be a list")
+            raise ConfigError(f"{path}: key 'visitors' must be a list")
         return cls(visitors, str(path))
 
     def answer(self, key: str, question: str) -> str:
@@ -160,7 +160,7 @@ def main(argv=None) -> int:
         if not config.local_bus:
             raise ConfigError(f"{args.config}: key 'local_bus': the receptionist needs it")
         script = ScriptedVisitor.load(args.script) if args.script else None
-    except (ConfigError, ValueError, OSError) as exc:
+    except (MrtmError, OSError, yaml.YAMLError) as exc:
         print(f"mrtm-receptionist: {exc}", file=sys.stderr)
         return 2
     transport = LcmTransport(config.local_bus)

@@ -15,9 +15,9 @@ import sys
 import time
 
 from mrtm.bridge import channels
-from mrtm.bridge.config import ConfigError, load_config, parse_config
+from mrtm.bridge.config import load_config, parse_config
 from mrtm.bridge.mrtm import Mrtm
-from mrtm.core.errors import MrtmError
+from mrtm.core.errors import BadArguments, MrtmError, clip, name_of
 from mrtm.core.locator import resolve_method
 from mrtm.core.registry import Registry
 from mrtm.lcmbus import codec
@@ -29,22 +29,27 @@ _REL = re.compile(r"now(?:\+(\d+(?:\.\d+)?)([smh]))?$")
 
 
 def parse_value(m, field, text: str):
-    """A command-line value of ``field``; BadArguments-style ValueError names it."""
+    """A command-line value of ``field``; BadArguments names it."""
     if field.type == "int32":
         try:
             return int(text)
         except ValueError:
-            raise ValueError(f"{m.qualname}: {field.name} must be an integer, not {text!r}") from None
+            raise BadArguments(f"{m.qualname}: {field.name} must be an integer, "
+                               f"not {clip(text)!r}") from None
     if field.type == "bool":
         if text.lower() not in ("true", "false", "yes", "no", "1", "0"):
-            raise ValueError(f"{m.qualname}: {field.name} must be true or false, not {text!r}")
+            raise BadArguments(f"{m.qualname}: {field.name} must be true or false, "
+                               f"not {clip(text)!r}")
         return text.lower() in ("true", "yes", "1")
     if field.type == "time":
         rel = _REL.match(text)
         if rel:
             n = float(rel.group(1) or 0)
             return time.time() + n * {"s": 1, "m": 60, "h": 3600, None: 1}[rel.group(2)]
-        return from_iso(text)
+        try:
+            return from_iso(text)
+        except ValueError as exc:
+            raise BadArguments(f"{m.qualname}: {field.name}: {exc}") from None
     return text
 
 
@@ -60,12 +65,12 @@ def parse_call_args(m, words: list[str]) -> dict:
             positional.append(w)
     free = [n for n in names if n not in out]
     if len(positional) > len(free):
-        raise ValueError(f"{m.qualname} takes {len(names)} argument(s): {', '.join(names)}")
+        raise BadArguments(f"{m.qualname} takes {len(names)} argument(s): {', '.join(names)}")
     for name, value in zip(free, positional):
         out[name] = parse_value(m, fields[name], value)
     missing = [n for n in names if n not in out]
     if missing:
-        raise ValueError(f"{m.qualname}: missing {', '.join(missing)} "
+        raise BadArguments(f"{m.qualname}: missing {', '.join(missing)} "
                          f"(usage: {m.qualname} {' '.join(names)})")
     return out
 
@@ -118,7 +123,7 @@ def call(bus: str, qualname: str, words: list[str], wait: float, deadline: float
     try:
         m = resolve_method(iface, meth)
         call_args = parse_call_args(m, words)
-    except (MrtmError, ValueError) as exc:
+    except MrtmError as exc:
         print(f"mrtm-team: {exc}", file=sys.stderr)
         return 2
     me = f"cli-{os.getpid()}"
@@ -130,7 +135,8 @@ def call(bus: str, qualname: str, words: list[str], wait: float, deadline: float
         mrtm.wait_for(iface, wait)
         result = mrtm.call(iface, meth, call_args, deadline_s=deadline)
     except MrtmError as exc:
-        print(f"mrtm-team: {qualname} failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"mrtm-team: {qualname} failed: {name_of(exc.code)} ({exc.code}): {exc}",
+              file=sys.stderr)
         return 1
     finally:
         mrtm.stop()
@@ -157,7 +163,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         bus, key = _bus(args)
-    except (ConfigError, ValueError) as exc:
+    except MrtmError as exc:
         print(f"mrtm-team: {exc}", file=sys.stderr)
         return 2
     if args.command == "call":

@@ -6,7 +6,7 @@ import threading
 
 import lcm
 
-from mrtm.bus.transport import BusCounters
+from mrtm.bus.transport import BusCounters, BusError
 
 __all__ = ["LcmTransport"]
 
@@ -21,7 +21,7 @@ class LcmTransport:
         try:
             self._lcm = lcm.LCM(url)
         except (IOError, RuntimeError) as exc:
-            raise RuntimeError(f"cannot open LCM bus {url!r}: {exc} (a udpm bus needs a "
+            raise BusError(f"cannot open LCM bus {url!r}: {exc} (a udpm bus needs a "
                                "multicast route, e.g. ip route add 224.0.0.0/4 dev lo)") from exc
         self.counters = BusCounters()
         self._subs = []

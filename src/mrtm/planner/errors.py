@@ -5,8 +5,10 @@
 """
 from __future__ import annotations
 
+from mrtm.core.errors import MrtmError
 
-class PlannerError(ValueError):
+
+class PlannerError(MrtmError, ValueError):
     """The planner cannot work with what it was given (for example an unknown location)."""
 
 

@@ -22,6 +22,7 @@ from mrtm import catalogue
 from mrtm.bridge.builtins import make_builtin
 from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.mrtm import Mrtm
+from mrtm.core.errors import MrtmError
 from mrtm.core.registry import Position
 from mrtm.lcmbus.codec import check_lcm
 from mrtm.lcmbus.team_bus import open_team_bus
@@ -66,7 +67,7 @@ def main(argv=None) -> None:
         pool = ThreadPoolExecutor(max_workers=16, thread_name_prefix="provider")
         providers = build_providers(config, pool)
         transport = open_team_bus(config.team_bus, config.robot, config.team_key_file)
-    except (ConfigError, catalogue.MappingError, RuntimeError, ValueError) as exc:
+    except MrtmError as exc:
         rospy.logfatal("cobot_mrtm: %s", exc)
         sys.exit(2)
     mrtm = Mrtm(config, transport, providers).start()

@@ -30,6 +30,7 @@ import threading
 import time
 from pathlib import Path
 
+from mrtm.core.errors import MrtmError
 from mrtm.testing.processes import ManagedProcess
 from mrtm.testing.ros import Roscore, start_node
 
@@ -41,7 +42,7 @@ _libc = ctypes.CDLL(None, use_errno=True)
 _networks = iter(range(1, 1 << 30))
 
 
-class NetnsError(RuntimeError):
+class NetnsError(MrtmError, RuntimeError):
     """A namespace, link or rule could not be made (the message has the command's output)."""
 
 
