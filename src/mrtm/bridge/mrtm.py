@@ -17,7 +17,7 @@ from mrtm.bridge.config import BridgeConfig, ConfigError
 from mrtm.bridge.rpc import NotAccepted, RpcEndpoint
 from mrtm.core.calls import IdGenerator, Reply, Request
 from mrtm.core.clock import Clock, WallClock
-from mrtm.core.errors import Busy, MrtmError, NoProvider, ProviderFailed, Timeout
+from mrtm.core.errors import Busy, MrtmError, NoProvider, ProviderFailed, Timeout, clip
 from mrtm.core.locator import Locator, is_booking, resolve_method
 from mrtm.core.registry import Announce, Position, Registry
 from mrtm.lcmbus import codec
@@ -246,9 +246,10 @@ class Mrtm:
             return dict(self.providers[m.interface](m, args, deadline) or {})
         except MrtmError:
             raise
-        except Exception as exc:  # the caller gets the reason, the bridge stays up
+        except Exception as exc:  # a real fault: the caller gets the reason, the bridge stays up
             log.exception("local provider of %s", m.qualname)
-            raise ProviderFailed(f"{self.me}: {type(exc).__name__}: {exc}") from None
+            raise ProviderFailed(f"{self.me}: {type(exc).__name__}: {clip(str(exc), 200)}") \
+                from None
 
     def _serve(self, req: Request) -> Reply:
         """A team-bus request addressed to this robot."""

@@ -341,8 +341,10 @@ class RpcEndpoint:
         return value
 
     def sweep(self) -> None:
-        """Forget replies and tombstones past their time, also when no request comes."""
+        """Forget replies and tombstones past their time, also when no request comes, and
+        log the summary of recent drops, if one is due."""
         self.cache.sweep(self.clock.now())
+        self._drops.flush()
 
     def close(self) -> None:
         if self._delayed is not None:

@@ -63,10 +63,13 @@ class LcmMrtm:
         return self
 
     def publish_diagnostics(self) -> None:
-        """The team-bus counters on the local bus (``<local_prefix>DIAGNOSTICS``)."""
+        """The team-bus counters on the local bus (``<local_prefix>DIAGNOSTICS``), with the
+        local bus's own drops as ``local.<reason>``."""
         if self.local is None:
             return
         c = self.team.counters.snapshot()
+        for reason, n in self.local.counters.snapshot()["dropped"].items():
+            c["dropped"][f"local.{reason}"] = n
         msg = mrtm_lcm.diagnostics_t()
         msg.robot, msg.utime = self.config.robot, int(time.time() * 1e6)
         msg.messages_sent = c["sent"].get("messages", 0)

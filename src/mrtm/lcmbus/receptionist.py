@@ -21,7 +21,7 @@ import yaml
 from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.clock import shared_sim_clock
-from mrtm.core.errors import MrtmError
+from mrtm.core.errors import MrtmError, clip
 from mrtm.core.scheduler import task_robot
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
@@ -64,7 +64,7 @@ class Receptionist:
     def _ask(self, key: str) -> str:
         self.log(f"TANK: {QUESTIONS[key]}")
         answer = self.ask(key, QUESTIONS[key]).strip()
-        self.log(f"VISITOR: {answer}")
+        self.log(f"VISITOR: {clip(answer, 200)}")
         return answer
 
     def serve(self) -> dict:

@@ -12,6 +12,19 @@ __all__ = ["LcmTransport"]
 
 log = logging.getLogger(__name__)
 
+#: Messages LCM queues per subscription while its handler is busy (then drops).
+QUEUE_CAPACITY = 2000
+#: Socket receive buffer asked of the kernel for a udpm bus (the default, about 200 kB,
+#: holds some 270 small datagrams: a burst on a loaded machine overflows it).
+RECV_BUF_BYTES = 2 * 1024 * 1024
+
+
+def with_receive_buffer(url: str) -> str:
+    """``url`` with LCM's ``recv_buf_size`` option set for a udpm bus, unless it has one."""
+    if not url.startswith("udpm://") or "recv_buf_size=" in url:
+        return url
+    return f"{url}{'&' if '?' in url else '?'}recv_buf_size={RECV_BUF_BYTES}"
+
 
 class LcmTransport:
     """An LCM instance on ``url``; handlers run on its receive thread."""
@@ -19,7 +32,7 @@ class LcmTransport:
     def __init__(self, url: str):
         self.url = url
         try:
-            self._lcm = lcm.LCM(url)
+            self._lcm = lcm.LCM(with_receive_buffer(url))
         except (IOError, RuntimeError) as exc:
             raise BusError(f"cannot open LCM bus {url!r}: {exc} (a udpm bus needs a "
                                "multicast route, e.g. ip route add 224.0.0.0/4 dev lo)") from exc
@@ -41,7 +54,11 @@ class LcmTransport:
                 handler(channel, data)
             except Exception:  # a handler bug must not stop the receive loop
                 log.exception("handler for %s raised", channel)
-        self._subs.append(self._lcm.subscribe(pattern, on_message))
+        sub = self._lcm.subscribe(pattern, on_message)
+        # LCM drops what is queued beyond a subscription's capacity (30 by default) while
+        # the handler runs: a burst on a loaded machine would be lost without a trace
+        sub.set_queue_capacity(QUEUE_CAPACITY)
+        self._subs.append(sub)
 
     def close(self) -> None:
         self._stop.set()
