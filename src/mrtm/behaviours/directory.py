@@ -5,7 +5,7 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.core.errors import BadArguments, NotFound, clip
+from mrtm.core.errors import BadArguments, ConfigError, NotFound, clip
 
 __all__ = ["Directory"]
 
@@ -23,10 +23,10 @@ class Directory:
         data = yaml.safe_load(path.read_text()) or {}
         offices = data.get("offices") if isinstance(data, dict) else None
         if not isinstance(offices, dict):
-            raise ValueError(f"{path}: key 'offices' must map person names to offices")
+            raise ConfigError(f"{path}: key 'offices' must map person names to offices")
         for name, office in offices.items():
             if not isinstance(office, str) or not office:
-                raise ValueError(f"{path}: offices.{name}: office must be a non-empty string")
+                raise ConfigError(f"{path}: offices.{name}: office must be a non-empty string")
         return cls({str(k): v for k, v in offices.items()})
 
     def people2office(self, personName: str) -> dict:

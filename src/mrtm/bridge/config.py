@@ -27,7 +27,7 @@ import yaml
 
 from mrtm import catalogue
 from mrtm.bridge.channels import ROBOT_ID
-from mrtm.core.errors import MrtmError
+from mrtm.core.errors import ConfigError
 from mrtm.paths import config_path
 
 __all__ = ["ConfigError", "ProviderConfig", "BridgeConfig", "load_config", "parse_config",
@@ -36,10 +36,6 @@ __all__ = ["ConfigError", "ProviderConfig", "BridgeConfig", "load_config", "pars
 KINDS = ("companion", "receptionist", "agent")
 PROVIDER_KINDS = ("ros", "lcm", "builtin")
 BUILTINS = ("directory",)
-
-
-class ConfigError(MrtmError, ValueError):
-    """A bridge config that cannot be used; the message names the file and the key."""
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ text is a sentence an app may show a visitor.
 """
 from __future__ import annotations
 
-__all__ = ["OK", "MrtmError", "UnknownInterface", "UnknownMethod", "NoProvider", "Timeout",
+__all__ = ["OK", "MrtmError", "ConfigError", "UnknownInterface", "UnknownMethod", "NoProvider", "Timeout",
            "ProviderFailed", "BadArguments", "UnknownPlace", "CatalogueMismatch", "Busy",
            "Overlap", "UnknownTask", "NotFound", "error_from_code", "status_of", "name_of",
            "clip"]
@@ -50,6 +50,11 @@ class MrtmError(Exception):
 
     def __str__(self) -> str:
         return self.text or type(self).__name__
+
+
+class ConfigError(MrtmError, ValueError):
+    """A file or value given at start-up (a config, a building, a group, a script) that
+    cannot be used; the message names the file and the key. Never sent on the wire."""
 
 
 class UnknownInterface(MrtmError):

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import yaml
 
+from mrtm.core.errors import ConfigError
+
 __all__ = ["Arrival", "Day", "load_day"]
 
 
@@ -37,7 +39,7 @@ def load_day(path) -> Day:
     data = yaml.safe_load(path.read_text()) or {}
 
     def fail(where, problem):
-        raise ValueError(f"{path}: {where}: {problem}")
+        raise ConfigError(f"{path}: {where}: {problem}")
 
     if not isinstance(data.get("day"), list) or not data["day"]:
         fail("day", "a list of arrivals")

@@ -27,7 +27,7 @@ from typing import Iterable, Mapping
 
 import yaml
 
-from ..core.errors import UnknownPlace
+from ..core.errors import ConfigError, UnknownPlace
 
 __all__ = ["Place", "Route", "Building", "generate", "office_name", "parse_office",
            "elevator_name", "load"]
@@ -80,15 +80,15 @@ class Building:
         self._places: dict[str, Place] = {}
         for p in places:
             if p.id in self._places:
-                raise ValueError(f"place {p.id!r} defined twice")
+                raise ConfigError(f"place {p.id!r} defined twice")
             self._places[p.id] = p
         self._adj: dict[str, dict[str, float]] = {p: {} for p in self._places}
         for a, b, length in edges:
             for end in (a, b):
                 if end not in self._places:
-                    raise ValueError(f"edge {a} - {b}: unknown place {end!r}")
+                    raise ConfigError(f"edge {a} - {b}: unknown place {end!r}")
             if length < 0 or math.isnan(length):
-                raise ValueError(f"edge {a} - {b}: bad length {length}")
+                raise ConfigError(f"edge {a} - {b}: bad length {length}")
             if a == b:
                 continue
             best = min(length, self._adj[a].get(b, math.inf))
@@ -121,7 +121,7 @@ class Building:
                         edges.append((a.id, b.id, wait + per * abs(a.floor - b.floor)))
             return cls(places, edges, str(data.get("name", "building")))
         except (KeyError, TypeError, ValueError, IndexError) as exc:
-            raise ValueError(f"{source}: bad building description: {exc}") from exc
+            raise ConfigError(f"{source}: bad building description: {exc}") from exc
 
     @classmethod
     def from_yaml(cls, path: str | FilePath) -> "Building":

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import yaml
 
+from mrtm.core.errors import ConfigError
 from mrtm.semantic.concepts import Participant
 
 __all__ = ["load_group"]
@@ -25,15 +26,15 @@ def load_group(path) -> tuple[list[Participant], dict[str, dict[str, str]]]:
     data = yaml.safe_load(path.read_text()) or {}
     items = data.get("participants") if isinstance(data, dict) else None
     if not isinstance(items, list):
-        raise ValueError(f"{path}: key 'participants' must be a list")
+        raise ConfigError(f"{path}: key 'participants' must be a list")
     people, answers = [], {}
     for i, item in enumerate(items):
         where = f"{path}: participants[{i}]"
         if not isinstance(item, dict) or not isinstance(item.get("id"), str):
-            raise ValueError(f"{where}: needs an 'id'")
+            raise ConfigError(f"{where}: needs an 'id'")
         unknown = set(item) - _KEYS
         if unknown:
-            raise ValueError(f"{where}: unknown keys {sorted(unknown)}")
+            raise ConfigError(f"{where}: unknown keys {sorted(unknown)}")
         profile = {k: str(item[k]) for k in _PROFILE if k in item}
         people.append(Participant(item["id"], frozenset(item.get("interests", [])),
                                   frozenset(item.get("knowledge", [])), profile))

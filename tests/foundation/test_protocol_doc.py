@@ -1,0 +1,89 @@
+"""docs/protocol.md is what a client is built from: its worked example, tables and
+constants are the code's."""
+import hashlib
+import inspect
+import re
+from pathlib import Path
+
+import mrtm_lcm
+
+from mrtm import catalogue
+from mrtm.bridge import rpc
+from mrtm.bridge.config import parse_config
+from mrtm.bus import signing
+from mrtm.core import errors
+from mrtm.lcmbus import codec
+from mrtm.lcmbus.lcm_mrtm import REPLY_MARGIN_S
+
+DOC = (Path(__file__).resolve().parents[2] / "docs" / "protocol.md").read_text()
+
+
+def _table(heading_cell: str) -> list[list[str]]:
+    """Rows of the markdown table whose header starts with ``heading_cell``."""
+    lines = DOC.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(f"| {heading_cell} |"))
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([c.strip().strip("`") for c in line.strip("|").split("|")])
+    return rows
+
+
+def test_the_worked_example_computes_as_written():
+    sig = "Directory.people2office(string personName)->(string office)"
+    method_fp = hashlib.sha256(sig.encode()).hexdigest()[:16]
+    req = mrtm_lcm.directory_people2office_req_t._get_packed_fingerprint()
+    rep = mrtm_lcm.directory_people2office_rep_t._get_packed_fingerprint()
+    wire = hashlib.sha256(method_fp.encode("ascii") + req + rep).hexdigest()[:16]
+    m = catalogue.method("Directory", "people2office")
+    assert wire == codec.wire_fingerprint(m)
+    for value in (sig, method_fp, req.hex(), rep.hex(), wire):
+        assert value in DOC
+
+
+def test_every_method_fingerprint_and_signature_is_listed():
+    rows = {r[0]: r for r in _table("method | signature")}
+    assert set(rows) == {m.qualname for m in catalogue.methods()}
+    for m in catalogue.methods():
+        sig = "%s(%s)->(%s)" % (m.qualname, ",".join(f"{f.type} {f.name}" for f in m.args),
+                                ",".join(f"{f.type} {f.name}" for f in m.returns))
+        assert rows[m.qualname][1:] == [sig, codec.wire_fingerprint(m)]
+
+
+def test_the_status_codes_are_the_codes():
+    rows = {int(r[0]): r[1] for r in _table("code | name")}
+    assert rows.pop(0) == "OK" and rows.pop(-1) == "accepted"
+    assert rows == {code: cls.__name__ for code, cls in errors._BY_CODE.items()}
+    assert codec.ACCEPTED == -1
+
+
+def test_the_timing_and_limits_are_the_code_defaults():
+    config = parse_config({"robot": "app", "kind": "agent", "team_bus": "udpm://x:1"})
+    endpoint_resends = inspect.signature(rpc.RpcEndpoint).parameters["resends"].default
+    assert round(config.ack_timeout_s / (endpoint_resends + 1), 3) == 0.1
+    assert "every **100 ms**" in DOC and "ack timeout, 0.5 s" in DOC
+    assert rpc.ACK_DELAY_S == 0.02 and "within **20 ms**" in DOC
+    assert rpc.REPLY_TTL_S == 1.0 and "the reply is kept **1 s**" in DOC
+    assert REPLY_MARGIN_S == 0.05 and "less **50 ms**" in DOC
+    assert codec.MAX_ID == 128 and "1 to 128 characters" in DOC
+    assert signing.MAX_PAYLOAD == 64 * 1024 and "over 64 KiB" in DOC
+    assert signing.DEFAULT_WINDOW_S == 10.0 and "more than 10 s away" in DOC
+    assert signing.REPLAY_WINDOW == 64 and "a window of 64" in DOC
+    assert signing.VERSION == 2 and signing.MAGIC == b"MRS"
+    assert (config.announce_period_s, config.lease_s) == (2.0, 6.0)
+    long = codec.encode_ack("1", "tank", 1, "x" * 5000)
+    assert len(mrtm_lcm.reply_header_t.decode(long).error) == 1000 and "1,000 characters" in DOC
+
+
+def test_the_deadline_table_is_the_catalogue():
+    rows = {r[0]: r[1] for r in _table("method | its deadline (s)")}
+    for m in catalogue.methods():
+        row = next(v for k, v in rows.items() if m.qualname in k.replace(", ", " ").split()
+                   or m.qualname == k)
+        assert float(re.match(r"[\d.]+", row).group()) == m.deadline_s, m.qualname
+
+
+def test_the_caller_id_rule_is_the_channel_rule():
+    from mrtm.bridge.channels import ROBOT_ID
+    assert ROBOT_ID.pattern == "[A-Za-z0-9_-]{1,64}" and f"`{ROBOT_ID.pattern}`" in DOC
