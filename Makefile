@@ -14,7 +14,7 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 	python3-rosservice python3-rosnode python3-rostopic python3-rosgraph catkin rosbash \
 	ros-message-generation python3-genpy python3-genmsg python3-std-msgs libstd-msgs-dev \
 	python3-catkin-pkg python3-venv default-jdk-headless iproute2 iptables espeak-ng \
-	chromium chromium-driver
+	chromium chromium-driver openssl
 
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
@@ -29,7 +29,7 @@ help:
 	@echo "make clean   remove build/ and .venv/"
 
 setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm build/team.key \
-	$(STAMP)/pycache
+	build/operator.key $(STAMP)/pycache
 
 $(STAMP)/apt: Makefile
 	@mkdir -p $(STAMP)
@@ -87,8 +87,9 @@ $(STAMP)/pycache: $(STAMP)/catkin $(STAMP)/lcm
 		mrtm.ros.cobot_mrtm, mrtm.msg, mrtm.srv'
 	@touch $@
 
-# The team-bus key the shipped configs name; made once, never committed.
-build/team.key: | $(STAMP)/venv
+# The team-bus key the shipped configs name, and the guide interface's operator secret;
+# made once, never committed.
+build/team.key build/operator.key: | $(STAMP)/venv
 	$(VENV)/bin/mrtm-keygen $@
 
 # The whole suite, in a private network namespace with multicast on loopback.

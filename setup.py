@@ -13,7 +13,7 @@ except ImportError:  # pip without Debian's catkin_pkg: same fields, by hand
 
 setup(**generate_distutils_setup(
     packages=find_packages(os.path.join(HERE, "src")),
-    package_data={"mrtm.interface": ["page.html"]},
+    package_data={"mrtm.interface": ["page.html", "page.js", "style.css", "login.html"]},
     package_dir={"": "src"},
     python_requires=">=3.11",
     install_requires=["lcm>=1.5", "rdflib>=7", "owlrl>=7", "pyparsing>=3.1", "PyYAML>=6"],

@@ -1,29 +1,29 @@
 """The Robot Guide Interface in headless Chromium (Debian's chromium, driven by Selenium):
-it shows a running guide live, and an operator's changes reach it."""
+an operator logs in, sees a running guide live, and their changes reach it; another site's
+page and a DNS-rebinding page get nothing and change nothing; the login needs the secret."""
 import json
 import subprocess
+import threading
 import time
+import urllib.error
 import urllib.request
+from functools import partial
+from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
+import pytest
 import yaml
+
+from mrtm.bus.keys import generate_key
+from mrtm.lcmbus import collab_codec
+from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.testing.browser import chromium, log_in
 
 ROOT = Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "results" / "test-artifacts"
 CONTENT = ROOT / "tests/tour/two_guides.ttl"
-
-
-def _browser():
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-    opts = webdriver.ChromeOptions()
-    opts.binary_location = "/usr/bin/chromium"
-    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                 "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--window-size=1280,900",
-                 "--disable-dev-shm-usage"):
-        opts.add_argument(flag)
-    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+GROUP = [{"id": "anna", "name": "Anna", "age": 34, "origin": "Spain", "interests": ["research"]},
+         {"id": "bob", "name": "Bob", "interests": ["architecture"]}]
 
 
 def _report(core, robot):
@@ -45,33 +45,68 @@ def _until(cond, timeout, what):
     raise AssertionError(f"timed out: {what}")
 
 
-def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, processes):
-    from selenium.webdriver.common.by import By
-    d = deployment
+def _act(action, what, timeout=10.0):
+    """Run a browser action again when the live page re-rendered under it."""
+    from selenium.common.exceptions import NoSuchElementException, StaleElementReferenceException
+    end = time.monotonic() + timeout
+    while True:
+        try:
+            return action()
+        except (StaleElementReferenceException, NoSuchElementException):
+            if time.monotonic() > end:
+                raise AssertionError(f"timed out: {what}") from None
+            time.sleep(0.1)
+
+
+def _guide(d):
+    """cobot1 with a running tour guide whose group is Anna and Bob."""
     d.cobot("cobot1", time_scale=5.0, start_place="Elevator-7")
     group = d.tmp / "group.yaml"
-    group.write_text(yaml.safe_dump({"participants": [
-        {"id": "anna", "name": "Anna", "age": 34, "origin": "Spain", "interests": ["research"]},
-        {"id": "bob", "name": "Bob", "interests": ["architecture"]}]}))
+    group.write_text(yaml.safe_dump({"participants": GROUP}))
     d.nodes.start(d.roscore, "tour_guide", f"_config:={d.config('cobot1')}",
                   f"_content:={CONTENT}", f"_group:={group}", "_topics:=[research, people]",
                   "_exchange_on:=never", "_start_place:=Elevator-7", namespace="/cobot1",
                   services=["tour_guide/report"])
-    ui = processes.start([ROOT / ".venv/bin/mrtm-guide-interface", "--bus", d.team_bus,
-                          "--key", d.key_file, "--port", "0"], ready="guide interface on", name="guide-interface")
-    url = next(w for w in ui.output().split() if w.startswith("http://"))
-    browser = _browser()
+
+
+def _interface(processes, team_bus, key_file, secret):
+    ui = processes.start([ROOT / ".venv/bin/mrtm-guide-interface", "--bus", team_bus,
+                          "--key", key_file, "--operator-secret", secret, "--port", "0"],
+                         ready="guide interface on", name="guide-interface")
+    return ui, next(w for w in ui.output().split() if w.startswith("http://"))
+
+
+def _api(url, path, secret=None, timeout=5):
+    """``(status, JSON body)`` of a GET, with the bearer token when ``secret`` is given."""
+    headers = {"Authorization": f"Bearer {secret.read_text().strip()}"} if secret else {}
     try:
-        browser.get(url)
+        with urllib.request.urlopen(urllib.request.Request(url + path, headers=headers),
+                                    timeout=timeout) as res:
+            return res.status, json.load(res)
+    except urllib.error.HTTPError as exc:
+        return exc.code, json.load(exc)
+
+
+def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, processes):
+    from selenium.webdriver.common.by import By
+    d = deployment
+    _guide(d)
+    secret = d.tmp / "operator.key"
+    generate_key(secret)
+    _, url = _interface(processes, d.team_bus, d.key_file, secret)
+    browser = chromium()
+    try:
+        log_in(browser, url, secret)
         _until(lambda: browser.find_element(By.ID, "robot-cobot1"), 20, "cobot1's card")
         try:
             _until(lambda: len(browser.find_elements(By.CSS_SELECTOR,
                                                      "#robot-cobot1 tr.member")) == 2,
                    20, "two members")
         except AssertionError:
-            raise AssertionError(urllib.request.urlopen(url + "api/state").read()[:3000])
-        row = browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 tr.member[data-id=anna]")
-        assert "Spain" in row.text and "34" in row.text and "research" in row.text
+            raise AssertionError(_api(url, "api/state", secret))
+        row = _act(lambda: browser.find_element(
+            By.CSS_SELECTOR, "#robot-cobot1 tr.member[data-id=anna]").text, "Anna's row")
+        assert "Spain" in row and "34" in row and "research" in row
         assert browser.find_elements(By.CSS_SELECTOR, ".robot-marker[data-robot=cobot1]")
         # the tour goes on live: tours given and Anna's coverage grow
         _until(lambda: int(browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .told").text) > 0,
@@ -83,20 +118,27 @@ def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, p
         browser.save_screenshot(str(ARTIFACTS / "guide_interface.png"))
 
         # the operator adds a participant ...
-        form = browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .admit-form")
-        form.find_element(By.NAME, "id").send_keys("eve")
-        form.find_element(By.NAME, "name").send_keys("Eve")
-        form.find_element(By.NAME, "interests").send_keys("people")
-        form.find_element(By.TAG_NAME, "button").click()
+        def admit():
+            form = browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .admit-form")
+            for name, text in (("id", "eve"), ("name", "Eve"), ("interests", "people")):
+                field = form.find_element(By.NAME, name)
+                field.clear()
+                field.send_keys(text)
+            form.find_element(By.TAG_NAME, "button").click()
+        _act(admit, "the admit form")
         _until(lambda: "eve" in _report(d.roscore, "cobot1")["members"], 15, "Eve to join")
         # ... removes one ...
-        browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 button.remove[data-id=bob]").click()
+        _act(lambda: browser.find_element(
+            By.CSS_SELECTOR, "#robot-cobot1 button.remove[data-id=bob]").click(), "Bob's row")
         _until(lambda: "bob" not in _report(d.roscore, "cobot1")["members"], 15, "Bob to leave")
+
         # ... and changes the robot's topics
-        topics = browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .topics-form input")
-        topics.clear()
-        topics.send_keys("people")
-        browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .topics-form button").click()
+        def set_topics():
+            topics = browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .topics-form input")
+            topics.clear()
+            topics.send_keys("people")
+            browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .topics-form button").click()
+        _act(set_topics, "the topics form")
         _until(lambda: browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .topics-form input")
                .get_attribute("value") == "people", 15, "the new topics to show")
         members = _until(lambda: [e.get_attribute("data-id") for e in browser.find_elements(
@@ -106,5 +148,159 @@ def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, p
         browser.save_screenshot(str(ARTIFACTS / "guide_interface_after_commands.png"))
     finally:
         browser.quit()
-    state = json.load(urllib.request.urlopen(url + "api/state", timeout=5))
+    status, state = _api(url, "api/state", secret)
+    assert status == 200
     assert [c["command"] for c in state["commands"]] == ["admit", "remove", "set_topics"]
+
+
+#: Another site's page, open in the operator's logged-in browser: a cross-site POST that
+#: needs no preflight (fetch with text/plain, and a form posting text/plain that reads as
+#: JSON), and a read of the visitors' profiles.
+ATTACK = """<!doctype html><html><body><h1>another site</h1>
+<iframe name="sink"></iframe>
+<form id="csrf" method="POST" action="UI/api/command" enctype="text/plain" target="sink">
+<input type="hidden" name='{"robot": "cobot1", "command": "remove", "participant": {"id": "bob"}, "x": "' value='"}'>
+</form>
+<script>
+window.results = {};
+fetch("UI/api/command", {method: "POST", mode: "no-cors", credentials: "include",
+      headers: {"Content-Type": "text/plain"},
+      body: JSON.stringify({robot: "cobot1", command: "remove", participant: {id: "anna"}})})
+  .then(r => results.post = "sent, " + r.type, e => results.post = "failed: " + e);
+fetch("UI/api/state", {credentials: "include"}).then(r => r.text())
+  .then(t => results.state = t, e => results.state = "failed: " + e);
+document.getElementById("csrf").submit();
+</script></body></html>
+"""
+
+
+def _other_site(folder: Path, ui_url: str) -> ThreadingHTTPServer:
+    """A second web server, on another port of this host: another origin (same site)."""
+    folder.mkdir()
+    (folder / "index.html").write_text(ATTACK.replace("UI/", ui_url))
+    server = ThreadingHTTPServer(("127.0.0.1", 0), partial(SimpleHTTPRequestHandler,
+                                                           directory=str(folder)))
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return server
+
+
+def _statuses(browser, url) -> list[tuple[str, int]]:
+    """Every answer the browser got from ``url``, as DevTools saw it (also those it kept
+    from the page): ``(method path, status)``."""
+    requests, statuses = {}, {}
+    for entry in browser.get_log("performance"):
+        msg = json.loads(entry["message"])["message"]
+        params = msg.get("params", {})
+        if msg["method"] == "Network.requestWillBeSent":
+            requests[params["requestId"]] = (params["request"]["method"],
+                                             params["request"]["url"])
+        elif msg["method"] == "Network.responseReceivedExtraInfo":
+            statuses[params["requestId"]] = params["statusCode"]
+    return [(f"{method} {where[len(url) - 1:]}", statuses[rid])
+            for rid, (method, where) in requests.items()
+            if where.startswith(url) and rid in statuses]
+
+
+def test_another_sites_page_and_a_rebinding_page_are_refused(deployment, processes):
+    from selenium.webdriver.common.by import By
+    d = deployment
+    _guide(d)
+    secret = d.tmp / "operator.key"
+    generate_key(secret)
+    ui, url = _interface(processes, d.team_bus, d.key_file, secret)
+    port = int(url.rstrip("/").rsplit(":", 1)[1])
+    commands = []                         # every guide command on the team bus
+    bus = open_team_bus(d.team_bus, "test-listener", str(d.key_file))
+    bus.subscribe(collab_codec.COMMAND_PREFIX.replace(".", r"\.") + ".*",
+                  lambda channel, data: commands.append(channel))
+    other = _other_site(d.tmp / "other-site", url)
+    browser = chromium("--host-resolver-rules=MAP rebind.test 127.0.0.1",
+                       "--disable-features=HttpsUpgrades", network_log=True)
+    try:
+        log_in(browser, url, secret)      # the operator is logged in: the cookie is there
+        _until(lambda: browser.find_elements(By.CSS_SELECTOR, "#robot-cobot1 tr.member"),
+               30, "the guide's group on the page")
+        browser.get_log("performance")
+
+        browser.get(f"http://127.0.0.1:{other.server_port}/")
+        results = _until(lambda: (lambda r: r if len(r) == 2 else None)(
+            browser.execute_script("return window.results")), 15, "the other site's requests")
+        assert results["state"].startswith("failed"), results       # nothing to read ...
+        time.sleep(1.0)
+        answers = _statuses(browser, url)
+        # ... and the server refused all three: the browser's own record of the answers
+        assert sorted(answers) == [("GET /api/state", 403), ("POST /api/command", 403),
+                                   ("POST /api/command", 403)], answers
+        log = ui.output()
+        assert log.count("refused POST '/api/command'") == 2
+        assert "refused GET '/api/state'" in log
+
+        # a DNS-rebinding page: this server under the attacker's name
+        browser.get(f"http://rebind.test:{port}/api/state")
+        assert "not a name of this site" in browser.page_source
+        assert "Spain" not in browser.page_source
+        assert ("GET /api/state", 400) in _statuses(browser, f"http://rebind.test:{port}/")
+
+        # nothing reached the bus or the guide: the group is unchanged
+        time.sleep(1.0)
+        assert commands == []
+        assert sorted(_report(d.roscore, "cobot1")["members"]) == ["anna", "bob"]
+        assert _api(url, "api/state", secret)[1]["commands"] == []
+
+        # the same browser's operator page still works, and this listener hears it
+        browser.get(url)
+        _act(lambda: browser.find_element(
+            By.CSS_SELECTOR, "#robot-cobot1 button.remove[data-id=bob]").click(), "Bob's row")
+        _until(lambda: "bob" not in _report(d.roscore, "cobot1")["members"], 15, "Bob to leave")
+        assert commands == ["MRTM_GUIDE_CMD.cobot1"]
+    finally:
+        browser.quit()
+        other.shutdown()
+        bus.close()
+
+
+def test_the_login_needs_the_operator_secret(processes, lcm_url, tmp_path):
+    from selenium.webdriver.common.by import By
+    key, secret, wrong = tmp_path / "team.key", tmp_path / "operator.key", tmp_path / "wrong"
+    for path in (key, secret, wrong):
+        generate_key(path)
+    _, url = _interface(processes, lcm_url, key, secret)
+    status, body = _api(url, "api/state")
+    assert status == 401 and "robots" not in body
+
+    def try_secret(browser, text):
+        browser.get(url + "login")
+        browser.find_element(By.ID, "secret").send_keys(text)
+        browser.find_element(By.ID, "login").click()
+        return browser.find_element(By.ID, "message").text
+
+    browser = chromium()
+    try:
+        browser.get(url)                                   # no session: the login page
+        assert browser.current_url == url + "login"
+        assert try_secret(browser, wrong.read_text().strip()) == \
+            "That is not the operator secret."
+        assert browser.get_cookies() == []
+        browser.get(url + "api/state")
+        assert "log in first" in browser.page_source and "robots" not in browser.page_source
+
+        log_in(browser, url, secret)
+        cookie, = browser.get_cookies()
+        assert cookie["name"] == "mrtm_session" and cookie["httpOnly"] is True
+        assert cookie["sameSite"] == "Strict" and cookie["secure"] is False   # plain HTTP
+        assert browser.execute_script("return document.cookie") == ""        # HttpOnly
+        _until(lambda: browser.find_element(By.ID, "status").text.endswith("live"), 10,
+               "the page to poll /api/state")
+        browser.find_element(By.ID, "logout").click()
+        _until(lambda: browser.current_url == url + "login", 10, "the login page")
+        browser.get(url + "api/state")
+        assert "log in first" in browser.page_source
+
+        # five wrong secrets in a row from one address, then it must wait: even the right
+        # secret, as a bearer token, is not looked at
+        for _ in range(4):
+            assert try_secret(browser, "not it") == "That is not the operator secret."
+        assert try_secret(browser, "not it").startswith("Too many failed logins")
+        assert _api(url, "api/state", secret)[0] == 429
+    finally:
+        browser.quit()

@@ -1,4 +1,5 @@
-"""Team key files: read one safely, write a new one (``mrtm-keygen PATH``).
+"""Key files (the team-bus key, the guide interface's operator secret): read one safely,
+write a new one (``mrtm-keygen PATH``).
 
 A key file holds at least MIN_KEY_BYTES bytes of key, either as hex text (a file whose
 content, whitespace stripped, is an even number of hex digits) or raw bytes. It must be a
@@ -19,7 +20,7 @@ from pathlib import Path
 
 from mrtm.bus.signing import MIN_KEY_BYTES
 
-__all__ = ["KeyFileError", "load_key", "generate_key", "main", "MAX_KEY_FILE"]
+__all__ = ["KeyFileError", "load_key", "parse_key", "generate_key", "main", "MAX_KEY_FILE"]
 
 log = logging.getLogger(__name__)
 
@@ -34,32 +35,33 @@ class KeyFileError(ValueError):
     """A key file that cannot be used; the message names the path and the fix."""
 
 
-def load_key(path) -> bytes:
-    """The key in ``path``; KeyFileError if it is missing, unsafe, or too short."""
+def load_key(path, what: str = "team key file") -> bytes:
+    """The key in ``path``; KeyFileError if it is missing, unsafe, or too short.
+    ``what`` names the file in the errors."""
     path = Path(path)
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_NONBLOCK", 0))
     except OSError as exc:
-        raise KeyFileError(f"team key file {path}: cannot open: {exc.strerror} "
+        raise KeyFileError(f"{what} {path}: cannot open: {exc.strerror} "
                            f"(make one with: mrtm-keygen {path})") from None
     try:
         st = os.fstat(fd)                # the file opened, not a name that may change
         if not stat.S_ISREG(st.st_mode):
-            raise KeyFileError(f"team key file {path}: not a regular file")
+            raise KeyFileError(f"{what} {path}: not a regular file")
         mode = stat.S_IMODE(st.st_mode)
         if mode & _UNSAFE:
             who = "readable or writable by other users" if mode & stat.S_IRWXO \
                 else "writable by its group"
-            raise KeyFileError(f"team key file {path} is {who} (mode {mode:04o}): "
+            raise KeyFileError(f"{what} {path} is {who} (mode {mode:04o}): "
                                f"run chmod 600 {path}")
         data = _read(fd, MAX_KEY_FILE + 1)
     finally:
         os.close(fd)
     if len(data) > MAX_KEY_FILE:
-        raise KeyFileError(f"team key file {path}: over {MAX_KEY_FILE} bytes, not a key file")
-    key = _parse(data)
+        raise KeyFileError(f"{what} {path}: over {MAX_KEY_FILE} bytes, not a key file")
+    key = parse_key(data)
     if len(key) < MIN_KEY_BYTES:
-        raise KeyFileError(f"team key file {path}: key of {len(key)} bytes, need at least "
+        raise KeyFileError(f"{what} {path}: key of {len(key)} bytes, need at least "
                            f"{MIN_KEY_BYTES} (make a new one with: mrtm-keygen {path})")
     return key
 
@@ -75,7 +77,8 @@ def _read(fd: int, limit: int) -> bytes:
     return b"".join(chunks)
 
 
-def _parse(data: bytes) -> bytes:
+def parse_key(data: bytes) -> bytes:
+    """The key that ``data`` (a key file's content) holds: hex text decoded, else raw."""
     text = b"".join(data.split())
     if text and len(text) % 2 == 0 and _HEX.issuperset(text):
         return bytes.fromhex(text.decode("ascii"))
@@ -112,10 +115,11 @@ def _write(fd: int, text: bytes) -> None:
 
 
 def main(argv=None) -> int:
-    """``mrtm-keygen PATH [--force]``: write a new team key file."""
+    """``mrtm-keygen PATH [--force]``: write a new key file (team key, operator secret)."""
     parser = argparse.ArgumentParser(prog="mrtm-keygen", description=(
-        "Write a new team-bus key (32 random bytes, hex) to PATH with mode 0600. "
-        "Copy the same file to every robot of the team."))
+        "Write a new key (32 random bytes, hex) to PATH with mode 0600: the team-bus key "
+        "(copy the same file to every robot of the team) or the guide interface's "
+        "operator secret."))
     parser.add_argument("path", metavar="PATH")
     parser.add_argument("--force", action="store_true", help="replace an existing file")
     args = parser.parse_args(argv)
@@ -127,7 +131,7 @@ def main(argv=None) -> int:
     except OSError as exc:
         print(f"mrtm-keygen: {args.path}: {exc.strerror}", file=sys.stderr)
         return 1
-    print(f"wrote a team key to {args.path} (mode 0600)")
+    print(f"wrote a key to {args.path} (mode 0600)")
     return 0
 
 

@@ -48,7 +48,8 @@ def main(argv=None) -> int:
     try:
         world.start()
         print(f"robots up: tank, directory, {', '.join(day.guides)}; the guide interface "
-              f"is at {world.interface_url} (inside this session's network namespace)\n",
+              f"is at {world.interface_url} (inside this session's network namespace; "
+              f"operators log in with the secret in {world.operator_secret})\n",
               flush=True)
         desk = subprocess.Popen([BIN / "mrtm-receptionist", world.tank_config], env=world.env,
                                 stdin=sys.stdin, stdout=subprocess.PIPE, text=True)

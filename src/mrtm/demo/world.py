@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from mrtm.bridge.config import derived_config
+from mrtm.bus.keys import generate_key
 from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
@@ -23,6 +24,7 @@ from mrtm.lcmbus.team_bus import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
 from mrtm.testing import ManagedProcess, Roscore, start_node
+from mrtm.testing.browser import CHROMIUM, chromium, log_in
 from mrtm.testing.team import TeamWatcher
 
 __all__ = ["World"]
@@ -114,8 +116,11 @@ class World:
                    "tank-speech", ready="up on")
         self.tank_config = self._config("tank", "tank")
         self._proc([BIN / "mrtm-lcm", self.tank_config], "tank-mrtm", ready="mrtm-lcm tank")
+        self.operator_secret = self.out / "operator.key"
+        generate_key(self.operator_secret, overwrite=True)
         ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.team_bus, "--key", self.key,
-                         "--port", str(self.port)], "guide-interface", ready="guide interface on")
+                         "--operator-secret", self.operator_secret, "--port", str(self.port)],
+                        "guide-interface", ready="guide interface on")
         self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
         watcher = TeamWatcher(self.team_bus, str(self.key))
         try:
@@ -308,21 +313,14 @@ class World:
                 "kinds": kinds}
 
     def screenshot(self, path: Path) -> None:
-        """The Robot Guide Interface as the day ends (skipped without chromium)."""
-        if not Path("/usr/bin/chromium").exists():
+        """The Robot Guide Interface as the day ends, logged in as an operator (skipped
+        without chromium)."""
+        if not CHROMIUM.exists():
             return
         try:
-            from selenium import webdriver
-            from selenium.webdriver.chrome.service import Service
-            opts = webdriver.ChromeOptions()
-            opts.binary_location = "/usr/bin/chromium"
-            for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-                         "--disable-background-networking", "--disable-component-update",
-                         "--disable-sync", "--window-size=1280,1000", "--disable-dev-shm-usage"):
-                opts.add_argument(flag)
-            browser = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+            browser = chromium(size=(1280, 1000))
             try:
-                browser.get(self.interface_url)
+                log_in(browser, self.interface_url, self.operator_secret)
                 time.sleep(2.0)
                 browser.save_screenshot(str(path))
             finally:

@@ -1,70 +1,35 @@
-"""``mrtm-guide-interface``: serves the Robot Guide Interface and relays operator commands.
+"""``mrtm-guide-interface``: serves the Robot Guide Interface to operators and relays their
+commands to the guides over the team bus.
 
-  mrtm-guide-interface --bus URL [--key FILE] [--port 8080] [--host 127.0.0.1] [--building FILE]
+  mrtm-guide-interface --bus URL [--key FILE] --operator-secret FILE [--host 127.0.0.1]
+      [--port 8080] [--server-name NAME ...] [--tls-cert FILE [--tls-key FILE]]
+      [--trusted-network] [--trusted-origin URL ...] [--building FILE]
 
-GET /            the page (live: it polls /api/state)
-GET /api/state   robots, positions, groups with profiles, tours told, coverage
-GET /api/floors  the building's floor plans
-POST /api/command {"robot": ..., "command": "admit"|"remove"|"set_topics",
-                   "participant": {"id": ..., "name": ..., "interests": [...]},
-                   "topics": [...]}     sent to that guide over the team bus
+The routes and the checks every request passes: ``mrtm.interface.web``.
 """
 from __future__ import annotations
 
 import argparse
-import itertools
-import json
 import logging
 import signal
 import sys
 import threading
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from pathlib import Path
 
 from mrtm.bridge import channels
+from mrtm.bus.keys import KeyFileError
 from mrtm.lcmbus import codec, collab_codec
-from mrtm.collab.status import COMMANDS, GuideCommand, Member
+from mrtm.collab.status import GuideCommand
 from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.interface.auth import OperatorSecret
+from mrtm.interface.options import InterfaceConfigError, ServeOptions
 from mrtm.interface.state import TeamView
+from mrtm.interface.web import InterfaceServer, make_handler
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
 
 __all__ = ["GuideInterface", "main"]
 
 log = logging.getLogger(__name__)
-PAGE = Path(__file__).with_name("page.html")
-_ids = itertools.count(1)
-
-
-class CommandError(ValueError):
-    """A command the interface cannot send; the message says why."""
-
-
-def parse_command(body: dict) -> GuideCommand:
-    if not isinstance(body, dict):
-        raise CommandError("a JSON object is expected")
-    robot, command = body.get("robot"), body.get("command")
-    if not isinstance(robot, str) or not robot:
-        raise CommandError("'robot' is required")
-    if command not in COMMANDS:
-        raise CommandError(f"'command' must be one of {', '.join(COMMANDS)}")
-    member = None
-    if command in ("admit", "remove"):
-        p = body.get("participant") or {}
-        pid = str(p.get("id", "")).strip()
-        if not pid or not pid.replace("_", "").replace("-", "").isalnum():
-            raise CommandError("'participant.id' is required: letters, digits, _ and -")
-        interests = p.get("interests") or []
-        if isinstance(interests, str):
-            interests = [t.strip() for t in interests.split(",") if t.strip()]
-        member = Member(pid, str(p.get("name", "")), str(p.get("age", "")),
-                        str(p.get("origin", "")), str(p.get("city", "")), tuple(interests))
-    topics = body.get("topics") or []
-    if isinstance(topics, str):
-        topics = [t.strip() for t in topics.split(",") if t.strip()]
-    if command == "set_topics" and not topics:
-        raise CommandError("'topics' must list at least one topic")
-    return GuideCommand(robot, command, member, tuple(topics), f"ui-{next(_ids)}")
 
 
 class GuideInterface:
@@ -102,70 +67,58 @@ class GuideInterface:
                                    "topics": list(cmd.topics)})
         log.info("sent %s to %s", cmd.command, cmd.robot)
 
-    def handler(self):
-        ui = self
-
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, fmt, *args):
-                log.debug("http: " + fmt, *args)
-
-            def _json(self, code, obj):
-                data = json.dumps(obj).encode()
-                self.send_response(code)
-                self.send_header("Content-Type", "application/json")
-                self.send_header("Content-Length", str(len(data)))
-                self.end_headers()
-                self.wfile.write(data)
-
-            def do_GET(self):
-                if self.path in ("/", "/index.html"):
-                    data = PAGE.read_bytes()
-                    self.send_response(200)
-                    self.send_header("Content-Type", "text/html; charset=utf-8")
-                    self.send_header("Content-Length", str(len(data)))
-                    self.end_headers()
-                    self.wfile.write(data)
-                elif self.path == "/api/state":
-                    self._json(200, ui.view.snapshot())
-                elif self.path == "/api/floors":
-                    self._json(200, ui.view.floors())
-                else:
-                    self._json(404, {"error": f"no such page {self.path}"})
-
-            def do_POST(self):
-                if self.path != "/api/command":
-                    return self._json(404, {"error": f"no such endpoint {self.path}"})
-                try:
-                    length = int(self.headers.get("Content-Length") or 0)
-                    if length > 65536:
-                        raise CommandError("request too large")
-                    cmd = parse_command(json.loads(self.rfile.read(length) or b"{}"))
-                except (CommandError, ValueError) as exc:
-                    return self._json(400, {"error": str(exc)})
-                ui.send(cmd)
-                self._json(200, {"sent": cmd.id})
-
-        return Handler
-
-    def serve(self, host: str, port: int) -> ThreadingHTTPServer:
-        server = ThreadingHTTPServer((host, port), self.handler())
+    def serve(self, options: ServeOptions, secret: OperatorSecret, tls=None) -> InterfaceServer:
+        """Serve the page in a thread of its own; ``tls``: ``options.tls_context()``."""
+        server = InterfaceServer(options, make_handler(self, options, secret), tls)
         threading.Thread(target=server.serve_forever, daemon=True, name="http").start()
         return server
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mrtm-guide-interface",
-                                     description=__doc__.splitlines()[0])
+                                     description="Serve the Robot Guide Interface to operators and "
+                                     "relay their commands to the guides.")
     parser.add_argument("--bus", required=True, help="team-bus URL")
-    parser.add_argument("--host", default="127.0.0.1")
-    parser.add_argument("--port", type=int, default=8080)
-    parser.add_argument("--building", default=str(config_path("building.yaml")))
     parser.add_argument("--key", help="team key file, when the team bus is signed")
-    args = parser.parse_args(argv)
+    parser.add_argument("--operator-secret", required=True, metavar="FILE",
+                        help="the operators' secret (make one with: mrtm-keygen FILE)")
+    parser.add_argument("--host", default="127.0.0.1", help="address to listen on")
+    parser.add_argument("--port", type=int, default=8080)
+    parser.add_argument("--server-name", action="append", default=[], metavar="NAME",
+                        help="a host name (or address) the operators' browsers use; repeatable")
+    parser.add_argument("--tls-cert", metavar="FILE", help="serve HTTPS with this certificate")
+    parser.add_argument("--tls-key", metavar="FILE",
+                        help="the certificate's private key, unless --tls-cert holds it")
+    parser.add_argument("--trusted-network", action="store_true",
+                        help="serve plain HTTP beyond loopback: the network is trusted")
+    parser.add_argument("--trusted-origin", action="append", default=[], metavar="URL",
+                        help="another origin allowed to post (scheme://host[:port]); repeatable")
+    parser.add_argument("--building", default=str(config_path("building.yaml")))
+    return parser
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    try:
+        options = ServeOptions(args.operator_secret, args.host, args.port,
+                               tuple(args.server_name), args.tls_cert, args.tls_key,
+                               args.trusted_network, tuple(args.trusted_origin))
+        secret = OperatorSecret.from_file(options.secret_file)
+        tls = options.tls_context()
+    except (InterfaceConfigError, KeyFileError) as exc:
+        print(f"mrtm-guide-interface: {exc}", file=sys.stderr)
+        return 2
     ui = GuideInterface(args.bus, Building.from_yaml(args.building), args.key)
-    server = ui.serve(args.host, args.port)
-    print(f"guide interface on http://{args.host}:{server.server_port}/", flush=True)
+    try:
+        server = ui.serve(options, secret, tls)
+    except OSError as exc:
+        print(f"mrtm-guide-interface: cannot listen on {options.host}:{options.port}: "
+              f"{exc.strerror}", file=sys.stderr)
+        ui.transport.close()
+        return 1
+    log.info("answering to %s", ", ".join(sorted(options.site().names)))
+    print(f"guide interface on {options.url(server.server_port)}", flush=True)
     done = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: done.set())

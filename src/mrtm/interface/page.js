@@ -1,0 +1,99 @@
+"use strict";
+let floors = [], floor = null, state = {robots: [], commands: []};
+const colours = ["#c33", "#36c", "#393", "#c80", "#939", "#077"];
+
+// A session that ended (logged out, expired, the server restarted) goes back to the login.
+async function api(path, options) {
+  const res = await fetch(path, options);
+  if (res.status === 401) { location.assign("/login"); throw new Error("logged out"); }
+  return res;
+}
+
+function esc(s) { return String(s).replace(/[&<>"']/g, c => ({"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;"}[c])); }
+
+async function send(body) {
+  const res = await api("/api/command", {method: "POST", headers: {"Content-Type": "application/json"}, body: JSON.stringify(body)});
+  const out = await res.json();
+  document.getElementById("status").textContent = res.ok ? "sent " + out.sent : "error: " + out.error;
+  return res.ok;
+}
+
+function drawFloors() {
+  const div = document.getElementById("floors");
+  div.innerHTML = "Floor: " + floors.map(f => `<button data-floor="${f.floor}" class="${f.floor === floor ? "on" : ""}">${f.floor}</button>`).join("");
+  div.querySelectorAll("button").forEach(b => b.onclick = () => { floor = +b.dataset.floor; render(); });
+}
+
+function drawPlan() {
+  const svg = document.getElementById("plan");
+  const f = floors.find(f => f.floor === floor);
+  let out = "";
+  if (f) for (const p of f.places) {
+    const fill = p.kind === "elevator" ? "#fc6" : p.kind === "office" ? "#cde" : "#eee";
+    out += `<rect x="${p.x - 1.2}" y="${-p.y - 1.2}" width="2.4" height="2.4" fill="${fill}" stroke="#999" stroke-width=".1"><title>${esc(p.id)}</title></rect>`;
+    if (p.kind !== "corridor") out += `<text x="${p.x}" y="${-p.y + 2.4}" font-size="1" text-anchor="middle">${esc(p.id.replace("Office-", ""))}</text>`;
+  }
+  state.robots.forEach((r, i) => {
+    if (r.floor !== floor) return;
+    out += `<g class="robot-marker" data-robot="${esc(r.robot)}"><circle cx="${r.x}" cy="${-r.y}" r="1.3" fill="${colours[i % colours.length]}"/><text x="${r.x}" y="${-r.y - 1.8}" font-size="1.4" text-anchor="middle">${esc(r.robot)}</text></g>`;
+  });
+  svg.innerHTML = out;
+}
+
+function card(r) {
+  const g = r.guide;
+  let html = `<div class="card" id="robot-${esc(r.robot)}"><h2>${esc(r.robot)} <span class="muted">${esc(r.kind)}, ${r.available === false ? "allocated" : "available"}</span></h2>`;
+  html += `<div class="muted">at ${esc(r.place || "?")} (floor ${r.floor}); provides ${esc(r.provides.join(", ") || "-")}</div>`;
+  if (g) {
+    html += `<div>topic: <b class="topic">${esc(g.topic || "-")}</b>, next ${esc(g.next || "-")}; tours given: <b class="told">${g.told}</b>; taken over: ${g.transfers_in}</div>`;
+    html += `<form class="topics-form"><input name="topics" size="30" value="${esc(g.topics.join(", "))}"> <button>Set topics</button></form>`;
+    html += `<table><tr><th>id</th><th>name</th><th>age</th><th>origin</th><th>city</th><th>interests</th><th>coverage</th><th></th></tr>`;
+    for (const m of g.group) {
+      const pct = Math.round(m.coverage * 100);
+      html += `<tr class="member" data-id="${esc(m.id)}"><td>${esc(m.id)}</td><td>${esc(m.name)}</td><td>${esc(m.age)}</td><td>${esc(m.origin)}</td><td>${esc(m.city)}</td><td>${esc(m.interests.join(", "))}</td><td><span class="bar"><span data-pct="${pct}"></span></span> <span class="coverage">${pct}%</span></td><td><button class="remove" data-id="${esc(m.id)}">remove</button></td></tr>`;
+    }
+    html += `</table><form class="admit-form">add: <input name="id" placeholder="id" size="6"> <input name="name" placeholder="name" size="8"> <input name="interests" placeholder="interests, comma separated" size="20"> <button>Add participant</button></form>`;
+  }
+  return html + "</div>";
+}
+
+function bind() {
+  // the page's policy runs no inline styles: bar widths are set here
+  document.querySelectorAll(".bar span[data-pct]").forEach(s => s.style.width = s.dataset.pct + "%");
+  for (const r of state.robots) {
+    const el = document.getElementById("robot-" + r.robot);
+    if (!el || !r.guide) continue;
+    el.querySelector(".topics-form").onsubmit = e => { e.preventDefault(); send({robot: r.robot, command: "set_topics", topics: e.target.topics.value}); };
+    el.querySelector(".admit-form").onsubmit = e => { e.preventDefault(); const f = e.target; send({robot: r.robot, command: "admit", participant: {id: f.id.value, name: f.name.value, interests: f.interests.value}}); };
+    el.querySelectorAll(".remove").forEach(b => b.onclick = () => send({robot: r.robot, command: "remove", participant: {id: b.dataset.id}}));
+  }
+}
+
+let editing = false;
+document.addEventListener("focusin", e => { editing = e.target.tagName === "INPUT"; });
+document.addEventListener("focusout", () => { editing = false; });
+
+function render() {
+  drawFloors();
+  drawPlan();
+  if (!editing) {
+    document.getElementById("cards").innerHTML = state.robots.map(card).join("");
+    bind();
+  }
+  document.getElementById("commands").innerHTML = state.commands.map(c => `<li>${esc(c.id)}: ${esc(c.command)} ${esc(c.participant || c.topics.join(", "))} to ${esc(c.robot)}</li>`).join("");
+}
+
+async function poll() {
+  try {
+    const res = await api("/api/state");
+    state = await res.json();
+    if (floor === null && state.robots.length) floor = state.robots.find(r => r.guide)?.floor ?? state.robots[0].floor;
+    document.getElementById("status").textContent = `${state.robots.length} robots, live`;
+    render();
+  } catch (e) {
+    document.getElementById("status").textContent = "disconnected: " + e;
+  }
+  setTimeout(poll, 500);
+}
+
+api("/api/floors").then(r => r.json()).then(f => { floors = f; poll(); });
