@@ -269,10 +269,14 @@ def test_the_login_needs_the_operator_secret(processes, lcm_url, tmp_path):
     assert status == 401 and "robots" not in body
 
     def try_secret(browser, text):
+        from selenium.webdriver.support import expected_conditions
+        from selenium.webdriver.support.ui import WebDriverWait
         browser.get(url + "login")
-        browser.find_element(By.ID, "secret").send_keys(text)
+        field = browser.find_element(By.ID, "secret")
+        field.send_keys(text)
         browser.find_element(By.ID, "login").click()
-        return browser.find_element(By.ID, "message").text
+        WebDriverWait(browser, 10).until(expected_conditions.staleness_of(field))
+        return _act(lambda: browser.find_element(By.ID, "message").text, "the answer")
 
     browser = chromium()
     try:

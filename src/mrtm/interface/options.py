@@ -82,8 +82,8 @@ class ServeOptions:
 
 def _name(value: str) -> str:
     try:
-        name, port = split_host(value if ":" not in value or value.startswith("[")
-                                else f"[{value}]")
+        ipv6 = value.count(":") > 1 and not value.startswith("[")
+        name, port = split_host(f"[{value}]" if ipv6 else value)
     except Refused:
         raise InterfaceConfigError(f"--server-name {value!r}: not a host name or address") \
             from None
