@@ -11,7 +11,6 @@ from functools import partial
 from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
-import pytest
 import yaml
 
 from mrtm.bus.keys import generate_key
@@ -69,11 +68,14 @@ def _guide(d):
                   services=["tour_guide/report"])
 
 
-def _interface(processes, team_bus, key_file, secret):
+def _interface(processes, team_bus, key_file, folder):
+    """The interface as its console script runs; ``(process, url, operator secret file)``."""
+    secret = folder / "operator.key"
+    generate_key(secret)
     ui = processes.start([ROOT / ".venv/bin/mrtm-guide-interface", "--bus", team_bus,
                           "--key", key_file, "--operator-secret", secret, "--port", "0"],
                          ready="guide interface on", name="guide-interface")
-    return ui, next(w for w in ui.output().split() if w.startswith("http://"))
+    return ui, next(w for w in ui.output().split() if w.startswith("http://")), secret
 
 
 def _api(url, path, secret=None, timeout=5):
@@ -91,9 +93,7 @@ def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, p
     from selenium.webdriver.common.by import By
     d = deployment
     _guide(d)
-    secret = d.tmp / "operator.key"
-    generate_key(secret)
-    _, url = _interface(processes, d.team_bus, d.key_file, secret)
+    _, url, secret = _interface(processes, d.team_bus, d.key_file, d.tmp)
     browser = chromium()
     try:
         log_in(browser, url, secret)
@@ -205,9 +205,7 @@ def test_another_sites_page_and_a_rebinding_page_are_refused(deployment, process
     from selenium.webdriver.common.by import By
     d = deployment
     _guide(d)
-    secret = d.tmp / "operator.key"
-    generate_key(secret)
-    ui, url = _interface(processes, d.team_bus, d.key_file, secret)
+    ui, url, secret = _interface(processes, d.team_bus, d.key_file, d.tmp)
     port = int(url.rstrip("/").rsplit(":", 1)[1])
     commands = []                         # every guide command on the team bus
     bus = open_team_bus(d.team_bus, "test-listener", str(d.key_file))
@@ -261,10 +259,10 @@ def test_another_sites_page_and_a_rebinding_page_are_refused(deployment, process
 
 def test_the_login_needs_the_operator_secret(processes, lcm_url, tmp_path):
     from selenium.webdriver.common.by import By
-    key, secret, wrong = tmp_path / "team.key", tmp_path / "operator.key", tmp_path / "wrong"
-    for path in (key, secret, wrong):
+    key, wrong = tmp_path / "team.key", tmp_path / "wrong"
+    for path in (key, wrong):
         generate_key(path)
-    _, url = _interface(processes, lcm_url, key, secret)
+    _, url, secret = _interface(processes, lcm_url, key, tmp_path)
     status, body = _api(url, "api/state")
     assert status == 401 and "robots" not in body
 

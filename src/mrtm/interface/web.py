@@ -21,7 +21,7 @@ import string
 import sys
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
-from urllib.parse import parse_qs, urlsplit
+from urllib.parse import parse_qs
 
 from mrtm.interface import guard
 from mrtm.interface.auth import (LoginLimiter, OperatorSecret, Sessions, bearer_token,
@@ -112,7 +112,7 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
         def _route(self, method: str) -> None:
             if not self.path.startswith("/"):
                 raise Refused(400, "the request target must be a path")
-            path = urlsplit(self.path).path
+            path = self.path.partition("?")[0]
             host = guard.check_host(self.headers, site)
             guard.check_fetch_site(method, self.headers)
             token = bearer_token(self.headers)
