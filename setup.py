@@ -24,10 +24,10 @@ setup(**generate_distutils_setup(
         "mrtm-bench = mrtm.bench:main",
         "mrtm-lcm = mrtm.lcmbus.lcm_mrtm:main",
         "mrtm-lcm-speech = mrtm.lcmbus.speech_agent:main",
-        "mrtm-receptionist = mrtm.lcmbus.receptionist:main",
-        "mrtm-team = mrtm.lcmbus.team_cli:main",
+        "mrtm-receptionist = mrtm.desk.receptionist:main",
+        "mrtm-team = mrtm.tools.team:main",
         "mrtm-guide-interface = mrtm.interface.server:main",
-        "mrtm-keygen = mrtm.bus.keys:main",
+        "mrtm-keygen = mrtm.teambus.keys:main",
         "mrtm-eval = mrtm.evaluation.cli:main",
     ]},
 ))

@@ -37,7 +37,7 @@ def main(argv=None) -> int:
         print("reasoning:", json.dumps(parts["reasoning"]), flush=True)
         print("exchange:", json.dumps(parts["exchange"]), flush=True)
     if args.only in (None, "security"):
-        from mrtm.bus.fuzz import fuzz_decoders
+        from mrtm.benchmarks.fuzz import fuzz_decoders
         fuzz = fuzz_decoders(100_000, seed=1)
         result["security"] = {"fuzz": {k: fuzz[k] for k in (
             "inputs", "crashes", "seconds", "inputs_per_s", "decoded", "rejected_by_reason")}}

@@ -6,7 +6,7 @@ import pytest
 
 from mrtm.bridge.config import parse_config
 from mrtm.bridge.mrtm import Mrtm
-from mrtm.bus import MemoryBus
+from mrtm.teambus import MemoryBus
 from mrtm.core.errors import (BadArguments, Busy, NoProvider, ProviderFailed, Timeout,
                               UnknownInterface, UnknownMethod)
 

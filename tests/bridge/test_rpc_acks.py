@@ -1,9 +1,9 @@
 """Acks on the request/reply protocol: a quick reply is its own ack; a slow call is acked."""
 import time
 
-from mrtm.bridge import channels
+from mrtm.teambus import channels
 from mrtm.bridge.rpc import ACK_DELAY_S, RpcEndpoint
-from mrtm.bus import MemoryBus
+from mrtm.teambus import MemoryBus
 from mrtm.core.calls import Reply, Request
 
 ACKS = channels.acks_to(channels.TEAM_PREFIX, "tank")
@@ -98,7 +98,7 @@ def test_a_copy_after_the_reply_was_dropped_is_acked_not_run_again():
         req = _request(1, deadline_s=10.0)
         assert caller.call(req, 0.5).ok and acks == []
         time.sleep(1.4)             # past REPLY_TTL_S (to 1.25x): only the tombstone is left
-        from mrtm.lcmbus import codec
+        from mrtm.teambus import codec
         data = codec.encode_request(req, codec.wire_fingerprints()[req.qualname])
         transports[1].publish(channels.request(channels.TEAM_PREFIX, "cobot1", "Directory",
                                                "people2office"), data)

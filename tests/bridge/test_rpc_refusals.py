@@ -9,11 +9,11 @@ import mrtm_lcm
 import pytest
 
 from mrtm.bridge.rpc import RpcEndpoint
-from mrtm.bus import MemoryBus
+from mrtm.teambus import MemoryBus
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import (BadArguments, CatalogueMismatch, NotFound, UnknownInterface,
                               UnknownMethod)
-from mrtm.lcmbus import codec
+from mrtm.teambus import codec
 
 P = "TANK_"
 FP = codec.wire_fingerprints()

@@ -10,9 +10,9 @@ import mrtm_lcm
 from mrtm import catalogue
 from mrtm.bridge import rpc
 from mrtm.bridge.config import parse_config
-from mrtm.bus import signing
+from mrtm.teambus import signing
 from mrtm.core import errors
-from mrtm.lcmbus import codec
+from mrtm.teambus import codec
 from mrtm.lcmbus.lcm_mrtm import REPLY_MARGIN_S
 
 DOC = (Path(__file__).resolve().parents[2] / "docs" / "protocol.md").read_text()
@@ -59,7 +59,7 @@ def test_the_status_codes_are_the_codes():
 
 
 def test_the_timing_and_limits_are_the_code_defaults():
-    config = parse_config({"robot": "app", "kind": "agent", "team_bus": "udpm://x:1"})
+    config = parse_config({"robot": "app", "kind": "agent", "team_bus": "udpm://239.255.1.1:7000?ttl=0"})
     endpoint_resends = inspect.signature(rpc.RpcEndpoint).parameters["resends"].default
     assert round(config.ack_timeout_s / (endpoint_resends + 1), 3) == 0.1
     assert "every **100 ms**" in DOC and "ack timeout, 0.5 s" in DOC
@@ -85,5 +85,5 @@ def test_the_deadline_table_is_the_catalogue():
 
 
 def test_the_caller_id_rule_is_the_channel_rule():
-    from mrtm.bridge.channels import ROBOT_ID
+    from mrtm.teambus.channels import ROBOT_ID
     assert ROBOT_ID.pattern == "[A-Za-z0-9_-]{1,64}" and f"`{ROBOT_ID.pattern}`" in DOC

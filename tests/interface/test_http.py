@@ -14,10 +14,10 @@ from urllib.parse import urlencode
 
 import pytest
 
-from mrtm.bus.keys import generate_key
+from mrtm.teambus.keys import generate_key
 from mrtm.interface.guard import SECURITY_HEADERS
-from mrtm.lcmbus import collab_codec
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus import channels, collab_codec
+from mrtm.teambus.transports import open_team_bus
 
 ROOT = Path(__file__).resolve().parents[2]
 UI = ROOT / ".venv/bin/mrtm-guide-interface"
@@ -79,7 +79,7 @@ def _serve(processes, lcm_url, tmp_path, *args) -> Served:
 def served(processes, lcm_url, tmp_path):
     s = _serve(processes, lcm_url, tmp_path)
     bus = open_team_bus(lcm_url, "test-listener", str(tmp_path / "team.key"))
-    bus.subscribe(collab_codec.COMMAND_PREFIX.replace(".", r"\.") + ".*",
+    bus.subscribe(channels.COMMAND_PREFIX.replace(".", r"\.") + ".*",
                   lambda channel, data: s.commands.append(collab_codec.decode_command(data)))
     yield s
     bus.close()

@@ -48,3 +48,15 @@ def test_errors_are_one_family(example_kb):
     with pytest.raises(KbError, match="no MobileRobot"):
         example_kb.robot("Anna")
     assert issubclass(KbError, MrtmError)
+
+
+def test_the_ontology_cache_key_follows_the_rule_compiler(monkeypatch):
+    # a compiler change must recompile: a stale pickle of other rule objects would load
+    from mrtm.kb import tbox
+    from mrtm.paths import ontology_path
+    files = [ontology_path("guided_tour.ttl")]
+    before = tbox.fingerprint(files)
+    assert tbox.fingerprint(files) == before
+    real = tbox._compiler_source
+    monkeypatch.setattr(tbox, "_compiler_source", lambda: real() + b"# changed")
+    assert tbox.fingerprint(files) != before

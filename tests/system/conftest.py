@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from mrtm.bridge.config import derived_config
-from mrtm.bus.keys import generate_key
+from mrtm.teambus.keys import generate_key
 from mrtm.testing import Roscore, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
 
@@ -70,7 +70,7 @@ class Deployment:
         script = self.tmp / "visitors.yaml"
         script.write_text(yaml.safe_dump({"visitors": visitors}))
         run = subprocess.run([self.processes.python, ROOT / "tests/helpers/no_ros.py",
-                              "mrtm.lcmbus.receptionist", self.config("tank"), "--script",
+                              "mrtm.desk.receptionist", self.config("tank"), "--script",
                               script], capture_output=True, text=True, timeout=timeout)
         assert run.returncode == 0, run.stdout + run.stderr
         self.transcript = run.stdout

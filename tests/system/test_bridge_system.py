@@ -8,9 +8,9 @@ import lcm
 import pytest
 
 from mrtm.core.errors import NoProvider
-from mrtm.bus.keys import load_key
-from mrtm.bus.signing import EnvelopeCodec
-from mrtm.lcmbus import codec
+from mrtm.teambus.keys import load_key
+from mrtm.teambus.signing import EnvelopeCodec
+from mrtm.teambus import codec
 
 VENV_BIN = Path(__file__).resolve().parents[2] / ".venv" / "bin"
 

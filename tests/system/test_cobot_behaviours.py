@@ -78,7 +78,7 @@ def test_receptionist_at_the_keyboard(deployment):
     d.tank()
     d.watcher.wait_for({"cobot1", "directory", "tank"})
     run = subprocess.run([d.processes.python, ROOT / "tests/helpers/no_ros.py",
-                          "mrtm.lcmbus.receptionist", d.config("tank")],
+                          "mrtm.desk.receptionist", d.config("tank")],
                          input="Dana\nvisit\nManuela Veloso\nno\nEve\ntour\nhistory\n",
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import lcm
 
-from mrtm.bus.keys import load_key
-from mrtm.bus.signing import EnvelopeCodec
+from mrtm.teambus.keys import load_key
+from mrtm.teambus.signing import EnvelopeCodec
 
 ROOT = Path(__file__).resolve().parents[2]
 

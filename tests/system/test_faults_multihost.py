@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from mrtm.bridge.config import derived_config, load_config
-from mrtm.bus.keys import generate_key
+from mrtm.teambus.keys import generate_key
 from mrtm.core.errors import MrtmError, NoProvider
 from mrtm.lcmbus.lcm_mrtm import LcmMrtm
 from mrtm.lcmbus.local import LocalClient

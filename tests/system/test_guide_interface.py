@@ -13,9 +13,9 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.bus.keys import generate_key
-from mrtm.lcmbus import collab_codec
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus.keys import generate_key
+from mrtm.teambus import channels
+from mrtm.teambus.transports import open_team_bus
 from mrtm.testing.browser import chromium, log_in
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -209,7 +209,7 @@ def test_another_sites_page_and_a_rebinding_page_are_refused(deployment, process
     port = int(url.rstrip("/").rsplit(":", 1)[1])
     commands = []                         # every guide command on the team bus
     bus = open_team_bus(d.team_bus, "test-listener", str(d.key_file))
-    bus.subscribe(collab_codec.COMMAND_PREFIX.replace(".", r"\.") + ".*",
+    bus.subscribe(channels.COMMAND_PREFIX.replace(".", r"\.") + ".*",
                   lambda channel, data: commands.append(channel))
     other = _other_site(d.tmp / "other-site", url)
     browser = chromium("--host-resolver-rules=MAP rebind.test 127.0.0.1",

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from mrtm.bus import MemoryBus
+from mrtm.teambus import MemoryBus
 from mrtm.kb import KnowledgeBase
-from mrtm.lcmbus import collab_codec
+from mrtm.teambus.listeners import GuideLink
 from mrtm.planner import Floorplan
 from mrtm.semantic.concepts import Participant
 from mrtm.tour import GuideSettings, TourGuideApp
@@ -21,19 +21,15 @@ def _guide(bus, robot, topics, settings, transcript, answers):
     kb.load(DATA)
     places = Floorplan(kb.locations())
     transport = bus.transport()
+    link = GuideLink(transport, robot)        # as the guide node wires it
     app = TourGuideApp(
         robot, kb, topics, places, "Elevator-7",
         drive=lambda place: True,
         say=lambda text: transcript.append((robot, text)),
         ask=lambda pid, key, q: answers.get(pid, {}).get(key, ""),
-        send=lambda msg: transport.publish(collab_codec.channel(msg.to), collab_codec.encode(msg)),
-        publish=lambda s: transport.publish(collab_codec.STATUS_CHANNEL,
-                                            collab_codec.encode_status(s)),
+        send=link.send, publish=link.publish,
         floor_of=lambda place: places.get(place).floor, settings=settings)
-    transport.subscribe(collab_codec.channel(robot).replace(".", r"\."),
-                        lambda ch, data: app.handle(collab_codec.decode(data)))
-    transport.subscribe(collab_codec.STATUS_CHANNEL,
-                        lambda ch, data: app.on_status(collab_codec.decode_status(data)))
+    link.attach(app.handle, app.on_status)
     return app, transport
 
 

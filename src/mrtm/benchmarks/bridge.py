@@ -27,7 +27,7 @@ import yaml
 
 from mrtm.benchmarks import lcm_floor
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
-from mrtm.bus.keys import generate_key
+from mrtm.teambus.keys import generate_key
 from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
 from mrtm.lcmbus.local import LocalClient

@@ -12,9 +12,9 @@ from pathlib import Path
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import RpcEndpoint
-from mrtm.bus.keys import generate_key
+from mrtm.teambus.keys import generate_key
 from mrtm.core.calls import IdGenerator, Request
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus.transports import open_team_bus
 from mrtm.testing import ManagedProcess, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
 

@@ -4,7 +4,7 @@ Every error names the file and the key. Example (config/cobot1.yaml)::
 
     robot: cobot1
     kind: companion                 # companion | receptionist | agent
-    team_bus: udpm://239.255.76.67:7667?ttl=1
+    team_bus: udpm://239.255.76.67:7667?ttl=1   # LCM; or zenoh:?listen=...&connect=...
     team_key_file: ../build/team.key  # HMAC key of the team bus (relative to this file)
     lease_s: 6.0                    # optional
     announce_period_s: 2.0          # optional
@@ -26,8 +26,9 @@ from typing import Mapping
 import yaml
 
 from mrtm import catalogue
-from mrtm.bridge.channels import ROBOT_ID
+from mrtm.teambus.channels import ROBOT_ID
 from mrtm.core.errors import ConfigError
+from mrtm.teambus.transports import check_url, scheme
 from mrtm.paths import config_path
 
 __all__ = ["ConfigError", "ProviderConfig", "BridgeConfig", "load_config", "parse_config",
@@ -99,8 +100,13 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
     if data["kind"] not in KINDS:
         fail("kind", f"one of {', '.join(KINDS)}, not {data['kind']!r}")
     for key in ("team_bus", "local_bus"):
-        if key in data and not str(data[key]).startswith(("udpm://", "memq://", "file://")):
-            fail(key, f"an LCM URL (udpm://group:port?ttl=N), not {data[key]!r}")
+        if key in data:
+            try:
+                check_url(data[key])
+                if key == "local_bus" and scheme(data[key]) == "zenoh":
+                    raise ConfigError("a robot's own bus is LCM (udpm://GROUP:PORT?ttl=0)")
+            except ConfigError as exc:
+                fail(key, str(exc))
     numbers = {}
     for key in ("lease_s", "announce_period_s", "ack_timeout_s"):
         if key in data:

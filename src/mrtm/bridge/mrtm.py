@@ -12,7 +12,7 @@ import time
 from typing import Callable, Mapping, Protocol
 
 from mrtm import catalogue
-from mrtm.bridge import channels
+from mrtm.teambus import channels
 from mrtm.bridge.config import BridgeConfig, ConfigError
 from mrtm.bridge.rpc import NotAccepted, RpcEndpoint
 from mrtm.core.calls import IdGenerator, Reply, Request
@@ -20,7 +20,8 @@ from mrtm.core.clock import Clock, WallClock
 from mrtm.core.errors import Busy, MrtmError, NoProvider, ProviderFailed, Timeout, clip
 from mrtm.core.locator import Locator, is_booking, resolve_method
 from mrtm.core.registry import Announce, Position, Registry
-from mrtm.lcmbus import codec
+from mrtm.teambus.listeners import TeamListener
+from mrtm.teambus import codec
 
 __all__ = ["Mrtm", "Provider"]
 
@@ -75,7 +76,8 @@ class Mrtm:
     def start(self) -> "Mrtm":
         self._started = self.clock.now()
         self.rpc.serve(self._serve)
-        self.transport.subscribe(channels.ANNOUNCE, self._on_announce)
+        self.team_listener = TeamListener(self.transport, me=self.me, clock=self.clock.now,
+                                          on_change=self._changed, registry=self.registry)
         self.transport.subscribe(channels.PROBE, self._on_probe)
         self._thread.start()
         self.transport.publish(channels.PROBE, codec.encode_probe(self.me, self._utime()))
@@ -142,26 +144,6 @@ class Mrtm:
             self._wake.wait(self.config.announce_period_s)
             self._stop.wait(PROBE_ANSWER_SPACING_S)   # coalesce probes arriving together
             self._wake.clear()
-
-    def _on_announce(self, channel: str, data: bytes) -> None:
-        try:
-            kind, value = codec.decode(data)
-        except codec.DecodeError as exc:
-            self.counters.drop(exc.reason)
-            return
-        if kind != "announce":
-            self.counters.drop("wrong_channel")
-            return
-        robot = value if isinstance(value, str) else value.robot_id
-        if robot == self.me:
-            return
-        if isinstance(value, codec.Leaving):
-            if self.registry.remove(value):
-                log.info("%s: %s left the team", self.me, value)
-                self._changed()
-            return
-        if self.registry.update(value, self.clock.now()):
-            self._changed()
 
     def _on_probe(self, channel: str, data: bytes) -> None:
         try:

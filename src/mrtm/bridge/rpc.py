@@ -20,15 +20,15 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 from mrtm import catalogue
-from mrtm.bridge import channels
-from mrtm.bus.transport import BusCounters
+from mrtm.teambus import channels
+from mrtm.teambus.transport import BusCounters
 from mrtm.core.calls import (Claim, PendingCalls, Reply, ReplyCache, Request, request_key,
                              resolve_method)
 from mrtm.core.clock import Clock, WallClock
 from mrtm.core.droplog import DropLog
 from mrtm.core.errors import (BadArguments, Busy, CatalogueMismatch, ProviderFailed, Timeout,
                               UnknownInterface, UnknownMethod, clip)
-from mrtm.lcmbus import codec
+from mrtm.teambus import codec
 
 __all__ = ["RpcEndpoint", "NotAccepted"]
 

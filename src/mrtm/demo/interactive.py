@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from mrtm.bus.keys import generate_key
+from mrtm.teambus.keys import generate_key
 from mrtm.demo.day import load_day
 from mrtm.demo.run import TANK_BUS, TEAM_BUS
 from mrtm.demo.world import BIN, World

@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from mrtm.bus.keys import generate_key
+from mrtm.teambus.keys import generate_key
 from mrtm.demo.day import load_day
 from mrtm.demo.report import write_report
 from mrtm.demo.world import World

@@ -14,18 +14,19 @@ from pathlib import Path
 import yaml
 
 from mrtm.bridge.config import derived_config
-from mrtm.bus.keys import generate_key
+from mrtm.teambus.keys import generate_key
 from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
-from mrtm.lcmbus import collab_codec
+from mrtm.teambus import collab_codec
 from mrtm.collab.status import GuideCommand, GuideStatus, Member
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus.transports import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
 from mrtm.testing import ManagedProcess, Roscore, start_node
 from mrtm.testing.browser import CHROMIUM, chromium, log_in
-from mrtm.testing.team import TeamWatcher
+from mrtm.teambus import channels
+from mrtm.teambus.listeners import TeamListener
 
 __all__ = ["World"]
 
@@ -122,20 +123,14 @@ class World:
                          "--operator-secret", self.operator_secret, "--port", str(self.port)],
                         "guide-interface", ready="guide interface on")
         self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
-        watcher = TeamWatcher(self.team_bus, str(self.key))
-        try:
-            watcher.wait_for({"tank", "directory", *self.day.guides}, timeout=30)
-        finally:
-            watcher.close()
         self.bus = open_team_bus(self.team_bus, "visitors", str(self.key))
-        self.bus.subscribe(collab_codec.STATUS_CHANNEL, self._on_status)
+        self.team = TeamListener(self.bus, me="visitors", status=True,
+                                 on_status=self._on_status)
+        self.team.probe()
+        self.team.wait_for({"tank", "directory", *self.day.guides}, timeout=30)
         self.opening = self.sim_now()
 
-    def _on_status(self, channel, data):
-        try:
-            s = collab_codec.decode_status(data)
-        except ValueError:
-            return
+    def _on_status(self, s: GuideStatus) -> None:
         with self._lock:
             self.latest[s.robot] = s
             self.history.append((self.sim_minutes() if self.opening else 0.0, s))
@@ -217,7 +212,7 @@ class World:
 
     def admit(self, robot: str, member: Member) -> None:
         """A visitor meets their guide and joins its group."""
-        self.bus.publish(collab_codec.command_channel(robot), collab_codec.encode_command(
+        self.bus.publish(channels.command(robot), collab_codec.encode_command(
             GuideCommand(robot, "admit", member, (), f"desk-{member.id}")))
         self.admitted.append(member.id)
 
@@ -281,9 +276,9 @@ class World:
 
     def bus_log_summary(self) -> dict:
         import lcm
-        from mrtm.bus.keys import load_key
-        from mrtm.bus.signing import EnvelopeCodec
-        from mrtm.lcmbus import codec
+        from mrtm.teambus.keys import load_key
+        from mrtm.teambus.signing import EnvelopeCodec
+        from mrtm.teambus.decoders import decode_message
         log_path = self.out / "team_bus.lcmlog"
         opener = EnvelopeCodec(load_key(self.key))
         n = size = undecoded = 0
@@ -295,16 +290,7 @@ class World:
             size += len(event.data)
             try:
                 payload = opener.open(event.channel, event.data).payload
-                if event.channel.startswith(collab_codec.COLLAB_PREFIX):
-                    kind = "collab:" + type(collab_codec.decode(payload)).__name__
-                elif event.channel == collab_codec.STATUS_CHANNEL:
-                    collab_codec.decode_status(payload)
-                    kind = "guide_status"
-                elif event.channel.startswith(collab_codec.COMMAND_PREFIX):
-                    collab_codec.decode_command(payload)
-                    kind = "guide_command"
-                else:
-                    kind = codec.decode(payload, event.channel)[0]
+                kind = decode_message(event.channel, payload)[0]
             except ValueError:
                 undecoded += 1
                 continue

@@ -15,11 +15,12 @@ import signal
 import sys
 import threading
 
-from mrtm.bridge import channels
-from mrtm.bus.keys import KeyFileError
-from mrtm.lcmbus import codec, collab_codec
+from mrtm.teambus import channels
+from mrtm.teambus.keys import KeyFileError
+from mrtm.teambus import collab_codec
+from mrtm.teambus.listeners import TeamListener
 from mrtm.collab.status import GuideCommand
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus.transports import open_team_bus
 from mrtm.interface.auth import OperatorSecret
 from mrtm.interface.options import InterfaceConfigError, ServeOptions
 from mrtm.interface.state import TeamView
@@ -37,31 +38,13 @@ class GuideInterface:
 
     def __init__(self, bus_url: str, building: Building | None = None,
                  key_file: str | None = None):
-        self.view = TeamView(building)
         self.transport = open_team_bus(bus_url, "guide-interface", key_file)
-        self.transport.subscribe(channels.ANNOUNCE, self._on_announce)
-        self.transport.subscribe(collab_codec.STATUS_CHANNEL, self._on_status)
-        self.transport.publish(channels.PROBE, codec.encode_probe("guide-interface", 0))
-
-    def _on_announce(self, channel, data):
-        try:
-            kind, a = codec.decode(data)
-        except codec.DecodeError:
-            return
-        if isinstance(a, codec.Leaving):
-            self.view.on_leave(a)
-        elif kind == "announce":
-            self.view.on_announce(a)
-
-    def _on_status(self, channel, data):
-        try:
-            self.view.on_status(collab_codec.decode_status(data))
-        except codec.DecodeError:
-            return
+        self.team = TeamListener(self.transport, me="guide-interface", status=True)
+        self.team.probe()
+        self.view = TeamView(self.team, building)
 
     def send(self, cmd: GuideCommand) -> None:
-        self.transport.publish(collab_codec.command_channel(cmd.robot),
-                               collab_codec.encode_command(cmd))
+        self.transport.publish(channels.command(cmd.robot), collab_codec.encode_command(cmd))
         self.view.commands.append({"id": cmd.id, "robot": cmd.robot, "command": cmd.command,
                                    "participant": cmd.participant.id if cmd.participant else "",
                                    "topics": list(cmd.topics)})

@@ -1,37 +1,19 @@
-"""The team as the interface shows it, built from announces and guide status (plain Python)."""
+"""The team as the interface shows it, from a team listener's registry and guide status
+(plain Python)."""
 from __future__ import annotations
-
-import threading
-import time
-
-from mrtm.core.registry import Announce
-from mrtm.collab.status import GuideStatus
 
 __all__ = ["TeamView"]
 
 
 class TeamView:
-    """Latest announce and guide status of every robot; ``snapshot()`` is JSON-ready."""
+    """What ``team`` (a ``TeamListener`` keeping guide status) knows, as the page shows it;
+    ``snapshot()`` is JSON-ready. A guide silent for ``stale_s`` is no longer shown as one."""
 
-    def __init__(self, building=None, stale_s: float = 10.0):
+    def __init__(self, team, building=None, stale_s: float = 10.0):
+        self.team = team
         self.building = building
         self.stale_s = stale_s
-        self._announces: dict[str, tuple[Announce, float]] = {}
-        self._status: dict[str, tuple[GuideStatus, float]] = {}
-        self._lock = threading.Lock()
         self.commands: list[dict] = []
-
-    def on_announce(self, a: Announce) -> None:
-        with self._lock:
-            self._announces[a.robot_id] = (a, time.monotonic() + a.lease_s)
-
-    def on_leave(self, robot: str) -> None:
-        with self._lock:
-            self._announces.pop(robot, None)
-
-    def on_status(self, s: GuideStatus) -> None:
-        with self._lock:
-            self._status[s.robot] = (s, time.monotonic())
 
     def floors(self) -> list[dict]:
         if self.building is None:
@@ -44,11 +26,8 @@ class TeamView:
         return out
 
     def snapshot(self) -> dict:
-        now = time.monotonic()
-        with self._lock:
-            announces = {r: a for r, (a, until) in self._announces.items() if now < until}
-            status = {r: s for r, (s, heard) in self._status.items()
-                      if now - heard < self.stale_s}
+        announces = self.team.robots()
+        status = self.team.statuses(self.stale_s)
         robots = []
         for robot in sorted(set(announces) | set(status)):
             a, s = announces.get(robot), status.get(robot)

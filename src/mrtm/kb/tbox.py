@@ -1,8 +1,9 @@
 """The ontology compiled once: its OWL RL closure (owlrl) and its rules, cached on disk.
 
-The cache key is a SHA-256 fingerprint of the ontology files' bytes, the owlrl version
-and the cache format, so editing the ontology (a new axiom, a new SWRL rule) recompiles
-it. The cache folder is ``$MRTM_CACHE_DIR`` (default ``~/.cache/mrtm``).
+The cache key is a SHA-256 fingerprint of the ontology files' bytes, the owlrl version,
+the cache format and the source of the rule compiler and of this module (the pickled rules
+are their objects), so editing the ontology (a new axiom, a new SWRL rule) or the compiler
+recompiles it. The cache folder is ``$MRTM_CACHE_DIR`` (default ``~/.cache/mrtm``).
 """
 from __future__ import annotations
 
@@ -50,9 +51,16 @@ def cache_dir() -> Path:
     return Path(os.environ.get("MRTM_CACHE_DIR") or Path.home() / ".cache" / "mrtm")
 
 
+def _compiler_source() -> bytes:
+    from mrtm.kb import rules
+    return Path(rules.__file__).read_bytes() + Path(__file__).read_bytes()
+
+
 def fingerprint(paths) -> str:
-    """SHA-256 over the files' bytes (in order), owlrl's version and the cache format."""
+    """SHA-256 over the files' bytes (in order), owlrl's version, the cache format and the
+    rule compiler's source."""
     h = hashlib.sha256(f"mrtm-kb/{_FORMAT}/owlrl-{owlrl.__version__}".encode())
+    h.update(hashlib.sha256(_compiler_source()).digest())
     for path in paths:
         try:
             data = Path(path).read_bytes()

@@ -21,9 +21,9 @@ from mrtm.bridge.mrtm import Mrtm
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import MrtmError
-from mrtm.lcmbus.codec import check_lcm
+from mrtm.teambus.codec import check_lcm
 from mrtm.lcmbus.local import LcmProvider
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus.transports import open_team_bus
 from mrtm.lcmbus.transport import LcmTransport
 
 __all__ = ["LcmMrtm", "main"]

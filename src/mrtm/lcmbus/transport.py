@@ -1,22 +1,46 @@
-"""``Transport`` over a real LCM bus, with a receive thread that can stop."""
+"""The team bus (or a robot's local bus) over LCM, with a receive thread that can stop.
+
+URLs as LCM takes them: ``udpm://GROUP:PORT?ttl=N`` (multicast: one LAN, or one host with
+ttl=0), ``memq://`` (in-process), ``file://`` (a log).
+"""
 from __future__ import annotations
 
 import logging
+import re
 import threading
 
 import lcm
 
-from mrtm.bus.transport import BusCounters, BusError
+from mrtm.core.errors import ConfigError
+from mrtm.teambus.transport import BusCounters, BusError
 
-__all__ = ["LcmTransport"]
+__all__ = ["LcmTransport", "check_url", "open_transport", "SCHEMES"]
 
 log = logging.getLogger(__name__)
 
+SCHEMES = ("udpm", "memq", "file")
 #: Messages LCM queues per subscription while its handler is busy (then drops).
 QUEUE_CAPACITY = 2000
 #: Socket receive buffer asked of the kernel for a udpm bus (the default, about 200 kB,
 #: holds some 270 small datagrams: a burst on a loaded machine overflows it).
 RECV_BUF_BYTES = 2 * 1024 * 1024
+_UDPM = re.compile(r"udpm://(\d{1,3}(?:\.\d{1,3}){3}):(\d{1,5})(?:\?(.*))?")
+
+
+def check_url(url: str) -> None:
+    """ConfigError naming what is wrong with an LCM URL."""
+    if url.startswith(("memq://", "file://")):
+        return
+    m = _UDPM.fullmatch(url)
+    if m is None:
+        raise ConfigError(f"an LCM URL is udpm://GROUP:PORT?ttl=N (or memq://, file://), "
+                          f"not {url!r}")
+    group, port = m.group(1), int(m.group(2))
+    first = int(group.split(".")[0])
+    if not 224 <= first <= 239 or any(int(b) > 255 for b in group.split(".")):
+        raise ConfigError(f"{url!r}: {group} is not a multicast group (224.0.0.0/4)")
+    if not 0 < port < 65536:
+        raise ConfigError(f"{url!r}: port {port} is not 1..65535")
 
 
 def with_receive_buffer(url: str) -> str:
@@ -24,6 +48,10 @@ def with_receive_buffer(url: str) -> str:
     if not url.startswith("udpm://") or "recv_buf_size=" in url:
         return url
     return f"{url}{'&' if '?' in url else '?'}recv_buf_size={RECV_BUF_BYTES}"
+
+
+def open_transport(url: str) -> "LcmTransport":
+    return LcmTransport(url)
 
 
 class LcmTransport:
@@ -35,7 +63,7 @@ class LcmTransport:
             self._lcm = lcm.LCM(with_receive_buffer(url))
         except (IOError, RuntimeError) as exc:
             raise BusError(f"cannot open LCM bus {url!r}: {exc} (a udpm bus needs a "
-                               "multicast route, e.g. ip route add 224.0.0.0/4 dev lo)") from exc
+                           "multicast route, e.g. ip route add 224.0.0.0/4 dev lo)") from exc
         self.counters = BusCounters()
         self._subs = []
         self._stop = threading.Event()
@@ -43,6 +71,8 @@ class LcmTransport:
         self._thread.start()
 
     def publish(self, channel: str, data: bytes) -> None:
+        if self._stop.is_set():
+            raise BusError(f"publish on {channel}: the LCM bus {self.url} is closed")
         self.counters.count_sent(channel, len(data))
         self._lcm.publish(channel, data)
 

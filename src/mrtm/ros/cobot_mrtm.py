@@ -24,8 +24,8 @@ from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import MrtmError
 from mrtm.core.registry import Position
-from mrtm.lcmbus.codec import check_lcm
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus.codec import check_lcm
+from mrtm.teambus.transports import open_team_bus
 from mrtm.ros.providers import RosServiceProvider
 from mrtm.ros.services import check_srv, offer, service_name
 

@@ -31,9 +31,8 @@ import yaml
 from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
 from mrtm.kb import KnowledgeBase
-from mrtm.lcmbus import collab_codec
-from mrtm.lcmbus.codec import DecodeError
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus.listeners import GuideLink
+from mrtm.teambus.transports import open_team_bus
 from mrtm.planner import Floorplan
 from mrtm.ros.services import request_from_args, srv_class
 from mrtm.tour import GuideSettings, TourGuideApp
@@ -68,7 +67,6 @@ def main(argv=None) -> None:
     drive_srv = rospy.ServiceProxy("behaviours/drive_to", DriveTo)
     say_m = method("Speech", "say")
     say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(say_m))
-    counters = transport.counters
 
     def drive(place):
         res = drive_srv(place)
@@ -85,46 +83,21 @@ def main(argv=None) -> None:
         except rospy.ServiceException as exc:
             rospy.logwarn("%s: Speech.say unavailable: %s", robot, exc)
 
-    def publish_status(status):
-        transport.publish(collab_codec.STATUS_CHANNEL, collab_codec.encode_status(status))
-
-    def send(msg):
-        transport.publish(collab_codec.channel(msg.to), collab_codec.encode(msg))
-
+    link = GuideLink(transport, robot)
     app = TourGuideApp(robot, kb, rospy.get_param("~topics", []), places,
                        rospy.get_param("~start_place", "Elevator-1"), drive, say,
-                       lambda pid, key, q: answers.get(pid, {}).get(key, ""), send,
-                       publish_status, lambda p: places.get(p).floor if p in places else 0,
+                       lambda pid, key, q: answers.get(pid, {}).get(key, ""), link.send,
+                       link.publish, lambda p: places.get(p).floor if p in places else 0,
                        settings)
     for p in group:
         app.admit(p)
 
-    def on_collab(channel, data):
-        try:
-            app.handle(collab_codec.decode(data))
-        except DecodeError as exc:
-            counters.drop(exc.reason)
+    def on_command(cmd):
+        rospy.loginfo("%s: operator command %s: %s", robot, cmd.id or cmd.command,
+                      app.command(cmd))
+        link.publish(app.status())
 
-    def on_status(channel, data):
-        try:
-            app.on_status(collab_codec.decode_status(data))
-        except DecodeError as exc:
-            counters.drop(exc.reason)
-
-    def on_command(channel, data):
-        try:
-            cmd = collab_codec.decode_command(data)
-        except DecodeError as exc:
-            counters.drop(exc.reason)
-            return
-        if cmd.robot == robot:
-            rospy.loginfo("%s: operator command %s: %s", robot, cmd.id or cmd.command,
-                          app.command(cmd))
-            publish_status(app.status())
-
-    transport.subscribe(collab_codec.channel(robot).replace(".", r"\."), on_collab)
-    transport.subscribe(collab_codec.command_channel(robot).replace(".", r"\."), on_command)
-    transport.subscribe(collab_codec.STATUS_CHANNEL, on_status)
+    link.attach(app.handle, app.on_status, on_command)
 
     def report(req):
         return GuideReportResponse(
@@ -154,7 +127,7 @@ def main(argv=None) -> None:
         app.tick()
         beat += 1
         if beat % 20 == 0:
-            publish_status(app.status())
+            link.publish(app.status())
         try:
             rate.sleep()
         except rospy.ROSInterruptException:

@@ -3,6 +3,6 @@
 ``Transport`` is what the MRTM needs of a bus; ``mrtm.lcmbus.LcmTransport`` is the real
 one (LCM multicast) and ``MemoryTransport`` the in-process one for unit tests.
 """
-from mrtm.bus.transport import MemoryBus, MemoryTransport, Transport, BusCounters
+from mrtm.teambus.transport import MemoryBus, MemoryTransport, Transport, BusCounters
 
 __all__ = ["Transport", "MemoryBus", "MemoryTransport", "BusCounters"]

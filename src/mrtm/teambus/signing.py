@@ -50,7 +50,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from mrtm.core.errors import MrtmError
-from mrtm.bus.transport import BusCounters, Transport
+from mrtm.teambus.transport import BusCounters, Transport
 
 __all__ = ["SignedTransport", "EnvelopeCodec", "Envelope", "EnvelopeError", "ReplayGuard",
            "MAGIC", "VERSION", "MAX_PAYLOAD", "MAX_SENDER", "MAX_ENVELOPE", "MIN_KEY_BYTES",

@@ -1,40 +1,48 @@
-"""A short fuzz of every bus decoder, and property tests of the signed receive path."""
-import importlib.util
+"""A short fuzz of every team-bus decoder (the decoder table), and property tests of the
+signed receive path."""
 import json
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mrtm.bus import MemoryBus
-from mrtm.bus.fuzz import fuzz_decoders, main, seed_messages
-from mrtm.bus.signing import (REPLAY_WINDOW, Envelope, EnvelopeCodec, EnvelopeError,
+from mrtm.teambus import MemoryBus
+from mrtm.benchmarks.fuzz import fuzz_decoders, main
+from mrtm.teambus import decoders
+from mrtm.teambus.signing import (REPLAY_WINDOW, Envelope, EnvelopeCodec, EnvelopeError,
                               ReplayGuard, SignedTransport)
-from mrtm.lcmbus import codec
+from mrtm.teambus import codec
 
 KEY = b"k" * 32
 NOW = 1_700_000_000.0
 ENVELOPES = EnvelopeCodec(KEY)
-SEEDS = seed_messages()
+SEEDS = decoders.samples()
 
 
 def test_short_fuzz_has_no_crashes():
     r = fuzz_decoders(3000, seed=7)
     assert r["crashes"] == 0, r["findings"]
     assert r["inputs"] == 3000 and r["calls"] == 3000 * len(r["decoders"])
-    assert {"codec.decode", "codec.decode+channel", "envelope.open", "signed.receive",
-            "signed.pipeline"} <= set(r["decoders"])
-    assert r["decoded"] > 0
-    if importlib.util.find_spec("mrtm.lcmbus.collab_codec"):
-        assert "collab.decode" in r["decoders"]
+    assert set(r["decoders"]) == {"call (no channel)", "envelope.open", "signed.receive",
+                                  "signed.pipeline"} | {d.name for d in decoders.DECODERS}
+    assert all(r["per_decoder"][d.name]["decoded"] > 0 for d in decoders.DECODERS)
     # (oversized envelopes, over 64 KiB, are tried in test_signing's cases, not here)
     want = {"malformed", "truncated", "unknown_type", "bad_signature", "garbage", "unsigned",
             "stale", "future"}
     assert want <= set(r["rejected_by_reason"]), r["rejected_by_reason"]
 
 
-def test_seeds_cover_every_kind_and_decode():
-    kinds = {codec.decode(data, chan)[0] for chan, data in SEEDS}
-    assert kinds == {"request", "reply", "ack", "announce", "probe"}
+def test_the_table_has_a_decoder_for_every_channel_and_every_kind_decodes():
+    from mrtm.teambus import channels
+    named = [channels.request("MRTM_", "a", "Escort", "escort"), channels.ack("MRTM_", "a"),
+             channels.reply("MRTM_", "a", "Escort", "escort"), channels.ANNOUNCE,
+             channels.PROBE, channels.collab("a"), channels.STATUS, channels.command("a")]
+    assert all(decoders.decoder_for(c) is not None for c in named)
+    kinds = {decoders.decode_message(chan, data)[0] for chan, data in SEEDS}
+    assert {"request", "reply", "ack", "announce", "probe", "guide_status",
+            "guide_command"} <= kinds
+    assert {k for k in kinds if k.startswith("exchange:")} == {
+        f"exchange:{k}" for k in ("Beat", "ContextRequest", "Context", "Give", "Accept",
+                                  "Refuse", "Take", "Commit", "Ack")}
 
 
 def test_fuzz_command_prints_json(capsys):
@@ -112,28 +120,18 @@ def test_the_fuzzer_reports_a_planted_crash(monkeypatch):
     monkeypatch.setattr(codec, "decode", buggy)
     r = fuzz_decoders(300, seed=1)
     assert r["crashes"] > 0
-    assert {f["target"] for f in r["findings"]} >= {"codec.decode", "signed.pipeline"}
+    assert {f["target"] for f in r["findings"]} >= {"call", "signed.pipeline"}
     assert "KeyError: 'planted'" in r["findings"][0]["error"]
 
 
-def test_a_collab_codec_is_fuzzed_when_present(monkeypatch):
-    import importlib.machinery
-    import sys
-    import types
-
-    fake = types.ModuleType("mrtm.lcmbus.collab_codec")
-    fake.__spec__ = importlib.machinery.ModuleSpec("mrtm.lcmbus.collab_codec", None)
-    fake.DecodeError = codec.DecodeError
-    fake.encode = lambda msg: type(msg).__name__.encode() + b":" + msg.sender.encode()
-
-    def decode(data):
+def test_a_decoder_added_to_the_table_is_fuzzed(monkeypatch):
+    def decode(data, channel):
         kind, sep, sender = bytes(data).partition(b":")
         if not sep or not kind.isalpha():
-            raise codec.DecodeError("malformed", "not a collab message")
-        return kind.decode("ascii"), sender.decode("utf-8")
-    fake.decode = decode
-    monkeypatch.setitem(sys.modules, "mrtm.lcmbus.collab_codec", fake)
+            raise codec.DecodeError("malformed", "not a toy message")
+        return kind.decode("ascii"), sender.decode("utf-8")   # lets UnicodeDecodeError out
+    toy = decoders.Decoder("toy", "TOY", decode, lambda: [("TOY", b"Beat:cobot1")])
+    monkeypatch.setattr(decoders, "DECODERS", decoders.DECODERS + (toy,))
     r = fuzz_decoders(500, seed=2)
-    assert r["collab_codec"] and "collab.decode" in r["decoders"]
-    assert r["crashes"] > 0        # this toy codec lets UnicodeDecodeError escape
-    assert any(f["target"] == "collab.decode" for f in r["findings"])
+    assert "toy" in r["decoders"] and r["crashes"] > 0
+    assert any(f["target"] == "toy" for f in r["findings"])

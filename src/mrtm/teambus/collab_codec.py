@@ -1,5 +1,6 @@
-"""The participant-exchange messages and guide status as LCM structs (``collab_t``,
-``guide_status_t``). Channels: ``MRTM_COLLAB.<to>`` and ``MRTM_GUIDE_STATUS``."""
+"""The participant-exchange messages, guide status and operator commands as LCM structs
+(``collab_t``, ``guide_status_t``, ``guide_command_t``); their channels are in
+``mrtm.teambus.channels``."""
 from __future__ import annotations
 
 import dataclasses
@@ -7,25 +8,15 @@ import dataclasses
 import mrtm_lcm
 from mrtm.collab import messages as msgs
 from mrtm.collab.status import COMMANDS, GuideCommand, GuideStatus, Member
-from mrtm.lcmbus.codec import DecodeError, decode_exact
+from mrtm.teambus.codec import DecodeError, decode_exact
 
-__all__ = ["encode", "decode", "channel", "Member", "GuideStatus", "encode_status",
-           "decode_status", "GuideCommand", "encode_command", "decode_command",
-           "command_channel", "COLLAB_PREFIX", "STATUS_CHANNEL", "COMMANDS"]
+__all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
+           "GuideCommand", "encode_command", "decode_command", "COMMANDS"]
 
-COLLAB_PREFIX = "MRTM_COLLAB."
-STATUS_CHANNEL = "MRTM_GUIDE_STATUS"
 KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Context,
                                        msgs.Give, msgs.Accept, msgs.Refuse, msgs.Take,
                                        msgs.Commit, msgs.Ack)}
 _MAX_DELTA = 1 << 20
-
-
-COMMAND_PREFIX = "MRTM_GUIDE_CMD."
-
-
-def command_channel(robot: str) -> str:
-    return COMMAND_PREFIX + robot
 
 
 def _member_to_lcm(m: Member):
@@ -65,10 +56,6 @@ def _decode_struct(cls, data: bytes):
     if len(data) < 8 or bytes(data[:8]) != cls._get_packed_fingerprint():
         raise DecodeError("unknown_type", f"not a {cls.__name__} message")
     return decode_exact(cls, data)
-
-
-def channel(to: str) -> str:
-    return COLLAB_PREFIX + to
 
 
 def encode(m: msgs.Message) -> bytes:

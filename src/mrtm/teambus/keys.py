@@ -18,7 +18,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from mrtm.bus.signing import MIN_KEY_BYTES
+from mrtm.teambus.signing import MIN_KEY_BYTES
 from mrtm.core.errors import MrtmError
 
 __all__ = ["KeyFileError", "load_key", "parse_key", "generate_key", "main", "MAX_KEY_FILE"]

@@ -4,7 +4,7 @@ import stat
 
 import pytest
 
-from mrtm.bus.keys import KeyFileError, generate_key, load_key, main
+from mrtm.teambus.keys import KeyFileError, generate_key, load_key, main
 
 
 def write(path, data, mode=0o600):

@@ -1,9 +1,15 @@
-"""Channel names of the request/reply protocol, on the team bus and on a local bus.
+"""Every channel name of the team bus, and of the request/reply protocol on a robot's local
+bus (``docs/protocol.md``). ``prefix`` is ``MRTM_`` on the team bus, the robot's
+``local_prefix`` (``TANK_``) on its local bus.
 
 ``{prefix}REQ.{target}.{Interface}.{method}``  request to a robot (one struct per method)
 ``{prefix}REP.{caller}.{Interface}.{method}``  its reply
-``{prefix}ACK.{caller}``                       "accepted, executing" for a request id
+``{prefix}ACK.{caller}``                       ack (accepted) or refusal, by request id
+``{prefix}DIAGNOSTICS``                        an LCM robot's counters on its local bus
 ``MRTM_ANNOUNCE`` / ``MRTM_PROBE``             the registry's soft state
+``MRTM_COLLAB.{robot}``                        the participant exchange, to ``robot``
+``MRTM_GUIDE_STATUS``                          every guide's status
+``MRTM_GUIDE_CMD.{robot}``                     operator commands to a guide
 """
 from __future__ import annotations
 
@@ -12,7 +18,14 @@ import re
 TEAM_PREFIX = "MRTM_"
 ANNOUNCE = "MRTM_ANNOUNCE"
 PROBE = "MRTM_PROBE"
+COLLAB_PREFIX = "MRTM_COLLAB."
+STATUS = "MRTM_GUIDE_STATUS"
+COMMAND_PREFIX = "MRTM_GUIDE_CMD."
+DIAGNOSTICS = "DIAGNOSTICS"
+#: A robot or caller id: part of channel names.
 ROBOT_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
+#: Every channel of the team bus.
+EVERYTHING = ".*"
 
 
 def request(prefix: str, target: str, interface: str, method: str) -> str:
@@ -51,3 +64,22 @@ def replies_to(prefix: str, robot: str) -> str:
 
 def acks_to(prefix: str, robot: str) -> str:
     return re.escape(ack(prefix, robot))
+
+
+def collab(robot: str) -> str:
+    """The exchange channel of guide ``robot``."""
+    return COLLAB_PREFIX + robot
+
+
+def command(robot: str) -> str:
+    """The operator-command channel of guide ``robot``."""
+    return COMMAND_PREFIX + robot
+
+
+def diagnostics(prefix: str) -> str:
+    return prefix + DIAGNOSTICS
+
+
+def exactly(channel: str) -> str:
+    """The subscription pattern of one channel."""
+    return re.escape(channel)

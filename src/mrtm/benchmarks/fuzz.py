@@ -1,18 +1,15 @@
-"""Fuzz every decoder on the team bus with random and mutated messages.
+"""Fuzz every decoder of the team bus with random and mutated messages.
 
-Targets, each fed every input: ``codec.decode`` without and with its channel, the
-envelope parser (``EnvelopeCodec.open``), the SignedTransport receive path (mutated
-envelopes, and freshly signed mutated payloads decoded by the codec behind it), and the
-collaboration codec when ``mrtm.collab.codec`` exists. A decoder may decode or raise its
-documented error (DecodeError, EnvelopeError); the receive path may deliver or count a
-drop, never raise. Anything else is a finding. ``python -m mrtm.bus.fuzz --n 100000``.
+Targets, each fed every input: every decoder of ``mrtm.teambus.decoders.DECODERS`` (on one of
+its own channels), the call codec without a channel, the envelope parser
+(``EnvelopeCodec.open``), and the SignedTransport receive path (mutated envelopes, and
+freshly signed mutated payloads decoded by channel behind it). A decoder may decode or
+raise DecodeError, the envelope parser EnvelopeError; the receive path may deliver or count
+a drop, never raise. Anything else is a finding. ``python -m mrtm.benchmarks.fuzz --n 100000``.
 """
 from __future__ import annotations
 
 import argparse
-import importlib
-import importlib.util
-import inspect
 import json
 import logging
 import random
@@ -22,10 +19,10 @@ import time
 import traceback
 from collections import Counter
 
-from mrtm.bus.signing import (MAX_PAYLOAD, EnvelopeCodec, EnvelopeError, ReplayGuard,
+from mrtm.teambus.signing import (MAX_PAYLOAD, EnvelopeCodec, EnvelopeError, ReplayGuard,
                                SignedTransport)
 
-__all__ = ["fuzz_decoders", "seed_messages", "Mutator", "main"]
+__all__ = ["fuzz_decoders", "Mutator", "main"]
 
 log = logging.getLogger(__name__)
 
@@ -45,41 +42,6 @@ _EDGES = {
     "double": (0.0, float("nan"), float("inf"), -float("inf"), 1e308, -1e308),
     "boolean": (True, False), "byte": (0, 255),
 }
-
-
-def _sample(m, t):
-    return {"string": "Office-7412", "int32": 3, "bool": True, "time": 1323000000.5}[t] \
-        if m else None
-
-
-def seed_messages() -> list[tuple[str, bytes]]:
-    """``(channel, bytes)`` of a valid message of every kind the codec decodes."""
-    from mrtm import catalogue
-    from mrtm.bridge import channels
-    from mrtm.core.calls import Reply, Request
-    from mrtm.core.registry import Announce, Position
-    from mrtm.lcmbus import codec
-
-    p = channels.TEAM_PREFIX
-    out = []
-    for m in catalogue.methods():
-        args = {f.name: _sample(m, f.type) for f in m.args}
-        req = Request("r-1", "tank", "cobot1", m.interface, m.name, args, 1323000099.0)
-        out.append((channels.request(p, "cobot1", m.interface, m.name),
-                    codec.encode_request(req, codec.wire_fingerprint(m))))
-        result = {f.name: _sample(m, f.type) for f in m.returns}
-        chan = channels.reply(p, "tank", m.interface, m.name)
-        out.append((chan, codec.encode_reply(m, Reply("r-1", "cobot1", 0, "", result))))
-        out.append((chan, codec.encode_reply(m, Reply("r-1", "cobot1", 9, "busy", {}))))
-    out.append((channels.ack(p, "tank"), codec.encode_ack("r-1", "cobot1")))
-    fps = codec.wire_fingerprints()
-    a = Announce("cobot1", "companion", frozenset({"Escort", "Navigation"}), True,
-                 Position("Elevator-1", 7, 1.5, -2.0), 4, 6.0, fps,
-                 catalogue.catalogue_fingerprint())
-    out.append((channels.ANNOUNCE, codec.encode_announce(a, 1323000000000000)))
-    out.append((channels.ANNOUNCE, codec.encode_announce(a, 0, leaving=True)))
-    out.append((channels.PROBE, codec.encode_probe("tank", 1323000000000000)))
-    return out
 
 
 class Mutator:
@@ -216,60 +178,6 @@ class _Tap:
         pass
 
 
-def _collab_samples(cc, cm):
-    """``(decode name, encode name, samples)`` of the collaboration codec's message kinds."""
-    common = dict(sender="cobot1", sender_inc=2, to="cobot2", to_inc=1)
-    exchange = [cm.Beat(**common, holdings=(("p1", 3), ("p2", 1))),
-                cm.ContextRequest(**common, mode=cm.TAKE, rid="q1"),
-                cm.Context(**common, holdings=(("p1", 3),), delta=b"@prefix x: <y> .", rid="q1"),
-                cm.Give(**common, tid="t1", pid="p1", epoch=3, delta=b"d"),
-                cm.Accept(**common, tid="t1", pid="p1", epoch=3),
-                cm.Refuse(**common, tid="t1", pid="p1", reason="full"),
-                cm.Take(**common, tid="t1", pid="p1", epoch=3),
-                cm.Commit(**common, tid="t1", pid="p1", epoch=4),
-                cm.Ack(**common, tid="t1", pid="p1", epoch=4)]
-    out = [("decode", "encode", exchange)]
-    if hasattr(cc, "GuideStatus") and hasattr(cc, "Member"):
-        member = cc.Member("p1", "Ann", "34", "BE", "Ghent", ("robots",), 0.5)
-        out.append(("decode_status", "encode_status",
-                    [cc.GuideStatus("cobot1", 5, "robots", "Office-7412", "Elevator-1", 7,
-                                    (member,), 3, ("robots",), 1)]))
-        if hasattr(cc, "GuideCommand"):
-            out.append(("decode_command", "encode_command",
-                        [cc.GuideCommand("cobot1", "admit", member, (), "c1"),
-                         cc.GuideCommand("cobot1", "set_topics", None, ("art",), "c2")]))
-    return out
-
-
-def _collab():
-    """``[(name, decode, errors, seeds)]`` of the collaboration codec's decoders; [] when
-    there is none (``mrtm.lcmbus.collab_codec`` or ``mrtm.collab.codec``)."""
-    from mrtm.collab import messages as cm
-    from mrtm.lcmbus.codec import DecodeError
-    for name in ("mrtm.lcmbus.collab_codec", "mrtm.collab.codec"):
-        try:
-            if importlib.util.find_spec(name) is None:
-                continue
-            cc = importlib.import_module(name)
-        except (ImportError, AttributeError, ValueError) as exc:
-            log.warning("collaboration codec %s not loaded: %s", name, exc)
-            continue
-        errors = tuple({getattr(cc, "DecodeError", DecodeError), DecodeError})
-        found = []
-        for dec, enc, samples in _collab_samples(cc, cm):
-            if not hasattr(cc, dec):
-                continue
-            seeds = []
-            for msg in samples:
-                try:
-                    seeds.append(getattr(cc, enc)(msg))
-                except (AttributeError, TypeError, ValueError, struct.error) as exc:
-                    log.warning("%s.%s cannot encode %s: %s", name, enc, type(msg).__name__, exc)
-            found.append((f"collab.{dec}", _one_arg(getattr(cc, dec)), errors, seeds))
-        return found
-    return []
-
-
 def _lcm_classes() -> dict:
     """LCM fingerprint -> struct class, for every generated ``mrtm_lcm`` type."""
     import mrtm_lcm
@@ -280,24 +188,18 @@ def _lcm_classes() -> dict:
     return out
 
 
-def _one_arg(decode):
-    params = [p for p in inspect.signature(decode).parameters.values()
-              if p.default is p.empty
-              and p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
-    return decode if len(params) < 2 else (lambda d: decode(d, "MRTM_COLLAB.cobot1"))
-
-
 def fuzz_decoders(n: int, seed: int) -> dict:
     """Feed ``n`` inputs to every bus decoder; counts, and ``crashes`` (must be 0) with the
     first findings (target, operation, exception, input hex)."""
-    from mrtm.lcmbus import codec
-    from mrtm.lcmbus.codec import DecodeError
+    from mrtm.teambus import codec
+    from mrtm.teambus.codec import DecodeError
+    from mrtm.teambus.decoders import DECODERS, decode_message, samples
 
     rng = random.Random(seed)
-    seeds = seed_messages()
+    seeds = samples()
+    own_channels = {d.name: [c for c, _ in d.encode_samples()] for d in DECODERS}
     channels = [c for c, _ in seeds] + ["", "X", "MRTM_REQ.a.b", "MRTM_REP..."]
-    collab = _collab()
-    corpus = [d for _, d in seeds] + [d for *_, extra in collab for d in extra]
+    corpus = [d for _, d in seeds]
     classes = _lcm_classes()
     prefixes = list(classes) + [b"MRS\x01"]
     mutate = Mutator(rng, corpus, prefixes, classes)
@@ -317,7 +219,7 @@ def fuzz_decoders(n: int, seed: int) -> dict:
 
     def codec_handler(channel, payload):
         try:
-            codec.decode(payload, channel)
+            decode_message(channel, payload)
             payloads["decoded"] += 1
         except DecodeError as exc:
             payloads[exc.reason] += 1
@@ -358,14 +260,15 @@ def fuzz_decoders(n: int, seed: int) -> dict:
         return ok
 
     targets = [
-        _Target("codec.decode", lambda d: codec.decode(d), (DecodeError,)),
-        _Target("codec.decode+channel", lambda d: codec.decode(d, state["chan"]), (DecodeError,)),
         _Target("envelope.open", lambda d: envelopes.open(state["chan"], state["env"]),
                 (EnvelopeError,)),
         _Target("signed.receive", lambda d: signed_receive(state["env"]), ()),
         _Target("signed.pipeline", signed_pipeline, ()),
+        _Target("call (no channel)", lambda d: codec.decode(d), (DecodeError,)),
     ]
-    targets += [_Target(name, decode, errors) for name, decode, errors, _ in collab]
+    for dec in DECODERS:
+        targets.append(_Target(dec.name, lambda d, dec=dec: dec.decode(
+            d, rng.choice(own_channels[dec.name])), (DecodeError,)))
     crashes = 0
     findings = []
     started = time.perf_counter()
@@ -400,8 +303,8 @@ def fuzz_decoders(n: int, seed: int) -> dict:
         if i % 1000 == 999:
             clock[0] += 0.001
     seconds = time.perf_counter() - started
-    targets[3].rejected = receiver.counters.dropped
-    targets[4].rejected = piped.counters.dropped
+    targets[1].rejected = receiver.counters.dropped
+    targets[2].rejected = piped.counters.dropped
     rejected = Counter()
     for t in targets:
         rejected.update(t.rejected)
@@ -413,7 +316,6 @@ def fuzz_decoders(n: int, seed: int) -> dict:
         "pipeline_payloads": dict(payloads.most_common()),
         "per_decoder": {t.name: {"decoded": t.decoded, "rejected": dict(t.rejected)}
                         for t in targets},
-        "collab_codec": bool(collab),
         "corpus": len(corpus),
         "crashes": crashes, "findings": findings,
         "seconds": round(seconds, 3), "inputs_per_s": round(n / seconds) if seconds else None,
@@ -421,9 +323,9 @@ def fuzz_decoders(n: int, seed: int) -> dict:
 
 
 def main(argv=None) -> int:
-    """``python -m mrtm.bus.fuzz [--n N] [--seed S]``: print the counts as JSON; exit 1 on
+    """``python -m mrtm.benchmarks.fuzz [--n N] [--seed S]``: print the counts as JSON; exit 1 on
     any crash."""
-    parser = argparse.ArgumentParser(prog="python -m mrtm.bus.fuzz",
+    parser = argparse.ArgumentParser(prog="python -m mrtm.benchmarks.fuzz",
                                      description=__doc__.split("\n")[0])
     parser.add_argument("--n", type=int, default=100_000, help="inputs (default 100000)")
     parser.add_argument("--seed", type=int, default=1)

@@ -14,14 +14,12 @@ import re
 import sys
 import time
 
-from mrtm.bridge import channels
 from mrtm.bridge.config import load_config, parse_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import BadArguments, MrtmError, clip, name_of
 from mrtm.core.locator import resolve_method
-from mrtm.core.registry import Registry
-from mrtm.lcmbus import codec
-from mrtm.lcmbus.team_bus import open_team_bus
+from mrtm.teambus.listeners import TeamListener
+from mrtm.teambus.transports import open_team_bus
 from mrtm.timewin import from_iso
 
 DEFAULT_BUS = "udpm://239.255.76.67:7667?ttl=1"
@@ -84,23 +82,16 @@ def _bus(args) -> tuple[str, str | None]:
 
 
 def list_team(bus: str, wait: float, key: str | None = None, out=sys.stdout) -> int:
-    transport = open_team_bus(bus, f"mrtm-team-{os.getpid()}", key)
-    registry = Registry(codec.wire_fingerprints())
-
-    def on_announce(channel, data):
-        try:
-            kind, a = codec.decode(data)
-        except codec.DecodeError:
-            return
-        if kind == "announce" and not isinstance(a, codec.Leaving):
-            registry.update(a, time.time())
-
-    transport.subscribe(channels.ANNOUNCE, on_announce)
-    transport.publish(channels.PROBE, codec.encode_probe(f"mrtm-team-{os.getpid()}",
-                                                         int(time.time() * 1e6)))
-    time.sleep(wait)
-    transport.close()
-    rows = registry.entries(time.time())
+    me = f"mrtm-team-{os.getpid()}"
+    team = TeamListener(open_team_bus(bus, me, key), me=me)
+    team.probe()
+    time.sleep(wait / 2)      # a probe again, for peers a link to came up meanwhile
+    team.probe()
+    time.sleep(wait / 2)
+    bare = getattr(team.transport, "inner", team.transport)
+    missing = bare.missing() if hasattr(bare, "missing") else []
+    team.close()
+    rows = team.registry.entries(time.time())
     print(f"{'ROBOT':<12} {'KIND':<13} {'STATE':<10} {'LEASE':>6}  {'POSITION':<24} PROVIDES",
           file=out)
     for e in rows:
@@ -114,6 +105,9 @@ def list_team(bus: str, wait: float, key: str | None = None, out=sys.stdout) -> 
         print(line, file=out)
     if not rows:
         print(f"(no robot answered on {bus} within {wait:g} s)", file=out)
+    for endpoint in missing:
+        print(f"NOT REACHED  {endpoint} (listed in connect=, no link: down, or a firewall)",
+              file=out)
     return 0
 
 

@@ -1,4 +1,6 @@
-"""Transport interface, an in-memory bus, and the counters every transport keeps."""
+"""The transport contract of the team bus, the counters every transport keeps, and an
+in-memory bus for unit tests. Every transport (memory, LCM, Zenoh) passes the same contract
+suite, ``tests/teambus/test_transport_contract.py``."""
 from __future__ import annotations
 
 import logging
@@ -10,7 +12,8 @@ from typing import Callable, Protocol
 
 from mrtm.core.errors import MrtmError
 
-__all__ = ["Transport", "MemoryBus", "MemoryTransport", "BusCounters", "BusError"]
+__all__ = ["Transport", "MemoryBus", "MemoryTransport", "BusCounters", "BusError",
+           "MAX_MESSAGE", "dispatch"]
 
 log = logging.getLogger(__name__)
 
@@ -22,13 +25,38 @@ class BusError(MrtmError, RuntimeError):
 
 
 class Transport(Protocol):
-    """Publish bytes on a channel; receive on channels matching a regex."""
+    """What the team bus needs of a transport.
+
+    * ``publish(channel, data)``: hand ``data`` (bytes, up to ``MAX_MESSAGE``) to every
+      subscription on the bus whose pattern matches ``channel``, **this transport's own
+      included** (a sender hears itself, as LCM multicast does: code that must ignore its
+      own messages checks the sender id). Best effort: a message may be lost (UDP) but is
+      never altered or delivered twice by the transport; no order between channels.
+      ``BusError`` when the channel cannot be carried or the transport is closed.
+    * ``subscribe(pattern, handler)``: ``pattern`` is a regex matched against whole channel
+      names (``re.fullmatch``). ``handler(channel, data)`` runs on the transport's receive
+      thread, one message at a time for the whole transport; an exception in a handler is
+      logged and delivery goes on. A subscription receives what is published after it.
+    * ``close()``: stop receiving and release the bus; idempotent.
+    * ``counters``: ``BusCounters``: messages and bytes (payload plus channel name) sent, and
+      received by subscriptions (a message two subscriptions match counts twice); drops by
+      reason, counted by whoever drops.
+    * ``url``: what it was opened with.
+    """
+
+    url: str
+    counters: "BusCounters"
 
     def publish(self, channel: str, data: bytes) -> None: ...
 
     def subscribe(self, pattern: str, handler: Handler) -> None: ...
 
     def close(self) -> None: ...
+
+
+#: Largest message a transport must carry: a signed envelope around the largest payload
+#: (mrtm.teambus.signing.MAX_ENVELOPE is under it).
+MAX_MESSAGE = 80 * 1024
 
 
 class BusCounters:
@@ -60,10 +88,12 @@ class BusCounters:
                     "dropped": dict(self.dropped)}
 
 
-def dispatch(subs, channel: str, data: bytes) -> None:
-    """Hand a message to every matching handler; a raising handler is logged, not fatal."""
+def dispatch(subs, channel: str, data: bytes, counters: "BusCounters") -> None:
+    """Hand a message to every matching handler, counting each delivery; a raising
+    handler is logged, not fatal."""
     for regex, handler in subs:
         if regex.fullmatch(channel):
+            counters.count_received(channel, len(data))
             try:
                 handler(channel, data)
             except Exception:  # a handler bug must not stop the receive loop
@@ -99,15 +129,20 @@ class MemoryBus:
 class MemoryTransport:
     """One member of a ``MemoryBus``."""
 
+    url = "memory:"
+
     def __init__(self, bus: MemoryBus):
         self._bus = bus
         self._subs: list[tuple[re.Pattern, Handler]] = []
         self._inbox: queue.Queue = queue.Queue()
+        self._closed = False
         self.counters = BusCounters()
         self._thread = threading.Thread(target=self._run, daemon=True, name="memory-bus")
         self._thread.start()
 
     def publish(self, channel: str, data: bytes) -> None:
+        if self._closed:
+            raise BusError(f"publish on {channel}: the memory transport is closed")
         self.counters.count_sent(channel, len(data))
         self._bus._deliver(channel, bytes(data))
 
@@ -115,6 +150,9 @@ class MemoryTransport:
         self._subs.append((re.compile(pattern), handler))
 
     def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
         self._bus._leave(self)
         self._inbox.put(None)
         if self._thread is not threading.current_thread():
@@ -126,5 +164,4 @@ class MemoryTransport:
             if item is None:
                 return
             channel, data = item
-            self.counters.count_received(channel, len(data))
-            dispatch(list(self._subs), channel, data)
+            dispatch(list(self._subs), channel, data, self.counters)

@@ -1,0 +1,123 @@
+"""The table of every team-bus decoder: which channels it reads, what it returns, and one
+valid message of each kind it decodes (for tests, the fuzzer and log readers).
+
+``decode_message(channel, payload)`` decodes any team-bus payload by its channel, as a log
+reader (the demo's, ``mrtm-team record``'s) does; ``DecodeError`` otherwise.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Callable
+
+from mrtm import catalogue
+from mrtm.collab import messages as cm
+from mrtm.collab.status import GuideCommand, GuideStatus, Member
+from mrtm.core.calls import Reply, Request
+from mrtm.core.registry import Announce, Position
+from mrtm.teambus import channels, codec, collab_codec
+from mrtm.teambus.codec import DecodeError
+
+__all__ = ["Decoder", "DECODERS", "decoder_for", "decode_message", "samples"]
+
+
+@dataclass(frozen=True)
+class Decoder:
+    """``decode(data, channel)``: the value, or DecodeError (never anything else)."""
+    name: str
+    channels: str                    # regex of the channels it reads
+    decode: Callable[[bytes, str], object]
+    encode_samples: Callable[[], list[tuple[str, bytes]]]
+
+
+def _sample_value(t):
+    return {"string": "Office-7412", "int32": 3, "bool": True, "time": 1323000000.5}[t]
+
+
+def _call_samples() -> list[tuple[str, bytes]]:
+    p = channels.TEAM_PREFIX
+    out = []
+    for m in catalogue.methods():
+        args = {f.name: _sample_value(f.type) for f in m.args}
+        req = Request("r-1", "tank", "cobot1", m.interface, m.name, args, 1323000099.0)
+        out.append((channels.request(p, "cobot1", m.interface, m.name),
+                    codec.encode_request(req, codec.wire_fingerprint(m))))
+        result = {f.name: _sample_value(f.type) for f in m.returns}
+        chan = channels.reply(p, "tank", m.interface, m.name)
+        out.append((chan, codec.encode_reply(m, Reply("r-1", "cobot1", 0, "", result))))
+        out.append((chan, codec.encode_reply(m, Reply("r-1", "cobot1", 9, "busy", {}))))
+    out.append((channels.ack(p, "tank"), codec.encode_ack("r-1", "cobot1")))
+    out.append((channels.ack(p, "tank"), codec.encode_ack("r-2", "cobot1", 3, "no method")))
+    a = Announce("cobot1", "companion", frozenset({"Escort", "Navigation"}), True,
+                 Position("Elevator-1", 7, 1.5, -2.0), 4, 6.0, codec.wire_fingerprints(),
+                 catalogue.catalogue_fingerprint())
+    out.append((channels.ANNOUNCE, codec.encode_announce(a, 1323000000000000)))
+    out.append((channels.ANNOUNCE, codec.encode_announce(a, 0, leaving=True)))
+    out.append((channels.PROBE, codec.encode_probe("tank", 1323000000000000)))
+    return out
+
+
+def _exchange_samples() -> list[tuple[str, bytes]]:
+    common = dict(sender="cobot1", sender_inc=2, to="cobot2", to_inc=1)
+    msgs = [cm.Beat(**common, holdings=(("p1", 3), ("p2", 1))),
+            cm.ContextRequest(**common, mode=cm.TAKE, rid="q1"),
+            cm.Context(**common, holdings=(("p1", 3),), delta=b"@prefix x: <y> .", rid="q1"),
+            cm.Give(**common, tid="t1", pid="p1", epoch=3, delta=b"d"),
+            cm.Accept(**common, tid="t1", pid="p1", epoch=3),
+            cm.Refuse(**common, tid="t1", pid="p1", reason="full"),
+            cm.Take(**common, tid="t1", pid="p1", epoch=3),
+            cm.Commit(**common, tid="t1", pid="p1", epoch=4),
+            cm.Ack(**common, tid="t1", pid="p1", epoch=4)]
+    return [(channels.collab("cobot2"), collab_codec.encode(m)) for m in msgs]
+
+
+_MEMBER = Member("p1", "Ann", "34", "BE", "Ghent", ("robots",), 0.5)
+
+
+def _status_samples() -> list[tuple[str, bytes]]:
+    s = GuideStatus("cobot1", 5, "robots", "Office-7412", "Elevator-1", 7, (_MEMBER,), 3,
+                    ("robots",), 1)
+    return [(channels.STATUS, collab_codec.encode_status(s))]
+
+
+def _command_samples() -> list[tuple[str, bytes]]:
+    return [(channels.command("cobot1"), collab_codec.encode_command(c)) for c in (
+        GuideCommand("cobot1", "admit", _MEMBER, (), "c1"),
+        GuideCommand("cobot1", "set_topics", None, ("art",), "c2"))]
+
+
+#: Every decoder of the team bus, by the channels it reads.
+DECODERS: tuple[Decoder, ...] = (
+    Decoder("call", r"MRTM_(REQ|REP|ACK)\..*|MRTM_ANNOUNCE|MRTM_PROBE",
+            lambda data, channel: codec.decode(data, channel), _call_samples),
+    Decoder("exchange", re.escape(channels.COLLAB_PREFIX) + ".*",
+            lambda data, channel: collab_codec.decode(data), _exchange_samples),
+    Decoder("guide_status", re.escape(channels.STATUS),
+            lambda data, channel: collab_codec.decode_status(data), _status_samples),
+    Decoder("guide_command", re.escape(channels.COMMAND_PREFIX) + ".*",
+            lambda data, channel: collab_codec.decode_command(data), _command_samples),
+)
+
+
+def decoder_for(channel: str) -> Decoder | None:
+    return next((d for d in DECODERS if re.fullmatch(d.channels, channel)), None)
+
+
+def decode_message(channel: str, payload: bytes) -> tuple[str, object]:
+    """``(kind, value)`` of a team-bus payload (the envelope already opened): ``kind`` is
+    the codec's kind for calls ("request", "announce" ...), else the decoder's name with the
+    message's type for the exchange ("exchange:Give"). DecodeError otherwise."""
+    decoder = decoder_for(channel)
+    if decoder is None:
+        raise DecodeError("unknown_channel", f"no team-bus message travels on {channel[:80]!r}")
+    value = decoder.decode(payload, channel)
+    if decoder.name == "call":
+        return value
+    if decoder.name == "exchange":
+        return f"exchange:{type(value).__name__}", value
+    return decoder.name, value
+
+
+def samples() -> list[tuple[str, bytes]]:
+    """``(channel, payload)``: a valid message of every kind every decoder reads."""
+    return [s for d in DECODERS for s in d.encode_samples()]

@@ -1,0 +1,284 @@
+"""The team bus over Zenoh (PyPI ``eclipse-zenoh``, peer mode, no router), for where LCM
+multicast cannot reach: Wi-Fi that drops multicast, several subnets, a VPN.
+
+``zenoh:?listen=tcp/0.0.0.0:7447&connect=tcp/10.1.0.2:7447,tcp/10.1.0.3:7447``
+
+* ``listen``: endpoints this process accepts peers on; ``connect``: other robots' listen
+  endpoints (comma-separated, ``tcp|udp|tls|quic/HOST:PORT``). Peers tell each other whom
+  they know (gossip), so every process ends up linked to every other it can reach. An
+  unreachable peer is no error: the connection is retried in the background.
+* A robot's processes (its MRTM, its tour guide) share its config: the first listens on the
+  port given, a later one finding it taken on the next free one of the ``PORT_RANGE`` ports
+  after it (open them all), and connects to the first: gossip then links it to everyone.
+* ``scout=multicast`` turns Zenoh's multicast scouting on (off by default: Zenoh is here for
+  networks where multicast does not work). ``key=ROOT`` (default ``mrtm``) is the root of the
+  key expressions, so that two teams can share one Zenoh network.
+
+Channels and key expressions: channel ``C`` travels as the key ``ROOT/C``, one chunk (a
+channel holds no ``/`` and none of Zenoh's special characters ``*$?#``). A subscription
+pattern's literal prefix ``P`` (the regex up to its first special character) is declared as
+``ROOT/P$*``, or ``ROOT/P`` when the whole pattern is literal, so Zenoh routes to a process
+only what may match; the regex then selects exactly. Payloads are the same bytes as on LCM
+(the LCM struct and its signature trailer).
+"""
+from __future__ import annotations
+
+import atexit
+import ipaddress
+import json
+import logging
+import queue
+import re
+import threading
+from dataclasses import dataclass
+from urllib.parse import parse_qs
+
+from mrtm.core.errors import ConfigError
+from mrtm.teambus.transport import BusCounters, BusError
+
+__all__ = ["ZenohOptions", "ZenohTransport", "parse_url", "check_url", "open_transport",
+           "key_of", "key_expr_of", "SCHEMES"]
+
+log = logging.getLogger(__name__)
+
+SCHEMES = ("zenoh",)
+DEFAULT_ROOT = "mrtm"
+_KEYS = ("listen", "connect", "scout", "key")
+_ENDPOINT = re.compile(r"(tcp|udp|tls|quic)/(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+):(\d{1,5})")
+_NOT_IN_KEY = re.compile(r"[/*$?#\s]")
+#: Milliseconds ``open`` waits for the listed peers before going on without them.
+CONNECT_WAIT_MS = 500
+#: A robot's later processes listen on the next of this many ports after the given one.
+PORT_RANGE = 9
+_SPECIAL = set(".^$*+?{}[]|()\\")
+
+
+@dataclass(frozen=True)
+class ZenohOptions:
+    listen: tuple[str, ...] = ()
+    connect: tuple[str, ...] = ()
+    scout: bool = False
+    root: str = DEFAULT_ROOT
+
+
+def parse_url(url: str) -> ZenohOptions:
+    """The options of a ``zenoh:`` URL; ConfigError naming the bad part."""
+    if not url.startswith("zenoh:"):
+        raise ConfigError(f"not a zenoh: URL: {url!r}")
+    rest = url[len("zenoh:"):]
+    if rest.startswith("//"):
+        rest = rest[2:]
+    if rest and not rest.startswith("?"):
+        raise ConfigError(f"{url!r}: a zenoh URL is zenoh:?listen=...&connect=..., with the "
+                          "endpoints in its query")
+    query = parse_qs(rest[1:], keep_blank_values=True, strict_parsing=False) if rest else {}
+    for name in query:
+        if name not in _KEYS:
+            raise ConfigError(f"{url!r}: unknown option {name!r} (known: {', '.join(_KEYS)})")
+    endpoints = {}
+    for name in ("listen", "connect"):
+        items = [e.strip() for v in query.get(name, []) for e in v.split(",") if e.strip()]
+        for e in items:
+            m = _ENDPOINT.fullmatch(e)
+            if m is None or not 0 < int(m.group(3)) < 65536:
+                raise ConfigError(f"{url!r}: {name} endpoint {e!r} is not PROTO/HOST:PORT "
+                                  "(tcp/10.1.0.2:7447; tcp, udp, tls or quic)")
+        endpoints[name] = tuple(items)
+    scout = query.get("scout", ["off"])[-1]
+    if scout not in ("off", "multicast"):
+        raise ConfigError(f"{url!r}: scout is 'multicast' or 'off', not {scout!r}")
+    root = query.get("key", [DEFAULT_ROOT])[-1]
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", root):
+        raise ConfigError(f"{url!r}: key {root!r}: letters, digits, _ and - only")
+    return ZenohOptions(endpoints["listen"], endpoints["connect"], scout == "multicast", root)
+
+
+def check_url(url: str) -> None:
+    parse_url(url)
+
+
+def open_transport(url: str) -> "ZenohTransport":
+    return ZenohTransport(url)
+
+
+def key_of(root: str, channel: str) -> str:
+    """The key a channel travels as; BusError when it cannot be one chunk of a key."""
+    if not channel or _NOT_IN_KEY.search(channel):
+        raise BusError(f"channel {channel[:80]!r} cannot travel on Zenoh (empty, or with "
+                       "'/', '*', '$', '?', '#' or a space)")
+    return f"{root}/{channel}"
+
+
+def _literal_prefix(pattern: str) -> tuple[str, bool]:
+    """``(prefix, whole)``: the literal start of a regex, and whether it is all literal."""
+    out, i = [], 0
+    while i < len(pattern):
+        ch = pattern[i]
+        if ch == "\\" and i + 1 < len(pattern) and not pattern[i + 1].isalnum():
+            out.append(pattern[i + 1])
+            i += 2
+            continue
+        if ch in _SPECIAL:
+            return "".join(out), False
+        out.append(ch)
+        i += 1
+    return "".join(out), True
+
+
+def key_expr_of(root: str, pattern: str) -> str:
+    """The key expression that covers every channel a subscription pattern matches."""
+    prefix, whole = _literal_prefix(pattern)
+    if _NOT_IN_KEY.search(prefix):      # not a channel Zenoh can carry: narrow no further
+        return f"{root}/*"
+    if whole:
+        return f"{root}/{prefix}" if prefix else f"{root}/*"
+    return f"{root}/{prefix}$*" if prefix else f"{root}/*"
+
+
+def _local(endpoint: str) -> str:
+    """A listen endpoint as this host's other processes reach it."""
+    proto, _, rest = endpoint.partition("/")
+    host, _, port = rest.rpartition(":")
+    try:
+        if ipaddress.ip_address(host.strip("[]")).is_unspecified:
+            host = "127.0.0.1"
+    except ValueError:
+        pass
+    return f"{proto}/{host}:{port}"
+
+
+def _shifted(endpoint: str, by: int) -> str:
+    head, _, port = endpoint.rpartition(":")
+    return f"{head}:{int(port) + by}"
+
+
+def _config(zenoh, opts: ZenohOptions, listen: tuple[str, ...], connect: tuple[str, ...]):
+    c = zenoh.Config()
+    c.insert_json5("mode", '"peer"')
+    c.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    c.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    c.insert_json5("connect/timeout_ms", str(CONNECT_WAIT_MS))
+    c.insert_json5("connect/exit_on_failure", "false")
+    c.insert_json5("connect/retry", "{period_init_ms: 250, period_max_ms: 2000, "
+                                    "period_increase_factor: 2}")
+    c.insert_json5("scouting/multicast/enabled", "true" if opts.scout else "false")
+    return c
+
+
+class ZenohTransport:
+    """A Zenoh session in peer mode on the options of ``url``; handlers run on one receive
+    thread of this transport, one message at a time."""
+
+    def __init__(self, url: str):
+        import zenoh       # here, so that LCM-only processes never load it
+
+        self.url = url
+        self.options = parse_url(url)
+        self.counters = BusCounters()
+        self._zenoh = zenoh
+        self._session = self._open()
+        self._subs = []
+        self._inbox: queue.Queue = queue.Queue()
+        self._closed = False
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._run, daemon=True, name="zenoh-rx")
+        self._thread.start()
+        atexit.register(self.close)
+
+    def _open(self):
+        """The session: listening on the given endpoints, or, when another process of this
+        robot holds them, on the next free ports, connected to that process too."""
+        zenoh, opts = self._zenoh, self.options
+        for shift in range(PORT_RANGE + 1 if opts.listen else 1):
+            listen = tuple(_shifted(e, shift) for e in opts.listen)
+            connect = opts.connect if shift == 0 else tuple(dict.fromkeys(
+                opts.connect + tuple(_local(e) for e in opts.listen)))
+            try:
+                session = zenoh.open(_config(zenoh, opts, listen, connect))
+            except zenoh.ZError as exc:
+                if "already in use" in str(exc):
+                    continue
+                raise BusError(f"cannot open the Zenoh team bus {self.url!r}: {exc}") from None
+            self.listening = listen
+            if shift:
+                log.info("zenoh: %s taken (another process of this robot): listening on %s",
+                         ", ".join(opts.listen), ", ".join(listen))
+            return session
+        raise BusError(f"cannot open the Zenoh team bus {self.url!r}: {opts.listen[0]} and "
+                       f"the {PORT_RANGE} ports after it are all taken")
+
+    # -- the transport contract -------------------------------------------------------
+
+    def publish(self, channel: str, data: bytes) -> None:
+        if self._closed:
+            raise BusError(f"publish on {channel}: the Zenoh team bus is closed")
+        key = key_of(self.options.root, channel)
+        self.counters.count_sent(channel, len(data))
+        try:
+            self._session.put(key, bytes(data), express=True)
+        except self._zenoh.ZError as exc:
+            raise BusError(f"publish on {channel}: {exc}") from None
+
+    def subscribe(self, pattern: str, handler) -> None:
+        regex = re.compile(pattern)
+        entry = (regex, handler)
+        inbox = self._inbox
+
+        def on_sample(sample, entry=entry):
+            inbox.put((entry, str(sample.key_expr), sample.payload.to_bytes()))
+        sub = self._session.declare_subscriber(key_expr_of(self.options.root, pattern),
+                                               on_sample)
+        with self._lock:
+            self._subs.append(sub)
+
+    def close(self) -> None:
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            subs, self._subs = self._subs, []
+        for sub in subs:
+            try:
+                sub.undeclare()
+            except self._zenoh.ZError:
+                pass
+        try:
+            self._session.close()
+        except self._zenoh.ZError:
+            log.debug("zenoh session close", exc_info=True)
+        self._inbox.put(None)
+        if self._thread is not threading.current_thread():
+            self._thread.join(2)
+        atexit.unregister(self.close)
+
+    # -- what it is linked to ---------------------------------------------------------
+
+    def links(self) -> list[str]:
+        """The remote endpoints this process has a link to now."""
+        return sorted(str(link.dst) for link in self._session.info.links())
+
+    def missing(self) -> list[str]:
+        """The ``connect`` endpoints with no link now (by address and port)."""
+        linked = {_addr(e) for e in self.links()}
+        return [e for e in self.options.connect if _addr(e) not in linked]
+
+    def _run(self) -> None:
+        root = self.options.root + "/"
+        while True:
+            item = self._inbox.get()
+            if item is None:
+                return
+            (regex, handler), key, data = item
+            channel = key[len(root):] if key.startswith(root) else key
+            if not regex.fullmatch(channel):
+                continue
+            self.counters.count_received(channel, len(data))
+            try:
+                handler(channel, data)
+            except Exception:  # a handler bug must not stop the receive loop
+                log.exception("handler for %s raised", channel)
+
+
+def _addr(endpoint: str) -> str:
+    """``HOST:PORT`` of an endpoint or link address, the protocol dropped."""
+    return endpoint.partition("/")[2] if "/" in endpoint else endpoint

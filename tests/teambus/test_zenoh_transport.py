@@ -1,0 +1,89 @@
+"""What the Zenoh transport adds to the contract: its URL, channels as keys, a robot's
+second process joining through the first, and who it cannot reach."""
+import threading
+import time
+
+import pytest
+
+from mrtm.core.errors import ConfigError
+from mrtm.teambus import channels
+from mrtm.teambus.transport import BusError
+from mrtm.testing import free_port
+from mrtm.zenohbus.transport import (ZenohOptions, ZenohTransport, key_expr_of, key_of,
+                                     parse_url)
+
+
+def test_the_url_names_listen_and_connect_endpoints():
+    opts = parse_url("zenoh:?listen=tcp/0.0.0.0:7447&connect=tcp/10.1.0.2:7447,"
+                     "tcp/robot3.lan:7447&scout=multicast&key=team2")
+    assert opts == ZenohOptions(("tcp/0.0.0.0:7447",), ("tcp/10.1.0.2:7447",
+                                                         "tcp/robot3.lan:7447"), True, "team2")
+    assert parse_url("zenoh:") == ZenohOptions()          # scouting is off unless asked
+    assert parse_url("zenoh://?connect=tcp/[::1]:7447").connect == ("tcp/[::1]:7447",)
+    for bad, problem in [("zenoh:listen=tcp/a:1", "in its query"),
+                         ("zenoh:?listen=10.0.0.1:7447", "PROTO/HOST:PORT"),
+                         ("zenoh:?connect=ws/10.0.0.1:7447", "PROTO/HOST:PORT"),
+                         ("zenoh:?key=a/b", "letters, digits")]:
+        with pytest.raises(ConfigError, match=problem):
+            parse_url(bad)
+
+
+def test_channels_are_one_key_chunk_and_patterns_narrow_the_key_expression():
+    assert key_of("mrtm", "MRTM_REQ.cobot1.Escort.escort") == "mrtm/MRTM_REQ.cobot1.Escort.escort"
+    for bad in ("", "A/B", "A*", "A$B", "A?", "A#", "A B"):
+        with pytest.raises(BusError, match="cannot travel on Zenoh"):
+            key_of("mrtm", bad)
+    assert key_expr_of("mrtm", channels.ANNOUNCE) == "mrtm/MRTM_ANNOUNCE"
+    assert key_expr_of("mrtm", channels.exactly(channels.collab("cobot1"))) == \
+        "mrtm/MRTM_COLLAB.cobot1"
+    assert key_expr_of("mrtm", channels.requests_to("MRTM_", "cobot1")) == \
+        "mrtm/MRTM_REQ.cobot1.$*"
+    assert key_expr_of("mrtm", channels.replies_to("MRTM_", "tank")) == "mrtm/MRTM_REP.tank.$*"
+    assert key_expr_of("mrtm", ".*") == "mrtm/*"
+
+
+@pytest.fixture
+def opened():
+    made = []
+
+    def make(url):
+        t = ZenohTransport(url)
+        made.append(t)
+        return t
+    yield make
+    for t in made:
+        t.close()
+
+
+def _hears(sender, receiver, timeout=10.0) -> bool:
+    got = threading.Event()
+    receiver.subscribe("PING", lambda ch, d: got.set())
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not got.is_set():
+        sender.publish("PING", b"")
+        got.wait(0.05)
+    return got.is_set()
+
+
+def test_a_robots_second_process_joins_through_the_first(isolated, opened):
+    port = free_port()
+    # (on one host with only loopback: 0.0.0.0 would advertise no address to gossip)
+    url = f"zenoh:?listen=tcp/127.0.0.1:{port}"
+    mrtm = opened(url)
+    guide = opened(url)                       # the same config: its port is taken
+    assert mrtm.listening == (f"tcp/127.0.0.1:{port}",)
+    assert guide.listening[0].startswith("tcp/127.0.0.1:") and guide.listening != mrtm.listening
+    other = opened(f"zenoh:?connect=tcp/127.0.0.1:{port}")   # another robot
+    assert _hears(guide, mrtm) and _hears(mrtm, guide)
+    assert _hears(guide, other) and _hears(other, guide)
+
+
+def test_an_unreachable_peer_is_retried_and_reported_missing(isolated, opened):
+    port = free_port()
+    t0 = time.monotonic()
+    lonely = opened(f"zenoh:?connect=tcp/127.0.0.1:{port}")
+    assert time.monotonic() - t0 < 5           # starts without it
+    assert lonely.missing() == [f"tcp/127.0.0.1:{port}"]
+    peer = opened(f"zenoh:?listen=tcp/127.0.0.1:{port}")     # comes up later
+    assert _hears(peer, lonely)
+    assert lonely.missing() == []
