@@ -44,7 +44,10 @@ class Served:
                                             context=self.context) if self.context
                 else http.client.HTTPConnection("127.0.0.1", self.port, timeout=10))
         try:
-            conn.request(method, path, body=body, headers=headers or {})
+            try:
+                conn.request(method, path, body=body, headers=headers or {})
+            except (BrokenPipeError, ConnectionResetError):
+                pass    # refused before the body was read (411): the answer is there
             res = conn.getresponse()
             return res.status, res.headers, res.read()
         finally:

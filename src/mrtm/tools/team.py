@@ -1,17 +1,25 @@
-"""``mrtm-team``: the live team registry, and calls from the shell.
+"""``mrtm-team``: the live team, calls from the shell, and the team bus in LCM's tools,
+whatever carries it (LCM or Zenoh).
 
   mrtm-team [--bus URL | --config FILE] [--wait S]     robots, kind, what each provides,
-                                                       available or allocated, lease, position
+                                                       available or allocated, lease, position;
+                                                       Zenoh peers listed but not reached
   mrtm-team call Interface.method [ARG ...]            call a behaviour wherever it runs;
                                                        ARG is name=value or positional, times
                                                        are ISO 8601, 'now' or 'now+30m'
+  mrtm-team record FILE [--seconds S]                  write the team bus to an LCM event log
+  mrtm-team mirror LCM_URL [--seconds S]               republish it on an LCM bus (lcm-spy)
+  mrtm-team relay URL [--seconds S]                    one team across two transports: carry
+                                                       every message both ways, unchanged
 """
 from __future__ import annotations
 
 import argparse
 import os
 import re
+import signal
 import sys
+import threading
 import time
 
 from mrtm.bridge.config import load_config, parse_config
@@ -151,8 +159,11 @@ def main(argv=None) -> int:
     parser.add_argument("--key", help="team key file, when the team bus is signed")
     parser.add_argument("--wait", type=float, default=1.0, help="seconds to listen (1)")
     parser.add_argument("--deadline", type=float, help="seconds a call may take")
-    parser.add_argument("command", nargs="?", choices=["list", "call"], default="list")
-    parser.add_argument("method", nargs="?", help="Interface.method, for call")
+    parser.add_argument("--seconds", type=float, help="record, mirror, relay: stop after S s")
+    parser.add_argument("command", nargs="?", choices=["list", "call", "record", "mirror",
+                                                       "relay"], default="list")
+    parser.add_argument("method", nargs="?",
+                        help="call: Interface.method; record: FILE; mirror, relay: URL")
     parser.add_argument("args", nargs="*", help="arguments, for call")
     args = parser.parse_args(argv)
     try:
@@ -164,7 +175,47 @@ def main(argv=None) -> int:
         if not args.method:
             parser.error("call needs Interface.method")
         return call(bus, args.method, args.args, max(args.wait, 2.0), args.deadline, key)
+    if args.command in ("record", "mirror", "relay"):
+        if not args.method:
+            parser.error(f"{args.command} needs {'FILE' if args.command == 'record' else 'URL'}")
+        return carry(args.command, bus, args.method, args.seconds)
     return list_team(bus, args.wait, key)
+
+
+def carry(command: str, bus: str, target: str, seconds: float | None) -> int:
+    """record / mirror / relay until Ctrl-C, SIGTERM or ``seconds``: the bare transport,
+    the messages as they travel (no key needed)."""
+    from mrtm.lcmbus.record import Recorder, mirror
+    from mrtm.teambus.relay import Relay
+    from mrtm.teambus.transports import check_url, open_transport
+
+    try:
+        if command != "record":
+            check_url(target)
+        team = open_transport(bus)
+        if command == "record":
+            work = Recorder(team, target)
+            what = f"recording {bus} to {target}"
+        elif command == "mirror":
+            work = mirror(team, target)
+            what = f"mirroring {bus} onto {target}"
+        else:
+            work = Relay(team, open_transport(target))
+            what = f"relaying between {bus} and {target}"
+    except (MrtmError, OSError) as exc:
+        print(f"mrtm-team: {exc}", file=sys.stderr)
+        return 2
+    done = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: done.set())
+    print(f"mrtm-team: {what}", flush=True)
+    done.wait(seconds)
+    work.close()
+    team.close()
+    counts = getattr(work, "messages", None)
+    print(f"mrtm-team: {what}: done, "
+          f"{counts if counts is not None else dict(work.counters)} messages", flush=True)
+    return 0
 
 
 if __name__ == "__main__":
