@@ -40,8 +40,8 @@ def test_the_table_has_a_decoder_for_every_channel_and_every_kind_decodes():
     kinds = {decoders.decode_message(chan, data)[0] for chan, data in SEEDS}
     assert {"request", "reply", "ack", "announce", "probe", "guide_status",
             "guide_command"} <= kinds
-    assert {k for k in kinds if k.startswith("exchange:")} == {
-        f"exchange:{k}" for k in ("Beat", "ContextRequest", "Context", "Give", "Accept",
+    assert {k for k in kinds if k.startswith("collab:")} == {
+        f"collab:{k}" for k in ("Beat", "ContextRequest", "Context", "Give", "Accept",
                                   "Refuse", "Take", "Commit", "Ack")}
 
 

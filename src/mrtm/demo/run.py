@@ -22,7 +22,8 @@ from pathlib import Path
 from mrtm.teambus.keys import generate_key
 from mrtm.demo.day import load_day
 from mrtm.demo.report import write_report
-from mrtm.demo.world import World
+from mrtm.demo.world import WORLD_PARTS, World
+from mrtm.zenohbus.team import peer_urls
 from mrtm.paths import ROOT
 
 log = logging.getLogger("mrtm.demo")
@@ -38,6 +39,8 @@ def main(argv=None) -> int:
     parser.add_argument("--max-seconds", type=float, default=95.0,
                         help="real seconds the day may take at most (120 with start-up)")
     parser.add_argument("--port", type=int, default=8080, help="guide interface port")
+    parser.add_argument("--team-bus", choices=("lcm", "zenoh"), default="lcm",
+                        help="what carries the team bus: LCM multicast, or Zenoh peers (TCP)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", datefmt="%H:%M:%S")
     if os.environ.get("MRTM_ISOLATED") != "1":
@@ -55,7 +58,8 @@ def main(argv=None) -> int:
     (out / "logs").mkdir(parents=True)
     key = out / "team.key"
     generate_key(key)
-    world = World(day, out, TEAM_BUS, TANK_BUS, key, args.port)
+    team_bus = TEAM_BUS if args.team_bus == "lcm" else peer_urls([*WORLD_PARTS, *day.guides])
+    world = World(day, out, team_bus, TANK_BUS, key, args.port)
     t0 = time.monotonic()
     try:
         world.start()

@@ -11,6 +11,8 @@ import threading
 import time
 from pathlib import Path
 
+from typing import Mapping
+
 import yaml
 
 from mrtm.bridge.config import derived_config
@@ -28,7 +30,10 @@ from mrtm.testing.browser import CHROMIUM, chromium, log_in
 from mrtm.teambus import channels
 from mrtm.teambus.listeners import TeamListener
 
-__all__ = ["World"]
+__all__ = ["World", "WORLD_PARTS"]
+
+#: The world's robots and tools on the team bus, besides the guides.
+WORLD_PARTS = ("tank", "directory", "interface", "visitors", "recorder")
 
 log = logging.getLogger("mrtm.demo")
 BIN = Path(sys.executable).parent
@@ -37,7 +42,10 @@ IDLE_TO_END_S = 4.0
 
 
 class World:
-    def __init__(self, day: Day, out: Path, team_bus: str, tank_bus: str, key: Path, port: int):
+    def __init__(self, day: Day, out: Path, team_bus: str | Mapping[str, str], tank_bus: str,
+                 key: Path, port: int):
+        """``team_bus``: one URL for every process (LCM), or one per robot and tool:
+        ``WORLD_PARTS`` and the guides (Zenoh: mrtm.zenohbus.team.peer_urls)."""
         self.day, self.out, self.team_bus, self.tank_bus = day, out, team_bus, tank_bus
         self.key, self.port = key, port
         self.epoch = time.time()
@@ -64,9 +72,13 @@ class World:
         return (self.sim_now() - self.opening) / 60.0
 
     # -- start-up ---------------------------------------------------------------------
+    def bus_of(self, part: str) -> str:
+        """The team-bus URL of a robot or tool of the world."""
+        return self.team_bus if isinstance(self.team_bus, str) else self.team_bus[part]
+
     def _config(self, name: str, robot: str, **extra) -> Path:
         return derived_config(name, self.out / "config", robot, self.tank_bus,
-                              team_bus=self.team_bus, team_key_file=str(self.key), **extra)
+                              team_bus=self.bus_of(robot), team_key_file=str(self.key), **extra)
 
     def _proc(self, argv, name, ready=None, timeout=20.0) -> ManagedProcess:
         p = ManagedProcess(argv, self.out / "logs" / f"{name}.log", env=self.env,
@@ -84,8 +96,13 @@ class World:
         self.contents = test_set.contents
         answers = self.out / "config" / "answers.yaml"
         answers.write_text(yaml.safe_dump(self.day.answers))
-        self._proc([BIN / "lcm-logger", f"--lcm-url={self.team_bus}", "-q",
-                    self.out / "team_bus.lcmlog"], "lcm-logger")
+        log_file = self.out / "team_bus.lcmlog"
+        if self.bus_of("recorder").startswith("zenoh:"):    # lcm-logger's log, from Zenoh
+            self._proc([BIN / "mrtm-team", "--bus", self.bus_of("recorder"), "record",
+                        log_file], "recorder", ready="recording")
+        else:
+            self._proc([BIN / "lcm-logger", f"--lcm-url={self.bus_of('recorder')}", "-q",
+                        log_file], "lcm-logger")
         for robot, spec in self.day.guides.items():
             core = Roscore(self.out / "logs" / f"roscore-{robot}").start()
             self.cores[robot] = core
@@ -119,11 +136,12 @@ class World:
         self._proc([BIN / "mrtm-lcm", self.tank_config], "tank-mrtm", ready="mrtm-lcm tank")
         self.operator_secret = self.out / "operator.key"
         generate_key(self.operator_secret, overwrite=True)
-        ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.team_bus, "--key", self.key,
+        ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.bus_of("interface"),
+                         "--key", self.key,
                          "--operator-secret", self.operator_secret, "--port", str(self.port)],
                         "guide-interface", ready="guide interface on")
         self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
-        self.bus = open_team_bus(self.team_bus, "visitors", str(self.key))
+        self.bus = open_team_bus(self.bus_of("visitors"), "visitors", str(self.key))
         self.team = TeamListener(self.bus, me="visitors", status=True,
                                  on_status=self._on_status)
         self.team.probe()

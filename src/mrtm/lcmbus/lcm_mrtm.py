@@ -23,6 +23,7 @@ from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import MrtmError
 from mrtm.teambus.codec import check_lcm
 from mrtm.lcmbus.local import LcmProvider
+from mrtm.teambus.diagnostics import bus_fields
 from mrtm.teambus.transports import open_team_bus
 from mrtm.lcmbus.transport import LcmTransport
 
@@ -67,17 +68,10 @@ class LcmMrtm:
         local bus's own drops as ``local.<reason>``."""
         if self.local is None:
             return
-        c = self.team.counters.snapshot()
-        for reason, n in self.local.counters.snapshot()["dropped"].items():
-            c["dropped"][f"local.{reason}"] = n
         msg = mrtm_lcm.diagnostics_t()
         msg.robot, msg.utime = self.config.robot, int(time.time() * 1e6)
-        msg.messages_sent = c["sent"].get("messages", 0)
-        msg.bytes_sent = c["sent"].get("bytes", 0)
-        msg.messages_received = c["received"].get("messages", 0)
-        msg.bytes_received = c["received"].get("bytes", 0)
-        msg.drop_reasons = sorted(c["dropped"])
-        msg.drop_counts = [c["dropped"][r] for r in msg.drop_reasons]
+        for name, value in bus_fields(self.team, self.local).items():
+            setattr(msg, name, value)
         msg.n_drops = len(msg.drop_reasons)
         self.local.publish(self.config.local_prefix + "DIAGNOSTICS", msg.encode())
 

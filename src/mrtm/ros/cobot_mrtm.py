@@ -24,6 +24,7 @@ from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import MrtmError
 from mrtm.core.registry import Position
+from mrtm.teambus.diagnostics import bus_fields
 from mrtm.teambus.codec import check_lcm
 from mrtm.teambus.transports import open_team_bus
 from mrtm.ros.providers import RosServiceProvider
@@ -93,14 +94,8 @@ def main(argv=None) -> None:
     def publish_diagnostics(event):
         if libc is not None:
             libc.malloc_trim(0)     # hand the heap freed after a burst of calls back to the OS
-        c = transport.counters.snapshot()
-        reasons = sorted(c["dropped"])
-        diag.publish(BusDiagnostics(
-            stamp=rospy.Time.now(), robot=config.robot,
-            messages_sent=c["sent"].get("messages", 0), bytes_sent=c["sent"].get("bytes", 0),
-            messages_received=c["received"].get("messages", 0),
-            bytes_received=c["received"].get("bytes", 0),
-            drop_reasons=reasons, drop_counts=[c["dropped"][r] for r in reasons]))
+        diag.publish(BusDiagnostics(stamp=rospy.Time.now(), robot=config.robot,
+                                    **bus_fields(transport)))
 
     rospy.Timer(rospy.Duration(1.0), publish_diagnostics)
     rospy.loginfo("cobot_mrtm %s: %d services, providers %s, team bus %s", config.robot,

@@ -90,7 +90,7 @@ def _command_samples() -> list[tuple[str, bytes]]:
 DECODERS: tuple[Decoder, ...] = (
     Decoder("call", r"MRTM_(REQ|REP|ACK)\..*|MRTM_ANNOUNCE|MRTM_PROBE",
             lambda data, channel: codec.decode(data, channel), _call_samples),
-    Decoder("exchange", re.escape(channels.COLLAB_PREFIX) + ".*",
+    Decoder("collab", re.escape(channels.COLLAB_PREFIX) + ".*",
             lambda data, channel: collab_codec.decode(data), _exchange_samples),
     Decoder("guide_status", re.escape(channels.STATUS),
             lambda data, channel: collab_codec.decode_status(data), _status_samples),
@@ -106,15 +106,15 @@ def decoder_for(channel: str) -> Decoder | None:
 def decode_message(channel: str, payload: bytes) -> tuple[str, object]:
     """``(kind, value)`` of a team-bus payload (the envelope already opened): ``kind`` is
     the codec's kind for calls ("request", "announce" ...), else the decoder's name with the
-    message's type for the exchange ("exchange:Give"). DecodeError otherwise."""
+    message's type for the exchange ("collab:Give"). DecodeError otherwise."""
     decoder = decoder_for(channel)
     if decoder is None:
         raise DecodeError("unknown_channel", f"no team-bus message travels on {channel[:80]!r}")
     value = decoder.decode(payload, channel)
     if decoder.name == "call":
         return value
-    if decoder.name == "exchange":
-        return f"exchange:{type(value).__name__}", value
+    if decoder.name == "collab":
+        return f"collab:{type(value).__name__}", value
     return decoder.name, value
 
 
