@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import lcm
+import pytest
 
 from mrtm.teambus.keys import load_key
 from mrtm.teambus.signing import EnvelopeCodec
@@ -13,9 +14,12 @@ from mrtm.teambus.signing import EnvelopeCodec
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_the_demo_day(tmp_path, isolated):
+@pytest.mark.parametrize("team_bus", ["lcm", "zenoh"])
+def test_the_demo_day(tmp_path, isolated, team_bus):
+    # on Zenoh the day is the same, and its log, recorded by mrtm-team record, too
     out = tmp_path / "demo"
-    run = subprocess.run([sys.executable, "-m", "mrtm.demo.run", "--out", out, "--port", "0"],
+    run = subprocess.run([sys.executable, "-m", "mrtm.demo.run", "--out", out, "--port", "0",
+                          "--team-bus", team_bus],
                          capture_output=True, text=True, timeout=240, cwd=ROOT)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     s = json.loads((out / "summary.json").read_text())

@@ -69,7 +69,11 @@ def main(argv=None) -> None:
     say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(say_m))
 
     def drive(place):
-        res = drive_srv(place)
+        try:
+            res = drive_srv(place)
+        except rospy.ServiceException as exc:     # the base is gone (shutting down)
+            rospy.logwarn("%s: drive to %s: %s", robot, place, exc)
+            return False
         if not res.success:
             rospy.logwarn("%s: drive to %s: %s", robot, place, res.error)
         return res.success
