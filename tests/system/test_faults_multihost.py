@@ -1,26 +1,29 @@
-"""Faults with several hosts (issue 8): Tank, cobot1 and cobot2 each on its own host (a
-network namespace on one bridge, mrtm.testing.netns), each CoBot with its own roscore;
-a CoBot killed mid-tour, a host cut off and healed, 10% of packets dropped."""
+"""Faults with several hosts: Tank, cobot1 and cobot2 each on its own host (a network
+namespace on one bridge, mrtm.testing.netns), each CoBot with its own roscore; a CoBot
+killed mid-tour, a host cut off and healed, 10% of packets dropped. Each on an LCM team bus
+(multicast across the network), and on Zenoh where the network carries no multicast."""
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 import yaml
 
-from mrtm.bridge.config import derived_config, load_config
+from mrtm.bridge.config import derived_config
 from mrtm.teambus.keys import generate_key
 from mrtm.core.errors import MrtmError, NoProvider
-from mrtm.lcmbus.lcm_mrtm import LcmMrtm
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.testing import unique_lcm_url
 from mrtm.testing.netns import Network
-from mrtm.testing.team import TeamWatcher
+from mrtm.testing.team import WatcherProcess
+from mrtm.zenohbus.team import peer_urls
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
 from tests_support import TWO_GUIDES_GROUPS as GROUPS
 from tests_support import TWO_GUIDES_TOPICS as TOPICS
@@ -45,24 +48,39 @@ def _wait(cond, timeout, what, step=0.2):
 
 
 class Site:
-    """Tank, cobot1 and cobot2 on three hosts of one network, on a ttl=1 team bus."""
+    """Tank, cobot1 and cobot2 on three hosts of one network. ``transport``: ``lcm`` (one
+    ttl=1 multicast team bus) or ``zenoh`` (each host listening on its own address, listing
+    the others; the network carries no multicast at all)."""
 
-    def __init__(self, tmp: Path, net: Network):
+    def __init__(self, tmp: Path, net: Network, transport: str = "lcm"):
         self.tmp = tmp
         self.net = net
-        self.team_bus = unique_lcm_url(ttl=1)
+        self.transport = transport
         self.tank_bus = unique_lcm_url(ttl=0)     # Tank's own bus never leaves its host
         self.key_file = tmp / "team.key"
         generate_key(self.key_file)
         self.hosts = {name: net.add_host(name) for name in ("tank", "cobot1", "cobot2")}
+        if transport == "lcm":
+            url = unique_lcm_url(ttl=1)
+            self.urls = {name: url for name in self.hosts}
+        else:
+            net.block_multicast()
+            self.urls = peer_urls(self.hosts, {n: h.ip for n, h in self.hosts.items()}, step=0)
         self.cores = {}
         self.procs = {}
         self.watchers = {}
         self._closers = []
 
-    def config(self, name: str, robot: str | None = None, **override) -> Path:
+    def bus(self, host: str) -> str:
+        """The team-bus URL of the processes on ``host``."""
+        return self.urls[host]
+
+    def config(self, name: str, robot: str | None = None, host: str | None = None,
+               **override) -> Path:
+        """A config for a process on ``host`` (default: the robot's own, else Tank's)."""
+        host = host or (robot if robot in self.hosts else "tank")
         return derived_config(name, self.tmp, robot, self.tank_bus, **{
-            **TIMING, "team_bus": self.team_bus, "team_key_file": str(self.key_file),
+            **TIMING, "team_bus": self.bus(host), "team_key_file": str(self.key_file),
             **override})
 
     def _lcm_process(self, host: str, name: str, argv, ready: str):
@@ -110,7 +128,9 @@ class Site:
     def watch(self, *hosts: str) -> dict:
         """A passive registry of the team bus on each of ``hosts`` (what that host hears)."""
         for name in hosts:
-            w = self.hosts[name].call(TeamWatcher, self.team_bus, str(self.key_file))
+            host = self.hosts[name]
+            w = WatcherProcess(host.popen, self.bus(name), str(self.key_file),
+                               self.tmp / "procs" / f"watcher-{name}.log")
             self.watchers[name] = w
             self._closers.append(w.close)
         return self.watchers
@@ -125,12 +145,36 @@ class Site:
         self._closers.append(transport.close)
         return app
 
-    def agent(self, host: str, robot: str) -> LcmMrtm:
-        """An MRTM with no providers of its own on ``host``, for calls across the network."""
-        cfg = load_config(self.config("directory_agent", robot, kind="agent", providers={}))
-        bridge = self.hosts[host].call(lambda: LcmMrtm(cfg).start())
-        self._closers.append(bridge.stop)
-        return bridge
+    def directory_caller(self, host: str, robot: str, n: int):
+        """An agent MRTM on ``host`` (a process there) that makes ``n`` directory calls
+        once ``go()`` is called; ``result()`` waits for its offices and request count."""
+        cfg = self.config("directory_agent", robot, host, kind="agent", providers={})
+        go = self.tmp / f"go-{robot}"
+        proc = self._lcm_process(host, robot, [sys.executable, ROOT / "tests/helpers/"
+                                 "directory_calls.py", cfg, n, go], "ready")
+
+        def result(timeout=240):
+            end = time.monotonic() + timeout
+            while time.monotonic() < end:
+                for line in proc.output().splitlines():
+                    if line.startswith("{"):
+                        return json.loads(line)
+                time.sleep(0.2)
+            raise AssertionError(f"{robot} did not finish its calls:\n{proc.output()[-2000:]}")
+        return SimpleNamespace(go=go.touch, result=result)
+
+    def receptionist(self, visitors: list[dict]) -> list[dict]:
+        """Tank's receptionist, on the tank host, playing scripted visitors."""
+        script = self.tmp / "visitors.yaml"
+        script.write_text(yaml.safe_dump({"visitors": visitors}))
+        run = self.hosts["tank"].run([sys.executable, ROOT / "tests/helpers/no_ros.py",
+                                      "mrtm.desk.receptionist", self.config("tank"),
+                                      "--script", script], timeout=60,
+                                     env=dict(os.environ, PYTHONUNBUFFERED="1"))
+        assert run.returncode == 0, run.stdout + run.stderr
+        self.transcript = run.stdout
+        return [json.loads(line.split(":", 1)[1]) for line in run.stdout.splitlines()
+                if line.startswith("OUTCOME:")]
 
     def rosservice(self, robot: str, service: str, request: str) -> dict:
         run = self.hosts[robot].run(["rosservice", "call", f"/{robot}/{service}", request],
@@ -153,12 +197,12 @@ class Site:
             close()
 
 
-@pytest.fixture
-def site(tmp_path, isolated):
+@pytest.fixture(params=["lcm", "zenoh"])
+def site(request, tmp_path, isolated):
     net = Network()
     s = None
     try:
-        s = Site(tmp_path, net)
+        s = Site(tmp_path, net, request.param)
         yield s
     finally:
         try:
@@ -291,20 +335,16 @@ def test_ten_percent_loss_every_call_completes_by_retry_and_nothing_is_booked_tw
     site.cobot("cobot2")
     watchers = site.watch("tank")
     watchers["tank"].wait_for({"tank", "directory", "cobot1", "cobot2"}, timeout=15)
-    caller = site.agent("cobot2", "caller")     # calls the directory across the network
+    caller = site.directory_caller("cobot2", "caller", 100)   # across the network
     app = site.tank_app()
-    caller.mrtm.wait_for("Directory", 10)
-    requests = []      # every request the caller publishes: one a call, the rest resends
-    publish = caller.team.publish
-    caller.team.publish = lambda ch, data: (requests.append(ch) if "_REQ." in ch else None,
-                                            publish(ch, data))[1]
+    proto = "udp" if site.transport == "lcm" else "tcp"
     for host in site.hosts.values():
-        host.drop(10)
+        host.drop(10, proto)
 
-    offices = [caller.mrtm.call("Directory", "people2office",
-                                {"personName": "Reid Simmons"})["office"]
-               for _ in range(100)]
-    assert offices == ["Office-3001"] * 100
+    caller.go()
+    calls = caller.result()
+    assert calls["offices"] == ["Office-3001"] * 100, calls["offices"]
+    requests = calls["requests"]      # one a call, the rest resends
 
     # 20 bookings, each cancelled but the last two (a booked CoBot takes no other
     # escort, so two can be live at once); a CoBot's "free again" announce may be lost,
@@ -342,11 +382,68 @@ def test_ten_percent_loss_every_call_completes_by_retry_and_nothing_is_booked_tw
         host.drop(0)
     failovers = site.procs["tank-mrtm"].output().count("trying the next provider")
     print("packets dropped per host:", dropped)
-    print(f"caller: 100 calls, {len(requests)} requests published "
-          f"({len(requests) - 100} resends); Tank MRTM fail-overs: {failovers}; "
+    print(f"caller: 100 calls, {requests} requests published "
+          f"({requests - 100} resends); Tank MRTM fail-overs: {failovers}; "
           f"bookings asked again after NoProvider: {busy}")
     assert not errors, errors
     assert sum(dropped.values()) > 0
     live = sorted(set(got) - set(cancelled))
     booked = sorted(t for r in ("cobot1", "cobot2") for t in site.state(r)["task_ids"])
     assert booked == live, f"the schedulers hold {booked}, the callers got {live}"
+
+
+def _site_on_a_network_without_multicast(tmp: Path, transport: str):
+    tmp.mkdir(parents=True)
+    net = Network()
+    try:
+        net.block_multicast()
+        return Site(tmp, net, transport)
+    except BaseException:
+        net.close()
+        raise
+
+
+def _close(site):
+    try:
+        site.close()
+    finally:
+        site.net.close()
+
+
+def test_where_the_network_carries_no_multicast_lcm_sees_no_team_and_zenoh_does(
+        tmp_path, isolated):
+    lcm_site = _site_on_a_network_without_multicast(tmp_path / "lcm", "lcm")
+    try:
+        lcm_site.tank()
+        lcm_site.cobot("cobot1")
+        seen = lcm_site.watch("tank", "cobot1")
+        seen["tank"].wait_for({"tank", "directory"}, timeout=15)   # its own host: it works
+        seen["cobot1"].wait_for({"cobot1"}, timeout=15)
+        time.sleep(3 * TIMING["announce_period_s"])
+        assert "cobot1" not in seen["tank"].robots() and "tank" not in seen["cobot1"].robots()
+    finally:
+        _close(lcm_site)
+
+    # the same network, the team bus on Zenoh: the paper's test cases
+    site = _site_on_a_network_without_multicast(tmp_path / "zenoh", "zenoh")
+    try:
+        site.tank()
+        site.cobot("cobot1")
+        site.cobot("cobot2")
+        site.watch("tank")["tank"].wait_for({"tank", "directory", "cobot1", "cobot2"},
+                                            timeout=20)
+        bob, alice, ann = site.receptionist([
+            {"name": "Bob", "wants": "visit", "person": "Reid Simmons", "escort": False},
+            {"name": "Alice", "wants": "visit", "person": "Manuela Veloso", "escort": True},
+            {"name": "Ann", "wants": "tour", "interests": ["research"]}])
+        # test case 1: the declined escort is cancelled, the accepted one booked
+        assert (bob["office"], bob["result"], bob["cancel_status"]) == (
+            "Office-3001", "declined", 0), site.transcript
+        assert (alice["office"], alice["result"]) == ("Office-7002", "escorted")
+        # test case 2: a tour guide booked on the other (free) CoBot, and where to meet it
+        assert ann["result"] == "tour_booked" and ann["meet"], ann
+        assert {alice["robot"], ann["robot"]} == {"cobot1", "cobot2"}
+        booked = sorted(t for r in ("cobot1", "cobot2") for t in site.state(r)["task_ids"])
+        assert booked == sorted([alice["task"], ann["task"]])
+    finally:
+        _close(site)

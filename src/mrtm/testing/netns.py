@@ -164,13 +164,14 @@ class Host:
 
     def heal(self) -> None:
         _ip("link", "set", self.port, "master", self.network.bridge)
+        self.network._apply_multicast(self)
 
-    def drop(self, percent: float) -> None:
-        """Drop ``percent`` % of UDP packets arriving from other hosts (iptables
-        statistic, random mode); ``drop(0)`` removes the rule."""
+    def drop(self, percent: float, proto: str = "udp") -> None:
+        """Drop ``percent`` % of the ``proto`` (udp, tcp) packets arriving from other hosts
+        (iptables statistic, random mode); ``drop(0)`` removes the rule."""
         self._drop_rules(delete=True)
         if percent > 0:
-            self._drop_spec = ["-i", "eth0", "!", "-s", self.ip, "-p", "udp", "-m",
+            self._drop_spec = ["-i", "eth0", "!", "-s", self.ip, "-p", proto, "-m",
                                "statistic", "--mode", "random", "--probability",
                                f"{percent / 100:.4f}", "-j", "DROP"]
             self.run(["iptables", "-A", "INPUT", *self._drop_spec], check=True)
@@ -228,6 +229,7 @@ class Network:
         self.bridge = f"mrtmbr{self.id % 1000}"
         self.inode = _netns_inode(os.getpid())
         self.hosts: dict[str, Host] = {}
+        self.multicast = True
         _ip("link", "add", self.bridge, "type", "bridge", "mcast_snooping", "0")
         try:
             _ip("link", "set", self.bridge, "multicast", "on", "up")
@@ -239,7 +241,19 @@ class Network:
         host = Host(self, name, len(self.hosts) + 1)
         self.hosts[name] = host
         host._plug()
+        self._apply_multicast(host)
         return host
+
+    def block_multicast(self) -> None:
+        """The network stops carrying multicast between hosts (as Wi-Fi that drops or
+        isolates it); each host's own multicast, on its loopback, still works."""
+        self.multicast = False
+        for host in self.hosts.values():
+            self._apply_multicast(host)
+
+    def _apply_multicast(self, host: Host) -> None:
+        _run(["bridge", "link", "set", "dev", host.port, "mcast_flood",
+              "on" if self.multicast else "off"])
 
     def __getitem__(self, name: str) -> Host:
         return self.hosts[name]

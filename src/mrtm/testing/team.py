@@ -1,10 +1,23 @@
-"""Watch a team bus from a test: wait until robots are registered, or have left."""
+"""Watch a team bus from a test: wait until robots are registered, or have left.
+
+``TeamWatcher`` listens in the test's own process. ``WatcherProcess`` runs one as a process
+(``python -m mrtm.testing.team URL KEY``, which prints the registry as JSON lines) where a
+test needs it inside another host: a Zenoh session's I/O runs on threads of its runtime,
+which stay in the network namespace the process's first session was opened in, so several
+hosts' Zenoh sessions cannot share one test process.
+"""
 from __future__ import annotations
+
+import json
+import sys
+import threading
+import time
+from types import SimpleNamespace
 
 from mrtm.teambus.listeners import TeamListener
 from mrtm.teambus.transports import open_team_bus
 
-__all__ = ["TeamWatcher"]
+__all__ = ["TeamWatcher", "WatcherProcess", "main"]
 
 
 class TeamWatcher(TeamListener):
@@ -14,3 +27,66 @@ class TeamWatcher(TeamListener):
     def __init__(self, url: str, key_file: str | None = None, status: bool = False, **kw):
         super().__init__(open_team_bus(url, "watcher", key_file), status=status, **kw)
         self.probe("watcher")
+
+
+class WatcherProcess:
+    """A ``TeamWatcher`` in its own process, started by ``popen(argv, log)`` (a host's
+    ``popen``); ``robots()`` maps ids to objects with ``available``, ``kind``,
+    ``provides``, as the process last printed them."""
+
+    def __init__(self, popen, url: str, key_file: str | None, log_path):
+        argv = [sys.executable, "-m", "mrtm.testing.team", url] + ([key_file] if key_file else [])
+        self.proc = popen(argv, log_path)
+        self._robots: dict = {}
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._follow, daemon=True)
+        self._thread.start()
+
+    def _follow(self) -> None:
+        seen = 0
+        while not self._stop.is_set():
+            lines = self.proc.output().splitlines()
+            for line in lines[seen:]:
+                if line.startswith("{"):
+                    robots = json.loads(line)["robots"]
+                    with self._lock:
+                        self._robots = {r: SimpleNamespace(**a) for r, a in robots.items()}
+            seen = len(lines)
+            time.sleep(0.02)
+
+    def robots(self) -> dict:
+        with self._lock:
+            return dict(self._robots)
+
+    wait_for = TeamListener.wait_for
+    wait_gone = TeamListener.wait_gone
+
+    def close(self) -> None:
+        self._stop.set()
+        self.proc.stop()
+
+
+def main(argv=None) -> int:
+    """``python -m mrtm.testing.team URL [KEY]``: the registry, one JSON line per change."""
+    args = sys.argv[1:] if argv is None else argv
+    watcher = TeamWatcher(args[0], args[1] if len(args) > 1 else None)
+    last = None
+    try:
+        while True:
+            robots = {r: {"available": a.available, "kind": a.kind,
+                          "provides": sorted(a.provides)}
+                      for r, a in watcher.robots().items()}
+            if robots != last:
+                print(json.dumps({"robots": robots}), flush=True)
+                last = robots
+            time.sleep(0.02)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        watcher.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
