@@ -1,8 +1,10 @@
 """``mrtm-bench``: writes results/bench.json as spec/results.md lays it out.
 
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
-starts a roscore, ROS nodes and LCM buses). ``--only bridge|reasoning|security|load``
-runs one part; the file keeps the other parts of an earlier run.
+starts a roscore, ROS nodes and LCM buses). ``--only bridge|bridge_zenoh|reasoning|security|load|load_zenoh``
+runs one part; the file keeps the other parts of an earlier run. Each transport's figures are
+measured in the same run as the other's (``bridge`` and ``bridge_zenoh``, ``load`` and
+``load_zenoh``).
 """
 from __future__ import annotations
 
@@ -20,16 +22,22 @@ __all__ = ["main"]
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="mrtm-bench", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/bench.json")
-    parser.add_argument("--only", choices=["bridge", "reasoning", "load", "security"])
+    parser.add_argument("--only", choices=["bridge", "bridge_zenoh", "reasoning", "load",
+                                           "load_zenoh", "security"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     out = Path(args.out)
     result = json.loads(out.read_text()) if out.exists() else {}
     result["machine"] = {"cpus": os.cpu_count(), "python": platform.python_version()}
-    if args.only in (None, "bridge"):
-        from mrtm.benchmarks import bridge
-        result["bridge"] = bridge.run()
-        print("bridge:", json.dumps(result["bridge"]), flush=True)
+    for part, transport in (("bridge", "lcm"), ("bridge_zenoh", "zenoh")):
+        if args.only in (None, part):
+            from mrtm.benchmarks import bridge
+            result[part] = bridge.run(transport)
+            print(f"{part}:", json.dumps(result[part]), flush=True)
+    if "bridge" in result and "bridge_zenoh" in result:
+        result["bridge_zenoh"]["p50_over_lcm"] = round(
+            result["bridge_zenoh"]["tank_to_cobot_rtt_ms"]["p50"]
+            / result["bridge"]["tank_to_cobot_rtt_ms"]["p50"], 2)
     if args.only in (None, "reasoning"):
         from mrtm.kb import bench as kb_bench
         parts = kb_bench.run()
@@ -42,10 +50,11 @@ def main(argv=None) -> int:
         result["security"] = {"fuzz": {k: fuzz[k] for k in (
             "inputs", "crashes", "seconds", "inputs_per_s", "decoded", "rejected_by_reason")}}
         print("security:", json.dumps(result["security"]), flush=True)
-    if args.only in (None, "load"):
-        from mrtm.benchmarks import load
-        result["load"] = load.run()
-        print("load:", json.dumps(result["load"]), flush=True)
+    for part, transport in (("load", "lcm"), ("load_zenoh", "zenoh")):
+        if args.only in (None, part):
+            from mrtm.benchmarks import load
+            result[part] = load.run(team_transport=transport)
+            print(f"{part}:", json.dumps(result[part]), flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {out}")

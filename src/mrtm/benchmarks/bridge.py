@@ -11,7 +11,12 @@ node, its MRTM) and Tank (LCM MRTM, speech) as real processes on an isolated tea
   (``lcm_floor``); bridged_floor_ms = direct + 2 of them (Tank's app <-> its MRTM, Tank
   <-> CoBot MRTM), the least the bridged path can cost however lean the MRTMs are;
 * throughput with 8 concurrent callers; RSS of each MRTM once the replies of that load
-  have left its caches; idle team-bus bytes per robot.
+  have left its caches; idle team-bus bytes per robot (the team's messages, as on the bus,
+  signatures included; Zenoh's own keep-alives are not counted).
+
+``run("zenoh")`` is the same with the team bus on Zenoh (Tank's local bus and ROS stay as
+they are), and ``zenoh_round_trip_ms``, a bare Zenoh round trip (``zenoh_floor``), instead
+of the LCM one.
 """
 from __future__ import annotations
 
@@ -25,7 +30,7 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.benchmarks import lcm_floor
+from mrtm.benchmarks import lcm_floor, zenoh_floor
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.teambus.keys import generate_key
 from mrtm.bridge.config import derived_config
@@ -34,6 +39,8 @@ from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
+from mrtm.teambus.transports import open_transport
+from mrtm.zenohbus.team import peer_urls
 
 __all__ = ["run"]
 
@@ -83,7 +90,7 @@ def _throughput(tank_bus: str, seconds: float) -> float:
 
 
 def _idle_bytes_per_robot(team_bus: str, robots: int, seconds: float) -> float:
-    transport = LcmTransport(team_bus)
+    transport = open_transport(team_bus)
     seen = {"bytes": 0}
 
     def count(channel, data):
@@ -95,9 +102,14 @@ def _idle_bytes_per_robot(team_bus: str, robots: int, seconds: float) -> float:
     return round(seen["bytes"] / seconds / robots, 1)
 
 
-def run(n_calls: int = N_CALLS) -> dict:
+def run(team_transport: str = "lcm", n_calls: int = N_CALLS) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="mrtm-bench-"))
-    team, tank_bus = unique_lcm_url(), unique_lcm_url()
+    tank_bus = unique_lcm_url()
+    if team_transport == "lcm":
+        team = unique_lcm_url()
+        urls = {name: team for name in ("tank", "cobot1", "bench")}
+    else:
+        urls = peer_urls(["tank", "cobot1", "bench"])
     generate_key(tmp / "team.key")
     core = Roscore(tmp).start()
     procs = []
@@ -106,7 +118,7 @@ def run(n_calls: int = N_CALLS) -> dict:
                                 services=["behaviours/Escort/escort"], log_dir=tmp))
         procs.append(start_node(core, "directory", namespace="/cobot1",
                                 services=["behaviours/Directory/people2office"], log_dir=tmp))
-        cobot_cfg = _config(tmp, "cobot1", team, None)
+        cobot_cfg = _config(tmp, "cobot1", urls["cobot1"], None)
         data = yaml.safe_load(cobot_cfg.read_text())
         data["providers"]["Directory"] = {"ros": "behaviours"}
         cobot_cfg.write_text(yaml.safe_dump(data))
@@ -116,12 +128,13 @@ def run(n_calls: int = N_CALLS) -> dict:
         bin_dir = Path(sys.executable).parent
         speech = ManagedProcess([bin_dir / "mrtm-lcm-speech", "--bus", tank_bus, "--prefix",
                                  "TANK_"], tmp / "speech.log").start()
-        tank = ManagedProcess([bin_dir / "mrtm-lcm", _config(tmp, "tank", team, tank_bus)],
+        tank = ManagedProcess([bin_dir / "mrtm-lcm", _config(tmp, "tank", urls["tank"],
+                                                             tank_bus)],
                               tmp / "tank.log").start()
         procs += [speech, tank]
         speech.wait_for_output("up on", 15)
         tank.wait_for_output("mrtm-lcm tank", 15)
-        watcher = TeamWatcher(team, str(tmp / "team.key"))
+        watcher = TeamWatcher(urls["bench"], str(tmp / "team.key"))
         watcher.wait_for({"cobot1", "tank"})
         watcher.close()
         time.sleep(0.5)
@@ -136,15 +149,19 @@ def run(n_calls: int = N_CALLS) -> dict:
         _timed_calls(client, 20)
         bridged = _timed_calls(client, n_calls)
         transport.close()
-        floor_rtt = lcm_floor.round_trips(unique_lcm_url(), n_calls)
+        floor_rtt = (lcm_floor.round_trips(unique_lcm_url(), n_calls) if team_transport == "lcm"
+                     else zenoh_floor.round_trips(n_calls))
         reverse = _ros_client(core, "/cobot1/mrtm/Speech/say", "Speech.say", n_calls // 2,
                               "message=bench")
         throughput = _throughput(tank_bus, LOAD_S)
         time.sleep(REPLY_TTL_S + 2.0)    # the replies of the burst leave the caches
         rss = {"tank": round(rss_mb(tank.pid), 1), "cobot": round(rss_mb(cobot.pid), 1)}
-        idle = _idle_bytes_per_robot(team, 2, IDLE_S)
+        idle = _idle_bytes_per_robot(urls["bench"], 2, IDLE_S)
         direct_ms, bridged_ms, floor_ms = (summary_ms(x) for x in (direct, bridged, floor_rtt))
-        floor_p50 = direct_ms["p50"] + 2 * floor_ms["p50"]
+        # the floor: direct, Tank's app <-> its MRTM on LCM, Tank <-> CoBot on the team bus
+        lcm_p50 = floor_ms["p50"] if team_transport == "lcm" else summary_ms(
+            lcm_floor.round_trips(unique_lcm_url(), n_calls))["p50"]
+        floor_p50 = direct_ms["p50"] + lcm_p50 + floor_ms["p50"]
         return {
             "direct_ros_rtt_ms": direct_ms,
             # rospy's default ServiceProxy (a new connection per call), for context
@@ -155,7 +172,7 @@ def run(n_calls: int = N_CALLS) -> dict:
             "mrtm_rss_mb": rss,
             "idle_bus_bytes_s_per_robot": idle,
             "bridged_over_direct_p50": round(bridged_ms["p50"] / direct_ms["p50"], 2),
-            "lcm_round_trip_ms": floor_ms,
+            f"{team_transport}_round_trip_ms": floor_ms,
             "bridged_floor_ms": round(floor_p50, 3),
             "floor_over_direct_p50": round(floor_p50 / direct_ms["p50"], 2),
         }

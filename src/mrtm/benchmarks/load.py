@@ -1,6 +1,8 @@
 """The ``load`` part of results/bench.json: 20 robots' MRTMs on one signed team bus,
 at least 200 calls/s for 60 s, spread over all of them; every reply accounted for,
-latency percentiles, and each MRTM's memory sampled through the run (flat or not)."""
+latency percentiles, and each MRTM's memory sampled through the run (flat or not).
+``run(team_transport="zenoh")``: the same team on Zenoh (``load_zenoh``), each MRTM a peer
+listening on its own port and listing the others."""
 from __future__ import annotations
 
 import sys
@@ -17,6 +19,7 @@ from mrtm.core.calls import IdGenerator, Request
 from mrtm.teambus.transports import open_team_bus
 from mrtm.testing import ManagedProcess, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
+from mrtm.zenohbus.team import peer_urls
 
 __all__ = ["run"]
 
@@ -26,26 +29,30 @@ SECONDS = 60.0
 CALLERS = 4
 
 
-def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS) -> dict:
+def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS,
+        team_transport: str = "lcm") -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="mrtm-load-"))
     key = tmp / "team.key"
     generate_key(key)
-    team = unique_lcm_url()
+    names = [f"agent{i:02d}" for i in range(robots)]
+    if team_transport == "lcm":
+        team = unique_lcm_url()
+        urls = {n: team for n in names + ["load", "watcher"]}
+    else:
+        urls = peer_urls(names + ["load", "watcher"])
     procs = []
-    for i in range(robots):
-        robot = f"agent{i:02d}"
-        cfg = derived_config("directory_agent", tmp, robot, team_bus=team,
+    for robot in names:
+        cfg = derived_config("directory_agent", tmp, robot, team_bus=urls[robot],
                              team_key_file=str(key))
         procs.append(ManagedProcess([Path(sys.executable).parent / "mrtm-lcm", cfg],
                                     tmp / f"{robot}.log").start())
     try:
         for p in procs:
             p.wait_for_output("mrtm-lcm", 30)
-        watcher = TeamWatcher(team, str(key))
-        names = [f"agent{i:02d}" for i in range(robots)]
+        watcher = TeamWatcher(urls["watcher"], str(key))
         watcher.wait_for(set(names), 30)
         watcher.close()
-        transport = open_team_bus(team, "load", str(key))
+        transport = open_team_bus(urls["load"], "load", str(key))
         endpoints = [RpcEndpoint(transport, f"load{c}") for c in range(CALLERS)]
         results = {"ok": 0, "failed": 0, "lost": 0}
         latencies: list[float] = []
