@@ -44,13 +44,16 @@ class Deployment:
         self.cores.append(core)
         return core
 
-    def cobot(self, robot: str, core: Roscore | None = None, **params):
+    def cobot(self, robot: str, core: Roscore | None = None, team_bus: str | None = None,
+              **params):
+        """The CoBot's behaviours and MRTM (on ``team_bus`` when given, else the team's)."""
         core = core or self.roscore
         ns = f"/{robot}"
         args = [f"_{k}:={v}" for k, v in params.items()]
         beh = self.nodes.start(core, "behaviours", *args, namespace=ns,
                                services=["behaviours/Escort/escort"])
-        mrtm = self.nodes.start(core, "cobot_mrtm", str(self.config("cobot1", robot)),
+        cfg = self.config("cobot1", robot, **({"team_bus": team_bus} if team_bus else {}))
+        mrtm = self.nodes.start(core, "cobot_mrtm", str(cfg),
                                 namespace=ns, services=["mrtm/Escort/escort"])
         return beh, mrtm
 
