@@ -274,6 +274,8 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
     with pytest.raises(NoProvider, match="cobot1"):
         app.call("Escort", "cancelTask", {"taskId": booked["cobot1"]})
     assert app.call("Escort", "cancelTask", {"taskId": booked["cobot2"]}) == {"status": 0}
+    # (cobot2 announces it is free once its scheduler says so, after the cancel's reply)
+    _wait(lambda: watchers["tank"].robots()["cobot2"].available, 5, "cobot2 free again")
     again = app.call("Escort", "escort", {"room": "Office-7412", "start": now + 3600,
                                           "end": now + 4000})["taskId"]
     assert again.startswith("cobot2:"), again

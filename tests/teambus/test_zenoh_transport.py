@@ -1,12 +1,14 @@
 """What the Zenoh transport adds to the contract: its URL, channels as keys, a robot's
 second process joining through the first, and who it cannot reach."""
+import subprocess
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
 from mrtm.core.errors import ConfigError
-from mrtm.teambus import channels
+from mrtm.teambus import channels, codec
 from mrtm.teambus.transport import BusError
 from mrtm.testing import free_port
 from mrtm.zenohbus.transport import (ZenohOptions, ZenohTransport, key_expr_of, key_of,
@@ -87,3 +89,42 @@ def test_an_unreachable_peer_is_retried_and_reported_missing(isolated, opened):
     peer = opened(f"zenoh:?listen=tcp/127.0.0.1:{port}")     # comes up later
     assert _hears(peer, lonely)
     assert lonely.missing() == []
+
+
+MRTM_TEAM = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "mrtm-team"
+
+
+def test_mrtm_team_lists_the_peers_it_cannot_reach(isolated):
+    port = free_port()
+    run = subprocess.run([MRTM_TEAM, "--bus", f"zenoh:?connect=tcp/127.0.0.1:{port}",
+                          "--wait", "1"], capture_output=True, text=True, timeout=30)
+    assert run.returncode == 0, run.stderr
+    assert f"NOT REACHED  tcp/127.0.0.1:{port}" in run.stdout
+
+
+def test_the_mirror_puts_the_zenoh_team_bus_on_lcm_for_lcm_spy(isolated, opened, lcm_url):
+    import lcm
+    port = free_port()
+    robot = opened(f"zenoh:?listen=tcp/127.0.0.1:{port}")
+    mirror = subprocess.Popen([MRTM_TEAM, "--bus", f"zenoh:?connect=tcp/127.0.0.1:{port}",
+                               "mirror", lcm_url, "--seconds", "20"], stdout=subprocess.PIPE,
+                              text=True)
+    try:
+        assert "mirroring" in mirror.stdout.readline()
+        got = []
+        spy = lcm.LCM(lcm_url)
+        spy.subscribe("MRTM_.*", lambda ch, data: got.append((ch, data)))
+        data = codec.encode_probe("cobot7", 1)
+        end = time.monotonic() + 10
+        while not got and time.monotonic() < end:
+            robot.publish(channels.PROBE, data)
+            spy.handle_timeout(100)
+        assert got and got[0] == (channels.PROBE, data)     # the bytes as they travel
+        spy.publish(channels.ANNOUNCE, b"from lcm")          # one way: nothing goes back
+        heard = []
+        robot.subscribe(channels.ANNOUNCE, lambda ch, d: heard.append(d))
+        time.sleep(0.5)
+        assert heard == []
+    finally:
+        mirror.terminate()
+        mirror.wait(10)

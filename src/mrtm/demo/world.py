@@ -146,6 +146,14 @@ class World:
                                  on_status=self._on_status)
         self.team.probe()
         self.team.wait_for({"tank", "directory", *self.day.guides}, timeout=30)
+        # and every guide heard from: the visitors' commands to it reach it (on Zenoh a
+        # link to each guide's own process comes up a moment after its MRTM's)
+        end = time.monotonic() + 30
+        while not set(self.day.guides) <= set(self.team.statuses()):
+            if time.monotonic() > end:
+                raise TimeoutError(f"no status from the guides "
+                                   f"{sorted(set(self.day.guides) - set(self.team.statuses()))}")
+            time.sleep(0.1)
         self.opening = self.sim_now()
 
     def _on_status(self, s: GuideStatus) -> None:

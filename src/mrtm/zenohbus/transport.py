@@ -215,7 +215,10 @@ class ZenohTransport:
         key = key_of(self.options.root, channel)
         self.counters.count_sent(channel, len(data))
         try:
-            self._session.put(key, bytes(data), express=True)
+            # BLOCK: a full queue waits for room rather than dropping (Zenoh closes a link
+            # that stays congested, so a dead peer cannot hold a publisher for long)
+            self._session.put(key, bytes(data), express=True,
+                              congestion_control=self._zenoh.CongestionControl.BLOCK)
         except self._zenoh.ZError as exc:
             raise BusError(f"publish on {channel}: {exc}") from None
 
