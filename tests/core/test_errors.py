@@ -29,7 +29,7 @@ def test_codes_are_stable():
     assert [c.__name__ for c in sorted(set(errors._BY_CODE.values()), key=lambda c: c.code)] \
         == ["MrtmError", "UnknownInterface", "UnknownMethod", "NoProvider", "Timeout",
             "ProviderFailed", "BadArguments", "CatalogueMismatch", "Busy", "Overlap",
-            "UnknownTask", "NotFound"]
+            "UnknownTask", "NotFound", "Ambiguous"]
     assert errors._BY_CODE[4] is NoProvider and errors._BY_CODE[10] is Overlap
 
 

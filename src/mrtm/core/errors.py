@@ -15,7 +15,8 @@
     │   └── Overlap          10  ... because it overlaps a booked task
     ├── UnknownTask          11  no task with that id
     └── NotFound             12  the thing asked for does not exist (a person the
-                                 directory does not know)
+        │                        directory does not know)
+        └── Ambiguous        13  ... as one: several match, and the text offers them
 
 Code 0 is reserved for OK and -1, on an ack, for "accepted, executing"
 (``docs/protocol.md``). ``error_from_code(code, text)`` rebuilds the error on the caller
@@ -30,10 +31,12 @@ text is a sentence an app may show a visitor.
 """
 from __future__ import annotations
 
+import re
+
 __all__ = ["OK", "MrtmError", "ConfigError", "UnknownInterface", "UnknownMethod", "NoProvider", "Timeout",
            "ProviderFailed", "BadArguments", "UnknownPlace", "CatalogueMismatch", "Busy",
-           "Overlap", "UnknownTask", "NotFound", "error_from_code", "status_of", "name_of",
-           "clip"]
+           "Overlap", "UnknownTask", "NotFound", "Ambiguous", "error_from_code", "status_of",
+           "name_of", "clip"]
 
 OK = 0
 
@@ -111,10 +114,27 @@ class NotFound(MrtmError):
     code = 12
 
 
+class Ambiguous(NotFound):
+    """Several things match what was asked: the text offers them, each in double quotes,
+    best first (``Did you mean "Manuel Ruiz" or "Manuela Veloso"?``)."""
+    code = 13
+
+    @classmethod
+    def offering(cls, candidates) -> "Ambiguous":
+        quoted = [f'"{c}"' for c in candidates]
+        listed = ", ".join(quoted[:-1]) + " or " + quoted[-1] if len(quoted) > 1 else quoted[0]
+        return cls(f"Did you mean {listed}?")
+
+    @property
+    def candidates(self) -> list[str]:
+        """The candidates the text offers (also when it came from another robot)."""
+        return re.findall(r'"([^"]+)"', self.text)
+
+
 _BY_CODE: dict[int, type[MrtmError]] = {
     cls.code: cls for cls in (MrtmError, UnknownInterface, UnknownMethod, NoProvider, Timeout,
                               ProviderFailed, BadArguments, CatalogueMismatch, Busy, Overlap,
-                              UnknownTask, NotFound)}
+                              UnknownTask, NotFound, Ambiguous)}
 
 
 def error_from_code(code: int, text: str = "") -> MrtmError:

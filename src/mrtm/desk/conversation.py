@@ -1,0 +1,243 @@
+"""The desk's conversation with one visitor, as a receptionist holds it: a question not
+understood, a name the directory cannot find or a topic no guide knows is asked again,
+keeping what is known, and the visitor may give up. Tank speaks sentences meant for the
+visitor; what went wrong inside the system goes to the log (``note``)."""
+from __future__ import annotations
+
+import difflib
+import logging
+import time
+from typing import Callable, Sequence
+
+from mrtm.core.errors import Ambiguous, MrtmError, NotFound, clip, name_of
+from mrtm.core.scheduler import task_robot
+from mrtm.robot.building import parse_office
+
+__all__ = ["Receptionist", "QUESTIONS", "AGAIN", "TRIES", "GIVING_UP"]
+
+_logger = logging.getLogger("mrtm.desk")
+
+QUESTIONS = {
+    "name": "Hello, I am Tank, the receptionist. What is your name?",
+    "wants": "Are you here to visit someone, or for a tour? [visit/tour]",
+    "person": "Whom are you visiting?",
+    "escort": "Shall a robot escort you there? [yes/no]",
+    "interests": "What would you like to hear about? ({topics})",
+}
+#: The same questions, asked again.
+AGAIN = {
+    "wants": "Sorry, I did not catch that. Are you here to visit someone, or for a tour? "
+             "[visit/tour]",
+    "person": "Whom are you visiting? A first name or a surname will do; say 'never mind' "
+              "to give up.",
+    "escort": "Please say yes or no: shall a robot escort you there?",
+    "interests": "What else would you like to hear about? ({topics}; press Enter if that is "
+                 "all)",
+}
+#: How often a question is asked before the desk sends the visitor to the front office.
+TRIES = 3
+#: Answers with which a visitor gives up a question (an empty answer too).
+GIVING_UP = frozenset({"", "never mind", "nevermind", "nobody", "no one", "give up", "cancel",
+                       "quit", "nothing", "none", "bye", "goodbye"})
+WANTS = {"visit": "visit", "v": "visit", "meet": "visit", "see": "visit", "tour": "tour",
+         "t": "tour"}
+YES_NO = {"yes": True, "y": True, "yeah": True, "sure": True, "ok": True, "okay": True,
+          "please": True, "no": False, "n": False, "nope": False}
+
+
+class Receptionist:
+    """One conversation per visitor (``serve``). ``ask(key, question)`` returns the
+    visitor's answer; ``log(line)`` records the transcript; ``note(line)`` the details of
+    what went wrong inside the system. ``mrtm`` is anything with ``call()``; ``topics``
+    are what the guides speak about."""
+
+    def __init__(self, mrtm, ask: Callable[[str, str], str], log: Callable[[str], None],
+                 topics: Sequence[str], note: Callable[[str], None] = _logger.warning,
+                 now: Callable[[], float] = time.time, escort_window_s: float = 1800.0,
+                 tour_window_s: float = 3600.0, tour_start: str = "Elevator-1"):
+        self.mrtm = mrtm
+        self.ask = ask
+        self.log = log
+        self.topics = tuple(topics)
+        self.note = note
+        self.now = now
+        self.escort_window_s = escort_window_s
+        self.tour_window_s = tour_window_s
+        self.tour_start = tour_start
+        self.outcomes: list[dict] = []
+
+    def say(self, text: str) -> None:
+        self.log(f"TANK: {text}")
+        try:
+            self.mrtm.call("Speech", "say", {"message": text})
+        except MrtmError as exc:
+            self._failed("Speech.say", exc)
+
+    def serve(self) -> dict:
+        name = self._ask("name") or "visitor"
+        wants = self._choose("wants", WANTS)
+        if wants == "tour":
+            outcome = self._tour(name)
+        elif wants == "visit":
+            outcome = self._visit(name)
+        else:
+            self.say(f"I am sorry, {name}, I did not understand. The front office will help "
+                     "you.")
+            outcome = {"wants": "", "result": "not_understood"}
+        outcome["name"] = name
+        self.outcomes.append(outcome)
+        return outcome
+
+    # -- a visit ------------------------------------------------------------------------
+
+    def _visit(self, name: str) -> dict:
+        asked = []
+        for attempt in range(TRIES):
+            answer = self._ask("person", again=attempt > 0)
+            if answer.casefold() in GIVING_UP:
+                self.say(f"Very well, {name}. I am here if you remember the name.")
+                return {"wants": "visit", "result": "gave_up", "asked": asked}
+            asked.append(answer)
+            try:
+                office = self.mrtm.call("Directory", "people2office",
+                                        {"personName": answer})["office"]
+            except Ambiguous as exc:
+                self._failed("Directory.people2office", exc)
+                self.say("I know more than one person by that name. " + (
+                    f"Did you mean {_listed(exc.candidates, 'or')}?" if exc.candidates
+                    else "Please tell me their full name."))
+            except NotFound as exc:
+                self._failed("Directory.people2office", exc)
+                self.say(f"I am sorry, I cannot find {_spoken(answer)} in the directory.")
+            except MrtmError as exc:
+                self._failed("Directory.people2office", exc)
+                self.say(f"I am sorry, {name}, I cannot reach the directory just now. The "
+                         "front office will help you.")
+                return {"wants": "visit", "result": "no_directory", "asked": asked,
+                        "error": str(exc)}
+            else:
+                return self._escort(name, _spoken(answer), office, asked)
+        self.say(f"I am sorry, {name}, I cannot find whom you are visiting. The front office "
+                 "will help you.")
+        return {"wants": "visit", "result": "unknown_person", "asked": asked}
+
+    def _escort(self, name: str, person: str, office: str, asked: list[str]) -> dict:
+        outcome = {"wants": "visit", "person": person, "office": office, "asked": asked}
+        floor = (parse_office(office) or (None,))[0]
+        now = self.now()
+        try:
+            booked = self.mrtm.call("Escort", "escort", {"room": office, "start": now,
+                                                          "end": now + self.escort_window_s})
+        except MrtmError as exc:
+            self._failed("Escort.escort", exc)
+            way = f"the elevator to floor {floor}" if floor else "the elevator"
+            self.say(f"{person} is in {office}. No robot is free to take you there just now; "
+                     f"please take {way}.")
+            return {**outcome, "result": "no_escort", "error": str(exc)}
+        task = booked["taskId"]
+        robot = task_robot(task)
+        outcome.update(task=task, robot=robot)
+        self.say(f"{person} is in {office}.")
+        if self._choose("escort", YES_NO):
+            where = f"the elevator on floor {floor}" if floor else "the elevator"
+            self.say(f"Please take the elevator; {robot} will meet you at {where} and take "
+                     f"you to {office}.")
+            return {**outcome, "result": "escorted"}
+        try:
+            status = self.mrtm.call("Escort", "cancelTask", {"taskId": task})["status"]
+        except MrtmError as exc:
+            self._failed("Escort.cancelTask", exc)
+            status = exc.code
+        self.say(f"Very well, {name}. {office} is yours to find. Have a good visit.")
+        return {**outcome, "result": "declined", "cancel_status": status}
+
+    # -- a tour -------------------------------------------------------------------------
+
+    def _tour(self, name: str) -> dict:
+        now = self.now()
+        try:
+            got = self.mrtm.call("TourGuide", "startTour", {
+                "startPlace": self.tour_start, "start": now, "end": now + self.tour_window_s})
+        except MrtmError as exc:
+            self._failed("TourGuide.startTour", exc)
+            self.say(f"I am sorry, {name}, no tour guide is free right now. Please ask me "
+                     "again in a few minutes.")
+            return {"wants": "tour", "result": "no_guide", "error": str(exc)}
+        robot = task_robot(got["taskId"])
+        interests = self._interests()
+        self.say(f"Your guide {robot} will meet you at {got['meetPlace']}. Enjoy the tour!")
+        return {"wants": "tour", "result": "tour_booked", "task": got["taskId"],
+                "robot": robot, "meet": got["meetPlace"], "interests": interests}
+
+    def _interests(self) -> list[str]:
+        """The topics the visitor names, asked again for the ones no guide knows."""
+        chosen: list[str] = []
+        for attempt in range(TRIES):
+            answer = self._ask("interests", again=attempt > 0)
+            if answer.casefold() in GIVING_UP:
+                break
+            unknown = []
+            for item in answer.replace(";", ",").replace(" and ", ",").split(","):
+                if not item.strip():
+                    continue
+                topic = _closest(item, self.topics)
+                if topic is None:
+                    unknown.append(clip(item.strip(), 40))
+                elif topic not in chosen:
+                    chosen.append(topic)
+            if not unknown:
+                break
+            noted = f"I have noted {_listed(chosen, 'and')}. " if chosen else ""
+            self.say(f"{noted}I am afraid our guides know nothing about "
+                     f"{_listed(unknown, 'or')}; they speak about "
+                     f"{_listed(self.topics, 'and')}.")
+        return chosen
+
+    # -- asking -------------------------------------------------------------------------
+
+    def _ask(self, key: str, again: bool = False) -> str:
+        question = (AGAIN if again else QUESTIONS)[key].format(topics=", ".join(self.topics))
+        self.log(f"TANK: {question}")
+        answer = " ".join(self.ask(key, question).split())
+        self.log(f"VISITOR: {clip(answer, 200)}")
+        return answer
+
+    def _choose(self, key: str, choices: dict):
+        """The choice the visitor's answer names, asking again when it names none; None
+        when they never do (or give up)."""
+        for attempt in range(TRIES):
+            answer = self._ask(key, again=attempt > 0).casefold()
+            if answer in GIVING_UP:
+                return None
+            for word in answer.replace(",", " ").split():
+                picked = _closest(word, choices)
+                if picked is not None:
+                    return choices[picked]
+        return None
+
+    def _failed(self, what: str, exc: MrtmError) -> None:
+        self.note(f"{what}: {name_of(exc.code)} ({exc.code}): {clip(str(exc), 200)}")
+
+
+def _closest(word: str, options) -> str | None:
+    """The option ``word`` names: the same but for letter case, or a close spelling."""
+    word = word.strip().casefold()
+    by_fold = {o.casefold(): o for o in options}
+    if word in by_fold:
+        return by_fold[word]
+    close = difflib.get_close_matches(word, [o for o in by_fold if len(o) > 1], 1, 0.75)
+    return by_fold[close[0]] if close else None
+
+
+def _listed(items, conjunction: str) -> str:
+    """``a, b and c`` (or ``or``)."""
+    items = list(items)
+    if len(items) <= 1:
+        return "".join(items)
+    return f"{', '.join(items[:-1])} {conjunction} {items[-1]}"
+
+
+def _spoken(name: str) -> str:
+    """A name as Tank says it back: "manuela" is "Manuela"."""
+    name = clip(name, 60)
+    return name.title() if name.islower() or name.isupper() else name
