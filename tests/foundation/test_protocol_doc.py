@@ -87,3 +87,22 @@ def test_the_deadline_table_is_the_catalogue():
 def test_the_caller_id_rule_is_the_channel_rule():
     from mrtm.teambus.channels import ROBOT_ID
     assert ROBOT_ID.pattern == "[A-Za-z0-9_-]{1,64}" and f"`{ROBOT_ID.pattern}`" in DOC
+
+
+def test_the_directory_rules_are_the_code():
+    from mrtm.behaviours import directory
+    from mrtm.paths import config_path
+    assert directory.CLOSE == 0.8 and "ratio of at least 0.8" in DOC
+    assert directory.MARGIN == 0.1 and "within 0.1 of the best" in DOC
+    assert directory.MAX_CANDIDATES == 5 and "at most five candidates" in DOC
+    assert directory.LONGEST == 100 and "over 100 characters is only compared whole" in DOC
+    shipped = directory.Directory.load(config_path("directory.yaml"))
+    assert shipped.people2office("manuela") == {"office": "Office-7002"}
+    assert shipped.people2office("Manuel") == {"office": "Office-4010"}
+    for name in ("Manu", "Manuell"):
+        try:
+            shipped.people2office(name)
+        except errors.Ambiguous as exc:
+            assert f"`{exc}`" in DOC
+        else:
+            raise AssertionError(f"{name!r} found one person")

@@ -66,12 +66,14 @@ class Deployment:
         return self.processes.start([VENV_BIN / "mrtm-lcm", self.config("directory_agent")],
                                     ready="mrtm-lcm directory", name="directory")
 
-    def receptionist(self, visitors: list[dict], timeout: float = 60.0) -> list[dict]:
+    def receptionist(self, visitors: list[dict], timeout: float = 60.0,
+                     log: Path | None = None) -> list[dict]:
         script = self.tmp / "visitors.yaml"
         script.write_text(yaml.safe_dump({"visitors": visitors}))
         run = subprocess.run([self.processes.python, ROOT / "tests/helpers/no_ros.py",
                               "mrtm.desk.receptionist", self.config("tank"), "--script",
-                              script], capture_output=True, text=True, timeout=timeout)
+                              script, *(["--log", log] if log else [])],
+                             capture_output=True, text=True, timeout=timeout)
         assert run.returncode == 0, run.stdout + run.stderr
         self.transcript = run.stdout
         return [json.loads(line.split(":", 1)[1]) for line in run.stdout.splitlines()

@@ -2,8 +2,10 @@
 against running robots (two CoBots with their tour guides, the directory, Tank).
 
 Answer Tank's questions; a visitor who takes a tour then meets the guide and joins its
-group, one who accepts an escort is met at the elevator. Ctrl-D ends the session and
-stops every robot; the logs stay in the output folder.
+group, one who accepts an escort is met at the elevator. The Robot Guide Interface is
+relayed to this machine's loopback (``--host-port``), for the user's own browser. Ctrl-D
+ends the session and stops every robot; the logs stay in the output folder (what went
+wrong at the desk: logs/desk.log).
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ from mrtm.demo.run import TANK_BUS, TEAM_BUS
 from mrtm.demo.world import BIN, World
 from mrtm.collab.status import Member
 from mrtm.paths import ROOT
+from mrtm.testing.hostrelay import relay_to_parent
 
 
 def main(argv=None) -> int:
@@ -31,7 +34,11 @@ def main(argv=None) -> int:
     parser.add_argument("--visitors", default=str(ROOT / "config" / "visitors.yaml"),
                         help="the guides (and their topics) to start")
     parser.add_argument("--out", default=str(ROOT / "results" / "reception"))
-    parser.add_argument("--port", type=int, default=8080, help="guide interface port")
+    parser.add_argument("--port", type=int, default=8080,
+                        help="guide interface port inside the namespace")
+    parser.add_argument("--host-port", type=int, default=8080,
+                        help="the guide interface's port on this machine's loopback, relayed "
+                             "into the namespace (the next free one if taken; 0: any)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     if os.environ.get("MRTM_ISOLATED") != "1":
@@ -44,14 +51,19 @@ def main(argv=None) -> int:
     key = out / "team.key"
     generate_key(key)
     world = World(day, out, TEAM_BUS, TANK_BUS, key, args.port)
+    topics = sorted({t for spec in day.guides.values() for t in spec["topics"]})
     print("starting the robots ...", flush=True)
+    relay = None
     try:
         world.start()
-        print(f"robots up: tank, directory, {', '.join(day.guides)}; the guide interface "
-              f"is at {world.interface_url} (inside this session's network namespace; "
-              f"operators log in with the secret in {world.operator_secret})\n",
-              flush=True)
-        desk = subprocess.Popen([BIN / "mrtm-receptionist", world.tank_config], env=world.env,
+        url, relay = relay_to_parent(world.interface_url, args.host_port)
+        print(f"robots up: tank, directory, {', '.join(day.guides)}.\nThe Robot Guide "
+              f"Interface: open {url} in your browser and log in with the text of "
+              f"{world.operator_secret}.\nYou are the visitor at Tank's desk; Ctrl-D "
+              "ends the session.\n", flush=True)
+        desk = subprocess.Popen([BIN / "mrtm-receptionist", world.tank_config,
+                                 "--topics", ",".join(topics),
+                                 "--log", out / "logs" / "desk.log"], env=world.env,
                                 stdin=sys.stdin, stdout=subprocess.PIPE, text=True)
         for line in desk.stdout:
             if not line.startswith("OUTCOME:"):
@@ -74,6 +86,8 @@ def main(argv=None) -> int:
             print(f"{robot}: group {', '.join(status.members) or '-'}; topic "
                   f"{status.topic or '-'}; {status.told} items told", flush=True)
     finally:
+        if relay is not None:
+            relay.close()
         world.stop()
     return 0
 

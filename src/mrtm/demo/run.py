@@ -6,7 +6,9 @@ behaviours, speech, MRTM and tour guide; Tank's MRTM and speech; the directory a
 an lcm-logger on the team bus; the Robot Guide Interface. The day of
 config/visitors.yaml is played through Tank's receptionist (mrtm-receptionist): visitors
 are told their office and escorted or not; groups get a tour guide, meet it, and join
-its group; the guides exchange participants on the way.
+its group; the guides exchange participants on the way. The guide interface is relayed to
+the loopback of the network the demo was started from (``--host-port``); ``--stay``
+keeps everything up after the day until Ctrl-C.
 """
 from __future__ import annotations
 
@@ -15,7 +17,9 @@ import json
 import logging
 import os
 import shutil
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -24,6 +28,7 @@ from mrtm.demo.day import load_day
 from mrtm.demo.report import write_report
 from mrtm.demo.world import World
 from mrtm.paths import ROOT
+from mrtm.testing.hostrelay import relay_to_parent
 
 log = logging.getLogger("mrtm.demo")
 
@@ -38,6 +43,12 @@ def main(argv=None) -> int:
     parser.add_argument("--max-seconds", type=float, default=95.0,
                         help="real seconds the day may take at most (120 with start-up)")
     parser.add_argument("--port", type=int, default=8080, help="guide interface port")
+    parser.add_argument("--host-port", type=int, default=8080,
+                        help="the guide interface's port on this machine's loopback, relayed "
+                             "into the namespace (the next free one if taken; 0: any)")
+    parser.add_argument("--stay", action="store_true",
+                        help="keep the robots and the guide interface up after the day, "
+                             "until Ctrl-C")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", datefmt="%H:%M:%S")
     if os.environ.get("MRTM_ISOLATED") != "1":
@@ -57,14 +68,21 @@ def main(argv=None) -> int:
     generate_key(key)
     world = World(day, out, TEAM_BUS, TANK_BUS, key, args.port)
     t0 = time.monotonic()
+    relay = None
     try:
         world.start()
+        url, relay = relay_to_parent(world.interface_url, args.host_port)
         log.info("all robots up in %.1f s; the day begins (x%g)", time.monotonic() - t0,
                  day.time_scale)
+        log.info("watch it at %s (log in with the text of %s)", url, world.operator_secret)
         world.play(deadline=time.monotonic() + args.max_seconds)
         summary = world.summary()
         world.screenshot(out / "guide_interface.png")
+        if args.stay:
+            _stay(url)
     finally:
+        if relay is not None:
+            relay.close()
         world.stop()
     summary["team_bus"] = world.bus_log_summary()
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -72,6 +90,17 @@ def main(argv=None) -> int:
     print(_summary_text(summary, time.monotonic() - t0))
     return 0 if summary["participants_lost"] == 0 and summary["participants_duplicated"] == 0 \
         else 1
+
+
+def _stay(url: str) -> None:
+    """Until Ctrl-C (or SIGTERM): the robots and the page stay up for a person to look."""
+    log.info("the day is over; the robots and the guide interface stay up at %s until "
+             "Ctrl-C (the results are written then)", url)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    try:
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        log.info("stopping the robots")
 
 
 def _summary_text(s: dict, seconds: float) -> str:

@@ -34,7 +34,8 @@ from mrtm.core.errors import MrtmError
 from mrtm.testing.processes import ManagedProcess
 from mrtm.testing.ros import Roscore, start_node
 
-__all__ = ["Network", "Host", "HostRoscore", "NetnsError"]
+__all__ = ["Network", "Host", "HostRoscore", "NetnsError", "enter_netns",
+           "kill_netns", "netns_inode"]
 
 CLONE_NEWNET = 0x40000000
 SUBNET = "10.99.0"
@@ -57,7 +58,29 @@ def _run(argv, check=True) -> subprocess.CompletedProcess:
     return run
 
 
-def _netns_inode(pid: int) -> int | None:
+def enter_netns(path, name: str) -> None:
+    """Move the calling thread into the network namespace at ``path`` (``setns`` is per
+    thread: sockets and processes it makes from now on belong there)."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        if _libc.setns(fd, CLONE_NEWNET) != 0:
+            raise NetnsError(f"setns into {name}: {os.strerror(ctypes.get_errno())}")
+    finally:
+        os.close(fd)
+
+
+def kill_netns(inode: int, spare: int | None = None) -> None:
+    """SIGKILL every process in the network namespace ``inode`` but ``spare``."""
+    for entry in os.listdir("/proc"):
+        if entry.isdigit() and int(entry) != spare and netns_inode(int(entry)) == inode:
+            try:
+                os.kill(int(entry), signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+def netns_inode(pid: int) -> int | None:
+    """The inode of ``pid``'s network namespace; None once it is gone."""
     try:
         return os.stat(f"/proc/{pid}/ns/net").st_ino
     except (FileNotFoundError, ProcessLookupError, PermissionError):
@@ -77,11 +100,11 @@ class Host:
                                         start_new_session=True)
         self.pid = self._holder.pid
         end = time.monotonic() + 5
-        while _netns_inode(self.pid) == network.inode:   # unshare has not exec'd yet
+        while netns_inode(self.pid) == network.inode:   # unshare has not exec'd yet
             if time.monotonic() > end or self._holder.poll() is not None:
                 raise NetnsError(f"unshare --net for host {name} did not start")
             time.sleep(0.01)
-        self.inode = _netns_inode(self.pid)
+        self.inode = netns_inode(self.pid)
         self.netns = f"/proc/{self.pid}/ns/net"
 
     def _plug(self) -> None:
@@ -125,13 +148,7 @@ class Host:
         box: dict = {}
 
         def body():
-            fd = os.open(self.netns, os.O_RDONLY)
-            try:
-                if _libc.setns(fd, CLONE_NEWNET) != 0:
-                    err = ctypes.get_errno()
-                    raise NetnsError(f"setns into {self.name}: {os.strerror(err)}")
-            finally:
-                os.close(fd)
+            enter_netns(self.netns, self.name)
             try:
                 box["value"] = fn(*args, **kwargs)
             except BaseException as exc:  # handed back to the caller's thread
@@ -193,13 +210,7 @@ class Host:
         """Stop its processes, then everything else left in its namespace, then it."""
         for proc in reversed(self.processes):
             proc.stop(grace=5)
-        for entry in os.listdir("/proc"):
-            if entry.isdigit() and int(entry) != self.pid and \
-                    _netns_inode(int(entry)) == self.inode:
-                try:
-                    os.kill(int(entry), signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
+        kill_netns(self.inode, spare=self.pid)
         if self._holder.poll() is None:
             self._holder.kill()
         self._holder.wait(5)
@@ -226,7 +237,7 @@ class Network:
     def __init__(self):
         self.id = next(_networks) + os.getpid() * 7
         self.bridge = f"mrtmbr{self.id % 1000}"
-        self.inode = _netns_inode(os.getpid())
+        self.inode = netns_inode(os.getpid())
         self.hosts: dict[str, Host] = {}
         _ip("link", "add", self.bridge, "type", "bridge", "mcast_snooping", "0")
         try:

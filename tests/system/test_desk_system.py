@@ -1,0 +1,75 @@
+"""Tank's desk as visitors meet it, every part a real process: the shipped scripted visitors
+(config/desk_visitors.yaml) play each turn of the conversation against two CoBots, the
+directory agent and Tank; a CoBot asking the directory gets the same candidates."""
+import subprocess
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+#: Words from inside the system that a visitor must never hear.
+INSIDE = ("NotFound", "Ambiguous", "NoProvider", "Busy", "(12)", "(13)", "(4)", "Office-7002:",
+          "people2office", "No one called")
+
+
+def test_scripted_visitors_play_every_turn_of_the_desk(deployment):
+    d = deployment
+    d.cobot("cobot1", d.own_roscore())
+    d.cobot("cobot2", d.own_roscore())
+    d.directory()
+    d.tank()
+    d.watcher.wait_for({"cobot1", "cobot2", "directory", "tank"})
+    visitors = yaml.safe_load((ROOT / "config/desk_visitors.yaml").read_text())["visitors"]
+    log = d.tmp / "desk.log"
+    got = {o["name"]: o for o in d.receptionist(visitors, timeout=120, log=log)}
+    assert list(got) == [v["name"] for v in visitors]
+    said = [line[6:] for line in d.transcript.splitlines() if line.startswith("TANK: ")]
+    assert not [s for s in said if any(word in s for word in INSIDE)], said
+
+    assert (got["Bob"]["office"], got["Bob"]["result"]) == ("Office-3001", "declined")
+    assert "Reid is in Office-3001." in said
+    assert (got["Cleo"]["office"], got["Cleo"]["result"]) == ("Office-3001", "declined")
+    assert got["Dana"]["office"] == "Office-4010" and got["Dana"]["asked"] == ["Manu",
+                                                                             "Manuel Ruiz"]
+    assert "I know more than one person by that name. Did you mean Manuel Ruiz or Manuela " \
+           "Veloso?" in said
+    assert got["Ed"]["office"] == "Office-7002" and got["Ed"]["asked"] == ["Nemo", "veloso"]
+    assert "I am sorry, I cannot find Nemo in the directory." in said
+    assert got["Finn"]["result"] == "gave_up"
+    assert got["Gus"]["result"] == "unknown_person" and len(got["Gus"]["asked"]) == 3
+    assert got["Alice"]["result"] == "escorted" and got["Alice"]["office"] == "Office-7002"
+    assert got["Hana"]["result"] == "tour_booked"
+    assert got["Hana"]["interests"] == ["history", "architecture"]
+    assert {got["Alice"]["robot"], got["Hana"]["robot"]} == {"cobot1", "cobot2"}
+    assert got["Ivo"]["wants"] == "tour" and got["Ivo"]["result"] == "no_guide"
+    assert "I am sorry, Ivo, no tour guide is free right now. Please ask me again in a few " \
+           "minutes." in said
+    # a miss never starts over: one greeting per visitor
+    assert said.count("Hello, I am Tank, the receptionist. What is your name?") == len(visitors)
+    # the details are in the log, as such
+    details = log.read_text()
+    assert "Directory.people2office: NotFound (12): No one called 'Nemo' is in the " \
+           "directory." in details
+    assert 'Ambiguous (13): Did you mean "Manuel Ruiz" or "Manuela Veloso"?' in details
+    assert "TourGuide.startTour: NoProvider (4)" in details
+    # and only the bookings kept are on the robots
+    kinds = sorted(k for r in ("cobot1", "cobot2")
+                   for k in d.state(r, d.cores[int(r[-1]) - 1])["task_kinds"])
+    assert kinds == ["escort", "tour"]
+
+
+def test_a_cobot_asking_the_directory_gets_the_candidates(deployment):
+    d = deployment
+    d.cobot("cobot1")
+    d.directory()
+    d.watcher.wait_for({"cobot1", "directory"})
+    run = subprocess.run(["rosservice", "call", "/cobot1/mrtm/Directory/people2office",
+                          "personName: 'manu'"], env=d.roscore.env, capture_output=True,
+                         text=True, timeout=30)
+    reply = yaml.safe_load(run.stdout)
+    assert reply["success"] is False and reply["code"] == 13, run.stdout + run.stderr
+    assert reply["error"] == 'Did you mean "Manuel Ruiz" or "Manuela Veloso"?'
+    run = subprocess.run(["rosservice", "call", "/cobot1/mrtm/Directory/people2office",
+                          "personName: 'VELOSO'"], env=d.roscore.env, capture_output=True,
+                         text=True, timeout=30)
+    assert yaml.safe_load(run.stdout)["office"] == "Office-7002", run.stdout + run.stderr
