@@ -14,7 +14,7 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 	python3-rosservice python3-rosnode python3-rostopic python3-rosgraph catkin rosbash \
 	ros-message-generation python3-genpy python3-genmsg python3-std-msgs libstd-msgs-dev \
 	python3-catkin-pkg python3-venv default-jdk-headless iproute2 iptables espeak-ng \
-	chromium chromium-driver openssl
+	chromium chromium-driver openssl tmux
 
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
@@ -23,6 +23,7 @@ ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg 
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
+	@echo "             (DEMO_ARGS=--stay keeps the robots and the page up until Ctrl-C)"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
 	@echo "make bench   run the benchmarks, write results/bench.json"
 	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"

@@ -55,6 +55,7 @@ class Directory:
 
     def __init__(self, offices: dict[str, str]):
         self._people: dict[str, tuple[str, str]] = {}      # folded name -> (name, office)
+        self._words: dict[str, list[str]] = {}              # folded name -> its words
         for name, office in offices.items():
             key = fold(name)
             if not key or '"' in name:
@@ -62,6 +63,7 @@ class Directory:
             if key in self._people:
                 raise ValueError(f"{name!r} and {self._people[key][0]!r} are one name")
             self._people[key] = (" ".join(name.split()), office)
+            self._words[key] = key.split()
 
     @classmethod
     def load(cls, path) -> "Directory":
@@ -101,20 +103,19 @@ class Directory:
             return []
         words = [w for w in query.split() if w not in TITLES] or query.split()
         for matches in (_is_word, _starts_word):
-            found = sorted(name for key, (name, _) in self._people.items()
-                           if all(matches(w, key.split()) for w in words))
+            found = sorted(self._people[key][0] for key, tokens in self._words.items()
+                           if all(matches(w, tokens) for w in words))
             if found:
                 return found
         return self._close(" ".join(words), words)
 
     def _close(self, query: str, words: list[str]) -> list[str]:
         scored = []
-        for key, (name, _) in self._people.items():
-            tokens = key.split()
+        for key, tokens in self._words.items():
             by_word = min(max(_ratio(w, t) for t in tokens) for w in words)
             score = max(_ratio(query, key), by_word)
             if score >= CLOSE:
-                scored.append((score, name))
+                scored.append((score, self._people[key][0]))
         scored.sort(key=lambda s: (-s[0], s[1]))
         return [name for score, name in scored if score > scored[0][0] - MARGIN]
 
@@ -131,4 +132,8 @@ def _starts_word(word: str, tokens: list[str]) -> bool:
 
 
 def _ratio(a: str, b: str) -> float:
-    return difflib.SequenceMatcher(None, a, b, autojunk=False).ratio()
+    """difflib's ratio, or 0 when its cheap upper bounds are already below ``CLOSE``."""
+    m = difflib.SequenceMatcher(None, a, b, autojunk=False)
+    if m.real_quick_ratio() < CLOSE or m.quick_ratio() < CLOSE:
+        return 0.0
+    return m.ratio()

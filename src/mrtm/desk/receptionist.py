@@ -111,15 +111,19 @@ def main(argv=None) -> int:
     client = LocalClient(RpcEndpoint(transport, "receptionist", prefix=config.local_prefix),
                          config.robot, config.ack_timeout_s)
 
+    typed = script is None and sys.stdin.isatty()    # answers typed are on the terminal
+
     def log(line):
-        print(line, flush=True)
+        if not (typed and line.startswith("VISITOR: ")):
+            print(line, flush=True)
 
     def served(tank):
         log(f"OUTCOME: {json.dumps(tank.serve(), sort_keys=True)}")
 
     now = shared_sim_clock().now     # real time, or a demo's simulated day
     if script is None:
-        tank = Receptionist(client, lambda key, q: input("> "), log, topics, now=now)
+        prompt = "> " if sys.stdout.isatty() else ""
+        tank = Receptionist(client, lambda key, q: input(prompt), log, topics, now=now)
         try:
             while True:
                 served(tank)
