@@ -4,12 +4,17 @@
 # A list gives the answers to a question Tank asks again; once they are used up the visitor
 # says nothing more, which gives the question up.
 visitors:
-  - {name: Bob, wants: visit, person: reid, escort: no}                  # a first name, lower case
-  - {name: Cleo, wants: visit, person: Simons, escort: no}               # a misspelt surname
-  - {name: Dana, wants: visit, person: [Manu, Manuel Ruiz], escort: no}  # candidates offered, one chosen
-  - {name: Ed, wants: visit, person: [Nemo, veloso], escort: no}         # a miss, asked again
-  - {name: Finn, wants: visit, person: [Nemo, never mind]}               # a miss, then giving up
-  - {name: Gus, wants: visit, person: [Nemo, Zed, Noone Else]}           # three misses: the front office
-  - {name: Alice, wants: visit, person: Manuela Veloso, escort: yes}     # the whole name, escorted
-  - {name: Hana, wants: tour, interests: [[robots, histroy], [architecture]]}  # an unknown topic, asked again
-  - {name: Ivo, wants: [dunno, tour]}                                    # an errand not understood; no guide free
+  # a first name in lower case; a misspelt surname; candidates offered and one chosen
+  - {name: Bob, wants: visit, person: reid, escort: no}
+  - {name: Cleo, wants: visit, person: Simons, escort: no}
+  - {name: Dana, wants: visit, person: [Manu, Manuel Ruiz], escort: no}
+  # a miss asked again; a miss and giving up; three misses: the front office
+  - {name: Ed, wants: visit, person: [Nemo, veloso], escort: no}
+  - {name: Finn, wants: visit, person: [Nemo, never mind]}
+  - {name: Gus, wants: visit, person: [Nemo, Zed, Noone Else]}
+  # the whole name, escorted
+  - {name: Alice, wants: visit, person: Manuela Veloso, escort: yes}
+  # a topic no guide knows, asked again keeping the known one
+  - {name: Hana, wants: tour, interests: [[robots, histroy], [architecture]]}
+  # an errand not understood, asked again; then no guide is free (both are booked)
+  - {name: Ivo, wants: [dunno, tour]}

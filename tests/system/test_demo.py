@@ -26,7 +26,7 @@ def test_the_demo_day(tmp_path, isolated):
         ["anna", "carlos", "dmitri", "emma", "farah", "george", "hana"])
     assert 0.5 < s["coverage"] <= 1.0 and s["transfers"] >= 1
     assert s["team_bus"]["messages"] > 100 and s["team_bus"]["undecoded"] == 0
-    assert s["team_bus"]["kinds"]["collab:Commit"] >= 1
+    assert s["team_bus"]["kinds"]["exchange:Commit"] >= 1
     log = Path(s["team_bus"]["log"])
     assert log == out / "team_bus.lcmlog"
     opener = EnvelopeCodec(load_key(out / "team.key"))

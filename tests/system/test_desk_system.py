@@ -63,13 +63,15 @@ def test_a_cobot_asking_the_directory_gets_the_candidates(deployment):
     d.cobot("cobot1")
     d.directory()
     d.watcher.wait_for({"cobot1", "directory"})
-    run = subprocess.run(["rosservice", "call", "/cobot1/mrtm/Directory/people2office",
-                          "personName: 'manu'"], env=d.roscore.env, capture_output=True,
-                         text=True, timeout=30)
-    reply = yaml.safe_load(run.stdout)
-    assert reply["success"] is False and reply["code"] == 13, run.stdout + run.stderr
+
+    def ask(name):
+        run = subprocess.run(["rosservice", "call", "/cobot1/mrtm/Directory/people2office",
+                              f"personName: '{name}'"], env=d.roscore.env,
+                             capture_output=True, text=True, timeout=30)
+        assert run.returncode == 0, run.stderr
+        return yaml.safe_load(run.stdout)
+
+    reply = ask("manu")
+    assert reply["success"] is False and reply["code"] == 13, reply
     assert reply["error"] == 'Did you mean "Manuel Ruiz" or "Manuela Veloso"?'
-    run = subprocess.run(["rosservice", "call", "/cobot1/mrtm/Directory/people2office",
-                          "personName: 'VELOSO'"], env=d.roscore.env, capture_output=True,
-                         text=True, timeout=30)
-    assert yaml.safe_load(run.stdout)["office"] == "Office-7002", run.stdout + run.stderr
+    assert ask("VELOSO")["office"] == "Office-7002"

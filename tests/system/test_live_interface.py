@@ -62,14 +62,14 @@ def test_the_demo_stays_up_and_its_page_opens_in_the_users_browser(tmp_path, iso
         browser = chromium(size=(1280, 1000))
         try:
             log_in(browser, url, out / "operator.key")
+            # read in one script: the live page re-renders under a slower reader
             WebDriverWait(browser, 20).until(
-                lambda b: len(b.find_elements(By.CSS_SELECTOR, ".robot-marker")) >= 2
+                lambda b: {"cobot1", "cobot2"} <= set(b.execute_script(
+                    "return [...document.querySelectorAll('.robot-marker')]"
+                    ".map(m => m.dataset.robot)"))
                 and b.find_elements(By.ID, "robot-cobot1")
                 and b.find_elements(By.ID, "robot-cobot2"),
                 message="the robots on the page")
-            markers = {m.get_attribute("data-robot")
-                       for m in browser.find_elements(By.CSS_SELECTOR, ".robot-marker")}
-            assert {"cobot1", "cobot2"} <= markers
             ARTIFACTS.mkdir(parents=True, exist_ok=True)
             browser.save_screenshot(str(ARTIFACTS / "live_interface.png"))
         finally:
