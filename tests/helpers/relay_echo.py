@@ -1,0 +1,34 @@
+"""A TCP echo server in this process's network namespace, relayed to its parent's loopback
+(mrtm.testing.hostrelay); prints ``echo PORT relayed URL`` and runs until stdin closes."""
+import socket
+import sys
+import threading
+
+from mrtm.testing.hostrelay import relay_to_parent
+
+
+def serve(listener):
+    while True:
+        conn, _ = listener.accept()
+        threading.Thread(target=echo, args=(conn,), daemon=True).start()
+
+
+def echo(conn):
+    with conn:
+        while data := conn.recv(65536):
+            conn.sendall(data)
+
+
+def main():
+    listener = socket.create_server(("127.0.0.1", 0))
+    threading.Thread(target=serve, args=(listener,), daemon=True).start()
+    port = listener.getsockname()[1]
+    url, relay = relay_to_parent(f"http://127.0.0.1:{port}/", int(sys.argv[1]))
+    print(f"echo {port} relayed {url if relay else '-'}", flush=True)
+    sys.stdin.read()
+    if relay:
+        relay.close()
+
+
+if __name__ == "__main__":
+    main()
