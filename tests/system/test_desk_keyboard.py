@@ -83,9 +83,11 @@ def test_a_person_plays_a_visit_at_the_keyboard(tmp_path, isolated):
         term.answer("Shall a robot escort you there?", "yes")
         screen = term.wait_for("and take you to Office-7002.")
         assert "TANK: Manuela is in Office-7002." in screen
+        screen = term.wait_for("walks to the elevator")
         assert re.search(r"\(Ed walks to the elevator; cobot[12] takes them to Office-7002\)",
-                         term.wait_for("walks to the elevator"))
-        assert screen.count("What is your name?") == 2         # the next visitor's greeting
+                         screen)
+        # and the desk greets the next visitor
+        screen = term.wait_for("What is your name?", after=screen.index("walks to the elevator"))
         assert not [w for w in ("NotFound", "(12)", "No one called") if w in screen], screen
         term.keys("C-d")
         screen = term.wait_for("SESSION-ENDED-0", timeout=90)
