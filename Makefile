@@ -9,12 +9,16 @@ LCMOUT  := build/lcm
 STAMP   := build/stamps
 LCMJAR   = $(shell $(PY) -c 'import lcm, os; print(os.path.realpath(os.path.join(os.path.dirname(lcm.__file__), "..", "share", "java", "lcm.jar")))')
 
-# Debian's ROS 1 (Noetic-era, built for /usr/bin/python3) and the tools the tests use.
+# Debian's ROS 1 (Noetic-era, built for /usr/bin/python3) and the tools the tests use;
+# actionlib (move_base_msgs), tf2, the standard messages, rosbag, and rviz under Xvfb.
 APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostest \
 	python3-rosservice python3-rosnode python3-rostopic python3-rosgraph catkin rosbash \
 	ros-message-generation python3-genpy python3-genmsg python3-std-msgs libstd-msgs-dev \
 	python3-catkin-pkg python3-venv default-jdk-headless iproute2 iptables espeak-ng \
-	chromium chromium-driver openssl tmux
+	chromium chromium-driver openssl tmux \
+	python3-actionlib python3-actionlib-msgs python3-move-base-msgs \
+	python3-tf2-ros python3-geometry-msgs python3-nav-msgs python3-visualization-msgs \
+	python3-diagnostic-msgs python3-rosbag rviz xvfb
 
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)

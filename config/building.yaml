@@ -2,6 +2,7 @@
 # ten offices per floor (Office-<floor><room>), plus Office-7412 at floor 7's corridor end.
 # Written from mrtm.robot.building.generate(); edges without a length use the
 # straight-line distance; elevator rides cost wait_m + per_floor_m * floors (metres-equivalent).
+# In ROS's map frame floor F lies at z = (F - 1) * 4 m (floor_height_m: to change it).
 name: 9-storey building
 elevator: {wait_m: 10.0, per_floor_m: 4.0}
 places:

@@ -1,4 +1,5 @@
-# Where a CoBot is in the building graph, published by its Navigation behaviour.
+# Where a CoBot is in the building graph, published by its behaviours node (from the
+# base's pose: the nearest place).
 time stamp
 string robot
 string place      # nearest place (office, elevator area) in the building graph

@@ -4,7 +4,9 @@ Bookings go into the robot's ``Scheduler`` (time windows, no overlaps, task ids)
 thread carries each booking out when its window opens: ``goto`` travels to the place,
 ``escort`` goes to the elevator area of the room's floor, waits for the visitor and leads
 them to the room, ``startTour`` goes to the meeting place and waits for the group.
-``cancelTask`` frees the booking and stops it if it is under way.
+``cancelTask`` frees the booking and stops it if it is under way (on a ROS robot that cancels
+the ``move_base`` goal). The base is injected (``mrtm.robot.base.NavigationBase``): the
+simulated one in-process by default, an action client on a CoBot.
 """
 from __future__ import annotations
 
@@ -13,13 +15,28 @@ import threading
 from typing import Callable
 
 from mrtm.core.clock import Clock
-from mrtm.core.errors import Busy, UnknownPlace, UnknownTask
+from mrtm.core.errors import UnknownPlace, UnknownTask
 from mrtm.core.scheduler import Scheduler, Task
+from mrtm.robot.base import NavigationBase
 from mrtm.robot.building import Building
-from mrtm.robot.escort import Escort
+from mrtm.robot.escort import Escort, Phase
 from mrtm.robot.sim import SimRobot
 
-__all__ = ["CobotBehaviours"]
+__all__ = ["CobotBehaviours", "drive_verdict", "TRAVELLING", "HOLDING", "GO", "WAIT", "BUSY"]
+
+#: What a task under way is doing besides an escort's phases (to_meeting, waiting, leading).
+TRAVELLING, HOLDING = "travelling", "holding"
+#: What the robot's own tour guide may do (``drive_verdict``).
+GO, WAIT, BUSY = "go", "wait", "busy"
+
+
+def drive_verdict(kind: str, phase: str) -> str:
+    """May the robot's own tour guide drive it while a task of ``kind`` is in ``phase``
+    ('' when nothing is under way)? GO; WAIT while its tour is still on its way to meet the
+    group; BUSY while an escort or a booked trip is under way."""
+    if not kind or (kind == "tour" and phase == HOLDING):
+        return GO
+    return WAIT if kind == "tour" else BUSY
 
 
 class _Hold:
@@ -38,21 +55,25 @@ log = logging.getLogger(__name__)
 
 
 class CobotBehaviours:
-    """The providers of one CoBot. ``on_change()`` is called when bookings change."""
+    """The providers of one CoBot. ``on_change()`` is called when bookings or what a task
+    under way is doing change. ``base`` moves the robot (default: a ``SimRobot`` at
+    ``start_place``)."""
 
     def __init__(self, robot_id: str, building: Building, clock: Clock, start_place: str,
                  speed_mps: float = 1.0, visitor_wait_s: float = 300.0,
-                 say: Callable[[str], None] | None = None):
+                 say: Callable[[str], None] | None = None,
+                 base: NavigationBase | None = None):
         self.robot_id = robot_id
         self.building = building
         self.clock = clock
-        self.base = SimRobot(building, clock, start_place, speed_mps)
+        self.base = base or SimRobot(building, clock, start_place, speed_mps)
         self.scheduler = Scheduler(robot_id)
         self.visitor_wait_s = visitor_wait_s
         self.say = say or (lambda text: log.info("%s: %s", robot_id, text))
         self.on_change: Callable[[], None] = lambda: None
         self.history: list[tuple[str, str, str]] = []     # (task id, kind, outcome)
         self._running: dict[str, Escort | None] = {}
+        self._phase: tuple[str, str, str] = ("", "", "")     # task id, kind, phase
         self._lock = threading.Lock()
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -92,26 +113,6 @@ class CobotBehaviours:
         self._changed()
         return {"status": status}
 
-    def drive(self, place: str) -> bool:
-        """Move now (the robot's own tour guide, during a tour); refused while an escort or
-        a booked trip is under way."""
-        with self._lock:
-            running = dict(self._running)
-        for task_id, run in running.items():
-            if isinstance(run, _Hold):
-                continue
-            if self._kind(task_id) == "tour":   # still on its way to meet the group
-                self.base.wait_arrival()
-                continue
-            raise Busy(f"{self.robot_id} is carrying out {task_id}")
-        return self.base.travel(self._place(place))
-
-    def _kind(self, task_id: str) -> str | None:
-        try:
-            return self.scheduler.get(task_id).kind
-        except UnknownTask:
-            return None
-
     def visitor_arrived(self, task_id: str) -> None:
         """The visitor of escort ``task_id`` is at the meeting place."""
         with self._lock:
@@ -131,6 +132,16 @@ class CobotBehaviours:
 
     def tasks(self) -> list[Task]:
         return self.scheduler.tasks()
+
+    def activity(self) -> tuple[str, str, str]:
+        """(task id, kind, phase) of the task under way; empty strings when idle."""
+        with self._lock:
+            return self._phase
+
+    def _enter(self, task: Task | None, phase: str) -> None:
+        with self._lock:
+            self._phase = (task.id, task.kind, phase) if task else ("", "", "")
+        self._changed()
 
     # -- internals --------------------------------------------------------------------
 
@@ -172,7 +183,10 @@ class CobotBehaviours:
     def _execute(self, task: Task) -> None:
         escort = None
         if task.kind == "escort":
-            escort = Escort(self.base, task.place, self.visitor_wait_s, self.say)
+            def on_phase(phase: Phase) -> None:
+                if phase is not Phase.DONE:
+                    self._enter(task, phase.value)
+            escort = Escort(self.base, task.place, self.visitor_wait_s, self.say, on_phase)
         with self._lock:
             self._running[task.id] = escort
         log.info("%s: starting %s %s to %s", self.robot_id, task.kind, task.id, task.place)
@@ -180,6 +194,7 @@ class CobotBehaviours:
             if escort is not None:
                 outcome = escort.run().outcome.value
             else:
+                self._enter(task, TRAVELLING)
                 arrived = self.base.travel(task.place)
                 outcome = "arrived" if arrived else "stopped"
                 if arrived and task.kind == "tour":
@@ -188,11 +203,13 @@ class CobotBehaviours:
                     cancelled = threading.Event()
                     with self._lock:
                         self._running[task.id] = _Hold(cancelled)
+                    self._enter(task, HOLDING)
                     self.clock.wait(cancelled, task.end - self.clock.now())
                     outcome = "cancelled" if cancelled.is_set() else "tour window over"
         finally:
             with self._lock:
                 self._running.pop(task.id, None)
+                self._phase = ("", "", "")
         self.history.append((task.id, task.kind, outcome))
         try:
             self.scheduler.finish(task.id)

@@ -6,9 +6,14 @@ Edges carry lengths in metres; an elevator ride between floors F and G costs
 ``wait_m + per_floor_m * |F - G|`` *metres-equivalent* (what walking that far would take),
 so every cost divided by a speed is a travel time. Shortest paths by Dijkstra.
 
+In ROS's ``map`` frame (tf, goals, markers) every floor lies flat at its own height:
+``z = (floor - 1) * floor_height_m`` (4 m unless the YAML says otherwise), so one frame holds
+all the storeys and a pose's z names its floor.
+
 YAML (``config/building.yaml``)::
 
     name: ...
+    floor_height_m: 4.0               # optional: z of floor F is (F - 1) * this, in map
     elevator: {wait_m: 10.0, per_floor_m: 4.0}
     places:
       - {id: Elevator-7, kind: elevator, floor: 7, x: 0.0, y: 0.0}
@@ -30,7 +35,10 @@ import yaml
 from ..core.errors import ConfigError, UnknownPlace
 
 __all__ = ["Place", "Route", "Building", "generate", "office_name", "parse_office",
-           "elevator_name", "load"]
+           "elevator_name", "load", "FLOOR_HEIGHT_M"]
+
+#: Default height between two floors in the map frame, metres.
+FLOOR_HEIGHT_M = 4.0
 
 _OFFICE = re.compile(r"^Office-([1-9])(\d{3})$")
 
@@ -75,8 +83,11 @@ class Building:
     """An undirected weighted graph of places."""
 
     def __init__(self, places: Iterable[Place], edges: Iterable[tuple[str, str, float]],
-                 name: str = "building"):
+                 name: str = "building", floor_height_m: float = FLOOR_HEIGHT_M):
+        if not floor_height_m > 0:
+            raise ConfigError(f"floor_height_m must be positive, not {floor_height_m}")
         self.name = name
+        self.floor_height_m = float(floor_height_m)
         self._places: dict[str, Place] = {}
         for p in places:
             if p.id in self._places:
@@ -119,7 +130,8 @@ class Building:
                 for b in lifts[i + 1:]:
                     if a.floor != b.floor:
                         edges.append((a.id, b.id, wait + per * abs(a.floor - b.floor)))
-            return cls(places, edges, str(data.get("name", "building")))
+            return cls(places, edges, str(data.get("name", "building")),
+                       float(data.get("floor_height_m", FLOOR_HEIGHT_M)))
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise ConfigError(f"{source}: bad building description: {exc}") from exc
 
@@ -195,6 +207,38 @@ class Building:
     def distance(self, a: str, b: str) -> float:
         """Cost of the shortest path from a to b (metres-equivalent)."""
         return self.shortest_path(a, b).length
+
+    # -- the map frame ------------------------------------------------------------
+    def z_of(self, floor: float) -> float:
+        """Height of ``floor`` (fractional between two floors) in the map frame."""
+        return (floor - 1) * self.floor_height_m
+
+    def floor_at(self, z: float) -> int:
+        """The floor whose height is nearest ``z``."""
+        return int(round(z / self.floor_height_m)) + 1
+
+    def xyz(self, place: str) -> tuple[float, float, float]:
+        """Where ``place`` is in the map frame."""
+        p = self.place(place)
+        return p.x, p.y, self.z_of(p.floor)
+
+    def nearest(self, x: float, y: float, z: float) -> Place:
+        """The place nearest (x, y) on the floor of height ``z``."""
+        floor = self.floor_at(z)
+        on_floor = self.places(floor=floor)
+        if not on_floor:
+            raise UnknownPlace(f"z = {z:g} m is floor {floor}, which {self.name} does not have")
+        return min(on_floor, key=lambda p: (math.hypot(p.x - x, p.y - y), p.id))
+
+    def place_at(self, x: float, y: float, z: float, tolerance_m: float = 0.5) -> Place:
+        """The place at (x, y, z) of the map frame; UnknownPlace when none is within
+        ``tolerance_m`` (a navigation goal must name a place of the graph)."""
+        p = self.nearest(x, y, z)
+        if math.hypot(p.x - x, p.y - y) > tolerance_m or \
+                abs(self.z_of(p.floor) - z) > tolerance_m:
+            raise UnknownPlace(f"no place of {self.name} at ({x:g}, {y:g}, {z:g}) in the map "
+                               f"frame (nearest: {p.id} at {self.xyz(p.id)})")
+        return p
 
 
 def generate(floors: int = 9, offices_per_floor: int = 10,

@@ -1,4 +1,4 @@
-"""The escort behaviour's logic (paper §6.1), over a ``SimRobot``.
+"""The escort behaviour's logic (paper §6.1), over a robot base (``NavigationBase``).
 
 An escort to a room goes to the elevator area on the room's floor, waits there for the
 visitor (who tells the robot they have arrived: ``visitor_arrived()``) up to a timeout, then
@@ -12,7 +12,7 @@ import threading
 from dataclasses import dataclass
 from typing import Callable
 
-from .sim import SimRobot
+from .base import NavigationBase
 
 __all__ = ["Phase", "Outcome", "EscortResult", "Escort"]
 
@@ -43,16 +43,19 @@ class EscortResult:
 
 
 class Escort:
-    """One escort run. ``say`` (optional) is called with what the robot would say."""
+    """One escort run. ``say`` (optional) is called with what the robot would say,
+    ``on_phase`` (optional) with each phase it enters."""
 
-    def __init__(self, robot: SimRobot, room: str, wait_timeout_s: float = 300.0,
-                 say: Callable[[str], None] | None = None):
+    def __init__(self, robot: NavigationBase, room: str, wait_timeout_s: float = 300.0,
+                 say: Callable[[str], None] | None = None,
+                 on_phase: Callable[[Phase], None] | None = None):
         building = robot.building
         self.robot = robot
         self.room = building.place(room).id
         self.meeting_place = building.elevator(building.place(room).floor)
         self.wait_timeout_s = wait_timeout_s
         self._say = say or (lambda text: None)
+        self._on_phase = on_phase or (lambda phase: None)
         self._wake = threading.Event()
         self._visitor = threading.Event()
         self._cancelled = threading.Event()
@@ -68,6 +71,7 @@ class Escort:
         with self._lock:
             self._phase = phase
         log.debug("escort to %s: %s", self.room, phase.value)
+        self._on_phase(phase)
 
     def visitor_arrived(self) -> None:
         """The visitor is at the meeting place (before the robot is, too)."""

@@ -23,13 +23,15 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class Pose:
-    """Where the robot is: its nearest place, that place's floor, x, y and whether it moves."""
+    """Where the robot is: its nearest place, that place's floor, x, y, whether it moves,
+    and its height in the map frame (between two floors' in an elevator)."""
     place: str
     floor: int
     x: float
     y: float
     moving: bool
     stamp: float
+    z: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -99,7 +101,7 @@ class SimRobot:
         f = d / e if e > 0 else 0.0
         near = pa if f <= 0.5 else pb
         return Pose(near.id, near.floor, pa.x + (pb.x - pa.x) * f, pa.y + (pb.y - pa.y) * f,
-                    moving, now)
+                    moving, now, self.building.z_of(pa.floor + (pb.floor - pa.floor) * f))
 
     @property
     def moving(self) -> bool:

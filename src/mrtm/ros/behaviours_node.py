@@ -1,59 +1,68 @@
-"""ROS node of a CoBot's own behaviours over its simulated base.
+"""ROS node of a CoBot's own behaviours: its bookings, carried out through ``move_base``.
+
+Every trip (a goto, an escort's two legs, a tour's way to its meeting place) is a goal of
+the ``move_base`` action, served by the simulated base (``rosrun mrtm base``) or, remapped,
+by a real robot's navigation stack; cancelling a booking cancels its goal.
 
 ROS interface (names relative to the robot's namespace):
   services  behaviours/Navigation/goto, behaviours/Navigation/cancelTask,
             behaviours/Escort/escort, behaviours/Escort/cancelTask,
             behaviours/TourGuide/startTour       (mrtm/<Interface><Method>)
             behaviours/visitor_arrived           (mrtm/VisitorArrived)
-            behaviours/drive_to                  (mrtm/DriveTo), for the robot's own guide
-  topics    behaviours/pose   (mrtm/RobotPose, 5 Hz)
-            behaviours/state  (mrtm/RobotState, latched, on every booking change)
+  action    move_base (move_base_msgs/MoveBaseAction, client)
+  topics    pose              (geometry_msgs/PoseStamped, in): where the base is, in map
+            behaviours/pose   (mrtm/RobotPose, out, 5 Hz): the nearest place, for the MRTM
+            behaviours/state  (mrtm/RobotState, latched, on every booking or phase change)
+            building_markers  (visualization_msgs/MarkerArray, latched): the building
   params    ~robot        robot id (default: the namespace's last part)
             ~building     building YAML (default: the package's config/building.yaml)
-            ~start_place  where the robot starts (default: Elevator-1)
-            ~speed        m/s (default 1.0)
+            ~start_place  where the robot is until the base says (default: Elevator-1)
             ~time_scale   simulated seconds per wall second (default 1.0; a demo's
                           MRTM_SIM_EPOCH / MRTM_TIME_SCALE environment wins)
             ~visitor_wait seconds an escort waits for its visitor (default 300)
+            ~server_wait  seconds a trip waits for a move_base server (default 10)
 """
 from __future__ import annotations
 
 import rospy
+from visualization_msgs.msg import MarkerArray
 
 from mrtm.behaviours.cobot import CobotBehaviours
 from mrtm.catalogue import method
 from mrtm.core.clock import shared_sim_clock
-from mrtm.paths import config_path
-from mrtm.robot.building import Building
+from mrtm.ros import params
+from mrtm.ros.markers import building_markers
+from mrtm.ros.navigation import ActionBase
 from mrtm.ros.services import offer, service_name
-
-
-def robot_id_param() -> str:
-    default = rospy.get_namespace().strip("/").split("/")[-1] or "cobot"
-    return rospy.get_param("~robot", default)
 
 
 def main(argv=None) -> None:
     from mrtm.msg import RobotPose, RobotState
-    from mrtm.srv import DriveTo, DriveToResponse, VisitorArrived, VisitorArrivedResponse
+    from mrtm.srv import VisitorArrived, VisitorArrivedResponse
 
     rospy.init_node("behaviours")
-    robot = robot_id_param()
-    building = Building.from_yaml(rospy.get_param("~building", str(config_path("building.yaml"))))
+    robot, building = params.robot_id(), params.building()
     clock = shared_sim_clock(float(rospy.get_param("~time_scale", 1.0)))
-    cobot = CobotBehaviours(robot, building, clock, rospy.get_param("~start_place", "Elevator-1"),
-                            float(rospy.get_param("~speed", 1.0)),
-                            float(rospy.get_param("~visitor_wait", 300.0)))
+    start = rospy.get_param("~start_place", "Elevator-1")
+    base = ActionBase(building, clock, start,
+                      server_timeout_s=float(rospy.get_param("~server_wait", 10.0)))
+    cobot = CobotBehaviours(robot, building, clock, start,
+                            visitor_wait_s=float(rospy.get_param("~visitor_wait", 300.0)),
+                            base=base)
     state_pub = rospy.Publisher("behaviours/state", RobotState, queue_size=10, latch=True)
     pose_pub = rospy.Publisher("behaviours/pose", RobotPose, queue_size=10)
+    rospy.Publisher("building_markers", MarkerArray, queue_size=1, latch=True).publish(
+        building_markers(building))
 
     def publish_state():
         tasks = cobot.tasks()
+        task, kind, phase = cobot.activity()
         state_pub.publish(RobotState(stamp=rospy.Time.now(), robot=robot,
                                      available=cobot.available(),
                                      task_ids=[t.id for t in tasks],
                                      task_kinds=[t.kind for t in tasks],
-                                     task_places=[t.place for t in tasks]))
+                                     task_places=[t.place for t in tasks],
+                                     active_task=task, active_kind=kind, active_phase=phase))
 
     cobot.on_change = publish_state
     handlers = {
@@ -74,18 +83,10 @@ def main(argv=None) -> None:
             return VisitorArrivedResponse(False, str(exc))
 
     services.append(rospy.Service("behaviours/visitor_arrived", VisitorArrived, on_visitor))
-
-    def on_drive(req):
-        try:
-            arrived = cobot.drive(req.place)
-            return DriveToResponse(arrived, "" if arrived else "stopped before arriving")
-        except Exception as exc:  # an unknown place or a busy robot is an answer
-            return DriveToResponse(False, str(exc))
-
-    services.append(rospy.Service("behaviours/drive_to", DriveTo, on_drive))
     cobot.start()
     publish_state()
-    rospy.loginfo("%s behaviours up at %s", robot, cobot.pose().place)
+    rospy.loginfo("%s behaviours up at %s, driving through %s", robot, cobot.pose().place,
+                  rospy.resolve_name("move_base"))
     rate = rospy.Rate(5)
     while not rospy.is_shutdown():
         p = cobot.pose()

@@ -8,7 +8,12 @@ ROS interface (names relative to the robot's namespace):
   topics    behaviours/state (mrtm/RobotState, in): availability for the announces
             behaviours/pose  (mrtm/RobotPose, in): position for the announces
             mrtm/diagnostics (mrtm/BusDiagnostics, out, 1 Hz): team-bus counters and drops
-  params    ~config  the bridge config YAML (or the first command-line argument)
+            /diagnostics (diagnostic_msgs/DiagnosticArray, out, 1 Hz): the team bus, the
+            registry and pending calls, OK / WARN / ERROR (mrtm.ros.diagnostics)
+  params    ~config       the bridge config YAML (or the first command-line argument)
+            ~diagnostics  thresholds, e.g. {drops_warn: 1, drops_error: 100, window_s: 10,
+                          min_robots: 0, lease_warn_ratio: 0.25, pending_warn: 50,
+                          pending_error: 500} (these are the defaults)
 """
 from __future__ import annotations
 
@@ -27,6 +32,7 @@ from mrtm.core.registry import Position
 from mrtm.teambus.diagnostics import bus_fields
 from mrtm.teambus.codec import check_lcm
 from mrtm.teambus.transports import open_team_bus
+from mrtm.ros.diagnostics import DropWindow, Thresholds, assess, to_message
 from mrtm.ros.providers import RosServiceProvider
 from mrtm.ros.services import check_srv, offer, service_name
 
@@ -68,6 +74,8 @@ def main(argv=None) -> None:
         pool = ThreadPoolExecutor(max_workers=16, thread_name_prefix="provider")
         providers = build_providers(config, pool)
         transport = open_team_bus(config.team_bus, config.robot, config.team_key_file)
+        thresholds = Thresholds.from_param(rospy.get_param("~diagnostics", None),
+                                           rospy.resolve_name("~diagnostics"))
     except MrtmError as exc:
         rospy.logfatal("cobot_mrtm: %s", exc)
         sys.exit(2)
@@ -87,15 +95,24 @@ def main(argv=None) -> None:
     services = [offer(m, service_name("mrtm", m), serve(m)) for m in catalogue.methods()]
     rospy.on_shutdown(mrtm.stop)
     from mrtm.msg import BusDiagnostics
+    from diagnostic_msgs.msg import DiagnosticArray
     diag = rospy.Publisher("mrtm/diagnostics", BusDiagnostics, queue_size=1)
+    standard = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=1)
+    drops = DropWindow(thresholds.window_s)
 
     libc = _libc()
 
     def publish_diagnostics(event):
         if libc is not None:
             libc.malloc_trim(0)     # hand the heap freed after a burst of calls back to the OS
-        diag.publish(BusDiagnostics(stamp=rospy.Time.now(), robot=config.robot,
-                                    **bus_fields(transport)))
+        stamp, fields = rospy.Time.now(), bus_fields(transport)
+        diag.publish(BusDiagnostics(stamp=stamp, robot=config.robot, **fields))
+        now = mrtm.clock.now()
+        registry = [(e.robot_id, e.lease_left(now), e.announce.lease_s)
+                    for e in mrtm.registry.entries(now)]
+        standard.publish(to_message(config.robot, assess(
+            config.robot, fields, drops.add(sum(fields["drop_counts"])), registry,
+            len(mrtm.rpc.pending), thresholds), stamp))
 
     rospy.Timer(rospy.Duration(1.0), publish_diagnostics)
     rospy.loginfo("cobot_mrtm %s: %d services, providers %s, team bus %s", config.robot,

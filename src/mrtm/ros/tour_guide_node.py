@@ -2,9 +2,14 @@
 exchanges participants with the other guides over the team bus.
 
 ROS interface (relative to the robot's namespace):
-  calls     behaviours/drive_to (mrtm/DriveTo): moves the robot during its tour
-            mrtm/Speech/say (mrtm/SpeechSay): speaks, wherever Speech runs
+  action    move_base (move_base_msgs/MoveBaseAction, client): drives to each stop, once
+            behaviours/state says the robot is its to drive (its tour holds it, or no task)
+  calls     mrtm/Speech/say (mrtm/SpeechSay): speaks, wherever Speech runs
   services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange)
+  topics    behaviours/state (mrtm/RobotState, in), pose (geometry_msgs/PoseStamped, in)
+            tour_guide/path (nav_msgs/Path, latched): the planned stops of the topic
+            tour_guide/markers (visualization_msgs/MarkerArray, 1 Hz): the group and topic
+            over the robot, the other guides where they are
   LCM       MRTM_COLLAB.<robot> (exchange), MRTM_GUIDE_STATUS (out, 1 Hz and on change),
             MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface)
   params    ~config      the robot's bridge config (robot id, team bus)
@@ -14,6 +19,7 @@ ROS interface (relative to the robot's namespace):
             ~answers     YAML {participant: {origin, city}}: what visitors joining later
                          answer when asked
             ~start_place where the guide starts (default Elevator-1)
+            ~building    building YAML (default: the package's config/building.yaml)
             ~strategy    interests | own_knowledge | others_knowledge (default own_knowledge)
             ~exchange_on proximity | start | both | never (default proximity)
             ~mode        take | give (default take)
@@ -27,13 +33,20 @@ import threading
 
 import rospy
 import yaml
+from nav_msgs.msg import Path
+from visualization_msgs.msg import MarkerArray
 
+from mrtm.behaviours.cobot import BUSY, WAIT, drive_verdict
 from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
+from mrtm.core.clock import WallClock
 from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
 from mrtm.teambus.transports import open_team_bus
 from mrtm.planner import Floorplan
+from mrtm.ros import params
+from mrtm.ros.markers import guide_markers, planned_path
+from mrtm.ros.navigation import ActionBase
 from mrtm.ros.services import request_from_args, srv_class
 from mrtm.tour import GuideSettings, TourGuideApp
 from mrtm.tour.group import load_group
@@ -43,8 +56,39 @@ def _list(value):
     return [value] if isinstance(value, str) else list(value or [])
 
 
+class _DriveGate:
+    """Drives through ``base`` when behaviours/state says the robot is the guide's to drive
+    (``drive_verdict``): waits while its tour is on its way to the meeting place, refuses
+    while an escort or a booked trip is under way."""
+
+    def __init__(self, robot: str, base: ActionBase):
+        from mrtm.msg import RobotState
+        self.robot, self.base = robot, base
+        self._active = ("", "", "")
+        self._changed = threading.Condition()
+        self._sub = rospy.Subscriber("behaviours/state", RobotState, self._on_state,
+                                     queue_size=10)
+
+    def _on_state(self, msg) -> None:
+        with self._changed:
+            self._active = (msg.active_task, msg.active_kind, msg.active_phase)
+            self._changed.notify_all()
+
+    def __call__(self, place: str) -> bool:
+        with self._changed:
+            while (verdict := drive_verdict(*self._active[1:])) == WAIT \
+                    and not rospy.is_shutdown():
+                self._changed.wait(0.5)
+            task = self._active[0]
+        if verdict == BUSY:
+            rospy.logwarn("%s: not driving to %s: the robot is carrying out %s", self.robot,
+                          place, task)
+            return False
+        return self.base.travel(place)
+
+
 def main(argv=None) -> None:
-    from mrtm.srv import DriveTo, Exchange, ExchangeResponse, GuideReport, GuideReportResponse
+    from mrtm.srv import Exchange, ExchangeResponse, GuideReport, GuideReportResponse
 
     argv = rospy.myargv(sys.argv if argv is None else argv)
     rospy.init_node("tour_guide")
@@ -64,19 +108,12 @@ def main(argv=None) -> None:
                              exchange_on=rospy.get_param("~exchange_on", "proximity"),
                              mode=rospy.get_param("~mode", "take"))
     transport = open_team_bus(config.team_bus, f"{robot}-guide", config.team_key_file)
-    drive_srv = rospy.ServiceProxy("behaviours/drive_to", DriveTo)
+    building = params.building()
+    start_place = rospy.get_param("~start_place", "Elevator-1")
+    base = ActionBase(building, WallClock(), start_place)
+    drive = _DriveGate(robot, base)
     say_m = method("Speech", "say")
     say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(say_m))
-
-    def drive(place):
-        try:
-            res = drive_srv(place)
-        except rospy.ServiceException as exc:     # the base is gone (shutting down)
-            rospy.logwarn("%s: drive to %s: %s", robot, place, exc)
-            return False
-        if not res.success:
-            rospy.logwarn("%s: drive to %s: %s", robot, place, res.error)
-        return res.success
 
     def say(text):
         rospy.loginfo("%s says: %s", robot, text)
@@ -89,12 +126,15 @@ def main(argv=None) -> None:
 
     link = GuideLink(transport, robot)
     app = TourGuideApp(robot, kb, rospy.get_param("~topics", []), places,
-                       rospy.get_param("~start_place", "Elevator-1"), drive, say,
+                       start_place, drive, say,
                        lambda pid, key, q: answers.get(pid, {}).get(key, ""), link.send,
                        link.publish, lambda p: places.get(p).floor if p in places else 0,
                        settings)
     for p in group:
         app.admit(p)
+    path_pub = rospy.Publisher("tour_guide/path", Path, queue_size=1, latch=True)
+    markers_pub = rospy.Publisher("tour_guide/markers", MarkerArray, queue_size=1)
+    app.on_plan = lambda places: path_pub.publish(planned_path(building, places))
 
     def on_command(cmd):
         rospy.loginfo("%s: operator command %s: %s", robot, cmd.id or cmd.command,
@@ -120,7 +160,7 @@ def main(argv=None) -> None:
     rospy.Service("tour_guide/exchange", Exchange, exchange)
     stop = threading.Event()
     rospy.on_shutdown(stop.set)
-    rospy.wait_for_service("behaviours/drive_to", timeout=30)
+    base.wait_for_server(30.0)
     if rospy.get_param("~autostart", True):
         threading.Thread(target=app.run, args=(stop,), daemon=True, name="tour").start()
     rospy.loginfo("tour guide %s: %d participants, %d content items, strategy %s", robot,
@@ -131,7 +171,11 @@ def main(argv=None) -> None:
         app.tick()
         beat += 1
         if beat % 20 == 0:
-            link.publish(app.status())
+            status = app.status()
+            link.publish(status)
+            with app.lock:
+                peers = list(app.peers.values())
+            markers_pub.publish(guide_markers(status, peers, building))
         try:
             rate.sleep()
         except rospy.ROSInterruptException:

@@ -68,7 +68,8 @@ class TourGuideApp:
     """``drive(place) -> bool`` moves the robot (True on arrival); ``say(text)`` speaks;
     ``ask(pid, key, question) -> str`` is the visitor's answer; ``send(msg)`` and
     ``publish(status)`` reach the other guides; ``floor_of(place)`` and the planner's
-    ``places`` give the building."""
+    ``places`` give the building. ``on_plan(places)``, if set, is told each topic's planned
+    stops, from where the guide is (empty when nothing is left to tell)."""
 
     def __init__(self, robot: str, kb: KnowledgeBase, topics, places, start_place: str,
                  drive: Callable[[str], bool], say: Callable[[str], None],
@@ -107,6 +108,7 @@ class TourGuideApp:
         self._planned_for: tuple[str, ...] = ()
         self._toured: set[str] = set()     # members whose tour has started
         self.stalled = False               # the last topic stopped: the robot could not drive
+        self.on_plan: Callable[[list[str]], None] = lambda places: None
 
     # -- visitors ---------------------------------------------------------------------
     def admit(self, participant: Participant) -> None:
@@ -259,6 +261,7 @@ class TourGuideApp:
             self.maybe_exchange(at_start=True)
         topic, stops = self.plan()
         self.topic = topic
+        self.on_plan([self.location, *(s.location for s in stops)] if topic else [])
         if topic is None:
             self.publish_status(self.status())
             return None
