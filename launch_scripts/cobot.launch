@@ -4,6 +4,7 @@
        roslaunch mrtm cobot.launch robot:=cobot2
        roslaunch mrtm cobot.launch robot:=cobot1 guide:=false          (no tour guide)
        roslaunch mrtm cobot.launch sim:=false move_base:=/nav/move_base pose:=/nav/pose
+       roslaunch mrtm cobot.launch bag:=/tmp/cobot1.bag                 (record a bag)
 
      Starts a master when none runs at ROS_MASTER_URI. The nodes' private parameters come
      from $(arg params) (rosparam load, into the robot's namespace), the rest from the args. -->
@@ -25,6 +26,8 @@
   <arg name="pose" default="pose" doc="where the robot is (geometry_msgs/PoseStamped in map)"/>
   <arg name="group" default="" doc="YAML of the guide's starting group"/>
   <arg name="answers" default="" doc="YAML of what visitors joining later answer"/>
+  <arg name="bag" default="" doc="record tf, pose, odometry, state, diagnostics and the
+       guide's path into this bag file (rosbag record)"/>
   <arg name="output" default="screen"/>
 
   <group ns="$(arg robot)">
@@ -64,5 +67,10 @@
       <remap from="move_base" to="$(arg move_base)"/>
       <remap from="pose" to="$(arg pose)"/>
     </node>
+
+    <node pkg="rosbag" type="record" name="record" output="log" if="$(eval arg('bag') != '')"
+          args="--output-name=$(arg bag) --quiet /tf /tf_static pose odom behaviours/state
+                behaviours/pose mrtm/diagnostics /diagnostics tour_guide/path
+                tour_guide/markers building_markers"/>
   </group>
 </launch>

@@ -11,7 +11,7 @@ import yaml
 
 from mrtm.bridge.config import derived_config
 from mrtm.teambus.keys import generate_key
-from mrtm.testing import Roscore, unique_lcm_url
+from mrtm.testing import Roscore, start_cobot, unique_lcm_url
 from mrtm.testing.team import TeamWatcher
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -32,6 +32,7 @@ class Deployment:
         generate_key(self.key_file)
         self.watcher = TeamWatcher(team_bus, str(self.key_file))
         self.cores = []
+        self.launched = []
         self.speech = None
 
     def config(self, name: str, robot: str | None = None, **override) -> Path:
@@ -45,17 +46,17 @@ class Deployment:
         return core
 
     def cobot(self, robot: str, core: Roscore | None = None, team_bus: str | None = None,
-              **params):
-        """The CoBot's behaviours and MRTM (on ``team_bus`` when given, else the team's)."""
-        core = core or self.roscore
-        ns = f"/{robot}"
-        args = [f"_{k}:={v}" for k, v in params.items()]
-        beh = self.nodes.start(core, "behaviours", *args, namespace=ns,
-                               services=["behaviours/Escort/escort"])
+              services=("behaviours/Escort/escort", "mrtm/Escort/escort"),
+              params: dict | None = None, **args):
+        """The CoBot through ``roslaunch mrtm cobot.launch`` (on ``team_bus`` when given,
+        else the team's): its simulated base, behaviours and MRTM, and with ``guide=True``
+        its tour guide; ``args`` are the launch file's, ``params`` the nodes' private
+        parameters that differ from config/cobot_params.yaml."""
         cfg = self.config("cobot1", robot, **({"team_bus": team_bus} if team_bus else {}))
-        mrtm = self.nodes.start(core, "cobot_mrtm", str(cfg),
-                                namespace=ns, services=["mrtm/Escort/escort"])
-        return beh, mrtm
+        proc = start_cobot(core or self.roscore, robot, cfg, services=services,
+                           params=params, log_dir=self.tmp / "nodes", **args)
+        self.launched.append(proc)
+        return proc
 
     def tank(self):
         self.speech = self.processes.start(
@@ -92,6 +93,8 @@ class Deployment:
 
     def close(self):
         self.watcher.close()
+        for proc in reversed(self.launched):
+            proc.stop()
         for core in self.cores:
             core.stop()
 

@@ -115,11 +115,11 @@ def test_two_cobots_share_bookings_then_no_robot_available(deployment):
 
 def test_a_killed_cobot_leaves_the_registry_and_calls_go_to_the_other(deployment):
     d = deployment
-    _, mrtm1 = d.cobot("cobot1", d.own_roscore())
+    cobot1 = d.cobot("cobot1", d.own_roscore())
     d.cobot("cobot2", d.own_roscore())
     d.tank()
     d.watcher.wait_for({"cobot1", "cobot2", "tank"})
-    mrtm1.kill()
+    cobot1.kill()
     gone_after = d.watcher.wait_gone("cobot1", timeout=3.0 + 1.5)
     assert gone_after <= 3.0 + 1.0     # the lease, plus one announce period of slack
     transport, tank = _tank_client(d)

@@ -32,7 +32,7 @@ def _wait_pose(core, robot, place, timeout):
 def test_goto_travels_the_building_in_simulated_time(deployment):
     d = deployment
     # Elevator-1 -> Office-3001: corridor, elevator ride, corridor; at 50x a few seconds
-    d.cobot("cobot1", time_scale=50.0, speed=1.0)
+    d.cobot("cobot1", time_scale=50.0)
     d.tank()
     d.watcher.wait_for({"cobot1", "tank"})
     transport, tank = tank_client(d)

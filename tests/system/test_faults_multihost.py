@@ -20,7 +20,7 @@ from mrtm.core.errors import MrtmError, NoProvider
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.bridge.rpc import RpcEndpoint
-from mrtm.testing import unique_lcm_url
+from mrtm.testing import start_cobot, unique_lcm_url
 from mrtm.testing.netns import Network
 from mrtm.testing.team import WatcherProcess
 from mrtm.zenohbus.team import peer_urls
@@ -99,31 +99,24 @@ class Site:
         self._lcm_process("tank", "directory", [VENV_BIN / "mrtm-lcm",
                           self.config("directory_agent")], "mrtm-lcm directory")
 
-    def cobot(self, robot: str, **params):
-        """The CoBot's roscore, behaviours and MRTM, on its own host."""
+    def cobot(self, robot: str, **args):
+        """The CoBot's roscore and ``roslaunch mrtm cobot.launch`` (base, behaviours, MRTM;
+        ``guide=True`` and the rest as the launch file's args), on its own host."""
         host = self.hosts[robot]
         core = self.cores[robot] = host.roscore(self.tmp / f"roscore-{robot}")
-        args = [f"_{k}:={v}" for k, v in params.items()]
-        logs = self.tmp / "nodes"
-        self.procs[f"{robot}-behaviours"] = host.start_node(
-            core, "behaviours", *args, namespace=f"/{robot}",
-            services=["behaviours/Escort/escort"], log_dir=logs)
-        self.procs[f"{robot}-mrtm"] = host.start_node(
-            core, "cobot_mrtm", str(self.config("cobot1", robot)), namespace=f"/{robot}",
-            services=["mrtm/Escort/escort"], log_dir=logs)
+        proc = host.call(start_cobot, core, robot, self.config("cobot1", robot),
+                         log_dir=self.tmp / "nodes", **args)
+        host.processes.append(proc)
+        self.procs[robot] = proc
 
     def guide(self, robot: str, time_scale: float = 20.0):
         """A CoBot touring with its group (as test_tour_guides, exchange on proximity)."""
-        self.cobot(robot, time_scale=time_scale, start_place="Elevator-7")
         group = self.tmp / f"{robot}-group.yaml"
         group.write_text(yaml.safe_dump({"participants": GROUPS[robot]}))
         topics = yaml.safe_dump(TOPICS[robot], default_flow_style=True).strip()
-        self.procs[f"{robot}-guide"] = self.hosts[robot].start_node(
-            self.cores[robot], "tour_guide", f"_config:={self.config('cobot1', robot)}",
-            f"_content:={CONTENT}", f"_group:={group}", f"_topics:={topics}",
-            "_strategy:=interests", "_exchange_on:=proximity", "_start_place:=Elevator-7",
-            namespace=f"/{robot}", services=["tour_guide/report"],
-            log_dir=self.tmp / "nodes")
+        self.cobot(robot, time_scale=time_scale, start_place="Elevator-7", guide=True,
+                   content=CONTENT, group=group, topics=topics, strategy="interests",
+                   services=["mrtm/Escort/escort", "tour_guide/report"])
 
     def watch(self, *hosts: str) -> dict:
         """A passive registry of the team bus on each of ``hosts`` (what that host hears)."""
@@ -262,8 +255,7 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
     print("groups before the kill:", before, "cobot1 on topic", repr(topic))
     assert topic, "cobot1's tour is already over"
 
-    for part in ("cobot1-guide", "cobot1-mrtm"):       # a robot losing power mid-tour
-        site.procs[part].kill()
+    site.procs["cobot1"].kill()                        # a robot losing power mid-tour
     killed = time.monotonic()
     gone = _gone(watchers, "cobot1", killed, TIMING["lease_s"] + 3)
     print("cobot1 left the registries after (s):", gone)

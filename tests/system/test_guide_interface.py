@@ -59,13 +59,11 @@ def _act(action, what, timeout=10.0):
 
 def _guide(d):
     """cobot1 with a running tour guide whose group is Anna and Bob."""
-    d.cobot("cobot1", time_scale=5.0, start_place="Elevator-7")
     group = d.tmp / "group.yaml"
     group.write_text(yaml.safe_dump({"participants": GROUP}))
-    d.nodes.start(d.roscore, "tour_guide", f"_config:={d.config('cobot1')}",
-                  f"_content:={CONTENT}", f"_group:={group}", "_topics:=[research, people]",
-                  "_exchange_on:=never", "_start_place:=Elevator-7", namespace="/cobot1",
-                  services=["tour_guide/report"])
+    d.cobot("cobot1", time_scale=5.0, start_place="Elevator-7", guide=True, content=CONTENT,
+            group=group, topics="[research, people]", services=["tour_guide/report"],
+            params={"tour_guide": {"exchange_on": "never"}})
 
 
 def _interface(processes, team_bus, key_file, folder):

@@ -20,15 +20,12 @@ def _report(core, robot, participant=""):
 
 
 def _guide(d, robot, core):
-    d.cobot(robot, core, time_scale=20.0, start_place="Elevator-7")
     group = d.tmp / f"{robot}-group.yaml"
     group.write_text(yaml.safe_dump({"participants": GROUPS[robot]}))
-    return d.nodes.start(core, "tour_guide", f"_config:={d.config('cobot1', robot)}",
-                         f"_content:={CONTENT}", f"_group:={group}",
-                         f"_topics:={yaml.safe_dump(TOPICS[robot], default_flow_style=True).strip()}",
-                         "_strategy:=interests", "_exchange_on:=proximity",
-                         "_start_place:=Elevator-7", namespace=f"/{robot}",
-                         services=["tour_guide/report"])
+    return d.cobot(robot, core, time_scale=20.0, start_place="Elevator-7", guide=True,
+                   content=CONTENT, group=group, strategy="interests",
+                   topics=yaml.safe_dump(TOPICS[robot], default_flow_style=True).strip(),
+                   services=["tour_guide/report"])
 
 
 def _wait(cond, timeout, what):

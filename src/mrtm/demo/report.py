@@ -6,7 +6,7 @@ import html
 import io
 from pathlib import Path
 
-__all__ = ["write_report"]
+__all__ = ["write_report", "read_bag", "bag_summary"]
 
 
 def _png(fig) -> str:
@@ -26,14 +26,31 @@ def _coverage(summary, plt):
     return fig
 
 
-def _paths(history, building, plt):
-    tracks: dict[str, list] = {}
-    for _, s in history:
-        if s.location and s.location in building:
-            t = tracks.setdefault(s.robot, [])
-            if not t or t[-1] != s.location:
-                t.append(s.location)
-    floors = sorted({building.place(p).floor for t in tracks.values() for p in t}) or [1]
+def read_bag(path: Path, robot: str, building) -> dict:
+    """What a CoBot's bag holds for the report: its track ((floor, x, y) of each pose),
+    its guide's planned stops (each Path's places) and a count of messages per topic."""
+    import rosbag
+    track, plans, counts = [], [], {}
+    with rosbag.Bag(str(path)) as bag:
+        for topic, msg, _ in bag.read_messages():
+            counts[topic] = counts.get(topic, 0) + 1
+            if topic == f"/{robot}/pose":
+                p = msg.pose.position
+                track.append((building.floor_at(p.z), p.x, p.y))
+            elif topic == f"/{robot}/tour_guide/path" and msg.poses:
+                plans.append([building.nearest(q.pose.position.x, q.pose.position.y,
+                                               q.pose.position.z).id for q in msg.poses])
+    return {"track": track, "plans": plans, "topics": counts}
+
+
+def bag_summary(bags: dict) -> dict:
+    """summary.json's lines on the bags: path and messages per topic."""
+    return {robot: {"bag": str(path), "topics": data["topics"]}
+            for robot, (path, data) in bags.items()}
+
+
+def _paths(bags, building, plt):
+    floors = sorted({f for _, data in bags.values() for f, _, _ in data["track"]}) or [1]
     cols = min(3, len(floors))
     rows = (len(floors) + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 2.4 * rows), squeeze=False)
@@ -41,18 +58,22 @@ def _paths(history, building, plt):
     for ax, floor in zip(axes.flat, floors):
         places = building.places(floor=floor)
         ax.scatter([p.x for p in places], [p.y for p in places], s=12, c="#bbb")
-        for i, (robot, track) in enumerate(sorted(tracks.items())):
-            pts = [building.place(p) for p in track if building.place(p).floor == floor]
+        for i, (robot, (_, data)) in enumerate(sorted(bags.items())):
+            pts = [(x, y) for f, x, y in data["track"] if f == floor]
             if pts:
-                ax.plot([p.x for p in pts], [p.y for p in pts], "-o", ms=3,
+                ax.plot([x for x, _ in pts], [y for _, y in pts], "-", lw=1.5,
                         color=colours[i % 4], label=robot)
+            stops = [building.place(p) for plan in data["plans"] for p in plan[1:]
+                     if building.place(p).floor == floor]
+            ax.scatter([p.x for p in stops], [p.y for p in stops], s=30, marker="o",
+                       facecolors="none", edgecolors=colours[i % 4])
         ax.set_title(f"floor {floor}")
         ax.set_xticks([])
         ax.set_yticks([])
         ax.legend(fontsize=7, loc="upper right")
     for ax in list(axes.flat)[len(floors):]:
         ax.axis("off")
-    fig.suptitle("The guides' paths (stops in order)")
+    fig.suptitle("The guides' tracks and planned stops (circles), from their rosbags")
     return fig
 
 
@@ -72,14 +93,15 @@ def _exchanges(history, plt):
     return fig
 
 
-def write_report(out: Path, summary: dict, history, building, transcript) -> Path:
+def write_report(out: Path, summary: dict, history, building, transcript, bags: dict) -> Path:
+    """``bags``: {robot: (bag path, read_bag's dict)}."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     figures = []
     for title, make in (("Coverage", lambda: _coverage(summary, plt)),
-                        ("Paths", lambda: _paths(history, building, plt)),
+                        ("Paths", lambda: _paths(bags, building, plt)),
                         ("Exchanges", lambda: _exchanges(history, plt))):
         fig = make()
         figures.append((title, _png(fig)))

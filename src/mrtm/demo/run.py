@@ -25,7 +25,7 @@ from pathlib import Path
 
 from mrtm.teambus.keys import generate_key
 from mrtm.demo.day import load_day
-from mrtm.demo.report import write_report
+from mrtm.demo.report import bag_summary, read_bag, write_report
 from mrtm.demo.world import WORLD_PARTS, World
 from mrtm.zenohbus.team import peer_urls
 from mrtm.paths import ROOT
@@ -89,8 +89,11 @@ def main(argv=None) -> int:
             relay.close()
         world.stop()
     summary["team_bus"] = world.bus_log_summary()
+    bags = {robot: (world.bag(robot), read_bag(world.bag(robot), robot, world.building))
+            for robot in day.guides}
+    summary["bags"] = bag_summary(bags)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    write_report(out, summary, world.history, world.building, world.transcript)
+    write_report(out, summary, world.history, world.building, world.transcript, bags)
     print(_summary_text(summary, time.monotonic() - t0))
     return 0 if summary["participants_lost"] == 0 and summary["participants_duplicated"] == 0 \
         else 1

@@ -25,7 +25,7 @@ from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.teambus.transports import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
-from mrtm.testing import ManagedProcess, Roscore, start_node
+from mrtm.testing import ManagedProcess, Roscore, start_cobot
 from mrtm.testing.browser import CHROMIUM, chromium, log_in
 from mrtm.teambus import channels
 from mrtm.teambus.listeners import TeamListener
@@ -72,6 +72,11 @@ class World:
         return (self.sim_now() - self.opening) / 60.0
 
     # -- start-up ---------------------------------------------------------------------
+    def bag(self, robot: str) -> Path:
+        """The rosbag a CoBot of the day records (tf, pose, odometry, state, diagnostics,
+        its guide's path), beside the team bus's log."""
+        return self.out / f"{robot}.bag"
+
     def bus_of(self, part: str) -> str:
         """The team-bus URL of a robot or tool of the world."""
         return self.team_bus if isinstance(self.team_bus, str) else self.team_bus[part]
@@ -106,28 +111,20 @@ class World:
         for robot, spec in self.day.guides.items():
             core = Roscore(self.out / "logs" / f"roscore-{robot}").start()
             self.cores[robot] = core
-            ns, logs = f"/{robot}", self.out / "logs"
-            start = spec.get("start", "Elevator-1")
-            self.procs.append(start_node(core, "behaviours", f"_start_place:={start}",
-                                         namespace=ns, services=["behaviours/drive_to"],
-                                         log_dir=logs, env=self.sim_env))
-            self.procs.append(start_node(core, "speech", namespace=ns,
-                                         services=["behaviours/Speech/say"], log_dir=logs,
-                                         env=self.sim_env))
             cfg = self._config("cobot1", robot)
             data = yaml.safe_load(cfg.read_text())
             data["providers"]["Speech"] = {"ros": "behaviours"}
             cfg.write_text(yaml.safe_dump(data))
-            self.procs.append(start_node(core, "cobot_mrtm", str(cfg), namespace=ns,
-                                         services=["mrtm/Escort/escort"], log_dir=logs,
-                                         env=self.sim_env))
             topics = yaml.safe_dump(list(spec["topics"]), default_flow_style=True).strip()
-            self.procs.append(start_node(
-                core, "tour_guide", f"_config:={cfg}", f"_content:={content}",
-                f"_topics:={topics}", f"_strategy:={self.day.strategy}",
-                f"_exchange_on:={self.day.exchange_on}", f"_start_place:={start}",
-                f"_answers:={answers}", namespace=ns, services=["tour_guide/report"],
-                log_dir=logs, env=self.sim_env, timeout=60))
+            # roslaunch mrtm cobot.launch, recording the robot's bag beside the team bus's
+            self.procs.append(start_cobot(
+                core, robot, cfg, guide=True, speech=True, content=content, topics=topics,
+                strategy=self.day.strategy, start_place=spec.get("start", "Elevator-1"),
+                answers=answers, bag=self.bag(robot),
+                params={"tour_guide": {"exchange_on": self.day.exchange_on}},
+                services=["behaviours/Escort/escort", "behaviours/Speech/say",
+                          "mrtm/Escort/escort", "tour_guide/report"],
+                log_dir=self.out / "logs", env=self.sim_env, timeout=60))
         self._proc([BIN / "mrtm-lcm", self._config("directory_agent", "directory")],
                    "directory", ready="mrtm-lcm directory")
         self._proc([BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", "TANK_"],

@@ -20,6 +20,7 @@ ROS interface (names relative to the robot's namespace):
 from __future__ import annotations
 
 import math
+import threading
 
 import actionlib
 import rospy
@@ -47,6 +48,7 @@ class SimulatedBase:
         self.building = sim.building
         self._yaw = 0.0
         self._last: tuple[float, float, float, float] | None = None   # x, y, yaw, wall t
+        self._lock = threading.Lock()
         self.pose_pub = rospy.Publisher("pose", PoseStamped, queue_size=10)
         self.odom_pub = rospy.Publisher("odom", Odometry, queue_size=10)
         self.tf = tf2_ros.TransformBroadcaster()
@@ -75,11 +77,13 @@ class SimulatedBase:
         while not rospy.is_shutdown():
             if self.server.is_preempt_requested():
                 stopped = self.sim.stop()
+                self.publish()          # tf and pose where it stopped, before the result
                 self.server.set_preempted(MoveBaseResult(), f"stopped near {stopped.place}")
                 return
             pose = self.sim.pose()
             self.server.publish_feedback(MoveBaseFeedback(base_position=self._pose_msg(pose)))
             if not pose.moving:
+                self.publish()
                 self.server.set_succeeded(MoveBaseResult(), f"at {place}")
                 return
             try:
@@ -103,6 +107,10 @@ class SimulatedBase:
 
     def publish(self) -> None:
         """pose, odom and tf, once."""
+        with self._lock:
+            self._publish()
+
+    def _publish(self) -> None:
         now = rospy.Time.now()
         pose = self.sim.pose()
         wall = now.to_sec()

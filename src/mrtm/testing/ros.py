@@ -1,4 +1,4 @@
-"""A real roscore on a free port, and ROS nodes started with rosrun."""
+"""A real roscore on a free port, ROS nodes started with rosrun, CoBots with roslaunch."""
 from __future__ import annotations
 
 import os
@@ -6,6 +6,9 @@ import time
 import xmlrpc.client
 from pathlib import Path
 
+import yaml
+
+from mrtm.paths import config_path
 from mrtm.testing.processes import ManagedProcess, free_port
 
 
@@ -70,7 +73,10 @@ def wait_for_service(master_uri: str, service: str, timeout: float = 15.0,
     master = xmlrpc.client.ServerProxy(master_uri)
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        code, _, uri = master.lookupService("/mrtm_test", service)
+        try:
+            code, _, uri = master.lookupService("/mrtm_test", service)
+        except OSError:             # no master yet (roslaunch is starting one)
+            code = uri = None
         if code == 1:
             return uri
         if process is not None and not process.alive():
@@ -97,6 +103,37 @@ def start_node(roscore: Roscore, node: str, *args, namespace: str = "/",
             full = service if service.startswith("/") else \
                 "/" + "/".join(p for p in (namespace.strip("/"), service) if p)
             wait_for_service(roscore.uri, full, timeout, proc)
+    except Exception:
+        proc.stop()
+        raise
+    return proc
+
+
+def start_cobot(roscore: Roscore, robot: str, config, *, services=("mrtm/Escort/escort",),
+                params: dict | None = None, timeout: float = 30.0, log_dir: Path | None = None,
+                env: dict | None = None, **args) -> ManagedProcess:
+    """``roslaunch mrtm cobot.launch robot:=ROBOT config:=CONFIG ARGS`` against ``roscore``
+    (``guide`` and ``speech`` default to false here); ``params`` overrides the nodes'
+    private parameters of config/cobot_params.yaml ({node: {name: value}}). Waits for
+    ``services`` (relative to the robot's namespace)."""
+    log_dir = Path(log_dir or roscore.workdir)
+    log_dir.mkdir(parents=True, exist_ok=True)
+    args = {"guide": False, "speech": False, **args}
+    if params:
+        merged = yaml.safe_load(config_path("cobot_params.yaml").read_text())
+        for node, values in params.items():
+            merged.setdefault(node, {}).update(values)
+        path = log_dir / f"{robot}-params.yaml"
+        path.write_text(yaml.safe_dump(merged))
+        args["params"] = path
+    argv = ["roslaunch", "--skip-log-check", "mrtm", "cobot.launch", f"robot:={robot}",
+            f"config:={config}",
+            *(f"{k}:={str(v).lower() if isinstance(v, bool) else v}" for k, v in args.items())]
+    proc = ManagedProcess(argv, log_dir / f"{robot}-launch.log",
+                          env=dict(roscore.env, PYTHONUNBUFFERED="1", **(env or {}))).start()
+    try:
+        for service in services:
+            wait_for_service(roscore.uri, f"/{robot}/{service}", timeout, proc)
     except Exception:
         proc.stop()
         raise
