@@ -18,7 +18,7 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 	chromium chromium-driver openssl tmux \
 	python3-actionlib python3-actionlib-msgs python3-move-base-msgs \
 	python3-tf2-ros python3-geometry-msgs python3-nav-msgs python3-visualization-msgs \
-	python3-diagnostic-msgs python3-rosbag rviz xvfb
+	python3-diagnostic-msgs python3-rosbag rviz xvfb imagemagick
 
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)

@@ -5,6 +5,7 @@
        roslaunch mrtm cobot.launch robot:=cobot1 guide:=false          (no tour guide)
        roslaunch mrtm cobot.launch sim:=false move_base:=/nav/move_base pose:=/nav/pose
        roslaunch mrtm cobot.launch bag:=/tmp/cobot1.bag                 (record a bag)
+       roslaunch mrtm cobot.launch rviz:=true                           (and look at it)
 
      Starts a master when none runs at ROS_MASTER_URI. The nodes' private parameters come
      from $(arg params) (rosparam load, into the robot's namespace), the rest from the args. -->
@@ -28,6 +29,7 @@
   <arg name="answers" default="" doc="YAML of what visitors joining later answer"/>
   <arg name="bag" default="" doc="record tf, pose, odometry, state, diagnostics and the
        guide's path into this bag file (rosbag record)"/>
+  <arg name="rviz" default="false" doc="open RViz on this robot (config/cobot.rviz)"/>
   <arg name="output" default="screen"/>
 
   <group ns="$(arg robot)">
@@ -73,4 +75,8 @@
                 behaviours/pose mrtm/diagnostics /diagnostics tour_guide/path
                 tour_guide/markers building_markers"/>
   </group>
+
+  <include file="$(dirname)/rviz.launch" if="$(arg rviz)">
+    <arg name="robot" value="$(arg robot)"/>
+  </include>
 </launch>

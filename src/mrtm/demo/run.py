@@ -49,6 +49,8 @@ def main(argv=None) -> int:
     parser.add_argument("--host-port", type=int, default=8080,
                         help="the guide interface's port on this machine's loopback, relayed "
                              "into the namespace (the next free one if taken; 0: any)")
+    parser.add_argument("--rviz-shot", metavar="PNG",
+                        help="take a picture of cobot1 in RViz (under Xvfb) while it tours")
     parser.add_argument("--stay", action="store_true",
                         help="keep the robots and the guide interface up after the day, "
                              "until Ctrl-C")
@@ -79,7 +81,15 @@ def main(argv=None) -> int:
         log.info("all robots up in %.1f s; the day begins (x%g)", time.monotonic() - t0,
                  day.time_scale)
         log.info("watch it at %s (log in with the text of %s)", url, world.operator_secret)
+        shot = None
+        if args.rviz_shot:
+            from mrtm.demo.rviz import snapshot
+            shot = threading.Thread(target=snapshot, args=(world, Path(args.rviz_shot)),
+                                    daemon=True)
+            shot.start()
         world.play(deadline=time.monotonic() + args.max_seconds)
+        if shot is not None:
+            shot.join(60)
         summary = world.summary()
         world.screenshot(out / "guide_interface.png")
         if args.stay:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import time
 import xmlrpc.client
 from pathlib import Path
@@ -109,6 +110,51 @@ def start_node(roscore: Roscore, node: str, *args, namespace: str = "/",
     return proc
 
 
+class LaunchedProcess(ManagedProcess):
+    """A roslaunch: its nodes run in sessions of their own, so stopping or killing it also
+    SIGKILLs whatever of them outlives it (a node slow to exit, or a robot losing power)."""
+
+    def stop(self, sig=signal.SIGINT, grace: float = 10.0) -> int | None:
+        nodes = _descendants(self.proc.pid) if self.proc is not None else []
+        if sig == signal.SIGKILL:           # power off: the nodes first, then roslaunch
+            _kill(nodes)
+        code = super().stop(sig, grace)
+        _kill(nodes)
+        return code
+
+
+def _descendants(pid: int) -> list[tuple[int, str]]:
+    """(pid, start time) of every process below ``pid``."""
+    children: dict[int, list[int]] = {}
+    starts = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        children.setdefault(int(fields[1]), []).append(int(entry.name))
+        starts[int(entry.name)] = fields[19]
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append((child, starts[child]))
+            todo.append(child)
+    return out
+
+
+def _kill(processes: list[tuple[int, str]]) -> None:
+    for pid, start in processes:
+        try:
+            stat = Path(f"/proc/{pid}/stat").read_text()
+            if stat[stat.rindex(")") + 2:].split()[19] == start:   # not a reused pid
+                os.kill(pid, signal.SIGKILL)
+        except (OSError, ValueError):
+            pass
+
+
 def start_cobot(roscore: Roscore, robot: str, config, *, services=("mrtm/Escort/escort",),
                 params: dict | None = None, timeout: float = 30.0, log_dir: Path | None = None,
                 env: dict | None = None, **args) -> ManagedProcess:
@@ -129,7 +175,7 @@ def start_cobot(roscore: Roscore, robot: str, config, *, services=("mrtm/Escort/
     argv = ["roslaunch", "--skip-log-check", "mrtm", "cobot.launch", f"robot:={robot}",
             f"config:={config}",
             *(f"{k}:={str(v).lower() if isinstance(v, bool) else v}" for k, v in args.items())]
-    proc = ManagedProcess(argv, log_dir / f"{robot}-launch.log",
+    proc = LaunchedProcess(argv, log_dir / f"{robot}-launch.log",
                           env=dict(roscore.env, PYTHONUNBUFFERED="1", **(env or {}))).start()
     try:
         for service in services:
