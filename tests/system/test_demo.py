@@ -1,5 +1,6 @@
 """`make demo`'s day, run as the user runs it (minus make): it ends by itself, serves every
-visitor, loses and duplicates nobody, and leaves a decodable team-bus log and a report."""
+visitor, loses and duplicates nobody, and leaves a decodable team-bus log, a rosbag per
+CoBot and a report."""
 import json
 import subprocess
 import sys
@@ -37,6 +38,12 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     events = [e for e in lcm.EventLog(str(log), "r") if e.channel != "LCM_SELF_TEST"]
     assert len(events) == s["team_bus"]["messages"]
     assert all(opener.open(e.channel, e.data) for e in events)     # every one signed
+    for robot in ("cobot1", "cobot2"):         # a rosbag per CoBot, beside the team bus's log
+        bag = s["bags"][robot]
+        assert Path(bag["bag"]) == out / f"{robot}.bag"
+        for topic in ("/tf", "/tf_static", f"/{robot}/pose", f"/{robot}/odom",
+                      f"/{robot}/behaviours/state", "/diagnostics", f"/{robot}/tour_guide/path"):
+            assert bag["topics"].get(topic, 0) > 0, (robot, topic, bag["topics"])
     report = (out / "report.html").read_text()
     assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
     assert "the day is over" in run.stdout
