@@ -29,6 +29,7 @@
   <arg name="answers" default="" doc="YAML of what visitors joining later answer"/>
   <arg name="bag" default="" doc="record tf, pose, odometry, state, diagnostics and the
        guide's path into this bag file (rosbag record)"/>
+  <arg name="pose_topic" value="$(eval pose if pose[:1] == '/' else '/' + robot + '/' + pose)"/>
   <arg name="rviz" default="false" doc="open RViz on this robot (config/cobot.rviz)"/>
   <arg name="output" default="screen"/>
 
@@ -70,10 +71,13 @@
       <remap from="pose" to="$(arg pose)"/>
     </node>
 
+    <!-- absolute names: the recorder files a relative name as written -->
     <node pkg="rosbag" type="record" name="record" output="log" if="$(eval arg('bag') != '')"
-          args="--output-name=$(arg bag) --quiet /tf /tf_static pose odom behaviours/state
-                behaviours/pose mrtm/diagnostics /diagnostics tour_guide/path
-                tour_guide/markers building_markers"/>
+          args="--output-name=$(arg bag) --quiet /tf /tf_static /diagnostics
+                $(arg pose_topic) /$(arg robot)/odom /$(arg robot)/behaviours/state
+                /$(arg robot)/behaviours/pose /$(arg robot)/mrtm/diagnostics
+                /$(arg robot)/tour_guide/path /$(arg robot)/tour_guide/markers
+                /$(arg robot)/building_markers"/>
   </group>
 
   <include file="$(dirname)/rviz.launch" if="$(arg rviz)">

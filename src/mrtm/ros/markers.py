@@ -23,11 +23,14 @@ __all__ = ["building_markers", "planned_path", "guide_markers", "robot_colour"]
 
 _FLOOR = ColorRGBA(0.55, 0.6, 0.65, 0.18)
 _CORRIDOR = ColorRGBA(0.75, 0.75, 0.75, 0.9)
-_OFFICE = ColorRGBA(0.35, 0.55, 0.85, 0.85)
+_OFFICE = ColorRGBA(0.35, 0.55, 0.85, 0.6)
 _ELEVATOR = ColorRGBA(0.95, 0.6, 0.15, 0.95)
 _LABEL = ColorRGBA(0.95, 0.95, 0.95, 1.0)
 _ROBOTS = [ColorRGBA(0.9, 0.2, 0.2, 1.0), ColorRGBA(0.2, 0.8, 0.3, 1.0),
            ColorRGBA(0.8, 0.3, 0.9, 1.0), ColorRGBA(0.1, 0.8, 0.9, 1.0)]
+_STOP = ColorRGBA(1.0, 0.85, 0.0, 0.9)
+_BODY = (2.0, 2.0, 2.0)                 # a robot's cylinder, metres
+_CAPTION_Z = 4.0                        # how high a caption floats over its robot
 #: How long a guide's markers stay without a refresh (they are republished every second).
 LIFETIME_S = 3.0
 
@@ -94,41 +97,51 @@ def building_markers(building: Building) -> MarkerArray:
 
 
 def planned_path(building: Building, places: Iterable[str], stamp=None) -> Path:
-    """A guide's planned stops, in order, as a path in map (places not in the building,
-    e.g. content of another building, are left out)."""
+    """A guide's planned stops, in order, as the route through the building that visits
+    them (corridors, elevator rides), a pose per place of the graph, in map. Places not in
+    the building (content of another one) are left out."""
     stamp = stamp if stamp is not None else rospy.Time.now()
-    known = [p for p in places if p in building]
+    stops = [p for p in places if p in building]
+    route = stops[:1]
+    for a, b in zip(stops, stops[1:]):
+        route += building.shortest_path(a, b).places[1:]
     path = Path()
     path.header.frame_id, path.header.stamp = MAP_FRAME, stamp
-    for i, place in enumerate(known):
+    for i, place in enumerate(route):
         x, y, z = building.xyz(place)
-        nx, ny, _ = building.xyz(known[i + 1]) if i + 1 < len(known) else (x, y, z)
+        nx, ny, _ = building.xyz(route[i + 1]) if i + 1 < len(route) else (x, y, z)
         yaw = math.atan2(ny - y, nx - x) if (nx, ny) != (x, y) else 0.0
         path.poses.append(pose_stamped(x, y, z + 0.3, yaw, MAP_FRAME, stamp))
     return path
 
 
-def _caption(status: GuideStatus) -> str:
+def _caption(mid: int, status: GuideStatus, frame: str, xyz) -> Marker:
+    """A guide's id, topic and group, above ``xyz`` of ``frame``."""
     group = ", ".join(m.name or m.id for m in status.group) or "no group"
-    return f"{status.robot}\ntopic: {status.topic or '-'}\ngroup: {group}"
+    x, y, z = xyz
+    return _text("captions", mid, f"{status.robot}\ntopic: {status.topic or '-'}\n"
+                 f"group: {group}", (x, y, z + _CAPTION_Z), 1.1, frame)
 
 
-def guide_markers(me: GuideStatus, peers: Iterable[GuideStatus],
-                  building: Building) -> MarkerArray:
-    """This guide's body and caption on its base_link; each other guide's at its location
-    (what it last said on the team bus). Namespaces robots, captions."""
-    lifetime = rospy.Duration(LIFETIME_S)
+def guide_markers(me: GuideStatus, peers: Iterable[GuideStatus], building: Building,
+                  stops: Iterable[str] = ()) -> MarkerArray:
+    """This guide's body and caption on its base_link, its planned ``stops``; each other
+    guide's body and caption at its location (what it last said on the team bus).
+    Namespaces robots, captions, stops."""
     frame = base_frame(me.robot)
-    out = [_marker("robots", 0, Marker.CYLINDER, frame, robot_colour(me.robot),
-                   (1.4, 1.4, 1.6), (0, 0, 0.8)),
-           _text("captions", 0, _caption(me), (0, 0, 3.2), 1.0, frame)]
+    out = [_marker("robots", 0, Marker.CYLINDER, frame, robot_colour(me.robot), _BODY,
+                   (0, 0, _BODY[2] / 2)), _caption(0, me, frame, (0, 0, 0))]
+    spheres = _marker("stops", 0, Marker.SPHERE_LIST, colour=_STOP, scale=(1.2, 1.2, 1.2))
+    spheres.points = [Point(x, y, z + 0.6) for x, y, z in
+                      (building.xyz(p) for p in stops if p in building)]
+    out.append(spheres)
     for i, peer in enumerate(sorted(peers, key=lambda s: s.robot), start=1):
         if peer.robot == me.robot or peer.location not in building:
             continue
         x, y, z = building.xyz(peer.location)
         out.append(_marker("robots", i, Marker.CYLINDER, colour=robot_colour(peer.robot),
-                           scale=(1.4, 1.4, 1.6), xyz=(x, y, z + 0.8)))
-        out.append(_text("captions", i, _caption(peer), (x, y, z + 3.2), 1.0))
+                           scale=_BODY, xyz=(x, y, z + _BODY[2] / 2)))
+        out.append(_caption(i, peer, MAP_FRAME, (x, y, z)))
     for m in out:
-        m.lifetime = lifetime
+        m.lifetime = rospy.Duration(LIFETIME_S)
     return MarkerArray(markers=out)

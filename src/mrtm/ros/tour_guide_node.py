@@ -134,7 +134,13 @@ def main(argv=None) -> None:
         app.admit(p)
     path_pub = rospy.Publisher("tour_guide/path", Path, queue_size=1, latch=True)
     markers_pub = rospy.Publisher("tour_guide/markers", MarkerArray, queue_size=1)
-    app.on_plan = lambda places: path_pub.publish(planned_path(building, places))
+    plan: list[str] = []
+
+    def on_plan(places):
+        plan[:] = places
+        path_pub.publish(planned_path(building, places))
+
+    app.on_plan = on_plan
 
     def on_command(cmd):
         rospy.loginfo("%s: operator command %s: %s", robot, cmd.id or cmd.command,
@@ -175,7 +181,7 @@ def main(argv=None) -> None:
             link.publish(status)
             with app.lock:
                 peers = list(app.peers.values())
-            markers_pub.publish(guide_markers(status, peers, building))
+            markers_pub.publish(guide_markers(status, peers, building, plan[1:]))
         try:
             rate.sleep()
         except rospy.ROSInterruptException:
