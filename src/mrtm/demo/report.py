@@ -27,26 +27,41 @@ def _coverage(summary, plt):
 
 
 def read_bag(path: Path, robot: str, building) -> dict:
-    """What a CoBot's bag holds for the report: its track ((floor, x, y) of each pose),
-    its guide's planned stops (each Path's places) and a count of messages per topic."""
+    """What a CoBot's bag holds for the report: its track ((floor, x, y) of each pose), its
+    guide's planned routes (each Path, as (floor, x, y) points) and a count of messages per
+    topic."""
     import rosbag
-    track, plans, counts = [], [], {}
+    track, routes, counts = [], [], {}
+
+    def point(p):
+        return building.floor_at(p.z), p.x, p.y
+
     with rosbag.Bag(str(path)) as bag:
         for topic, msg, _ in bag.read_messages():
             counts[topic] = counts.get(topic, 0) + 1
             if topic == f"/{robot}/pose":
-                p = msg.pose.position
-                track.append((building.floor_at(p.z), p.x, p.y))
+                track.append(point(msg.pose.position))
             elif topic == f"/{robot}/tour_guide/path" and msg.poses:
-                plans.append([building.nearest(q.pose.position.x, q.pose.position.y,
-                                               q.pose.position.z).id for q in msg.poses])
-    return {"track": track, "plans": plans, "topics": counts}
+                routes.append([point(q.pose.position) for q in msg.poses])
+    return {"track": track, "routes": routes, "topics": counts}
 
 
 def bag_summary(bags: dict) -> dict:
     """summary.json's lines on the bags: path and messages per topic."""
     return {robot: {"bag": str(path), "topics": data["topics"]}
             for robot, (path, data) in bags.items()}
+
+
+def _runs(points, floor):
+    """The stretches of ``points`` on ``floor``, as ([x], [y])."""
+    runs, run = [], []
+    for f, x, y in points:
+        if f == floor:
+            run.append((x, y))
+        elif run:
+            runs.append(run)
+            run = []
+    return [([x for x, _ in r], [y for _, y in r]) for r in runs + ([run] if run else [])]
 
 
 def _paths(bags, building, plt):
@@ -59,21 +74,22 @@ def _paths(bags, building, plt):
         places = building.places(floor=floor)
         ax.scatter([p.x for p in places], [p.y for p in places], s=12, c="#bbb")
         for i, (robot, (_, data)) in enumerate(sorted(bags.items())):
-            pts = [(x, y) for f, x, y in data["track"] if f == floor]
-            if pts:
-                ax.plot([x for x, _ in pts], [y for _, y in pts], "-", lw=1.5,
-                        color=colours[i % 4], label=robot)
-            stops = [building.place(p) for plan in data["plans"] for p in plan[1:]
-                     if building.place(p).floor == floor]
-            ax.scatter([p.x for p in stops], [p.y for p in stops], s=30, marker="o",
-                       facecolors="none", edgecolors=colours[i % 4])
+            colour = colours[i % 4]
+            for k, (xs, ys) in enumerate(r for route in data["routes"]
+                                         for r in _runs(route, floor)):
+                ax.plot(xs, ys, "-", lw=1.2, alpha=0.5, color=colour,
+                        label=f"{robot} planned" if k == 0 else None)
+            seen = _runs(data["track"], floor)
+            ax.scatter([x for xs, _ in seen for x in xs], [y for _, ys in seen for y in ys],
+                       s=4, color=colour, label=f"{robot} was here" if seen else None)
         ax.set_title(f"floor {floor}")
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.legend(fontsize=7, loc="upper right")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=6, loc="upper right")
     for ax in list(axes.flat)[len(floors):]:
         ax.axis("off")
-    fig.suptitle("The guides' tracks and planned stops (circles), from their rosbags")
+    fig.suptitle("The guides' planned routes and where they were, from their rosbags")
     return fig
 
 
