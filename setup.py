@@ -27,7 +27,7 @@ setup(**generate_distutils_setup(
         "mrtm-receptionist = mrtm.desk.receptionist:main",
         "mrtm-team = mrtm.tools.team:main",
         "mrtm-guide-interface = mrtm.interface.server:main",
-        "mrtm-keygen = mrtm.teambus.keys:main",
+        "mrtm-keygen = mrtm.tools.keygen:main",
         "mrtm-eval = mrtm.evaluation.cli:main",
     ]},
 ))

@@ -115,3 +115,22 @@ def test_a_partition_longer_than_the_lease_heals_to_one_group_each():
     held = {p: [g.robot for g in (c1, c2) if p in g.roster] for p in ("ann", "bob", "kim")}
     assert all(len(robots) == 1 for robots in held.values()), held
     owner_of("ann", [c1.roster, c2.roster])     # the records agree
+
+
+def test_a_commit_no_take_or_accept_asked_for_is_never_taken():
+    # a third guide (a member of the team, signing as itself) commits c1's participant to
+    # c2 at an epoch above any known: c2 asked nothing of it, so ann stays c1's alone
+    net, c1, c2 = two()
+    forged = Commit("c3", 1, "c2", 1, "c3#1:7", "ann", 9)
+    net.inflight.append((forged, net.now))
+    run(net)
+    assert "ann" not in c2.roster and c2.unsolicited == 1
+    assert owner_of("ann", net.rosters()) == ("c1", 1)
+    # nor one from the owner itself that c2 never asked for
+    net.inflight.append((Commit("c1", 1, "c2", 1, "c1#1:99", "ann", 2), net.now))
+    run(net)
+    assert "ann" not in c2.roster and owner_of("ann", net.rosters()) == ("c1", 1)
+    # the exchange c2 does ask for still moves ann
+    c1.start("c2", GIVE)
+    run(net)
+    assert "ann" in c2.roster and owner_of("ann", net.rosters()) == ("c2", 1)

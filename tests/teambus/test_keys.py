@@ -4,7 +4,8 @@ import stat
 
 import pytest
 
-from mrtm.teambus.keys import KeyFileError, generate_key, load_key, main
+from mrtm.teambus.keys import KeyFileError, generate_key, load_key
+from mrtm.tools.keygen import main
 
 
 def write(path, data, mode=0o600):

@@ -6,6 +6,8 @@ Every error names the file and the key. Example (config/cobot1.yaml)::
     kind: companion                 # companion | receptionist | agent
     team_bus: udpm://239.255.76.67:7667?ttl=1   # LCM; or zenoh:?listen=...&connect=...
     team_key_file: ../build/team.key  # HMAC key of the team bus (relative to this file)
+    identity_file: ../build/team/cobot1.id  # optional, with roster_file: this robot signs as
+    roster_file: ../build/team/roster.json  #   itself, under the team roster
     lease_s: 6.0                    # optional
     announce_period_s: 2.0          # optional
     ack_timeout_s: 0.5              # optional
@@ -61,6 +63,8 @@ class BridgeConfig:
     local_bus: str | None = None
     local_prefix: str = "LOCAL_"
     team_key_file: str | None = None
+    identity_file: str | None = None
+    roster_file: str | None = None
     source: str = "<config>"
 
     def deadline(self, m: catalogue.Method) -> float:
@@ -69,7 +73,8 @@ class BridgeConfig:
 
 
 _KEYS = {"robot", "kind", "team_bus", "providers", "lease_s", "announce_period_s",
-         "ack_timeout_s", "deadlines", "local_bus", "local_prefix", "team_key_file"}
+         "ack_timeout_s", "deadlines", "local_bus", "local_prefix", "team_key_file",
+         "identity_file", "roster_file"}
 
 
 def load_config(path) -> BridgeConfig:
@@ -153,12 +158,21 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
             fail(f"{key}.builtin", f"one of {', '.join(BUILTINS)}")
         options = {k: v for k, v in spec.items() if k != via}
         providers[iface] = ProviderConfig(iface, via, address, types.MappingProxyType(options))
-    key_file = data.get("team_key_file")
-    if key_file is not None:
-        if not isinstance(key_file, str) or not key_file:
-            fail("team_key_file", "the path of the team key file (mrtm-keygen PATH)")
-        if source != "<config>" and not Path(key_file).is_absolute():
-            key_file = str(Path(source).parent / key_file)
+    files = {}
+    for key, what in (("team_key_file", "the team key file (mrtm-keygen PATH)"),
+                      ("identity_file", "this robot's identity (mrtm-keygen robot NAME FILE)"),
+                      ("roster_file", "the team roster (mrtm-keygen roster ...)")):
+        path = data.get(key)
+        if path is not None:
+            if not isinstance(path, str) or not path:
+                fail(key, f"the path of {what}")
+            if source != "<config>" and not Path(path).is_absolute():
+                path = str(Path(source).parent / path)
+        files[key] = path
+    if bool(files["identity_file"]) != bool(files["roster_file"]):
+        fail("identity_file" if files["roster_file"] else "roster_file",
+             "identity_file and roster_file go together (each robot signs as itself, "
+             "under the team roster)")
     prefix = data.get("local_prefix", "LOCAL_")
     if not isinstance(prefix, str) or not prefix or prefix == "MRTM_":
         fail("local_prefix", "a channel prefix other than the team bus's MRTM_")
@@ -166,7 +180,7 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
                         providers=types.MappingProxyType(providers),
                         deadlines=types.MappingProxyType(deadlines),
                         local_bus=data.get("local_bus"), local_prefix=prefix,
-                        team_key_file=key_file, source=source,
+                        source=source, **files,
                         **numbers)
 
 

@@ -151,6 +151,10 @@ class Guide:
         self._out: dict[str, _Out] = {}
         self._takes: dict[str, tuple[Take, float, float]] = {}   # tid -> (msg, deadline, next)
         self._accepted: dict[str, Accept] = {}
+        # tid -> (peer, pid, epoch) of every Take and Accept sent: a Commit is taken only
+        # from the guide asked or accepted, for that participant and the next epoch
+        self._promised: dict[str, tuple[str, str, int]] = {}
+        self.unsolicited = 0                                     # Commits refused so far
         self._asked: dict[str, tuple[str, str, float]] = {}      # rid -> (peer, mode, deadline)
         self._belief: dict[str, tuple[int, str, int]] = {}       # pid -> (epoch, robot, inc)
         self._peers: dict[str, _Peer] = {}
@@ -373,6 +377,7 @@ class Guide:
                 take = self._post(Take, msg.sender, tid=self._tid(), pid=pid,
                                   epoch=epochs[pid])
                 self._takes[take.tid] = (take, now + cfg.timeout, now + cfg.retry)
+                self._promised[take.tid] = (msg.sender, pid, epochs[pid])
 
     def _offer(self, pid: str, peer: str, peer_inc: int) -> None:
         now = self._clock()
@@ -394,6 +399,7 @@ class Guide:
             self._context.import_(msg.sender, msg.delta)
         self._accepted[msg.tid] = self._post(Accept, msg.sender, tid=msg.tid, pid=msg.pid,
                                              epoch=msg.epoch)
+        self._promised[msg.tid] = (msg.sender, msg.pid, msg.epoch)
 
     def _on_accept(self, msg: Accept) -> None:
         out = self._out.get(msg.tid)
@@ -437,6 +443,13 @@ class Guide:
         self._takes.pop(msg.tid, None)
 
     def _on_commit(self, msg: Commit) -> None:
+        if self._promised.get(msg.tid) != (msg.sender, msg.pid, msg.epoch - 1):
+            # no Take or Accept of ours asked for this: a guide committing another's
+            # participant (it holds no claim to), or a forgery; never taken, not acked
+            self.unsolicited += 1
+            log.warning("%s: Commit of %s from %s refused: not one this guide asked for",
+                        self.robot, msg.pid, msg.sender)
+            return
         self._takes.pop(msg.tid, None)
         if msg.epoch > self._known_epoch(msg.pid):
             self._hold(msg.pid, msg.epoch)

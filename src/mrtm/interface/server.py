@@ -15,18 +15,17 @@ import signal
 import sys
 import threading
 
-from mrtm.teambus import channels
-from mrtm.teambus.keys import KeyFileError
-from mrtm.teambus import collab_codec
-from mrtm.teambus.listeners import TeamListener
 from mrtm.collab.status import GuideCommand
-from mrtm.teambus.transports import open_team_bus
+from mrtm.core.errors import MrtmError
 from mrtm.interface.auth import OperatorSecret
-from mrtm.interface.options import InterfaceConfigError, ServeOptions
+from mrtm.interface.options import ServeOptions
 from mrtm.interface.state import TeamView
 from mrtm.interface.web import InterfaceServer, make_handler
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
+from mrtm.teambus import channels, collab_codec
+from mrtm.teambus.listeners import TeamListener
+from mrtm.teambus.transports import open_team_bus
 
 __all__ = ["GuideInterface", "main"]
 
@@ -37,8 +36,10 @@ class GuideInterface:
     """Listens to the team bus and serves the page; ``send(cmd)`` reaches a guide."""
 
     def __init__(self, bus_url: str, building: Building | None = None,
-                 key_file: str | None = None):
-        self.transport = open_team_bus(bus_url, "guide-interface", key_file)
+                 key_file: str | None = None, identity_file: str | None = None,
+                 roster_file: str | None = None):
+        self.transport = open_team_bus(bus_url, "guide-interface", key_file,
+                                       identity_file=identity_file, roster_file=roster_file)
         self.team = TeamListener(self.transport, me="guide-interface", status=True)
         self.team.probe()
         self.view = TeamView(self.team, building)
@@ -63,6 +64,10 @@ def _parser() -> argparse.ArgumentParser:
                                      "relay their commands to the guides.")
     parser.add_argument("--bus", required=True, help="team-bus URL")
     parser.add_argument("--key", help="team key file, when the team bus is signed")
+    parser.add_argument("--identity", metavar="FILE",
+                        help="the interface's identity (an operator's), under a team roster")
+    parser.add_argument("--roster", metavar="FILE",
+                        help="the team roster, when each robot signs as itself")
     parser.add_argument("--operator-secret", required=True, metavar="FILE",
                         help="the operators' secret (make one with: mrtm-keygen FILE)")
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on")
@@ -89,10 +94,11 @@ def main(argv=None) -> int:
                                args.trusted_network, tuple(args.trusted_origin))
         secret = OperatorSecret.from_file(options.secret_file)
         tls = options.tls_context()
-    except (InterfaceConfigError, KeyFileError) as exc:
+        ui = GuideInterface(args.bus, Building.from_yaml(args.building), args.key,
+                            args.identity, args.roster)
+    except MrtmError as exc:
         print(f"mrtm-guide-interface: {exc}", file=sys.stderr)
         return 2
-    ui = GuideInterface(args.bus, Building.from_yaml(args.building), args.key)
     try:
         server = ui.serve(options, secret, tls)
     except OSError as exc:

@@ -24,7 +24,7 @@ from mrtm.core.errors import MrtmError
 from mrtm.teambus.codec import check_lcm
 from mrtm.lcmbus.local import LcmProvider
 from mrtm.teambus.diagnostics import bus_fields
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.transports import open_config_bus
 from mrtm.lcmbus.transport import LcmTransport
 
 __all__ = ["LcmMrtm", "main"]
@@ -42,7 +42,7 @@ class LcmMrtm:
         for m in catalogue.methods():
             check_lcm(m)
         self.config = config
-        self.team = open_team_bus(config.team_bus, config.robot, config.team_key_file)
+        self.team = open_config_bus(config)
         self.local = LcmTransport(config.local_bus) if config.local_bus else None
         self.local_rpc = RpcEndpoint(self.local, config.robot, prefix=config.local_prefix) \
             if self.local else None

@@ -26,7 +26,7 @@ from mrtm.core.errors import MrtmError
 from mrtm.core.registry import Position
 from mrtm.teambus.diagnostics import bus_fields
 from mrtm.teambus.codec import check_lcm
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.transports import open_config_bus
 from mrtm.ros.providers import RosServiceProvider
 from mrtm.ros.services import check_srv, offer, service_name
 
@@ -67,7 +67,7 @@ def main(argv=None) -> None:
             check_lcm(m)
         pool = ThreadPoolExecutor(max_workers=16, thread_name_prefix="provider")
         providers = build_providers(config, pool)
-        transport = open_team_bus(config.team_bus, config.robot, config.team_key_file)
+        transport = open_config_bus(config)
     except MrtmError as exc:
         rospy.logfatal("cobot_mrtm: %s", exc)
         sys.exit(2)

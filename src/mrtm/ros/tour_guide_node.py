@@ -32,7 +32,7 @@ from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
 from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.transports import open_config_bus
 from mrtm.planner import Floorplan
 from mrtm.ros.services import request_from_args, srv_class
 from mrtm.tour import GuideSettings, TourGuideApp
@@ -63,7 +63,7 @@ def main(argv=None) -> None:
     settings = GuideSettings(strategy=rospy.get_param("~strategy", "own_knowledge"),
                              exchange_on=rospy.get_param("~exchange_on", "proximity"),
                              mode=rospy.get_param("~mode", "take"))
-    transport = open_team_bus(config.team_bus, f"{robot}-guide", config.team_key_file)
+    transport = open_config_bus(config, f"{robot}-guide")
     drive_srv = rospy.ServiceProxy("behaviours/drive_to", DriveTo)
     say_m = method("Speech", "say")
     say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(say_m))

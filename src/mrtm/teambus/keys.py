@@ -8,20 +8,19 @@ regular file that no other user can read or write, and no group member can write
 """
 from __future__ import annotations
 
-import argparse
 import logging
 import os
 import secrets
 import stat
 import string
-import sys
 import tempfile
 from pathlib import Path
 
 from mrtm.teambus.signing import MIN_KEY_BYTES
 from mrtm.core.errors import MrtmError
 
-__all__ = ["KeyFileError", "load_key", "parse_key", "generate_key", "main", "MAX_KEY_FILE"]
+__all__ = ["KeyFileError", "load_key", "parse_key", "generate_key", "write_secret",
+           "MAX_KEY_FILE"]
 
 log = logging.getLogger(__name__)
 
@@ -36,9 +35,10 @@ class KeyFileError(MrtmError, ValueError):
     """A key file that cannot be used; the message names the path and the fix."""
 
 
-def load_key(path, what: str = "team key file") -> bytes:
+def load_key(path, what: str = "team key file", parse: bool = True) -> bytes:
     """The key in ``path``; KeyFileError if it is missing, unsafe, or too short.
-    ``what`` names the file in the errors."""
+    ``what`` names the file in the errors; ``parse=False``: the file's bytes as they are
+    (a secret of another form, checked for its mode and size only)."""
     path = Path(path)
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_NONBLOCK", 0))
@@ -60,6 +60,8 @@ def load_key(path, what: str = "team key file") -> bytes:
         os.close(fd)
     if len(data) > MAX_KEY_FILE:
         raise KeyFileError(f"{what} {path}: over {MAX_KEY_FILE} bytes, not a key file")
+    if not parse:
+        return data
     key = parse_key(data)
     if len(key) < MIN_KEY_BYTES:
         raise KeyFileError(f"{what} {path}: key of {len(key)} bytes, need at least "
@@ -90,21 +92,27 @@ def generate_key(path, overwrite: bool = False) -> bytes:
     """Write 32 random bytes as hex to ``path`` (mode 0600) and return them.
 
     FileExistsError if ``path`` exists, unless ``overwrite`` (then replaced atomically)."""
-    path = Path(path)
     key = secrets.token_bytes(MIN_KEY_BYTES)
-    text = (key.hex() + "\n").encode("ascii")
+    write_secret(path, (key.hex() + "\n").encode("ascii"), overwrite)
+    return key
+
+
+def write_secret(path, data: bytes, overwrite: bool = False) -> None:
+    """Write ``data`` to ``path`` with mode 0600 (never readable by others, not even
+    briefly). FileExistsError if ``path`` exists, unless ``overwrite`` (replaced
+    atomically)."""
+    path = Path(path)
     if not overwrite:
         fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-        _write(fd, text)
-        return key
+        _write(fd, data)
+        return
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")  # mode 0600
     try:
-        _write(fd, text)
+        _write(fd, data)
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)
         raise
-    return key
 
 
 def _write(fd: int, text: bytes) -> None:
@@ -113,28 +121,3 @@ def _write(fd: int, text: bytes) -> None:
         f.write(text)
         f.flush()
         os.fsync(f.fileno())
-
-
-def main(argv=None) -> int:
-    """``mrtm-keygen PATH [--force]``: write a new key file (team key, operator secret)."""
-    parser = argparse.ArgumentParser(prog="mrtm-keygen", description=(
-        "Write a new key (32 random bytes, hex) to PATH with mode 0600: the team-bus key "
-        "(copy the same file to every robot of the team) or the guide interface's "
-        "operator secret."))
-    parser.add_argument("path", metavar="PATH")
-    parser.add_argument("--force", action="store_true", help="replace an existing file")
-    args = parser.parse_args(argv)
-    try:
-        generate_key(args.path, overwrite=args.force)
-    except FileExistsError:
-        print(f"mrtm-keygen: {args.path} exists; use --force to replace it", file=sys.stderr)
-        return 1
-    except OSError as exc:
-        print(f"mrtm-keygen: {args.path}: {exc.strerror}", file=sys.stderr)
-        return 1
-    print(f"wrote a key to {args.path} (mode 0600)")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,5 +1,7 @@
-"""Signed team-bus messages: an HMAC-SHA256 envelope around every payload, with replay,
-staleness and size checks on receive.
+"""Signed team-bus messages: an envelope around every payload, with replay, staleness and
+size checks on receive. Version 2 is tagged with HMAC-SHA256 and the team key; version 3
+with the sending robot's own Ed25519 key, checked against the team roster
+(``mrtm.teambus.identity``): the same layout, a 64-byte signature for the 32-byte MAC.
 
 Envelope, version 2 (integers big-endian): a trailer after the payload, so that the
 payload, an LCM struct, still starts the message and lcm-spy and lcm-logger decode it
@@ -31,7 +33,7 @@ boots cannot be replayed and the table stays small. This assumes the wall clock 
 slewed, not stepped back by more than the margin (NTP).
 
 The team key is shared: a valid MAC proves the message came from a key holder, not from
-the robot it names. Messages this process publishes come back by multicast (LCM
+the robot it names; a version 3 signature proves the robot it names. Messages this process publishes come back by multicast (LCM
 delivers them, MemoryBus too) and are verified and delivered like any other, once.
 
 Each ``subscribe`` keeps its own replay state, so two overlapping subscriptions each get
@@ -75,8 +77,9 @@ MAX_PEERS = 1024
 
 _TAIL = struct.Struct(">8sQqBB3s")     # boot id, sequence, timestamp, L, version, magic
 _CHANNEL_LEN = struct.Struct(">H")
-_FIXED = _TAIL.size + MAC_LEN          # the trailer without the sender id
-MAX_ENVELOPE = MAX_PAYLOAD + MAX_SENDER + _FIXED
+SIG_LEN = 64                           # an Ed25519 signature (version 3)
+#: The largest envelope of either version.
+MAX_ENVELOPE = MAX_PAYLOAD + MAX_SENDER + _TAIL.size + max(MAC_LEN, SIG_LEN)
 
 #: Every reason a receiver drops a message for, with what it means.
 REASONS = {
@@ -85,7 +88,10 @@ REASONS = {
     "truncated": "shorter than its header or its length fields say",
     "garbage": "envelope trailer invalid (sender length, sender text)",
     "oversized": "longer than MAX_ENVELOPE, or a payload length above MAX_PAYLOAD",
-    "bad_signature": "MAC does not match: wrong key, other channel, or altered bytes",
+    "bad_signature": "MAC or signature mismatch: wrong key, other channel, altered bytes",
+    "unknown_sender": "signed as a robot the team roster does not list (or has revoked)",
+    "sender_mismatch": "the message speaks for another robot than the one that signed it",
+    "not_granted": "offers or answers for an interface the roster does not grant its robot",
     "stale": "timestamp older than the window",
     "future": "timestamp newer than the window",
     "replayed": "sequence already seen, or below the replay window",
@@ -112,20 +118,41 @@ class Envelope:
     payload: bytes
 
 
-class EnvelopeCodec:
-    """Seal and open envelopes with one key (the MAC state is keyed once, then copied)."""
+class HmacScheme:
+    """Version 2: an HMAC-SHA256 tag with the team key (any key holder may sign as anyone).
+    The MAC state is keyed once, then copied."""
+    version = 2
+    tag_len = MAC_LEN
 
     def __init__(self, key: bytes):
         if not isinstance(key, (bytes, bytearray)) or len(key) < MIN_KEY_BYTES:
             raise ValueError(f"team key must be at least {MIN_KEY_BYTES} bytes")
         self._mac = hmac.new(bytes(key), digestmod=hashlib.sha256)
 
-    def _digest(self, channel: bytes, signed: bytes) -> bytes:
+    def tag(self, sender: str, message: bytes) -> bytes:
         mac = self._mac.copy()
-        mac.update(_CHANNEL_LEN.pack(len(channel)))
-        mac.update(channel)
-        mac.update(signed)
+        mac.update(message)
         return mac.digest()
+
+    def check(self, sender: str, message: bytes, tag: bytes) -> None:
+        if not hmac.compare_digest(self.tag(sender, message), tag):
+            raise EnvelopeError("bad_signature", "MAC mismatch")
+
+
+class EnvelopeCodec:
+    """Seal and open envelopes with a tag scheme: ``HmacScheme`` (the team key; a key given
+    as bytes means this) or ``mrtm.teambus.identity.RobotScheme`` (each robot its own
+    Ed25519 key, under the team roster). The tag covers the channel and everything before
+    it."""
+
+    def __init__(self, scheme):
+        self.scheme = HmacScheme(scheme) if isinstance(scheme, (bytes, bytearray)) else scheme
+        self._fixed = _TAIL.size + self.scheme.tag_len      # the trailer but the sender id
+        self.max_envelope = MAX_PAYLOAD + MAX_SENDER + self._fixed
+
+    @staticmethod
+    def _message(channel: bytes, signed: bytes) -> bytes:
+        return b"".join((_CHANNEL_LEN.pack(len(channel)), channel, signed))
 
     def seal(self, channel: str, sender: str, boot: bytes, seq: int, utime: int,
              payload: bytes) -> bytes:
@@ -138,40 +165,39 @@ class EnvelopeCodec:
                                 f"is over MAX_PAYLOAD ({MAX_PAYLOAD})")
         if len(boot) != 8:
             raise ValueError("boot id must be 8 bytes")
-        signed = b"".join((payload, name,
-                           _TAIL.pack(boot, seq, utime, len(name), VERSION, MAGIC)))
-        return signed + self._digest(_channel_bytes(channel), signed)
+        signed = b"".join((payload, name, _TAIL.pack(boot, seq, utime, len(name),
+                                                     self.scheme.version, MAGIC)))
+        return signed + self.scheme.tag(sender, self._message(_channel_bytes(channel), signed))
 
     def open(self, channel: str, data: bytes) -> Envelope:
-        """Check layout and MAC (not freshness nor replay); EnvelopeError otherwise."""
-        n = len(data)
-        if n > MAX_ENVELOPE:
-            raise EnvelopeError("oversized", f"{n} bytes, over MAX_ENVELOPE")
-        if n < MAC_LEN + 3 or bytes(data[n - MAC_LEN - 3:n - MAC_LEN]) != MAGIC:
+        """Check layout and tag (not freshness nor replay); EnvelopeError otherwise."""
+        n, tag_len, fixed = len(data), self.scheme.tag_len, self._fixed
+        if n > self.max_envelope:
+            raise EnvelopeError("oversized", f"{n} bytes, over the largest envelope")
+        if n < tag_len + 3 or bytes(data[n - tag_len - 3:n - tag_len]) != MAGIC:
             raise EnvelopeError("unsigned", "no envelope magic at the end")
-        if n < _FIXED + 1:
+        if n < fixed + 1:
             raise EnvelopeError("truncated", f"{n}-byte envelope")
-        boot, seq, utime, slen, version, _ = _TAIL.unpack_from(data, n - _FIXED)
-        if version != VERSION:
+        boot, seq, utime, slen, version, _ = _TAIL.unpack_from(data, n - fixed)
+        if version != self.scheme.version:
             raise EnvelopeError("bad_version", f"envelope version {version}")
         if not 1 <= slen <= MAX_SENDER:
             raise EnvelopeError("garbage", f"sender id length {slen}")
-        start = n - _FIXED - slen
+        start = n - fixed - slen
         if start < 0:
-            raise EnvelopeError("truncated", f"{n} bytes, the trailer needs {_FIXED + slen}")
+            raise EnvelopeError("truncated", f"{n} bytes, the trailer needs {fixed + slen}")
         if start > MAX_PAYLOAD:
             raise EnvelopeError("oversized", f"payload of {start} bytes")
         try:
             chan = _channel_bytes(channel)
         except ValueError:
             raise EnvelopeError("garbage", "channel name not encodable") from None
-        want = self._digest(chan, bytes(data[:n - MAC_LEN]))
-        if not hmac.compare_digest(want, bytes(data[n - MAC_LEN:])):
-            raise EnvelopeError("bad_signature", "MAC mismatch")
         try:
             sender = bytes(data[start:start + slen]).decode("utf-8")
         except UnicodeDecodeError:
             raise EnvelopeError("garbage", "sender id is not UTF-8") from None
+        self.scheme.check(sender, self._message(chan, bytes(data[:n - tag_len])),
+                          bytes(data[n - tag_len:]))
         return Envelope(sender, bytes(boot), seq, utime, bytes(data[:start]))
 
 
@@ -253,9 +279,15 @@ class SignedTransport:
     Drops are counted in ``counters`` (the inner transport's when it has them).
     """
 
-    def __init__(self, inner: Transport, key: bytes, sender: str,
+    def __init__(self, inner: Transport, key, sender: str,
                  clock: Callable[[], float] = time.time,
-                 window_s: float = DEFAULT_WINDOW_S, counters: BusCounters | None = None):
+                 window_s: float = DEFAULT_WINDOW_S, counters: BusCounters | None = None,
+                 admit: Callable[[str, str, bytes], str | None] | None = None):
+        """``key``: the team key (bytes: HMAC, version 2) or a tag scheme (``RobotScheme``:
+        this robot's own signature, version 3; its identity's name is then the sender).
+        ``admit(channel, sender, payload)``: a reason to drop a verified message (it speaks
+        for another robot, offers what its robot may not), or None."""
+        sender = getattr(getattr(key, "identity", None), "name", None) or sender
         name = sender.encode("utf-8")
         if not 1 <= len(name) <= MAX_SENDER:
             raise ValueError(f"sender id must be 1..{MAX_SENDER} bytes of UTF-8: {sender!r}")
@@ -266,6 +298,8 @@ class SignedTransport:
         self.counters = counters or getattr(inner, "counters", None) or BusCounters()
         self.boot_id = os.urandom(8)
         self._codec = EnvelopeCodec(key)
+        self._admit = admit
+        self.url = getattr(inner, "url", "")
         self._seq = 0
         self._lock = threading.Lock()
         ReplayGuard(window_s, clock)        # validate window_s now, not at subscribe
@@ -293,6 +327,9 @@ class SignedTransport:
         try:
             env = self._codec.open(channel, data)
             guard.check(env)
+            refusal = self._admit(channel, env.sender, env.payload) if self._admit else None
+            if refusal is not None:
+                raise EnvelopeError(refusal, f"{env.sender} on {channel[:80]}")
         except EnvelopeError as exc:
             self.counters.drop(exc.reason)
             log.debug("dropped message on %s: %s (%s)", channel, exc.reason, exc)

@@ -1,5 +1,6 @@
 """Opening the team bus a config names: the transport by its URL's scheme, signed with the
-team key when the config names a key file.
+team key when the config names a key file, or by this robot itself (its identity, under the
+team roster) when it names an identity and a roster.
 
 =================  ==========  ==========================
 URL                transport   module
@@ -21,7 +22,8 @@ from mrtm.core.errors import ConfigError
 from mrtm.teambus.keys import load_key
 from mrtm.teambus.signing import SignedTransport
 
-__all__ = ["TRANSPORTS", "check_url", "open_transport", "open_team_bus", "scheme"]
+__all__ = ["TRANSPORTS", "check_url", "open_transport", "open_team_bus", "open_config_bus",
+           "scheme"]
 
 TRANSPORTS = {
     "udpm": "mrtm.lcmbus.transport",
@@ -54,11 +56,37 @@ def open_transport(url: str):
     return _module(url).open_transport(url)
 
 
-def open_team_bus(url: str, sender: str, key_file: str | None = None):
-    """The team-bus transport of ``sender``: signed when ``key_file`` is given.
-    KeyFileError names an unusable key file; BusError a bus that cannot be opened."""
+def open_team_bus(url: str, sender: str, key_file: str | None = None, *,
+                  identity_file: str | None = None, roster_file: str | None = None):
+    """The team-bus transport of ``sender``. With ``roster_file`` every message is signed by
+    this robot (``identity_file``; without one it only listens) and checked against the
+    roster, which a newer one heard on the bus replaces; else signed with the team key
+    when ``key_file`` is given; else unsigned. KeyFileError / ConfigError name an unusable
+    file; BusError a bus that cannot be opened."""
+    if roster_file:
+        from mrtm.teambus import identity as ident
+        holder = ident.RosterHolder(ident.load_roster(roster_file))
+        me = ident.load_identity(identity_file) if identity_file else None
+        if me is not None and holder.entry(me.name) is None:
+            raise ConfigError(f"{identity_file}: {me.name} is not in the roster {roster_file}")
+        team = SignedTransport(open_transport(url), ident.RobotScheme(holder, me), sender,
+                               admit=ident.Admission(holder))
+        team.roster = holder
+
+        def on_roster(channel, data):
+            if holder.offer(data) and me is not None and holder.entry(me.name) is not None:
+                team.publish(channel, data)        # once, for those who did not hear it
+        team.subscribe(ident.ROSTER_CHANNEL, on_roster)
+        return team
     key = load_key(key_file) if key_file else None
     inner = open_transport(url)
     if key is None:
         return inner
     return SignedTransport(inner, key, sender)
+
+
+def open_config_bus(config, sender: str | None = None):
+    """The team bus as a bridge config names it (URL, key, identity, roster), for
+    ``sender`` (default: the config's robot)."""
+    return open_team_bus(config.team_bus, sender or config.robot, config.team_key_file,
+                         identity_file=config.identity_file, roster_file=config.roster_file)

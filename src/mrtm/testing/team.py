@@ -14,6 +14,7 @@ import threading
 import time
 from types import SimpleNamespace
 
+from mrtm.core.errors import MrtmError
 from mrtm.teambus.listeners import TeamListener
 from mrtm.teambus.transports import open_team_bus
 
@@ -24,9 +25,15 @@ class TeamWatcher(TeamListener):
     """A passive registry of the team bus ``url`` with a transport of its own (it never
     announces); ``status=True`` keeps the guides' status too."""
 
-    def __init__(self, url: str, key_file: str | None = None, status: bool = False, **kw):
-        super().__init__(open_team_bus(url, "watcher", key_file), status=status, **kw)
-        self.probe("watcher")
+    def __init__(self, url: str, key_file: str | None = None, status: bool = False,
+                 identity_file: str | None = None, roster_file: str | None = None, **kw):
+        transport = open_team_bus(url, "watcher", key_file, identity_file=identity_file,
+                                  roster_file=roster_file)
+        super().__init__(transport, status=status, **kw)
+        try:
+            self.probe(getattr(transport, "sender", "watcher"))
+        except MrtmError:          # under a roster without an identity: it only listens
+            pass
 
 
 class WatcherProcess:

@@ -21,11 +21,13 @@ import signal
 import sys
 import threading
 import time
+from dataclasses import dataclass
 
 from mrtm.bridge.config import load_config, parse_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import BadArguments, MrtmError, clip, name_of
 from mrtm.core.locator import resolve_method
+from mrtm.teambus.identity import load_identity
 from mrtm.teambus.listeners import TeamListener
 from mrtm.teambus.transports import open_team_bus
 from mrtm.timewin import from_iso
@@ -81,17 +83,33 @@ def parse_call_args(m, words: list[str]) -> dict:
     return out
 
 
-def _bus(args) -> tuple[str, str | None]:
-    """The team-bus URL and key file, from --config or --bus/--key."""
+@dataclass(frozen=True)
+class Bus:
+    """The team bus mrtm-team joins: URL, key, identity and roster (from --config, or
+    --bus, --key, --identity, --roster; an --identity given wins over the config's)."""
+    url: str
+    key: str | None = None
+    identity: str | None = None
+    roster: str | None = None
+    robot: str | None = None       # the config's robot, if any
+
+    def open(self, me: str):
+        return open_team_bus(self.url, me, self.key, identity_file=self.identity,
+                             roster_file=self.roster)
+
+
+def _bus(args) -> Bus:
     if args.config:
         cfg = load_config(args.config)
-        return cfg.team_bus, cfg.team_key_file
-    return args.bus or os.environ.get("MRTM_TEAM_BUS", DEFAULT_BUS), args.key
+        return Bus(cfg.team_bus, cfg.team_key_file, args.identity or cfg.identity_file,
+                   args.roster or cfg.roster_file, cfg.robot)
+    return Bus(args.bus or os.environ.get("MRTM_TEAM_BUS", DEFAULT_BUS), args.key,
+               args.identity, args.roster)
 
 
-def list_team(bus: str, wait: float, key: str | None = None, out=sys.stdout) -> int:
+def list_team(bus: Bus, wait: float, out=sys.stdout) -> int:
     me = f"mrtm-team-{os.getpid()}"
-    team = TeamListener(open_team_bus(bus, me, key), me=me)
+    team = TeamListener(bus.open(me), me=me)
     team.probe()
     time.sleep(wait / 2)      # a probe again, for peers a link to came up meanwhile
     team.probe()
@@ -112,15 +130,15 @@ def list_team(bus: str, wait: float, key: str | None = None, out=sys.stdout) -> 
             line += f"   DRIFT, not called: {', '.join(e.mismatches)}"
         print(line, file=out)
     if not rows:
-        print(f"(no robot answered on {bus} within {wait:g} s)", file=out)
+        print(f"(no robot answered on {bus.url} within {wait:g} s)", file=out)
     for endpoint in missing:
         print(f"NOT REACHED  {endpoint} (listed in connect=, no link: down, or a firewall)",
               file=out)
     return 0
 
 
-def call(bus: str, qualname: str, words: list[str], wait: float, deadline: float | None,
-         key: str | None = None) -> int:
+def call(bus: Bus, qualname: str, words: list[str], wait: float,
+         deadline: float | None) -> int:
     iface, _, meth = qualname.partition(".")
     try:
         m = resolve_method(iface, meth)
@@ -129,9 +147,24 @@ def call(bus: str, qualname: str, words: list[str], wait: float, deadline: float
         print(f"mrtm-team: {exc}", file=sys.stderr)
         return 2
     me = f"cli-{os.getpid()}"
-    config = parse_config({"robot": me, "kind": "agent", "team_bus": bus, "lease_s": 4.0,
+    if bus.roster:          # under a roster, a caller signs as itself: an identity of its own
+        if not bus.identity:
+            print("mrtm-team: call under a team roster needs an identity: --identity FILE",
+                  file=sys.stderr)
+            return 2
+        try:
+            me = load_identity(bus.identity).name
+        except MrtmError as exc:
+            print(f"mrtm-team: {exc}", file=sys.stderr)
+            return 2
+        if me == bus.robot:
+            print(f"mrtm-team: {me}'s own identity would make a second {me} on the team: "
+                  "call with an identity of its own (an operator's): --identity FILE",
+                  file=sys.stderr)
+            return 2
+    config = parse_config({"robot": me, "kind": "agent", "team_bus": bus.url, "lease_s": 4.0,
                            "announce_period_s": 2.0}, "mrtm-team")
-    transport = open_team_bus(bus, me, key)
+    transport = bus.open(me)
     mrtm = Mrtm(config, transport, {}).start()
     try:
         mrtm.wait_for(iface, wait)
@@ -157,6 +190,8 @@ def main(argv=None) -> int:
     parser.add_argument("--bus", help=f"team-bus URL (default $MRTM_TEAM_BUS or {DEFAULT_BUS})")
     parser.add_argument("--config", help="take the team-bus URL and key from this bridge config")
     parser.add_argument("--key", help="team key file, when the team bus is signed")
+    parser.add_argument("--identity", help="this tool's identity file, under a team roster")
+    parser.add_argument("--roster", help="the team roster, when each robot signs as itself")
     parser.add_argument("--wait", type=float, default=1.0, help="seconds to listen (1)")
     parser.add_argument("--deadline", type=float, help="seconds a call may take")
     parser.add_argument("--seconds", type=float, help="record, mirror, relay: stop after S s")
@@ -167,19 +202,19 @@ def main(argv=None) -> int:
     parser.add_argument("args", nargs="*", help="arguments, for call")
     args = parser.parse_args(argv)
     try:
-        bus, key = _bus(args)
+        bus = _bus(args)
     except MrtmError as exc:
         print(f"mrtm-team: {exc}", file=sys.stderr)
         return 2
     if args.command == "call":
         if not args.method:
             parser.error("call needs Interface.method")
-        return call(bus, args.method, args.args, max(args.wait, 2.0), args.deadline, key)
+        return call(bus, args.method, args.args, max(args.wait, 2.0), args.deadline)
     if args.command in ("record", "mirror", "relay"):
         if not args.method:
             parser.error(f"{args.command} needs {'FILE' if args.command == 'record' else 'URL'}")
-        return carry(args.command, bus, args.method, args.seconds)
-    return list_team(bus, args.wait, key)
+        return carry(args.command, bus.url, args.method, args.seconds)
+    return list_team(bus, args.wait)
 
 
 def carry(command: str, bus: str, target: str, seconds: float | None) -> int:

@@ -1,0 +1,290 @@
+"""Every robot speaking only as itself: per-robot Ed25519 keys under a team roster.
+
+* An **identity file** (``mrtm-keygen robot NAME FILE``, mode 0600) holds one robot's name
+  and Ed25519 private key; a robot's processes (MRTM, tour guide) share it.
+* The **team roster** (JSON, ``mrtm-keygen roster ...``) lists each member's public key, its
+  kind and the interfaces it may provide, with a version, signed by the **team authority**
+  (an Ed25519 key kept off the robots; the roster names its public key, which each robot
+  pins from the roster it starts with). A newer roster signed by that authority, heard on
+  ``MRTM_ROSTER``, replaces the old one: a robot left out of it (revoked) is dropped.
+* ``RobotScheme``: version-3 envelopes signed with the identity, verified against the
+  roster. ``Admission``: a verified message must speak for its signer (an announce, reply,
+  ack, request, exchange message or status naming another robot is dropped,
+  ``sender_mismatch``), an announce may offer, and a reply answer, only what the roster
+  grants (``not_granted``), and only operators and receptionists command guides.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+
+from cryptography.exceptions import InvalidSignature
+from cryptography.hazmat.primitives.asymmetric.ed25519 import (Ed25519PrivateKey,
+                                                               Ed25519PublicKey)
+from cryptography.hazmat.primitives.serialization import (Encoding, NoEncryption,
+                                                          PrivateFormat, PublicFormat)
+
+from mrtm.core.errors import ConfigError
+from mrtm.teambus import channels
+from mrtm.teambus.keys import KeyFileError, load_key, write_secret
+from mrtm.teambus.signing import SIG_LEN, EnvelopeError
+
+__all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme", "Admission",
+           "load_identity", "write_identity", "load_roster", "KINDS", "COMMANDERS",
+           "ROSTER_CHANNEL", "public_hex"]
+
+log = logging.getLogger(__name__)
+
+KINDS = ("companion", "receptionist", "agent", "operator")
+#: The kinds whose members may command a guide (MRTM_GUIDE_CMD).
+COMMANDERS = ("operator", "receptionist")
+ROSTER_CHANNEL = "MRTM_ROSTER"
+
+
+def public_hex(key: Ed25519PublicKey) -> str:
+    return key.public_bytes(Encoding.Raw, PublicFormat.Raw).hex()
+
+
+def _public(hex_text: str, where: str) -> Ed25519PublicKey:
+    try:
+        raw = bytes.fromhex(hex_text)
+        if len(raw) != 32:
+            raise ValueError
+        return Ed25519PublicKey.from_public_bytes(raw)
+    except (ValueError, TypeError):
+        raise ConfigError(f"{where}: not an Ed25519 public key (64 hex digits)") from None
+
+
+@dataclass(frozen=True)
+class Identity:
+    """A robot's name and its private key."""
+    name: str
+    key: Ed25519PrivateKey
+
+    @property
+    def public(self) -> str:
+        return public_hex(self.key.public_key())
+
+
+def write_identity(path, name: str, overwrite: bool = False) -> Identity:
+    """A new identity for ``name`` in ``path`` (mode 0600): ``name`` on the first line,
+    the private key's 32 bytes in hex on the second."""
+    if not channels.ROBOT_ID.fullmatch(name):
+        raise ConfigError(f"robot name {name!r}: letters, digits, '_' and '-' only")
+    key = Ed25519PrivateKey.generate()
+    raw = key.private_bytes(Encoding.Raw, PrivateFormat.Raw, NoEncryption())
+    write_secret(path, f"{name}\n{raw.hex()}\n".encode("ascii"), overwrite)
+    return Identity(name, key)
+
+
+def load_identity(path) -> Identity:
+    """The identity in ``path``; KeyFileError names an unusable file."""
+    raw = load_key(path, what="identity file", parse=False)
+    try:
+        name, hexkey = raw.decode("ascii").split()
+        key = Ed25519PrivateKey.from_private_bytes(bytes.fromhex(hexkey))
+    except (ValueError, UnicodeDecodeError):
+        raise KeyFileError(f"identity file {path}: not NAME and a hex Ed25519 key "
+                           "(make one with: mrtm-keygen robot NAME FILE)") from None
+    if not channels.ROBOT_ID.fullmatch(name):
+        raise KeyFileError(f"identity file {path}: {name!r} is not a robot name")
+    return Identity(name, key)
+
+
+@dataclass(frozen=True)
+class RosterEntry:
+    name: str
+    kind: str
+    key: Ed25519PublicKey = field(compare=False)
+    interfaces: frozenset[str] = frozenset()
+
+
+@dataclass(frozen=True)
+class Roster:
+    """A signed list of the team's members; ``body`` is what the authority signed."""
+    team: str
+    version: int
+    authority: Ed25519PublicKey = field(compare=False)
+    entries: Mapping[str, RosterEntry] = field(compare=False)
+    body: bytes = field(compare=False, repr=False)
+    signature: bytes = field(compare=False, repr=False)
+
+    def entry(self, name: str) -> RosterEntry | None:
+        return self.entries.get(name)
+
+    def verify(self, authority: Ed25519PublicKey) -> None:
+        """ConfigError unless ``authority`` signed this roster."""
+        try:
+            authority.verify(self.signature, self.body)
+        except InvalidSignature:
+            raise ConfigError(f"roster of {self.team} v{self.version}: the signature is not "
+                              "the team authority's") from None
+
+    def to_json(self) -> bytes:
+        return json.dumps({"roster": json.loads(self.body),
+                           "signature": self.signature.hex()}, indent=2).encode() + b"\n"
+
+    @classmethod
+    def from_json(cls, data: bytes, where: str = "roster") -> "Roster":
+        try:
+            doc = json.loads(data)
+            body_obj, signature = doc["roster"], bytes.fromhex(doc["signature"])
+            team, version = body_obj["team"], body_obj["version"]
+            members = body_obj["members"]
+        except (ValueError, KeyError, TypeError, AttributeError):
+            raise ConfigError(f"{where}: not a team roster (mrtm-keygen roster)") from None
+        if not isinstance(version, int) or not isinstance(members, dict):
+            raise ConfigError(f"{where}: version must be a number, members a mapping")
+        entries = {}
+        for name, m in members.items():
+            if not channels.ROBOT_ID.fullmatch(str(name)) or not isinstance(m, dict) or \
+                    m.get("kind") not in KINDS:
+                raise ConfigError(f"{where}: member {str(name)[:64]!r}: a robot name with a "
+                                  f"kind of {', '.join(KINDS)}")
+            entries[name] = RosterEntry(name, m["kind"], _public(m.get("key", ""),
+                                                                 f"{where}: {name}"),
+                                        frozenset(m.get("interfaces", ())))
+        return cls(team, version, _public(body_obj.get("authority", ""), f"{where}: authority"),
+                   entries, canonical(body_obj), signature)
+
+    @classmethod
+    def make(cls, team: str, version: int, authority: Ed25519PrivateKey,
+             members: Mapping[str, dict]) -> "Roster":
+        """A roster signed by ``authority``; ``members``: name -> {kind, key (hex),
+        interfaces}."""
+        body = {"team": team, "version": version,
+                "authority": public_hex(authority.public_key()),
+                "members": {n: {"kind": m["kind"], "key": m["key"],
+                                "interfaces": sorted(m.get("interfaces", ()))}
+                            for n, m in sorted(members.items())}}
+        raw = canonical(body)
+        return cls.from_json(json.dumps({"roster": body,
+                                         "signature": authority.sign(raw).hex()}).encode())
+
+    def members(self) -> dict[str, dict]:
+        return json.loads(self.body)["members"]
+
+
+def canonical(obj) -> bytes:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()
+
+
+def load_roster(path) -> Roster:
+    """The roster in ``path``, checked against the authority it names."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"roster {path}: cannot read: {exc.strerror}") from None
+    roster = Roster.from_json(data, str(path))
+    roster.verify(roster.authority)
+    return roster
+
+
+class RosterHolder:
+    """The roster in force: the one a robot started with, then any newer one signed by the
+    authority that roster names (pinned). ``offer(data)`` takes a roster heard on the bus."""
+
+    def __init__(self, roster: Roster):
+        self._roster = roster
+        self.authority = roster.authority
+        self._lock = threading.Lock()
+
+    @property
+    def roster(self) -> Roster:
+        with self._lock:
+            return self._roster
+
+    def entry(self, name: str) -> RosterEntry | None:
+        return self.roster.entry(name)
+
+    def offer(self, data: bytes) -> bool:
+        """Adopt a newer roster (True); older, same, foreign or forged ones change nothing."""
+        try:
+            new = Roster.from_json(data)
+            new.verify(self.authority)
+        except ConfigError as exc:
+            log.warning("a roster heard on the team bus was refused: %s", exc)
+            return False
+        with self._lock:
+            if new.team != self._roster.team or new.version <= self._roster.version:
+                return False
+            gone = sorted(set(self._roster.entries) - set(new.entries))
+            self._roster = new
+        log.info("team roster v%d in force%s", new.version,
+                 f"; revoked: {', '.join(gone)}" if gone else "")
+        return True
+
+
+class RobotScheme:
+    """Version-3 envelope tags: signed with ``identity`` (None: this process only listens),
+    checked with the public key the roster lists for the sender."""
+    version = 3
+    tag_len = SIG_LEN
+
+    def __init__(self, holder: RosterHolder, identity: Identity | None):
+        self.holder = holder
+        self.identity = identity
+
+    def tag(self, sender: str, message: bytes) -> bytes:
+        if self.identity is None or sender != self.identity.name:
+            raise EnvelopeError("unknown_sender", f"this process has no identity to sign as "
+                                f"{sender!r} (identity_file)")
+        return self.identity.key.sign(message)
+
+    def check(self, sender: str, message: bytes, tag: bytes) -> None:
+        entry = self.holder.entry(sender)
+        if entry is None:
+            raise EnvelopeError("unknown_sender", f"{sender} is not in the team roster")
+        try:
+            entry.key.verify(tag, message)
+        except InvalidSignature:
+            raise EnvelopeError("bad_signature", f"not {sender}'s signature") from None
+
+
+class Admission:
+    """Whether a verified message may be taken from its signer (``__call__`` returns a
+    drop reason, or None)."""
+
+    def __init__(self, holder: RosterHolder):
+        self.holder = holder
+
+    def __call__(self, channel: str, sender: str, payload: bytes) -> str | None:
+        from mrtm.teambus.codec import DecodeError, Leaving
+        from mrtm.teambus.decoders import decode_message
+        if channel == ROSTER_CHANNEL:
+            return None               # judged by the authority's signature, not the sender
+        try:
+            kind, value = decode_message(channel, payload)
+        except DecodeError:
+            return None               # the receiver's own decoder drops and counts it
+        entry = self.holder.entry(sender)
+        if kind == "announce":
+            robot = value if isinstance(value, Leaving) else value.robot_id
+            if robot != sender:
+                return "sender_mismatch"
+            if not isinstance(value, Leaving) and not value.provides <= entry.interfaces:
+                return "not_granted"
+        elif kind == "request":
+            if value[0].caller != sender:
+                return "sender_mismatch"
+        elif kind in ("reply", "ack"):
+            robot = value.robot
+            if robot != sender:
+                return "sender_mismatch"
+            iface = channel.split(".")[-2] if kind == "reply" else None
+            if iface is not None and iface not in entry.interfaces:
+                return "not_granted"
+        elif kind.startswith("collab:"):
+            if value.sender != sender:
+                return "sender_mismatch"
+        elif kind == "guide_status":
+            if value.robot != sender:
+                return "sender_mismatch"
+        elif kind == "guide_command":
+            if entry.kind not in COMMANDERS:
+                return "not_granted"
+        return None

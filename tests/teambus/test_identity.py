@@ -1,0 +1,189 @@
+"""Every robot speaking only as itself: per-robot signatures under a signed team roster.
+A member with a valid key of its own cannot speak for another, offer or answer what the
+roster does not grant it, and is dropped once a roster revoking it arrives."""
+import time
+
+import pytest
+
+from mrtm import catalogue
+from mrtm.collab import messages as cm
+from mrtm.collab.status import GuideCommand, GuideStatus, Member
+from mrtm.core.calls import Reply
+from mrtm.core.errors import ConfigError
+from mrtm.core.registry import Announce, Position
+from mrtm.teambus import MemoryBus, channels, codec, collab_codec
+from mrtm.teambus.identity import (ROSTER_CHANNEL, Roster, load_identity, load_roster,
+                                   write_identity)
+from mrtm.teambus.keys import KeyFileError
+from mrtm.teambus.transports import open_team_bus
+from mrtm.tools.keygen import main as keygen, make_team
+
+MEMBERS = {"tank": ("receptionist", ("Speech",)),
+           "directory": ("agent", ("Directory",)),
+           "cobot1": ("companion", ("Escort", "Navigation", "TourGuide")),
+           "cobot3": ("companion", ("Escort",)),
+           "operator": ("operator", ())}
+
+
+@pytest.fixture
+def team(tmp_path, monkeypatch):
+    roster = make_team(tmp_path, MEMBERS, "test-team")
+    bus = MemoryBus()
+    # memory:// URLs are not in the table: open the members on one in-memory bus
+    from mrtm.teambus import transports
+    monkeypatch.setattr(transports, "open_transport", lambda url: bus.transport())
+    opened = []
+
+    def member(name):
+        t = open_team_bus("memory:", name, identity_file=str(tmp_path / f"{name}.id"),
+                          roster_file=str(roster))
+        opened.append(t)
+        return t
+    yield tmp_path, member
+    for t in opened:
+        t.close()
+
+
+class Heard:
+    def __init__(self, transport, pattern=".*"):
+        self.items = []
+        transport.subscribe(pattern, lambda ch, data: self.items.append((ch, data)))
+
+    def wait(self, n=1, timeout=2.0):
+        end = time.monotonic() + timeout
+        while len(self.items) < n and time.monotonic() < end:
+            time.sleep(0.01)
+        return self.items
+
+
+def _announce(robot, provides):
+    a = Announce(robot, "companion", frozenset(provides), True, Position(), 1, 6.0,
+                 codec.wire_fingerprints(provides), catalogue.catalogue_fingerprint())
+    return codec.encode_announce(a, int(time.time() * 1e6))
+
+
+def _quiet(heard, seconds=0.3):
+    time.sleep(seconds)
+    return heard.items == []
+
+
+def test_each_robot_signs_as_itself_and_is_heard(team):
+    _, member = team
+    tank, cobot1 = member("tank"), member("cobot1")
+    assert tank.sender == "tank"
+    heard = Heard(tank, channels.ANNOUNCE)
+    cobot1.publish(channels.ANNOUNCE, _announce("cobot1", {"Escort"}))
+    assert heard.wait()
+    kind, a = codec.decode(heard.items[0][1])
+    assert kind == "announce" and a.robot_id == "cobot1"
+
+
+@pytest.mark.parametrize("channel, payload, reason", [
+    # cobot3, a member with a valid key of its own, speaking for tank
+    (channels.ANNOUNCE, lambda: _announce("tank", {"Speech"}), "sender_mismatch"),
+    (channels.reply("MRTM_", "cobot1", "Speech", "say"),
+     lambda: codec.encode_reply(catalogue.method("Speech", "say"),
+                                Reply("cobot1-1-aa", "tank", 0, "", {})), "sender_mismatch"),
+    (channels.ack("MRTM_", "cobot1"), lambda: codec.encode_ack("cobot1-1-aa", "tank"),
+     "sender_mismatch"),
+    (channels.STATUS, lambda: collab_codec.encode_status(GuideStatus("cobot1", 1)),
+     "sender_mismatch"),
+    (channels.collab("cobot1"), lambda: collab_codec.encode(cm.Commit(
+        sender="cobot1", sender_inc=1, to="cobot1", to_inc=1, tid="t", pid="p", epoch=9)),
+     "sender_mismatch"),
+    # ... or offering and answering what the roster does not grant it
+    (channels.ANNOUNCE, lambda: _announce("cobot3", {"Escort", "Directory"}), "not_granted"),
+    (channels.reply("MRTM_", "tank", "Directory", "people2office"),
+     lambda: codec.encode_reply(catalogue.method("Directory", "people2office"),
+                                Reply("tank-1-aa", "cobot3", 0, "", {"office": "Office-1"})),
+     "not_granted"),
+    (channels.command("cobot1"), lambda: collab_codec.encode_command(GuideCommand(
+        "cobot1", "remove", Member("p1"), (), "x")), "not_granted"),
+])
+def test_a_member_cannot_speak_for_another_or_beyond_its_grant(team, channel, payload, reason):
+    _, member = team
+    tank, cobot3 = member("tank"), member("cobot3")
+    heard = Heard(tank)
+    before = tank.counters.snapshot()["dropped"].get(reason, 0)
+    cobot3.publish(channel, payload())
+    assert _quiet(heard)
+    assert tank.counters.snapshot()["dropped"].get(reason, 0) == before + 1
+
+
+def test_what_is_granted_passes(team):
+    _, member = team
+    tank, cobot3, op = member("tank"), member("cobot3"), member("operator")
+    heard = Heard(tank)
+    cobot3.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
+    op.publish(channels.command("cobot1"), collab_codec.encode_command(GuideCommand(
+        "cobot1", "remove", Member("p1"), (), "x")))
+    assert len(heard.wait(2)) == 2
+
+
+def test_an_outsider_and_a_forged_signature_are_dropped(team, tmp_path):
+    folder, member = team
+    tank = member("tank")
+    heard = Heard(tank)
+    stranger = write_identity(tmp_path / "mallory.id", "mallory")
+    # a process signing with a key the roster does not list, under a member's name
+    from mrtm.teambus import transports
+    from mrtm.teambus.identity import RobotScheme, RosterHolder
+    from mrtm.teambus.signing import SignedTransport
+    holder = RosterHolder(load_roster(folder / "roster.json"))
+    fake = type(stranger)("cobot1", stranger.key)
+    forger = SignedTransport(transports.open_transport("memory:"), RobotScheme(holder, fake),
+                             "cobot1")
+    forger.publish(channels.ANNOUNCE, _announce("cobot1", {"Escort"}))
+    outsider = SignedTransport(transports.open_transport("memory:"),
+                               RobotScheme(holder, stranger), "mallory")
+    outsider.publish(channels.ANNOUNCE, _announce("mallory", set()))
+    assert _quiet(heard)
+    dropped = tank.counters.snapshot()["dropped"]
+    assert dropped.get("bad_signature") == 1 and dropped.get("unknown_sender") == 1
+
+
+def test_a_revoked_robot_is_dropped_once_the_new_roster_arrives(team):
+    folder, member = team
+    tank, cobot3, op = member("tank"), member("cobot3"), member("operator")
+    heard = Heard(tank, channels.ANNOUNCE)
+    cobot3.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
+    assert heard.wait()
+    # a forged roster (signed by a member, not the authority) changes nothing
+    mine = load_identity(folder / "cobot3.id")
+    members = load_roster(folder / "roster.json").members()
+    forged = Roster.make("test-team", 99, mine.key, {"cobot3": members["cobot3"]})
+    op.publish(ROSTER_CHANNEL, forged.to_json())
+    # the authority revokes cobot3; the operator carries the new roster to the team
+    assert keygen(["roster", str(folder / "roster.json"), "--authority",
+                   str(folder / "authority.key"), "revoke", "cobot3"]) == 0
+    op.publish(ROSTER_CHANNEL, (folder / "roster.json").read_bytes())
+    end = time.monotonic() + 2
+    while tank.roster.roster.version != 2 and time.monotonic() < end:
+        time.sleep(0.01)
+    assert tank.roster.roster.version == 2 and tank.roster.entry("cobot3") is None
+    heard.items.clear()
+    cobot3.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
+    assert _quiet(heard)
+    assert tank.counters.snapshot()["dropped"].get("unknown_sender") == 1
+    # an older roster heard later does not bring it back
+    op.publish(ROSTER_CHANNEL, forged.to_json())
+    time.sleep(0.1)
+    assert tank.roster.roster.version == 2
+
+
+def test_files_that_cannot_be_used_are_named(tmp_path):
+    with pytest.raises(KeyFileError, match="identity file .*cannot open"):
+        load_identity(tmp_path / "missing.id")
+    bad = tmp_path / "bad.id"
+    bad.write_text("cobot1 nothex\n")
+    bad.chmod(0o600)
+    with pytest.raises(KeyFileError, match="not NAME and a hex Ed25519 key"):
+        load_identity(bad)
+    (tmp_path / "roster.json").write_text('{"roster": {}, "signature": ""}')
+    with pytest.raises(ConfigError, match="not a team roster"):
+        load_roster(tmp_path / "roster.json")
+    make_team(tmp_path / "t", {"tank": ("receptionist", ("Speech",))})
+    tampered = (tmp_path / "t" / "roster.json").read_text().replace('"Speech"', '"Directory"')
+    (tmp_path / "t" / "roster.json").write_text(tampered)
+    with pytest.raises(ConfigError, match="not the team authority's"):
+        load_roster(tmp_path / "t" / "roster.json")
