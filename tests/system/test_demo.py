@@ -1,17 +1,50 @@
 """`make demo`'s day, run as the user runs it (minus make): it ends by itself, serves every
 visitor, loses and duplicates nobody, and leaves a decodable team-bus log and a report."""
+import base64
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import lcm
 import pytest
+import yaml
 
 from mrtm.teambus.keys import load_key
 from mrtm.teambus.signing import EnvelopeCodec
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def _forms(token: str) -> set[bytes]:
+    """``token`` in every encoding it could be found in: UTF-8, UTF-16, hex, base64 (each
+    alignment), in its own, lower and upper case."""
+    out = set()
+    for t in {token, token.lower(), token.upper()}:
+        raw = t.encode()
+        out |= {raw, t.encode("utf-16-le"), t.encode("utf-16-be"), raw.hex().encode(),
+                raw.hex().upper().encode()}
+        for pad in range(3):        # the base64 of the token wherever it starts
+            b64 = base64.b64encode(b"\0" * pad + raw)
+            out.add(b64[4 * ((pad + 2) // 3):-4 or None] if len(b64) > 8 else b64)
+    return {f for f in out if len(f) >= 3}
+
+
+def _no_personal_data(log: bytes) -> None:
+    """None of the day's visitors' names, origins or cities is on the team bus."""
+    day = yaml.safe_load((ROOT / "config" / "visitors.yaml").read_text())
+    people = [v for item in day["day"] for v in ([item["visitor"]] if "visitor" in item
+                                                  else item["tour"])]
+    tokens = {str(p[k]) for p in people for k in ("id", "name", "origin") if k in p}
+    tokens |= {str(a[k]) for a in day["answers"].values() for k in ("origin", "city")}
+    punct = rb"[ -/:-@\[-`{-~]"
+    for token in sorted(tokens):
+        for form in _forms(token):
+            if len(form) >= 4:      # random bytes (signatures, ciphertext) hold no 4-byte word
+                assert form not in log, (token, form)
+            else:                   # a short one: as a word, between punctuation
+                assert not re.search(punct + re.escape(form) + punct, log), (token, form)
 
 
 @pytest.mark.parametrize("team_bus", ["lcm", "zenoh"])
@@ -37,6 +70,7 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     events = [e for e in lcm.EventLog(str(log), "r") if e.channel != "LCM_SELF_TEST"]
     assert len(events) == s["team_bus"]["messages"]
     assert all(opener.open(e.channel, e.data) for e in events)     # every one signed
+    _no_personal_data(log.read_bytes())
     report = (out / "report.html").read_text()
     assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
     assert "the day is over" in run.stdout
@@ -53,4 +87,4 @@ def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
     assert "(Dana meets cobot1 at Elevator-1 and joins the tour)" in out
     assert "TANK: Manuela Veloso is in Office-7002." in out
     assert "cobot2 will meet you at the elevator on floor 7" in out
-    assert "cobot1: group dana;" in out
+    assert "cobot1: group Dana;" in out

@@ -173,6 +173,9 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
         fail("identity_file" if files["roster_file"] else "roster_file",
              "identity_file and roster_file go together (each robot signs as itself, "
              "under the team roster)")
+    if files["roster_file"] and not files["team_key_file"]:
+        fail("team_key_file", "needed with roster_file: visitors' data is sealed with keys "
+             "derived from the team key")
     prefix = data.get("local_prefix", "LOCAL_")
     if not isinstance(prefix, str) or not prefix or prefix == "MRTM_":
         fail("local_prefix", "a channel prefix other than the team bus's MRTM_")

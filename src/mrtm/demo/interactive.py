@@ -13,7 +13,6 @@ import argparse
 import json
 import logging
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -71,7 +70,7 @@ def main(argv=None) -> int:
                 continue
             outcome = json.loads(line.split(":", 1)[1])
             if outcome.get("result") == "tour_booked":
-                pid = re.sub(r"[^A-Za-z0-9_-]", "", outcome["name"].lower()) or "visitor"
+                pid = world.pseudonym(outcome["name"])       # on the bus: never a name
                 world.admit(outcome["robot"], Member(pid, outcome["name"],
                                                      interests=tuple(outcome["interests"])))
                 print(f"({outcome['name']} meets {outcome['robot']} at {outcome['meet']} and "
@@ -83,7 +82,8 @@ def main(argv=None) -> int:
         desk.wait()
         time.sleep(2.0)                      # let the guides start and report
         for robot, status in sorted(world.latest.items()):
-            print(f"{robot}: group {', '.join(status.members) or '-'}; topic "
+            group = ", ".join(world.real.get(p, p) for p in status.members)
+            print(f"{robot}: group {group or '-'}; topic "
                   f"{status.topic or '-'}; {status.told} items told", flush=True)
     finally:
         if relay is not None:

@@ -22,7 +22,8 @@ from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.teambus import collab_codec
 from mrtm.collab.status import GuideCommand, GuideStatus, Member
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.privacy import pseudonym
+from mrtm.teambus.transports import open_team_bus, sealer_of
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
 from mrtm.testing import ManagedProcess, Roscore, start_node
@@ -59,6 +60,8 @@ class World:
         self.outcomes: list[dict] = []
         self.transcript: list[str] = []
         self.admitted: list[str] = []
+        self.pseudonyms: dict[str, str] = {}      # a visitor's id in the day -> on the bus
+        self.real: dict[str, str] = {}
         self.escorts: dict[str, dict] = {}
         self._threads: list[threading.Thread] = []
         self._lock = threading.Lock()
@@ -95,7 +98,8 @@ class World:
         content.write_text(dataclasses.replace(test_set, robots=[], participants={}).to_turtle())
         self.contents = test_set.contents
         answers = self.out / "config" / "answers.yaml"
-        answers.write_text(yaml.safe_dump(self.day.answers))
+        answers.write_text(yaml.safe_dump({self.pseudonym(v): a
+                                           for v, a in self.day.answers.items()}))
         log_file = self.out / "team_bus.lcmlog"
         if self.bus_of("recorder").startswith("zenoh:"):    # lcm-logger's log, from Zenoh
             self._proc([BIN / "mrtm-team", "--bus", self.bus_of("recorder"), "record",
@@ -231,15 +235,24 @@ class World:
             return
         robot = outcome["robot"]
         for m in arrival.tour:          # they meet the guide and join its group
-            self.admit(robot, Member(m["id"], str(m.get("name", "")), str(m.get("age", "")),
+            self.admit(robot, Member(self.pseudonym(m["id"]), str(m.get("name", "")),
+                                     str(m.get("age", "")),
                                      str(m.get("origin", "")), str(m.get("city", "")),
                                      tuple(m.get("interests", ()))))
         log.info("min %5.1f  %d visitors joined %s", self.sim_minutes(), len(arrival.tour), robot)
 
+    def pseudonym(self, visitor: str) -> str:
+        """The pseudonymous id a visitor of the day travels as on the team bus."""
+        if visitor not in self.pseudonyms:
+            self.pseudonyms[visitor] = pid = pseudonym()
+            self.real[pid] = visitor
+        return self.pseudonyms[visitor]
+
     def admit(self, robot: str, member: Member) -> None:
         """A visitor meets their guide and joins its group."""
         self.bus.publish(channels.command(robot), collab_codec.encode_command(
-            GuideCommand(robot, "admit", member, (), f"desk-{member.id}")))
+            GuideCommand(robot, "admit", member, (), f"desk-{member.id}"),
+            sealer_of(self.bus)))
         self.admitted.append(member.id)
 
     def escort_visitor(self, outcome: dict) -> threading.Thread:
@@ -272,12 +285,13 @@ class World:
         time.sleep(1.5)                  # one more status from every guide
         with self._lock:
             latest = dict(self.latest)
-        groups = {r: s.members for r, s in latest.items()}
+        real = lambda pid: self.real.get(pid, pid)      # noqa: E731 - the day's names back
+        groups = {r: tuple(real(p) for p in s.members) for r, s in latest.items()}
         where: dict[str, list[str]] = {}
         for robot, members in groups.items():
             for pid in members:
                 where.setdefault(pid, []).append(robot)
-        lost = [p for p in self.admitted if p not in where]
+        lost = [real(p) for p in self.admitted if real(p) not in where]
         dup = [p for p, robots in where.items() if len(robots) > 1]
         cover = [m.coverage for s in latest.values() for m in s.group]
         r = [o["result"] for o in self.outcomes]
@@ -292,7 +306,7 @@ class World:
             "participants_lost": len(lost), "participants_duplicated": len(dup),
             "lost": lost, "duplicated": dup,
             "groups": {robot: list(m) for robot, m in groups.items()},
-            "coverage_by_participant": {m.id: round(m.coverage, 4)
+            "coverage_by_participant": {real(m.id): round(m.coverage, 4)
                                         for s in latest.values() for m in s.group},
             "told": {robot: s.told for robot, s in latest.items()},
             "reception": self.outcomes,

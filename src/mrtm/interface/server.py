@@ -25,7 +25,7 @@ from mrtm.paths import config_path
 from mrtm.robot.building import Building
 from mrtm.teambus import channels, collab_codec
 from mrtm.teambus.listeners import TeamListener
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.transports import open_team_bus, sealer_of
 
 __all__ = ["GuideInterface", "main"]
 
@@ -45,7 +45,8 @@ class GuideInterface:
         self.view = TeamView(self.team, building)
 
     def send(self, cmd: GuideCommand) -> None:
-        self.transport.publish(channels.command(cmd.robot), collab_codec.encode_command(cmd))
+        self.transport.publish(channels.command(cmd.robot), collab_codec.encode_command(
+            cmd, sealer_of(self.transport)))
         self.view.commands.append({"id": cmd.id, "robot": cmd.robot, "command": cmd.command,
                                    "participant": cmd.participant.id if cmd.participant else "",
                                    "topics": list(cmd.topics)})

@@ -1,14 +1,22 @@
 """The participant-exchange messages, guide status and operator commands as LCM structs
 (``collab_t``, ``guide_status_t``, ``guide_command_t``); their channels are in
-``mrtm.teambus.channels``."""
+``mrtm.teambus.channels``.
+
+Every function takes a ``sealer`` (``mrtm.teambus.privacy.Sealer``, or None for a team bus
+without a key): participants' profiles and knowledge deltas are sealed on the way out and
+opened on the way in. Decoded without the sealer, a sealed profile reads empty and a sealed
+delta as its ciphertext (what a recorder or lcm-spy sees).
+"""
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import mrtm_lcm
 from mrtm.collab import messages as msgs
 from mrtm.collab.status import COMMANDS, GuideCommand, GuideStatus, Member
 from mrtm.teambus.codec import DecodeError, decode_exact
+from mrtm.teambus.privacy import Unsealable
 
 __all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
            "GuideCommand", "encode_command", "decode_command", "COMMANDS"]
@@ -19,34 +27,65 @@ KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Cont
 _MAX_DELTA = 1 << 20
 
 
-def _member_to_lcm(m: Member):
+_PROFILE = ("name", "age", "origin", "city", "interests")
+
+
+def _aad(*parts: str) -> bytes:
+    return "|".join(parts).encode("utf-8", "surrogatepass")
+
+
+def _member_to_lcm(m: Member, robot: str, sealer):
     out = mrtm_lcm.participant_t()
-    out.id, out.name, out.age, out.origin, out.city = m.id, m.name, m.age, m.origin, m.city
-    out.interests = list(m.interests)
-    out.n_interests = len(out.interests)
-    out.coverage = m.coverage
+    out.id, out.coverage = m.id, m.coverage
+    profile = {k: list(v) if k == "interests" else v
+               for k in _PROFILE if (v := getattr(m, k))}
+    raw = json.dumps(profile, separators=(",", ":")).encode() if profile else b""
+    if sealer is not None and raw:
+        out.sealing, raw = 1, sealer.seal("profile", raw, _aad("profile", robot, m.id))
+    else:
+        out.sealing = 0
+    out.profile, out.profile_len = raw, len(raw)
     return out
 
 
-def _member_from_lcm(raw) -> Member:
-    return Member(raw.id, raw.name, raw.age, raw.origin, raw.city, tuple(raw.interests),
-                  float(raw.coverage))
+def _member_from_lcm(raw, robot: str, sealer) -> Member:
+    data = bytes(raw.profile)
+    if raw.sealing == 1:
+        if sealer is None:
+            return Member(raw.id, coverage=float(raw.coverage))
+        try:
+            data = sealer.open("profile", data, _aad("profile", robot, raw.id))
+        except Unsealable as exc:
+            raise DecodeError("unsealable", f"profile of {raw.id[:64]!r}: {exc}") from None
+    elif raw.sealing != 0:
+        raise DecodeError("malformed", f"profile sealing {raw.sealing}")
+    try:
+        profile = json.loads(data) if data else {}
+        if not isinstance(profile, dict):
+            raise ValueError
+        return Member(raw.id, *(str(profile.get(k, "")) for k in _PROFILE[:4]),
+                      tuple(str(t) for t in profile.get("interests", ())),
+                      float(raw.coverage))
+    except (ValueError, TypeError):
+        raise DecodeError("malformed", f"profile of {raw.id[:64]!r} is not a JSON object") \
+            from None
 
 
-def encode_command(c: GuideCommand) -> bytes:
+def encode_command(c: GuideCommand, sealer=None) -> bytes:
     out = mrtm_lcm.guide_command_t()
     out.robot, out.command, out.id = c.robot, c.command, c.id
-    out.participant = _member_to_lcm(c.participant or Member(""))
+    out.participant = _member_to_lcm(c.participant or Member(""), c.robot, sealer)
     out.topics = list(c.topics)
     out.n_topics = len(out.topics)
     return out.encode()
 
 
-def decode_command(data: bytes) -> GuideCommand:
+def decode_command(data: bytes, sealer=None) -> GuideCommand:
     raw = _decode_struct(mrtm_lcm.guide_command_t, data)
     if raw.command not in COMMANDS or not raw.robot:
         raise DecodeError("malformed", f"guide command {raw.command!r} for {raw.robot!r}")
-    member = _member_from_lcm(raw.participant) if raw.participant.id else None
+    member = _member_from_lcm(raw.participant, raw.robot, sealer) if raw.participant.id \
+        else None
     if raw.command in ("admit", "remove") and member is None:
         raise DecodeError("malformed", f"{raw.command} without a participant id")
     return GuideCommand(raw.robot, raw.command, member, tuple(raw.topics), raw.id)
@@ -58,7 +97,11 @@ def _decode_struct(cls, data: bytes):
     return decode_exact(cls, data)
 
 
-def encode(m: msgs.Message) -> bytes:
+def _delta_aad(kind: str, sender: str, to: str, tid: str, rid: str) -> bytes:
+    return _aad("delta", kind, sender, to, tid, rid)
+
+
+def encode(m: msgs.Message, sealer=None) -> bytes:
     out = mrtm_lcm.collab_t()
     out.kind = type(m).__name__
     for f in dataclasses.fields(m):
@@ -67,15 +110,19 @@ def encode(m: msgs.Message) -> bytes:
             out.holding_ids = [p for p, _ in value]
             out.holding_epochs = [int(e) for _, e in value]
             out.n_holdings = len(value)
-        elif f.name == "delta":
-            out.delta = bytes(value)
-            out.delta_len = len(value)
-        else:
+        elif f.name != "delta":
             setattr(out, f.name, value)
+    delta = bytes(getattr(m, "delta", b""))
+    out.sealing = 0
+    if delta and sealer is not None:
+        out.sealing = 1
+        delta = sealer.seal("delta", delta, _delta_aad(out.kind, out.sender, out.to,
+                                                        out.tid, out.rid))
+    out.delta, out.delta_len = delta, len(delta)
     return out.encode()
 
 
-def decode(data: bytes) -> msgs.Message:
+def decode(data: bytes, sealer=None) -> msgs.Message:
     """A collaboration message; DecodeError (with a reason) for anything else."""
     raw = _decode_struct(mrtm_lcm.collab_t, data)
     cls = KINDS.get(raw.kind)
@@ -83,33 +130,44 @@ def decode(data: bytes) -> msgs.Message:
         raise DecodeError("malformed", f"unknown collaboration message kind {raw.kind!r}")
     if not raw.sender or not raw.to or raw.delta_len > _MAX_DELTA:
         raise DecodeError("malformed", f"{raw.kind} without sender/receiver or oversized")
+    delta = bytes(raw.delta)
+    if raw.sealing == 1 and sealer is not None:
+        try:
+            delta = sealer.open("delta", delta, _delta_aad(raw.kind, raw.sender, raw.to,
+                                                            raw.tid, raw.rid))
+        except Unsealable as exc:
+            raise DecodeError("unsealable", f"{raw.kind} from {raw.sender[:64]}: {exc}") \
+                from None
+    elif raw.sealing not in (0, 1):
+        raise DecodeError("malformed", f"delta sealing {raw.sealing}")
     values = {}
     for f in dataclasses.fields(cls):
         if f.name == "holdings":
             values[f.name] = tuple(zip(raw.holding_ids, raw.holding_epochs))
         elif f.name == "delta":
-            values[f.name] = bytes(raw.delta)
+            values[f.name] = delta
         else:
             values[f.name] = getattr(raw, f.name)
     return cls(**values)
 
 
-def encode_status(s: GuideStatus) -> bytes:
+def encode_status(s: GuideStatus, sealer=None) -> bytes:
     out = mrtm_lcm.guide_status_t()
     for f in dataclasses.fields(s):
         if f.name not in ("group", "topics"):
             setattr(out, f.name, getattr(s, f.name))
-    out.group = [_member_to_lcm(m) for m in s.group]
+    out.group = [_member_to_lcm(m, s.robot, sealer) for m in s.group]
     out.n_group = len(out.group)
     out.topics = list(s.topics)
     out.n_topics = len(out.topics)
     return out.encode()
 
 
-def decode_status(data: bytes) -> GuideStatus:
+def decode_status(data: bytes, sealer=None) -> GuideStatus:
     raw = _decode_struct(mrtm_lcm.guide_status_t, data)
     if not raw.robot:
         raise DecodeError("malformed", "guide status without a robot")
     return GuideStatus(raw.robot, raw.utime, raw.topic, raw.location, raw.next_location,
-                       raw.floor, tuple(_member_from_lcm(m) for m in raw.group), raw.told,
-                       tuple(raw.topics), raw.transfers_in)
+                       raw.floor, tuple(_member_from_lcm(m, raw.robot, sealer)
+                                        for m in raw.group),
+                       raw.told, tuple(raw.topics), raw.transfers_in)

@@ -19,6 +19,7 @@ from typing import Callable
 from mrtm.collab.status import GuideCommand, GuideStatus
 from mrtm.core.registry import Announce, Registry
 from mrtm.teambus import channels, codec, collab_codec
+from mrtm.teambus.transports import sealer_of
 
 __all__ = ["TeamListener", "GuideLink"]
 
@@ -113,7 +114,7 @@ class TeamListener:
 
     def _on_status(self, channel: str, data: bytes) -> None:
         try:
-            status = collab_codec.decode_status(data)
+            status = collab_codec.decode_status(data, sealer_of(self.transport))
         except codec.DecodeError as exc:
             self.transport.counters.drop(exc.reason)
             return
@@ -132,21 +133,24 @@ class GuideLink:
         self.robot = robot
 
     def send(self, msg) -> None:
-        self.transport.publish(channels.collab(msg.to), collab_codec.encode(msg))
+        self.transport.publish(channels.collab(msg.to),
+                               collab_codec.encode(msg, sealer_of(self.transport)))
 
     def publish(self, status: GuideStatus) -> None:
-        self.transport.publish(channels.STATUS, collab_codec.encode_status(status))
+        self.transport.publish(channels.STATUS,
+                               collab_codec.encode_status(status, sealer_of(self.transport)))
 
     def attach(self, on_message: Callable, on_status: Callable[[GuideStatus], None],
                on_command: Callable[[GuideCommand], None] | None = None) -> None:
         """Exchange messages to this guide go to ``on_message``, every guide's status to
         ``on_status``, operator commands for this guide to ``on_command``."""
         counters = self.transport.counters
+        sealer = sealer_of(self.transport)
 
         def decoded(decode, handler):
             def receive(channel, data):
                 try:
-                    value = decode(data)
+                    value = decode(data, sealer)
                 except codec.DecodeError as exc:
                     counters.drop(exc.reason)
                     return

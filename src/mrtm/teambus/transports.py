@@ -20,10 +20,11 @@ import importlib
 
 from mrtm.core.errors import ConfigError
 from mrtm.teambus.keys import load_key
+from mrtm.teambus.privacy import Sealer
 from mrtm.teambus.signing import SignedTransport
 
 __all__ = ["TRANSPORTS", "check_url", "open_transport", "open_team_bus", "open_config_bus",
-           "scheme"]
+           "scheme", "sealer_of"]
 
 TRANSPORTS = {
     "udpm": "mrtm.lcmbus.transport",
@@ -63,6 +64,8 @@ def open_team_bus(url: str, sender: str, key_file: str | None = None, *,
     roster, which a newer one heard on the bus replaces; else signed with the team key
     when ``key_file`` is given; else unsigned. KeyFileError / ConfigError name an unusable
     file; BusError a bus that cannot be opened."""
+    key = load_key(key_file) if key_file else None
+    sealer = Sealer(key) if key is not None else None
     if roster_file:
         from mrtm.teambus import identity as ident
         holder = ident.RosterHolder(ident.load_roster(roster_file))
@@ -71,18 +74,25 @@ def open_team_bus(url: str, sender: str, key_file: str | None = None, *,
             raise ConfigError(f"{identity_file}: {me.name} is not in the roster {roster_file}")
         team = SignedTransport(open_transport(url), ident.RobotScheme(holder, me), sender,
                                admit=ident.Admission(holder))
-        team.roster = holder
+        team.roster, team.sealer = holder, sealer
 
         def on_roster(channel, data):
             if holder.offer(data) and me is not None and holder.entry(me.name) is not None:
                 team.publish(channel, data)        # once, for those who did not hear it
         team.subscribe(ident.ROSTER_CHANNEL, on_roster)
         return team
-    key = load_key(key_file) if key_file else None
     inner = open_transport(url)
     if key is None:
         return inner
-    return SignedTransport(inner, key, sender)
+    team = SignedTransport(inner, key, sender)
+    team.sealer = sealer
+    return team
+
+
+def sealer_of(transport):
+    """The sealer of personal fields a team-bus transport was opened with (None: the
+    team bus has no key, and they travel in clear)."""
+    return getattr(transport, "sealer", None)
 
 
 def open_config_bus(config, sender: str | None = None):

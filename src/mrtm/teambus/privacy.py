@@ -1,0 +1,61 @@
+"""Visitors' personal data on the team bus, encrypted: ChaCha20-Poly1305 (``cryptography``)
+with a key per purpose, derived from the team key by HKDF-SHA256.
+
+What is sealed: a participant's profile (name, age, origin, city, interests) wherever it
+travels (guide status, operator commands), and every knowledge delta of the exchange
+(profiles, what each visitor knows and heard). What stays readable: routing (channels,
+robot ids, request ids), a participant's pseudonymous id, epochs, coverage figures. A
+sealed field is bound to where it travels (the additional data names the robot and the
+participant or the exchange), so it cannot be moved into another message.
+
+Layout of a sealed field: 12-byte random nonce, then ciphertext and 16-byte tag. Without a
+team key the fields travel as they are (a trusted lab network only).
+"""
+from __future__ import annotations
+
+import os
+import secrets
+
+from cryptography.exceptions import InvalidTag
+from cryptography.hazmat.primitives import hashes
+from cryptography.hazmat.primitives.ciphers.aead import ChaCha20Poly1305
+from cryptography.hazmat.primitives.kdf.hkdf import HKDF
+
+__all__ = ["Sealer", "PURPOSES", "NONCE_LEN", "Unsealable", "pseudonym"]
+
+PURPOSES = ("profile", "delta")
+NONCE_LEN = 12
+
+
+def pseudonym() -> str:
+    """A new visitor's id on the team bus: ``v-`` and 8 random hex digits, never a name."""
+    return f"v-{secrets.token_hex(4)}"
+
+
+class Unsealable(ValueError):
+    """A sealed field that does not open with this team's key (altered, moved, or another
+    team's)."""
+
+
+class Sealer:
+    """Seals and opens personal fields with keys derived from ``team_key``."""
+
+    def __init__(self, team_key: bytes):
+        self._aead = {}
+        for purpose in PURPOSES:
+            key = HKDF(algorithm=hashes.SHA256(), length=32, salt=b"mrtm team bus",
+                       info=f"mrtm/{purpose}/v1".encode()).derive(bytes(team_key))
+            self._aead[purpose] = ChaCha20Poly1305(key)
+
+    def seal(self, purpose: str, plaintext: bytes, aad: bytes) -> bytes:
+        nonce = os.urandom(NONCE_LEN)
+        return nonce + self._aead[purpose].encrypt(nonce, plaintext, aad)
+
+    def open(self, purpose: str, sealed: bytes, aad: bytes) -> bytes:
+        if len(sealed) < NONCE_LEN + 16:
+            raise Unsealable(f"a sealed {purpose} of {len(sealed)} bytes")
+        try:
+            return self._aead[purpose].decrypt(sealed[:NONCE_LEN], sealed[NONCE_LEN:], aad)
+        except InvalidTag:
+            raise Unsealable(f"a sealed {purpose} that does not open with this team's "
+                             "key") from None

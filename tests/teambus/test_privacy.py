@@ -1,0 +1,66 @@
+"""Visitors' personal fields sealed on the team bus: readable to the team's key only, bound
+to the message they travel in; routing stays readable."""
+import pytest
+
+from mrtm.collab import messages as cm
+from mrtm.collab.status import GuideCommand, GuideStatus, Member
+from mrtm.teambus import collab_codec
+from mrtm.teambus.codec import DecodeError
+from mrtm.teambus.privacy import Sealer, Unsealable, pseudonym
+
+KEY, OTHER = bytes(range(32)), bytes(range(1, 33))
+ANNA = Member(pseudonym(), "Anna", "34", "Spain", "Madrid", ("research", "people"), 0.5)
+
+
+def test_sealed_fields_open_with_the_key_only():
+    s = Sealer(KEY)
+    sealed = s.seal("profile", b"Anna", b"where")
+    assert b"Anna" not in sealed and s.open("profile", sealed, b"where") == b"Anna"
+    for bad in ((Sealer(OTHER), "profile", b"where"), (s, "delta", b"where"),
+                (s, "profile", b"elsewhere")):
+        with pytest.raises(Unsealable):
+            bad[0].open(bad[1], sealed, bad[2])
+
+
+def test_a_guide_status_carries_profiles_sealed_and_routing_in_clear():
+    status = GuideStatus("cobot1", 5, "research", "Office-7412", group=(ANNA,), told=3)
+    data = collab_codec.encode_status(status, Sealer(KEY))
+    for word in (b"Anna", b"Spain", b"Madrid", b"research\"", b"people"):
+        assert word not in data
+    assert b"cobot1" in data and ANNA.id.encode() in data     # who, where: readable
+    assert collab_codec.decode_status(data, Sealer(KEY)) == status
+    blind = collab_codec.decode_status(data)                    # lcm-spy, a recorder
+    assert blind.group[0] == Member(ANNA.id, coverage=0.5) and blind.robot == "cobot1"
+    with pytest.raises(DecodeError, match="does not open"):
+        collab_codec.decode_status(data, Sealer(OTHER))
+    # moved into another guide's status, a profile no longer opens
+    moved = collab_codec.encode_status(GuideStatus("cobot2", group=()), Sealer(KEY))
+    assert moved != data
+    with pytest.raises(DecodeError):
+        collab_codec.decode_status(data.replace(b"cobot1", b"cobot2"), Sealer(KEY))
+
+
+def test_commands_and_exchange_deltas_are_sealed():
+    s = Sealer(KEY)
+    cmd = GuideCommand("cobot1", "admit", ANNA, (), "c1")
+    data = collab_codec.encode_command(cmd, s)
+    assert b"Anna" not in data and collab_codec.decode_command(data, s) == cmd
+    delta = b'P v-1 name "Anna" origin "Spain"'
+    give = cm.Give(sender="cobot1", sender_inc=1, to="cobot2", to_inc=1, tid="t1",
+                   pid=ANNA.id, epoch=3, delta=delta)
+    data = collab_codec.encode(give, s)
+    assert b"Anna" not in data and b"Spain" not in data
+    assert collab_codec.decode(data, s) == give
+    assert collab_codec.decode(data).delta != delta            # without the key: ciphertext
+
+
+def test_without_a_key_they_travel_as_they_are():
+    status = GuideStatus("cobot1", group=(ANNA,))
+    data = collab_codec.encode_status(status)
+    assert b"Anna" in data and collab_codec.decode_status(data) == status
+    assert collab_codec.decode_status(data, Sealer(KEY)) == status
+
+
+def test_pseudonyms_name_nobody():
+    ids = {pseudonym() for _ in range(1000)}
+    assert len(ids) == 1000 and all(i.startswith("v-") and len(i) == 10 for i in ids)
