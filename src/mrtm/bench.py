@@ -22,8 +22,8 @@ __all__ = ["main"]
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="mrtm-bench", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/bench.json")
-    parser.add_argument("--only", choices=["bridge", "bridge_zenoh", "reasoning", "load",
-                                           "load_zenoh", "security"])
+    parser.add_argument("--only", choices=["bridge", "bridge_zenoh", "security_modes",
+                                           "reasoning", "load", "load_zenoh", "security"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     out = Path(args.out)
@@ -34,6 +34,15 @@ def main(argv=None) -> int:
             from mrtm.benchmarks import bridge
             result[part] = bridge.run(transport)
             print(f"{part}:", json.dumps(result[part]), flush=True)
+    if args.only in (None, "security_modes"):
+        from mrtm.benchmarks import bridge
+        modes = {"team_hmac": result["bridge"] if args.only is None else bridge.run(),
+                 "per_robot": bridge.run(security="per_robot")}
+        result["security_modes"] = {name: {
+            "p50_ms": r["tank_to_cobot_rtt_ms"]["p50"], "p99_ms": r["tank_to_cobot_rtt_ms"]["p99"],
+            "calls_s": r["throughput_calls_s"], "cobot_rss_mb": r["mrtm_rss_mb"]["cobot"],
+            "tank_rss_mb": r["mrtm_rss_mb"]["tank"]} for name, r in modes.items()}
+        print("security_modes:", json.dumps(result["security_modes"]), flush=True)
     if "bridge" in result and "bridge_zenoh" in result:
         result["bridge_zenoh"]["p50_over_lcm"] = round(
             result["bridge_zenoh"]["tank_to_cobot_rtt_ms"]["p50"]

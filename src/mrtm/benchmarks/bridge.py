@@ -14,6 +14,8 @@ node, its MRTM) and Tank (LCM MRTM, speech) as real processes on an isolated tea
   have left its caches; idle team-bus bytes per robot (the team's messages, as on the bus,
   signatures included; Zenoh's own keep-alives are not counted).
 
+``run(security="per_robot")``: each robot signs as itself (Ed25519, under a roster) instead
+of the team key's HMAC (``security_modes`` in results/bench.json).
 ``run("zenoh")`` is the same with the team bus on Zenoh (Tank's local bus and ROS stay as
 they are), and ``zenoh_round_trip_ms``, a bare Zenoh round trip (``zenoh_floor``), instead
 of the LCM one.
@@ -33,6 +35,7 @@ import yaml
 from mrtm.benchmarks import lcm_floor, zenoh_floor
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.teambus.keys import generate_key
+from mrtm.tools.keygen import make_team
 from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
 from mrtm.lcmbus.local import LocalClient
@@ -50,9 +53,17 @@ LOAD_S = 5.0
 IDLE_S = 10.0
 
 
-def _config(tmp: Path, name: str, team: str, local: str | None) -> Path:
+#: The bench's team under a roster: who may provide what.
+MEMBERS = {"tank": ("receptionist", ("Speech",)),
+           "cobot1": ("companion", ("Directory", "Escort", "Navigation", "TourGuide")),
+           "bench": ("operator", ())}
+
+
+def _config(tmp: Path, name: str, team: str, local: str | None, per_robot: bool) -> Path:
+    extra = {"identity_file": str(tmp / f"{name}.id"),
+             "roster_file": str(tmp / "roster.json")} if per_robot else {}
     return derived_config(name, tmp, local_bus=local, team_bus=team,
-                          team_key_file=str(tmp / "team.key"))
+                          team_key_file=str(tmp / "team.key"), **extra)
 
 
 def _ros_client(core, service, qualname, n, *args, persistent=True) -> list[float]:
@@ -102,15 +113,20 @@ def _idle_bytes_per_robot(team_bus: str, robots: int, seconds: float) -> float:
     return round(seen["bytes"] / seconds / robots, 1)
 
 
-def run(team_transport: str = "lcm", n_calls: int = N_CALLS) -> dict:
+def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
+        security: str = "team_hmac") -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="mrtm-bench-"))
+    per_robot = security == "per_robot"
     tank_bus = unique_lcm_url()
     if team_transport == "lcm":
         team = unique_lcm_url()
         urls = {name: team for name in ("tank", "cobot1", "bench")}
     else:
         urls = peer_urls(["tank", "cobot1", "bench"])
-    generate_key(tmp / "team.key")
+    if per_robot:
+        make_team(tmp, MEMBERS, "bench")
+    else:
+        generate_key(tmp / "team.key")
     core = Roscore(tmp).start()
     procs = []
     try:
@@ -118,7 +134,7 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS) -> dict:
                                 services=["behaviours/Escort/escort"], log_dir=tmp))
         procs.append(start_node(core, "directory", namespace="/cobot1",
                                 services=["behaviours/Directory/people2office"], log_dir=tmp))
-        cobot_cfg = _config(tmp, "cobot1", urls["cobot1"], None)
+        cobot_cfg = _config(tmp, "cobot1", urls["cobot1"], None, per_robot)
         data = yaml.safe_load(cobot_cfg.read_text())
         data["providers"]["Directory"] = {"ros": "behaviours"}
         cobot_cfg.write_text(yaml.safe_dump(data))
@@ -129,12 +145,14 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS) -> dict:
         speech = ManagedProcess([bin_dir / "mrtm-lcm-speech", "--bus", tank_bus, "--prefix",
                                  "TANK_"], tmp / "speech.log").start()
         tank = ManagedProcess([bin_dir / "mrtm-lcm", _config(tmp, "tank", urls["tank"],
-                                                             tank_bus)],
+                                                             tank_bus, per_robot)],
                               tmp / "tank.log").start()
         procs += [speech, tank]
         speech.wait_for_output("up on", 15)
         tank.wait_for_output("mrtm-lcm tank", 15)
-        watcher = TeamWatcher(urls["bench"], str(tmp / "team.key"))
+        watcher = TeamWatcher(urls["bench"], str(tmp / "team.key"), **({
+            "identity_file": str(tmp / "bench.id"), "roster_file": str(tmp / "roster.json")}
+            if per_robot else {}))
         watcher.wait_for({"cobot1", "tank"})
         watcher.close()
         time.sleep(0.5)

@@ -9,17 +9,15 @@ sealed field is bound to where it travels (the additional data names the robot a
 participant or the exchange), so it cannot be moved into another message.
 
 Layout of a sealed field: 12-byte random nonce, then ciphertext and 16-byte tag. Without a
-team key the fields travel as they are (a trusted lab network only).
+team key the fields travel as they are (a trusted lab network only). ``cryptography`` is
+loaded at the first seal or open: a process that never handles personal data (a CoBot's
+MRTM) does not pay its memory.
 """
 from __future__ import annotations
 
 import os
 import secrets
-
-from cryptography.exceptions import InvalidTag
-from cryptography.hazmat.primitives import hashes
-from cryptography.hazmat.primitives.ciphers.aead import ChaCha20Poly1305
-from cryptography.hazmat.primitives.kdf.hkdf import HKDF
+import threading
 
 __all__ = ["Sealer", "PURPOSES", "NONCE_LEN", "Unsealable", "pseudonym"]
 
@@ -41,21 +39,31 @@ class Sealer:
     """Seals and opens personal fields with keys derived from ``team_key``."""
 
     def __init__(self, team_key: bytes):
-        self._aead = {}
-        for purpose in PURPOSES:
-            key = HKDF(algorithm=hashes.SHA256(), length=32, salt=b"mrtm team bus",
-                       info=f"mrtm/{purpose}/v1".encode()).derive(bytes(team_key))
-            self._aead[purpose] = ChaCha20Poly1305(key)
+        self._team_key = bytes(team_key)
+        self._aead: dict | None = None
+        self._lock = threading.Lock()
+
+    def _cipher(self, purpose: str):
+        with self._lock:
+            if self._aead is None:
+                from cryptography.hazmat.primitives import hashes
+                from cryptography.hazmat.primitives.ciphers.aead import ChaCha20Poly1305
+                from cryptography.hazmat.primitives.kdf.hkdf import HKDF
+                self._aead = {p: ChaCha20Poly1305(HKDF(
+                    algorithm=hashes.SHA256(), length=32, salt=b"mrtm team bus",
+                    info=f"mrtm/{p}/v1".encode()).derive(self._team_key)) for p in PURPOSES}
+            return self._aead[purpose]
 
     def seal(self, purpose: str, plaintext: bytes, aad: bytes) -> bytes:
         nonce = os.urandom(NONCE_LEN)
-        return nonce + self._aead[purpose].encrypt(nonce, plaintext, aad)
+        return nonce + self._cipher(purpose).encrypt(nonce, plaintext, aad)
 
     def open(self, purpose: str, sealed: bytes, aad: bytes) -> bytes:
+        from cryptography.exceptions import InvalidTag
         if len(sealed) < NONCE_LEN + 16:
             raise Unsealable(f"a sealed {purpose} of {len(sealed)} bytes")
         try:
-            return self._aead[purpose].decrypt(sealed[:NONCE_LEN], sealed[NONCE_LEN:], aad)
+            return self._cipher(purpose).decrypt(sealed[:NONCE_LEN], sealed[NONCE_LEN:], aad)
         except InvalidTag:
             raise Unsealable(f"a sealed {purpose} that does not open with this team's "
                              "key") from None
