@@ -11,7 +11,7 @@ import lcm
 import pytest
 import yaml
 
-from mrtm.teambus.keys import load_key
+from mrtm.teambus.identity import RobotScheme, RosterHolder, load_roster
 from mrtm.teambus.signing import EnvelopeCodec
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -66,7 +66,8 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     assert s["team_bus"]["kinds"]["collab:Commit"] >= 1
     log = Path(s["team_bus"]["log"])
     assert log == out / "team_bus.lcmlog"
-    opener = EnvelopeCodec(load_key(out / "team.key"))
+    # every robot signed as itself, under the day's roster
+    opener = EnvelopeCodec(RobotScheme(RosterHolder(load_roster(out / "roster.json")), None))
     events = [e for e in lcm.EventLog(str(log), "r") if e.channel != "LCM_SELF_TEST"]
     assert len(events) == s["team_bus"]["messages"]
     assert all(opener.open(e.channel, e.data) for e in events)     # every one signed

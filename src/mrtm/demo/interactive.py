@@ -19,7 +19,6 @@ import sys
 import time
 from pathlib import Path
 
-from mrtm.teambus.keys import generate_key
 from mrtm.demo.day import load_day
 from mrtm.demo.run import TANK_BUS, TEAM_BUS
 from mrtm.demo.world import BIN, World
@@ -47,8 +46,7 @@ def main(argv=None) -> int:
     out = Path(args.out).resolve()
     shutil.rmtree(out, ignore_errors=True)
     (out / "logs").mkdir(parents=True)
-    key = out / "team.key"
-    generate_key(key)
+    key = out / "team.key"          # the world makes the team's secrets there
     world = World(day, out, TEAM_BUS, TANK_BUS, key, args.port)
     topics = sorted({t for spec in day.guides.values() for t in spec["topics"]})
     print("starting the robots ...", flush=True)

@@ -23,7 +23,6 @@ import threading
 import time
 from pathlib import Path
 
-from mrtm.teambus.keys import generate_key
 from mrtm.demo.day import load_day
 from mrtm.demo.report import write_report
 from mrtm.demo.world import WORLD_PARTS, World
@@ -67,8 +66,7 @@ def main(argv=None) -> int:
     if out.exists():
         shutil.rmtree(out)
     (out / "logs").mkdir(parents=True)
-    key = out / "team.key"
-    generate_key(key)
+    key = out / "team.key"          # the world makes the team's secrets there
     team_bus = TEAM_BUS if args.team_bus == "lcm" else peer_urls([*WORLD_PARTS, *day.guides])
     world = World(day, out, team_bus, TANK_BUS, key, args.port)
     t0 = time.monotonic()

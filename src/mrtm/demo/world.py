@@ -23,6 +23,7 @@ from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.teambus import collab_codec
 from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.teambus.privacy import pseudonym
+from mrtm.tools.keygen import make_team
 from mrtm.teambus.transports import open_team_bus, sealer_of
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
@@ -81,7 +82,23 @@ class World:
 
     def _config(self, name: str, robot: str, **extra) -> Path:
         return derived_config(name, self.out / "config", robot, self.tank_bus,
-                              team_bus=self.bus_of(robot), team_key_file=str(self.key), **extra)
+                              team_bus=self.bus_of(robot), team_key_file=str(self.key),
+                              **self._identity(robot), **extra)
+
+    def _identity(self, member: str) -> dict:
+        """The files a member of the team signs as itself with (bridge config keys)."""
+        return {"identity_file": str(self.key.parent / f"{member}.id"),
+                "roster_file": str(self.key.parent / "roster.json")}
+
+    def _make_team(self) -> None:
+        """The day's team: its key, its authority, an identity per member, the roster
+        granting each what it provides (the guides' CoBots speak for themselves too)."""
+        members = {"tank": ("receptionist", ("Speech",)),
+                   "directory": ("agent", ("Directory",)),
+                   "interface": ("operator", ()), "visitors": ("operator", ())}
+        for robot in self.day.guides:
+            members[robot] = ("companion", ("Escort", "Navigation", "TourGuide", "Speech"))
+        make_team(self.key.parent, members, "demo", overwrite=True)
 
     def _proc(self, argv, name, ready=None, timeout=20.0) -> ManagedProcess:
         p = ManagedProcess(argv, self.out / "logs" / f"{name}.log", env=self.env,
@@ -92,6 +109,7 @@ class World:
         return p
 
     def start(self) -> None:
+        self._make_team()
         content = self.out / "config" / "content.ttl"
         content.parent.mkdir(exist_ok=True)
         test_set = generate_set(SetConfig(offices_per_floor=10), seed=self.day.content_seed)
@@ -141,11 +159,14 @@ class World:
         self.operator_secret = self.out / "operator.key"
         generate_key(self.operator_secret, overwrite=True)
         ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.bus_of("interface"),
-                         "--key", self.key,
+                         "--key", self.key, "--identity", self._identity("interface")[
+                             "identity_file"], "--roster", self._identity("interface")[
+                             "roster_file"],
                          "--operator-secret", self.operator_secret, "--port", str(self.port)],
                         "guide-interface", ready="guide interface on")
         self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
-        self.bus = open_team_bus(self.bus_of("visitors"), "visitors", str(self.key))
+        self.bus = open_team_bus(self.bus_of("visitors"), "visitors", str(self.key),
+                                 **self._identity("visitors"))
         self.team = TeamListener(self.bus, me="visitors", status=True,
                                  on_status=self._on_status)
         self.team.probe()
@@ -316,11 +337,12 @@ class World:
 
     def bus_log_summary(self) -> dict:
         import lcm
-        from mrtm.teambus.keys import load_key
+        from mrtm.teambus.identity import RobotScheme, RosterHolder, load_roster
         from mrtm.teambus.signing import EnvelopeCodec
         from mrtm.teambus.decoders import decode_message
         log_path = self.out / "team_bus.lcmlog"
-        opener = EnvelopeCodec(load_key(self.key))
+        opener = EnvelopeCodec(RobotScheme(RosterHolder(load_roster(
+            self._identity("tank")["roster_file"])), None))
         n = size = undecoded = 0
         kinds: dict[str, int] = {}
         for event in lcm.EventLog(str(log_path), "r"):
