@@ -19,5 +19,5 @@ file(GLOB MRTM_NODES ${PROJECT_SOURCE_DIR}/nodes/*)
 catkin_install_python(PROGRAMS ${MRTM_NODES}
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(DIRECTORY config ontologies launch_scripts lcmtypes
-  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# config/, ontologies/, launch_scripts/, lcmtypes/: installed into share/mrtm by setup.py
+# (data_files), for pip and catkin alike

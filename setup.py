@@ -4,6 +4,18 @@ import os
 from setuptools import find_packages, setup
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+#: Installed beside the package, in PREFIX/share/mrtm (mrtm.paths finds them there), for pip
+#: and for catkin's install space alike: configs, ontologies, launch files, LCM types.
+SHARED = ("config", "ontologies", "launch_scripts", "lcmtypes")
+
+
+def _shared_files():
+    out = {}
+    for top in SHARED:
+        for folder, _, files in os.walk(os.path.join(HERE, top)):
+            rel = os.path.relpath(folder, HERE)
+            out[os.path.join("share", "mrtm", rel)] = [os.path.join(rel, f) for f in sorted(files)]
+    return sorted(out.items())
 
 try:
     from catkin_pkg.python_setup import generate_distutils_setup
@@ -15,6 +27,7 @@ setup(**generate_distutils_setup(
     packages=find_packages(os.path.join(HERE, "src")),
     package_data={"mrtm.interface": ["page.html", "page.js", "style.css", "login.html"]},
     package_dir={"": "src"},
+    data_files=_shared_files(),
     python_requires=">=3.11",
     install_requires=["lcm>=1.5", "rdflib>=7", "owlrl>=7", "pyparsing>=3.1", "PyYAML>=6"],
     entry_points={"console_scripts": [
