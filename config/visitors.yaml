@@ -16,7 +16,7 @@ day:
     tour:
       - {id: anna, name: Anna, age: 34, origin: Spain, interests: [research, people]}
       - {id: carlos, name: Carlos, age: 27, origin: Portugal, interests: [architecture, history]}
-      - {id: dmitri, name: Dmitri, age: 45, interests: [architecture]}
+      - {id: dmitri, name: Dmitri, age: 45, interests: [architecture], consent: no}
       - {id: emma, name: Emma, age: 19, origin: Belgium, interests: [research, history]}
   - at: 6
     tour:

@@ -10,6 +10,7 @@ from mrtm.teambus import MemoryBus
 from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
 from mrtm.planner import Floorplan
+from mrtm.collab.status import GuideCommand, Member
 from mrtm.semantic.concepts import Participant
 from mrtm.tour import GuideSettings, TourGuideApp
 
@@ -166,3 +167,22 @@ def test_details_too_few_care_for_end_the_tour_instead_of_looping(pair):
     a.kb.add_knowledge("anna", "vision_intro")
     assert a.plan() == (None, ())
     assert a.run_topic() is None
+
+
+def test_a_visitor_without_consent_is_asked_nothing_and_kept_as_interests(pair):
+    a, b, transcript = pair
+    dana = Member("v-0d4a0d4a", "", interests=("architecture",), consent=False)
+    assert a.command(GuideCommand("cobot1", "admit", dana)) == "admitted v-0d4a0d4a"
+    a.converse()
+    assert not any("v-0d4a0d4a" in line or "Dana" in line for _, line in transcript)
+    kept = a.kb.participant("v-0d4a0d4a")
+    assert kept.profile == {"consent": "false"} and kept.interests == {"architecture"}
+    shown = next(m for m in a.status().group if m.id == "v-0d4a0d4a")
+    assert not shown.consent and shown.name == shown.origin == ""
+    # what travels to another guide names nobody: no profile beyond the refusal itself
+    a.publish_status(a.status())
+    b.publish_status(b.status())
+    assert _wait(lambda: "cobot2" in a.peers)
+    delta = a.kb.export_delta("cobot2", ("v-0d4a0d4a",))
+    assert b"profileConsent" in delta and b"name" not in delta.lower().replace(
+        b"hasknowledge", b"")

@@ -17,6 +17,8 @@ class Member:
     city: str = ""
     interests: tuple[str, ...] = ()
     coverage: float = 0.0
+    #: False: the visitor lets the guides keep no profile (only the interests given)
+    consent: bool = True
 
 
 @dataclasses.dataclass(frozen=True)

@@ -69,7 +69,9 @@ def main(argv=None) -> int:
             outcome = json.loads(line.split(":", 1)[1])
             if outcome.get("result") == "tour_booked":
                 pid = world.pseudonym(outcome["name"])       # on the bus: never a name
-                world.admit(outcome["robot"], Member(pid, outcome["name"],
+                consent = outcome.get("consent", False)
+                world.admit(outcome["robot"], Member(pid, outcome["name"] if consent else "",
+                                                     consent=consent,
                                                      interests=tuple(outcome["interests"])))
                 print(f"({outcome['name']} meets {outcome['robot']} at {outcome['meet']} and "
                       "joins the tour)", flush=True)

@@ -250,16 +250,19 @@ class World:
 
     def _tour(self, arrival: Arrival) -> None:
         leader = arrival.tour[0]
-        outcome = self._reception({"name": leader.get("name", leader["id"]), "wants": "tour"})
+        outcome = self._reception({"name": leader.get("name", leader["id"]), "wants": "tour",
+                                   "interests": list(leader.get("interests", ())),
+                                   "consent": leader.get("consent", True)})
         if outcome["result"] != "tour_booked":
             log.warning("no guide for the group of %s", leader["id"])
             return
         robot = outcome["robot"]
         for m in arrival.tour:          # they meet the guide and join its group
-            self.admit(robot, Member(self.pseudonym(m["id"]), str(m.get("name", "")),
-                                     str(m.get("age", "")),
-                                     str(m.get("origin", "")), str(m.get("city", "")),
-                                     tuple(m.get("interests", ()))))
+            consent = m.get("consent", True)     # without it: the interests only
+            profile = [str(m.get(k, "")) if consent else "" for k in ("name", "age", "origin",
+                                                                      "city")]
+            self.admit(robot, Member(self.pseudonym(m["id"]), *profile,
+                                     tuple(m.get("interests", ())), consent=consent))
         log.info("min %5.1f  %d visitors joined %s", self.sim_minutes(), len(arrival.tour), robot)
 
     def pseudonym(self, visitor: str) -> str:

@@ -23,6 +23,8 @@ QUESTIONS = {
     "person": "Whom are you visiting?",
     "escort": "Shall a robot escort you there? [yes/no]",
     "interests": "What would you like to hear about? ({topics})",
+    "consent": "May your guide keep your name and where you are from during the tour? "
+               "They are forgotten after it. [yes/no]",
 }
 #: The same questions, asked again.
 AGAIN = {
@@ -33,6 +35,8 @@ AGAIN = {
     "escort": "Please say yes or no: shall a robot escort you there?",
     "interests": "What else would you like to hear about? ({topics}; press Enter if that is "
                  "all)",
+    "consent": "Please say yes or no: may your guide keep your name and where you are from "
+               "during the tour?",
 }
 #: How often a question is asked before the desk sends the visitor to the front office.
 TRIES = 3
@@ -165,9 +169,11 @@ class Receptionist:
             return {"wants": "tour", "result": "no_guide", "error": str(exc)}
         robot = task_robot(got["taskId"])
         interests = self._interests()
+        consent = self._choose("consent", YES_NO) is True    # no answer: nothing kept
         self.say(f"Your guide {robot} will meet you at {got['meetPlace']}. Enjoy the tour!")
         return {"wants": "tour", "result": "tour_booked", "task": got["taskId"],
-                "robot": robot, "meet": got["meetPlace"], "interests": interests}
+                "robot": robot, "meet": got["meetPlace"], "interests": interests,
+                "consent": consent}
 
     def _interests(self) -> list[str]:
         """The topics the visitor names, asked again for the ones no guide knows."""

@@ -28,8 +28,9 @@ log = logging.getLogger(__name__)
 __all__ = ["KnowledgeBase", "PROFILE_FIELDS"]
 
 PROFILE_FIELDS = {"name": GT.name, "age": GT.age, "picture": GT.picture,
-                  "origin": GT.placeOfOrigin, "city": GT.city}
-"""Participant.profile keys and the data properties they are stored in."""
+                  "origin": GT.placeOfOrigin, "city": GT.city, "consent": GT.profileConsent}
+"""Participant.profile keys and the data properties they are stored in (``consent``:
+"false" for a visitor who keeps their profile to themselves)."""
 
 _KINDS = ((GT.Elevator, "elevator"), (GT.Floor, "floor"), (GT.Building, "building"),
           (GT.Office, "office"))
@@ -278,7 +279,7 @@ class KnowledgeBase:
             if key not in PROFILE_FIELDS:
                 raise KbError(f"participant {participant.id!r}: unknown profile field {key!r} "
                               f"(known: {', '.join(PROFILE_FIELDS)})")
-            dt = XSD.integer if key == "age" else XSD.anyURI if key == "picture" else None
+            dt = {"age": XSD.integer, "picture": XSD.anyURI, "consent": XSD.boolean}.get(key)
             triples.append((u, PROFILE_FIELDS[key], Literal(value, datatype=dt)))
         return triples
 

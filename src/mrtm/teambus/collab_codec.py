@@ -39,6 +39,8 @@ def _member_to_lcm(m: Member, robot: str, sealer):
     out.id, out.coverage = m.id, m.coverage
     profile = {k: list(v) if k == "interests" else v
                for k in _PROFILE if (v := getattr(m, k))}
+    if not m.consent:
+        profile["consent"] = False
     raw = json.dumps(profile, separators=(",", ":")).encode() if profile else b""
     if sealer is not None and raw:
         out.sealing, raw = 1, sealer.seal("profile", raw, _aad("profile", robot, m.id))
@@ -65,7 +67,7 @@ def _member_from_lcm(raw, robot: str, sealer) -> Member:
             raise ValueError
         return Member(raw.id, *(str(profile.get(k, "")) for k in _PROFILE[:4]),
                       tuple(str(t) for t in profile.get("interests", ())),
-                      float(raw.coverage))
+                      float(raw.coverage), profile.get("consent", True) is not False)
     except (ValueError, TypeError):
         raise DecodeError("malformed", f"profile of {raw.id[:64]!r} is not a JSON object") \
             from None

@@ -129,6 +129,8 @@ class TourGuideApp:
             if p.id in self.greeted:
                 continue
             self.greeted.add(p.id)
+            if p.profile.get("consent") == "false":
+                continue         # keeps their profile to themselves: nothing asked, kept
             name = p.profile.get("name", p.id)
             for key in ("origin", "city"):
                 if key in p.profile:
@@ -175,7 +177,8 @@ class TourGuideApp:
     def _member(self, p: Participant) -> Member:
         pr = p.profile
         return Member(p.id, pr.get("name", ""), pr.get("age", ""), pr.get("origin", ""),
-                      pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p))
+                      pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p),
+                      pr.get("consent") != "false")
 
     def transfers_in(self) -> int:
         """Participants this guide has received from other guides (or re-homed)."""
@@ -188,7 +191,8 @@ class TourGuideApp:
         if cmd.command == "admit":
             m = cmd.participant
             profile = {k: v for k, v in (("name", m.name), ("age", m.age),
-                                          ("origin", m.origin), ("city", m.city)) if v}
+                                          ("origin", m.origin), ("city", m.city)) if v} \
+                if m.consent else {"consent": "false"}     # without consent: interests only
             try:
                 self.admit(Participant(m.id, frozenset(m.interests), profile=profile))
             except MrtmError as exc:
