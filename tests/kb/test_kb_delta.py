@@ -15,7 +15,7 @@ def test_round_trip_reproduces_knowledge_and_second_export_is_empty(example_kb):
     cobot2 = KnowledgeBase(robot="Cobot_2")
     assert cobot2.knowledge("Carlos") == frozenset()
     delta = example_kb.export_delta("Cobot_2")
-    assert delta.startswith(b"MRTMD1 Cobot_1 Cobot_2\n") and len(delta) < 1000
+    assert delta.startswith(b"MRTMD2 Cobot_1 Cobot_2 Cobot_1.") and len(delta) < 1000
     cobot2.import_delta(delta)
     for user in ("Anna", "Carlos"):
         assert cobot2.knowledge(user) == example_kb.knowledge(user) == {"Robotics_lab"}
@@ -33,17 +33,19 @@ def test_a_new_tour_sends_only_that_tour_and_a_new_profile_once(example_kb):
     example_kb.record_tour(GuidedTour("T2", "Robotics_people", "Cobot_1", ("Anna", "Carlos"),
                                       "2011-12-18T07:45:00"))
     small = example_kb.export_delta("Cobot_2")
-    assert small.count(b"\n") == 2 and b"T T2 Robotics_people Cobot_1" in small
-    assert len(small) < 100
+    origin = example_kb.tours_log.origin.encode()
+    assert small.count(b"\n") == 3 and b"T " + origin + b"=2 T2 Robotics_people Cobot_1" in small
+    assert len(small) < 150
     cobot2.import_delta(small)
     example_kb.add_participant("Cobot_1", Participant("Dana", frozenset({"history"}),
                                                       frozenset({"Robotics_projects"}),
                                                       {"name": "Dana", "city": "Pittsburgh"}))
     with_profile = example_kb.export_delta("Cobot_2")
     assert b"F Dana gt:city" in with_profile
-    # rule 1 made Dana a participant of Cobot 1's past tours: those go again, Dana only
-    assert b"T Robotics_tour Robotics_lab Cobot_1 2011-12-18T07:30:00 Dana\n" in with_profile
-    assert b"T T2 Robotics_people Cobot_1 2011-12-18T07:45:00 Dana\n" in with_profile
+    # rule 1 made Dana a participant of Cobot 1's past tours: those go again as one
+    # amendment each, Dana only
+    assert b"=3 Robotics_tour Robotics_lab Cobot_1 2011-12-18T07:30:00 Dana\n" in with_profile
+    assert b"=4 T2 Robotics_people Cobot_1 2011-12-18T07:45:00 Dana\n" in with_profile
     cobot2.import_delta(with_profile)
     assert example_kb.export_delta("Cobot_2") == b""
     for user in ("Anna", "Carlos", "Dana"):
@@ -53,12 +55,16 @@ def test_a_new_tour_sends_only_that_tour_and_a_new_profile_once(example_kb):
 
 
 @pytest.mark.parametrize("bad, line, text", [
-    (b"HELLO Cobot_1 Cobot_2\n", 1, "HELLO"),
-    (b"MRTMD1 Cobot_1 Cobot_2\nT t1 c1 Cobot_1 2011-12-18T07:30:00 Anna\nX what\n", 3, "X what"),
-    (b"MRTMD1 Cobot_1 Cobot_2\nT t1 c1 Cobot_1 yesterday Anna\n", 2, "yesterday"),
-    (b"MRTMD1 Cobot_1 Cobot_2\nF Anna gt:age \"3\n", 2, "gt:age"),
-    (b"MRTMD1 Cobot_1 Cobot_2\nF Anna rdfs:subClassOf gt:User\n", 2, "schema"),
-    (b"MRTMD1 Cobot_1 Cobot_9\n\nT t1 c1 Cobot_1 - Anna\n", 1, "Cobot_9"),
+    (b"HELLO Cobot_1 Cobot_2 c1\n", 1, "HELLO"),
+    (b"MRTMD1 Cobot_1 Cobot_2\nT t1 c1 Cobot_1 - Anna\n", 1, "MRTMD2"),
+    (b"MRTMD2 Cobot_1 Cobot_2 c1\nT c1=1 t1 c1 Cobot_1 2011-12-18T07:30:00 Anna\nX what\n", 3,
+     "X what"),
+    (b"MRTMD2 Cobot_1 Cobot_2 c1\nT c1=1 t1 c1 Cobot_1 yesterday Anna\n", 2, "yesterday"),
+    (b"MRTMD2 Cobot_1 Cobot_2 c1\nT t1 c1 Cobot_1 - Anna\n", 2, "origin=sequence"),
+    (b"MRTMD2 Cobot_1 Cobot_2 c1\nV c1=x\n", 2, "c1=x"),
+    (b"MRTMD2 Cobot_1 Cobot_2 c1\nF Anna gt:age \"3\n", 2, "gt:age"),
+    (b"MRTMD2 Cobot_1 Cobot_2 c1\nF Anna rdfs:subClassOf gt:User\n", 2, "schema"),
+    (b"MRTMD2 Cobot_1 Cobot_9 c1\n\nT c1=1 t1 c1 Cobot_1 - Anna\n", 1, "Cobot_9"),
 ])
 def test_malformed_delta_names_the_line_and_changes_nothing(bad, line, text):
     kb = KnowledgeBase(robot="Cobot_2")

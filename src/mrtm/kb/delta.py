@@ -2,17 +2,23 @@
 
 A delta is UTF-8 text, one record a line, fields separated by spaces::
 
-    MRTMD1 <sender> <peer>                       header
-    T <tour> <content> <guide> <timestamp> <participant>...   a guided tour
+    MRTMD2 <sender> <peer> <origin>              header: who sends, to whom, its origin
+    V <origin>=<seq> ...                         the sender's version vector
+    T <origin>=<seq> <tour> <content> <guide> <timestamp> <participant>...   a tour record
     F <subject> <predicate> <object>             a profile fact (users, the sender robot)
 
 A term is a bare id (the data namespace), ``gt:name`` (the ontology), ``<full IRI>``, or
-an N-Triples literal (``"34"^^xsd:integer``). Tours go when the sender has no
-``hasTourKnowledge(peer, tour)``, and again with only the participants a sent tour gained
-(rule 1 adds a robot's new participant to its past tours); a user's profile facts go once
-(``hasProfileKnowledge``).
-With nothing new the delta is empty (0 bytes). Importing it makes the peer infer, through
-the same ontology and rules, the knowledge the sender has of those participants.
+an N-Triples literal (``"34"^^xsd:integer``). Each tour record has its origin and sequence
+(``mrtm.kb.tourlog``); the sender ships the records beyond what it knows the peer has (the
+peer's version vector: learnt from the vectors in the peer's own deltas, from what was
+sent to it, or handed in as ``peer_has`` by a caller that asked the peer), so with nothing
+new the cost does not depend on history, with k new records it is O(k), and a record
+reaches each robot once whatever path it takes. A record is a tour with its participants,
+or an amendment with the participants a known tour gained later (rule 1). A user's
+profile facts go once (``hasProfileKnowledge``); a profile fact added later goes then.
+With nothing new for a peer that already knows this vector the delta is empty (0 bytes).
+Importing it makes the peer infer, through the same ontology and rules, the knowledge the
+sender has of those participants.
 """
 from __future__ import annotations
 
@@ -30,7 +36,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["export_delta", "import_delta", "MAGIC"]
 
-MAGIC = "MRTMD1"
+MAGIC = "MRTMD2"
 _TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"(?:\^\^\S+|@[A-Za-z0-9-]+)?|\S+')
 _LITERAL = re.compile(r'"(?:[^"\\]|\\.)*"(?:\^\^\S+|@[A-Za-z0-9-]+)?')
 _BARE = re.compile(r"^[A-Za-z0-9_.\-]+$")
@@ -78,15 +84,18 @@ def _decode(kb, token: str):
 
 def _profile(kb, subject, private=frozenset()) -> set:
     asserted = kb.engine.asserted
-    return {(subject, p, o) for p, o in kb.graph.predicate_objects(subject)
-            if (subject, p, o) in asserted and p not in private and not isinstance(o, BNode)}
+    return {t for t in kb.engine.match(subject)
+            if t in asserted and t[1] not in private and not isinstance(t[2], BNode)}
 
 
-def export_delta(kb, peer: str, participants=()) -> bytes:
-    """The delta of what ``peer`` lacks; marks it as sent in ``kb`` (hasTourKnowledge)."""
+def export_delta(kb, peer: str, participants=(), peer_has=None) -> bytes:
+    """The delta of what ``peer`` lacks; from then on ``kb`` counts it as the peer's."""
     if not _BARE.match(peer):
         raise KbError(f"peer id {peer!r} must be a bare id ([A-Za-z0-9_.-]+)")
+    tours = kb.tours_log
     p_iri = kb.iri(peer)
+    if peer_has is not None:
+        tours.learn(p_iri, peer_has)
     me = kb.iri(kb.robot_id) if kb.robot_id else None
     facts = kb.engine.facts
     lines, marks = [], []
@@ -95,30 +104,24 @@ def export_delta(kb, peer: str, participants=()) -> bytes:
         users |= kb.engine.objects(me, GT.hasParticipant)
     sent = kb.sent.setdefault(peer, {})
     pending = []
-    for t in sorted(kb.engine.subjects(RDF.type, GT.GuidedTour), key=str):
+    for origin, seq, (t, gained) in tours.after(tours.peers.get(p_iri, {})):
         if (t, GT.hasTourGuide, p_iri) in facts:
             continue
-        people = kb.engine.objects(t, GT.hasTourParticipant)
-        known = (p_iri, GT.hasTourKnowledge, t) in facts
-        if known:      # re-send a known tour only for participants it gained since
-            if t not in sent:
-                continue
-            people = {u for u in people if (t, GT.hasTourParticipant, u) not in sent[t]}
-            if not people:
-                continue
-        if kb._obj(t, GT.hasContent) is None or kb._obj(t, GT.hasTourGuide) is None:
+        content, guide = kb._obj(t, GT.hasContent), kb._obj(t, GT.hasTourGuide)
+        if content is None or guide is None:
             log.warning("tour %s lacks content or guide: not exported", t)
             continue
+        people = kb.engine.objects(t, GT.hasTourParticipant)
+        if gained:      # an amendment: the participants the tour gained (still there)
+            people = [u for u in gained if u in people]
+            if not people:
+                continue
         stamp = kb._obj(t, GT.timestamp)
         people = sorted(people, key=str)
         users.update(people)
-        pending.append((t, {(t, GT.hasTourParticipant, u) for u in people}))
-        fields = ["T", _encode(kb, t), _encode(kb, kb._obj(t, GT.hasContent)),
-                  _encode(kb, kb._obj(t, GT.hasTourGuide)),
-                  str(stamp) if stamp is not None else "-"] + [_encode(kb, u) for u in people]
-        lines.append(" ".join(fields))
-        if not known:
-            marks.append((p_iri, GT.hasTourKnowledge, t))
+        fields = ["T", f"{origin}={seq}", _encode(kb, t), _encode(kb, content),
+                  _encode(kb, guide), str(stamp) if stamp is not None else "-"]
+        lines.append(" ".join(fields + [_encode(kb, u) for u in people]))
     subjects = [(me, _ROBOT_PRIVATE)] if me is not None else []
     subjects += [(u, frozenset()) for u in sorted(users, key=str) if u != p_iri]
     for subject, private in subjects:
@@ -132,13 +135,24 @@ def export_delta(kb, peer: str, participants=()) -> bytes:
             pending.append((subject, new))
             if subject != me:
                 marks.append((p_iri, GT.hasProfileKnowledge, subject))
-    if not lines:
+    if not lines and (peer_has is not None or tours.told.get(p_iri) == tours.version):
         return b""
-    kb.add(marks)
+    if marks:
+        kb.add(marks)
     for subject, new in pending:
         sent.setdefault(subject, set()).update(new)
-    header = f"{MAGIC} {kb.robot_id or '-'} {peer}"
-    return ("\n".join([header] + lines) + "\n").encode("utf-8")
+    tours.learn(p_iri, tours.have)
+    tours.told[p_iri] = tours.version
+    header = f"{MAGIC} {kb.robot_id or '-'} {peer} {tours.origin}"
+    vector = "V" + "".join(f" {o}={n}" for o, n in sorted(tours.have.items()))
+    return ("\n".join([header, vector] + lines) + "\n").encode("utf-8")
+
+
+def _record_key(token: str) -> tuple[str, int]:
+    origin, sep, seq = token.rpartition("=")
+    if not sep or not _BARE.match(origin) or not seq.isdigit() or int(seq) < 1:
+        raise ValueError(f"expected origin=sequence, got {token!r}")
+    return origin, int(seq)
 
 
 def _parse(kb, data: bytes):
@@ -148,26 +162,32 @@ def _parse(kb, data: bytes):
         raise DeltaError(f"delta is not UTF-8 (byte {exc.start})", line=None) from exc
     rows = text.splitlines()
     head = rows[0].split() if rows else []
-    if len(head) != 3 or head[0] != MAGIC:
-        raise DeltaError(f"delta line 1: expected '{MAGIC} <sender> <peer>', got {rows[0]!r}"
-                         if rows else "delta line 1: empty", line=1)
+    if len(head) != 4 or head[0] != MAGIC or not _BARE.match(head[3]):
+        raise DeltaError(f"delta line 1: expected '{MAGIC} <sender> <peer> <origin>', got "
+                         f"{rows[0]!r}" if rows else "delta line 1: empty", line=1)
     sender, peer = head[1], head[2]
+    vector: dict[str, int] = {}
     tours, facts = [], []
     for n, row in enumerate(rows[1:], start=2):
         if not row.strip():
             continue
         tokens = _TOKEN.findall(row)
         try:
-            if tokens[0] == "T" and len(tokens) >= 5:
-                t, c, g = (_decode(kb, x) for x in tokens[1:4])
-                stamp = tokens[4]
+            if tokens[0] == "V":
+                for token in tokens[1:]:
+                    origin, seq = _record_key(token)
+                    vector[origin] = seq
+            elif tokens[0] == "T" and len(tokens) >= 6:
+                key = _record_key(tokens[1])
+                t, c, g = (_decode(kb, x) for x in tokens[2:5])
+                stamp = tokens[5]
                 if stamp != "-":
                     datetime.fromisoformat(stamp)
-                people = [_decode(kb, x) for x in tokens[5:]]
+                people = [_decode(kb, x) for x in tokens[6:]]
                 terms = [t, c, g] + people
                 if not all(isinstance(x, URIRef) and not is_schema(x) for x in terms):
                     raise ValueError("tour, content, guide and participants must be IRIs")
-                tours.append((t, c, g, stamp, people))
+                tours.append((key, t, c, g, stamp, people))
             elif tokens[0] == "F" and len(tokens) == 4:
                 s = _decode(kb, tokens[1])
                 p = RDF.type if tokens[2] == "a" else _decode(kb, tokens[2])
@@ -178,39 +198,53 @@ def _parse(kb, data: bytes):
                     raise ValueError("schema triples are not allowed in a delta")
                 facts.append((s, p, o))
             else:
-                raise ValueError("expected 'T tour content guide timestamp participant...' "
-                                 "or 'F subject predicate object'")
+                raise ValueError("expected 'V origin=seq...', 'T origin=seq tour content guide "
+                                 "timestamp participant...' or 'F subject predicate object'")
         except (ValueError, TypeError, KeyError, IndexError) as exc:
             raise DeltaError(f"delta line {n}: {exc}: {row!r}", line=n) from exc
-    return sender, peer, tours, facts
+    return sender, peer, vector, tours, facts
 
 
 def import_delta(kb, data: bytes) -> list[tuple]:
     """Apply a delta; return the facts new to the closure. DeltaError leaves kb unchanged."""
     if not data or not data.strip():
         return []
-    sender, peer, tours, facts = _parse(kb, data)
+    sender, peer, vector, tours, facts = _parse(kb, data)
     if kb.robot_id and peer != kb.robot_id:
         raise DeltaError(f"delta line 1: delta is for {peer!r}, this is {kb.robot_id!r}", line=1)
+    log_ = kb.tours_log
     me = kb.iri(kb.robot_id) if kb.robot_id else None
     s_iri = kb.iri(sender) if sender != "-" else None
     triples = list(facts)
-    for t, c, g, stamp, people in tours:
+    records = []
+    for key, t, c, g, stamp, people in tours:
+        if log_.has(*key):
+            continue            # had it already, by another path
+        records.append((key, t, people))
         triples += [(t, RDF.type, GT.GuidedTour), (t, GT.hasContent, c),
                     (t, GT.hasTourGuide, g)]
         if stamp != "-":
-            triples.append((t, GT.timestamp, Literal(stamp, datatype=XSD.dateTime)))
+            triples.append((t, GT.timestamp, _stamp(stamp)))
         triples += [(t, GT.hasTourParticipant, u) for u in people]
-        triples += [(r, GT.hasTourKnowledge, t) for r in (me, s_iri) if r is not None]
+        if me is not None:
+            triples.append((me, GT.hasTourKnowledge, t))
     users = {s for s, p, o in facts if p == RDF.type and o == GT.User}
     triples += [(r, GT.hasProfileKnowledge, u) for u in users for r in (me, s_iri)
                 if r is not None and r != u]
-    new = kb.add(triples)
-    if sender != "-":
+    new = kb.add_records(triples, records)
+    for origin, seq in vector.items():
+        log_.grow(origin, seq)
+    if s_iri is not None:
+        log_.learn(s_iri, vector)
+        if log_.covers(vector):
+            log_.told[s_iri] = log_.version
         back = kb.sent.setdefault(sender, {})
         for fact in facts:
             back.setdefault(fact[0], set()).add(fact)
-        for t, c, g, stamp, people in tours:
-            back.setdefault(t, set()).update((t, GT.hasTourParticipant, u) for u in people)
-    log.debug("imported %d tours and %d profile facts from %s", len(tours), len(facts), sender)
+    log.debug("imported %d of %d tour records and %d profile facts from %s", len(records),
+              len(tours), len(facts), sender)
     return new
+
+
+def _stamp(text: str) -> Literal:
+    return Literal(text, datatype=XSD.dateTime)

@@ -13,6 +13,7 @@ import logging
 import operator
 from collections import defaultdict
 from collections.abc import Iterable
+from collections.abc import Set as AbcSet
 
 from rdflib import Literal, URIRef
 from rdflib.namespace import RDF
@@ -22,6 +23,8 @@ from mrtm.kb.rules import Atom, Builtin, Rule, Var, literal_value
 log = logging.getLogger(__name__)
 
 __all__ = ["Engine"]
+
+_NONE: frozenset = frozenset()
 
 _OPS = {"equal": operator.eq, "notEqual": operator.ne, "lessThan": operator.lt,
         "lessThanOrEqual": operator.le, "greaterThan": operator.gt,
@@ -57,19 +60,55 @@ def _plan(atoms: list[Atom], filters: tuple[Builtin, ...], bound: set) -> tuple:
     return tuple(steps)
 
 
+class _Facts(AbcSet):
+    """The engine's facts as a read-only set of triples, served from its indexes."""
+
+    __slots__ = ("_engine",)
+
+    def __init__(self, engine: "Engine"):
+        self._engine = engine
+
+    def __contains__(self, t) -> bool:
+        try:
+            s, p, o = t
+        except (TypeError, ValueError):
+            return False
+        return o in self._engine.objects(s, p)
+
+    def __iter__(self):
+        for s, by_p in tuple(self._engine._s.items()):
+            for p, objs in tuple(by_p.items()):
+                for o in tuple(objs):
+                    yield (s, p, o)
+
+    def __len__(self) -> int:
+        return self._engine._count
+
+    __hash__ = None
+
+    @classmethod
+    def _from_iterable(cls, it):
+        return set(it)
+
+
 class Engine:
     """Facts, rules and their consequences, kept up to date by ``insert`` and ``delete``.
 
     ``asserted`` holds the facts given from outside; every other fact is inferred.
+    ``facts`` is every fact, a read-only set view of the indexes (no tuple is kept per
+    fact): subject -> predicate -> objects, (predicate, object) -> subjects, and
+    predicate -> objects. An index entry that empties is dropped, so removing facts
+    gives their memory back.
     """
 
     def __init__(self, rules: Iterable[Rule]):
         self.rules: list[Rule] = list(rules)
-        self.facts: set[tuple] = set()
         self.asserted: set[tuple] = set()
-        self._sp: dict = defaultdict(set)
-        self._po: dict = defaultdict(set)
-        self._p: dict = defaultdict(set)
+        self.facts = _Facts(self)
+        self._s: dict = {}
+        self._po: dict = {}
+        self._pk: dict = {}
+        self._count = 0
         self._triggers: dict = defaultdict(list)
         self._heads: dict = defaultdict(list)
         self.firings = 0
@@ -85,27 +124,92 @@ class Engine:
         log.debug("engine: %d rules, %d trigger keys", len(self.rules), len(self._triggers))
 
     # -- index ----------------------------------------------------------------
+    def _has(self, t) -> bool:
+        by_p = self._s.get(t[0])
+        return by_p is not None and t[2] in by_p.get(t[1], _NONE)
+
     def _index(self, t) -> None:
         s, p, o = t
-        self.facts.add(t)
-        self._sp[s, p].add(o)
-        self._po[p, o].add(s)
-        self._p[p].add((s, o))
+        by_p = self._s.get(s)
+        if by_p is None:
+            by_p = self._s[s] = {}
+        objs = by_p.get(p)
+        if objs is None:
+            by_p[p] = {o}
+        else:
+            objs.add(o)
+        subs = self._po.get((p, o))
+        if subs is None:
+            self._po[p, o] = {s}
+            keys = self._pk.get(p)
+            if keys is None:
+                self._pk[p] = {o}
+            else:
+                keys.add(o)
+        else:
+            subs.add(s)
+        self._count += 1
 
     def _unindex(self, t) -> None:
         s, p, o = t
-        self.facts.discard(t)
-        self._sp[s, p].discard(o)
-        self._po[p, o].discard(s)
-        self._p[p].discard((s, o))
+        by_p = self._s.get(s)
+        objs = by_p.get(p) if by_p is not None else None
+        if objs is None or o not in objs:
+            return
+        objs.discard(o)
+        if not objs:
+            del by_p[p]
+            if not by_p:
+                del self._s[s]
+        subs = self._po[p, o]
+        subs.discard(s)
+        if not subs:
+            del self._po[p, o]
+            keys = self._pk[p]
+            keys.discard(o)
+            if not keys:
+                del self._pk[p]
+        self._count -= 1
 
-    def objects(self, s, p) -> set:
-        """Objects of (s, p, ?)."""
-        return self._sp.get((s, p), set())
+    def objects(self, s, p) -> AbcSet:
+        """Objects of (s, p, ?) (the engine's own set: do not change it)."""
+        by_p = self._s.get(s)
+        return by_p.get(p, _NONE) if by_p is not None else _NONE
 
-    def subjects(self, p, o) -> set:
-        """Subjects of (?, p, o)."""
-        return self._po.get((p, o), set())
+    def subjects(self, p, o) -> AbcSet:
+        """Subjects of (?, p, o) (the engine's own set: do not change it)."""
+        return self._po.get((p, o), _NONE)
+
+    def predicates(self, s) -> tuple:
+        """Predicates of (s, ?, ?)."""
+        by_p = self._s.get(s)
+        return tuple(by_p) if by_p is not None else ()
+
+    def match(self, s=None, p=None, o=None):
+        """Every fact matching a pattern (None matches anything)."""
+        if s is not None:
+            by_p = self._s.get(s)
+            if not by_p:
+                return
+            for pp in ((p,) if p is not None else tuple(by_p)):
+                objs = by_p.get(pp, _NONE)
+                if o is not None:
+                    if o in objs:
+                        yield (s, pp, o)
+                else:
+                    for oo in tuple(objs):
+                        yield (s, pp, oo)
+        elif p is not None:
+            for oo in ((o,) if o is not None else tuple(self._pk.get(p, ()))):
+                for ss in tuple(self._po.get((p, oo), ())):
+                    yield (ss, p, oo)
+        elif o is not None:
+            for pp, objs in tuple(self._pk.items()):
+                if o in objs:
+                    for ss in tuple(self._po.get((pp, o), ())):
+                        yield (ss, pp, o)
+        else:
+            yield from self.facts
 
     # -- matching -------------------------------------------------------------
     @staticmethod
@@ -137,16 +241,16 @@ class Engine:
         o = env.get(step.o) if isinstance(step.o, Var) else step.o
         p = step.p
         if s is not None and o is not None:
-            if (s, p, o) in self.facts:
+            if self._has((s, p, o)):
                 yield from self._solve(steps, i + 1, env)
         elif s is not None:
-            for obj in tuple(self._sp.get((s, p), ())):
+            for obj in tuple(self.objects(s, p)):
                 yield from self._solve(steps, i + 1, {**env, step.o: obj})
         elif o is not None:
             for subj in tuple(self._po.get((p, o), ())):
                 yield from self._solve(steps, i + 1, {**env, step.s: subj})
         else:
-            for subj, obj in tuple(self._p.get(p, ())):
+            for subj, _, obj in tuple(self.match(None, p, None)):
                 e = {**env, step.s: subj}
                 if step.o == step.s:
                     if subj == obj:
@@ -190,7 +294,7 @@ class Engine:
         while queue:
             fact = queue.pop()
             for t in self._consequences(fact):
-                if t not in self.facts:
+                if not self._has(t):
                     self._index(t)
                     added.append(t)
                     queue.append(t)
@@ -199,7 +303,7 @@ class Engine:
         """Add already-closed facts (the ontology's OWL RL closure) without firing rules,
         then fire the rules on ``fire`` (the ontology's own individuals); return new facts."""
         for t in facts:
-            if t not in self.facts:
+            if not self._has(t):
                 self._index(t)
             self.asserted.add(t)
         added: list = []
@@ -219,7 +323,7 @@ class Engine:
                 if t not in self.asserted:
                     self.asserted.add(t)
                     new_asserted.append(t)
-                if t not in self.facts:
+                if not self._has(t):
                     self._index(t)
                     added.append(t)
                     queue.append(t)
@@ -242,7 +346,7 @@ class Engine:
         while queue:
             fact = queue.pop()
             for t in self._consequences(fact):
-                if t in self.facts and t not in over and t not in self.asserted:
+                if self._has(t) and t not in over and t not in self.asserted:
                     over.add(t)
                     queue.append(t)
         for t in over:
@@ -250,7 +354,7 @@ class Engine:
         back = [t for t in over if t in self.asserted or self._derivable(t)]
         added: list = []
         for t in back:
-            if t not in self.facts:
+            if not self._has(t):
                 self._index(t)
                 added.append(t)
         self._propagate(list(added), added)

@@ -1,13 +1,16 @@
-"""The knowledge base of one robot: an rdflib graph kept closed under the ontology's rules.
+"""The knowledge base of one robot: facts kept closed under the ontology's rules.
 
 The ontology's own OWL RL consequences come compiled and cached (``mrtm.kb.tbox``); every
-update (a tour, a participant, some knowledge) goes through the incremental engine, and the
-graph receives exactly the facts that entered or left the closure. Reads build the plain
-semantic concepts of ``mrtm.semantic``.
+update (a tour, a participant, some knowledge) goes through the incremental engine, which
+holds the facts once; ``graph`` is an rdflib view of them for SPARQL (``mrtm.kb.store``).
+Tours are logged by origin and sequence for the exchange (``mrtm.kb.tourlog``), and
+``compact`` bounds what is kept (``mrtm.kb.summary``). Reads build the plain semantic
+concepts of ``mrtm.semantic``.
 """
 from __future__ import annotations
 
 import logging
+import secrets
 import time
 from collections.abc import Iterable
 from pathlib import Path
@@ -15,10 +18,14 @@ from pathlib import Path
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import NamespaceManager
 
+from mrtm.kb import summary
 from mrtm.kb.delta import export_delta, import_delta
 from mrtm.kb.engine import Engine
 from mrtm.kb.errors import KbError, QueryError
+from mrtm.kb.store import EngineStore
+from mrtm.kb.summary import Summaries
 from mrtm.kb.tbox import compile_ontology, parse_turtle
+from mrtm.kb.tourlog import TourLog
 from mrtm.kb.vocab import DATA, GT, ONTOLOGY_FILE, RDF, XSD
 from mrtm.semantic.concepts import (DETAILS, INTRODUCTION, Content, GuidedTour, Location,
                                     Participant, Robot, Topic)
@@ -50,13 +57,16 @@ def _check_triple(t) -> tuple:
 class KnowledgeBase:
     """Ontology + data + inferred facts of one robot (``robot`` is its id, optional).
 
-    ``graph`` holds everything (for SPARQL); ``engine`` holds the same facts indexed.
-    ``last_update_ms`` is the time the last update spent in the engine and the graph.
+    ``engine`` holds the facts, indexed; ``graph`` answers SPARQL over them, with the
+    peers' ``hasTourKnowledge`` (version vectors) and summarised participants.
+    ``origin`` names the tour records this knowledge base makes (``mrtm.kb.tourlog``): by
+    default the robot id and a random suffix, so a restarted robot starts a new sequence.
+    ``last_update_ms`` is the time the last update spent in the engine.
     """
 
     def __init__(self, ontology: str | Path | Iterable[str | Path] | None = None,
                  robot: str | None = None, data_namespace: str = str(DATA),
-                 use_cache: bool = True):
+                 use_cache: bool = True, origin: str | None = None):
         if ontology is None:
             ontology = [ONTOLOGY_FILE]
         elif isinstance(ontology, (str, Path)):
@@ -68,13 +78,14 @@ class KnowledgeBase:
         self.robot_id = robot
         self.engine = Engine(self.compiled.rules)
         new = self.engine.load_base(self.compiled.closure, self.compiled.individuals)
-        self.graph = Graph()
+        self.tours_log = TourLog(origin or f"{robot or 'kb'}.{secrets.token_hex(3)}")
+        self.summaries = Summaries()
+        self.graph = Graph(store=EngineStore(self.engine, (self.tours_log, self.summaries)))
         nm = NamespaceManager(self.graph, bind_namespaces="core")
         nm.bind("gt", GT)
         nm.bind("", URIRef(self.ns))
         self.graph.namespace_manager = nm
-        self.graph.addN((s, p, o, self.graph) for s, p, o in self.compiled.closure)
-        self.graph.addN((s, p, o, self.graph) for s, p, o in new)
+        self._register(new)
         self.sent: dict[str, dict[URIRef, set]] = {}   # peer -> user -> profile triples sent
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         log.debug("knowledge base ready in %.1f ms (ontology from cache: %s)",
@@ -104,20 +115,55 @@ class KnowledgeBase:
     # -- updates --------------------------------------------------------------
     def add(self, triples: Iterable[tuple]) -> list[tuple]:
         """Assert triples; return the facts new to the closure. KbError leaves it unchanged."""
+        return self.add_records(triples)
+
+    def add_records(self, triples: Iterable[tuple], records=()) -> list[tuple]:
+        """``add``, where ``records`` are ((origin, seq), tour, participants) received from a
+        peer (``import_delta``): logged under their own origin, not as new here."""
         checked = [_check_triple(t) for t in triples]
         started = time.perf_counter()
-        new = self.engine.insert(checked)
-        self.graph.addN((s, p, o, self.graph) for s, p, o in new)
+        back = self._dormant_facts(checked)
+        new = self.engine.insert(back + checked)
+        for t in back:
+            self.summaries.dormant.pop(t[0], None)
+        log_ = self.tours_log
+        given = {(t, GT.hasTourParticipant, u) for _, t, people in records for u in people}
+        gained: dict[URIRef, list] = {}
+        for f in new:
+            if f[1] == GT.hasTourParticipant and f[0] in log_.key and f not in given:
+                gained.setdefault(f[0], []).append(f[2])
+        for (origin, seq), t, people in records:
+            if t in log_.key:
+                log_.add_amendment(t, people, origin, seq)
+            else:
+                log_.add_tour(t, origin, seq)
+        for t in sorted(gained, key=str):
+            log_.add_amendment(t, sorted(gained[t], key=str))
+        self._register(new)
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         return new
+
+    def _register(self, new) -> None:
+        for s, p, o in new:
+            if p == RDF.type and o == GT.GuidedTour and s not in self.tours_log.key:
+                self.tours_log.add_tour(s)
+
+    def _dormant_facts(self, checked) -> list[tuple]:
+        """The summaries of the summarised participants these triples name (restored)."""
+        dormant = self.summaries.dormant
+        if not dormant:
+            return []
+        named = {x for s, _, o in checked for x in (s, o) if x in dormant}
+        return [t for u in sorted(named, key=str) for t in self.summaries.facts(u)]
 
     def remove(self, triples: Iterable[tuple]) -> list[tuple]:
         """Retract asserted triples; return the facts that left the closure."""
         checked = [_check_triple(t) for t in triples]
         started = time.perf_counter()
         gone = self.engine.delete(checked)
-        for t in gone:
-            self.graph.remove(t)
+        for s, p, o in gone:
+            if p == RDF.type and o == GT.GuidedTour:
+                self.tours_log.drop_tour(s)
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         return gone
 
@@ -200,15 +246,21 @@ class KnowledgeBase:
         return [self.content(t) for t in self._instances(GT.Content)]
 
     def participant(self, ident: str) -> Participant:
-        """The Participant (a User) of that id, with interests, knowledge and profile."""
+        """The Participant (a User) of that id, with interests, knowledge and profile
+        (summarised participants too)."""
         u = self.iri(ident)
-        profile = {}
-        for key, prop in PROFILE_FIELDS.items():
-            value = self._obj(u, prop)
-            if value is not None:
-                profile[key] = str(value)
-        return Participant(self.id_of(u), frozenset(self._ids(u, GT.hasInterest)),
-                           frozenset(self._ids(u, GT.hasKnowledge)), profile)
+        if u in self.summaries:
+            facts = self.summaries.facts(u)
+            values = {}
+            for _, p, o in facts:
+                values.setdefault(p, []).append(o)
+            pick = lambda p: sorted(values.get(p, ()), key=str)     # noqa: E731
+        else:
+            pick = lambda p: sorted(self.engine.objects(u, p), key=str)   # noqa: E731
+        profile = {key: str(pick(prop)[0]) for key, prop in PROFILE_FIELDS.items()
+                   if pick(prop)}
+        return Participant(self.id_of(u), frozenset(self.id_of(o) for o in pick(GT.hasInterest)),
+                           frozenset(self.id_of(o) for o in pick(GT.hasKnowledge)), profile)
 
     def participants(self, robot: str | None = None) -> list[Participant]:
         """The participants of ``robot``'s group (hasParticipant), or every User."""
@@ -251,8 +303,12 @@ class KnowledgeBase:
         return sorted((self.tour(t) for t in terms), key=lambda t: (t.timestamp, t.id))
 
     def knowledge(self, participant: str) -> frozenset[str]:
-        """Content ids the participant knows (hasKnowledge, inferred included)."""
-        return frozenset(self._ids(self.iri(participant), GT.hasKnowledge))
+        """Content ids the participant knows (hasKnowledge, inferred included; from the
+        summary of a summarised participant)."""
+        u = self.iri(participant)
+        if u in self.summaries:
+            return frozenset(self.id_of(c) for c in self.summaries.knowledge(u))
+        return frozenset(self.id_of(o) for o in self.engine.objects(u, GT.hasKnowledge))
 
     # -- recording ------------------------------------------------------------
     def record_tour(self, tour: GuidedTour) -> list[tuple]:
@@ -301,10 +357,29 @@ class KnowledgeBase:
         return self.add([(self.iri(participant), GT.hasKnowledge, self.iri(content))])
 
     # -- deltas ---------------------------------------------------------------
-    def export_delta(self, peer: str, participants: Iterable[str] = ()) -> bytes:
-        """What ``peer`` lacks, as a compact delta (see ``mrtm.kb.delta``)."""
-        return export_delta(self, peer, participants)
+    def export_delta(self, peer: str, participants: Iterable[str] = (),
+                     peer_has: dict[str, int] | None = None) -> bytes:
+        """What ``peer`` lacks, as a compact delta (see ``mrtm.kb.delta``); ``peer_has`` is
+        the peer's version vector when the caller has it (the peer sent it)."""
+        return export_delta(self, peer, participants, peer_has)
 
     def import_delta(self, data: bytes) -> list[tuple]:
         """Apply a delta from a peer; DeltaError names the line and leaves the KB unchanged."""
         return import_delta(self, data)
+
+    def version_vector(self) -> dict[str, int]:
+        """Origin -> highest tour-record sequence this knowledge base has."""
+        return dict(self.tours_log.have)
+
+    # -- bounded state --------------------------------------------------------
+    def compact(self, before, present: Iterable[str] = (), forget_before=None,
+                freeze_heap: bool = True) -> dict:
+        """Drop tours older than ``before`` whose participants all left (``present``:
+        those still in the building), keeping summaries of those participants; drop
+        summaries last seen before ``forget_before``. See ``mrtm.kb.summary.compact``."""
+        return summary.compact(self, before, present, forget_before, freeze_heap)
+
+    def forget_participant(self, participant: str) -> int:
+        """Erase a participant: every fact naming it, its summary, what was sent of it.
+        Returns the number of facts that left (its tours stay, without it)."""
+        return summary.forget(self, participant)
