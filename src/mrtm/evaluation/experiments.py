@@ -45,6 +45,7 @@ class RunSummary:
     items_told: int
     exchanges: int
     delta_bytes: int
+    tours_shipped: int
     end_time_s: float
     tour_update_ms: float
     delta_update_ms: float | None
@@ -73,6 +74,7 @@ def summarize(result: TourResult, seed: int, cost: float, wall_s: float) -> RunS
     return RunSummary(seed, result.strategy, cost, result.pooled_coverage, per,
                       curve_of(result), len(result.transfers), len(result.relevant),
                       len(result.provided), result.exchanges, result.delta_bytes,
+                      result.tours_shipped,
                       result.end_time,
                       statistics.fmean(result.update_ms) if result.update_ms else 0.0,
                       statistics.fmean(result.delta_ms) if result.delta_ms else None, wall_s)
@@ -130,6 +132,8 @@ def aggregate(runs: list[RunSummary]) -> dict:
         "items_told": round(statistics.fmean(r.items_told for r in runs), 1),
         "exchanges": round(statistics.fmean(r.exchanges for r in runs), 2),
         "delta_bytes": round(statistics.fmean(r.delta_bytes for r in runs), 1),
+        "tour_records_shipped_per_told": round(statistics.fmean(
+            r.tours_shipped / r.items_told if r.items_told else 0.0 for r in runs), 3),
         "tour_length_s": round(statistics.fmean(r.end_time_s for r in runs), 1),
         "kb_tour_update_ms_avg": round(statistics.fmean(r.tour_update_ms for r in runs), 3),
         "kb_delta_update_ms_avg": round(statistics.fmean(deltas), 3) if deltas else None,

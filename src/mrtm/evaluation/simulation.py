@@ -8,7 +8,8 @@ has finished telling it decides: exchange participants (if its strategy says so 
 peer is on its floor), then its next stop. Plans come from ``mrtm.planner``
 (``select_topic``: Fig. 7, Eq. 1; ``plan_delivery``), transfers from
 ``mrtm.collab.matching.choose_transfers``, context from ``KnowledgeBase.export_delta`` /
-``import_delta``. A plan is redone when the group changed since it was made.
+``import_delta`` (the receiver's version vector travels with the request, so a tour
+record reaches each robot once). A plan is redone when the group changed since it was made.
 
 Knowledge: the planner and the matching read ``hasKnowledge`` back from the deciding
 robot's KnowledgeBase (inferred by the ontology's SWRL rule 2 from the recorded tours and
@@ -90,6 +91,7 @@ class TourResult:
     end_time: float
     exchanges: int = 0
     delta_bytes: int = 0
+    tours_shipped: int = 0                   # tour records in the deltas (kb mode)
     update_ms: list[float] = field(default_factory=list)    # per recorded tour
     delta_ms: list[float] = field(default_factory=list)     # per imported delta
     kbs: dict[str, KnowledgeBase] = field(default_factory=dict, repr=False)
@@ -141,7 +143,9 @@ class _Tour:
         for r in test.robots:
             kb = None
             if cfg.knowledge == "kb":
-                kb = KnowledgeBase(robot=r.id)
+                # one short-lived process per tour: a fixed origin keeps the deltas
+                # reproducible, and the collector is left alone (mrtm.kb.heap)
+                kb = KnowledgeBase(robot=r.id, origin=r.id, freeze_every=None)
                 if cfg.full_kb:
                     kb.add_graph(test.to_graph())
                 for pid in r.participants:
@@ -153,7 +157,7 @@ class _Tour:
         self.transfers: list[tuple[float, str, str, str]] = []
         self.met: dict[tuple[str, str], tuple[int, int]] = {}
         self.settled: set[tuple[str, str]] = set()
-        self.exchanges = self.delta_bytes = 0
+        self.exchanges = self.delta_bytes = self.tours_shipped = 0
         self.update_ms: list[float] = []
         self.delta_ms: list[float] = []
         self.now = 0.0
@@ -249,8 +253,10 @@ class _Tour:
         participants (lower id first). Returns the number of participants moved."""
         self.exchanges += 1
         for src, dst in ((a, b), (b, a)) if self.cfg.knowledge == "kb" else ():
-            data = src.kb.export_delta(dst.id, src.group)
+            # the receiver asks with its version vector, so only what it lacks travels
+            data = src.kb.export_delta(dst.id, src.group, peer_has=dst.kb.version_vector())
             self.delta_bytes += len(data)
+            self.tours_shipped += data.count(b"\nT ")
             dst.kb.import_delta(data)
             self.delta_ms.append(dst.kb.last_update_ms)
         moved = 0
@@ -363,7 +369,8 @@ class _Tour:
         self.check_groups()
         return TourResult(self.cfg.strategy, self.heard, self.relevant, self.provided_log,
                           self.transfers, {g.id: tuple(g.group) for g in self.guides.values()},
-                          self.now, self.exchanges, self.delta_bytes, self.update_ms, self.delta_ms,
+                          self.now, self.exchanges, self.delta_bytes, self.tours_shipped,
+                          self.update_ms, self.delta_ms,
                           {g.id: g.kb for g in self.guides.values() if g.kb is not None})
 
 

@@ -83,9 +83,10 @@ def _decode(kb, token: str):
 
 
 def _profile(kb, subject, private=frozenset()) -> set:
-    asserted = kb.engine.asserted
-    return {t for t in kb.engine.match(subject)
-            if t in asserted and t[1] not in private and not isinstance(t[2], BNode)}
+    asserted, engine = kb.engine.asserted, kb.engine
+    return {(subject, p, o) for p in engine.predicates(subject) if p not in private
+            for o in engine.objects(subject, p)
+            if (subject, p, o) in asserted and not isinstance(o, BNode)}
 
 
 def export_delta(kb, peer: str, participants=(), peer_has=None) -> bytes:

@@ -102,7 +102,8 @@ class Engine:
     """
 
     def __init__(self, rules: Iterable[Rule]):
-        self.rules: list[Rule] = list(rules)
+        self._canon: dict = {}
+        self.rules: list[Rule] = [self._canon_rule(r) for r in rules]
         self.asserted: set[tuple] = set()
         self.facts = _Facts(self)
         self._s: dict = {}
@@ -122,6 +123,41 @@ class Engine:
                 plan = _plan(list(rule.body), rule.filters, atom.vars())
                 self._heads[atom.p].append((rule, atom, plan))
         log.debug("engine: %d rules, %d trigger keys", len(self.rules), len(self._triggers))
+
+    # -- terms ----------------------------------------------------------------
+    # Every term is kept as one object (the first seen), so that index lookups find
+    # keys by identity instead of calling rdflib's Python-level __eq__, and equal terms
+    # are stored once.
+    def _term(self, x):
+        return x if isinstance(x, Var) else self._canon.setdefault(x, x)
+
+    def _canon_fact(self, t) -> tuple:
+        c = self._canon
+        return (c.setdefault(t[0], t[0]), c.setdefault(t[1], t[1]), c.setdefault(t[2], t[2]))
+
+    def _canon_rule(self, rule: Rule) -> Rule:
+        def atom(a):
+            return Atom(self._term(a.s), self._term(a.p), self._term(a.o))
+        return Rule(rule.name, tuple(atom(a) for a in rule.body),
+                    tuple(atom(a) for a in rule.head),
+                    tuple(Builtin(f.op, tuple(self._term(x) for x in f.args))
+                          for f in rule.filters))
+
+    def recanon(self) -> None:
+        """Keep only the terms still in a fact or a rule (after removing many facts)."""
+        live = {}
+        for rule in self.rules:
+            terms = [x for a in rule.body + rule.head for x in (a.s, a.p, a.o)]
+            for x in terms + [x for f in rule.filters for x in f.args]:
+                if not isinstance(x, Var):
+                    live[x] = x
+        for s, by_p in self._s.items():
+            live[s] = s
+            for p, objs in by_p.items():
+                live[p] = p
+                for o in objs:
+                    live[o] = o
+        self._canon = live
 
     # -- index ----------------------------------------------------------------
     def _has(self, t) -> bool:
@@ -214,12 +250,13 @@ class Engine:
     # -- matching -------------------------------------------------------------
     @staticmethod
     def _unify(atom: Atom, fact, env: dict) -> dict | None:
+        # terms are canonical (see _term): equal terms are the same object
         env = dict(env)
         for term, value in ((atom.s, fact[0]), (atom.p, fact[1]), (atom.o, fact[2])):
             if isinstance(term, Var):
-                if env.setdefault(term, value) != value:
+                if env.setdefault(term, value) is not value:
                     return None
-            elif term != value:
+            elif term is not value:
                 return None
         return env
 
@@ -253,7 +290,7 @@ class Engine:
             for subj, _, obj in tuple(self.match(None, p, None)):
                 e = {**env, step.s: subj}
                 if step.o == step.s:
-                    if subj == obj:
+                    if subj is obj:
                         yield from self._solve(steps, i + 1, e)
                 else:
                     e[step.o] = obj
@@ -303,11 +340,12 @@ class Engine:
         """Add already-closed facts (the ontology's OWL RL closure) without firing rules,
         then fire the rules on ``fire`` (the ontology's own individuals); return new facts."""
         for t in facts:
+            t = self._canon_fact(t)
             if not self._has(t):
                 self._index(t)
             self.asserted.add(t)
         added: list = []
-        self._propagate(list(fire), added)
+        self._propagate([self._canon_fact(t) for t in fire], added)
         return added
 
     def insert(self, facts: Iterable[tuple]) -> list[tuple]:
@@ -320,6 +358,7 @@ class Engine:
         try:
             queue = []
             for t in facts:
+                t = self._canon_fact(t)
                 if t not in self.asserted:
                     self.asserted.add(t)
                     new_asserted.append(t)
@@ -337,7 +376,7 @@ class Engine:
 
     def delete(self, facts: Iterable[tuple]) -> list[tuple]:
         """Retract asserted ``facts``; return every fact that left the closure."""
-        gone = [t for t in dict.fromkeys(facts) if t in self.asserted]
+        gone = [t for t in dict.fromkeys(map(self._canon_fact, facts)) if t in self.asserted]
         if not gone:
             return []
         self.asserted.difference_update(gone)

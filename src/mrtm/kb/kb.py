@@ -16,12 +16,13 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from rdflib import BNode, Graph, Literal, URIRef
-from rdflib.namespace import NamespaceManager
 
 from mrtm.kb import summary
 from mrtm.kb.delta import export_delta, import_delta
 from mrtm.kb.engine import Engine
 from mrtm.kb.errors import KbError, QueryError
+from mrtm.kb import heap
+from mrtm.kb.heap import HeapKeeper
 from mrtm.kb.store import EngineStore
 from mrtm.kb.summary import Summaries
 from mrtm.kb.tbox import compile_ontology, parse_turtle
@@ -38,6 +39,8 @@ PROFILE_FIELDS = {"name": GT.name, "age": GT.age, "picture": GT.picture,
                   "origin": GT.placeOfOrigin, "city": GT.city}
 """Participant.profile keys and the data properties they are stored in."""
 
+_GT = str(GT)
+_TYPE, _TOUR, _TOUR_PARTICIPANT = RDF.type, GT.GuidedTour, GT.hasTourParticipant
 _KINDS = ((GT.Elevator, "elevator"), (GT.Floor, "floor"), (GT.Building, "building"),
           (GT.Office, "office"))
 
@@ -61,12 +64,14 @@ class KnowledgeBase:
     peers' ``hasTourKnowledge`` (version vectors) and summarised participants.
     ``origin`` names the tour records this knowledge base makes (``mrtm.kb.tourlog``): by
     default the robot id and a random suffix, so a restarted robot starts a new sequence.
-    ``last_update_ms`` is the time the last update spent in the engine.
+    ``last_update_ms`` is the time the last update spent in the engine. ``freeze_every``
+    new facts the collector's view of the heap is settled (``mrtm.kb.heap``; None: never).
     """
 
     def __init__(self, ontology: str | Path | Iterable[str | Path] | None = None,
                  robot: str | None = None, data_namespace: str = str(DATA),
-                 use_cache: bool = True, origin: str | None = None):
+                 use_cache: bool = True, origin: str | None = None,
+                 freeze_every: int | None = 10_000):
         if ontology is None:
             ontology = [ONTOLOGY_FILE]
         elif isinstance(ontology, (str, Path)):
@@ -80,13 +85,15 @@ class KnowledgeBase:
         new = self.engine.load_base(self.compiled.closure, self.compiled.individuals)
         self.tours_log = TourLog(origin or f"{robot or 'kb'}.{secrets.token_hex(3)}")
         self.summaries = Summaries()
+        self.heap = HeapKeeper(freeze_every)
+        self._ids_of: dict[URIRef, str] = {}          # id_of, remembered
+        # no namespace manager: it would make the graph part of a reference cycle, which
+        # the frozen heap (mrtm.kb.heap) would never free; queries get their prefixes.
         self.graph = Graph(store=EngineStore(self.engine, (self.tours_log, self.summaries)))
-        nm = NamespaceManager(self.graph, bind_namespaces="core")
-        nm.bind("gt", GT)
-        nm.bind("", URIRef(self.ns))
-        self.graph.namespace_manager = nm
         self._register(new)
         self.sent: dict[str, dict[URIRef, set]] = {}   # peer -> user -> profile triples sent
+        if freeze_every is not None:
+            heap.settle()       # once here, so that no later pause covers the whole heap
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         log.debug("knowledge base ready in %.1f ms (ontology from cache: %s)",
                   self.last_update_ms, self.compiled.from_cache)
@@ -106,11 +113,16 @@ class KnowledgeBase:
 
     def id_of(self, term) -> str:
         """The id of a term: its local name in the data or ontology namespace, else itself."""
-        text = str(term)
-        for ns in (self.ns, str(GT)):
-            if text.startswith(ns):
-                return text[len(ns):]
-        return text
+        ident = self._ids_of.get(term)
+        if ident is None:
+            ident = text = str(term)
+            for ns in (self.ns, _GT):
+                if text.startswith(ns):
+                    ident = text[len(ns):]
+                    break
+            if isinstance(term, URIRef):
+                self._ids_of[term] = ident
+        return ident
 
     # -- updates --------------------------------------------------------------
     def add(self, triples: Iterable[tuple]) -> list[tuple]:
@@ -127,10 +139,10 @@ class KnowledgeBase:
         for t in back:
             self.summaries.dormant.pop(t[0], None)
         log_ = self.tours_log
-        given = {(t, GT.hasTourParticipant, u) for _, t, people in records for u in people}
+        given = {(t, _TOUR_PARTICIPANT, u) for _, t, people in records for u in people}
         gained: dict[URIRef, list] = {}
         for f in new:
-            if f[1] == GT.hasTourParticipant and f[0] in log_.key and f not in given:
+            if f[1] == _TOUR_PARTICIPANT and f[0] in log_.key and f not in given:
                 gained.setdefault(f[0], []).append(f[2])
         for (origin, seq), t, people in records:
             if t in log_.key:
@@ -140,12 +152,13 @@ class KnowledgeBase:
         for t in sorted(gained, key=str):
             log_.add_amendment(t, sorted(gained[t], key=str))
         self._register(new)
+        self.heap.note(len(new))
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         return new
 
     def _register(self, new) -> None:
         for s, p, o in new:
-            if p == RDF.type and o == GT.GuidedTour and s not in self.tours_log.key:
+            if p == _TYPE and o == _TOUR and s not in self.tours_log.key:
                 self.tours_log.add_tour(s)
 
     def _dormant_facts(self, checked) -> list[tuple]:
@@ -162,7 +175,7 @@ class KnowledgeBase:
         started = time.perf_counter()
         gone = self.engine.delete(checked)
         for s, p, o in gone:
-            if p == RDF.type and o == GT.GuidedTour:
+            if p == _TYPE and o == _TOUR:
                 self.tours_log.drop_tour(s)
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         return gone

@@ -23,13 +23,18 @@ log = logging.getLogger(__name__)
 __all__ = ["Var", "Atom", "Builtin", "Rule", "swrl_rules", "owl_rules", "COMPARISONS"]
 
 
-@dataclass(frozen=True)
-class Var:
-    """A rule variable."""
-    name: str
+class Var(str):
+    """A rule variable: a str (its name), so that the joins keyed by variables hash and
+    compare at C speed. Never mixed with RDF terms in one dict: a Literal of the same
+    text would compare equal."""
+    __slots__ = ()
+
+    @property
+    def name(self) -> str:
+        return str(self)
 
     def __repr__(self) -> str:
-        return "?" + self.name
+        return "?" + self
 
 
 @dataclass(frozen=True)

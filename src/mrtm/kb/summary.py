@@ -12,13 +12,13 @@ participant at once (the same path, for erasure on request).
 """
 from __future__ import annotations
 
-import gc
 import logging
 import time
 from datetime import datetime, timezone
 
 from rdflib import BNode, Literal, URIRef
 
+from mrtm.kb import heap
 from mrtm.kb.errors import KbError
 from mrtm.kb.vocab import GT, RDF
 
@@ -197,8 +197,7 @@ def compact(kb, before, present=(), forget_before=None, freeze_heap: bool = True
             del kb.summaries.dormant[u]
         forgotten = len(expired)
     if freeze_heap:
-        gc.collect()
-        gc.freeze()
+        heap.settle()
     report = {"tours_removed": len(removed), "tours_kept": len(kb.tours_log),
               "participants_summarised": len(gone), "summaries": len(kb.summaries),
               "summaries_forgotten": forgotten,

@@ -26,7 +26,7 @@ log = logging.getLogger(__name__)
 __all__ = ["Compiled", "compile_ontology", "fingerprint", "cache_dir", "parse_turtle",
            "full_owlrl_closure"]
 
-_FORMAT = 2
+_FORMAT = 3          # 3: rule variables are str (mrtm.kb.rules.Var)
 
 
 @dataclass
