@@ -9,9 +9,10 @@
   hearers' knowledge (SWRL rule 2): the planner tells an item again to any interested
   participant who has not heard it (spec/plan-scenario.md, R(t)).
 * ``others_knowledge``: of those items, the ones the guide's planner would tell the group
-  it would have with the participant in it (``mrtm.planner.told_items``): details are
-  told at a stop only when enough of that group is interested and has not heard them, so
-  the rest of the group's interests and knowledge decide what the participant gets.
+  it would have with the participant in it (as ``mrtm.planner.told_items`` plans them):
+  every introduction left, and the details at a stop only when enough of that group is
+  interested and has not heard them (at least ``detail_threshold`` of it), so the rest of
+  the group's interests and knowledge decide what the participant gets.
 
 ``choose_transfers(strategy, owner, peer, contents)`` moves the owner's participants one
 at a time, each time the one with the largest gain ``benefit(peer) - benefit(owner)``
@@ -22,17 +23,26 @@ nothing left for it and the peer has (paper §5.3: a robot unable to deliver any
 interesting information hands the participant to one that can), so no cost strands a
 participant; a tie stays. With ``keep_one=True`` (the default) the owner is never left
 with an empty group: the move that would empty it is not made. The result is in the
-order of the moves. Participants are compared by id; an unknown strategy is BadArguments.
+order of the moves. Participants are compared by id; an unknown strategy, or a group
+holding one id twice, is BadArguments.
+
+Under ``others_knowledge`` each group is kept as counts, per (topic, location) with
+details, of its members still keen on them, with bit masks of the locations reaching each
+count; a participant is a bit mask of where it lacks details. Scoring a participant is
+then a few mask operations, and a move updates the counts of the mover's locations only:
+choosing all the moves of a group of n is O(n^2) mask operations, not O(n^3) plans.
 """
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 from mrtm.core.errors import BadArguments
-from mrtm.planner import DETAIL_THRESHOLD, told_items
-from mrtm.semantic.concepts import Content, Participant
+from mrtm.planner import DETAIL_THRESHOLD
+from mrtm.planner.selection import exact_share
+from mrtm.semantic.concepts import DETAILS, INTRODUCTION, Content, Participant
 
 log = logging.getLogger(__name__)
 
@@ -54,40 +64,156 @@ def _check(strategy: str) -> None:
         raise BadArguments(f"unknown matching strategy {strategy!r}; one of {STRATEGIES}")
 
 
+class _Model:
+    """The content as stops would tell it: introductions by topic, and one *slot* (a
+    bit) per (topic, location) with details."""
+
+    def __init__(self, contents: Mapping[str, Content], detail_threshold: float):
+        self.share = exact_share(detail_threshold)
+        self.intros: dict[str, list[str]] = {}
+        self.items: dict[str, list[Content]] = {}
+        slots: dict[tuple[str, str], list[str]] = {}
+        for c in contents.values():
+            self.items.setdefault(c.topic, []).append(c)
+            if c.level == INTRODUCTION:
+                self.intros.setdefault(c.topic, []).append(c.id)
+            elif c.level == DETAILS:
+                slots.setdefault((c.topic, c.location), []).append(c.id)
+        self.slots = list(slots.items())
+        self.topic_mask: dict[str, int] = {}
+        for bit, ((topic, _), _) in enumerate(self.slots):
+            self.topic_mask[topic] = self.topic_mask.get(topic, 0) | 1 << bit
+        self.all = (1 << len(self.slots)) - 1
+
+    def threshold(self, size: int) -> int:
+        """Keen members a stop's details need in a group of ``size``."""
+        return math.ceil(self.share * size)
+
+    def profile(self, p: Participant) -> "_Profile":
+        heard = p.knowledge
+        intros = {t: n for t in p.interests
+                  if (n := sum(1 for c in self.intros.get(t, ()) if c not in heard))}
+        weights: list[int] = []
+        bits = []
+        for bit, ((topic, _), details) in enumerate(self.slots):
+            if topic not in p.interests:
+                continue
+            left = sum(1 for d in details if d not in heard)
+            if left:
+                bits.append(bit)
+                while len(weights) < left:
+                    weights.append(0)
+                for w in range(left):
+                    weights[w] |= 1 << bit
+        return _Profile(p.id, intros, bits, weights[0] if weights else 0, tuple(weights))
+
+
+@dataclass(frozen=True)
+class _Profile:
+    id: str
+    intros: dict          # interesting topic -> introductions not heard
+    bits: list            # slots where details are not heard
+    slots: int            # the same as a mask
+    weights: tuple        # weights[w]: slots with more than w details not heard
+
+
+class _Group:
+    """A guide's group as keen counts per slot, and masks of the slots reaching a count."""
+
+    def __init__(self, model: _Model, view: GuideView, profiles):
+        self.model = model
+        self.topics = view.topics
+        self.topic_mask = 0
+        for t in view.topics:
+            self.topic_mask |= model.topic_mask.get(t, 0)
+        self.keen = [0] * len(model.slots)
+        self.at_least = [model.all]          # at_least[k]: slots with k or more keen
+        self.members: dict[str, _Profile] = {}
+        for prof in profiles:
+            if prof.id in self.members:
+                raise BadArguments(f"participant {prof.id!r} is twice in the group of "
+                                   f"{view.robot!r}")
+            self.add(prof)
+
+    def add(self, prof: _Profile) -> None:
+        self.members[prof.id] = prof
+        for bit in prof.bits:
+            k = self.keen[bit] = self.keen[bit] + 1
+            if k == len(self.at_least):
+                self.at_least.append(0)
+            self.at_least[k] |= 1 << bit
+
+    def remove(self, prof: _Profile) -> None:
+        del self.members[prof.id]
+        for bit in prof.bits:
+            k = self.keen[bit]
+            self.at_least[k] &= ~(1 << bit)
+            self.keen[bit] = k - 1
+
+    def _reach(self, k: int) -> int:
+        if k <= 0:
+            return self.model.all
+        return self.at_least[k] if k < len(self.at_least) else 0
+
+    def benefit(self, prof: _Profile) -> int:
+        """Items this guide would tell ``prof`` with it in the group (in place of a member
+        of the same id)."""
+        same = self.members.get(prof.id)
+        mine = same.slots if same is not None else 0
+        need = self.model.threshold(len(self.members) + (same is None))
+        # a slot of prof's is told when its keen count, with prof for the same-id member
+        # (or added), reaches the threshold
+        told = ((self._reach(need) & mine) | (self._reach(need - 1) & ~mine)) & self.topic_mask
+        total = sum(n for t, n in prof.intros.items() if t in self.topics)
+        return total + sum((w & told).bit_count() for w in prof.weights)
+
+
+def _simple(strategy: str, participant: Participant, guide: GuideView, model: _Model) -> int:
+    topics = participant.interests & guide.topics
+    if strategy == "interests":
+        return len(topics)
+    return sum(1 for t in topics for c in model.items.get(t, ())
+               if c.id not in participant.knowledge)
+
+
 def benefit(strategy: str, participant: Participant, guide: GuideView,
             contents: Mapping[str, Content], *,
             detail_threshold: float = DETAIL_THRESHOLD) -> float:
     """How much ``guide`` can still give ``participant`` under ``strategy`` (see module)."""
     _check(strategy)
-    return _benefit(strategy, participant, guide, _by_topic(contents), detail_threshold)
+    model = _Model(contents, detail_threshold)
+    if strategy != "others_knowledge":
+        return float(_simple(strategy, participant, guide, model))
+    group = _Group(model, guide, (model.profile(p) for p in guide.group))
+    return float(group.benefit(model.profile(participant)))
 
 
-def _by_topic(contents: Mapping[str, Content]) -> dict[str, list[Content]]:
-    table: dict[str, list[Content]] = {}
-    for c in contents.values():
-        table.setdefault(c.topic, []).append(c)
-    return table
+class _Scores:
+    """Benefit of a participant at the owner and at the peer, as the groups are now."""
 
+    def __init__(self, strategy, owner: GuideView, peer: GuideView, contents,
+                 detail_threshold: float):
+        self.strategy = strategy
+        self.model = model = _Model(contents, detail_threshold)
+        self.owner, self.peer = owner, peer
+        self.dynamic = strategy == "others_knowledge"
+        if self.dynamic:
+            self.profiles = {p.id: model.profile(p) for p in owner.group}
+            self.here = _Group(model, owner, self.profiles.values())
+            self.there = _Group(model, peer, (model.profile(p) for p in peer.group))
 
-def _benefit(strategy: str, participant: Participant, guide: GuideView,
-             by_topic: dict[str, list[Content]], detail_threshold: float) -> float:
-    topics = participant.interests & guide.topics
-    if strategy == "interests":
-        return float(len(topics))
-    total = 0
-    group = None
-    for topic in topics:
-        unheard = [c for c in by_topic.get(topic, ()) if c.id not in participant.knowledge]
-        if not unheard:
-            continue
-        if strategy == "own_knowledge":
-            total += len(unheard)
-            continue
-        if group is None:
-            group = [p for p in guide.group if p.id != participant.id] + [participant]
-        told = told_items(topic, group, by_topic[topic], detail_threshold)
-        total += sum(1 for c in unheard if c.id in told)
-    return float(total)
+    def __call__(self, p: Participant) -> tuple[int, int]:
+        if self.dynamic:
+            prof = self.profiles[p.id]
+            return self.here.benefit(prof), self.there.benefit(prof)
+        return (_simple(self.strategy, p, self.owner, self.model),
+                _simple(self.strategy, p, self.peer, self.model))
+
+    def move(self, p: Participant) -> None:
+        if self.dynamic:
+            prof = self.profiles[p.id]
+            self.here.remove(prof)
+            self.there.add(prof)
 
 
 def gains(strategy: str, owner: GuideView, peer: GuideView,
@@ -95,12 +221,8 @@ def gains(strategy: str, owner: GuideView, peer: GuideView,
           detail_threshold: float = DETAIL_THRESHOLD) -> dict[str, float]:
     """Participant id -> benefit at ``peer`` minus benefit at ``owner``, for owner's group."""
     _check(strategy)
-    return _gains(strategy, owner, peer, _by_topic(contents), detail_threshold)
-
-
-def _gains(strategy, owner, peer, by_topic, detail_threshold) -> dict[str, float]:
-    return {p.id: _benefit(strategy, p, peer, by_topic, detail_threshold)
-            - _benefit(strategy, p, owner, by_topic, detail_threshold) for p in owner.group}
+    score = _Scores(strategy, owner, peer, contents, detail_threshold)
+    return {p.id: float(b - a) for p in owner.group for a, b in [score(p)]}
 
 
 def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
@@ -109,23 +231,14 @@ def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
                      detail_threshold: float = DETAIL_THRESHOLD) -> list[str]:
     """Ids of ``owner``'s participants that should move to ``peer``, in the order moved."""
     _check(strategy)
-    by_topic = _by_topic(contents)
-    # only others_knowledge depends on who else is in a group: the rest is scored once
-    fixed = None if strategy == "others_knowledge" else {
-        p.id: (_benefit(strategy, p, owner, by_topic, detail_threshold),
-               _benefit(strategy, p, peer, by_topic, detail_threshold)) for p in owner.group}
+    score = _Scores(strategy, owner, peer, contents, detail_threshold)
+    fixed = None if score.dynamic else {p.id: score(p) for p in owner.group}
     moved: list[str] = []
-    staying, joined = list(owner.group), list(peer.group)
+    staying = list(owner.group)
     while staying:
-        here, there = GuideView(owner.robot, owner.topics, tuple(staying)), \
-            GuideView(peer.robot, peer.topics, tuple(joined))
         best = None
         for p in staying:
-            if fixed is not None:
-                now, then = fixed[p.id]
-            else:
-                now = _benefit(strategy, p, here, by_topic, detail_threshold)
-                then = _benefit(strategy, p, there, by_topic, detail_threshold)
+            now, then = fixed[p.id] if fixed is not None else score(p)
             gain = then - now
             if gain > transfer_cost or (now == 0 and gain > 0):
                 if best is None or (-gain, p.id) < (-best[0], best[1].id):
@@ -136,6 +249,6 @@ def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
             log.debug("%s keeps %s so that its group is not empty", owner.robot, best[1].id)
             break
         staying.remove(best[1])
-        joined.append(best[1])
+        score.move(best[1])
         moved.append(best[1].id)
     return moved

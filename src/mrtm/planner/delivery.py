@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 from mrtm.semantic.concepts import DETAILS, INTRODUCTION, Content, Participant, Robot
 from mrtm.planner.errors import PlannerError
-from mrtm.planner.floorplan import FLOOR_COST, Floorplan, Places, as_floorplan, require
+from mrtm.planner.floorplan import (FLOOR_COST, Distances, Floorplan, Places, as_floorplan,
+                                    require)
 from mrtm.planner.selection import (DETAIL_THRESHOLD, Coverage, exact_share,
                                     remaining_content)
 
@@ -82,12 +83,72 @@ def plan_delivery(robot: Robot, topic: str, participants: Iterable[Participant],
         order.append(first)
         todo.discard(first)
         here = first
-    while todo:
-        nxt = min(todo, key=lambda s: (plan.distance(here, s), s))
-        order.append(nxt)
-        todo.discard(nxt)
-        here = nxt
+    order += _nearest_next(plan, here, todo)
     return tuple(stops[s] for s in order)
+
+
+def _distances(plan: Distances, a: str, places: list[str]) -> list[float]:
+    fast = getattr(plan, "distances", None)
+    return fast(a, places) if fast is not None else [plan.distance(a, b) for b in places]
+
+
+def _nearest(plan: Distances, here: str, places) -> tuple[float, str]:
+    """(distance, place) of the place nearest ``here``, ties to the smaller id."""
+    places = list(places)
+    near = _distances(plan, here, places)
+    low = min(near)
+    return low, min(s for s, x in zip(places, near) if x == low)
+
+
+def _nearest_next(plan: Distances, here: str, todo: set[str]) -> list[str]:
+    """From ``here``, always the nearest place of ``todo`` not yet visited (ties: id).
+
+    When the plan offers ``floor`` and ``lift_distance`` (see ``Distances``), only the
+    places of the current floor are compared one by one; of another floor only the few
+    nearest its elevator area can be nearest, and none when a place of this floor is
+    nearer than this floor's elevator area. Same order as comparing every place."""
+    floor_of = getattr(plan, "floor", None)
+    lift_of = getattr(plan, "lift_distance", None)
+    lifts = {} if floor_of is None or lift_of is None else \
+        {s: lift_of(s) for s in todo | {here}}
+    if not todo or floor_of is None or lift_of is None or None in lifts.values():
+        order = []
+        while todo:
+            here = _nearest(plan, here, todo)[1]
+            order.append(here)
+            todo.discard(here)
+        return order
+    left: dict[int, set[str]] = {}
+    for s in todo:
+        left.setdefault(floor_of(s), set()).add(s)
+    queues = {f: sorted((lifts[s], s) for s in places) for f, places in left.items()}
+    heads = dict.fromkeys(queues, 0)
+    order = []
+    while len(order) < len(todo):
+        mine = left.get(floor_of(here))
+        best = _nearest(plan, here, mine) if mine else None
+        if best is None or best[0] >= lifts[here]:
+            for f, queue in queues.items():
+                if f == floor_of(here) or not left[f]:
+                    continue
+                i = heads[f]
+                while queue[i][1] not in left[f]:
+                    i += 1
+                heads[f] = i
+                # d = (what depends on here and f) + lift_distance: the nearest to the
+                # lift are the candidates (all those a rounding apart, for the id tie)
+                limit = queue[i][0] + 1e-9 * (1.0 + abs(plan.distance(here, queue[i][1])))
+                near = []
+                while i < len(queue) and queue[i][0] <= limit:
+                    if queue[i][1] in left[f]:
+                        near.append(queue[i][1])
+                    i += 1
+                cand = _nearest(plan, here, near)
+                best = cand if best is None or cand < best else best
+        here = best[1]
+        left[floor_of(here)].discard(here)
+        order.append(here)
+    return order
 
 
 def overlaps(a: str | None, b: str | None, locations: Places, radius: float = 0.0) -> bool:

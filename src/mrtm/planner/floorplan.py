@@ -27,7 +27,14 @@ ELEVATOR = "elevator"
 
 @runtime_checkable
 class Distances(Protocol):
-    """What the planner needs of a building: which places exist, and how far apart."""
+    """What the planner needs of a building: which places exist, and how far apart.
+
+    A Distances may also offer, for faster plans (``mrtm.planner.delivery``):
+    ``floor(place)``; ``lift_distance(place)``, the term added last in every distance to
+    that place from another floor (the rest depends only on the start and the floor, and
+    is at least the start's own ``lift_distance``), or None; and ``distances(a, places)``,
+    the list of ``distance(a, b)`` for those places.
+    """
 
     def __contains__(self, place: object) -> bool: ...
 
@@ -68,6 +75,22 @@ class Floorplan:
         if not lifts:
             return None
         return min(loc.distance(lift) for lift in lifts)
+
+    def floor(self, location_id: str) -> int:
+        """The floor of a location."""
+        return self.get(location_id).floor
+
+    def lift_distance(self, location_id: str) -> float | None:
+        """The walk between a location and the nearest elevator area of its floor (None
+        when the floor has none): the last term of a distance from another floor."""
+        return self._to_elevator(self.get(location_id))
+
+    def distances(self, a: str, places) -> list[float]:
+        """``[distance(a, b) for b in places]``, faster."""
+        src, get = self.get(a), self.get
+        floor, here = src.floor, src.distance
+        return [here(dst) if dst.floor == floor else self.distance(src, dst)
+                for dst in map(get, places)]
 
     def distance(self, a: str | Location, b: str | Location) -> float:
         """Distance from a to b (ids or Location objects), see the module docstring."""
