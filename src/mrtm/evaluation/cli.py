@@ -2,7 +2,8 @@
 
 ``mrtm-eval --sets N --robots R --participants P --seed S --out DIR`` writes
 ``DIR/results.json`` (spec/results.md), ``DIR/fig9.png``, ``DIR/fig10.png`` and
-``DIR/table1.json`` (also printed). ``--beyond`` adds ``DIR/beyond.json``,
+``DIR/table1.json`` (also printed); ``--knowledge ledger`` plans from the simulation's
+ledger instead of the robots' knowledge bases (same results). ``--beyond`` adds ``DIR/beyond.json``,
 ``DIR/fig_tradeoff.png`` and ``DIR/fig_fairness.png``.
 """
 from __future__ import annotations
@@ -43,6 +44,11 @@ def parser() -> argparse.ArgumentParser:
                    help="worker processes (default: min(2, cpus))")
     p.add_argument("--transfer-cost", type=float, default=0.0,
                    help="transfer cost of the exchange strategies (default 0)")
+    p.add_argument("--knowledge", choices=("kb", "ledger"), default="kb",
+                   help="what plans read knowledge from: each robot's knowledge base, fed by "
+                        "its tours and the deltas it receives (kb, default), or the "
+                        "simulation's ledger of what was heard (ledger: no knowledge bases, "
+                        "same results, faster)")
     p.add_argument("--no-table1", action="store_true", help="skip Table 1")
     p.add_argument("--beyond", action="store_true",
                    help="also more robots, larger groups, transfer cost, fairness")
@@ -83,8 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    sims = {name: SimConfig(strategy=name, transfer_cost=args.transfer_cost)
-            for name in EXPERIMENTS}
+    sims = {name: SimConfig(strategy=name, transfer_cost=args.transfer_cost,
+                            knowledge=args.knowledge) for name in EXPERIMENTS}
     runs = run_experiments(config, args.sets, args.seed, sims, args.jobs)
     strategies = {name: aggregate(rows) for name, rows in runs.items()}
     eval_s = time.perf_counter() - started
@@ -92,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
         "config": {"sets": args.sets, "robots": args.robots,
                    "participants_per_robot": args.participants, "floors": args.floors,
                    "seed": args.seed, "generator": config.to_dict(),
-                   "simulation": {k: v for k, v in vars(SimConfig()).items()
+                   "simulation": {k: v for k, v in vars(sims[EXPERIMENTS[0]]).items()
                                   if k != "strategy"},
                    "jobs": args.jobs},
         "strategies": strategies,

@@ -105,7 +105,6 @@ class Engine:
         self._canon: dict = {}
         self.rules: list[Rule] = [self._canon_rule(r) for r in rules]
         self.asserted: set[tuple] = set()
-        self.facts = _Facts(self)
         self._s: dict = {}
         self._po: dict = {}
         self._pk: dict = {}
@@ -123,6 +122,11 @@ class Engine:
                 plan = _plan(list(rule.body), rule.filters, atom.vars())
                 self._heads[atom.p].append((rule, atom, plan))
         log.debug("engine: %d rules, %d trigger keys", len(self.rules), len(self._triggers))
+
+    @property
+    def facts(self) -> _Facts:
+        """Every fact (a view made on each access: the engine holds no cycle)."""
+        return _Facts(self)
 
     # -- terms ----------------------------------------------------------------
     # Every term is kept as one object (the first seen), so that index lookups find
