@@ -60,6 +60,24 @@ def _plan(atoms: list[Atom], filters: tuple[Builtin, ...], bound: set) -> tuple:
     return tuple(steps)
 
 
+def _direct(rule: Rule, atom: Atom, plan: tuple):
+    """For a rule whose only body atom is ``atom`` (no join, no filter) and whose subject
+    matches any term: (whether subject and object must be the same term, head templates
+    (s, p, o) where an int is the position of the fact to take); None otherwise."""
+    if plan or rule.filters or not isinstance(atom.s, Var):
+        return None
+    where = {atom.s: 0}
+    if isinstance(atom.o, Var):
+        where.setdefault(atom.o, 2)
+    heads = []
+    for h in rule.head:
+        if not isinstance(h.p, URIRef):
+            return None
+        heads.append((where[h.s] if isinstance(h.s, Var) else h.s, h.p,
+                      where[h.o] if isinstance(h.o, Var) else h.o))
+    return (isinstance(atom.o, Var) and atom.o == atom.s), tuple(heads)
+
+
 class _Facts(AbcSet):
     """The engine's facts as a read-only set of triples, served from its indexes."""
 
@@ -117,7 +135,7 @@ class Engine:
                 rest = [a for j, a in enumerate(rule.body) if j != ai]
                 plan = _plan(rest, rule.filters, atom.vars())
                 key = (atom.p, None if isinstance(atom.o, Var) else atom.o)
-                self._triggers[key].append((rule, atom, plan))
+                self._triggers[key].append((rule, atom, plan, _direct(rule, atom, plan)))
             for atom in rule.head:
                 plan = _plan(list(rule.body), rule.filters, atom.vars())
                 self._heads[atom.p].append((rule, atom, plan))
@@ -311,7 +329,17 @@ class Engine:
     def _consequences(self, fact):
         """Every head fact some rule derives using ``fact`` for one of its body atoms."""
         for key in ((fact[1], fact[2]), (fact[1], None)):
-            for rule, atom, plan in self._triggers.get(key, ()):
+            for rule, atom, plan, direct in self._triggers.get(key, ()):
+                if direct is not None:            # one body atom, nothing to join
+                    same, heads = direct
+                    if same and fact[0] is not fact[2]:
+                        continue
+                    self.firings += 1
+                    for s_at, p, o_at in heads:
+                        s = fact[s_at] if s_at.__class__ is int else s_at
+                        if not isinstance(s, Literal):
+                            yield (s, p, fact[o_at] if o_at.__class__ is int else o_at)
+                    continue
                 env = self._unify(atom, fact, {})
                 if env is None:
                     continue
