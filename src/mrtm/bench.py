@@ -1,7 +1,7 @@
 """``mrtm-bench``: writes results/bench.json as spec/results.md lays it out.
 
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
-starts a roscore, ROS nodes and LCM buses). ``--only bridge|reasoning|security|load``
+starts a roscore, ROS nodes and LCM buses). ``--only bridge|reasoning|security|load|scale``
 runs one part; the file keeps the other parts of an earlier run.
 """
 from __future__ import annotations
@@ -20,7 +20,7 @@ __all__ = ["main"]
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="mrtm-bench", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/bench.json")
-    parser.add_argument("--only", choices=["bridge", "reasoning", "load", "security"])
+    parser.add_argument("--only", choices=["bridge", "reasoning", "load", "security", "scale"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     out = Path(args.out)
@@ -46,6 +46,10 @@ def main(argv=None) -> int:
         from mrtm.benchmarks import load
         result["load"] = load.run()
         print("load:", json.dumps(result["load"]), flush=True)
+    if args.only in (None, "scale"):
+        from mrtm.benchmarks import scale
+        result["scale"] = scale.run()
+        print("scale:", json.dumps(result["scale"]), flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {out}")

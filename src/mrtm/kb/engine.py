@@ -25,6 +25,7 @@ log = logging.getLogger(__name__)
 __all__ = ["Engine"]
 
 _NONE: frozenset = frozenset()
+_LITERALS = {Literal}      # rdflib's terms are ABCs: isinstance is slow on a hot path
 
 _OPS = {"equal": operator.eq, "notEqual": operator.ne, "lessThan": operator.lt,
         "lessThanOrEqual": operator.le, "greaterThan": operator.gt,
@@ -121,6 +122,7 @@ class Engine:
 
     def __init__(self, rules: Iterable[Rule]):
         self._canon: dict = {}
+        self._canon_kept = 0
         self.rules: list[Rule] = [self._canon_rule(r) for r in rules]
         self.asserted: set[tuple] = set()
         self._s: dict = {}
@@ -138,7 +140,8 @@ class Engine:
                 self._triggers[key].append((rule, atom, plan, _direct(rule, atom, plan)))
             for atom in rule.head:
                 plan = _plan(list(rule.body), rule.filters, atom.vars())
-                self._heads[atom.p].append((rule, atom, plan))
+                key = (atom.p, None if isinstance(atom.o, Var) else atom.o)
+                self._heads[key].append((rule, atom, plan))
         log.debug("engine: %d rules, %d trigger keys", len(self.rules), len(self._triggers))
 
     @property
@@ -165,8 +168,11 @@ class Engine:
                     tuple(Builtin(f.op, tuple(self._term(x) for x in f.args))
                           for f in rule.filters))
 
-    def recanon(self) -> None:
-        """Keep only the terms still in a fact or a rule (after removing many facts)."""
+    def recanon(self, slack: float = 2.0) -> None:
+        """Keep only the terms still in a fact or a rule, once the table of terms has
+        grown ``slack`` times its size at the last clean-up (after removing many facts)."""
+        if len(self._canon) < slack * self._canon_kept:
+            return
         live = {}
         for rule in self.rules:
             terms = [x for a in rule.body + rule.head for x in (a.s, a.p, a.o)]
@@ -180,6 +186,7 @@ class Engine:
                 for o in objs:
                     live[o] = o
         self._canon = live
+        self._canon_kept = len(live)
 
     # -- index ----------------------------------------------------------------
     def _has(self, t) -> bool:
@@ -322,12 +329,13 @@ class Engine:
     def _instantiate(atom: Atom, env: dict):
         s = env[atom.s] if isinstance(atom.s, Var) else atom.s
         o = env[atom.o] if isinstance(atom.o, Var) else atom.o
-        if isinstance(s, Literal) or not isinstance(atom.p, URIRef):
+        if s.__class__ in _LITERALS or not isinstance(atom.p, URIRef):
             return None
         return (s, atom.p, o)
 
-    def _consequences(self, fact):
-        """Every head fact some rule derives using ``fact`` for one of its body atoms."""
+    def _consequences(self, fact, gone=None):
+        """Every head fact some rule derives using ``fact`` for one of its body atoms
+        (but none naming a term of ``gone``: those go anyway, see ``delete``)."""
         for key in ((fact[1], fact[2]), (fact[1], None)):
             for rule, atom, plan, direct in self._triggers.get(key, ()):
                 if direct is not None:            # one body atom, nothing to join
@@ -337,12 +345,15 @@ class Engine:
                     self.firings += 1
                     for s_at, p, o_at in heads:
                         s = fact[s_at] if s_at.__class__ is int else s_at
-                        if not isinstance(s, Literal):
+                        if s.__class__ not in _LITERALS:
                             yield (s, p, fact[o_at] if o_at.__class__ is int else o_at)
                     continue
                 env = self._unify(atom, fact, {})
                 if env is None:
                     continue
+                if gone and all(any(env.get(x, x) in gone for x in (h.s, h.o))
+                                for h in rule.head):
+                    continue                      # every head names a gone term
                 for sol in self._solve(plan, 0, env):
                     self.firings += 1
                     for h in rule.head:
@@ -352,10 +363,11 @@ class Engine:
 
     def _derivable(self, fact) -> bool:
         """True when some rule derives ``fact`` in one step from the current facts."""
-        for rule, atom, plan in self._heads.get(fact[1], ()):
-            env = self._unify(atom, fact, {})
-            if env is not None and next(self._solve(plan, 0, env), None) is not None:
-                return True
+        for key in ((fact[1], fact[2]), (fact[1], None)):
+            for rule, atom, plan in self._heads.get(key, ()):
+                env = self._unify(atom, fact, {})
+                if env is not None and next(self._solve(plan, 0, env), None) is not None:
+                    return True
         return False
 
     # -- updates --------------------------------------------------------------
@@ -406,23 +418,34 @@ class Engine:
             raise
         return added
 
-    def delete(self, facts: Iterable[tuple]) -> list[tuple]:
-        """Retract asserted ``facts``; return every fact that left the closure."""
+    def delete(self, facts: Iterable[tuple], gone_terms=frozenset()) -> list[tuple]:
+        """Retract asserted ``facts``; return every fact that left the closure.
+
+        ``gone_terms`` are terms whose every asserted fact is among ``facts``: every fact
+        naming one of them goes (rules only carry terms from their body to their head,
+        so none can be derived again), found from the index rather than by the rules."""
         gone = [t for t in dict.fromkeys(map(self._canon_fact, facts)) if t in self.asserted]
         if not gone:
             return []
         self.asserted.difference_update(gone)
         over = set(gone)
         queue = list(gone)
+        terms = {self._term(x) for x in gone_terms}
+        for x in terms:
+            for t in list(self.match(x)) + list(self.match(None, None, x)):
+                if t not in over and t not in self.asserted:
+                    over.add(t)
+                    queue.append(t)
         while queue:
             fact = queue.pop()
-            for t in self._consequences(fact):
+            for t in self._consequences(fact, terms):
                 if self._has(t) and t not in over and t not in self.asserted:
                     over.add(t)
                     queue.append(t)
         for t in over:
             self._unindex(t)
-        back = [t for t in over if t in self.asserted or self._derivable(t)]
+        back = [t for t in over if t in self.asserted or (
+            not (terms and (t[0] in terms or t[2] in terms)) and self._derivable(t))]
         added: list = []
         for t in back:
             if not self._has(t):

@@ -105,6 +105,10 @@ class KnowledgeBase:
             return URIRef(ident)
         return URIRef(self.ns + ident)
 
+    def forget_ids(self) -> None:
+        """Drop the remembered ids of terms (``id_of``), e.g. after a compaction."""
+        self._ids_of.clear()
+
     def topic_iri(self, name: str) -> URIRef:
         """A topic's IRI: the ontology's subject of that name if there is one."""
         if (GT[name], RDF.type, GT.Subject) in self.engine.facts:
@@ -169,11 +173,13 @@ class KnowledgeBase:
         named = {x for s, _, o in checked for x in (s, o) if x in dormant}
         return [t for u in sorted(named, key=str) for t in self.summaries.facts(u)]
 
-    def remove(self, triples: Iterable[tuple]) -> list[tuple]:
-        """Retract asserted triples; return the facts that left the closure."""
+    def remove(self, triples: Iterable[tuple], gone_terms=frozenset()) -> list[tuple]:
+        """Retract asserted triples; return the facts that left the closure.
+        ``gone_terms``: terms all of whose asserted facts are among the triples (see
+        ``Engine.delete``; compaction and erasure remove whole tours and people)."""
         checked = [_check_triple(t) for t in triples]
         started = time.perf_counter()
-        gone = self.engine.delete(checked)
+        gone = self.engine.delete(checked, gone_terms)
         for s, p, o in gone:
             if p == _TYPE and o == _TOUR:
                 self.tours_log.drop_tour(s)

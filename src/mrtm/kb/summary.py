@@ -184,7 +184,9 @@ def compact(kb, before, present=(), forget_before=None, freeze_heap: bool = True
     triples = set()
     for term in removed + sorted(gone, key=str):
         triples.update(_mentions(kb, term))
-    kb.remove(triples)
+    kb.remove(triples, gone_terms=set(removed) | gone)
+    engine.recanon()
+    kb.forget_ids()
     for u, knowledge, profile, seen in summaries:
         kb.summaries.put(u, knowledge, profile, seen)
     _drop_sent(kb, gone)
@@ -211,6 +213,6 @@ def forget(kb, participant: str) -> int:
     Returns the number of facts that left the closure (tours stay, without it)."""
     u = kb.iri(participant)
     kb.summaries.dormant.pop(u, None)
-    gone = kb.remove(_mentions(kb, u))
+    gone = kb.remove(_mentions(kb, u), gone_terms={u})
     _drop_sent(kb, (u,))
     return len(gone)
