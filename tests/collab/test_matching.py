@@ -167,3 +167,87 @@ def test_collab_imports_neither_rospy_nor_lcm():
     code = ("import sys, mrtm.collab; bad = [m for m in ('rospy', 'lcm') if m in sys.modules];"
             "sys.exit(1 if bad else 0)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+# -- the incremental scoring equals the planner's own plans -----------------------------
+from hypothesis import given, settings, strategies as st   # noqa: E402
+
+from mrtm.planner import told_items   # noqa: E402
+
+TOPICS = ("architecture", "history", "people")
+
+
+def _reference_benefit(p, guide, contents, threshold):
+    """others_knowledge as its definition reads: the unheard items a plan for the group
+    with p in it tells (mrtm.planner.told_items)."""
+    group = [q for q in guide.group if q.id != p.id] + [p]
+    total = 0
+    for topic in p.interests & guide.topics:
+        items = [c for c in contents.values() if c.topic == topic]
+        told = told_items(topic, group, items, threshold)
+        total += sum(1 for c in items if c.id not in p.knowledge and c.id in told)
+    return total
+
+
+def _reference_choice(owner, peer, contents, cost, keep_one, threshold):
+    moved, staying, joined = [], list(owner.group), list(peer.group)
+    while staying:
+        here, there = G(owner.robot, owner.topics, staying), G(peer.robot, peer.topics, joined)
+        best = None
+        for p in staying:
+            now = _reference_benefit(p, here, contents, threshold)
+            gain = _reference_benefit(p, there, contents, threshold) - now
+            if (gain > cost or (now == 0 and gain > 0)) and (
+                    best is None or (-gain, p.id) < (-best[0], best[1].id)):
+                best = (gain, p)
+        if best is None or (keep_one and len(staying) == 1):
+            break
+        staying.remove(best[1])
+        joined.append(best[1])
+        moved.append(best[1].id)
+    return moved
+
+
+@st.composite
+def scenes(draw):
+    contents = {}
+    for place in range(draw(st.integers(1, 5))):
+        for topic in draw(st.sets(st.sampled_from(TOPICS), max_size=2)):
+            cid = f"c{len(contents)}"
+            contents[cid] = Content(cid, topic, "introduction", f"o{place}")
+            for _ in range(draw(st.integers(0, 2))):
+                did = f"c{len(contents)}"
+                contents[did] = Content(did, topic, "details", f"o{place}")
+    ids = sorted(contents)
+
+    def person(pid):
+        return P(pid, draw(st.sets(st.sampled_from(TOPICS), max_size=3)),
+                 draw(st.sets(st.sampled_from(ids), max_size=len(ids))) if ids else ())
+    owner = [person(f"a{i}") for i in range(draw(st.integers(1, 6)))]
+    peer = [person(f"b{i}") for i in range(draw(st.integers(0, 5)))]
+    if draw(st.booleans()) and owner:         # a stale view: the peer shows one of ours
+        peer.append(person(owner[0].id))
+    return (contents, G("c1", draw(st.sets(st.sampled_from(TOPICS))), owner),
+            G("c2", draw(st.sets(st.sampled_from(TOPICS))), peer),
+            draw(st.sampled_from([0.0, 0.3, 0.5, 1.0])), draw(st.sampled_from([0.0, 1.0])),
+            draw(st.booleans()))
+
+
+@settings(max_examples=300, deadline=None)
+@given(scenes())
+def test_others_knowledge_scores_as_the_planner_plans(scene):
+    contents, owner, peer, threshold, cost, keep_one = scene
+    for guide in (owner, peer):
+        for p in owner.group + peer.group:
+            assert benefit("others_knowledge", p, guide, contents,
+                           detail_threshold=threshold) == \
+                _reference_benefit(p, guide, contents, threshold)
+    assert choose_transfers("others_knowledge", owner, peer, contents, transfer_cost=cost,
+                            keep_one=keep_one, detail_threshold=threshold) == \
+        _reference_choice(owner, peer, contents, cost, keep_one, threshold)
+
+
+def test_a_participant_twice_in_one_group_is_refused():
+    with pytest.raises(BadArguments, match="twice"):
+        choose_transfers("others_knowledge", G("c1", {"people"}, (ANN, ANN)),
+                         G("c2", {"people"}), CONTENTS)

@@ -80,3 +80,24 @@ def test_bad_arguments_exit_2(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "mrtm.evaluation.cli", "--floors", "12",
                            "--out", str(tmp_path)], capture_output=True, text=True)
     assert proc.returncode == 2 and "floors" in proc.stderr
+
+
+def test_the_knowledge_mode_is_an_option_and_changes_no_result(tmp_path, kb_cache):
+    results = {}
+    for mode in ("kb", "ledger"):
+        out = tmp_path / mode
+        argv = [sys.executable, "-m", "mrtm.evaluation.cli", "--sets", "1", "--robots", "3",
+                "--participants", "2", "--floors", "2", "--offices", "6", "--no-table1",
+                "--jobs", "1", "--knowledge", mode, "--out", str(out)]
+        proc = subprocess.run(argv, capture_output=True, text=True, timeout=240,
+                              env=dict(os.environ, MRTM_CACHE_DIR=str(kb_cache)))
+        assert proc.returncode == 0, proc.stderr
+        results[mode] = json.loads((out / "results.json").read_text())
+    assert results["ledger"]["config"]["simulation"]["knowledge"] == "ledger"
+    assert results["kb"]["config"]["simulation"]["knowledge"] == "kb"
+    for name in FIVE:
+        kb, ledger = results["kb"]["strategies"][name], results["ledger"]["strategies"][name]
+        for key in ("coverage", "transfers_per_participant", "curve"):
+            assert kb[key] == ledger[key], (name, key)
+    assert results["ledger"]["strategies"]["own_knowledge"]["tour_records_shipped_per_told"] == 0
+    assert 0 < results["kb"]["strategies"]["own_knowledge"]["tour_records_shipped_per_told"] <= 2

@@ -103,3 +103,17 @@ def test_bad_config_is_refused():
         SimConfig(strategy="telepathy")
     with pytest.raises(ValueError):
         SimConfig(exchange="sometimes")
+
+
+def test_with_more_robots_a_tour_record_reaches_each_robot_once():
+    from mrtm.evaluation import SetConfig
+    test = generate_set(SetConfig(robots=4, participants_per_robot=3, floors=3,
+                                  offices_per_floor=8), seed=2)
+    kb = simulate(test, SimConfig("own_knowledge"))
+    ledger = simulate(test, SimConfig("own_knowledge", knowledge="ledger"))
+    assert kb.heard == ledger.heard and kb.transfers == ledger.transfers
+    told = len(kb.provided)
+    assert told and told * 2 <= kb.tours_shipped <= told * 3        # R - 1 = 3 at most
+    for robot, group in kb.groups.items():
+        for pid in group:
+            assert kb.kbs[robot].knowledge(pid) == frozenset(kb.heard[pid])

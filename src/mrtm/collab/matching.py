@@ -198,8 +198,9 @@ class _Scores:
         self.owner, self.peer = owner, peer
         self.dynamic = strategy == "others_knowledge"
         if self.dynamic:
-            self.profiles = {p.id: model.profile(p) for p in owner.group}
-            self.here = _Group(model, owner, self.profiles.values())
+            mine = [model.profile(p) for p in owner.group]
+            self.here = _Group(model, owner, mine)
+            self.profiles = {prof.id: prof for prof in mine}
             self.there = _Group(model, peer, (model.profile(p) for p in peer.group))
 
     def __call__(self, p: Participant) -> tuple[int, int]:
