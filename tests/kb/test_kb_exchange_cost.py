@@ -137,3 +137,17 @@ def test_the_graph_is_a_read_only_view():
     kb = KnowledgeBase(robot="r1")
     with pytest.raises(Exception, match="read-only"):
         kb.graph.add((DATA.x, GT.hasInterest, GT.history))
+
+
+def test_the_guides_context_counts_the_records_it_ships():
+    from mrtm.tour.context import KbContext
+    team = _team(2)
+    a, b = KbContext(team["r1"]), KbContext(team["r2"])
+    for i in range(4):
+        _tour(team["r1"], "r1", i)
+    b.import_("r1", a.export("r2", ("r1_v",)))
+    assert a.records_sent == 4 and a.export("r2", ("r1_v",)) == b""
+    # what r2 sends back names the vector it has: r1 learns r2 has its four tours
+    _tour(team["r2"], "r2", 0)
+    a.import_("r2", b.export("r1", ("r2_v",)))
+    assert b.records_sent == 1 and a.export("r2", ()) == b""

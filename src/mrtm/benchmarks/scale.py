@@ -22,6 +22,12 @@ counts the time other processes held the core).
 **Tour records shipped per tour told**, for 2, 8 and 20 robots: the evaluation's
 simulation (``mrtm.evaluation``, default set, seed 0, others' knowledge, the robots'
 knowledge bases exchanging at every encounter).
+
+**Planning** (``planning``): ``plan_delivery`` for the topic with the most stops of a set
+with 512 offices a floor, on the guide's Floorplan (median of 5; beside it, in the same
+run, the same plan comparing every place at every step, as it was done before) and on
+the evaluation's building graph (the first plan fills the per-floor tables); and
+others'-knowledge matching of two groups of 5, 20 and 80 (random knowledge).
 """
 from __future__ import annotations
 
@@ -271,6 +277,66 @@ def shipped_per_tour_told(robots=SHIPPED_ROBOTS) -> dict:
     return out
 
 
+class _CompareAll:
+    """The same distances, without what lets plan_delivery skip places (the baseline)."""
+
+    def __init__(self, plan):
+        self.plan, self.distance = plan, plan.distance
+
+    def __contains__(self, place):
+        return place in self.plan
+
+
+def planning(offices: int = 512, groups=(5, 20, 80), repeat: int = 5) -> dict:
+    """plan_delivery for the topic with most stops of a set of ``offices`` a floor (the
+    Floorplan, then the building graph: a first plan and a later one), and matching."""
+    import random
+    from mrtm.collab.matching import GuideView, choose_transfers
+    from mrtm.evaluation.distances import BuildingDistances
+    from mrtm.evaluation.generator import SetConfig, generate_set
+    from mrtm.planner import Floorplan, plan_delivery
+    from mrtm.semantic.concepts import Location, Participant, Robot
+    test = generate_set(SetConfig(offices_per_floor=offices), 0)
+    topics = test.config.topics
+    contents = sorted(test.contents.values(), key=lambda c: c.id)
+    topic = max(topics, key=lambda t: len({c.location for c in contents if c.topic == t}))
+    group = [Participant(f"p{j}", frozenset(topics)) for j in range(5)]
+    robot = Robot("cobot1", topics=frozenset(topics), location="Elevator-1")
+    floorplan = Floorplan([Location(p.id, p.floor, p.x, p.y, p.kind)
+                           for p in test.building.places()])
+
+    def timed(plan, n=repeat):
+        times = []
+        for _ in range(n):
+            t = time.perf_counter()
+            stops = plan_delivery(robot, topic, group, contents, plan)
+            times.append(_ms(t))
+        return round(statistics.median(times), 1), len(stops)
+    out = {"offices_per_floor": offices}
+    out["plan_delivery_ms"], out["plan_delivery_stops"] = timed(floorplan)
+    out["plan_delivery_compare_all_ms"] = timed(_CompareAll(floorplan), 1)[0]
+    building = BuildingDistances(test.building)
+    out["first_plan_building_graph_ms"] = timed(building, 1)[0]
+    out["plan_building_graph_ms"] = timed(building)[0]
+    rng = random.Random(1)
+    ids = sorted(test.contents)
+
+    def people(n, tag):
+        return tuple(Participant(f"{tag}{j}", frozenset(rng.sample(topics, 2)),
+                                 frozenset(rng.sample(ids, rng.randint(0, len(ids) // 2))))
+                     for j in range(n))
+    small = generate_set(SetConfig(), 0).contents
+    ids = sorted(small)
+    out["matching_others_knowledge_ms"] = {}
+    for n in groups:
+        owner = GuideView("cobot1", frozenset(topics[:3]), people(n, "a"))
+        peer = GuideView("cobot2", frozenset(topics[1:]), people(n, "b"))
+        t = time.perf_counter()
+        choose_transfers("others_knowledge", owner, peer, small, keep_one=False)
+        out["matching_others_knowledge_ms"][str(n)] = round(_ms(t), 1)
+    return out
+
+
 def run(guides: int = GUIDES, days: int = DAYS, robots=SHIPPED_ROBOTS) -> dict:
     """Measure and return the ``scale`` section."""
     started = time.perf_counter()
@@ -283,7 +349,8 @@ def run(guides: int = GUIDES, days: int = DAYS, robots=SHIPPED_ROBOTS) -> dict:
                "compact_ms_max": month["compact_ms_max"], "month_s": month["month_s"],
                "kb_rss_mb_each_night": month["kb_rss_mb_each_night"],
                "window_s": WINDOW_S, "retention_days": RETENTION_DAYS,
-               "exchange_every_s": TICK_S, "wall_s": round(time.perf_counter() - started, 1)}
+               "exchange_every_s": TICK_S, "planning": planning(),
+               "wall_s": round(time.perf_counter() - started, 1)}
     return section
 
 

@@ -97,6 +97,8 @@ def _nearest(plan: Distances, here: str, places) -> tuple[float, str]:
     places = list(places)
     near = _distances(plan, here, places)
     low = min(near)
+    if near.count(low) == 1:
+        return low, places[near.index(low)]
     return low, min(s for s, x in zip(places, near) if x == low)
 
 

@@ -52,6 +52,7 @@ class Floorplan:
             table = {loc.id: loc for loc in locations}
         if floor_cost < 0:
             raise PlannerError(f"floor_cost must not be negative, got {floor_cost!r}")
+        self._table = table
         self.locations: Mapping[str, Location] = MappingProxyType(table)
         self.floor_cost = float(floor_cost)
         elevators: dict[int, list[Location]] = {}
@@ -87,10 +88,13 @@ class Floorplan:
 
     def distances(self, a: str, places) -> list[float]:
         """``[distance(a, b) for b in places]``, faster."""
-        src, get = self.get(a), self.get
-        floor, here = src.floor, src.distance
-        return [here(dst) if dst.floor == floor else self.distance(src, dst)
-                for dst in map(get, places)]
+        src, floor = self.get(a), self.get(a).floor
+        here, table = src.distance, self._table
+        try:
+            return [here(dst) if dst.floor == floor else self.distance(src, dst)
+                    for dst in map(table.__getitem__, places)]
+        except KeyError as exc:
+            raise PlannerError(f"unknown location {exc.args[0]!r}") from None
 
     def distance(self, a: str | Location, b: str | Location) -> float:
         """Distance from a to b (ids or Location objects), see the module docstring."""

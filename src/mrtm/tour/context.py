@@ -10,18 +10,27 @@ __all__ = ["KbContext"]
 
 class KbContext:
     """Deltas out of and into ``kb``; matching views read from it (``hasKnowledge``
-    inferred from the tours each robot gave or heard of)."""
+    inferred from the tours each robot gave or heard of).
+
+    A delta carries the sender's version vector (``mrtm.kb.delta``), so each guide knows
+    what the other has from the last delta it got from it and from what it sent it: only
+    tour records beyond that travel (``records_sent`` counts them). The messages carry no
+    vector of the asking guide, so a record that reached the peer by a third guide since
+    its last delta may travel again (the peer drops it unread); with two guides it never
+    does."""
 
     def __init__(self, kb: KnowledgeBase):
         self.kb = kb
         self.contents = {c.id: c for c in kb.contents()}
         self.bytes_sent = 0
         self.bytes_received = 0
+        self.records_sent = 0
         self.deltas_sent: list[int] = []
 
     def export(self, peer: str, participants: tuple[str, ...]) -> bytes:
         data = self.kb.export_delta(peer, participants)
         self.bytes_sent += len(data)
+        self.records_sent += data.count(b"\nT ")
         self.deltas_sent.append(len(data))
         return data
 
