@@ -33,9 +33,9 @@ def test_a_new_tour_sends_only_that_tour_and_a_new_profile_once(example_kb):
     example_kb.record_tour(GuidedTour("T2", "Robotics_people", "Cobot_1", ("Anna", "Carlos"),
                                       "2011-12-18T07:45:00"))
     small = example_kb.export_delta("Cobot_2")
-    origin = example_kb.tours_log.origin.encode()
-    assert small.count(b"\n") == 3 and b"T " + origin + b"=2 T2 Robotics_people Cobot_1" in small
-    assert len(small) < 150
+    # the sender's own records name only their sequence (its origin is in the header)
+    assert small.count(b"\n") == 3 and b"\nT =2 T2 Robotics_people Cobot_1" in small
+    assert len(small) < 130
     cobot2.import_delta(small)
     example_kb.add_participant("Cobot_1", Participant("Dana", frozenset({"history"}),
                                                       frozenset({"Robotics_projects"}),

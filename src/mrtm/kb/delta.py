@@ -5,6 +5,7 @@ A delta is UTF-8 text, one record a line, fields separated by spaces::
     MRTMD2 <sender> <peer> <origin>              header: who sends, to whom, its origin
     V <origin>=<seq> ...                         the sender's version vector
     T <origin>=<seq> <tour> <content> <guide> <timestamp> <participant>...   a tour record
+                                                 (=<seq>: of the sender's origin)
     F <subject> <predicate> <object>             a profile fact (users, the sender robot)
 
 A term is a bare id (the data namespace), ``gt:name`` (the ontology), ``<full IRI>``, or
@@ -120,7 +121,8 @@ def export_delta(kb, peer: str, participants=(), peer_has=None) -> bytes:
         stamp = kb._obj(t, GT.timestamp)
         people = sorted(people, key=str)
         users.update(people)
-        fields = ["T", f"{origin}={seq}", _encode(kb, t), _encode(kb, content),
+        fields = ["T", f"{'' if origin == tours.origin else origin}={seq}",
+                  _encode(kb, t), _encode(kb, content),
                   _encode(kb, guide), str(stamp) if stamp is not None else "-"]
         lines.append(" ".join(fields + [_encode(kb, u) for u in people]))
     subjects = [(me, _ROBOT_PRIVATE)] if me is not None else []
@@ -149,8 +151,9 @@ def export_delta(kb, peer: str, participants=(), peer_has=None) -> bytes:
     return ("\n".join([header, vector] + lines) + "\n").encode("utf-8")
 
 
-def _record_key(token: str) -> tuple[str, int]:
+def _record_key(token: str, sender_origin: str) -> tuple[str, int]:
     origin, sep, seq = token.rpartition("=")
+    origin = origin or sender_origin
     if not sep or not _BARE.match(origin) or not seq.isdigit() or int(seq) < 1:
         raise ValueError(f"expected origin=sequence, got {token!r}")
     return origin, int(seq)
@@ -176,10 +179,10 @@ def _parse(kb, data: bytes):
         try:
             if tokens[0] == "V":
                 for token in tokens[1:]:
-                    origin, seq = _record_key(token)
+                    origin, seq = _record_key(token, head[3])
                     vector[origin] = seq
             elif tokens[0] == "T" and len(tokens) >= 6:
-                key = _record_key(tokens[1])
+                key = _record_key(tokens[1], head[3])
                 t, c, g = (_decode(kb, x) for x in tokens[2:5])
                 stamp = tokens[5]
                 if stamp != "-":
