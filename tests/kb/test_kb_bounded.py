@@ -151,3 +151,18 @@ def test_the_heap_is_settled_every_so_many_facts():
     assert KnowledgeBase(freeze_every=None).heap.settles == 0
     with pytest.raises(ValueError):
         KnowledgeBase(freeze_every=0)
+
+
+def test_compaction_frees_cycles_dropped_after_they_were_frozen():
+    class Node:
+        pass
+    a, b = Node(), Node()
+    a.other, b.other = b, a
+    ref = weakref.ref(a)
+    heap.settle()                      # frozen while alive ...
+    del a, b
+    gc.collect()
+    assert ref() is not None           # ... so an ordinary collection does not see them
+    kb = KnowledgeBase(robot="r1")
+    kb.compact(before="2011-12-18T12:00:00")
+    assert ref() is None

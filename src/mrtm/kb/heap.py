@@ -8,7 +8,8 @@ collects what is unfrozen (only what was allocated since the last time, so the p
 bounded by ``every``, not by the heap) and then freezes it (``gc.freeze``: later
 collections skip it). This is process-wide; ``KnowledgeBase(freeze_every=None)`` leaves
 the collector alone. Objects frozen while alive and dropped later are freed by reference
-counting as usual; only a reference cycle dropped after being frozen would stay.
+counting as usual; a reference cycle dropped after being frozen stays until the next
+full settle, which ``KnowledgeBase.compact`` does (a maintenance pause anyway).
 """
 from __future__ import annotations
 
@@ -18,9 +19,12 @@ import time
 __all__ = ["HeapKeeper", "settle"]
 
 
-def settle() -> float:
-    """Collect the unfrozen heap, then freeze it; returns the milliseconds spent."""
+def settle(full: bool = False) -> float:
+    """Collect the unfrozen heap (``full``: the whole heap, frozen part included, which
+    frees cycles dropped since they were frozen), then freeze it; returns the ms spent."""
     started = time.perf_counter()
+    if full:
+        gc.unfreeze()
     gc.collect()
     gc.freeze()
     return (time.perf_counter() - started) * 1000.0

@@ -140,9 +140,9 @@ def compact(kb, before, present=(), forget_before=None, freeze_heap: bool = True
     group; ``hasParticipant`` members count too). A participant is summarised when it is
     not present and every tour it took part in is older than ``before`` and goes; a tour
     goes when it is older than ``before`` and every one of its participants is summarised.
-    Tours without a timestamp stay. With ``freeze_heap`` the collector's view of the
-    long-lived heap is frozen afterwards (``gc.freeze``), so later collections, and the
-    pauses they cause, only look at what is new.
+    Tours without a timestamp stay. With ``freeze_heap`` the whole heap is collected and
+    then frozen (``mrtm.kb.heap.settle``), so later collections, and the pauses they
+    cause, only look at what is new.
     """
     started = time.perf_counter()
     limit = _when(before)
@@ -199,7 +199,7 @@ def compact(kb, before, present=(), forget_before=None, freeze_heap: bool = True
             del kb.summaries.dormant[u]
         forgotten = len(expired)
     if freeze_heap:
-        heap.settle()
+        heap.settle(full=True)
     report = {"tours_removed": len(removed), "tours_kept": len(kb.tours_log),
               "participants_summarised": len(gone), "summaries": len(kb.summaries),
               "summaries_forgotten": forgotten,
