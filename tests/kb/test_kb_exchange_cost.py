@@ -151,3 +151,23 @@ def test_the_guides_context_counts_the_records_it_ships():
     _tour(team["r2"], "r2", 0)
     a.import_("r2", b.export("r1", ("r2_v",)))
     assert b.records_sent == 1 and a.export("r2", ()) == b""
+
+
+def test_a_delta_can_be_kept_small_the_rest_goes_next_time():
+    team = _team(3)
+    for r in ("r1", "r2"):
+        for i in range(60):
+            _tour(team[r], r, i)
+    _exchange(team, "r2", "r1")                      # r1 now holds 120 tours of two origins
+    newcomer, got = team["r3"], 0
+    sizes = []
+    while True:
+        data = team["r1"].export_delta("r3", max_bytes=2000)
+        if not data:
+            break
+        sizes.append(len(data))
+        got += _records(data)
+        newcomer.import_delta(data)
+    assert got == 120 and len(sizes) == 3 and max(sizes) < 2000 + 500
+    assert {t.id for t in newcomer.tours()} == {t.id for t in team["r1"].tours()}
+    assert newcomer.version_vector() == team["r1"].version_vector()

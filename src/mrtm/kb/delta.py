@@ -90,23 +90,20 @@ def _profile(kb, subject, private=frozenset()) -> set:
             if (subject, p, o) in asserted and not isinstance(o, BNode)}
 
 
-def export_delta(kb, peer: str, participants=(), peer_has=None) -> bytes:
-    """The delta of what ``peer`` lacks; from then on ``kb`` counts it as the peer's."""
-    if not _BARE.match(peer):
-        raise KbError(f"peer id {peer!r} must be a bare id ([A-Za-z0-9_.-]+)")
-    tours = kb.tours_log
-    p_iri = kb.iri(peer)
-    if peer_has is not None:
-        tours.learn(p_iri, peer_has)
-    me = kb.iri(kb.robot_id) if kb.robot_id else None
-    facts = kb.engine.facts
-    lines, marks = [], []
-    users = {kb.iri(u) for u in participants}
-    if me is not None:
-        users |= kb.engine.objects(me, GT.hasParticipant)
-    sent = kb.sent.setdefault(peer, {})
-    pending = []
-    for origin, seq, (t, gained) in tours.after(tours.peers.get(p_iri, {})):
+def _tour_lines(kb, p_iri, users: set, max_bytes):
+    """T lines of the records the peer lacks (about ``max_bytes`` at most), the vector the
+    peer has with them, and whether every record it lacked is in."""
+    tours, facts = kb.tours_log, kb.engine.facts
+    known = tours.peers.get(p_iri, {})
+    lines, size, reached = [], 0, {}
+    for origin, seq, (t, gained) in tours.after(known):
+        if max_bytes is not None and size > max_bytes:
+            # origins come in order: the ones before this are complete, this one reaches
+            # its last record in, the later ones stay as the peer had them
+            vector = {o: n if o < origin else min(n, reached.get(o, known.get(o, 0)))
+                      for o, n in tours.have.items()}
+            return lines, {o: n for o, n in vector.items() if n}, False
+        reached[origin] = seq
         if (t, GT.hasTourGuide, p_iri) in facts:
             continue
         content, guide = kb._obj(t, GT.hasContent), kb._obj(t, GT.hasTourGuide)
@@ -125,6 +122,29 @@ def export_delta(kb, peer: str, participants=(), peer_has=None) -> bytes:
                   _encode(kb, t), _encode(kb, content),
                   _encode(kb, guide), str(stamp) if stamp is not None else "-"]
         lines.append(" ".join(fields + [_encode(kb, u) for u in people]))
+        size += len(lines[-1]) + 1
+    return lines, dict(tours.have), True
+
+
+def export_delta(kb, peer: str, participants=(), peer_has=None, max_bytes=None) -> bytes:
+    """The delta of what ``peer`` lacks; from then on ``kb`` counts it as the peer's.
+    With ``max_bytes``, tour records stop once about that many bytes are in (the
+    profiles of their participants follow): the rest goes in the next delta."""
+    if not _BARE.match(peer):
+        raise KbError(f"peer id {peer!r} must be a bare id ([A-Za-z0-9_.-]+)")
+    tours = kb.tours_log
+    p_iri = kb.iri(peer)
+    if peer_has is not None:
+        tours.learn(p_iri, peer_has)
+    me = kb.iri(kb.robot_id) if kb.robot_id else None
+    facts = kb.engine.facts
+    marks = []
+    users = {kb.iri(u) for u in participants}
+    if me is not None:
+        users |= kb.engine.objects(me, GT.hasParticipant)
+    sent = kb.sent.setdefault(peer, {})
+    pending = []
+    lines, vector, complete = _tour_lines(kb, p_iri, users, max_bytes)
     subjects = [(me, _ROBOT_PRIVATE)] if me is not None else []
     subjects += [(u, frozenset()) for u in sorted(users, key=str) if u != p_iri]
     for subject, private in subjects:
@@ -144,11 +164,12 @@ def export_delta(kb, peer: str, participants=(), peer_has=None) -> bytes:
         kb.add(marks)
     for subject, new in pending:
         sent.setdefault(subject, set()).update(new)
-    tours.learn(p_iri, tours.have)
-    tours.told[p_iri] = tours.version
+    tours.learn(p_iri, vector)
+    if complete:
+        tours.told[p_iri] = tours.version
     header = f"{MAGIC} {kb.robot_id or '-'} {peer} {tours.origin}"
-    vector = "V" + "".join(f" {o}={n}" for o, n in sorted(tours.have.items()))
-    return ("\n".join([header, vector] + lines) + "\n").encode("utf-8")
+    vector_line = "V" + "".join(f" {o}={n}" for o, n in sorted(vector.items()))
+    return ("\n".join([header, vector_line] + lines) + "\n").encode("utf-8")
 
 
 def _record_key(token: str, sender_origin: str) -> tuple[str, int]:

@@ -377,10 +377,12 @@ class KnowledgeBase:
 
     # -- deltas ---------------------------------------------------------------
     def export_delta(self, peer: str, participants: Iterable[str] = (),
-                     peer_has: dict[str, int] | None = None) -> bytes:
+                     peer_has: dict[str, int] | None = None,
+                     max_bytes: int | None = None) -> bytes:
         """What ``peer`` lacks, as a compact delta (see ``mrtm.kb.delta``); ``peer_has`` is
-        the peer's version vector when the caller has it (the peer sent it)."""
-        return export_delta(self, peer, participants, peer_has)
+        the peer's version vector when the caller has it (the peer sent it); with
+        ``max_bytes`` the tour records stop at about that size, the rest goes next time."""
+        return export_delta(self, peer, participants, peer_has, max_bytes)
 
     def import_delta(self, data: bytes) -> list[tuple]:
         """Apply a delta from a peer; DeltaError names the line and leaves the KB unchanged."""

@@ -5,7 +5,11 @@ from mrtm.collab.matching import GuideView
 from mrtm.kb import KnowledgeBase
 from mrtm.kb.errors import KbError
 
-__all__ = ["KbContext"]
+__all__ = ["KbContext", "DELTA_BYTES"]
+
+#: Tour records in one delta stop at about this size (the team bus carries at most 64 KB
+#: a message, mrtm.bus.signing.MAX_PAYLOAD): a newcomer catches up over a few exchanges.
+DELTA_BYTES = 32 * 1024
 
 
 class KbContext:
@@ -28,7 +32,7 @@ class KbContext:
         self.deltas_sent: list[int] = []
 
     def export(self, peer: str, participants: tuple[str, ...]) -> bytes:
-        data = self.kb.export_delta(peer, participants)
+        data = self.kb.export_delta(peer, participants, max_bytes=DELTA_BYTES)
         self.bytes_sent += len(data)
         self.records_sent += data.count(b"\nT ")
         self.deltas_sent.append(len(data))
