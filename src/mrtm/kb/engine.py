@@ -1,11 +1,13 @@
 """An indexed, incremental (delta-only) forward-chaining engine over triples.
 
-Facts are indexed by (subject, predicate), (predicate, object) and predicate. Each rule
-is compiled once per body atom into a *trigger*: when a new fact matches that atom, the
-other atoms are joined in a precomputed order (most-bound first) against the index, so an
-update touches only what the new facts reach (semi-naive evaluation). Deletions use
-delete-and-rederive (DRed): over-delete every consequence reachable from the removed
-facts, then put back what still has a derivation.
+Facts are indexed by subject -> predicate -> objects, (predicate, object) -> subjects and
+predicate -> objects; each fact is held once, in those indexes, and each term as one
+object. Each rule is compiled once per body atom into a *trigger*: when a new fact matches
+that atom, the other atoms are joined in a precomputed order (most-bound first) against
+the index, so an update touches only what the new facts reach (semi-naive evaluation); a
+rule of one body atom fires without a join. Deletions use delete-and-rederive (DRed):
+over-delete every consequence reachable from the removed facts, then put back what still
+has a derivation.
 """
 from __future__ import annotations
 
