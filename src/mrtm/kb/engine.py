@@ -131,6 +131,7 @@ class Engine:
         self._po: dict = {}
         self._pk: dict = {}
         self._count = 0
+        self._held: AbcSet = _NONE          # facts queued in _propagate, not yet joined
         self._triggers: dict = defaultdict(list)
         self._heads: dict = defaultdict(list)
         self.firings = 0
@@ -308,17 +309,22 @@ class Engine:
         s = env.get(step.s) if isinstance(step.s, Var) else step.s
         o = env.get(step.o) if isinstance(step.o, Var) else step.o
         p = step.p
+        held = self._held
         if s is not None and o is not None:
-            if self._has((s, p, o)):
+            if self._has((s, p, o)) and not (held and (s, p, o) in held):
                 yield from self._solve(steps, i + 1, env)
         elif s is not None:
             for obj in tuple(self.objects(s, p)):
-                yield from self._solve(steps, i + 1, {**env, step.o: obj})
+                if not (held and (s, p, obj) in held):
+                    yield from self._solve(steps, i + 1, {**env, step.o: obj})
         elif o is not None:
             for subj in tuple(self._po.get((p, o), ())):
-                yield from self._solve(steps, i + 1, {**env, step.s: subj})
+                if not (held and (subj, p, o) in held):
+                    yield from self._solve(steps, i + 1, {**env, step.s: subj})
         else:
             for subj, _, obj in tuple(self.match(None, p, None)):
+                if held and (subj, p, obj) in held:
+                    continue
                 e = {**env, step.s: subj}
                 if step.o == step.s:
                     if subj is obj:
@@ -374,13 +380,21 @@ class Engine:
 
     # -- updates --------------------------------------------------------------
     def _propagate(self, queue: list, added: list) -> None:
-        while queue:
-            fact = queue.pop()
-            for t in self._consequences(fact):
-                if not self._has(t):
-                    self._index(t)
-                    added.append(t)
-                    queue.append(t)
+        # A fact still queued is left out of the joins: the derivations that need it are
+        # found when its own turn comes, so each is found once, not once per new fact.
+        held = self._held = set(queue)
+        try:
+            while queue:
+                fact = queue.pop()
+                held.discard(fact)
+                for t in self._consequences(fact):
+                    if not self._has(t):
+                        self._index(t)
+                        added.append(t)
+                        queue.append(t)
+                        held.add(t)
+        finally:
+            self._held = _NONE
 
     def load_base(self, facts: Iterable[tuple], fire: Iterable[tuple] = ()) -> list[tuple]:
         """Add already-closed facts (the ontology's OWL RL closure) without firing rules,
