@@ -31,7 +31,10 @@ from rdflib import BNode, Literal, URIRef
 from rdflib.util import from_n3
 
 from mrtm.kb.errors import DeltaError, KbError
-from mrtm.kb.vocab import GT, RDF, RDFS, XSD, is_schema
+from mrtm.kb.vocab import (GT, GUIDED_TOUR, HAS_CONTENT, HAS_PARTICIPANT,
+                           HAS_PROFILE_KNOWLEDGE, HAS_TOUR_GUIDE, HAS_TOUR_KNOWLEDGE,
+                           HAS_TOUR_PARTICIPANT, RDF, RDFS, TIMESTAMP, TYPE, USER, XSD,
+                           is_schema)
 
 log = logging.getLogger(__name__)
 
@@ -85,6 +88,7 @@ def _decode(kb, token: str):
 
 def _profile(kb, subject, private=frozenset()) -> set:
     asserted, engine = kb.engine.asserted, kb.engine
+    subject = engine.canonical(subject)       # so that the lookups below match by identity
     return {(subject, p, o) for p in engine.predicates(subject) if p not in private
             for o in engine.objects(subject, p)
             if (subject, p, o) in asserted and not isinstance(o, BNode)}
@@ -104,18 +108,18 @@ def _tour_lines(kb, p_iri, users: set, max_bytes):
                       for o, n in tours.have.items()}
             return lines, {o: n for o, n in vector.items() if n}, False
         reached[origin] = seq
-        if (t, GT.hasTourGuide, p_iri) in facts:
+        if (t, HAS_TOUR_GUIDE, p_iri) in facts:
             continue
-        content, guide = kb._obj(t, GT.hasContent), kb._obj(t, GT.hasTourGuide)
+        content, guide = kb._obj(t, HAS_CONTENT), kb._obj(t, HAS_TOUR_GUIDE)
         if content is None or guide is None:
             log.warning("tour %s lacks content or guide: not exported", t)
             continue
-        people = kb.engine.objects(t, GT.hasTourParticipant)
+        people = kb.engine.objects(t, HAS_TOUR_PARTICIPANT)
         if gained:      # an amendment: the participants the tour gained (still there)
             people = [u for u in gained if u in people]
             if not people:
                 continue
-        stamp = kb._obj(t, GT.timestamp)
+        stamp = kb._obj(t, TIMESTAMP)
         people = sorted(people, key=str)
         users.update(people)
         fields = ["T", f"{'' if origin == tours.origin else origin}={seq}",
@@ -141,23 +145,23 @@ def export_delta(kb, peer: str, participants=(), peer_has=None, max_bytes=None) 
     marks = []
     users = {kb.iri(u) for u in participants}
     if me is not None:
-        users |= kb.engine.objects(me, GT.hasParticipant)
+        users |= kb.engine.objects(me, HAS_PARTICIPANT)
     sent = kb.sent.setdefault(peer, {})
     pending = []
     lines, vector, complete = _tour_lines(kb, p_iri, users, max_bytes)
     subjects = [(me, _ROBOT_PRIVATE)] if me is not None else []
     subjects += [(u, frozenset()) for u in sorted(users, key=str) if u != p_iri]
     for subject, private in subjects:
-        if subject not in sent and (p_iri, GT.hasProfileKnowledge, subject) in facts:
+        if subject not in sent and (p_iri, HAS_PROFILE_KNOWLEDGE, subject) in facts:
             continue
         new = _profile(kb, subject, private) - sent.get(subject, set())
         for s, p, o in sorted(new, key=lambda t: (str(t[1]), str(t[2]))):
-            pred = "a" if p == RDF.type else _encode(kb, p)
+            pred = "a" if p == TYPE else _encode(kb, p)
             lines.append(f"F {_encode(kb, s)} {pred} {_encode(kb, o)}")
         if new:
             pending.append((subject, new))
             if subject != me:
-                marks.append((p_iri, GT.hasProfileKnowledge, subject))
+                marks.append((p_iri, HAS_PROFILE_KNOWLEDGE, subject))
     if not lines and (peer_has is not None or tours.told.get(p_iri) == tours.version):
         return b""
     if marks:
@@ -215,11 +219,11 @@ def _parse(kb, data: bytes):
                 tours.append((key, t, c, g, stamp, people))
             elif tokens[0] == "F" and len(tokens) == 4:
                 s = _decode(kb, tokens[1])
-                p = RDF.type if tokens[2] == "a" else _decode(kb, tokens[2])
+                p = TYPE if tokens[2] == "a" else _decode(kb, tokens[2])
                 o = _decode(kb, tokens[3])
                 if not isinstance(s, URIRef) or not isinstance(p, URIRef) or o is None:
                     raise ValueError("subject and predicate must be IRIs")
-                if (p not in _ANNOTATIONS and is_schema(p)) or (p == RDF.type and is_schema(o)):
+                if (p not in _ANNOTATIONS and is_schema(p)) or (p == TYPE and is_schema(o)):
                     raise ValueError("schema triples are not allowed in a delta")
                 facts.append((s, p, o))
             else:
@@ -246,15 +250,15 @@ def import_delta(kb, data: bytes) -> list[tuple]:
         if log_.has(*key):
             continue            # had it already, by another path
         records.append((key, t, people))
-        triples += [(t, RDF.type, GT.GuidedTour), (t, GT.hasContent, c),
-                    (t, GT.hasTourGuide, g)]
+        triples += [(t, TYPE, GUIDED_TOUR), (t, HAS_CONTENT, c),
+                    (t, HAS_TOUR_GUIDE, g)]
         if stamp != "-":
-            triples.append((t, GT.timestamp, _stamp(stamp)))
-        triples += [(t, GT.hasTourParticipant, u) for u in people]
+            triples.append((t, TIMESTAMP, _stamp(stamp)))
+        triples += [(t, HAS_TOUR_PARTICIPANT, u) for u in people]
         if me is not None:
-            triples.append((me, GT.hasTourKnowledge, t))
-    users = {s for s, p, o in facts if p == RDF.type and o == GT.User}
-    triples += [(r, GT.hasProfileKnowledge, u) for u in users for r in (me, s_iri)
+            triples.append((me, HAS_TOUR_KNOWLEDGE, t))
+    users = {s for s, p, o in facts if p == TYPE and o == USER}
+    triples += [(r, HAS_PROFILE_KNOWLEDGE, u) for u in users for r in (me, s_iri)
                 if r is not None and r != u]
     new = kb.add_records(triples, records)
     for origin, seq in vector.items():

@@ -159,6 +159,10 @@ class Engine:
     def _term(self, x):
         return x if isinstance(x, Var) else self._canon.setdefault(x, x)
 
+    def canonical(self, x):
+        """The engine's own object for a term equal to ``x`` (``x`` if it has none)."""
+        return self._canon.get(x, x)
+
     def _canon_fact(self, t) -> tuple:
         c = self._canon
         return (c.setdefault(t[0], t[0]), c.setdefault(t[1], t[1]), c.setdefault(t[2], t[2]))

@@ -27,7 +27,8 @@ from mrtm.kb.store import EngineStore
 from mrtm.kb.summary import Summaries
 from mrtm.kb.tbox import compile_ontology, parse_turtle
 from mrtm.kb.tourlog import TourLog
-from mrtm.kb.vocab import DATA, GT, ONTOLOGY_FILE, RDF, XSD
+from mrtm.kb.vocab import (DATA, GT, GUIDED_TOUR, HAS_TOUR_PARTICIPANT, ONTOLOGY_FILE, RDF,
+                           TYPE, XSD)
 from mrtm.semantic.concepts import (DETAILS, INTRODUCTION, Content, GuidedTour, Location,
                                     Participant, Robot, Topic)
 
@@ -40,7 +41,6 @@ PROFILE_FIELDS = {"name": GT.name, "age": GT.age, "picture": GT.picture,
 """Participant.profile keys and the data properties they are stored in."""
 
 _GT = str(GT)
-_TYPE, _TOUR, _TOUR_PARTICIPANT = RDF.type, GT.GuidedTour, GT.hasTourParticipant
 _KINDS = ((GT.Elevator, "elevator"), (GT.Floor, "floor"), (GT.Building, "building"),
           (GT.Office, "office"))
 
@@ -143,10 +143,12 @@ class KnowledgeBase:
         for t in back:
             self.summaries.dormant.pop(t[0], None)
         log_ = self.tours_log
-        given = {(t, _TOUR_PARTICIPANT, u) for _, t, people in records for u in people}
+        canon = self.engine.canonical
+        given = {(canon(t), canon(HAS_TOUR_PARTICIPANT), canon(u))
+                 for _, t, people in records for u in people}
         gained: dict[URIRef, list] = {}
         for f in new:
-            if f[1] == _TOUR_PARTICIPANT and f[0] in log_.key and f not in given:
+            if f[1] == HAS_TOUR_PARTICIPANT and f[0] in log_.key and f not in given:
                 gained.setdefault(f[0], []).append(f[2])
         for (origin, seq), t, people in records:
             if t in log_.key:
@@ -162,7 +164,7 @@ class KnowledgeBase:
 
     def _register(self, new) -> None:
         for s, p, o in new:
-            if p == _TYPE and o == _TOUR and s not in self.tours_log.key:
+            if p == TYPE and o == GUIDED_TOUR and s not in self.tours_log.key:
                 self.tours_log.add_tour(s)
 
     def _dormant_facts(self, checked) -> list[tuple]:
@@ -181,7 +183,7 @@ class KnowledgeBase:
         started = time.perf_counter()
         gone = self.engine.delete(checked, gone_terms)
         for s, p, o in gone:
-            if p == _TYPE and o == _TOUR:
+            if p == TYPE and o == GUIDED_TOUR:
                 self.tours_log.drop_tour(s)
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         return gone

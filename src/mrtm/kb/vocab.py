@@ -22,6 +22,14 @@ EXAMPLE_FILE = ontology_path("examples/robotics_tour.ttl")
 SCHEMA_NAMESPACES = (str(RDF), str(RDFS), str(OWL), str(XSD), str(SWRL), str(SWRLB))
 
 
+# Terms the hot paths use, made once: ``GT.name`` makes a new URIRef at every access.
+TYPE = RDF.type
+GUIDED_TOUR, USER = GT.GuidedTour, GT.User
+HAS_CONTENT, HAS_TOUR_GUIDE, TIMESTAMP = GT.hasContent, GT.hasTourGuide, GT.timestamp
+HAS_TOUR_PARTICIPANT, HAS_PARTICIPANT = GT.hasTourParticipant, GT.hasParticipant
+HAS_TOUR_KNOWLEDGE, HAS_PROFILE_KNOWLEDGE = GT.hasTourKnowledge, GT.hasProfileKnowledge
+
+
 def is_schema(term) -> bool:
     """True for a term of the RDF, RDFS, OWL, XSD or SWRL vocabularies."""
     return isinstance(term, URIRef) and str(term).startswith(SCHEMA_NAMESPACES)
