@@ -117,7 +117,7 @@ class _Robot:
         self.robot = robot
         self.contents = sorted(c.id for c in self.kb.contents())
         self.worst = self.worst_cpu = 0.0
-        self.month_worst = 0.0
+        self.month_worst = self.month_worst_cpu = 0.0
 
     def tick(self, arrivals, tours, deltas, peers, group):
         for p in arrivals:
@@ -130,6 +130,7 @@ class _Robot:
                 self.worst, self.worst_cpu = w, max(self.worst_cpu, c)
             self.worst_cpu = max(self.worst_cpu, c)
             self.month_worst = max(self.month_worst, w)
+            self.month_worst_cpu = max(self.month_worst_cpu, c)
         for data in deltas:
             self.kb.import_delta(data)
         # the others exchange among themselves too: a peer lacks only this robot's tours
@@ -188,7 +189,7 @@ def _serve(conn, onto, build_ttl, robot):
     while True:
         cmd, args = conn.recv()
         if cmd == "stop":
-            conn.send(("month_worst", round(robot_.month_worst, 2)))
+            conn.send((round(robot_.month_worst, 2), round(robot_.month_worst_cpu, 2)))
             return
         answer = getattr(robot_, cmd)(*args)
         if cmd != "tick":                  # ticks are not answered: the team goes on
@@ -243,8 +244,9 @@ def _month(guides: int, days: int, tmp: Path) -> dict:
                     forget = _stamp(now - timedelta(days=RETENTION_DAYS))
                     compactions.append(ask("compact", before, present, forget)["ms"])
             if day in (1, days):
-                figures["start" if day == 1 else "end"] = ask(
-                    "measure", day, _group(day, me, TOURS_PER_GUIDE_DAY - 1))
+                measured = ask("measure", day, _group(day, me, TOURS_PER_GUIDE_DAY - 1))
+                figures.update({k: measured for k, d in (("start", 1), ("end", days))
+                                if d == day})
             close = _stamp(open_ + timedelta(hours=10, minutes=1))
             forget = _stamp(open_ - timedelta(days=RETENTION_DAYS))
             night = ask("compact", close, [], forget)
@@ -253,12 +255,13 @@ def _month(guides: int, days: int, tmp: Path) -> dict:
             for kb in team.values():
                 kb.compact(close, [], forget)
             log.info("scale: day %d done in %.0f s", day, time.perf_counter() - started)
-        month_worst = ask("stop")[1]
+        month_worst, month_worst_cpu = ask("stop")
     finally:
         proc.join(timeout=30)
         if proc.is_alive():
             proc.kill()
     figures["record_tour_worst_ms_month"] = month_worst
+    figures["record_tour_worst_cpu_ms_month"] = month_worst_cpu
     figures["compact_ms_max"] = max(compactions) if compactions else None
     figures["month_s"] = round(time.perf_counter() - started, 1)
     figures["kb_rss_mb_each_night"] = nights
@@ -346,6 +349,7 @@ def run(guides: int = GUIDES, days: int = DAYS, robots=SHIPPED_ROBOTS) -> dict:
                "visitors_per_day": guides * 2 * GROUP, "start": month["start"],
                "end": month["end"], "shipped_per_tour_told": shipped_per_tour_told(robots),
                "record_tour_worst_ms_month": month["record_tour_worst_ms_month"],
+               "record_tour_worst_cpu_ms_month": month["record_tour_worst_cpu_ms_month"],
                "compact_ms_max": month["compact_ms_max"], "month_s": month["month_s"],
                "kb_rss_mb_each_night": month["kb_rss_mb_each_night"],
                "window_s": WINDOW_S, "retention_days": RETENTION_DAYS,
