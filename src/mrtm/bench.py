@@ -1,8 +1,9 @@
 """``mrtm-bench``: writes results/bench.json as spec/results.md lays it out.
 
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
-starts a roscore, ROS nodes and LCM buses). ``--only bridge|bridge_zenoh|reasoning|security|load|load_zenoh``
-runs one part; the file keeps the other parts of an earlier run. Each transport's figures are
+starts a roscore, ROS nodes and LCM buses).
+``--only bridge|bridge_zenoh|security_modes|reasoning|security|load|load_zenoh|scale`` runs
+one part; the file keeps the other parts of an earlier run. Each transport's figures are
 measured in the same run as the other's (``bridge`` and ``bridge_zenoh``, ``load`` and
 ``load_zenoh``).
 """
@@ -23,7 +24,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="mrtm-bench", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/bench.json")
     parser.add_argument("--only", choices=["bridge", "bridge_zenoh", "security_modes",
-                                           "reasoning", "load", "load_zenoh", "security"])
+                                           "reasoning", "load", "load_zenoh", "security",
+                                           "scale"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     out = Path(args.out)
@@ -64,6 +66,10 @@ def main(argv=None) -> int:
             from mrtm.benchmarks import load
             result[part] = load.run(team_transport=transport)
             print(f"{part}:", json.dumps(result[part]), flush=True)
+    if args.only in (None, "scale"):
+        from mrtm.benchmarks import scale
+        result["scale"] = scale.run()
+        print("scale:", json.dumps(result["scale"]), flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {out}")
