@@ -203,7 +203,8 @@ def _reference_choice(owner, peer, contents, cost, keep_one, threshold):
         if best is None or (keep_one and len(staying) == 1):
             break
         staying.remove(best[1])
-        joined.append(best[1])
+        # the mover replaces the peer's stale view of it: one person, once in a group
+        joined = [q for q in joined if q.id != best[1].id] + [best[1]]
         moved.append(best[1].id)
     return moved
 

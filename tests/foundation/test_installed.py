@@ -14,6 +14,7 @@ def test_pip_install_into_a_prefix_runs_mrtm_plan_and_mrtm_kb(tmp_path):
     prefix = tmp_path / "prefix"
     run = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
                           "--no-build-isolation", "--disable-pip-version-check",
+                          "--ignore-installed",          # never touch the venv's own install
                           "--prefix", prefix, str(ROOT)], capture_output=True, text=True,
                          timeout=180, cwd=tmp_path)
     assert run.returncode == 0, run.stderr

@@ -7,7 +7,7 @@ import weakref
 
 import pytest
 
-from mrtm.kb import GT, KbError, KnowledgeBase, oracle
+from mrtm.kb import KbError, KnowledgeBase, oracle
 from mrtm.kb import heap
 from mrtm.kb.vocab import DATA
 from mrtm.semantic import GuidedTour, Participant
