@@ -3,7 +3,9 @@ guides under a team roster, and cobot3, a member with a valid key of its own, tr
 Tank, to answer for the directory and to commit another guide's participant. Each attempt
 is dropped and counted, the team goes on; once revoked, cobot3 is not heard at all."""
 import queue
+import subprocess
 import time
+from pathlib import Path
 
 import lcm
 import mrtm_lcm
@@ -23,6 +25,7 @@ from tests_support import TWO_GUIDES_GROUPS as GROUPS
 from tests_support import TWO_GUIDES_TOPICS as TOPICS
 from tests_support import tank_client
 
+VENV_BIN = Path(__file__).resolve().parents[2] / ".venv" / "bin"
 GUIDE = ("Escort", "Navigation", "TourGuide")
 MEMBERS = {"tank": ("receptionist", ("Speech",)), "directory": ("agent", ("Directory",)),
            "cobot1": ("companion", GUIDE), "cobot2": ("companion", GUIDE),
@@ -133,6 +136,20 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
         assert app.call("Directory", "people2office",
                         {"personName": "Reid Simmons"}) == {"office": "Office-3001"}
         team.close()
+
+        # the operator has Anna erased everywhere at once; every guide says what it did
+        tool = [VENV_BIN / "mrtm-team", "--bus", d.team_bus, "--key", keys / "team.key",
+                "--identity", keys / "operator.id", "--roster", keys / "roster.json"]
+        held = subprocess.run([*tool, "holders"], capture_output=True, text=True, timeout=60)
+        assert held.returncode == 0 and anna in held.stdout, held.stdout + held.stderr
+        forget = subprocess.run([*tool, "forget", anna], capture_output=True, text=True,
+                                timeout=60)
+        assert forget.returncode == 0, forget.stdout + forget.stderr
+        rows = dict(line.split(None, 1) for line in forget.stdout.splitlines())
+        assert rows["cobot1"] == f"erased {anna}" and set(rows) == {"cobot1", "cobot2"}
+        held = subprocess.run([*tool, "holders"], capture_output=True, text=True, timeout=60)
+        assert anna not in held.stdout and held.returncode == 0, held.stdout
+        assert anna in _report(core1, "cobot1")["members"]      # still touring, unnamed
     finally:
         for t in (transport, mallory, operator):
             t.close()

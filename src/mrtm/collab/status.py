@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
-__all__ = ["Member", "GuideStatus", "GuideCommand", "COMMANDS"]
+__all__ = ["Member", "GuideStatus", "GuideCommand", "COMMANDS", "PrivacyRequest",
+           "PRIVACY_KINDS"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,3 +52,18 @@ class GuideCommand:
 
 
 COMMANDS = ("admit", "remove", "set_topics")
+
+
+@dataclasses.dataclass(frozen=True)
+class PrivacyRequest:
+    """On MRTM_PRIVACY: ``forget`` (erase ``visitor`` now) or ``who`` (whom do you hold?),
+    and the answers ``forgot`` (``held``: there was data) and ``holds`` (``visitors``)."""
+    kind: str
+    id: str
+    robot: str
+    visitor: str = ""
+    held: bool = False
+    visitors: tuple[str, ...] = ()
+
+
+PRIVACY_KINDS = ("forget", "forgot", "who", "holds")

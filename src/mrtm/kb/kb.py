@@ -403,6 +403,24 @@ class KnowledgeBase:
         summaries last seen before ``forget_before``. See ``mrtm.kb.summary.compact``."""
         return summary.compact(self, before, present, forget_before, freeze_heap)
 
+    def erase_profile(self, participant: str) -> int:
+        """Erase what identifies a participant who is still touring (name, age, picture,
+        origin, city), keeping their interests and knowledge, and mark that they keep
+        their profile to themselves from now on. The number of facts that left."""
+        u = self.iri(participant)
+        facts = [(u, prop, o) for key, prop in PROFILE_FIELDS.items() if key != "consent"
+                 for o in list(self.engine.objects(u, prop))]
+        gone = self.remove(facts) if facts else []
+        if not any(True for _ in self.engine.objects(u, GT.profileConsent)):
+            self.add([(u, GT.profileConsent, Literal("false", datatype=XSD.boolean))])
+        return len(gone)
+
+    def holds_identity(self, participant: str) -> bool:
+        """Whether this knowledge base holds anything identifying the participant."""
+        u = self.iri(participant)
+        return any(True for key, prop in PROFILE_FIELDS.items() if key != "consent"
+                   for _ in self.engine.objects(u, prop))
+
     def forget_participant(self, participant: str) -> int:
         """Erase a participant: every fact naming it, its summary, what was sent of it.
         Returns the number of facts that left (its tours stay, without it)."""

@@ -6,7 +6,8 @@ ROS interface (relative to the robot's namespace):
             mrtm/Speech/say (mrtm/SpeechSay): speaks, wherever Speech runs
   services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange)
   LCM       MRTM_COLLAB.<robot> (exchange), MRTM_GUIDE_STATUS (out, 1 Hz and on change),
-            MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface)
+            MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface),
+            MRTM_PRIVACY (erasure requests and whom it holds, answered)
   params    ~config      the robot's bridge config (robot id, team bus)
             ~topics      topics this guide knows (list)
             ~content     Turtle file(s) with the building's content (list or one path)
@@ -17,6 +18,8 @@ ROS interface (relative to the robot's namespace):
             ~strategy    interests | own_knowledge | others_knowledge (default own_knowledge)
             ~exchange_on proximity | start | both | never (default proximity)
             ~mode        take | give (default take)
+            ~retention_s seconds a visitor's data is kept after their tour here ended
+                         (default 3600); an erasure request (MRTM_PRIVACY) acts at once
             ~autostart   start touring at once (default true)
 """
 from __future__ import annotations
@@ -62,7 +65,8 @@ def main(argv=None) -> None:
             answers.update({k: dict(v) for k, v in (yaml.safe_load(f) or {}).items()})
     settings = GuideSettings(strategy=rospy.get_param("~strategy", "own_knowledge"),
                              exchange_on=rospy.get_param("~exchange_on", "proximity"),
-                             mode=rospy.get_param("~mode", "take"))
+                             mode=rospy.get_param("~mode", "take"),
+                             retention_s=float(rospy.get_param("~retention_s", 3600.0)))
     transport = open_config_bus(config, f"{robot}-guide")
     drive_srv = rospy.ServiceProxy("behaviours/drive_to", DriveTo)
     say_m = method("Speech", "say")
@@ -101,7 +105,7 @@ def main(argv=None) -> None:
                       app.command(cmd))
         link.publish(app.status())
 
-    link.attach(app.handle, app.on_status, on_command)
+    link.attach(app.handle, app.on_status, on_command, app.on_privacy)
 
     def report(req):
         return GuideReportResponse(

@@ -10,6 +10,8 @@ bus (``docs/protocol.md``). ``prefix`` is ``MRTM_`` on the team bus, the robot's
 ``MRTM_COLLAB.{robot}``                        the participant exchange, to ``robot``
 ``MRTM_GUIDE_STATUS``                          every guide's status
 ``MRTM_GUIDE_CMD.{robot}``                     operator commands to a guide
+``MRTM_PRIVACY``                               erasure requests and who holds whom
+``MRTM_ROSTER``                                a new team roster (mrtm.teambus.identity)
 """
 from __future__ import annotations
 
@@ -22,6 +24,7 @@ COLLAB_PREFIX = "MRTM_COLLAB."
 STATUS = "MRTM_GUIDE_STATUS"
 COMMAND_PREFIX = "MRTM_GUIDE_CMD."
 DIAGNOSTICS = "DIAGNOSTICS"
+PRIVACY = "MRTM_PRIVACY"
 #: A robot or caller id: part of channel names.
 ROBOT_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 #: Every channel of the team bus.

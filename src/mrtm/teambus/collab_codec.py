@@ -14,12 +14,14 @@ import json
 
 import mrtm_lcm
 from mrtm.collab import messages as msgs
-from mrtm.collab.status import COMMANDS, GuideCommand, GuideStatus, Member
+from mrtm.collab.status import (COMMANDS, PRIVACY_KINDS, GuideCommand, GuideStatus, Member,
+                                PrivacyRequest)
 from mrtm.teambus.codec import DecodeError, decode_exact
 from mrtm.teambus.privacy import Unsealable
 
 __all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
-           "GuideCommand", "encode_command", "decode_command", "COMMANDS"]
+           "GuideCommand", "encode_command", "decode_command", "COMMANDS", "encode_privacy",
+           "decode_privacy"]
 
 KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Context,
                                        msgs.Give, msgs.Accept, msgs.Refuse, msgs.Take,
@@ -173,3 +175,22 @@ def decode_status(data: bytes, sealer=None) -> GuideStatus:
                        raw.floor, tuple(_member_from_lcm(m, raw.robot, sealer)
                                         for m in raw.group),
                        raw.told, tuple(raw.topics), raw.transfers_in)
+
+
+def encode_privacy(r: PrivacyRequest) -> bytes:
+    out = mrtm_lcm.privacy_t()
+    out.kind, out.id, out.robot, out.visitor, out.held = r.kind, r.id, r.robot, r.visitor, \
+        r.held
+    out.visitors = list(r.visitors)
+    out.n_visitors = len(out.visitors)
+    return out.encode()
+
+
+def decode_privacy(data: bytes, sealer=None) -> PrivacyRequest:
+    raw = _decode_struct(mrtm_lcm.privacy_t, data)
+    if raw.kind not in PRIVACY_KINDS or not raw.robot or not raw.id:
+        raise DecodeError("malformed", f"privacy message {raw.kind[:32]!r} without robot or id")
+    if raw.kind in ("forget", "forgot") and not raw.visitor:
+        raise DecodeError("malformed", f"{raw.kind} without a visitor")
+    return PrivacyRequest(raw.kind, raw.id, raw.robot, raw.visitor, raw.held,
+                          tuple(raw.visitors))

@@ -12,7 +12,7 @@ from typing import Callable
 
 from mrtm import catalogue
 from mrtm.collab import messages as cm
-from mrtm.collab.status import GuideCommand, GuideStatus, Member
+from mrtm.collab.status import GuideCommand, GuideStatus, Member, PrivacyRequest
 from mrtm.core.calls import Reply, Request
 from mrtm.core.registry import Announce, Position
 from mrtm.teambus import channels, codec, collab_codec
@@ -86,6 +86,14 @@ def _command_samples() -> list[tuple[str, bytes]]:
         GuideCommand("cobot1", "set_topics", None, ("art",), "c2"))]
 
 
+def _privacy_samples() -> list[tuple[str, bytes]]:
+    return [(channels.PRIVACY, collab_codec.encode_privacy(r)) for r in (
+        PrivacyRequest("forget", "f1", "operator", "v-0a0b0c0d"),
+        PrivacyRequest("forgot", "f1", "cobot1", "v-0a0b0c0d", True),
+        PrivacyRequest("who", "w1", "operator"),
+        PrivacyRequest("holds", "w1", "cobot1", visitors=("v-0a0b0c0d",)))]
+
+
 #: Every decoder of the team bus, by the channels it reads.
 DECODERS: tuple[Decoder, ...] = (
     Decoder("call", r"MRTM_(REQ|REP|ACK)\..*|MRTM_ANNOUNCE|MRTM_PROBE",
@@ -96,6 +104,8 @@ DECODERS: tuple[Decoder, ...] = (
             lambda data, channel: collab_codec.decode_status(data), _status_samples),
     Decoder("guide_command", re.escape(channels.COMMAND_PREFIX) + ".*",
             lambda data, channel: collab_codec.decode_command(data), _command_samples),
+    Decoder("privacy", re.escape(channels.PRIVACY),
+            lambda data, channel: collab_codec.decode_privacy(data), _privacy_samples),
 )
 
 

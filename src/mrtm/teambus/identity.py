@@ -287,4 +287,9 @@ class Admission:
         elif kind == "guide_command":
             if entry.kind not in COMMANDERS:
                 return "not_granted"
+        elif kind == "privacy":
+            if value.robot != sender:
+                return "sender_mismatch"
+            if value.kind in ("forget", "who") and entry.kind not in COMMANDERS:
+                return "not_granted"
         return None

@@ -141,9 +141,11 @@ class GuideLink:
                                collab_codec.encode_status(status, sealer_of(self.transport)))
 
     def attach(self, on_message: Callable, on_status: Callable[[GuideStatus], None],
-               on_command: Callable[[GuideCommand], None] | None = None) -> None:
+               on_command: Callable[[GuideCommand], None] | None = None,
+               on_privacy: Callable | None = None) -> None:
         """Exchange messages to this guide go to ``on_message``, every guide's status to
-        ``on_status``, operator commands for this guide to ``on_command``."""
+        ``on_status``, operator commands for this guide to ``on_command``; privacy requests
+        (erase a visitor, whom do you hold) to ``on_privacy``, whose answer is published."""
         counters = self.transport.counters
         sealer = sealer_of(self.transport)
 
@@ -167,3 +169,11 @@ class GuideLink:
                     on_command(cmd)
             self.transport.subscribe(channels.exactly(channels.command(self.robot)),
                                      decoded(collab_codec.decode_command, command))
+        if on_privacy is not None:
+            def privacy(req) -> None:
+                answer = on_privacy(req)
+                if answer is not None:
+                    self.transport.publish(channels.PRIVACY,
+                                           collab_codec.encode_privacy(answer))
+            self.transport.subscribe(channels.exactly(channels.PRIVACY),
+                                     decoded(collab_codec.decode_privacy, privacy))

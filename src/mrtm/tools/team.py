@@ -11,6 +11,9 @@ whatever carries it (LCM or Zenoh).
   mrtm-team mirror LCM_URL [--seconds S]               republish it on an LCM bus (lcm-spy)
   mrtm-team relay URL [--seconds S]                    one team across two transports: carry
                                                        every message both ways, unchanged
+  mrtm-team forget VISITOR                             every guide erases that visitor's data
+                                                       now, and says so
+  mrtm-team holders                                    which guide holds whom
 """
 from __future__ import annotations
 
@@ -27,6 +30,8 @@ from mrtm.bridge.config import load_config, parse_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import BadArguments, MrtmError, clip, name_of
 from mrtm.core.locator import resolve_method
+from mrtm.collab.status import PrivacyRequest
+from mrtm.teambus import channels, collab_codec
 from mrtm.teambus.identity import load_identity
 from mrtm.teambus.listeners import TeamListener
 from mrtm.teambus.transports import open_team_bus
@@ -196,7 +201,8 @@ def main(argv=None) -> int:
     parser.add_argument("--deadline", type=float, help="seconds a call may take")
     parser.add_argument("--seconds", type=float, help="record, mirror, relay: stop after S s")
     parser.add_argument("command", nargs="?", choices=["list", "call", "record", "mirror",
-                                                       "relay"], default="list")
+                                                       "relay", "forget", "holders"],
+                        default="list")
     parser.add_argument("method", nargs="?",
                         help="call: Interface.method; record: FILE; mirror, relay: URL")
     parser.add_argument("args", nargs="*", help="arguments, for call")
@@ -210,11 +216,56 @@ def main(argv=None) -> int:
         if not args.method:
             parser.error("call needs Interface.method")
         return call(bus, args.method, args.args, max(args.wait, 2.0), args.deadline)
+    if args.command in ("forget", "holders"):
+        if args.command == "forget" and not args.method:
+            parser.error("forget needs VISITOR (a visitor's id, as mrtm-team holders lists)")
+        return privacy(bus, "forget" if args.command == "forget" else "who",
+                       args.method or "", max(args.wait, 2.0))
     if args.command in ("record", "mirror", "relay"):
         if not args.method:
             parser.error(f"{args.command} needs {'FILE' if args.command == 'record' else 'URL'}")
         return carry(args.command, bus.url, args.method, args.seconds)
     return list_team(bus, args.wait)
+
+
+def privacy(bus: Bus, kind: str, visitor: str, wait: float, out=sys.stdout) -> int:
+    """forget VISITOR / who: ask every guide, list each answer; 1 when a guide heard from
+    on the team bus did not answer."""
+    me = f"mrtm-team-{os.getpid()}"
+    if bus.roster and bus.identity:
+        me = load_identity(bus.identity).name
+    transport = bus.open(me)
+    team = TeamListener(transport, me=me, status=True)
+    rid = f"{me}-{kind}-{int(time.time() * 1000)}"
+    answers: dict[str, PrivacyRequest] = {}
+
+    def on_answer(channel, data):
+        try:
+            got = collab_codec.decode_privacy(data)
+        except MrtmError:
+            return
+        if got.id == rid and got.kind in ("forgot", "holds"):
+            answers[got.robot] = got
+    transport.subscribe(channels.exactly(channels.PRIVACY), on_answer)
+    request = collab_codec.encode_privacy(PrivacyRequest(kind, rid, me, visitor))
+    end = time.monotonic() + wait
+    while time.monotonic() < end:           # again now and then: a guide heard late
+        transport.publish(channels.PRIVACY, request)
+        time.sleep(min(0.5, max(0.0, end - time.monotonic())))
+    guides = set(team.statuses(max_age_s=10.0))
+    transport.close()
+    for robot in sorted(guides | set(answers)):
+        a = answers.get(robot)
+        if a is None:
+            what = "NO ANSWER"
+        elif kind == "forget":
+            what = f"erased {visitor}" if a.held else f"held nothing of {visitor}"
+        else:
+            what = ", ".join(a.visitors) or "-"
+        print(f"{robot:<12} {what}", file=out)
+    if not guides and not answers:
+        print(f"(no guide answered on {bus.url} within {wait:g} s)", file=out)
+    return 1 if guides - set(answers) else 0
 
 
 def carry(command: str, bus: str, target: str, seconds: float | None) -> int:

@@ -37,6 +37,7 @@ from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
+from mrtm.tour.privacy import VisitorData
 
 __all__ = ["GuideSettings", "TourGuideApp", "QUESTIONS"]
 
@@ -56,6 +57,8 @@ class GuideSettings:
     detail_threshold: float = 0.5
     transfer_cost: float = 0.0
     keep_one: bool = True
+    #: seconds a visitor's data is kept after their tour with this guide ended
+    retention_s: float = 3600.0
 
     def __post_init__(self):
         if self.exchange_on not in EXCHANGE_ON:
@@ -107,6 +110,7 @@ class TourGuideApp:
         self._planned_for: tuple[str, ...] = ()
         self._toured: set[str] = set()     # members whose tour has started
         self.stalled = False               # the last topic stopped: the robot could not drive
+        self.visitor_data = VisitorData(self, settings.retention_s, clock)
 
     # -- visitors ---------------------------------------------------------------------
     def admit(self, participant: Participant) -> None:
@@ -159,6 +163,11 @@ class TourGuideApp:
     def tick(self) -> None:
         with self.lock:
             self.guide.tick()
+        self.visitor_data.tick()
+
+    def on_privacy(self, req):
+        """An erasure request or a question about whom it holds: the answer."""
+        return self.visitor_data.handle(req)
 
     # -- the tour ---------------------------------------------------------------------
     def status(self) -> GuideStatus:

@@ -1,0 +1,92 @@
+"""A visitor's data erased across three guides on request, each saying so, and forgotten a
+retention time after their tour with a guide ended; checked by asking each knowledge base
+in SPARQL, as mrtm-kb would."""
+import threading
+import time
+
+from mrtm.collab.status import PrivacyRequest
+from mrtm.core.clock import ManualClock
+from mrtm.kb import KnowledgeBase
+from mrtm.planner import Floorplan
+from mrtm.semantic.concepts import Participant
+from mrtm.teambus import MemoryBus, channels, collab_codec
+from mrtm.teambus.listeners import GuideLink
+from mrtm.tour import GuideSettings, TourGuideApp
+from test_two_guides import DATA
+
+DANA = "v-0d4a0d4a"
+NAMES = """PREFIX gt: <http://example.org/mrtm/guided_tour#>
+PREFIX data: <http://example.org/mrtm/data#>
+SELECT ?p ?v WHERE {{ data:{pid} ?p ?v .
+  FILTER (?p IN (gt:name, gt:age, gt:placeOfOrigin, gt:city, gt:picture)) }}"""
+ANYTHING = """PREFIX data: <http://example.org/mrtm/data#>
+SELECT ?p ?v WHERE {{ data:{pid} ?p ?v }}"""
+
+
+def _guide(bus, robot, clock=time.time, retention_s=3600.0):
+    kb = KnowledgeBase(robot=robot)
+    kb.load(DATA)
+    places = Floorplan(kb.locations())
+    transport = bus.transport()
+    link = GuideLink(transport, robot)
+    app = TourGuideApp(robot, kb, {"research"}, places, "Elevator-7", drive=lambda p: True,
+                       say=lambda text: None, ask=lambda pid, key, q: "", send=link.send,
+                       publish=link.publish, floor_of=lambda p: places.get(p).floor,
+                       settings=GuideSettings(retention_s=retention_s), clock=clock)
+    link.attach(app.handle, app.on_status, None, app.on_privacy)
+    return app, transport
+
+
+def test_an_erasure_request_reaches_three_guides_and_each_says_so():
+    bus = MemoryBus()
+    guides = [_guide(bus, f"cobot{i}") for i in (1, 2, 3)]
+    a = guides[0][0]
+    a.admit(Participant(DANA, frozenset({"research"}), profile={
+        "name": "Dana", "age": "41", "origin": "Denmark", "city": "Aarhus"}))
+    for other, _ in guides[1:]:      # the others learnt Dana's profile in an exchange
+        other.kb.import_delta(a.kb.export_delta(other.robot, (DANA,)))
+    for g, _ in guides:
+        assert len(g.kb.query(NAMES.format(pid=DANA))) == 4
+    operator = bus.transport()
+    answers = []
+    done = threading.Event()
+
+    def on_answer(channel, data):
+        got = collab_codec.decode_privacy(data)
+        if got.kind == "forgot":
+            answers.append(got)
+            if len(answers) == 3:
+                done.set()
+    operator.subscribe(channels.PRIVACY, on_answer)
+    operator.publish(channels.PRIVACY, collab_codec.encode_privacy(
+        PrivacyRequest("forget", "f1", "operator", DANA)))
+    assert done.wait(5)
+    assert sorted((r.robot, r.held, r.visitor) for r in answers) == [
+        ("cobot1", True, DANA), ("cobot2", True, DANA), ("cobot3", True, DANA)]
+    for g, _ in guides:
+        assert g.kb.query(NAMES.format(pid=DANA)) == []
+    # Dana tours on with cobot1: her interests stay, nobody will ask her anything again
+    assert DANA in a.members() and a.kb.participant(DANA).interests == {"research"}
+    assert a.kb.participant(DANA).profile == {"consent": "false"}
+    assert a.on_privacy(PrivacyRequest("who", "w1", "operator")).visitors == ()
+    for _, t in guides:
+        t.close()
+    operator.close()
+
+
+def test_a_visitor_is_forgotten_a_retention_time_after_their_tour_here_ended():
+    clock = ManualClock(1000.0)
+    app, transport = _guide(MemoryBus(), "cobot1", clock.now, retention_s=600.0)
+    app.admit(Participant(DANA, frozenset({"research"}), profile={"name": "Dana"}))
+    app.tick()
+    assert app.on_privacy(PrivacyRequest("who", "w1", "op")).visitors == (DANA,)
+    with app.lock:
+        app.guide.dismiss(DANA)              # her tour with cobot1 is over
+    app.tick()
+    clock.advance(599.0)
+    app.tick()
+    assert app.kb.query(ANYTHING.format(pid=DANA))           # kept until the retention time
+    clock.advance(2.0)
+    assert app.visitor_data.tick() == [DANA]
+    assert app.kb.query(ANYTHING.format(pid=DANA)) == []      # every fact naming her
+    transport.close()
