@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
-__all__ = ["Member", "GuideStatus", "GuideCommand", "COMMANDS"]
+__all__ = ["Member", "GuideStatus", "GuideCommand", "COMMANDS", "PrivacyRequest",
+           "PRIVACY_KINDS"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -17,6 +18,8 @@ class Member:
     city: str = ""
     interests: tuple[str, ...] = ()
     coverage: float = 0.0
+    #: False: the visitor lets the guides keep no profile (only the interests given)
+    consent: bool = True
 
 
 @dataclasses.dataclass(frozen=True)
@@ -49,3 +52,18 @@ class GuideCommand:
 
 
 COMMANDS = ("admit", "remove", "set_topics")
+
+
+@dataclasses.dataclass(frozen=True)
+class PrivacyRequest:
+    """On MRTM_PRIVACY: ``forget`` (erase ``visitor`` now) or ``who`` (whom do you hold?),
+    and the answers ``forgot`` (``held``: there was data) and ``holds`` (``visitors``)."""
+    kind: str
+    id: str
+    robot: str
+    visitor: str = ""
+    held: bool = False
+    visitors: tuple[str, ...] = ()
+
+
+PRIVACY_KINDS = ("forget", "forgot", "who", "holds")

@@ -13,14 +13,12 @@ import argparse
 import json
 import logging
 import os
-import re
 import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-from mrtm.teambus.keys import generate_key
 from mrtm.demo.day import load_day
 from mrtm.demo.run import TANK_BUS, TEAM_BUS
 from mrtm.demo.world import BIN, World
@@ -48,8 +46,7 @@ def main(argv=None) -> int:
     out = Path(args.out).resolve()
     shutil.rmtree(out, ignore_errors=True)
     (out / "logs").mkdir(parents=True)
-    key = out / "team.key"
-    generate_key(key)
+    key = out / "team.key"          # the world makes the team's secrets there
     world = World(day, out, TEAM_BUS, TANK_BUS, key, args.port)
     topics = sorted({t for spec in day.guides.values() for t in spec["topics"]})
     print("starting the robots ...", flush=True)
@@ -71,8 +68,10 @@ def main(argv=None) -> int:
                 continue
             outcome = json.loads(line.split(":", 1)[1])
             if outcome.get("result") == "tour_booked":
-                pid = re.sub(r"[^A-Za-z0-9_-]", "", outcome["name"].lower()) or "visitor"
-                world.admit(outcome["robot"], Member(pid, outcome["name"],
+                pid = world.pseudonym(outcome["name"])       # on the bus: never a name
+                consent = outcome.get("consent", False)
+                world.admit(outcome["robot"], Member(pid, outcome["name"] if consent else "",
+                                                     consent=consent,
                                                      interests=tuple(outcome["interests"])))
                 print(f"({outcome['name']} meets {outcome['robot']} at {outcome['meet']} and "
                       "joins the tour)", flush=True)
@@ -83,7 +82,8 @@ def main(argv=None) -> int:
         desk.wait()
         time.sleep(2.0)                      # let the guides start and report
         for robot, status in sorted(world.latest.items()):
-            print(f"{robot}: group {', '.join(status.members) or '-'}; topic "
+            group = ", ".join(world.real.get(p, p) for p in status.members)
+            print(f"{robot}: group {group or '-'}; topic "
                   f"{status.topic or '-'}; {status.told} items told", flush=True)
     finally:
         if relay is not None:

@@ -22,7 +22,9 @@ from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.teambus import collab_codec
 from mrtm.collab.status import GuideCommand, GuideStatus, Member
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.privacy import pseudonym
+from mrtm.tools.keygen import make_team
+from mrtm.teambus.transports import open_team_bus, sealer_of
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
 from mrtm.testing import ManagedProcess, Roscore, start_cobot
@@ -59,6 +61,8 @@ class World:
         self.outcomes: list[dict] = []
         self.transcript: list[str] = []
         self.admitted: list[str] = []
+        self.pseudonyms: dict[str, str] = {}      # a visitor's id in the day -> on the bus
+        self.real: dict[str, str] = {}
         self.escorts: dict[str, dict] = {}
         self._threads: list[threading.Thread] = []
         self._lock = threading.Lock()
@@ -83,7 +87,23 @@ class World:
 
     def _config(self, name: str, robot: str, **extra) -> Path:
         return derived_config(name, self.out / "config", robot, self.tank_bus,
-                              team_bus=self.bus_of(robot), team_key_file=str(self.key), **extra)
+                              team_bus=self.bus_of(robot), team_key_file=str(self.key),
+                              **self._identity(robot), **extra)
+
+    def _identity(self, member: str) -> dict:
+        """The files a member of the team signs as itself with (bridge config keys)."""
+        return {"identity_file": str(self.key.parent / f"{member}.id"),
+                "roster_file": str(self.key.parent / "roster.json")}
+
+    def _make_team(self) -> None:
+        """The day's team: its key, its authority, an identity per member, the roster
+        granting each what it provides (the guides' CoBots speak for themselves too)."""
+        members = {"tank": ("receptionist", ("Speech",)),
+                   "directory": ("agent", ("Directory",)),
+                   "interface": ("operator", ()), "visitors": ("operator", ())}
+        for robot in self.day.guides:
+            members[robot] = ("companion", ("Escort", "Navigation", "TourGuide", "Speech"))
+        make_team(self.key.parent, members, "demo", overwrite=True)
 
     def _proc(self, argv, name, ready=None, timeout=20.0) -> ManagedProcess:
         p = ManagedProcess(argv, self.out / "logs" / f"{name}.log", env=self.env,
@@ -94,13 +114,15 @@ class World:
         return p
 
     def start(self) -> None:
+        self._make_team()
         content = self.out / "config" / "content.ttl"
         content.parent.mkdir(exist_ok=True)
         test_set = generate_set(SetConfig(offices_per_floor=10), seed=self.day.content_seed)
         content.write_text(dataclasses.replace(test_set, robots=[], participants={}).to_turtle())
         self.contents = test_set.contents
         answers = self.out / "config" / "answers.yaml"
-        answers.write_text(yaml.safe_dump(self.day.answers))
+        answers.write_text(yaml.safe_dump({self.pseudonym(v): a
+                                           for v, a in self.day.answers.items()}))
         log_file = self.out / "team_bus.lcmlog"
         if self.bus_of("recorder").startswith("zenoh:"):    # lcm-logger's log, from Zenoh
             self._proc([BIN / "mrtm-team", "--bus", self.bus_of("recorder"), "record",
@@ -134,11 +156,14 @@ class World:
         self.operator_secret = self.out / "operator.key"
         generate_key(self.operator_secret, overwrite=True)
         ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.bus_of("interface"),
-                         "--key", self.key,
+                         "--key", self.key, "--identity", self._identity("interface")[
+                             "identity_file"], "--roster", self._identity("interface")[
+                             "roster_file"],
                          "--operator-secret", self.operator_secret, "--port", str(self.port)],
                         "guide-interface", ready="guide interface on")
         self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
-        self.bus = open_team_bus(self.bus_of("visitors"), "visitors", str(self.key))
+        self.bus = open_team_bus(self.bus_of("visitors"), "visitors", str(self.key),
+                                 **self._identity("visitors"))
         self.team = TeamListener(self.bus, me="visitors", status=True,
                                  on_status=self._on_status)
         self.team.probe()
@@ -222,21 +247,33 @@ class World:
 
     def _tour(self, arrival: Arrival) -> None:
         leader = arrival.tour[0]
-        outcome = self._reception({"name": leader.get("name", leader["id"]), "wants": "tour"})
+        outcome = self._reception({"name": leader.get("name", leader["id"]), "wants": "tour",
+                                   "interests": list(leader.get("interests", ())),
+                                   "consent": leader.get("consent", True)})
         if outcome["result"] != "tour_booked":
             log.warning("no guide for the group of %s", leader["id"])
             return
         robot = outcome["robot"]
         for m in arrival.tour:          # they meet the guide and join its group
-            self.admit(robot, Member(m["id"], str(m.get("name", "")), str(m.get("age", "")),
-                                     str(m.get("origin", "")), str(m.get("city", "")),
-                                     tuple(m.get("interests", ()))))
+            consent = m.get("consent", True)     # without it: the interests only
+            profile = [str(m.get(k, "")) if consent else "" for k in ("name", "age", "origin",
+                                                                      "city")]
+            self.admit(robot, Member(self.pseudonym(m["id"]), *profile,
+                                     tuple(m.get("interests", ())), consent=consent))
         log.info("min %5.1f  %d visitors joined %s", self.sim_minutes(), len(arrival.tour), robot)
+
+    def pseudonym(self, visitor: str) -> str:
+        """The pseudonymous id a visitor of the day travels as on the team bus."""
+        if visitor not in self.pseudonyms:
+            self.pseudonyms[visitor] = pid = pseudonym()
+            self.real[pid] = visitor
+        return self.pseudonyms[visitor]
 
     def admit(self, robot: str, member: Member) -> None:
         """A visitor meets their guide and joins its group."""
         self.bus.publish(channels.command(robot), collab_codec.encode_command(
-            GuideCommand(robot, "admit", member, (), f"desk-{member.id}")))
+            GuideCommand(robot, "admit", member, (), f"desk-{member.id}"),
+            sealer_of(self.bus)))
         self.admitted.append(member.id)
 
     def escort_visitor(self, outcome: dict) -> threading.Thread:
@@ -269,12 +306,13 @@ class World:
         time.sleep(1.5)                  # one more status from every guide
         with self._lock:
             latest = dict(self.latest)
-        groups = {r: s.members for r, s in latest.items()}
+        real = lambda pid: self.real.get(pid, pid)      # noqa: E731 - the day's names back
+        groups = {r: tuple(real(p) for p in s.members) for r, s in latest.items()}
         where: dict[str, list[str]] = {}
         for robot, members in groups.items():
             for pid in members:
                 where.setdefault(pid, []).append(robot)
-        lost = [p for p in self.admitted if p not in where]
+        lost = [real(p) for p in self.admitted if real(p) not in where]
         dup = [p for p, robots in where.items() if len(robots) > 1]
         cover = [m.coverage for s in latest.values() for m in s.group]
         r = [o["result"] for o in self.outcomes]
@@ -289,7 +327,7 @@ class World:
             "participants_lost": len(lost), "participants_duplicated": len(dup),
             "lost": lost, "duplicated": dup,
             "groups": {robot: list(m) for robot, m in groups.items()},
-            "coverage_by_participant": {m.id: round(m.coverage, 4)
+            "coverage_by_participant": {real(m.id): round(m.coverage, 4)
                                         for s in latest.values() for m in s.group},
             "told": {robot: s.told for robot, s in latest.items()},
             "reception": self.outcomes,
@@ -299,11 +337,12 @@ class World:
 
     def bus_log_summary(self) -> dict:
         import lcm
-        from mrtm.teambus.keys import load_key
+        from mrtm.teambus.identity import RobotScheme, RosterHolder, load_roster
         from mrtm.teambus.signing import EnvelopeCodec
         from mrtm.teambus.decoders import decode_message
         log_path = self.out / "team_bus.lcmlog"
-        opener = EnvelopeCodec(load_key(self.key))
+        opener = EnvelopeCodec(RobotScheme(RosterHolder(load_roster(
+            self._identity("tank")["roster_file"])), None))
         n = size = undecoded = 0
         kinds: dict[str, int] = {}
         for event in lcm.EventLog(str(log_path), "r"):

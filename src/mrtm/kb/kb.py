@@ -1,25 +1,34 @@
-"""The knowledge base of one robot: an rdflib graph kept closed under the ontology's rules.
+"""The knowledge base of one robot: facts kept closed under the ontology's rules.
 
 The ontology's own OWL RL consequences come compiled and cached (``mrtm.kb.tbox``); every
-update (a tour, a participant, some knowledge) goes through the incremental engine, and the
-graph receives exactly the facts that entered or left the closure. Reads build the plain
-semantic concepts of ``mrtm.semantic``.
+update (a tour, a participant, some knowledge) goes through the incremental engine, which
+holds the facts once; ``graph`` is an rdflib view of them for SPARQL (``mrtm.kb.store``).
+Tours are logged by origin and sequence for the exchange (``mrtm.kb.tourlog``), and
+``compact`` bounds what is kept (``mrtm.kb.summary``). Reads build the plain semantic
+concepts of ``mrtm.semantic``.
 """
 from __future__ import annotations
 
 import logging
+import secrets
 import time
 from collections.abc import Iterable
 from pathlib import Path
 
 from rdflib import BNode, Graph, Literal, URIRef
-from rdflib.namespace import NamespaceManager
 
+from mrtm.kb import summary
 from mrtm.kb.delta import export_delta, import_delta
 from mrtm.kb.engine import Engine
 from mrtm.kb.errors import KbError, QueryError
+from mrtm.kb import heap
+from mrtm.kb.heap import HeapKeeper
+from mrtm.kb.store import EngineStore
+from mrtm.kb.summary import Summaries
 from mrtm.kb.tbox import compile_ontology, parse_turtle
-from mrtm.kb.vocab import DATA, GT, ONTOLOGY_FILE, RDF, XSD
+from mrtm.kb.tourlog import TourLog
+from mrtm.kb.vocab import (DATA, GT, GUIDED_TOUR, HAS_TOUR_PARTICIPANT, ONTOLOGY_FILE, RDF,
+                           TYPE, XSD)
 from mrtm.semantic.concepts import (DETAILS, INTRODUCTION, Content, GuidedTour, Location,
                                     Participant, Robot, Topic)
 
@@ -28,9 +37,11 @@ log = logging.getLogger(__name__)
 __all__ = ["KnowledgeBase", "PROFILE_FIELDS"]
 
 PROFILE_FIELDS = {"name": GT.name, "age": GT.age, "picture": GT.picture,
-                  "origin": GT.placeOfOrigin, "city": GT.city}
-"""Participant.profile keys and the data properties they are stored in."""
+                  "origin": GT.placeOfOrigin, "city": GT.city, "consent": GT.profileConsent}
+"""Participant.profile keys and the data properties they are stored in (``consent``:
+"false" for a visitor who keeps their profile to themselves)."""
 
+_GT = str(GT)
 _KINDS = ((GT.Elevator, "elevator"), (GT.Floor, "floor"), (GT.Building, "building"),
           (GT.Office, "office"))
 
@@ -50,13 +61,18 @@ def _check_triple(t) -> tuple:
 class KnowledgeBase:
     """Ontology + data + inferred facts of one robot (``robot`` is its id, optional).
 
-    ``graph`` holds everything (for SPARQL); ``engine`` holds the same facts indexed.
-    ``last_update_ms`` is the time the last update spent in the engine and the graph.
+    ``engine`` holds the facts, indexed; ``graph`` answers SPARQL over them, with the
+    peers' ``hasTourKnowledge`` (version vectors) and summarised participants.
+    ``origin`` names the tour records this knowledge base makes (``mrtm.kb.tourlog``): by
+    default the robot id and a random suffix, so a restarted robot starts a new sequence.
+    ``last_update_ms`` is the time the last update spent in the engine. ``freeze_every``
+    new facts the collector's view of the heap is settled (``mrtm.kb.heap``; None: never).
     """
 
     def __init__(self, ontology: str | Path | Iterable[str | Path] | None = None,
                  robot: str | None = None, data_namespace: str = str(DATA),
-                 use_cache: bool = True):
+                 use_cache: bool = True, origin: str | None = None,
+                 freeze_every: int | None = 10_000):
         if ontology is None:
             ontology = [ONTOLOGY_FILE]
         elif isinstance(ontology, (str, Path)):
@@ -68,14 +84,17 @@ class KnowledgeBase:
         self.robot_id = robot
         self.engine = Engine(self.compiled.rules)
         new = self.engine.load_base(self.compiled.closure, self.compiled.individuals)
-        self.graph = Graph()
-        nm = NamespaceManager(self.graph, bind_namespaces="core")
-        nm.bind("gt", GT)
-        nm.bind("", URIRef(self.ns))
-        self.graph.namespace_manager = nm
-        self.graph.addN((s, p, o, self.graph) for s, p, o in self.compiled.closure)
-        self.graph.addN((s, p, o, self.graph) for s, p, o in new)
+        self.tours_log = TourLog(origin or f"{robot or 'kb'}.{secrets.token_hex(3)}")
+        self.summaries = Summaries()
+        self.heap = HeapKeeper(freeze_every)
+        self._ids_of: dict[URIRef, str] = {}          # id_of, remembered
+        # no namespace manager: it would make the graph part of a reference cycle, which
+        # the frozen heap (mrtm.kb.heap) would never free; queries get their prefixes.
+        self.graph = Graph(store=EngineStore(self.engine, (self.tours_log, self.summaries)))
+        self._register(new)
         self.sent: dict[str, dict[URIRef, set]] = {}   # peer -> user -> profile triples sent
+        if freeze_every is not None:
+            heap.settle()       # once here, so that no later pause covers the whole heap
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         log.debug("knowledge base ready in %.1f ms (ontology from cache: %s)",
                   self.last_update_ms, self.compiled.from_cache)
@@ -87,6 +106,10 @@ class KnowledgeBase:
             return URIRef(ident)
         return URIRef(self.ns + ident)
 
+    def forget_ids(self) -> None:
+        """Drop the remembered ids of terms (``id_of``), e.g. after a compaction."""
+        self._ids_of.clear()
+
     def topic_iri(self, name: str) -> URIRef:
         """A topic's IRI: the ontology's subject of that name if there is one."""
         if (GT[name], RDF.type, GT.Subject) in self.engine.facts:
@@ -95,29 +118,74 @@ class KnowledgeBase:
 
     def id_of(self, term) -> str:
         """The id of a term: its local name in the data or ontology namespace, else itself."""
-        text = str(term)
-        for ns in (self.ns, str(GT)):
-            if text.startswith(ns):
-                return text[len(ns):]
-        return text
+        ident = self._ids_of.get(term)
+        if ident is None:
+            ident = text = str(term)
+            for ns in (self.ns, _GT):
+                if text.startswith(ns):
+                    ident = text[len(ns):]
+                    break
+            if isinstance(term, URIRef):
+                self._ids_of[term] = ident
+        return ident
 
     # -- updates --------------------------------------------------------------
     def add(self, triples: Iterable[tuple]) -> list[tuple]:
         """Assert triples; return the facts new to the closure. KbError leaves it unchanged."""
+        return self.add_records(triples)
+
+    def add_records(self, triples: Iterable[tuple], records=()) -> list[tuple]:
+        """``add``, where ``records`` are ((origin, seq), tour, participants) received from a
+        peer (``import_delta``): logged under their own origin, not as new here."""
         checked = [_check_triple(t) for t in triples]
         started = time.perf_counter()
-        new = self.engine.insert(checked)
-        self.graph.addN((s, p, o, self.graph) for s, p, o in new)
+        back = self._dormant_facts(checked)
+        new = self.engine.insert(back + checked)
+        for t in back:
+            self.summaries.dormant.pop(t[0], None)
+        log_ = self.tours_log
+        canon = self.engine.canonical
+        given = {(canon(t), canon(HAS_TOUR_PARTICIPANT), canon(u))
+                 for _, t, people in records for u in people}
+        gained: dict[URIRef, list] = {}
+        for f in new:
+            if f[1] == HAS_TOUR_PARTICIPANT and f[0] in log_.key and f not in given:
+                gained.setdefault(f[0], []).append(f[2])
+        for (origin, seq), t, people in records:
+            if t in log_.key:
+                log_.add_amendment(t, people, origin, seq)
+            else:
+                log_.add_tour(t, origin, seq)
+        for t in sorted(gained, key=str):
+            log_.add_amendment(t, sorted(gained[t], key=str))
+        self._register(new)
+        self.heap.note(len(new))
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         return new
 
-    def remove(self, triples: Iterable[tuple]) -> list[tuple]:
-        """Retract asserted triples; return the facts that left the closure."""
+    def _register(self, new) -> None:
+        for s, p, o in new:
+            if p == TYPE and o == GUIDED_TOUR and s not in self.tours_log.key:
+                self.tours_log.add_tour(s)
+
+    def _dormant_facts(self, checked) -> list[tuple]:
+        """The summaries of the summarised participants these triples name (restored)."""
+        dormant = self.summaries.dormant
+        if not dormant:
+            return []
+        named = {x for s, _, o in checked for x in (s, o) if x in dormant}
+        return [t for u in sorted(named, key=str) for t in self.summaries.facts(u)]
+
+    def remove(self, triples: Iterable[tuple], gone_terms=frozenset()) -> list[tuple]:
+        """Retract asserted triples; return the facts that left the closure.
+        ``gone_terms``: terms all of whose asserted facts are among the triples (see
+        ``Engine.delete``; compaction and erasure remove whole tours and people)."""
         checked = [_check_triple(t) for t in triples]
         started = time.perf_counter()
-        gone = self.engine.delete(checked)
-        for t in gone:
-            self.graph.remove(t)
+        gone = self.engine.delete(checked, gone_terms)
+        for s, p, o in gone:
+            if p == TYPE and o == GUIDED_TOUR:
+                self.tours_log.drop_tour(s)
         self.last_update_ms = (time.perf_counter() - started) * 1000.0
         return gone
 
@@ -200,15 +268,21 @@ class KnowledgeBase:
         return [self.content(t) for t in self._instances(GT.Content)]
 
     def participant(self, ident: str) -> Participant:
-        """The Participant (a User) of that id, with interests, knowledge and profile."""
+        """The Participant (a User) of that id, with interests, knowledge and profile
+        (summarised participants too)."""
         u = self.iri(ident)
-        profile = {}
-        for key, prop in PROFILE_FIELDS.items():
-            value = self._obj(u, prop)
-            if value is not None:
-                profile[key] = str(value)
-        return Participant(self.id_of(u), frozenset(self._ids(u, GT.hasInterest)),
-                           frozenset(self._ids(u, GT.hasKnowledge)), profile)
+        if u in self.summaries:
+            facts = self.summaries.facts(u)
+            values = {}
+            for _, p, o in facts:
+                values.setdefault(p, []).append(o)
+            pick = lambda p: sorted(values.get(p, ()), key=str)     # noqa: E731
+        else:
+            pick = lambda p: sorted(self.engine.objects(u, p), key=str)   # noqa: E731
+        profile = {key: str(pick(prop)[0]) for key, prop in PROFILE_FIELDS.items()
+                   if pick(prop)}
+        return Participant(self.id_of(u), frozenset(self.id_of(o) for o in pick(GT.hasInterest)),
+                           frozenset(self.id_of(o) for o in pick(GT.hasKnowledge)), profile)
 
     def participants(self, robot: str | None = None) -> list[Participant]:
         """The participants of ``robot``'s group (hasParticipant), or every User."""
@@ -251,8 +325,12 @@ class KnowledgeBase:
         return sorted((self.tour(t) for t in terms), key=lambda t: (t.timestamp, t.id))
 
     def knowledge(self, participant: str) -> frozenset[str]:
-        """Content ids the participant knows (hasKnowledge, inferred included)."""
-        return frozenset(self._ids(self.iri(participant), GT.hasKnowledge))
+        """Content ids the participant knows (hasKnowledge, inferred included; from the
+        summary of a summarised participant)."""
+        u = self.iri(participant)
+        if u in self.summaries:
+            return frozenset(self.id_of(c) for c in self.summaries.knowledge(u))
+        return frozenset(self.id_of(o) for o in self.engine.objects(u, GT.hasKnowledge))
 
     # -- recording ------------------------------------------------------------
     def record_tour(self, tour: GuidedTour) -> list[tuple]:
@@ -278,7 +356,7 @@ class KnowledgeBase:
             if key not in PROFILE_FIELDS:
                 raise KbError(f"participant {participant.id!r}: unknown profile field {key!r} "
                               f"(known: {', '.join(PROFILE_FIELDS)})")
-            dt = XSD.integer if key == "age" else XSD.anyURI if key == "picture" else None
+            dt = {"age": XSD.integer, "picture": XSD.anyURI, "consent": XSD.boolean}.get(key)
             triples.append((u, PROFILE_FIELDS[key], Literal(value, datatype=dt)))
         return triples
 
@@ -301,10 +379,49 @@ class KnowledgeBase:
         return self.add([(self.iri(participant), GT.hasKnowledge, self.iri(content))])
 
     # -- deltas ---------------------------------------------------------------
-    def export_delta(self, peer: str, participants: Iterable[str] = ()) -> bytes:
-        """What ``peer`` lacks, as a compact delta (see ``mrtm.kb.delta``)."""
-        return export_delta(self, peer, participants)
+    def export_delta(self, peer: str, participants: Iterable[str] = (),
+                     peer_has: dict[str, int] | None = None,
+                     max_bytes: int | None = None) -> bytes:
+        """What ``peer`` lacks, as a compact delta (see ``mrtm.kb.delta``); ``peer_has`` is
+        the peer's version vector when the caller has it (the peer sent it); with
+        ``max_bytes`` the tour records stop at about that size, the rest goes next time."""
+        return export_delta(self, peer, participants, peer_has, max_bytes)
 
     def import_delta(self, data: bytes) -> list[tuple]:
         """Apply a delta from a peer; DeltaError names the line and leaves the KB unchanged."""
         return import_delta(self, data)
+
+    def version_vector(self) -> dict[str, int]:
+        """Origin -> highest tour-record sequence this knowledge base has."""
+        return dict(self.tours_log.have)
+
+    # -- bounded state --------------------------------------------------------
+    def compact(self, before, present: Iterable[str] = (), forget_before=None,
+                freeze_heap: bool = True) -> dict:
+        """Drop tours older than ``before`` whose participants all left (``present``:
+        those still in the building), keeping summaries of those participants; drop
+        summaries last seen before ``forget_before``. See ``mrtm.kb.summary.compact``."""
+        return summary.compact(self, before, present, forget_before, freeze_heap)
+
+    def erase_profile(self, participant: str) -> int:
+        """Erase what identifies a participant who is still touring (name, age, picture,
+        origin, city), keeping their interests and knowledge, and mark that they keep
+        their profile to themselves from now on. The number of facts that left."""
+        u = self.iri(participant)
+        facts = [(u, prop, o) for key, prop in PROFILE_FIELDS.items() if key != "consent"
+                 for o in list(self.engine.objects(u, prop))]
+        gone = self.remove(facts) if facts else []
+        if not any(True for _ in self.engine.objects(u, GT.profileConsent)):
+            self.add([(u, GT.profileConsent, Literal("false", datatype=XSD.boolean))])
+        return len(gone)
+
+    def holds_identity(self, participant: str) -> bool:
+        """Whether this knowledge base holds anything identifying the participant."""
+        u = self.iri(participant)
+        return any(True for key, prop in PROFILE_FIELDS.items() if key != "consent"
+                   for _ in self.engine.objects(u, prop))
+
+    def forget_participant(self, participant: str) -> int:
+        """Erase a participant: every fact naming it, its summary, what was sent of it.
+        Returns the number of facts that left (its tours stay, without it)."""
+        return summary.forget(self, participant)

@@ -31,7 +31,7 @@ from mrtm.core.errors import MrtmError
 from mrtm.core.registry import Position
 from mrtm.teambus.diagnostics import bus_fields
 from mrtm.teambus.codec import check_lcm
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.transports import open_config_bus
 from mrtm.ros.diagnostics import DropWindow, Thresholds, assess, to_message
 from mrtm.ros.providers import RosServiceProvider
 from mrtm.ros.services import check_srv, offer, service_name
@@ -73,7 +73,7 @@ def main(argv=None) -> None:
             check_lcm(m)
         pool = ThreadPoolExecutor(max_workers=16, thread_name_prefix="provider")
         providers = build_providers(config, pool)
-        transport = open_team_bus(config.team_bus, config.robot, config.team_key_file)
+        transport = open_config_bus(config)
         thresholds = Thresholds.from_param(rospy.get_param("~diagnostics", None),
                                            rospy.resolve_name("~diagnostics"))
     except MrtmError as exc:

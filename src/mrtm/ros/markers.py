@@ -116,11 +116,13 @@ def planned_path(building: Building, places: Iterable[str], stamp=None) -> Path:
 
 
 def _caption(mid: int, status: GuideStatus, frame: str, xyz) -> Marker:
-    """A guide's id, topic and group, above ``xyz`` of ``frame``."""
-    group = ", ".join(m.name or m.id for m in status.group) or "no group"
+    """A guide's id, topic and group (the members' ids, pseudonymous on a team that keeps
+    visitors' data to itself: captions are recorded in bags), above ``xyz`` of ``frame``."""
+    group = f"group of {len(status.group)}: " + ", ".join(m.id for m in status.group) \
+        if status.group else "no group"
     x, y, z = xyz
-    return _text("captions", mid, f"{status.robot}\ntopic: {status.topic or '-'}\n"
-                 f"group: {group}", (x, y, z + _CAPTION_Z), 1.1, frame)
+    return _text("captions", mid, f"{status.robot}\ntopic: {status.topic or '-'}\n{group}",
+                 (x, y, z + _CAPTION_Z), 1.1, frame)
 
 
 def guide_markers(me: GuideStatus, peers: Iterable[GuideStatus], building: Building,

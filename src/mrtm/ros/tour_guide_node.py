@@ -11,7 +11,8 @@ ROS interface (relative to the robot's namespace):
             tour_guide/markers (visualization_msgs/MarkerArray, 1 Hz): the group and topic
             over the robot, the other guides where they are
   LCM       MRTM_COLLAB.<robot> (exchange), MRTM_GUIDE_STATUS (out, 1 Hz and on change),
-            MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface)
+            MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface),
+            MRTM_PRIVACY (erasure requests and whom it holds, answered)
   params    ~config      the robot's bridge config (robot id, team bus)
             ~topics      topics this guide knows (list)
             ~content     Turtle file(s) with the building's content (list or one path)
@@ -23,6 +24,8 @@ ROS interface (relative to the robot's namespace):
             ~strategy    interests | own_knowledge | others_knowledge (default own_knowledge)
             ~exchange_on proximity | start | both | never (default proximity)
             ~mode        take | give (default take)
+            ~retention_s seconds a visitor's data is kept after their tour here ended
+                         (default 3600); an erasure request (MRTM_PRIVACY) acts at once
             ~autostart   start touring at once (default true)
 """
 from __future__ import annotations
@@ -42,7 +45,7 @@ from mrtm.catalogue import method
 from mrtm.core.clock import WallClock
 from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.transports import open_config_bus
 from mrtm.planner import Floorplan
 from mrtm.ros import params
 from mrtm.ros.markers import guide_markers, planned_path
@@ -106,8 +109,9 @@ def main(argv=None) -> None:
             answers.update({k: dict(v) for k, v in (yaml.safe_load(f) or {}).items()})
     settings = GuideSettings(strategy=rospy.get_param("~strategy", "own_knowledge"),
                              exchange_on=rospy.get_param("~exchange_on", "proximity"),
-                             mode=rospy.get_param("~mode", "take"))
-    transport = open_team_bus(config.team_bus, f"{robot}-guide", config.team_key_file)
+                             mode=rospy.get_param("~mode", "take"),
+                             retention_s=float(rospy.get_param("~retention_s", 3600.0)))
+    transport = open_config_bus(config, f"{robot}-guide")
     building = params.building()
     start_place = rospy.get_param("~start_place", "Elevator-1")
     base = ActionBase(building, WallClock(), start_place)
@@ -147,7 +151,7 @@ def main(argv=None) -> None:
                       app.command(cmd))
         link.publish(app.status())
 
-    link.attach(app.handle, app.on_status, on_command)
+    link.attach(app.handle, app.on_status, on_command, app.on_privacy)
 
     def report(req):
         return GuideReportResponse(

@@ -37,6 +37,7 @@ from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
+from mrtm.tour.privacy import VisitorData
 
 __all__ = ["GuideSettings", "TourGuideApp", "QUESTIONS"]
 
@@ -56,6 +57,8 @@ class GuideSettings:
     detail_threshold: float = 0.5
     transfer_cost: float = 0.0
     keep_one: bool = True
+    #: seconds a visitor's data is kept after their tour with this guide ended
+    retention_s: float = 3600.0
 
     def __post_init__(self):
         if self.exchange_on not in EXCHANGE_ON:
@@ -109,6 +112,7 @@ class TourGuideApp:
         self._toured: set[str] = set()     # members whose tour has started
         self.stalled = False               # the last topic stopped: the robot could not drive
         self.on_plan: Callable[[list[str]], None] = lambda places: None
+        self.visitor_data = VisitorData(self, settings.retention_s, clock)
 
     # -- visitors ---------------------------------------------------------------------
     def admit(self, participant: Participant) -> None:
@@ -131,6 +135,8 @@ class TourGuideApp:
             if p.id in self.greeted:
                 continue
             self.greeted.add(p.id)
+            if p.profile.get("consent") == "false":
+                continue         # keeps their profile to themselves: nothing asked, kept
             name = p.profile.get("name", p.id)
             for key in ("origin", "city"):
                 if key in p.profile:
@@ -159,6 +165,11 @@ class TourGuideApp:
     def tick(self) -> None:
         with self.lock:
             self.guide.tick()
+        self.visitor_data.tick()
+
+    def on_privacy(self, req):
+        """An erasure request or a question about whom it holds: the answer."""
+        return self.visitor_data.handle(req)
 
     # -- the tour ---------------------------------------------------------------------
     def status(self) -> GuideStatus:
@@ -177,7 +188,8 @@ class TourGuideApp:
     def _member(self, p: Participant) -> Member:
         pr = p.profile
         return Member(p.id, pr.get("name", ""), pr.get("age", ""), pr.get("origin", ""),
-                      pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p))
+                      pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p),
+                      pr.get("consent") != "false")
 
     def transfers_in(self) -> int:
         """Participants this guide has received from other guides (or re-homed)."""
@@ -190,7 +202,8 @@ class TourGuideApp:
         if cmd.command == "admit":
             m = cmd.participant
             profile = {k: v for k, v in (("name", m.name), ("age", m.age),
-                                          ("origin", m.origin), ("city", m.city)) if v}
+                                          ("origin", m.origin), ("city", m.city)) if v} \
+                if m.consent else {"consent": "false"}     # without consent: interests only
             try:
                 self.admit(Participant(m.id, frozenset(m.interests), profile=profile))
             except MrtmError as exc:
