@@ -79,7 +79,7 @@ def test_receptionist_at_the_keyboard(deployment):
     d.watcher.wait_for({"cobot1", "directory", "tank"})
     run = subprocess.run([d.processes.python, ROOT / "tests/helpers/no_ros.py",
                           "mrtm.desk.receptionist", d.config("tank")],
-                         input="Dana\nvisit\nManuela Veloso\nno\nEve\ntour\nhistory\n",
+                         input="Dana\nvisit\nManuela Veloso\nno\nEve\ntour\nhistory\nyes\n",
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert "TANK: Manuela Veloso is in Office-7002." in run.stdout

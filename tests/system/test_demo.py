@@ -80,7 +80,7 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
 def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
     run = subprocess.run([ROOT / "launch_scripts/receptionist", "--out", tmp_path / "desk",
                           "--port", "0"],
-                         input="Dana\ntour\nresearch, history\nEd\nvisit\nManuela Veloso\nyes\n",
+                         input="Dana\ntour\nresearch, history\nyes\nEd\nvisit\nManuela Veloso\nyes\n",
                          capture_output=True, text=True, timeout=180)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     out = run.stdout

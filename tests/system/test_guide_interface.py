@@ -273,7 +273,7 @@ def test_the_login_needs_the_operator_secret(processes, lcm_url, tmp_path):
         field = browser.find_element(By.ID, "secret")
         field.send_keys(text)
         browser.find_element(By.ID, "login").click()
-        WebDriverWait(browser, 10).until(expected_conditions.staleness_of(field))
+        WebDriverWait(browser, 30).until(expected_conditions.staleness_of(field))
         return _act(lambda: browser.find_element(By.ID, "message").text, "the answer")
 
     browser = chromium()

@@ -85,7 +85,7 @@ def main(argv=None) -> None:
         return lambda args: mrtm.call(m.interface, m.name, args)
 
     services = [offer(m, service_name("mrtm", m), serve(m)) for m in catalogue.methods()]
-    rospy.on_shutdown(mrtm.stop)
+    rospy.on_shutdown(lambda: (mrtm.stop(), transport.close()))
     from mrtm.msg import BusDiagnostics
     diag = rospy.Publisher("mrtm/diagnostics", BusDiagnostics, queue_size=1)
 

@@ -183,7 +183,9 @@ class ZenohTransport:
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._run, daemon=True, name="zenoh-rx")
         self._thread.start()
-        atexit.register(self.close)
+        # closed before the interpreter waits for its threads: zenoh's callback thread is
+        # not a daemon and ends only with the session (an atexit close would come too late)
+        getattr(threading, "_register_atexit", atexit.register)(self.close)
 
     def _open(self):
         """The session: listening on the given endpoints, or, when another process of this
@@ -252,7 +254,6 @@ class ZenohTransport:
         self._inbox.put(None)
         if self._thread is not threading.current_thread():
             self._thread.join(2)
-        atexit.unregister(self.close)
 
     # -- what it is linked to ---------------------------------------------------------
 
