@@ -28,8 +28,8 @@ def G(robot, topics, group=()):
 ANN = P("ann", {"architecture", "people"}, {"a1"})
 
 
-def test_strategies_tuple():
-    assert STRATEGIES == ("interests", "own_knowledge", "others_knowledge")
+def test_the_paper_strategies_are_registered():
+    assert STRATEGIES[:3] == ["interests", "own_knowledge", "others_knowledge"]
 
 
 def test_interests_counts_matching_topics():

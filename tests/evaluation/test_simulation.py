@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from mrtm.evaluation import EXPERIMENTS, SimConfig, generate_set, simulate
+from mrtm.evaluation import experiment_names, SimConfig, generate_set, simulate
 from mrtm.evaluation.experiments import _area, curve_of
 from mrtm.evaluation.simulation import _Tour
 
@@ -23,7 +23,7 @@ def _watch_groups(monkeypatch):
     return seen
 
 
-@pytest.mark.parametrize("strategy", EXPERIMENTS)
+@pytest.mark.parametrize("strategy", experiment_names())
 def test_invariants_of_every_strategy(strategy, small_set, monkeypatch):
     seen = _watch_groups(monkeypatch)
     result = simulate(small_set, SimConfig(strategy=strategy))

@@ -1,4 +1,9 @@
-"""Matching participants to guides (paper §5.3.3): three strategies and the transfer choice.
+"""Matching participants to guides (paper §5.3.3): the strategies and the transfer choice.
+
+A strategy is one registered ``Strategy`` (``STRATEGIES``, by name): its name and label, its
+scorer, whether a move changes the others' scores, and when the evaluation's simulation
+exchanges under it. Matching, the guides' settings, the simulation, the figures and
+``mrtm-eval`` all read the registry; ``register`` adds one.
 
 ``benefit(strategy, participant, guide, contents)`` scores what ``guide`` can still offer
 ``participant``, over the topics both share (``participant.interests & guide.topics``):
@@ -36,7 +41,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from mrtm.core.errors import BadArguments
@@ -46,9 +51,62 @@ from mrtm.semantic.concepts import DETAILS, INTRODUCTION, Content, Participant
 
 log = logging.getLogger(__name__)
 
-__all__ = ["STRATEGIES", "GuideView", "benefit", "choose_transfers", "gains"]
+__all__ = ["STRATEGIES", "Strategy", "register", "unregister", "strategy", "fixed_scorer",
+           "GuideView", "benefit", "choose_transfers", "gains", "EXCHANGES",
+           "DEFAULT_STRATEGY"]
 
-STRATEGIES = ("interests", "own_knowledge", "others_knowledge")
+#: When the evaluation's simulation lets two guides exchange under a strategy: once, as a
+#: new group starts its tour, or each time two guides are on one floor.
+EXCHANGES = ("start", "floor")
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A matching strategy. ``scorer(owner, peer, model)`` gives an object whose call on a
+    participant of the owner is ``(benefit at owner, benefit at peer)`` as the groups are
+    now, and whose ``move(p)`` moves p to the peer; ``group_dependent``: a move changes the
+    others' scores (they are scored again after each); ``exchange``: one of EXCHANGES."""
+    name: str
+    label: str
+    scorer: Callable
+    group_dependent: bool = False
+    exchange: str = "floor"
+
+    def __post_init__(self):
+        if self.exchange not in EXCHANGES:
+            raise ValueError(f"strategy {self.name}: exchange is one of {EXCHANGES}")
+
+
+#: The strategy a guide and the exchange use unless told otherwise.
+DEFAULT_STRATEGY = "own_knowledge"
+_REGISTRY: dict[str, Strategy] = {}
+#: The names of the registered strategies, in the order they were registered (one list,
+#: kept up to date by ``register``: every module that imported it sees a new one).
+STRATEGIES: list[str] = []
+
+
+def register(s: Strategy) -> Strategy:
+    """Add a strategy to the registry (every reader of STRATEGIES sees it)."""
+    if s.name not in _REGISTRY:
+        STRATEGIES.append(s.name)
+    _REGISTRY[s.name] = s
+    return s
+
+
+def unregister(name: str) -> None:
+    """Take a strategy out of the registry (a test's own, say)."""
+    _REGISTRY.pop(name, None)
+    if name in STRATEGIES:
+        STRATEGIES.remove(name)
+
+
+def strategy(name: str) -> Strategy:
+    """The registered strategy ``name``; BadArguments naming the known ones."""
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise BadArguments(f"unknown matching strategy {name!r}; one of "
+                           f"{', '.join(STRATEGIES)}") from None
 
 
 @dataclass(frozen=True)
@@ -59,9 +117,8 @@ class GuideView:
     group: tuple[Participant, ...]    # its current participants
 
 
-def _check(strategy: str) -> None:
-    if strategy not in STRATEGIES:
-        raise BadArguments(f"unknown matching strategy {strategy!r}; one of {STRATEGIES}")
+def _check(name: str) -> Strategy:
+    return strategy(name)
 
 
 class _Model:
@@ -168,61 +225,77 @@ class _Group:
         return total + sum((w & told).bit_count() for w in prof.weights)
 
 
-def _simple(strategy: str, participant: Participant, guide: GuideView, model: _Model) -> int:
-    topics = participant.interests & guide.topics
-    if strategy == "interests":
-        return len(topics)
-    return sum(1 for t in topics for c in model.items.get(t, ())
-               if c.id not in participant.knowledge)
+def _interests(participant: Participant, guide: GuideView, model: _Model) -> int:
+    return len(participant.interests & guide.topics)
+
+
+def _unheard(participant: Participant, guide: GuideView, model: _Model) -> int:
+    return sum(1 for t in participant.interests & guide.topics
+               for c in model.items.get(t, ()) if c.id not in participant.knowledge)
+
+
+class _Fixed:
+    """Scores that depend on the participant and the guide only (not on the groups)."""
+
+    def __init__(self, score, owner: GuideView, peer: GuideView, model: _Model):
+        self.score, self.owner, self.peer, self.model = score, owner, peer, model
+
+    def __call__(self, p: Participant) -> tuple[int, int]:
+        return self.score(p, self.owner, self.model), self.score(p, self.peer, self.model)
+
+    def move(self, p: Participant) -> None:
+        pass
+
+
+def fixed_scorer(score: Callable[[Participant, GuideView, "_Model"], int]) -> Callable:
+    """A scorer from a per-participant score (a strategy that is not group dependent)."""
+    return lambda owner, peer, model: _Fixed(score, owner, peer, model)
+
+
+class _Keen:
+    """Others' knowledge: what each guide's planner would tell the group it would have."""
+
+    def __init__(self, owner: GuideView, peer: GuideView, model: _Model):
+        mine = [model.profile(p) for p in owner.group]
+        self.here = _Group(model, owner, mine)
+        self.profiles = {prof.id: prof for prof in mine}
+        self.there = _Group(model, peer, (model.profile(p) for p in peer.group))
+
+    def __call__(self, p: Participant) -> tuple[int, int]:
+        prof = self.profiles[p.id]
+        return self.here.benefit(prof), self.there.benefit(prof)
+
+    def move(self, p: Participant) -> None:
+        prof = self.profiles[p.id]
+        self.here.remove(prof)
+        self.there.add(prof)
+
+
+register(Strategy("interests", "Interests", fixed_scorer(_interests), exchange="start"))
+register(Strategy("own_knowledge", "Own knowledge", fixed_scorer(_unheard)))
+register(Strategy("others_knowledge", "Others knowledge", _Keen, group_dependent=True))
+
+
+def _scores(name: str, owner: GuideView, peer: GuideView, contents,
+            detail_threshold: float):
+    return strategy(name).scorer(owner, peer, _Model(contents, detail_threshold))
 
 
 def benefit(strategy: str, participant: Participant, guide: GuideView,
             contents: Mapping[str, Content], *,
             detail_threshold: float = DETAIL_THRESHOLD) -> float:
-    """How much ``guide`` can still give ``participant`` under ``strategy`` (see module)."""
-    _check(strategy)
-    model = _Model(contents, detail_threshold)
-    if strategy != "others_knowledge":
-        return float(_simple(strategy, participant, guide, model))
-    group = _Group(model, guide, (model.profile(p) for p in guide.group))
-    return float(group.benefit(model.profile(participant)))
-
-
-class _Scores:
-    """Benefit of a participant at the owner and at the peer, as the groups are now."""
-
-    def __init__(self, strategy, owner: GuideView, peer: GuideView, contents,
-                 detail_threshold: float):
-        self.strategy = strategy
-        self.model = model = _Model(contents, detail_threshold)
-        self.owner, self.peer = owner, peer
-        self.dynamic = strategy == "others_knowledge"
-        if self.dynamic:
-            mine = [model.profile(p) for p in owner.group]
-            self.here = _Group(model, owner, mine)
-            self.profiles = {prof.id: prof for prof in mine}
-            self.there = _Group(model, peer, (model.profile(p) for p in peer.group))
-
-    def __call__(self, p: Participant) -> tuple[int, int]:
-        if self.dynamic:
-            prof = self.profiles[p.id]
-            return self.here.benefit(prof), self.there.benefit(prof)
-        return (_simple(self.strategy, p, self.owner, self.model),
-                _simple(self.strategy, p, self.peer, self.model))
-
-    def move(self, p: Participant) -> None:
-        if self.dynamic:
-            prof = self.profiles[p.id]
-            self.here.remove(prof)
-            self.there.add(prof)
+    """How much ``guide`` can still give ``participant`` under ``strategy`` (see module):
+    its score at a guide whose group is ``guide.group`` with it in it."""
+    me = GuideView(guide.robot, guide.topics,
+                   tuple(q for q in guide.group if q.id != participant.id) + (participant,))
+    return float(_scores(strategy, me, me, contents, detail_threshold)(participant)[0])
 
 
 def gains(strategy: str, owner: GuideView, peer: GuideView,
           contents: Mapping[str, Content], *,
           detail_threshold: float = DETAIL_THRESHOLD) -> dict[str, float]:
     """Participant id -> benefit at ``peer`` minus benefit at ``owner``, for owner's group."""
-    _check(strategy)
-    score = _Scores(strategy, owner, peer, contents, detail_threshold)
+    score = _scores(strategy, owner, peer, contents, detail_threshold)
     return {p.id: float(b - a) for p in owner.group for a, b in [score(p)]}
 
 
@@ -231,9 +304,9 @@ def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
                      keep_one: bool = True,
                      detail_threshold: float = DETAIL_THRESHOLD) -> list[str]:
     """Ids of ``owner``'s participants that should move to ``peer``, in the order moved."""
-    _check(strategy)
-    score = _Scores(strategy, owner, peer, contents, detail_threshold)
-    fixed = None if score.dynamic else {p.id: score(p) for p in owner.group}
+    score = _scores(strategy, owner, peer, contents, detail_threshold)
+    fixed = None if _check(strategy).group_dependent else {p.id: score(p)
+                                                           for p in owner.group}
     moved: list[str] = []
     staying = list(owner.group)
     while staying:

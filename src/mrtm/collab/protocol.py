@@ -50,7 +50,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from mrtm.collab.matching import GuideView, choose_transfers
+from mrtm.collab.matching import DEFAULT_STRATEGY, GuideView, choose_transfers, strategy
 from mrtm.planner import DETAIL_THRESHOLD
 from mrtm.collab.messages import (GIVE, TAKE, Accept, Ack, Beat, Commit, Context,
                                   ContextRequest, Give, Message, Refuse, Take)
@@ -81,7 +81,7 @@ class ContextProvider(Protocol):
 @dataclass(frozen=True)
 class GuideConfig:
     """Timing (seconds) and matching settings of a guide."""
-    strategy: str = "interests"
+    strategy: str = DEFAULT_STRATEGY
     transfer_cost: float = 0.0
     keep_one: bool = True
     detail_threshold: float = DETAIL_THRESHOLD   # the planner's, for others_knowledge
@@ -91,6 +91,7 @@ class GuideConfig:
     lease: float = 10.0       # silence after which a peer incarnation is dead
 
     def __post_init__(self):
+        strategy(self.strategy)             # BadArguments naming the known ones
         if not (self.retry > 0 and 0 < self.beat < self.lease and self.timeout > 0):
             raise BadArguments(f"bad timing {self}")
 

@@ -21,7 +21,7 @@ from pathlib import Path
 from mrtm.evaluation import beyond, figures, table1
 from mrtm.evaluation.experiments import aggregate, run_experiments
 from mrtm.evaluation.generator import SetConfig
-from mrtm.evaluation.simulation import EXPERIMENTS, SimConfig
+from mrtm.evaluation.simulation import experiment_names, SimConfig
 
 log = logging.getLogger(__name__)
 
@@ -90,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     sims = {name: SimConfig(strategy=name, transfer_cost=args.transfer_cost,
-                            knowledge=args.knowledge) for name in EXPERIMENTS}
+                            knowledge=args.knowledge) for name in experiment_names()}
     runs = run_experiments(config, args.sets, args.seed, sims, args.jobs)
     strategies = {name: aggregate(rows) for name, rows in runs.items()}
     eval_s = time.perf_counter() - started
@@ -98,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
         "config": {"sets": args.sets, "robots": args.robots,
                    "participants_per_robot": args.participants, "floors": args.floors,
                    "seed": args.seed, "generator": config.to_dict(),
-                   "simulation": {k: v for k, v in vars(sims[EXPERIMENTS[0]]).items()
+                   "simulation": {k: v for k, v in vars(sims[experiment_names()[0]]).items()
                                   if k != "strategy"},
                    "jobs": args.jobs},
         "strategies": strategies,
@@ -110,11 +110,11 @@ def main(argv: list[str] | None = None) -> int:
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     figures.fig9(strategies, out / "fig9.png")
     figures.fig10(strategies, out / "fig10.png")
-    for name in EXPERIMENTS:
+    for name in experiment_names():
         s = strategies[name]
         print(f"{name:17s} coverage {100 * s['coverage']:5.1f}%  transfers/participant "
               f"{s['transfers_per_participant']:.2f}  curve area {s['curve_area']:.3f}")
-    print(f"evaluation: {args.sets} sets x {len(EXPERIMENTS)} strategies in {eval_s:.1f} s")
+    print(f"evaluation: {args.sets} sets x {len(experiment_names())} strategies in {eval_s:.1f} s")
     if not args.no_table1:
         start = time.perf_counter()
         t1 = table1.measure(config, args.sets, args.seed)

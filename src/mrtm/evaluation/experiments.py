@@ -21,7 +21,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 from mrtm.evaluation.generator import SetConfig, generate_set
-from mrtm.evaluation.simulation import EXPERIMENTS, SimConfig, TourResult, simulate
+from mrtm.evaluation.simulation import experiment_names, SimConfig, TourResult, simulate
 
 log = logging.getLogger(__name__)
 
@@ -96,7 +96,7 @@ def run_experiments(config: SetConfig, sets: int, seed: int,
     ``sims`` maps a result name to its SimConfig; the default is the five experiments
     with the default SimConfig."""
     if sims is None:
-        sims = {name: SimConfig(strategy=name) for name in EXPERIMENTS}
+        sims = {name: SimConfig(strategy=name) for name in experiment_names()}
     work = [(config, seed + k, sim) for sim in sims.values() for k in range(sets)]
     if jobs > 1 and len(work) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:

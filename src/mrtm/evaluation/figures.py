@@ -16,12 +16,22 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 
+from mrtm.collab.matching import STRATEGIES, strategy  # noqa: E402
+
 log = logging.getLogger(__name__)
 
 __all__ = ["curve_figure", "fig9", "fig10", "tradeoff_figure", "fairness_figure"]
 
-LABELS = {"random": "Random", "ordered": "Ordered", "interests": "Interests",
-          "own_knowledge": "Own knowledge", "others_knowledge": "Others knowledge"}
+_BASELINE_LABELS = {"random": "Random", "ordered": "Ordered"}
+
+
+def label(name: str) -> str:
+    """A baseline's or a registered strategy's label (its name otherwise)."""
+    if name in STRATEGIES:
+        return strategy(name).label
+    return _BASELINE_LABELS.get(name, name)
+
+
 STYLES = {"random": ("tab:gray", "--"), "ordered": ("tab:blue", "-"),
           "interests": ("tab:green", "-"), "own_knowledge": ("tab:orange", "-"),
           "others_knowledge": ("tab:red", ":")}
@@ -38,7 +48,7 @@ def curve_figure(strategies: dict, names: tuple[str, ...], path: str | Path,
         ys = [100 * y for _, y in strategies[name]["curve"]]
         color, style = STYLES.get(name, (None, "-"))
         ax.plot(xs, ys, style, color=color, marker="o", markersize=3,
-                label=f"{LABELS.get(name, name)} ({100 * strategies[name]['coverage']:.1f}%)")
+                label=f"{label(name)} ({100 * strategies[name]['coverage']:.1f}%)")
     ax.set_xlabel("Provided content (% of the content provided by the end of the tour)")
     ax.set_ylabel("ContentGain (% of the relevant content)")
     ax.set_xlim(0, 100)
@@ -73,7 +83,7 @@ def tradeoff_figure(points: dict[str, list[dict]], path: str | Path) -> Path:
         xs = [r["transfers_per_participant"] for r in rows]
         ys = [100 * r["coverage"] for r in rows]
         color, _ = STYLES.get(name, (None, "-"))
-        ax.plot(xs, ys, "-o", color=color, markersize=4, label=LABELS.get(name, name))
+        ax.plot(xs, ys, "-o", color=color, markersize=4, label=label(name))
         for r, x, y in zip(rows, xs, ys):
             ax.annotate(f"{r['transfer_cost']:g}", (x, y), fontsize=7,
                         textcoords="offset points", xytext=(3, 3))
@@ -98,9 +108,9 @@ def fairness_figure(rows: dict[str, dict[int, dict]], path: str | Path) -> Path:
         ns = sorted(by_robots)
         color, _ = STYLES.get(name, (None, "-"))
         ax.plot(ns, [100 * by_robots[n]["least_served_coverage"] for n in ns], "-o",
-                color=color, markersize=4, label=f"{LABELS.get(name, name)}: least served")
+                color=color, markersize=4, label=f"{label(name)}: least served")
         ax.plot(ns, [100 * by_robots[n]["coverage"] for n in ns], ":", color=color,
-                label=f"{LABELS.get(name, name)}: all")
+                label=f"{label(name)}: all")
     ax.set_xlabel("Robots")
     ax.set_ylabel("Coverage (% of the relevant content)")
     ax.set_ylim(0, 100)

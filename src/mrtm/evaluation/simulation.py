@@ -38,6 +38,7 @@ import logging
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
+from mrtm.collab.matching import STRATEGIES, strategy
 from mrtm.evaluation.distances import BuildingDistances
 from mrtm.evaluation.generator import TestSet
 from mrtm.kb import KnowledgeBase
@@ -46,16 +47,27 @@ from mrtm.semantic.concepts import DETAILS, GuidedTour, Participant, Robot
 
 log = logging.getLogger(__name__)
 
-__all__ = ["EXPERIMENTS", "FLOOR_STRATEGIES", "SimConfig", "TourResult", "simulate"]
+__all__ = ["BASELINES", "experiment_names", "SimConfig", "TourResult", "simulate"]
 
-EXPERIMENTS = ("random", "ordered", "interests", "own_knowledge", "others_knowledge")
-FLOOR_STRATEGIES = ("own_knowledge", "others_knowledge")
+#: The experiments without exchange: topics in alphabetical order, or by ContentGain.
+BASELINES = ("random", "ordered")
+
+
+def experiment_names() -> tuple[str, ...]:
+    """The baselines, then every registered matching strategy (mrtm.collab.STRATEGIES)."""
+    return BASELINES + tuple(STRATEGIES)
+
+
+def _exchanges_on_floors(name: str) -> bool:
+    return name in STRATEGIES and strategy(name).exchange == "floor"
+
+
 _EPOCH = datetime(2011, 12, 18, 7, 30, 0)
 
 
 @dataclass(frozen=True)
 class SimConfig:
-    """How one tour is simulated; ``strategy`` is one of :data:`EXPERIMENTS`."""
+    """How one tour is simulated; ``strategy`` is one of :func:`experiment_names`."""
     strategy: str = "ordered"
     speed_mps: float = 0.75
     intro_s: float = 30.0
@@ -69,8 +81,8 @@ class SimConfig:
     max_events: int = 200_000
 
     def __post_init__(self):
-        if self.strategy not in EXPERIMENTS:
-            raise ValueError(f"unknown strategy {self.strategy!r}; one of {EXPERIMENTS}")
+        if self.strategy not in experiment_names():
+            raise ValueError(f"unknown strategy {self.strategy!r}; one of {experiment_names()}")
         if self.exchange not in ("encounter", "every_stop"):
             raise ValueError(f"exchange must be 'encounter' or 'every_stop', not {self.exchange!r}")
         if self.knowledge not in ("kb", "ledger"):
@@ -278,7 +290,7 @@ class _Tour:
     def meet(self, g: _Guide, t: float) -> None:
         """Exchange with every robot on g's floor that g has not met there yet (two idle
         robots that have not settled always exchange)."""
-        if self.cfg.strategy not in FLOOR_STRATEGIES:
+        if not _exchanges_on_floors(self.cfg.strategy):
             return
         floor = self.dist.floor(g.location)
         for o in sorted(self.guides.values(), key=lambda x: x.id):
@@ -324,7 +336,7 @@ class _Tour:
         """An idle robot of a floor strategy goes where it may still meet someone: the
         nearest robot still touring, else the nearest lower-id idle robot it has not
         settled with (the lowest id waits), so idle robots never chase each other."""
-        if self.cfg.strategy not in FLOOR_STRATEGIES:
+        if not _exchanges_on_floors(self.cfg.strategy):
             return
         active = [o for o in self.guides.values() if not o.idle]
         pool = active or [o for o in self.guides.values() if o.id < g.id
@@ -341,7 +353,7 @@ class _Tour:
             self.schedule(target.next_time + 1e-3, g, "decide")
 
     def run(self) -> TourResult:
-        if self.cfg.strategy == "interests":
+        if self.cfg.strategy in STRATEGIES and strategy(self.cfg.strategy).exchange == "start":
             ids = sorted(self.guides)
             for i, a in enumerate(ids):
                 for b in ids[i + 1:]:
@@ -387,6 +399,6 @@ def _distances(test: TestSet) -> BuildingDistances:
 def simulate(test: TestSet, cfg: SimConfig = SimConfig()) -> TourResult:
     """Simulate one tour of ``test`` under ``cfg``; every robot starts at t = 0."""
     matching = None
-    if cfg.strategy not in ("random", "ordered"):
+    if cfg.strategy not in BASELINES:
         from mrtm.collab import matching
     return _Tour(test, cfg, matching).run()

@@ -27,6 +27,7 @@ from typing import Callable
 
 from rdflib import Literal
 
+from mrtm.collab.matching import DEFAULT_STRATEGY, strategy
 from mrtm.collab.messages import GIVE, TAKE, Message
 from mrtm.collab.protocol import Guide, GuideConfig
 from mrtm.kb import KnowledgeBase
@@ -51,7 +52,7 @@ OVERLAP_WAIT_S = 1.0
 
 @dataclass(frozen=True)
 class GuideSettings:
-    strategy: str = "own_knowledge"     # interests | own_knowledge | others_knowledge
+    strategy: str = DEFAULT_STRATEGY    # a registered one (mrtm.collab.STRATEGIES)
     exchange_on: str = "proximity"      # proximity | start | both | never
     mode: str = TAKE                    # take (B, §5.3.2) or give (A, §5.3.1)
     detail_threshold: float = 0.5
@@ -61,6 +62,7 @@ class GuideSettings:
     retention_s: float = 3600.0
 
     def __post_init__(self):
+        strategy(self.strategy)             # BadArguments naming the known ones
         if self.exchange_on not in EXCHANGE_ON:
             raise ValueError(f"exchange_on {self.exchange_on!r}: one of {', '.join(EXCHANGE_ON)}")
         if self.mode not in (GIVE, TAKE):
