@@ -44,7 +44,7 @@ def test_a_guides_body_and_caption_ride_on_its_base_and_the_others_are_where_the
     markers = guide_markers(me, [other, lost, me], BUILDING, ["Office-3002", "Nowhere"]).markers
     mine = [m for m in markers if m.header.frame_id == "cobot1/base_link"]
     assert [m.ns for m in mine] == ["robots", "captions"]
-    assert mine[1].text == "cobot1\ntopic: research\ngroup of 2: anna, bob"   # ids, no names
+    assert mine[1].text == "cobot1: research\ngroup of 2: anna, bob"   # ids, no names
     (stops,) = [m for m in markers if m.ns == "stops"]
     assert len(stops.points) == 1 and stops.points[0].z > 8.0
     theirs = [m for m in markers if m.header.frame_id == "map" and m.ns != "stops"]

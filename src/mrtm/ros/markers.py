@@ -29,8 +29,8 @@ _LABEL = ColorRGBA(0.95, 0.95, 0.95, 1.0)
 _ROBOTS = [ColorRGBA(0.9, 0.2, 0.2, 1.0), ColorRGBA(0.2, 0.8, 0.3, 1.0),
            ColorRGBA(0.8, 0.3, 0.9, 1.0), ColorRGBA(0.1, 0.8, 0.9, 1.0)]
 _STOP = ColorRGBA(1.0, 0.85, 0.0, 0.9)
-_BODY = (2.0, 2.0, 2.0)                 # a robot's cylinder, metres
-_CAPTION_Z = 4.0                        # how high a caption floats over its robot
+_BODY = (2.0, 2.0, 1.6)                 # a robot's cylinder, metres
+_CAPTION_Z = 2.9                        # a caption's middle over its robot: below the next floor
 #: How long a guide's markers stay without a refresh (they are republished every second).
 LIFETIME_S = 3.0
 
@@ -121,8 +121,8 @@ def _caption(mid: int, status: GuideStatus, frame: str, xyz) -> Marker:
     group = f"group of {len(status.group)}: " + ", ".join(m.id for m in status.group) \
         if status.group else "no group"
     x, y, z = xyz
-    return _text("captions", mid, f"{status.robot}\ntopic: {status.topic or '-'}\n{group}",
-                 (x, y, z + _CAPTION_Z), 1.1, frame)
+    return _text("captions", mid, f"{status.robot}: {status.topic or 'no topic'}\n{group}",
+                 (x, y, z + _CAPTION_Z), 1.0, frame)
 
 
 def guide_markers(me: GuideStatus, peers: Iterable[GuideStatus], building: Building,
