@@ -21,4 +21,5 @@ mrtm:
 tour_guide:
   exchange_on: proximity    # proximity | start | both | never
   mode: take                # take | give
+  retention_s: 3600.0       # a visitor is forgotten this long after their tour ended
   autostart: true
