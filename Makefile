@@ -103,11 +103,13 @@ demo: setup
 
 # Benchmarks (bridge latency/throughput/memory/bandwidth, reasoning, exchange bytes).
 bench: setup
-	launch_scripts/isolated $(PY) -m mrtm.bench --out results/bench.json $(BENCH_ARGS)
+	launch_scripts/isolated $(PY) -m mrtm.benchmarks.run --out results/bench.json $(BENCH_ARGS)
 
 # The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/.
+# Table 1 is measured once: taken from results/bench.json when make bench has written it.
+TABLE1_FROM = $(if $(shell grep -qs '"table1"' results/bench.json && echo y),--table1-from results/bench.json)
 eval: setup
-	$(VENV)/bin/mrtm-eval --out results/eval --beyond $(EVAL_ARGS)
+	$(VENV)/bin/mrtm-eval --out results/eval --beyond $(TABLE1_FROM) $(EVAL_ARGS)
 
 clean:
 	rm -rf build $(VENV)

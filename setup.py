@@ -34,7 +34,7 @@ setup(**generate_distutils_setup(
         "mrtm-codegen = mrtm.codegen:main",
         "mrtm-kb = mrtm.kb.cli:main",
         "mrtm-plan = mrtm.planner.cli:main",
-        "mrtm-bench = mrtm.bench:main",
+        "mrtm-bench = mrtm.benchmarks.run:main",
         "mrtm-lcm = mrtm.lcmbus.lcm_mrtm:main",
         "mrtm-lcm-speech = mrtm.lcmbus.speech_agent:main",
         "mrtm-receptionist = mrtm.desk.receptionist:main",

@@ -40,7 +40,8 @@ def test_a_registered_strategy_runs_everywhere(first, tmp_path):
     assert {(frm, to) for _, _, frm, to in result.transfers} == {("cobot2", "cobot1")}
     assert result.groups["cobot2"] == () and len(result.groups["cobot1"]) == 6
     out = tmp_path / "eval"
-    assert mrtm_eval(["--sets", "1", "--out", str(out), "--knowledge", "ledger"]) == 0
+    assert mrtm_eval(["--sets", "1", "--out", str(out), "--knowledge", "ledger",
+                      "--floors", "3", "--offices", "8", "--no-table1"]) == 0
     got = json.loads((out / "results.json").read_text())["strategies"]
     assert got[first]["transfers_per_participant"] > 0
 

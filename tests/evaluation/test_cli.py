@@ -13,11 +13,24 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory, kb_cache):
+def bench_json(tmp_path_factory, kb_cache):
+    """A results/bench.json whose Table 1 was measured on a small building."""
+    from mrtm.evaluation import table1
+    from mrtm.evaluation.generator import SetConfig
+    path = tmp_path_factory.mktemp("bench") / "bench.json"
+    t1 = table1.measure(sets=1, config=SetConfig(floors=2, offices_per_floor=8),
+                        ontology_tours=2, baseline_tours=1)
+    path.write_text(json.dumps({"table1": t1, **table1.bench_sections(t1)}))
+    return path
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory, kb_cache, bench_json):
     out = tmp_path_factory.mktemp("eval")
     argv = [sys.executable, "-m", "mrtm.evaluation.cli", "--sets", "2", "--robots", "2",
             "--participants", "3", "--seed", "5", "--out", str(out), "--floors", "3",
-            "--offices", "6", "--jobs", "2", "--beyond", "--beyond-sets", "1"]
+            "--offices", "6", "--jobs", "2", "--beyond", "--beyond-sets", "1",
+            "--table1-from", str(bench_json)]
     proc = subprocess.run(argv, capture_output=True, text=True, timeout=240,
                           env=dict(os.environ, MRTM_CACHE_DIR=str(kb_cache)))
     assert proc.returncode == 0, proc.stderr
@@ -60,20 +73,49 @@ def test_results_json_matches_the_spec(run):
     _nulls_have_reasons(data)
 
 
-def test_figures_and_table1_are_written(run):
+def test_figures_are_written_and_table1_is_the_benchmarks(run, bench_json):
     out, stdout = run
     for name in ("fig9.png", "fig10.png", "fig_tradeoff.png", "fig_fairness.png"):
         assert (out / name).read_bytes()[:8] == PNG, name
     table = json.loads((out / "table1.json").read_text())
-    for key in ("classes", "object_properties", "data_properties", "individuals", "init_ms",
-                "execution_ms_avg"):
-        assert table["ontology"][key] >= 0
-    assert table["generated"]["individuals"] > 0 and table["generated"]["init_ms"] > 0
+    bench = json.loads(bench_json.read_text())
+    assert table == dict(bench["table1"], source=str(bench_json))
     _nulls_have_reasons(table)
     assert "Class count" in stdout
     beyond = json.loads((out / "beyond.json").read_text())
     assert set(beyond["scale"]["robots"]["ordered"]) == {"2", "4", "6", "10"}
     assert beyond["tradeoff"]["own_knowledge"][0]["transfer_cost"] == 0.0
+
+
+def test_table1_is_measured_once_at_the_papers_sizes(bench_json):
+    bench = json.loads(bench_json.read_text())
+    table, reasoning = bench["table1"], bench["reasoning"]
+    assert {k: table["ontology"][k] for k in ("classes", "object_properties",
+                                              "data_properties")} == \
+        {"classes": 316, "object_properties": 212, "data_properties": 47}
+    # the benchmark's reasoning figures are the table's, not a second measurement
+    assert (reasoning["classes"], reasoning["individuals"], reasoning["init_ms"],
+            reasoning["update_ms_avg"]) == (316, table["generated"]["individuals"],
+                                            table["generated"]["init_ms"],
+                                            table["generated"]["execution_ms_avg"])
+    assert table["generated"]["execution_n"] > 0 and table["baseline"]["n"] == 1
+    for key in ("baseline_full_owlrl_init_ms", "baseline_full_owlrl_update_ms_avg"):
+        assert reasoning[key] > 0
+    ex = bench["exchange"]
+    assert ex["knowledge_equal_after_exchange"] and ex["bytes_nothing_new"] == 0
+    assert ex["bytes_first_delta"] > ex["bytes_per_new_tour"] > 0
+    _nulls_have_reasons(bench)
+
+
+def test_table1_from_a_file_without_one_is_named(tmp_path):
+    empty = tmp_path / "bench.json"
+    empty.write_text("{}")
+    proc = subprocess.run([sys.executable, "-m", "mrtm.evaluation.cli", "--sets", "1",
+                           "--floors", "2", "--offices", "4", "--knowledge", "ledger",
+                           "--table1-from", str(empty), "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True, timeout=240)
+    assert proc.returncode != 0 and "no Table 1 there" in proc.stderr
+    assert "make bench" in proc.stderr
 
 
 def test_bad_arguments_exit_2(tmp_path):

@@ -3,7 +3,7 @@
 **The month, at one robot.** 20 guides, 400 told items each a day (one every 90 s from
 08:00 to 18:00), two groups of 5 visitors each a day (morning and afternoon: 200 visitors
 a day), 30 days, in simulated time (nothing waits). The knowledge bases are those of the
-reasoning benchmark (Table 1's sizes: ``mrtm.kb.synthetic``). The robot measured, guide01,
+reasoning benchmark (Table 1's sizes: ``mrtm.evaluation.table1``). The robot measured, guide01,
 runs in a process of its own, so that its memory is its own: it records its tours, takes
 in a delta from each of the 19 others every 15 simulated minutes (each with the 10 tours
 that guide told meanwhile; they are real knowledge bases in this process) and exports to
@@ -65,11 +65,11 @@ def _stamp(t: datetime) -> str:
 
 
 def _material(tmp: Path):
-    from rdflib import Graph
-    from mrtm.kb.synthetic import building, synthetic_ontology
+    from mrtm.evaluation.generator import generate_set
+    from mrtm.evaluation.table1 import TABLE1_SET
+    from mrtm.kb.synthetic import synthetic_ontology
     onto = synthetic_ontology(tmp / "synthetic_guided_tour.ttl")
-    build = building(Graph().parse(onto, format="turtle"))
-    return onto, build
+    return onto, generate_set(TABLE1_SET, seed=0).to_graph()
 
 
 def _kb(onto, build, robot):

@@ -50,6 +50,9 @@ def parser() -> argparse.ArgumentParser:
                         "simulation's ledger of what was heard (ledger: no knowledge bases, "
                         "same results, faster)")
     p.add_argument("--no-table1", action="store_true", help="skip Table 1")
+    p.add_argument("--table1-from", type=Path, metavar="BENCH_JSON",
+                   help="take Table 1 from a results/bench.json (make bench measures it) "
+                        "instead of measuring it again")
     p.add_argument("--beyond", action="store_true",
                    help="also more robots, larger groups, transfer cost, fairness")
     p.add_argument("--beyond-sets", type=int, default=3,
@@ -99,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
                    "participants_per_robot": args.participants, "floors": args.floors,
                    "seed": args.seed, "generator": config.to_dict(),
                    "simulation": {k: v for k, v in vars(sims[experiment_names()[0]]).items()
-                                  if k != "strategy"},
+                                  if k != "strategy" and v is not None},
                    "jobs": args.jobs},
         "strategies": strategies,
         "targets": _checks(strategies),
@@ -116,14 +119,26 @@ def main(argv: list[str] | None = None) -> int:
               f"{s['transfers_per_participant']:.2f}  curve area {s['curve_area']:.3f}")
     print(f"evaluation: {args.sets} sets x {len(experiment_names())} strategies in {eval_s:.1f} s")
     if not args.no_table1:
-        start = time.perf_counter()
-        t1 = table1.measure(config, args.sets, args.seed)
-        t1["measure_s"] = round(time.perf_counter() - start, 2)
+        t1 = _table1(args)
         (out / "table1.json").write_text(json.dumps(t1, indent=2) + "\n")
         print(table1.format_table(t1))
     if args.beyond:
         _beyond(config, args, strategies, out)
     return 0
+
+
+def _table1(args) -> dict:
+    if args.table1_from is not None:
+        try:
+            t1 = json.loads(args.table1_from.read_text())["table1"]
+        except (OSError, ValueError, KeyError) as e:
+            raise SystemExit(f"mrtm-eval: --table1-from {args.table1_from}: no Table 1 there "
+                             f"({type(e).__name__}: {e}); run make bench first")
+        return dict(t1, source=str(args.table1_from))
+    start = time.perf_counter()
+    t1 = table1.measure(args.sets, args.seed)
+    t1["measure_s"] = round(time.perf_counter() - start, 2)
+    return t1
 
 
 def _beyond(config: SetConfig, args, strategies: dict, out: Path) -> None:

@@ -77,6 +77,7 @@ class SimConfig:
     exchange: str = "encounter"          # encounter | every_stop
     knowledge: str = "kb"                # kb | ledger
     full_kb: bool = False                # load the whole test set into every robot's KB
+    ontology: str | None = None          # the robots' ontology file (None: Guided Tour)
     detail_threshold: float = DETAIL_THRESHOLD
     max_events: int = 200_000
 
@@ -157,7 +158,7 @@ class _Tour:
             if cfg.knowledge == "kb":
                 # one short-lived process per tour: a fixed origin keeps the deltas
                 # reproducible, and the collector is left alone (mrtm.kb.heap)
-                kb = KnowledgeBase(robot=r.id, origin=r.id, freeze_every=None)
+                kb = KnowledgeBase(cfg.ontology, robot=r.id, origin=r.id, freeze_every=None)
                 if cfg.full_kb:
                     kb.add_graph(test.to_graph())
                 for pid in r.participants:

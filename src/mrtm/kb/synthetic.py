@@ -1,11 +1,9 @@
-"""Synthetic test material at Table 1's sizes: a padded ontology and a nine-storey building.
+"""The Guided Tour ontology padded to Table 1's sizes, and the counts Table 1 reports.
 
 ``synthetic_ontology`` extends the Guided Tour ontology with generated classes (subclass
 trees under its classes), object properties (domains, ranges, some inverses and
-subproperties) and data properties up to 316 / 212 / 47. ``building`` generates floors,
-offices and elevators with coordinates, and content as the paper's generator does: each
-office has content with probability 0.5, that content details with 0.5, and a second
-topic with 0.5; plus robots and their participants.
+subproperties) and data properties up to 316 / 212 / 47. The buildings reasoned over come
+from the evaluation's generator (``mrtm.evaluation.table1.TABLE1_SET``).
 """
 from __future__ import annotations
 
@@ -15,15 +13,13 @@ from pathlib import Path
 
 from rdflib import Graph, Literal, URIRef
 
-from mrtm.kb.vocab import DATA, GT, ONTOLOGY_FILE, OWL, RDF, RDFS, XSD, is_schema
+from mrtm.kb.vocab import GT, ONTOLOGY_FILE, OWL, RDF, RDFS, XSD, is_schema
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CLASSES", "OBJECT_PROPERTIES", "DATA_PROPERTIES", "synthetic_ontology", "building",
-           "counts", "TOPICS"]
+__all__ = ["CLASSES", "OBJECT_PROPERTIES", "DATA_PROPERTIES", "synthetic_ontology", "counts"]
 
 CLASSES, OBJECT_PROPERTIES, DATA_PROPERTIES = 316, 212, 47
-TOPICS = ("architecture", "history", "research", "people")
 SYN = "http://example.org/mrtm/synthetic#"
 
 
@@ -79,84 +75,3 @@ def synthetic_ontology(path: str | Path, seed: int = 0) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     g.serialize(path, format="turtle")
     return path
-
-
-def _subclasses(g: Graph, root) -> list:
-    return sorted(c for c in g.subjects(RDFS.subClassOf, root) if str(c).startswith(SYN))
-
-
-def building(ontology: Graph | None = None, floors: int = 9, offices_per_floor: int = 70,
-             robots: int = 2, participants_per_robot: int = 5, seed: int = 0) -> Graph:
-    """A generated building with content, companion robots and their participants."""
-    rng = random.Random(seed)
-    office_types = _subclasses(ontology, GT.Office) if ontology is not None else []
-    content_types = _subclasses(ontology, GT.Content) if ontology is not None else []
-    g = Graph()
-    b = DATA.Building
-    g.add((b, RDF.type, GT.Building))
-    g.add((b, RDFS.label, Literal("Generated building")))
-    n_content = 0
-
-    def content(office, topic, level, parent=None):
-        nonlocal n_content
-        c = DATA[f"Content{n_content}"]
-        n_content += 1
-        g.add((c, RDF.type, GT.Content))
-        if content_types:
-            g.add((c, RDF.type, rng.choice(content_types)))
-        g.add((c, GT.hasMetadata, GT[topic]))
-        g.add((c, GT.hasMetadata, GT[level]))
-        g.add((c, GT.onLocation, office))
-        g.add((c, GT.tourInformation, Literal(f"About {topic} at {office.split('#')[-1]}.")))
-        if parent is not None:
-            g.add((parent, GT.hasDetails, c))
-        return c
-
-    for f in range(1, floors + 1):
-        floor = DATA[f"Floor-{f}"]
-        g.add((floor, RDF.type, GT.Floor))
-        g.add((floor, GT.floorNumber, Literal(f)))
-        g.add((floor, GT.inBuilding, b))
-        for e in range(2):
-            el = DATA[f"Elevator-{f}{e}"]
-            for t in ((el, RDF.type, GT.Elevator), (el, GT.onFloor, floor),
-                      (el, GT.floorNumber, Literal(f)), (el, GT.x, Literal(10.0 + 60.0 * e)),
-                      (el, GT.y, Literal(0.0))):
-                g.add(t)
-        for o in range(offices_per_floor):
-            office = DATA[f"Office-{f}{o:03d}"]
-            for t in ((office, RDF.type, GT.Office), (office, GT.onFloor, floor),
-                      (office, GT.floorNumber, Literal(f)),
-                      (office, GT.x, Literal(float(o % 35) * 2.0)),
-                      (office, GT.y, Literal(float(o // 35) * 8.0)),
-                      (office, RDFS.label, Literal(f"Office {f}{o:03d}"))):
-                g.add(t)
-            if office_types:
-                g.add((office, RDF.type, rng.choice(office_types)))
-            topics = rng.sample(TOPICS, 2)
-            if rng.random() < 0.5:
-                intro = content(office, topics[0], "introduction")
-                if rng.random() < 0.5:
-                    content(office, topics[0], "details", intro)
-            if rng.random() < 0.5:
-                content(office, topics[1], "introduction")
-    for r in range(1, robots + 1):
-        robot = DATA[f"cobot{r}"]
-        g.add((robot, RDF.type, GT.Companion))
-        g.add((robot, GT.name, Literal(f"CoBot {r}")))
-        g.add((robot, GT.atLocation, DATA[f"Office-{r}000"]))
-        for topic in rng.sample(TOPICS, 2):
-            g.add((robot, GT.hasInterest, GT[topic]))
-        for p in range(participants_per_robot):
-            u = DATA[f"visitor{r}_{p}"]
-            g.add((robot, GT.hasParticipant, u))
-            g.add((u, RDF.type, GT.User))
-            g.add((u, GT.name, Literal(f"Visitor {r}.{p}")))
-            g.add((u, GT.age, Literal(rng.randint(8, 80))))
-            g.add((u, GT.placeOfOrigin, Literal(rng.choice(["Spain", "Belgium", "USA"]))))
-            for topic in rng.sample(TOPICS, 2):
-                g.add((u, GT.hasInterest, GT[topic]))
-    tank = DATA.tank
-    g.add((tank, RDF.type, GT.Receptionist))
-    g.add((tank, GT.name, Literal("Tank")))
-    return g

@@ -3,7 +3,8 @@
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
 starts a roscore, ROS nodes and LCM buses).
 ``--only bridge|bridge_zenoh|security_modes|reasoning|security|load|load_zenoh|scale`` runs
-one part; the file keeps the other parts of an earlier run. Each transport's figures are
+one part (``reasoning`` is Table 1, measured by ``mrtm.evaluation.table1``: it also writes
+``reasoning``, ``exchange`` and ``table1``, which ``make eval`` reuses); the file keeps the other parts of an earlier run. Each transport's figures are
 measured in the same run as the other's (``bridge`` and ``bridge_zenoh``, ``load`` and
 ``load_zenoh``).
 """
@@ -50,11 +51,11 @@ def main(argv=None) -> int:
             result["bridge_zenoh"]["tank_to_cobot_rtt_ms"]["p50"]
             / result["bridge"]["tank_to_cobot_rtt_ms"]["p50"], 2)
     if args.only in (None, "reasoning"):
-        from mrtm.kb import bench as kb_bench
-        parts = kb_bench.run()
-        result.update(parts)
-        print("reasoning:", json.dumps(parts["reasoning"]), flush=True)
-        print("exchange:", json.dumps(parts["exchange"]), flush=True)
+        from mrtm.evaluation import table1
+        result["table1"] = table1.measure()
+        result.update(table1.bench_sections(result["table1"]))
+        print(table1.format_table(result["table1"]), flush=True)
+        print("exchange:", json.dumps(result["exchange"]), flush=True)
     if args.only in (None, "security"):
         from mrtm.benchmarks.fuzz import fuzz_decoders
         fuzz = fuzz_decoders(100_000, seed=1)
