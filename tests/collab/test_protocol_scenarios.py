@@ -134,3 +134,19 @@ def test_a_commit_no_take_or_accept_asked_for_is_never_taken():
     c1.start("c2", GIVE)
     run(net)
     assert "ann" in c2.roster and owner_of("ann", net.rosters()) == ("c2", 1)
+
+
+def test_a_guide_forgets_only_whom_it_no_longer_holds_and_keeps_a_live_peers_claim():
+    net, c1, c2 = two()
+    assert not c1.forget("ann")                     # held: nothing forgotten
+    c1.start("c2", GIVE)
+    run(net)
+    assert c2.roster.members() == ("ann", "bob")
+    assert c1.forget("ann") and c1.roster.record("ann") is None
+    assert c1.dismiss("kim") and c1.forget("kim") and c1.roster.record("kim") is None
+    net.crash("c2")                                 # c1 still re-homes what c2 held
+    for _ in range(10):
+        net.advance(1.0)
+        run(net, keep=lambda m: False)
+    assert c1.roster.members() == ("ann", "bob") and c1.received == 2
+    assert c1.log.maxlen is not None and list(c1.log)[-2:] == ["hold ann 3", "hold bob 3"]

@@ -90,3 +90,29 @@ def test_a_visitor_is_forgotten_a_retention_time_after_their_tour_here_ended():
     assert app.visitor_data.tick() == [DANA]
     assert app.kb.query(ANYTHING.format(pid=DANA)) == []      # every fact naming her
     transport.close()
+
+
+def test_a_forgotten_visitor_leaves_the_exchange_and_old_tours_are_compacted():
+    clock = ManualClock(1_300_000_000.0)
+    app, transport = _guide(MemoryBus(), "cobot1", clock.now, retention_s=600.0)
+    app.admit(Participant(DANA, frozenset({"research"}), profile={"name": "Dana"}))
+    app.admit(Participant("v-00000001", frozenset({"research"})))
+    assert app.run_topic() == "research" and app.told_count > 0
+    tours = """PREFIX gt: <http://example.org/mrtm/guided_tour#>
+    SELECT ?t WHERE { ?t a gt:GuidedTour }"""
+    told = len(app.kb.query(tours))
+    assert told == app.told_count
+    app.tick()
+    with app.lock:
+        assert not app.guide.forget(DANA)          # still in the group: nothing forgotten
+        app.guide.dismiss(DANA)
+        app.guide.dismiss("v-00000001")
+    app.tick()
+    clock.advance(601.0)
+    assert sorted(app.visitor_data.tick()) == sorted([DANA, "v-00000001"])
+    assert app.guide.roster.record(DANA) is None and DANA not in app.greeted
+    assert app.kb.query(tours) and app.visitor_data.compactions == 0   # not an hour yet
+    clock.advance(3600.0)
+    app.tick()
+    assert app.visitor_data.compactions == 1 and app.kb.query(tours) == []
+    transport.close()

@@ -1,12 +1,12 @@
 """``mrtm-bench``: writes results/bench.json as spec/results.md lays it out.
 
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
-starts a roscore, ROS nodes and LCM buses).
-``--only bridge|bridge_zenoh|security_modes|reasoning|security|load|load_zenoh|scale`` runs
-one part (``reasoning`` is Table 1, measured by ``mrtm.evaluation.table1``: it also writes
-``reasoning``, ``exchange`` and ``table1``, which ``make eval`` reuses); the file keeps the other parts of an earlier run. Each transport's figures are
-measured in the same run as the other's (``bridge`` and ``bridge_zenoh``, ``load`` and
-``load_zenoh``).
+starts a roscore, ROS nodes and LCM buses). ``--only PART`` runs one part (bridge,
+bridge_zenoh, security_modes, reasoning, security, load, load_zenoh, scale, guide_day); the
+file keeps the other parts of an earlier run. ``reasoning`` is Table 1, measured by
+``mrtm.evaluation.table1``: it writes ``reasoning``, ``exchange`` and ``table1``, which
+``make eval`` reuses. Each transport's figures are measured in the same run as the
+other's (``bridge`` and ``bridge_zenoh``, ``load`` and ``load_zenoh``).
 """
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default="results/bench.json")
     parser.add_argument("--only", choices=["bridge", "bridge_zenoh", "security_modes",
                                            "reasoning", "load", "load_zenoh", "security",
-                                           "scale"])
+                                           "scale", "guide_day"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     out = Path(args.out)
@@ -71,6 +71,11 @@ def main(argv=None) -> int:
         from mrtm.benchmarks import scale
         result["scale"] = scale.run()
         print("scale:", json.dumps(result["scale"]), flush=True)
+    if args.only in (None, "guide_day"):
+        from mrtm.benchmarks import guide_day
+        result["guide_day"] = guide_day.run()
+        print("guide_day:", json.dumps({k: result["guide_day"][k]["heap_mb_each_hour"]
+                                        for k in ("housekeeping", "baseline")}), flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {out}")

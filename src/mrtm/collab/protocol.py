@@ -46,6 +46,7 @@ nobody else and is not re-homed.
 from __future__ import annotations
 
 import logging
+from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -61,6 +62,9 @@ from mrtm.semantic.concepts import Content
 __all__ = ["ContextProvider", "Guide", "GuideConfig", "owner_of"]
 
 log = logging.getLogger(__name__)
+
+#: How many of the latest roster changes ``Guide.log`` keeps (for tests and debugging).
+LOG_LENGTH = 1000
 
 
 class ContextProvider(Protocol):
@@ -161,7 +165,8 @@ class Guide:
         self._peers: dict[str, _Peer] = {}
         self._serial = 0
         self._next_beat = clock()
-        self.log: list[str] = []                                 # committed/added, for tests
+        self.log: deque[str] = deque(maxlen=LOG_LENGTH)        # the latest roster changes
+        self.received = 0               # participants taken in from others (or re-homed)
 
     # -- public ---------------------------------------------------------------------
     def admit(self, pid: str) -> None:
@@ -180,6 +185,26 @@ class Guide:
         self.roster._leave(pid, epoch)
         self._believe(pid, epoch, "", 0)
         self.log.append(f"left {pid} {epoch}")
+        return True
+
+    def forget(self, pid: str) -> bool:
+        """Drop what this guide keeps of a participant it no longer holds (its tombstone,
+        answered requests, and its belief unless that names a live peer, which it would
+        re-home were the peer to die): False while held or in a hand-over."""
+        rec = self.roster.record(pid)
+        if (rec is not None and rec.state == HELD) or any(
+                o.pid == pid for o in self._out.values()) or any(
+                t.pid == pid for t, _, _ in self._takes.values()):
+            return False
+        self.roster._forget(pid)
+        _, robot, inc = self._belief.get(pid, (0, "", 0))
+        peer = self._peers.get(robot)
+        if peer is None or robot == self.robot or inc in peer.dead or inc < peer.inc:
+            self._belief.pop(pid, None)
+        for tid in [t for t, (_, p, _) in self._promised.items() if p == pid]:
+            del self._promised[tid]
+        for tid in [t for t, a in self._accepted.items() if a.pid == pid]:
+            del self._accepted[tid]
         return True
 
     def learn(self, peer: str, inc: int, holdings) -> None:
@@ -301,6 +326,7 @@ class Guide:
     def _hold(self, pid: str, epoch: int) -> None:
         self.roster._hold(pid, epoch)
         self._believe(pid, epoch, self.robot, self.inc)
+        self.received += epoch > 1
         self.log.append(f"hold {pid} {epoch}")
 
     # -- sending --------------------------------------------------------------------
@@ -452,6 +478,7 @@ class Guide:
                         self.robot, msg.pid, msg.sender)
             return
         self._takes.pop(msg.tid, None)
+        self._accepted.pop(msg.tid, None)      # a late copy of its Give is refused as stale
         if msg.epoch > self._known_epoch(msg.pid):
             self._hold(msg.pid, msg.epoch)
         self._post(Ack, msg.sender, tid=msg.tid, pid=msg.pid, epoch=msg.epoch)

@@ -74,6 +74,9 @@ class Roster:
         log.debug("%s: %s left the tour at epoch %d", self.robot, pid, epoch)
         self._records[pid] = Record(epoch, "", 0, LEFT)
 
+    def _forget(self, pid: str) -> None:
+        self._records.pop(pid, None)
+
     def _give(self, pid: str, epoch: int, to: str, to_inc: int) -> None:
         log.debug("%s gave %s to %s#%d at epoch %d", self.robot, pid, to, to_inc, epoch)
         self._records[pid] = Record(epoch, to, to_inc, GIVEN)

@@ -111,7 +111,7 @@ def main(argv=None) -> None:
         return GuideReportResponse(
             members=list(app.members()),
             knowledge=sorted(kb.knowledge(req.participant)) if req.participant else [],
-            deltas_sent=list(app.context.deltas_sent), told=len(app.told),
+            deltas_sent=list(app.context.deltas_sent), told=app.told_count,
             exchanges=app.exchanges, topic=app.topic or "")
 
     def exchange(req):

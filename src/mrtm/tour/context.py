@@ -1,6 +1,8 @@
 """The knowledge base as the exchange protocol's ContextProvider."""
 from __future__ import annotations
 
+from collections import deque
+
 from mrtm.collab.matching import GuideView
 from mrtm.kb import KnowledgeBase
 from mrtm.kb.errors import KbError
@@ -10,6 +12,8 @@ __all__ = ["KbContext", "DELTA_BYTES"]
 #: Tour records in one delta stop at about this size (the team bus carries at most 64 KB
 #: a message, mrtm.bus.signing.MAX_PAYLOAD): a newcomer catches up over a few exchanges.
 DELTA_BYTES = 32 * 1024
+#: How many of the latest deltas' sizes ``KbContext.deltas_sent`` keeps.
+DELTAS_KEPT = 50
 
 
 class KbContext:
@@ -29,13 +33,15 @@ class KbContext:
         self.bytes_sent = 0
         self.bytes_received = 0
         self.records_sent = 0
-        self.deltas_sent: list[int] = []
+        self.deltas_sent: deque[int] = deque(maxlen=DELTAS_KEPT)   # sizes of the latest
+        self.deltas_count = 0
 
     def export(self, peer: str, participants: tuple[str, ...]) -> bytes:
         data = self.kb.export_delta(peer, participants, max_bytes=DELTA_BYTES)
         self.bytes_sent += len(data)
         self.records_sent += data.count(b"\nT ")
         self.deltas_sent.append(len(data))
+        self.deltas_count += 1
         return data
 
     def import_(self, peer: str, data: bytes) -> None:

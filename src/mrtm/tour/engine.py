@@ -21,6 +21,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections import deque
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from typing import Callable
@@ -48,6 +49,8 @@ QUESTIONS = {"origin": "Where are you from?", "city": "Which city were you born 
 EXCHANGE_ON = ("proximity", "start", "both", "never")
 #: How long a guide whose every stop overlaps a lower id's next point waits before going.
 OVERLAP_WAIT_S = 1.0
+#: How many of the latest told items ``TourGuideApp.told`` keeps.
+TOLD_KEPT = 200
 
 
 @dataclass(frozen=True)
@@ -105,7 +108,9 @@ class TourGuideApp:
         self.peers: dict[str, GuideStatus] = {}
         self.topic: str | None = None
         self.next_location = ""
-        self.told: list[tuple[str, tuple[str, ...]]] = []    # (content id, group then)
+        # (content id, group then) of the latest items told; told_count counts them all
+        self.told: deque[tuple[str, tuple[str, ...]]] = deque(maxlen=TOLD_KEPT)
+        self.told_count = 0
         self.greeted: set[str] = set()
         self.exchanges = 0
         self._met: set[tuple[str, int]] = set()               # (peer, floor) exchanged at
@@ -124,6 +129,19 @@ class TourGuideApp:
     def members(self) -> tuple[str, ...]:
         with self.lock:
             return self.guide.roster.members()
+
+    def present(self) -> set[str]:
+        """The visitors still touring: this guide's group and, as last heard, the others'."""
+        with self.lock:
+            return set(self.guide.roster.members()) | {
+                pid for s in self.peers.values() for pid in s.members}
+
+    def forgotten(self, pid: str) -> None:
+        """A visitor's data went (retention): the exchange and the greetings forget them."""
+        with self.lock:
+            self.guide.forget(pid)
+            self.greeted.discard(pid)
+            self._toured.discard(pid)
 
     def group(self) -> list[Participant]:
         with self.lock:
@@ -177,7 +195,7 @@ class TourGuideApp:
             group = tuple(self._member(p) for p in self.group())
         return GuideStatus(self.robot, int(self.clock() * 1e6), self.topic or "",
                            self.location, self.next_location, self.floor_of(self.location),
-                           group, len(self.told), tuple(sorted(self.topics)),
+                           group, self.told_count, tuple(sorted(self.topics)),
                            self.transfers_in())
 
     def coverage(self, p: Participant) -> float:
@@ -193,8 +211,7 @@ class TourGuideApp:
 
     def transfers_in(self) -> int:
         """Participants this guide has received from other guides (or re-homed)."""
-        return sum(1 for line in self.guide.log
-                   if line.startswith("hold ") and int(line.split()[2]) > 1)
+        return self.guide.received
 
     # -- operator commands (Robot Guide Interface) ------------------------------------
     def command(self, cmd: GuideCommand) -> str:
@@ -318,7 +335,8 @@ class TourGuideApp:
             content = self.context.contents[cid]
             self.say(content.information or f"This is {cid}.")
             with self.lock:
-                tour_id = f"{self.robot}_tour_{len(self.told) + 1}_{int(self.clock())}"
+                self.told_count += 1
+                tour_id = f"{self.robot}_tour_{self.told_count}_{int(self.clock())}"
                 self.kb.record_tour(_tour(tour_id, cid, self.robot, members, self.clock()))
             self.told.append((cid, members))
         self.publish_status(self.status())
@@ -328,10 +346,14 @@ class TourGuideApp:
         self._planned_for = self.members()
         self.publish_status(self.status())
         while not stop.is_set():
-            self._planned_for = self.members()
-            if self.run_topic() is None or self.stalled:
+            if self.next_topic() is None or self.stalled:
                 self.maybe_exchange()
                 stop.wait(idle_wait)
+
+    def next_topic(self) -> str | None:
+        """Plan for the group as it is now and give one topic (see ``run_topic``)."""
+        self._planned_for = self.members()
+        return self.run_topic()
 
 
 def _tour(tour_id, content, robot, members, now):

@@ -7,11 +7,16 @@
   still touring keeps their interests and what they heard (the tour goes on), everything
   identifying goes (``erase_profile``). The answer says whether there was anything.
 * ``who``: the visitors this guide holds identifying data of.
+* Compaction: every ``compact_every_s`` the tours older than ``retention_s`` whose visitors
+  all left are summarised (``KnowledgeBase.compact``), so that a guide's memory stays flat
+  over days of tours; a forgotten visitor also leaves the exchange's state
+  (``Guide.forget``) and the guide's greetings.
 Coverage figures are aggregates of what visitors heard, so erasure leaves them as they are.
 """
 from __future__ import annotations
 
 import logging
+from datetime import datetime, timezone
 from typing import Callable
 
 from mrtm.collab.status import PrivacyRequest
@@ -22,12 +27,17 @@ log = logging.getLogger(__name__)
 
 
 class VisitorData:
-    """``app``: the guide (its ``kb``, ``lock`` and ``members()``); ``clock``: seconds."""
+    """``app``: the guide (its ``kb``, ``guide``, ``lock``, ``members()``, ``present()`` and
+    ``forgotten(pid)``); ``clock``: seconds."""
 
-    def __init__(self, app, retention_s: float, clock: Callable[[], float]):
+    def __init__(self, app, retention_s: float, clock: Callable[[], float],
+                 compact_every_s: float = 3600.0):
         self.app = app
         self.retention_s = retention_s
         self.clock = clock
+        self.compact_every_s = compact_every_s
+        self._next_compact = clock() + compact_every_s
+        self.compactions = 0
         self._members: set[str] = set()
         self._left: dict[str, float] = {}       # visitor -> when they left the group
         self._answered: dict[str, PrivacyRequest] = {}    # a repeated request: same answer
@@ -46,9 +56,24 @@ class VisitorData:
             del self._left[pid]
             with self.app.lock:
                 self.app.kb.forget_participant(pid)
+                self.app.forgotten(pid)
             log.info("%s: forgot %s, %.0f s after their tour here ended", self.app.robot,
                      pid, self.retention_s)
+        if now >= self._next_compact:
+            self._next_compact = now + self.compact_every_s
+            self.compact(now)
         return due
+
+    def compact(self, now: float) -> dict:
+        """Summarise the tours older than the retention time whose visitors all left."""
+        def stamp(t):
+            return datetime.fromtimestamp(t, tz=timezone.utc).replace(tzinfo=None)
+        with self.app.lock:
+            done = self.app.kb.compact(stamp(now - self.retention_s), self.app.present(),
+                                       forget_before=stamp(now - self.retention_s))
+        self.compactions += 1
+        log.info("%s: compacted its knowledge base: %s", self.app.robot, done)
+        return done
 
     def handle(self, req: PrivacyRequest) -> PrivacyRequest | None:
         """The answer to a request (None for answers of other robots)."""
