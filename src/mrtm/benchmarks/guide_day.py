@@ -47,7 +47,7 @@ class _Day:
 
     def __init__(self, housekeeping: bool, seed: int, hours: int):
         from mrtm.core.clock import ManualClock
-        from mrtm.evaluation.distances import BuildingDistances
+        from mrtm.robot.distances import BuildingDistances
         from mrtm.evaluation.generator import SetConfig, generate_set
         from mrtm.kb import KnowledgeBase
         from mrtm.tour import GuideSettings, TourGuideApp

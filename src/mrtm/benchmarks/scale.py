@@ -295,7 +295,7 @@ def planning(offices: int = 512, groups=(5, 20, 80), repeat: int = 5) -> dict:
     Floorplan, then the building graph: a first plan and a later one), and matching."""
     import random
     from mrtm.collab.matching import GuideView, choose_transfers
-    from mrtm.evaluation.distances import BuildingDistances
+    from mrtm.robot.distances import BuildingDistances
     from mrtm.evaluation.generator import SetConfig, generate_set
     from mrtm.planner import Floorplan, plan_delivery
     from mrtm.semantic.concepts import Location, Participant, Robot

@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
 from mrtm.collab.matching import STRATEGIES, strategy
-from mrtm.evaluation.distances import BuildingDistances
+from mrtm.robot.distances import BuildingDistances
 from mrtm.evaluation.generator import TestSet
 from mrtm.kb import KnowledgeBase
 from mrtm.planner import DETAIL_THRESHOLD, Coverage, Stop, plan_delivery, select_topic

@@ -1,4 +1,5 @@
-"""Distances over the building graph, fast enough for the planner's many queries.
+"""Distances over the building graph, fast enough for the planner's many queries: the one
+distance source of the deployed guides' plans, their base's driving and the evaluation.
 
 ``Building.distance`` runs Dijkstra on every call (about 0.15 ms on the generated
 building); the planner asks thousands of distances per plan. When every edge between two

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import random
 
-from mrtm.evaluation.distances import BuildingDistances
+from mrtm.robot.distances import BuildingDistances
 from mrtm.evaluation.generator import building_for
 from mrtm.robot.building import Building, generate
 
