@@ -1,11 +1,12 @@
 """``mrtm-bench``: writes results/bench.json as spec/results.md lays it out.
 
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
-starts a roscore, ROS nodes and LCM buses).
-``--only bridge|bridge_zenoh|security_modes|reasoning|security|load|load_zenoh|scale`` runs
-one part; the file keeps the other parts of an earlier run. Each transport's figures are
-measured in the same run as the other's (``bridge`` and ``bridge_zenoh``, ``load`` and
-``load_zenoh``).
+starts a roscore, ROS nodes and LCM buses). ``--only PART`` runs one part (bridge,
+bridge_zenoh, security_modes, reasoning, security, load, load_zenoh, scale, guide_day); the
+file keeps the other parts of an earlier run. ``reasoning`` is Table 1, measured by
+``mrtm.evaluation.table1``: it writes ``reasoning``, ``exchange`` and ``table1``, which
+``make eval`` reuses. Each transport's figures are measured in the same run as the
+other's (``bridge`` and ``bridge_zenoh``, ``load`` and ``load_zenoh``).
 """
 from __future__ import annotations
 
@@ -25,7 +26,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default="results/bench.json")
     parser.add_argument("--only", choices=["bridge", "bridge_zenoh", "security_modes",
                                            "reasoning", "load", "load_zenoh", "security",
-                                           "scale"])
+                                           "scale", "guide_day"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     out = Path(args.out)
@@ -50,11 +51,11 @@ def main(argv=None) -> int:
             result["bridge_zenoh"]["tank_to_cobot_rtt_ms"]["p50"]
             / result["bridge"]["tank_to_cobot_rtt_ms"]["p50"], 2)
     if args.only in (None, "reasoning"):
-        from mrtm.kb import bench as kb_bench
-        parts = kb_bench.run()
-        result.update(parts)
-        print("reasoning:", json.dumps(parts["reasoning"]), flush=True)
-        print("exchange:", json.dumps(parts["exchange"]), flush=True)
+        from mrtm.evaluation import table1
+        result["table1"] = table1.measure()
+        result.update(table1.bench_sections(result["table1"]))
+        print(table1.format_table(result["table1"]), flush=True)
+        print("exchange:", json.dumps(result["exchange"]), flush=True)
     if args.only in (None, "security"):
         from mrtm.benchmarks.fuzz import fuzz_decoders
         fuzz = fuzz_decoders(100_000, seed=1)
@@ -70,6 +71,11 @@ def main(argv=None) -> int:
         from mrtm.benchmarks import scale
         result["scale"] = scale.run()
         print("scale:", json.dumps(result["scale"]), flush=True)
+    if args.only in (None, "guide_day"):
+        from mrtm.benchmarks import guide_day
+        result["guide_day"] = guide_day.run()
+        print("guide_day:", json.dumps({k: result["guide_day"][k]["heap_mb_each_hour"]
+                                        for k in ("housekeeping", "baseline")}), flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {out}")
