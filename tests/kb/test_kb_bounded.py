@@ -5,6 +5,7 @@ from __future__ import annotations
 import gc
 import weakref
 
+import pyparsing
 import pytest
 
 from mrtm.kb import KbError, KnowledgeBase, oracle
@@ -133,6 +134,11 @@ def test_a_knowledge_base_dropped_after_the_heap_was_frozen_is_freed():
     kb.import_delta(KnowledgeBase(robot="r2").export_delta("r1"))
     assert kb.query("SELECT ?t WHERE { ?t a gt:GuidedTour }")
     ref = weakref.ref(kb.engine)
+    # matplotlib (imported by the evaluation tests) turns pyparsing's packrat cache on for
+    # the whole process; rdflib parses SPARQL with pyparsing, and that cache keeps the
+    # exceptions it re-raises, in cycles with their tracebacks that hold the query's
+    # frames and this kb; frozen, they would outlive it. A guide never imports matplotlib.
+    pyparsing.ParserElement.reset_cache()
     heap.settle()
     del kb
     gc.disable()
