@@ -6,7 +6,7 @@ from hypothesis import given, settings, strategies as st
 
 from mrtm.core.calls import Claim, IdGenerator, PendingCalls, Reply, ReplyCache, Request
 from mrtm.core.clock import ManualClock
-from mrtm.core.errors import BadArguments, Busy, NoProvider, ProviderFailed, Timeout
+from mrtm.core.errors import BadArguments, NoProvider, ProviderFailed, Timeout
 
 
 def req(rid="tank-1-aa", deadline=100.0, **args):
@@ -49,8 +49,8 @@ def test_claim_execute_in_progress_cached():
     assert cache.claim("a", 1.0, 10.0) is Claim.IN_PROGRESS
     reply = Reply("a", "cobot1", 0, "", {"taskId": "t"})
     cache.complete("a", reply, 2.0)
-    assert cache.claim("a", 3.0, 10.0) is Claim.CACHED and cache.get("a") == reply
-    assert cache.claim("b", 11.0, 10.0) is Claim.EXPIRED and cache.get("b") is None
+    assert cache.claim_reply("a", 3.0, 10.0) == (Claim.CACHED, reply)
+    assert cache.claim_reply("b", 11.0, 10.0) == (Claim.EXPIRED, None)
 
 
 def test_replies_live_for_ttl_then_tombstones_until_the_deadline():
@@ -65,7 +65,7 @@ def test_replies_live_for_ttl_then_tombstones_until_the_deadline():
     assert cache.claim("long", 5.4, 60.0) is Claim.CACHED
     assert cache.claim("short", 6.3, 1.0) is Claim.EXPIRED       # gone, and past deadline
     # the reply is dropped after the ttl, the id is still known until the deadline
-    assert cache.claim("long", 30.0, 60.0) is Claim.ANSWERED and cache.get("long") is None
+    assert cache.claim_reply("long", 30.0, 60.0) == (Claim.ANSWERED, None)
     assert len(cache) == 0 and cache.tombstones == 1
     assert cache.claim("open", 30.0) is Claim.EXECUTE            # protected for ttl only
     assert cache.claim("long", 61.0, 60.0) is Claim.EXPIRED
@@ -79,8 +79,8 @@ def test_when_full_old_replies_make_room_but_running_requests_never_do():
         cache.claim(rid, 0.0, 50.0)
         cache.complete(rid, Reply(rid, "r"), 0.0)
     assert cache.claim("c", 1.0, 50.0) is Claim.EXECUTE       # the replies of a, b go
-    assert cache.get("a") is None and len(cache) == 2
-    assert cache.claim("a", 2.0, 50.0) is Claim.ANSWERED      # still never run twice
+    assert len(cache) == 2
+    assert cache.claim_reply("a", 2.0, 50.0) == (Claim.ANSWERED, None)   # never run twice
     assert cache.claim("d", 2.0, 50.0) is Claim.EXECUTE
     assert cache.claim("e", 2.0, 50.0) is Claim.REFUSED       # three running: no room
     assert cache.claim("busy", 7.0, 50.0) is Claim.IN_PROGRESS
@@ -110,54 +110,28 @@ def test_memory_stays_rate_times_ttl():
     assert len(cache) == 0 and cache.tombstones == 0            # idle: everything goes
 
 
-def test_handle_answers_busy_when_refused():
+def test_a_refused_request_is_not_registered():
     cache = ReplyCache(max_size=1)
-    cache.claim("other", 0.0, 50.0)
-    reply = cache.handle(req(), 0.0, lambda r: pytest.fail("must not execute"))
-    assert reply.status == Busy.code
+    assert cache.claim("other", 0.0, 50.0) is Claim.EXECUTE
+    assert cache.claim("a", 0.0, 50.0) is Claim.REFUSED
+    cache.complete("other", Reply("other", "r"), 1.0)
+    assert cache.claim("a", 1.0, 50.0) is Claim.EXECUTE       # room again: it was never run
 
 
-def test_abandon_allows_a_retry():
-    cache = ReplyCache()
-    cache.claim("a", 0.0)
-    cache.abandon("a")
-    assert cache.claim("a", 0.0) is Claim.EXECUTE
+def test_the_claim_is_atomic_across_threads():
+    cache, claims = ReplyCache(), []
+    gate = threading.Barrier(8)
 
+    def claim():
+        gate.wait(5.0)
+        claims.extend(cache.claim("a", 0.0, 10.0) for _ in range(50))
 
-def test_handle_executes_once_and_turns_exceptions_into_replies():
-    cache, runs = ReplyCache(), []
-
-    def execute(r):
-        runs.append(r.id)
-        raise RuntimeError("motor fault")
-
-    first = cache.handle(req(), 0.0, execute)
-    again = cache.handle(req(), 1.0, execute)
-    assert runs == ["tank-1-aa"] and first == again
-    assert first.status == ProviderFailed.code and "motor fault" in first.error
-    assert cache.handle(req("late", deadline=1.0), 2.0, execute) is None
-
-
-def test_handle_under_concurrent_duplicates_executes_once():
-    cache, runs = ReplyCache(), []
-    gate = threading.Event()
-
-    def execute(r):
-        runs.append(r.id)
-        gate.wait(1.0)
-        return Reply.success(r, "cobot1", {"taskId": "x"})
-
-    replies = []
-    threads = [threading.Thread(target=lambda: replies.append(cache.handle(req(), 0.0, execute)))
-               for _ in range(6)]
+    threads = [threading.Thread(target=claim) for _ in range(8)]
     for t in threads:
         t.start()
-    time.sleep(0.05)
-    gate.set()
     for t in threads:
         t.join()
-    assert runs == ["tank-1-aa"]
-    assert any(r is not None for r in replies) and all(r is None or r.ok for r in replies)
+    assert claims.count(Claim.EXECUTE) == 1 and claims.count(Claim.IN_PROGRESS) == 399
 
 
 @settings(max_examples=200)
@@ -204,13 +178,15 @@ def test_pending_wait_times_out_at_the_deadline_with_a_manual_clock():
 
 
 def test_pending_reply_from_a_receive_thread_wakes_the_waiter():
+    deadline_s = 10.0
     pending = PendingCalls()
-    pending.add("a", time.time() + 5.0)
+    pending.add("a", time.time() + deadline_s)
     t = threading.Timer(0.02, lambda: pending.resolve(Reply("a", "cobot1")))
     t.start()
     t0 = time.monotonic()
     assert pending.wait("a").robot == "cobot1"
-    assert time.monotonic() - t0 < 1.0
+    # woken by the reply, not by the deadline (half of it is far above any scheduling delay)
+    assert time.monotonic() - t0 < deadline_s / 2
     t.join()
 
 
@@ -291,7 +267,7 @@ def test_an_executed_request_without_a_reply_to_keep():
     cache = ReplyCache(ttl_s=1.0)
     cache.claim("a", 0.0, 10.0)
     cache.complete("a", None, 0.5)
-    assert cache.claim("a", 0.6, 10.0) is Claim.ANSWERED and cache.get("a") is None
+    assert cache.claim_reply("a", 0.6, 10.0) == (Claim.ANSWERED, None)
 
 
 def test_tombstones_are_capped_for_far_deadlines():

@@ -20,11 +20,11 @@ import secrets
 import threading
 import types
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
+from typing import Mapping
 
 from .. import catalogue
 from .clock import Clock, WallClock
-from .errors import (OK, BadArguments, Busy, CatalogueMismatch, Timeout, UnknownInterface,
+from .errors import (OK, BadArguments, CatalogueMismatch, Timeout, UnknownInterface,
                      UnknownMethod, error_from_code, status_of)
 
 __all__ = ["Request", "Reply", "IdGenerator", "Claim", "ReplyCache", "PendingCalls",
@@ -316,38 +316,6 @@ class ReplyCache:
             if guard > now:
                 self._tombs.group(guard, set).add(hash(request_id))
                 self._tombs.count += 1
-
-    def abandon(self, request_id: str) -> None:
-        """Forget an in-progress request that produced no reply."""
-        with self._lock:
-            self._running.pop(request_id, None)
-
-    def get(self, request_id: str) -> Reply | None:
-        with self._lock:
-            return self._reply(request_id)
-
-    def handle(self, request: Request, now: float,
-               execute: Callable[[Request], Reply], clock: Clock | None = None) -> Reply | None:
-        """Claim, execute at most once, complete: the reply to send, or None for a copy of
-        a request still in progress or expired. ``execute`` must return a Reply; if it
-        raises, the exception becomes a failure reply. ``clock`` times the completion."""
-        key = request_key(request)
-        claim, cached = self.claim_reply(key, now, request.deadline)
-        if claim is Claim.CACHED:
-            return cached
-        if claim is Claim.REFUSED:
-            return Reply.failure(request, request.target,
-                                 Busy(f"{request.target} is overloaded: reply cache full"))
-        if claim is not Claim.EXECUTE:
-            log.debug("request %s not executed: %s", request.id, claim.value)
-            return None
-        try:
-            reply = execute(request)
-        except Exception as exc:  # a provider failure is a reply, never a crash
-            log.exception("provider of %s raised", request.qualname)
-            reply = Reply.failure(request, request.target, exc)
-        self.complete(key, reply, clock.now() if clock else now)
-        return reply
 
     def _purge(self, now: float) -> None:
         self._replies.drop_until(now - self.ttl_s)
