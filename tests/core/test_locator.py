@@ -4,7 +4,9 @@ from hypothesis import given, strategies as st
 from mrtm import catalogue
 from mrtm.core.errors import NoProvider, Timeout, UnknownInterface, UnknownMethod, UnknownTask
 from mrtm.core.locator import CallPlan, Locator, is_booking, task_argument
-from mrtm.core.registry import Announce, Position, Registry, local_fingerprints, make_announce
+from announces import announce, registry
+from mrtm.core.registry import Announce, Position
+from mrtm.teambus import codec
 from mrtm.core.scheduler import Scheduler
 
 COBOT = ("Escort", "Navigation", "TourGuide", "Speech")
@@ -12,9 +14,9 @@ COBOT = ("Escort", "Navigation", "TourGuide", "Speech")
 
 def team(*robots, now=0.0):
     """robots: (id, provides, available)"""
-    reg = Registry()
+    reg = registry()
     for seq, (rid, provides, available) in enumerate(robots):
-        reg.update(make_announce(rid, "cobot", provides, available, Position(), seq, 5.0), now)
+        reg.update(announce(rid, "cobot", provides, available, Position(), seq, 5.0), now)
     return reg
 
 
@@ -53,7 +55,7 @@ def test_no_provider_error_says_no_robot_available():
 
 
 def test_unknown_names():
-    loc = Locator(Registry(), "tank")
+    loc = Locator(registry(), "tank")
     with pytest.raises(UnknownInterface):
         loc.plan("Teleport", "beam", 0.0)
     with pytest.raises(UnknownMethod):
@@ -62,10 +64,10 @@ def test_unknown_names():
 
 def test_expired_and_drifted_robots_are_not_candidates():
     reg = team(("cobot1", COBOT, True), ("cobot2", COBOT, True))
-    fps = local_fingerprints(COBOT)
+    fps = codec.wire_fingerprints(COBOT)
     fps["Escort.escort"] = "differs"
     reg.update(Announce("cobot3", "cobot", COBOT, True, Position(), 0, 5.0, fps), 0.0)
-    reg.update(make_announce("cobot1", "cobot", COBOT, True, Position(), 9, 5.0), 4.0)
+    reg.update(announce("cobot1", "cobot", COBOT, True, Position(), 9, 5.0), 4.0)
     loc = Locator(reg, "tank")
     assert loc.candidates("Escort", "escort", 6.0) == ["cobot1"]     # cobot2 silent, 3 drifted
     assert loc.candidates("Navigation", "goto", 4.0) == ["cobot1", "cobot2", "cobot3"]
@@ -85,13 +87,13 @@ def test_cancel_task_goes_to_the_robot_that_issued_it():
 def test_two_cobots_first_booking_to_one_next_to_the_other_then_none():
     """The issue's scenario: availability follows the robots' schedulers."""
     scheds = {r: Scheduler(r) for r in ("cobot1", "cobot2")}
-    reg, seq = Registry(), [0]
+    reg, seq = registry(), [0]
 
     def announce_all(now):
         for r, s in scheds.items():
             seq[0] += 1
-            reg.update(make_announce(r, "cobot", COBOT, s.is_available(now), Position(),
-                                     seq[0], 5.0), now)
+            reg.update(announce(r, "cobot", COBOT, s.is_available(now), Position(),
+                                seq[0], 5.0), now)
 
     loc = Locator(reg, "tank", {"Speech"})
     booked = []
@@ -157,8 +159,8 @@ def test_plan_never_offers_a_candidate_after_an_executed_failure(executed_flags)
 
 def test_only_drifted_providers_is_a_catalogue_mismatch():
     from mrtm.core.errors import CatalogueMismatch
-    reg = Registry()
-    fps = local_fingerprints(COBOT)
+    reg = registry()
+    fps = codec.wire_fingerprints(COBOT)
     fps["Escort.escort"] = "differs"
     reg.update(Announce("cobot3", "cobot", COBOT, True, Position(), 0, 5.0, fps), 0.0)
     with pytest.raises(CatalogueMismatch, match="cobot3"):

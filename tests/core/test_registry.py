@@ -2,14 +2,16 @@ import pytest
 from hypothesis import given, strategies as st
 
 from mrtm import catalogue
-from mrtm.core.registry import Announce, Position, Registry, local_fingerprints, make_announce
+from announces import announce, registry
+from mrtm.core.registry import Announce, Position, Registry
+from mrtm.teambus import codec
 
 HERE = Position("Office-7001", 7, 8.0, 4.0)
 
 
 def ann(robot="cobot1", seq=1, lease=3.0, provides=("Escort", "Navigation"), available=True,
         **kw):
-    a = make_announce(robot, "cobot", provides, available, HERE, seq, lease)
+    a = announce(robot, "cobot", provides, available, HERE, seq, lease)
     if kw:
         a = Announce(**{**a.__dict__, **kw})
     return a
@@ -27,14 +29,17 @@ def test_announce_is_frozen_and_normalised():
     assert hash(a) == hash(Announce("tank", "tank", ["Speech"], True, Position(), 0, 2.0))
 
 
-def test_make_announce_fingerprints_the_provided_methods():
+def test_an_announce_of_this_build_is_no_drift():
     a = ann(provides=("Escort",))
     assert set(a.fingerprints) == {"Escort.escort", "Escort.cancelTask"}
     assert a.catalogue_fingerprint == catalogue.catalogue_fingerprint()
+    reg = registry()
+    reg.update(a, 0.0)
+    assert reg.mismatches("cobot1") == []
 
 
 def test_update_accepts_new_and_newer_ignores_stale_and_duplicate():
-    reg = Registry()
+    reg = registry()
     assert reg.update(ann(seq=5), now=0.0)
     assert not reg.update(ann(seq=5, available=False), now=0.5)
     assert not reg.update(ann(seq=4, available=False), now=0.6)
@@ -44,7 +49,7 @@ def test_update_accepts_new_and_newer_ignores_stale_and_duplicate():
 
 
 def test_each_accepted_announce_renews_the_lease():
-    reg = Registry()
+    reg = registry()
     reg.update(ann(seq=1, lease=3.0), 0.0)
     reg.update(ann(seq=2, lease=3.0), 2.0)
     assert reg.lease_left("cobot1", 4.0) == pytest.approx(1.0)
@@ -54,7 +59,7 @@ def test_each_accepted_announce_renews_the_lease():
 
 
 def test_expire_returns_only_the_silent_robots():
-    reg = Registry()
+    reg = registry()
     reg.update(ann("cobot1", lease=1.0), 0.0)
     reg.update(ann("cobot2", lease=5.0), 0.0)
     reg.update(ann("tank", lease=1.0, provides=("Speech",)), 0.5)
@@ -63,14 +68,14 @@ def test_expire_returns_only_the_silent_robots():
 
 
 def test_expired_entry_is_invisible_even_before_expire_runs():
-    reg = Registry()
+    reg = registry()
     reg.update(ann(lease=1.0), 0.0)
     assert reg.entries(1.0) == [] and reg.get("cobot1", 1.0) is None
     assert reg.providers_of("Escort", "escort", 1.0) == []
 
 
 def test_restarted_robot_with_lower_seq_is_accepted_once_its_entry_expired():
-    reg = Registry()
+    reg = registry()
     reg.update(ann(seq=900, lease=2.0), 0.0)
     assert not reg.update(ann(seq=0, lease=2.0), 1.0)      # still live: looks stale
     assert reg.update(ann(seq=1, lease=2.0), 2.5)          # lease over, not yet expired
@@ -81,7 +86,7 @@ def test_restarted_robot_with_lower_seq_is_accepted_once_its_entry_expired():
 
 @given(st.lists(st.tuples(st.integers(0, 20), st.floats(0, 0.5)), max_size=40))
 def test_seq_never_goes_back_while_the_entry_lives(events):
-    reg = Registry()
+    reg = registry()
     now, best = 0.0, None
     for seq, dt in events:
         now += dt
@@ -92,7 +97,7 @@ def test_seq_never_goes_back_while_the_entry_lives(events):
 
 
 def test_providers_of_filters_by_interface_and_sorts_by_id():
-    reg = Registry()
+    reg = registry()
     reg.update(ann("cobot2"), 0.0)
     reg.update(ann("cobot1"), 0.0)
     reg.update(ann("tank", provides=("Speech",)), 0.0)
@@ -102,8 +107,8 @@ def test_providers_of_filters_by_interface_and_sorts_by_id():
 
 
 def test_drift_is_reported_per_method_and_never_offered():
-    reg = Registry()
-    fps = dict(local_fingerprints(["Escort", "Navigation"]))
+    reg = registry()
+    fps = codec.wire_fingerprints(["Escort", "Navigation"])
     fps["Escort.escort"] = "0123456789abcdef"          # built from another catalogue
     fps["Escort.rebook"] = "fedcba9876543210"          # a method we do not know
     reg.update(ann("cobot2", fingerprints=fps, catalogue_fingerprint="other"), 0.0)
@@ -117,7 +122,7 @@ def test_drift_is_reported_per_method_and_never_offered():
 
 
 def test_missing_fingerprint_counts_as_drift():
-    reg = Registry()
+    reg = registry()
     reg.update(Announce("old", "cobot", {"Speech"}, True, HERE, 1, 3.0), 0.0)
     assert reg.mismatches("old") == ["Speech.say"]
     assert reg.providers_of("Speech", "say", 0.0) == []
@@ -131,7 +136,7 @@ def test_injected_local_catalogue():
 
 
 def test_remove_and_entry_fields():
-    reg = Registry()
+    reg = registry()
     reg.update(ann(lease=4.0), 1.0)
     e = reg.get("cobot1", 2.0)
     assert e.received == 1.0 and e.lease_left(2.0) == pytest.approx(3.0)
@@ -140,9 +145,10 @@ def test_remove_and_entry_fields():
 
 
 def test_compact_announce_relies_on_the_catalogue_fingerprint():
-    reg = Registry()
-    a = make_announce("cobot1", "cobot", {"Escort"}, True, HERE, 1, 3.0, compact=True)
-    assert dict(a.fingerprints) == {}
+    reg = registry()
+    # what a lighter client may send: no per-method fingerprints, only the catalogue's
+    a = Announce("cobot1", "cobot", {"Escort"}, True, HERE, 1, 3.0, {},
+                 catalogue.catalogue_fingerprint())
     reg.update(a, 0.0)
     assert reg.mismatches("cobot1") == []
     other = Announce("cobot2", "cobot", {"Escort"}, True, HERE, 1, 3.0, {}, "feedfacefeedface")

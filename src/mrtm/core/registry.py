@@ -15,11 +15,11 @@ import logging
 import threading
 import types
 from dataclasses import dataclass, field
-from typing import Iterable, Mapping
+from typing import Mapping
 
 from .. import catalogue
 
-__all__ = ["Position", "Announce", "Entry", "Registry", "local_fingerprints", "make_announce"]
+__all__ = ["Position", "Announce", "Entry", "Registry"]
 
 log = logging.getLogger(__name__)
 
@@ -36,7 +36,8 @@ class Position:
 @dataclass(frozen=True)
 class Announce:
     """One robot's announce. ``available`` is False while it is allocated to a task;
-    ``fingerprints`` maps ``"Escort.escort"`` to ``catalogue.method_fingerprint``."""
+    ``fingerprints`` maps ``"Escort.escort"`` to the method's fingerprint (on the team
+    bus ``mrtm.teambus.codec.wire_fingerprint``: catalogue signature and LCM structs)."""
     robot_id: str
     kind: str
     provides: frozenset[str]
@@ -57,24 +58,6 @@ class Announce:
             raise ValueError(f"announce of {self.robot_id}: lease must be positive")
 
 
-def local_fingerprints(interfaces: Iterable[str] | None = None) -> dict[str, str]:
-    """Fingerprints of the local catalogue's methods, of ``interfaces`` or of all."""
-    wanted = None if interfaces is None else set(interfaces)
-    return {m.qualname: catalogue.method_fingerprint(m) for m in catalogue.methods()
-            if wanted is None or m.interface in wanted}
-
-
-def make_announce(robot_id: str, kind: str, provides: Iterable[str], available: bool,
-                  position: Position, seq: int, lease_s: float,
-                  compact: bool = False) -> Announce:
-    """An announce of this robot, fingerprinted from the local catalogue; ``compact``
-    leaves out the per-method fingerprints (fewer bytes on the bus)."""
-    provides = frozenset(provides)
-    return Announce(robot_id, kind, provides, available, position, seq, lease_s,
-                    {} if compact else local_fingerprints(provides),
-                    catalogue.catalogue_fingerprint())
-
-
 @dataclass(frozen=True)
 class Entry:
     """A registry row as introspection shows it."""
@@ -92,13 +75,13 @@ class Entry:
 
 
 class Registry:
-    """Thread-safe table of the live robots. ``local`` (method fingerprints) and
-    ``local_catalogue`` (catalogue fingerprint) are what announces are compared against;
-    by default this process's catalogue."""
+    """Thread-safe table of the live robots. ``local`` (qualname -> method fingerprint, as
+    announces carry them: the bridge's are the wire fingerprints) and ``local_catalogue``
+    (catalogue fingerprint, by default this process's) are what announces are compared
+    against."""
 
-    def __init__(self, local: Mapping[str, str] | None = None,
-                 local_catalogue: str | None = None):
-        self._local = dict(local_fingerprints() if local is None else local)
+    def __init__(self, local: Mapping[str, str], local_catalogue: str | None = None):
+        self._local = dict(local)
         self._local_catalogue = (catalogue.catalogue_fingerprint() if local_catalogue is None
                                  else local_catalogue)
         self._entries: dict[str, Entry] = {}
