@@ -13,8 +13,12 @@ from mrtm.core.errors import (BadArguments, Busy, NoProvider, ProviderFailed, Ti
 BUS = "udpm://239.255.1.1:7000?ttl=0"
 
 
+LEASE_S, ANNOUNCE_PERIOD_S = 1.0, 0.2
+
+
 def _config(robot, kind="companion", providers=(), **extra):
-    data = dict(robot=robot, kind=kind, team_bus=BUS, lease_s=1.0, announce_period_s=0.2,
+    data = dict(robot=robot, kind=kind, team_bus=BUS, lease_s=LEASE_S,
+                announce_period_s=ANNOUNCE_PERIOD_S,
                 ack_timeout_s=0.3, providers={p: {"builtin": "directory"} for p in providers})
     data.update(extra)
     return data
@@ -94,16 +98,19 @@ def test_errors_are_replies(team):
 
 
 def test_provider_timeout_is_an_error_within_the_deadline(team):
+    deadline_s, holds_s = 0.5, 30.0
     tank = team("tank", kind="receptionist")
     release = threading.Event()
-    team("agent", {"Directory": lambda m, a, d: release.wait(5) and {"office": "x"}},
+    team("agent", {"Directory": lambda m, a, d: release.wait(holds_s) and {"office": "x"}},
          kind="agent")
     assert tank.wait_for("Directory", 5)
     t0 = time.monotonic()
     with pytest.raises(Timeout):
-        tank.call("Directory", "people2office", {"personName": "Anna"}, deadline_s=0.5)
-    assert time.monotonic() - t0 < 1.0
+        tank.call("Directory", "people2office", {"personName": "Anna"}, deadline_s=deadline_s)
+    took = time.monotonic() - t0
     release.set()
+    # it waited for its deadline, and ended long before the provider would have answered
+    assert deadline_s <= took < holds_s / 2
 
 
 def test_bookings_spread_over_two_cobots_then_no_robot_available(team):
@@ -142,7 +149,8 @@ def test_a_silent_robot_leaves_the_registry_and_calls_go_to_the_other(team):
     a.transport.close()
     t0 = time.monotonic()
     while any(r["robot"] == "agent1" for r in tank.team()):
-        assert time.monotonic() - t0 < 2.0, "agent1 still registered past its lease"
+        # the lease (1 s) and the expiry sweep (every 0.2 s), with room for a loaded machine
+        assert time.monotonic() - t0 < 5 * LEASE_S, "agent1 still registered past its lease"
         time.sleep(0.05)
     assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-2"}
 

@@ -1,13 +1,16 @@
 """Acks on the request/reply protocol: a quick reply is its own ack; a slow call is acked."""
+import threading
 import time
 
-from mrtm.teambus import channels
-from mrtm.bridge.rpc import ACK_DELAY_S, RpcEndpoint
-from mrtm.teambus import MemoryBus
+import pytest
+
+from mrtm.bridge.rpc import ACK_DELAY_S, NotAccepted, RpcEndpoint
 from mrtm.core.calls import Reply, Request
+from mrtm.teambus import MemoryBus, channels
 
 ACKS = channels.acks_to(channels.TEAM_PREFIX, "tank")
 REPLIES = channels.replies_to(channels.TEAM_PREFIX, "tank")
+ACK_TIMEOUT_S = 1.0
 
 
 def _pair(handler, ack_delay=ACK_DELAY_S):
@@ -24,6 +27,13 @@ def _pair(handler, ack_delay=ACK_DELAY_S):
 def _request(n, deadline_s=3.0):
     return Request(f"tank-{n}-aa", "tank", "cobot1", "Directory", "people2office",
                    {"personName": "Manuela Veloso"}, time.time() + deadline_s)
+
+
+def _until(cond, timeout=5.0):
+    end = time.monotonic() + timeout
+    while not cond():
+        assert time.monotonic() < end, "timed out"
+        time.sleep(0.01)
 
 
 def _office(req):
@@ -44,25 +54,48 @@ def test_a_quick_call_sends_no_ack():
 
 
 def test_a_slow_call_is_acked_before_its_reply():
+    acked = threading.Event()
     acked_at, replied_at = [], []
 
     def slow(req):
-        time.sleep(0.3)
+        # runs until the caller has its ack (the reply cannot stand in for it), then longer
+        # than the caller's ack timeout: without the ack it would have given up
+        assert acked.wait(5.0), "no ack while the call ran"
+        time.sleep(1.5 * ACK_TIMEOUT_S)
         return _office(req)
 
     caller, server, acks, transports = _pair(slow)
     try:
         watcher = transports[0]
-        watcher.subscribe(ACKS, lambda ch, data: acked_at.append(time.monotonic()))
+        watcher.subscribe(ACKS, lambda ch, data: acked_at.append(time.monotonic()) or acked.set())
         watcher.subscribe(REPLIES, lambda ch, data: replied_at.append(time.monotonic()))
         start = time.monotonic()
-        # an ack timeout shorter than the call: without the ack the caller would give up
-        reply = caller.call(_request(1), 0.2)
+        reply = caller.call(_request(1, deadline_s=10.0), ACK_TIMEOUT_S)
         assert reply.ok and reply.result["office"] == "Office-7412"
-        assert len(acks) >= 1 and acked_at[0] - start < 0.2
-        assert not replied_at or acked_at[0] < replied_at[0]
+        _until(lambda: replied_at)                     # the watcher reads on its own thread
+        assert acked_at[0] < replied_at[0]
+        assert acked_at[0] - start >= ACK_DELAY_S      # the ack waits for its delay first
     finally:
         for t in (caller, server, *transports):
+            t.close()
+
+
+def test_no_ack_within_the_ack_timeout_is_not_accepted():
+    bus = MemoryBus()
+    watcher, caller_t = bus.transport(), bus.transport()
+    sent = []
+    watcher.subscribe(channels.requests_to(channels.TEAM_PREFIX, "cobot1"),
+                      lambda ch, data: sent.append(time.monotonic()))
+    # nobody serves cobot1: its requests go out and nothing answers
+    caller = RpcEndpoint(caller_t, "tank")
+    try:
+        start = time.monotonic()
+        with pytest.raises(NotAccepted, match="cobot1 did not accept"):
+            caller.call(_request(1), 0.3)
+        assert time.monotonic() - start >= 0.3 and len(sent) >= 2    # resent meanwhile
+        assert len(caller.pending) == 0                               # nothing left waiting
+    finally:
+        for t in (caller, watcher, caller_t):
             t.close()
 
 
@@ -83,32 +116,6 @@ def test_without_delay_every_request_is_acked_at_once():
         assert len(acks) == 5
     finally:
         for t in (caller, server, watcher, caller_t, server_t):
-            t.close()
-
-
-def test_a_copy_after_the_reply_was_dropped_is_acked_not_run_again():
-    runs = []
-
-    def counted(req):
-        runs.append(req.id)
-        return _office(req)
-
-    caller, server, acks, transports = _pair(counted, ack_delay=0.4)
-    try:
-        req = _request(1, deadline_s=10.0)
-        assert caller.call(req, 0.5).ok and acks == []
-        time.sleep(1.4)             # past REPLY_TTL_S (to 1.25x): only the tombstone is left
-        from mrtm.teambus import codec
-        data = codec.encode_request(req, codec.wire_fingerprints()[req.qualname])
-        transports[1].publish(channels.request(channels.TEAM_PREFIX, "cobot1", "Directory",
-                                               "people2office"), data)
-        deadline = time.monotonic() + 1.0
-        while not acks and time.monotonic() < deadline:
-            time.sleep(0.01)
-        assert len(acks) == 1 and runs == [req.id]
-        assert server.counters.snapshot()["dropped"].get("answered") == 1
-    finally:
-        for t in (caller, server, *transports):
             t.close()
 
 

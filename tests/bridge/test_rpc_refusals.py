@@ -138,13 +138,11 @@ def test_a_refusal_ack_resolves_the_pending_call(tank):
         req = Request("appA-9", "appA", "cobot7", "Directory", "people2office",
                       {"personName": "Ann"}, time.time() + 2)
         # a robot answering the app's request with a refusal on the app's ack channel
-        t0 = time.monotonic()
         raw_t = bus.transport()
         raw_t.subscribe(rf"{P}REQ\.cobot7\..*", lambda ch, data: raw_t.publish(
             f"{P}ACK.appA", codec.encode_ack("appA-9", "cobot7", UnknownMethod.code,
                                             "cobot7 has no Directory.people2office")))
-        reply = app.call(req, 0.5)
-        assert time.monotonic() - t0 < 1.5          # not the deadline: the refusal ended it
+        reply = app.call(req, 0.5)      # a Timeout otherwise: the refusal ended it
         with pytest.raises(UnknownMethod, match="cobot7 has no"):
             reply.unwrap()
         raw_t.close()
