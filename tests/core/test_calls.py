@@ -1,12 +1,14 @@
+import re
 import threading
 import time
 
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from mrtm.core.calls import Claim, IdGenerator, PendingCalls, Reply, ReplyCache, Request
+from mrtm.core.calls import (Claim, IdGenerator, PendingCalls, Reply, ReplyCache, Request,
+                             resolve_method)
 from mrtm.core.clock import ManualClock
-from mrtm.core.errors import BadArguments, NoProvider, ProviderFailed, Timeout
+from mrtm.core.errors import NoProvider, ProviderFailed, Timeout, UnknownInterface, UnknownMethod
 
 
 def req(rid="tank-1-aa", deadline=100.0, **args):
@@ -16,7 +18,7 @@ def req(rid="tank-1-aa", deadline=100.0, **args):
 
 def test_request_and_reply_values():
     r = req()
-    assert r.qualname == "Escort.escort" and not r.expired(99.0) and r.expired(100.0)
+    assert r.qualname == "Escort.escort" and r.deadline == 100.0
     with pytest.raises(TypeError):
         r.args["room"] = "x"
     ok = Reply.success(r, "cobot1", {"taskId": "cobot1:a-1"})
@@ -28,6 +30,8 @@ def test_request_and_reply_values():
     crash = Reply.failure(r, "cobot1", KeyError("room"))
     assert crash.status == ProviderFailed.code and "KeyError" in crash.error
     assert hash(ok) == hash(Reply(r.id, "cobot1", 0, "", {}))
+    with pytest.raises(TypeError):
+        ok.result["taskId"] = "other"
 
 
 def test_ids_are_unique_across_threads_and_generators():
@@ -39,12 +43,14 @@ def test_ids_are_unique_across_threads_and_generators():
         t.start()
     for t in threads:
         t.join()
-    assert len(set(out)) == 2000 and all(i.startswith("tank-") for i in out)
+    assert len(set(out)) == 2000 and all(re.fullmatch(r"tank-\d+-[0-9a-f]{8}", i) for i in out)
+    assert sorted(int(i.split("-")[1]) for i in out) == list(range(1, 2001))
+    assert IdGenerator("desk", token="t0")() == "desk-1-t0"
     assert IdGenerator("tank")() != IdGenerator("tank")()     # a restarted caller
 
 
 def test_claim_execute_in_progress_cached():
-    cache = ReplyCache()
+    cache = ReplyCache(max_size=1024, ttl_s=60.0)
     assert cache.claim("a", 0.0, 10.0) is Claim.EXECUTE
     assert cache.claim("a", 1.0, 10.0) is Claim.IN_PROGRESS
     reply = Reply("a", "cobot1", 0, "", {"taskId": "t"})
@@ -54,7 +60,7 @@ def test_claim_execute_in_progress_cached():
 
 
 def test_replies_live_for_ttl_then_tombstones_until_the_deadline():
-    cache = ReplyCache(ttl_s=5.0)           # replies dropped 5 to 6.25 s after completion
+    cache = ReplyCache(max_size=1024, ttl_s=5.0)           # replies dropped 5 to 6.25 s after completion
     cache.claim("short", 0.0, 1.0)
     cache.complete("short", Reply("short", "r"), 0.5)
     cache.claim("long", 0.0, 60.0)
@@ -111,7 +117,7 @@ def test_memory_stays_rate_times_ttl():
 
 
 def test_a_refused_request_is_not_registered():
-    cache = ReplyCache(max_size=1)
+    cache = ReplyCache(max_size=1, ttl_s=60.0)
     assert cache.claim("other", 0.0, 50.0) is Claim.EXECUTE
     assert cache.claim("a", 0.0, 50.0) is Claim.REFUSED
     cache.complete("other", Reply("other", "r"), 1.0)
@@ -119,7 +125,7 @@ def test_a_refused_request_is_not_registered():
 
 
 def test_the_claim_is_atomic_across_threads():
-    cache, claims = ReplyCache(), []
+    cache, claims = ReplyCache(max_size=1024, ttl_s=60.0), []
     gate = threading.Barrier(8)
 
     def claim():
@@ -207,50 +213,24 @@ def test_pending_many_concurrent_callers():
     assert all(results[r].result["echo"] == r for r in ids)
 
 
-def test_pending_cancel_and_expire():
-    clock = ManualClock(0.0)
-    pending = PendingCalls(clock)
-    pending.add("a", 10.0)
-    pending.add("b", 1.0)
-    assert pending.expire(5.0) == ["b"]
-    pending.cancel("a")
+def test_pending_cancel_wakes_the_waiter_with_a_timeout():
+    pending = PendingCalls()
+    pending.add("a", time.time() + 10.0)
+    threading.Timer(0.02, lambda: pending.cancel("a")).start()
+    t0 = time.monotonic()
+    with pytest.raises(Timeout, match="no reply to a before the deadline$"):
+        pending.wait("a")
+    assert time.monotonic() - t0 < 5.0                  # woken, not timed out
     assert len(pending) == 0 and not pending.resolve(Reply("a", "x"))
+    pending.cancel("a")                                  # twice: nothing left to cancel
 
 
-def test_request_new_carries_the_local_fingerprint_and_validates():
-    from mrtm import catalogue
-    from mrtm.core.calls import validate_request
-    r = Request.new("i", "tank", "cobot1", "Escort", "escort",
-                    {"room": "Office-7412", "start": 10.0, "end": 20}, 30.0)
-    assert r.fingerprint == catalogue.method_fingerprint(catalogue.method("Escort", "escort"))
-    assert validate_request(r).qualname == "Escort.escort"
-
-
-@pytest.mark.parametrize("args, match", [
-    ({"room": "Office-7412", "start": 1.0}, "missing end"),
-    ({"room": "Office-7412", "start": 1.0, "end": 2.0, "x": 1}, "unexpected x"),
-    ({"room": 7412, "start": 1.0, "end": 2.0}, "room must be string"),
-    ({"room": "Office-7412", "start": True, "end": 2.0}, "start must be time"),
-])
-def test_validate_request_names_the_bad_field(args, match):
-    from mrtm.core.calls import validate_request
-    from mrtm.core.errors import BadArguments
-    with pytest.raises(BadArguments, match=match):
-        validate_request(Request("i", "tank", "cobot1", "Escort", "escort", args, 30.0))
-
-
-def test_validate_request_rejects_unknown_names_and_drift():
-    from mrtm.core.calls import validate_request
-    from mrtm.core.errors import CatalogueMismatch, UnknownInterface, UnknownMethod
-    with pytest.raises(UnknownInterface):
-        Request.new("i", "t", "c", "Teleport", "beam", {}, 1.0)
-    with pytest.raises(UnknownMethod):
-        validate_request(Request("i", "t", "c", "Speech", "shout", {}, 1.0))
-    with pytest.raises(CatalogueMismatch, match="Speech.say"):
-        validate_request(Request("i", "t", "c", "Speech", "say", {"message": "hi"}, 1.0,
-                                 "0000000000000000"))
-    with pytest.raises(BadArguments, match="taskId must be string"):
-        validate_request(Request("i", "t", "c", "Escort", "cancelTask", {"taskId": 1}, 1.0))
+def test_resolve_method_names_what_is_unknown():
+    assert resolve_method("Escort", "escort").qualname == "Escort.escort"
+    with pytest.raises(UnknownInterface, match="unknown interface 'Teleport'"):
+        resolve_method("Teleport", "beam")
+    with pytest.raises(UnknownMethod, match="interface Speech has no method 'shout'"):
+        resolve_method("Speech", "shout")
 
 
 def test_an_evicted_reply_without_deadline_still_never_runs_twice():
@@ -264,7 +244,7 @@ def test_an_evicted_reply_without_deadline_still_never_runs_twice():
 
 
 def test_an_executed_request_without_a_reply_to_keep():
-    cache = ReplyCache(ttl_s=1.0)
+    cache = ReplyCache(max_size=1024, ttl_s=1.0)
     cache.claim("a", 0.0, 10.0)
     cache.complete("a", None, 0.5)
     assert cache.claim_reply("a", 0.6, 10.0) == (Claim.ANSWERED, None)
@@ -272,9 +252,67 @@ def test_an_executed_request_without_a_reply_to_keep():
 
 def test_tombstones_are_capped_for_far_deadlines():
     from mrtm.core.calls import TOMBSTONE_MAX_S
-    cache = ReplyCache(ttl_s=1.0)
+    cache = ReplyCache(max_size=1024, ttl_s=1.0)
     cache.claim("a", 0.0, 1e12)
     cache.complete("a", Reply("a", "r"), 0.0)
     assert cache.claim("a", TOMBSTONE_MAX_S - 10, 1e12) is Claim.ANSWERED
     cache.sweep(TOMBSTONE_MAX_S + 2)
     assert cache.tombstones == 0
+
+
+@pytest.mark.parametrize("size, ttl", [(0, 1.0), (1, 0.0), (-1, -1.0)])
+def test_a_cache_needs_room_and_a_lifetime(size, ttl):
+    with pytest.raises(ValueError, match="reply cache needs max_size >= 1 and ttl_s > 0"):
+        ReplyCache(max_size=size, ttl_s=ttl)
+
+
+def test_tombstones_are_bounded_by_64_per_entry_by_default():
+    assert ReplyCache(max_size=3, ttl_s=1.0).max_tombstones == 192
+
+
+def test_a_reply_lives_its_ttl_and_up_to_a_quarter_more():
+    cache = ReplyCache(max_size=8, ttl_s=4.0)       # buckets of 1 s
+    cache.claim("late", 0.0, 100.0)
+    cache.complete("late", "r1", 0.99)                # the end of the first bucket
+    assert cache.claim_reply("late", 4.98, 100.0) == (Claim.CACHED, "r1")
+    assert cache.claim("late", 5.0, 100.0) is Claim.ANSWERED   # 0.99 + 4 s, its bucket gone
+
+
+def test_a_bucket_ending_at_the_sweep_goes_with_it():
+    cache = ReplyCache(max_size=8, ttl_s=1.0)
+    cache.claim("a", 0.0, 10.5)                       # tombstone bucket [10, 11)
+    cache.complete("a", None, 0.0)
+    cache.sweep(10.99)
+    assert cache.tombstones == 1
+    cache.sweep(11.0)
+    assert cache.tombstones == 0
+
+
+def test_a_request_completed_at_its_deadline_leaves_no_tombstone():
+    cache = ReplyCache(max_size=8, ttl_s=1.0)
+    cache.claim("a", 0.0, 5.0)
+    cache.complete("a", None, 5.0)
+    assert cache.tombstones == 0
+
+
+def test_completing_an_unclaimed_request_keeps_its_reply():
+    cache = ReplyCache(max_size=8, ttl_s=1.0)
+    cache.complete("x", "reply", 1.0)
+    assert cache.claim_reply("x", 1.5, 9.0) == (Claim.CACHED, "reply")
+
+
+def test_pending_errors_name_the_call():
+    pending = PendingCalls()
+    pending.add("b", 1.0)
+    with pytest.raises(ValueError, match="call b is already pending"):
+        pending.add("b", 1.0)
+    with pytest.raises(KeyError, match="no pending call zz"):
+        pending.wait("zz")
+
+
+def test_a_reply_inside_the_last_second_is_still_waited_for():
+    clock = ManualClock(100.0)
+    pending = PendingCalls(clock)
+    pending.add("a", 100.5)
+    clock.call_at(100.2, lambda: pending.resolve(Reply("a", "cobot1")))
+    assert pending.wait("a").robot == "cobot1" and clock.now() == pytest.approx(100.2)

@@ -1,8 +1,8 @@
 """Requests and replies independent of transport, the reply cache and pending calls.
 
 * ``Request`` / ``Reply``: frozen values; ``deadline`` is absolute epoch seconds.
-* ``resolve_method`` / ``validate_request``: the provider side's checks against the
-  catalogue (names, fingerprint, argument names and types), raising the named errors.
+* ``resolve_method``: the catalogue method a request names, or the named error (the
+  arguments are checked by the wire codec, ``mrtm.teambus.codec``).
 * ``IdGenerator``: ids ``"<caller>-<counter>-<random>"``, unique across restarts.
 * ``ReplyCache`` (provider side): a repeated request (``request_key``: same caller, id,
   method and arguments) is answered from the cache and never executed twice, nor while its
@@ -24,11 +24,10 @@ from typing import Mapping
 
 from .. import catalogue
 from .clock import Clock, WallClock
-from .errors import (OK, BadArguments, CatalogueMismatch, Timeout, UnknownInterface,
-                     UnknownMethod, error_from_code, status_of)
+from .errors import OK, Timeout, UnknownInterface, UnknownMethod, error_from_code, status_of
 
 __all__ = ["Request", "Reply", "IdGenerator", "Claim", "ReplyCache", "PendingCalls",
-           "resolve_method", "validate_request", "request_key"]
+           "resolve_method", "request_key"]
 
 log = logging.getLogger(__name__)
 
@@ -47,25 +46,13 @@ class Request:
     method: str
     args: Mapping[str, object] = field(default_factory=dict, hash=False)
     deadline: float = float("inf")
-    #: ``catalogue.method_fingerprint`` of the caller's catalogue; "" when not given.
-    fingerprint: str = ""
 
     def __post_init__(self):
         object.__setattr__(self, "args", _frozen(self.args))
 
-    @classmethod
-    def new(cls, id: str, caller: str, target: str, interface: str, method: str,
-            args: Mapping[str, object], deadline: float) -> "Request":
-        """A request fingerprinted from the local catalogue (UnknownInterface/Method)."""
-        fp = catalogue.method_fingerprint(resolve_method(interface, method))
-        return cls(id, caller, target, interface, method, args, deadline, fp)
-
     @property
     def qualname(self) -> str:
         return f"{self.interface}.{self.method}"
-
-    def expired(self, now: float) -> bool:
-        return now >= self.deadline
 
 
 @dataclass(frozen=True)
@@ -102,9 +89,6 @@ class Reply:
         return self.result
 
 
-_PY_TYPES = {"string": (str,), "int32": (int,), "bool": (bool,), "time": (int, float)}
-
-
 def resolve_method(interface: str, method: str) -> catalogue.Method:
     """The catalogue method, or UnknownInterface / UnknownMethod."""
     if interface not in {i.name for i in catalogue.CATALOGUE}:
@@ -113,34 +97,6 @@ def resolve_method(interface: str, method: str) -> catalogue.Method:
         return catalogue.method(interface, method)
     except KeyError:
         raise UnknownMethod(f"interface {interface} has no method {method!r}") from None
-
-
-def validate_request(request: Request) -> catalogue.Method:
-    """Check a request against the local catalogue: the method exists, the caller's
-    fingerprint (if any) matches, and the arguments are exactly the catalogue's fields
-    with Python values of their types (``time`` is epoch seconds)."""
-    m = resolve_method(request.interface, request.method)
-    if request.fingerprint and request.fingerprint != catalogue.method_fingerprint(m):
-        raise CatalogueMismatch(f"{m.qualname}: caller {request.caller} was built from "
-                                f"another catalogue")
-    names = [f.name for f in m.args]
-    missing = [n for n in names if n not in request.args]
-    extra = sorted(set(request.args) - set(names))
-    if missing or extra:
-        raise BadArguments(f"{m.qualname}: " + "; ".join(
-            ([f"missing {', '.join(missing)}"] if missing else [])
-            + ([f"unexpected {', '.join(extra)}"] if extra else [])))
-    for f in m.args:
-        value = request.args[f.name]
-        ok = isinstance(value, _PY_TYPES[f.type])
-        if f.type != "bool" and isinstance(value, bool):
-            ok = False
-        if not ok:
-            raise BadArguments(f"{m.qualname}: {f.name} must be {f.type}, "
-                               f"not {type(value).__name__}")
-        if f.type == "int32" and not -2**31 <= value < 2**31:
-            raise BadArguments(f"{m.qualname}: {f.name} = {value} does not fit an int32")
-    return m
 
 
 def request_key(req: Request) -> int:
@@ -236,8 +192,7 @@ class ReplyCache:
     bridge keeps the encoded message).
     """
 
-    def __init__(self, max_size: int = 1024, ttl_s: float = 60.0,
-                 max_tombstones: int | None = None):
+    def __init__(self, max_size: int, ttl_s: float, max_tombstones: int | None = None):
         if max_size < 1 or ttl_s <= 0:
             raise ValueError("reply cache needs max_size >= 1 and ttl_s > 0")
         self.max_size = max_size
@@ -390,11 +345,3 @@ class PendingCalls:
             p = self._calls.pop(request_id, None)
         if p is not None:
             p.event.set()
-
-    def expire(self, now: float) -> list[str]:
-        """Drop the calls past their deadline (a waiter gets Timeout); their ids."""
-        with self._lock:
-            gone = [r for r, p in self._calls.items() if now >= p.deadline]
-            for r in gone:
-                self._calls.pop(r).event.set()
-        return gone
