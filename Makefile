@@ -19,13 +19,14 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
 
-.PHONY: help setup test demo bench eval check-generated clean
+.PHONY: help setup test demo bench eval mutate check-generated clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
 	@echo "make bench   run the benchmarks, write results/bench.json"
 	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"
+	@echo "make mutate  mutation testing of the pure rooms, write results/mutation.json (long)"
 	@echo "make clean   remove build/ and .venv/"
 
 setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm build/team.key \
@@ -107,6 +108,15 @@ bench: setup
 # The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/.
 eval: setup
 	$(VENV)/bin/mrtm-eval --out results/eval --beyond $(EVAL_ARGS)
+
+# Mutation testing (mutmut) of core, collab, planner and the kb rule engine, niced, module by
+# module -> results/mutation.json; MUTATE_ARGS="--modules core/calls.py" for some of them.
+$(STAMP)/mutmut: $(STAMP)/venv tests/mutation/requirements.txt
+	$(PY) -m pip install -q --disable-pip-version-check -r tests/mutation/requirements.txt
+	@touch $@
+
+mutate: setup $(STAMP)/mutmut
+	launch_scripts/isolated nice -n 19 $(PY) tests/mutation/mutate.py $(MUTATE_ARGS)
 
 clean:
 	rm -rf build $(VENV)

@@ -7,10 +7,16 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# Property tests are not timed: a loaded two-core machine (or a mutation run) is slower
+# than hypothesis's 200 ms deadline expects; what they assert does not depend on speed.
+settings.register_profile("mrtm", deadline=None)
+settings.load_profile("mrtm")
 
 
 def _needs_isolation():

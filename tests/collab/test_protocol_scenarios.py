@@ -80,7 +80,7 @@ def test_restart_comes_back_empty_and_its_group_is_rehomed_at_once():
     c1.start("c2", GIVE)
     run(net)
     net.crash("c2")
-    c2b = net.restart("c2", 2)
+    c2b = net.restart("c2")
     run(net)
     assert c2b.roster.members() == () and c1.roster.members() == ("ann", "bob", "kim")
 

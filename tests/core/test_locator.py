@@ -2,7 +2,8 @@ import pytest
 from hypothesis import given, strategies as st
 
 from mrtm import catalogue
-from mrtm.core.errors import NoProvider, Timeout, UnknownInterface, UnknownMethod, UnknownTask
+from mrtm.core.errors import (CatalogueMismatch, NoProvider, Timeout, UnknownInterface,
+                              UnknownMethod, UnknownTask)
 from mrtm.core.locator import CallPlan, Locator, is_booking, task_argument
 from announces import announce, registry
 from mrtm.core.registry import Announce, Position
@@ -164,4 +165,55 @@ def test_only_drifted_providers_is_a_catalogue_mismatch():
     fps["Escort.escort"] = "differs"
     reg.update(Announce("cobot3", "cobot", COBOT, True, Position(), 0, 5.0, fps), 0.0)
     with pytest.raises(CatalogueMismatch, match="cobot3"):
+        Locator(reg, "tank").plan("Escort", "escort", 1.0)
+
+
+def test_errors_name_the_call_the_robots_and_the_task():
+    plan = CallPlan("Speech.say", ["a", "b"])
+    assert str(plan.error()) == "Speech.say: no reply from none before the deadline"
+    for robot in ("a", "b"):
+        plan.next_candidate()
+        plan.mark_failed(robot, executed=False)
+    assert str(plan.error()) == "Speech.say: no reply from a, b before the deadline"
+    assert str(CallPlan("Speech.say", []).error()) == "no robot available for Speech.say"
+    loc = Locator(team(("cobot1", COBOT, True)), "tank")
+    with pytest.raises(UnknownTask, match="^'garbage' is not a task id$"):
+        loc.plan("Escort", "cancelTask", 1.0, {"taskId": "garbage"})
+    with pytest.raises(NoProvider, match="^robot cobot9 holding task cobot9:ab-1 is not "
+                                         "available for Escort.cancelTask$"):
+        loc.plan("Escort", "cancelTask", 1.0, {"taskId": "cobot9:ab-1"})
+
+
+def test_a_plan_carries_its_call_and_deadline():
+    loc = Locator(team(("cobot1", COBOT, True)), "tank")
+    plan = loc.plan("Speech", "say", 1.0, deadline=13.0)
+    assert plan.qualname == "Speech.say" and plan.deadline == 13.0
+    assert plan.next_candidate() == "cobot1" and plan.attempt_deadline(1.0) == 13.0
+    plan.mark_failed("cobot1", executed=False)
+    assert "Speech.say: no reply from cobot1" in str(plan.error())
+
+
+def test_an_attempt_after_the_deadline_has_no_time():
+    plan = CallPlan("Speech.say", ["a"], deadline=12.0)
+    plan.next_candidate()
+    assert plan.attempt_deadline(20.0) == 20.0
+
+
+def test_local_availability_is_asked_at_the_call_time():
+    asked = []
+    loc = Locator(team(), "cobot1", COBOT,
+                  local_available=lambda now: asked.append(now) or now < 5.0)
+    assert loc.candidates("Escort", "escort", 4.0) == ["cobot1"]
+    assert loc.candidates("Escort", "escort", 6.0) == []
+    assert asked == [4.0, 6.0]
+
+
+def test_every_robot_built_from_another_catalogue_is_named():
+    reg = registry()
+    fps = codec.wire_fingerprints(COBOT)
+    fps["Escort.escort"] = "differs"
+    for n, robot in enumerate(("cobot3", "cobot4")):
+        reg.update(Announce(robot, "cobot", COBOT, True, Position(), n, 5.0, fps), 0.0)
+    with pytest.raises(CatalogueMismatch, match="^no robot available for Escort.escort: "
+                                                "cobot3, cobot4 built from another catalogue$"):
         Locator(reg, "tank").plan("Escort", "escort", 1.0)

@@ -1,3 +1,5 @@
+import logging
+
 import pytest
 from hypothesis import given, strategies as st
 
@@ -155,3 +157,52 @@ def test_compact_announce_relies_on_the_catalogue_fingerprint():
     reg.update(other, 0.0)
     assert reg.mismatches("cobot2") == ["Escort.cancelTask", "Escort.escort"]
     assert [x.robot_id for x in reg.providers_of("Escort", "escort", 1.0)] == ["cobot1"]
+
+
+def test_bad_announces_are_refused_by_name():
+    with pytest.raises(ValueError, match="^announce without a robot id$"):
+        Announce("", "tank", [], True, Position(), 0, 1.0)
+    with pytest.raises(ValueError, match="^announce of tank: lease must be positive$"):
+        Announce("tank", "tank", [], True, Position(), 0, -1.0)
+
+
+def test_lease_left_is_never_negative():
+    reg = registry()
+    reg.update(ann(lease=2.0), 1.0)
+    e = reg.get("cobot1", 1.5)
+    assert e.lease_left(3.0) == 0.0 and e.lease_left(10.0) == 0.0
+
+
+def test_an_announce_at_the_instant_its_entry_expires_starts_afresh():
+    reg = registry()
+    reg.update(ann(seq=9, lease=2.0), 0.0)
+    assert reg.update(ann(seq=1, lease=2.0), 2.0)            # expired at 2.0: a restart
+
+
+def test_the_catalogue_fingerprint_compared_with_can_be_given():
+    reg = Registry(codec.wire_fingerprints(), local_catalogue="abcd")
+    reg.update(Announce("c1", "cobot", {"Escort"}, True, HERE, 1, 3.0, {}, "abcd"), 0.0)
+    reg.update(Announce("c2", "cobot", {"Escort"}, True, HERE, 1, 3.0, {},
+                        catalogue.catalogue_fingerprint()), 0.0)
+    assert reg.mismatches("c1") == [] and reg.mismatches("c2") == [
+        "Escort.cancelTask", "Escort.escort"]
+
+
+def test_a_method_we_do_not_know_counts_by_its_interface():
+    reg = registry()
+    fps = {**codec.wire_fingerprints(["Speech"]), "Speech.say.loud": "0123"}
+    reg.update(Announce("tank", "tank", {"Speech"}, True, HERE, 1, 3.0, fps), 0.0)
+    assert reg.mismatches("tank") == ["Speech.say.loud"]
+
+
+def test_joining_and_drift_are_logged_once_per_change(caplog):
+    caplog.set_level(logging.INFO, logger="mrtm.core.registry")
+    reg = registry()
+    fps = {**codec.wire_fingerprints(["Speech"]), "Speech.say": "other"}
+    for seq in (1, 2):
+        reg.update(Announce("tank", "tank", {"Speech"}, True, HERE, seq, 3.0, fps), 0.0)
+    reg.update(ann("cobot1", seq=1), 0.0)
+    reg.update(ann("cobot1", seq=2), 0.5)
+    lines = [r.getMessage() for r in caplog.records]
+    assert lines == ["robot tank was built from a different catalogue; not calling Speech.say",
+                     "robot tank joined (tank)", "robot cobot1 joined (cobot)"]
