@@ -65,6 +65,10 @@ print(json.dumps(out))
 """
 
 
+class MutationError(RuntimeError):
+    """mutmut could not test a module (its tests fail unmutated, or mutmut broke)."""
+
+
 def _setup_cfg(module: str, tests: list[str]) -> str:
     lines = ["[mutmut]", "source_paths=src", f"only_mutate=src/mrtm/{module}",
              "pytest_add_cli_args_test_selection="]
@@ -120,7 +124,8 @@ def run_module(module: str, children: int) -> dict:
     took = time.monotonic() - started
     if proc.returncode != 0:
         tail = (work / "mutmut.log").read_text(encoding="utf-8", errors="replace")[-2000:]
-        raise SystemExit(f"mutmut failed on {module} (exit {proc.returncode}):\n{tail}")
+        raise MutationError(f"mutmut failed on {module} (exit {proc.returncode}), see "
+                            f"{work / 'mutmut.log'}:\n{tail}")
     status = json.loads(subprocess.run(
         [sys.executable, "-c", _STATUS_SCRIPT, f"src/mrtm/{module}"], cwd=work, env=env,
         check=True, capture_output=True, text=True).stdout)
@@ -162,9 +167,15 @@ def main(argv=None) -> int:
         ap.error(f"unknown module(s) {unknown}; known: {', '.join(MODULES)}")
     old = json.loads(args.out.read_text()) if args.out.exists() else {}
     results = {m["file"]: m for m in old.get("modules", [])}
+    failed = []
     for module in modules:
         print(f"mutating src/mrtm/{module} ...", flush=True)
-        entry = run_module(module, args.children)
+        try:
+            entry = run_module(module, args.children)
+        except MutationError as exc:
+            print(exc, file=sys.stderr, flush=True)
+            failed.append(module)
+            continue
         results[entry["file"]] = entry
         print(f"  {entry['mutants']} mutants, {entry['killed']} killed, "
               f"{entry['timed_out']} timed out, {entry['survived']} survived "
@@ -180,7 +191,9 @@ def main(argv=None) -> int:
             "not_mutated": NOT_MUTATED,
             "run_s": round(sum(m["run_s"] for m in ordered), 1),
             "modules": ordered}, indent=1) + "\n")
-    return 0
+    if failed:
+        print(f"not mutated: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 def _mutmut_version() -> str:
