@@ -6,9 +6,10 @@ import math
 from dataclasses import dataclass, replace
 from fractions import Fraction
 
-from hypothesis import given, settings, strategies as st
+import pytest
+from hypothesis import event, given, settings, strategies as st
 
-from mrtm.planner import Coverage, content_gain, plan_delivery, replan_next, select_topic
+from mrtm.planner import Coverage, Selection, plan_delivery, replan_next, select_topic
 from mrtm.planner.delivery import overlaps
 from mrtm.planner.selection import remaining_content
 from mrtm.semantic.concepts import INTRODUCTION, LEVELS, Content, Location, Participant, Robot
@@ -54,42 +55,126 @@ def worlds(draw) -> World:
                  draw(st.sampled_from(THRESHOLDS)))
 
 
-def reference(w: World) -> str | None:
-    """Fig. 7 written step by step from the spec's text, independently of the planner."""
+@st.composite
+def selecting_worlds(draw) -> World:
+    """Worlds where the robot has something to tell, and topics often tie: each topic's
+    content has one of few shapes (1-2 introductions, 0-1 details, at few places), most
+    participants care for every topic and know nothing yet, other robots often cover
+    some topics."""
+    coords = st.integers(-3, 3)
+    locs = [Location(f"L{i}", 1, float(draw(coords)), float(draw(coords)))
+            for i in range(draw(st.integers(1, 3)))]
+    where = st.sampled_from([loc.id for loc in locs])
+    topics = draw(st.lists(st.sampled_from(TOPICS), min_size=2, max_size=4, unique=True))
+    contents, n = [], 0
+    for t in topics:
+        intro, details = draw(st.integers(1, 2)), draw(st.integers(0, 1))
+        for level, count in ((INTRODUCTION, intro), (LEVELS[1], details)):
+            for _ in range(count):
+                contents.append(Content(f"c{n}", t, level, draw(where)))
+                n += 1
+    ids = [c.id for c in contents]
+    group = []
+    for i in range(draw(st.integers(1, 5))):
+        interests = draw(st.just(set(topics)) | st.sets(st.sampled_from(topics), min_size=1))
+        heard = draw(st.just(set()) | st.sets(st.sampled_from(ids), max_size=2))
+        group.append(Participant(f"p{i}", frozenset(interests), frozenset(heard)))
+    robot = Robot("cobot1", topics=frozenset(topics), location=draw(where))
+    others = [Coverage(draw(st.sampled_from(ROBOTS)), draw(st.sampled_from(topics)),
+                       draw(where)) for _ in range(draw(st.integers(0, 3)))]
+    w = World(robot, group, contents, {loc.id: loc for loc in locs}, others,
+              draw(st.sampled_from(THRESHOLDS)))
+    # someone interested has not heard everything of a topic the robot knows
+    if not any(t in p.interests and not all(c.id in p.knowledge for c in contents
+                                            if c.topic == t) for p in group for t in topics):
+        group[0] = replace(group[0], knowledge=frozenset())
+    return w
+
+
+def reference(w: World) -> tuple[str | None, list[dict]]:
+    """Fig. 7 and Eq. (1) written step by step from the paper and the spec's text, without
+    the planner: the selected topic and the whole ranking, as mrtm-plan prints it."""
     here = w.locations[w.robot.location]
-    gains, covered, dist = {}, {}, {}
-    for t in w.robot.topics:
+    rows = []
+    for t in sorted(w.robot.topics):                 # 1. the robot's topics ...
         keen = [p for p in w.group if t in p.interests]
+        if not keen:                                 # ... that interest a participant
+            continue
+        # 2. minus what the interested participants have all heard: R(t)
         left = [c for c in w.contents
                 if c.topic == t and not all(c.id in p.knowledge for p in keen)]
-        if not keen or not left:
+        if not left:
             continue
         ids = {c.id for c in left}
-        p = sum(1 for person in keen if not ids <= person.knowledge)
-        i = sum(1 for c in left if c.level == INTRODUCTION)
+        p = sum(1 for person in keen if not ids <= person.knowledge)      # 2a
+        i = sum(1 for c in left if c.level == INTRODUCTION)               # 2b
+        d = len(left) - i
+        # 3. Eq. (1): details count when P >= threshold x the group (50% in the paper)
         big = Fraction(p) >= Fraction(str(w.threshold)) * len(w.group)
-        gains[t] = p * len(left) if big else p * i
-        covered[t] = {o.robot for o in w.others if o.topic == t and o.robot != "cobot1"}
-        dist[t] = min(math.hypot(here.x - w.locations[c.location].x,
-                                 here.y - w.locations[c.location].y) for c in left)
-    if not gains:
-        return None
-    best = max(gains.values())
-    tied = [t for t in gains if gains[t] == best]
-    free = [t for t in tied if not covered[t]]
-    if free:
+        cg = p * (i + d) if big else p * i
+        covered = sorted({o.robot for o in w.others if o.topic == t and o.robot != "cobot1"})
+        dist = min(math.hypot(here.x - w.locations[c.location].x,
+                              here.y - w.locations[c.location].y) for c in left)
+        rows.append({"topic": t, "content_gain": cg, "participants": p, "introduction": i,
+                     "details": d, "covered_by": covered, "distance": dist})
+    rows.sort(key=lambda r: -r["content_gain"])      # stable: names stay in order
+    if not rows:
+        return None, []
+    best = rows[0]["content_gain"]
+    tied = [r for r in rows if r["content_gain"] == best]
+    free = [r for r in tied if not r["covered_by"]]   # 4. common and not-common topics
+    if free:                                          # 6. not common: the closest
         pool = free
-    else:
-        fewest = min(len(covered[t]) for t in tied)
-        pool = [t for t in tied if len(covered[t]) == fewest]
-    closest = min(dist[t] for t in pool)
-    return sorted(t for t in pool if dist[t] == closest)[0]
+    else:                                             # 5. all common: fewest robots
+        fewest = min(len(r["covered_by"]) for r in tied)
+        pool = [r for r in tied if len(r["covered_by"]) == fewest]
+    closest = min(r["distance"] for r in pool)
+    return sorted(r["topic"] for r in pool if r["distance"] == closest)[0], rows  # 7.
+
+
+def _check_against_reference(w: World) -> Selection:
+    sel = w.select()
+    selected, rows = reference(w)
+    got = sel.to_dict()
+    assert got["selected"] == selected
+    assert [{**r, "distance": pytest.approx(r["distance"])} for r in rows] == got["ranking"]
+    return sel
 
 
 @SETTINGS
 @given(worlds())
-def test_selection_matches_the_spec_step_by_step(w):
-    assert w.select().selected == reference(w)
+def test_selection_and_ranking_match_the_paper_step_by_step(w):
+    _check_against_reference(w)
+
+
+@SETTINGS
+@given(selecting_worlds())
+def test_worlds_that_select_and_tie_match_the_paper_step_by_step(w):
+    sel = _check_against_reference(w)
+    assert sel.selected is not None
+    tied = [r for r in sel.ranking if r.content_gain == sel.ranking[0].content_gain]
+    if len(tied) > 1:
+        event("tie on the best ContentGain")
+        if len({len(r.covered_by) for r in tied}) > 1 or any(r.covered_by for r in tied):
+            event("tie broken by coverage")
+
+
+def test_the_world_generators_select_and_tie():
+    """The property tests above run where it matters: every world of selecting_worlds
+    selects something, and a good share tie on the best ContentGain."""
+    seen = []
+
+    @settings(max_examples=300, database=None, derandomize=True)
+    @given(selecting_worlds())
+    def collect(w):
+        seen.append(reference(w))
+
+    collect()
+    assert len(seen) == 300 and all(selected is not None for selected, _ in seen)
+    ties = [rows for _, rows in seen
+            if sum(r["content_gain"] == rows[0]["content_gain"] for r in rows) > 1]
+    assert len(ties) >= 60, len(ties)
+    assert sum(1 for rows in ties if any(r["covered_by"] for r in rows)) >= 20
 
 
 @SETTINGS
@@ -106,21 +191,19 @@ def test_ranking_invariants(w):
         assert r.topic in w.robot.topics
         assert 1 <= r.participants <= n
         assert r.introduction + r.details == len(r.remaining) >= 1
-        assert r.content_gain == content_gain(r.participants, r.introduction, r.details, n,
-                                              w.threshold)
         assert r.participants * r.introduction <= r.content_gain
         assert r.content_gain <= r.participants * (r.introduction + r.details)
+        assert len(r.interested) == r.participants
         assert "cobot1" not in r.covered_by
         assert list(r.covered_by) == sorted(set(r.covered_by))
         assert r.distance >= 0
     assert json.loads(json.dumps(sel.to_dict())) == sel.to_dict()
+    assert sel.score("no-such-topic") is None
 
 
 @SETTINGS
-@given(worlds(), st.data())
+@given(selecting_worlds(), st.data())
 def test_hearing_more_never_raises_a_gain(w, data):
-    if not w.group or not w.contents:
-        return
     who = data.draw(st.integers(0, len(w.group) - 1))
     what = data.draw(st.sampled_from(w.contents)).id
     group = list(w.group)
@@ -139,11 +222,12 @@ def test_input_order_does_not_matter(w):
 
 
 @SETTINGS
-@given(worlds(), st.sampled_from(TOPICS), st.sampled_from(["cobot0", "cobot2", "cobot9"]))
-def test_covering_another_topic_keeps_the_selection(w, topic, robot):
+@given(selecting_worlds(), st.sampled_from(["cobot0", "cobot2", "cobot9"]), st.data())
+def test_covering_another_topic_keeps_the_selection(w, robot, data):
     chosen = w.select().selected
-    if chosen is None or topic == chosen:
-        return
+    assert chosen is not None
+    others = sorted(set(TOPICS) - {chosen})
+    topic = data.draw(st.sampled_from(others))
     more = w.others + [Coverage(robot, topic, None)]
     assert w.select(others=more).selected == chosen
 
