@@ -1,4 +1,6 @@
+import re
 import threading
+import time
 from datetime import datetime, timezone
 
 import pytest
@@ -138,3 +140,66 @@ def test_property_no_two_accepted_bookings_overlap_and_cancel_frees(operations):
         assert sorted(t.id for t in tasks) == sorted(t.id for t in held)
         for a, b in zip(tasks, tasks[1:]):
             assert a.end <= b.start
+
+
+def test_ids_name_the_robot_its_boot_and_a_count_from_one():
+    s = Scheduler("cobot1")
+    first, second = (s.book("goto", "Office-7412", t, t + 1).id for t in (0, 1))
+    assert re.fullmatch(r"cobot1:[0-9a-f]{6}-1", first) and second == first[:-1] + "2"
+    assert Scheduler("cobot2", boot="b00t").book("goto", "Office-7412", 0, 1).id == \
+        "cobot2:b00t-1"
+
+
+def test_a_booking_keeps_what_was_booked_and_finishing_frees_it():
+    s = Scheduler("cobot1")
+    t = s.book("escort", "Office-7412", 10, 20)
+    assert (t.kind, t.place, t.start, t.end) == ("escort", "Office-7412", 10.0, 20.0)
+    assert s.get(t.id) is t
+    assert s.finish(t.id) == 0 and s.tasks() == []
+    with pytest.raises(UnknownTask, match="^cobot1 has no task 'cobot1:x-1'$"):
+        s.finish("cobot1:x-1")
+
+
+def test_windows_are_half_open():
+    s = Scheduler("cobot1")
+    later = s.book("goto", "Office-7412", 10.0, 20.0)
+    s.book("goto", "Office-3001", 0.0, 10.0)          # ends as the other starts
+    s.book("goto", "Office-3001", 20.0, 30.0)         # starts as it ends
+    assert not later.active(9.99) and later.active(10.0) and not later.active(20.0)
+    assert later.overlaps(19.0, 21.0) and not later.overlaps(20.0, 21.0)
+
+
+def test_a_window_ending_now_is_over_and_a_task_ending_now_blocks_nothing():
+    s = Scheduler("cobot1")
+    with pytest.raises(BadArguments, match="^time window is already over$"):
+        s.book("goto", "Office-7412", 0.0, 10.0, now=10.0)
+    s.book("goto", "Office-7412", 0.0, 10.0)
+    s.book("goto", "Office-3001", 5.0, 15.0, now=10.0)   # the first ends at 10: no overlap
+    assert s.prune(10.0) and [t.place for t in s.tasks()] == ["Office-3001"]
+
+
+@pytest.mark.parametrize("args, message", [
+    (("fly", "Office-7412", 0.0, 1.0), "unknown task kind 'fly'; one of escort, goto, tour"),
+    (("escort", "", 0.0, 1.0), "a booking needs a place"),
+    (("escort", "Office-7412", 6.0, 5.0), r"time window ends before it starts \(6.0 >= 5.0\)"),
+    (("escort", "Office-7412", "noon", 5.0), "not a time: 'noon'"),
+])
+def test_bad_bookings_are_named(args, message):
+    with pytest.raises(BadArguments, match=f"^{message}$"):
+        Scheduler("cobot1").book(*args)
+
+
+def test_a_bad_robot_id_is_named():
+    with pytest.raises(ValueError, match="^bad robot id 'a:b'$"):
+        Scheduler("a:b")
+
+
+def test_a_naive_datetime_is_utc_whatever_the_machine_zone(monkeypatch):
+    monkeypatch.setenv("TZ", "America/New_York")
+    time.tzset()
+    try:
+        assert to_epoch(datetime(1970, 1, 2)) == 86400.0
+        assert to_epoch(datetime(1970, 1, 2, tzinfo=timezone.utc)) == 86400.0
+    finally:
+        monkeypatch.undo()
+        time.tzset()

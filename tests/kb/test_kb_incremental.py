@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from mrtm.kb import GT, KnowledgeBase
 from mrtm.kb import oracle
+from swrl_sparql import PAPER_RULES
 from mrtm.kb.vocab import DATA, RDF
 from mrtm.semantic import GuidedTour
 
@@ -44,7 +45,7 @@ def test_incremental_equals_the_sparql_oracle(steps):
             kb.remove(batch)
             model -= set(batch)
     assert kb.engine.asserted == base | model
-    expected = oracle.closure(kb.engine.asserted, kb.compiled.swrl)
+    expected = oracle.closure(kb.engine.asserted, PAPER_RULES)
     assert kb.engine.facts == expected
     assert set(kb.graph) == expected
 

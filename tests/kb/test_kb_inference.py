@@ -8,6 +8,7 @@ from rdflib import Graph, Literal
 
 from mrtm.kb import EXAMPLE_FILE, GT, ONTOLOGY_FILE, KnowledgeBase, RuleError
 from mrtm.kb import oracle
+from swrl_sparql import PAPER_RULES, updates
 from mrtm.kb.tbox import full_owlrl_closure
 from mrtm.kb.vocab import DATA, RDF
 from mrtm.semantic import GuidedTour
@@ -31,16 +32,18 @@ def test_paper_example_infers_guide_participants_and_knowledge(example_kb):
 
 
 def test_graph_and_engine_hold_the_same_facts_as_the_sparql_oracle(example_kb):
-    expected = oracle.closure(example_kb.engine.asserted, example_kb.compiled.swrl)
+    expected = oracle.closure(example_kb.engine.asserted, PAPER_RULES)
     assert example_kb.engine.facts == expected
     assert set(example_kb.graph) == expected
+    ontology = Graph().parse(ONTOLOGY_FILE)
+    assert oracle.closure(example_kb.engine.asserted, updates(ontology)) == expected
 
 
 def test_knowledge_agrees_with_a_full_owlrl_closure(example_kb):
     g = Graph()
     g.parse(ONTOLOGY_FILE)
     g.parse(EXAMPLE_FILE)
-    rules = [oracle.rule_to_sparql(r) for r in example_kb.compiled.swrl]
+    rules = PAPER_RULES
     for _ in range(3):                       # owlrl has no SWRL: alternate it with the rules
         full_owlrl_closure(g)
         for r in rules:
@@ -92,7 +95,7 @@ def test_a_rule_added_to_the_ontology_works_without_code_change(tmp_path):
     assert (CARLOS, RDF.type, GT.AdultVisitor) not in kb.engine.facts  # 27
     kb.add([(CARLOS, GT.age, Literal(31))])
     assert (CARLOS, RDF.type, GT.AdultVisitor) in kb.engine.facts
-    assert kb.engine.facts == oracle.closure(kb.engine.asserted, kb.compiled.swrl)
+    assert kb.engine.facts == oracle.closure(kb.engine.asserted, updates(Graph().parse(copy)))
 
 
 def test_a_rule_with_an_unbound_head_variable_is_refused(tmp_path):
@@ -119,4 +122,60 @@ def test_new_tour_and_participant_changes_update_only_what_they_reach(example_kb
     assert kb.knowledge("Carlos") == frozenset()
     assert kb.knowledge("Anna") == {"Robotics_lab", "Robotics_projects"}   # stated on T2
     assert (CARLOS, GT.hasKnowledge, LAB) not in set(kb.graph)
-    assert kb.engine.facts == oracle.closure(kb.engine.asserted, kb.compiled.swrl)
+    assert kb.engine.facts == oracle.closure(kb.engine.asserted, PAPER_RULES)
+
+
+#: one class per comparison built-in, each against the age 30 (the paper's rule 2 style)
+BOUNDARY_RULES = {"greaterThan": "Over30", "greaterThanOrEqual": "AtLeast30",
+                  "lessThan": "Under30", "lessThanOrEqual": "AtMost30", "equal": "Exactly30",
+                  "notEqual": "Not30"}
+
+
+def _boundary_ontology(tmp_path):
+    text = ["@prefix gt: <http://example.org/mrtm/guided_tour#> .",
+            "@prefix swrl: <http://www.w3.org/2003/11/swrl#> .",
+            "@prefix swrlb: <http://www.w3.org/2003/11/swrlb#> .",
+            "@prefix owl: <http://www.w3.org/2002/07/owl#> .",
+            "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .",
+            "@prefix var: <urn:swrl:var#> .",
+            "var:u a swrl:Variable . var:a a swrl:Variable ."]
+    for op, cls in BOUNDARY_RULES.items():
+        text.append(f"""gt:{cls} a owl:Class ; rdfs:subClassOf gt:User .
+[ a swrl:Imp ; rdfs:label "{cls}" ;
+  swrl:body ( [ a swrl:ClassAtom ; swrl:classPredicate gt:User ; swrl:argument1 var:u ]
+              [ a swrl:DatavaluedPropertyAtom ; swrl:propertyPredicate gt:age ;
+                swrl:argument1 var:u ; swrl:argument2 var:a ]
+              [ a swrl:BuiltinAtom ; swrl:builtin swrlb:{op} ; swrl:arguments ( var:a 30 ) ] ) ;
+  swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate gt:{cls} ; swrl:argument1 var:u ] ) ] .""")
+    path = tmp_path / "boundaries.ttl"
+    path.write_text(ONTOLOGY_FILE.read_text() + "\n".join(text) + "\n")
+    return path
+
+
+def test_comparison_built_ins_at_the_threshold(tmp_path):
+    path = _boundary_ontology(tmp_path)
+    kb = KnowledgeBase(path)
+    people = {"Ann": 29, "Ben": 30, "Cy": 31, "Di": 30.0, "Ed": 29.5}
+    for name, age in people.items():
+        kb.add([(DATA[name], RDF.type, GT.User), (DATA[name], GT.age, Literal(age))])
+    expected = {"Over30": {"Cy"}, "AtLeast30": {"Ben", "Cy", "Di"}, "Under30": {"Ann", "Ed"},
+                "AtMost30": {"Ann", "Ben", "Di", "Ed"}, "Exactly30": {"Ben", "Di"},
+                "Not30": {"Ann", "Cy", "Ed"}}
+    for cls, members in expected.items():
+        got = {str(s).rsplit("#", 1)[-1] for s, p, o in kb.engine.facts
+               if p == RDF.type and o == GT[cls]}
+        assert got == members, cls
+    # the oracle reads the same rules without the engine's compiler, and agrees
+    assert kb.engine.facts == oracle.closure(kb.engine.asserted, updates(Graph().parse(path)))
+    # an age moving across the threshold moves the classes, both ways
+    kb.remove([(DATA.Ben, GT.age, Literal(30))])
+    kb.add([(DATA.Ben, GT.age, Literal(31))])
+    assert (DATA.Ben, RDF.type, GT.Over30) in kb.engine.facts
+    assert (DATA.Ben, RDF.type, GT.Exactly30) not in kb.engine.facts
+
+
+def test_an_order_with_a_value_of_another_kind_is_false_and_it_is_not_equal(tmp_path):
+    kb = KnowledgeBase(_boundary_ontology(tmp_path))
+    kb.add([(DATA.Zed, RDF.type, GT.User), (DATA.Zed, GT.age, Literal("thirty"))])
+    classes = {o for s, p, o in kb.engine.facts if s == DATA.Zed and p == RDF.type}
+    assert classes & {GT[c] for c in BOUNDARY_RULES} == {GT.Not30}    # SWRL: not the same

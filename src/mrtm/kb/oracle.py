@@ -1,9 +1,11 @@
 """The test oracle: the rules as SPARQL updates, run over the whole graph to a fixpoint.
 
-``rule_to_sparql`` translates a SWRL ``Rule`` to ``INSERT ... WHERE ...``; the OWL RL
-axioms that the engine compiles are written here once more as generic SPARQL over the
-ontology's triples. ``closure`` applies them all until nothing changes: slow, simple, and
-independent of the engine's indexing and delta logic.
+``rule_to_sparql`` translates a SWRL ``Rule`` to ``INSERT ... WHERE ...`` (the reasoning
+benchmark's baseline uses it); the OWL RL axioms that the engine compiles are written here
+once more as generic SPARQL over the ontology's triples. ``closure`` applies them and the
+SWRL updates it is given until nothing changes: slow, simple, and independent of the
+engine's indexing and delta logic (the tests give it SWRL rules read without the engine's
+compiler, tests/kb/swrl_sparql.py).
 """
 from __future__ import annotations
 
@@ -90,14 +92,15 @@ OWL_SPARQL = [_PREFIXES + q for q in (
 intersection membership and property chains), as generic SPARQL."""
 
 
-def closure(triples: Iterable[tuple], rules: Iterable[Rule], owl: bool = True,
+def closure(triples: Iterable[tuple], rules: Iterable[str], owl: bool = True,
             max_rounds: int = 50) -> set[tuple]:
-    """Every triple entailed by ``triples`` under the SWRL ``rules`` (and the OWL
-    templates when ``owl``), by running the SPARQL updates until nothing changes."""
+    """Every triple entailed by ``triples`` under the SWRL ``rules``, given as SPARQL
+    updates (the tests write theirs without the engine's compiler), and the OWL templates
+    when ``owl``, by running the updates until nothing changes."""
     g = Graph()
     for t in triples:
         g.add(t)
-    updates = (OWL_SPARQL if owl else []) + [rule_to_sparql(r) for r in rules]
+    updates = (OWL_SPARQL if owl else []) + list(rules)
     for _ in range(max_rounds):
         size = len(g)
         for update in updates:
