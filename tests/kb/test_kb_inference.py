@@ -178,4 +178,4 @@ def test_an_order_with_a_value_of_another_kind_is_false_and_it_is_not_equal(tmp_
     kb = KnowledgeBase(_boundary_ontology(tmp_path))
     kb.add([(DATA.Zed, RDF.type, GT.User), (DATA.Zed, GT.age, Literal("thirty"))])
     classes = {o for s, p, o in kb.engine.facts if s == DATA.Zed and p == RDF.type}
-    assert classes & {GT[c] for c in BOUNDARY_RULES} == {GT.Not30}    # SWRL: not the same
+    assert classes & {GT[c] for c in BOUNDARY_RULES.values()} == {GT.Not30}   # SWRL: not the same
