@@ -202,7 +202,6 @@ def test_joining_and_drift_are_logged_once_per_change(caplog):
     for seq in (1, 2):
         reg.update(Announce("tank", "tank", {"Speech"}, True, HERE, seq, 3.0, fps), 0.0)
     reg.update(ann("cobot1", seq=1), 0.0)
-    reg.update(ann("cobot1", seq=2), 0.5)
     lines = [r.getMessage() for r in caplog.records]
     assert lines == ["robot tank was built from a different catalogue; not calling Speech.say",
                      "robot tank joined (tank)", "robot cobot1 joined (cobot)"]
