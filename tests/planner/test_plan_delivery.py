@@ -183,3 +183,72 @@ def test_any_distances_object_can_stand_in_for_the_floorplan():
     assert sel.score("t").distance == 4.0
     stops = plan_delivery(robot(), "t", group(2), CONTENT, Corridor())
     assert [s.location for s in stops] == ["S4", "S5", "S2"]
+
+
+# --- what the mutation run found untested -------------------------------------------------
+
+TWO_FLOORS = {"O": Location("O", 1, 0.0, 0.0), "N": Location("N", 1, 9.0, 0.0),
+              "U": Location("U", 2, 0.0, 0.0)}          # no elevators: plan + floor cost
+
+
+def test_the_floor_cost_given_is_the_one_used():
+    bot = Robot("cobot1", topics=frozenset({"t", "u"}), location="O")
+    contents = [intro("up", "U", "u"), intro("near", "N", "t")]
+    people = [Participant("p", frozenset({"t", "u"}))]
+    cheap = select_topic(bot, people, contents, TWO_FLOORS, floor_cost=1.0)
+    dear = select_topic(bot, people, contents, TWO_FLOORS)          # FLOOR_COST = 10
+    assert cheap.score("u").distance == 1.0 and dear.score("u").distance == 10.0
+    assert (cheap.selected, dear.selected) == ("u", "t")
+    stops = plan_delivery(bot, "t", people, contents + [intro("up2", "U", "t")], TWO_FLOORS,
+                          floor_cost=1.0)
+    assert [s.location for s in stops] == ["U", "N"]              # 1 m up, then 9.06 m
+    assert [s.location for s in plan_delivery(
+        bot, "t", people, contents + [intro("up2", "U", "t")], TWO_FLOORS)] == ["N", "U"]
+    # the overlap rule measures with it too: the nearest free point from O
+    assert replan_next("cobot2", "O", ["O", "N", "U"], {"cobot1": "O"}, TWO_FLOORS,
+                       floor_cost=1.0) == "U"
+    assert replan_next("cobot2", "O", ["O", "N", "U"], {"cobot1": "O"}, TWO_FLOORS) == "N"
+
+
+def test_a_selection_names_its_robot():
+    bot = Robot("cobot7", topics=frozenset({"t"}), location="S0")
+    people = [Participant("p", frozenset({"t"}))]
+    sel = select_topic(bot, people, [intro("i", "S1")], ROW)
+    assert sel.robot == "cobot7" and sel.to_dict()["robot"] == "cobot7"
+    none = select_topic(bot, people, [], ROW)
+    assert none.to_dict() == {"robot": "cobot7", "selected": None, "ranking": []}
+
+
+def test_coverage_of_a_robot_concept():
+    bot = Robot("cobot2", location="S3", current_topic="art")
+    assert Coverage.of(bot) == Coverage("cobot2", "art", "S3")
+
+
+def test_overlaps_needs_both_points_and_a_radius_for_nearby():
+    assert not overlaps("S1", None, ROW) and not overlaps(None, None, ROW)
+    assert overlaps("S1", "S1", ROW) and not overlaps("S1", "S2", ROW)    # radius 0
+    assert overlaps("S1", "S2", ROW, radius=1.0) and not overlaps("S1", "S3", ROW, radius=1.0)
+    assert not overlaps("S1", "S2", ROW, radius=0.0)
+    assert not overlaps("S1", "ZZ", ROW, radius=9.0) and not overlaps("ZZ", "S1", ROW, 9.0)
+
+
+def test_replanning_prefers_points_no_higher_id_is_near():
+    # cobot2 yields to cobot1 at S0; S2 is within 1 m of cobot3's S1, S4 of nobody's
+    route, announced = ["S0", "S2", "S4"], {"cobot1": "S0", "cobot3": "S1"}
+    assert replan_next("cobot2", "S1", route, announced, ROW, radius=0.5) == "S2"
+    assert replan_next("cobot2", "S1", route, announced, ROW, radius=1.0) == "S4"
+    # only higher ids count, not its own announced point nor a lower id's
+    assert replan_next("cobot2", "S2", ["S2", "S1", "S5"], {"cobot1": "S2", "cobot2": "S1"},
+                       ROW) == "S1"
+
+
+def test_told_items_are_what_the_plan_tells():
+    people = group(1, 2)                       # 1 of 3 keen: details not told
+    stops = plan_delivery(robot(), "t", people, CONTENT, ROW)
+    from mrtm.planner import told_items
+    told = told_items("t", people, CONTENT)
+    assert told == {c for s in stops for c in s.contents} == {"i2", "i4", "i5"}
+    assert told_items("t", group(3), CONTENT) == {"i2", "d2", "i4", "d4", "i5"}
+    assert told_items("t", group(1, 2), CONTENT, detail_threshold=0.3) == \
+        {"i2", "d2", "i4", "d4", "i5"}
+    assert told_items("x", people, CONTENT) == frozenset()

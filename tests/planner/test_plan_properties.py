@@ -136,7 +136,7 @@ def _check_against_reference(w: World) -> Selection:
     sel = w.select()
     selected, rows = reference(w)
     got = sel.to_dict()
-    assert got["selected"] == selected
+    assert got["robot"] == w.robot.id and got["selected"] == selected
     assert [{**r, "distance": pytest.approx(r["distance"])} for r in rows] == got["ranking"]
     return sel
 
