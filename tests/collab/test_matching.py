@@ -167,3 +167,43 @@ def test_collab_imports_neither_rospy_nor_lcm():
     code = ("import sys, mrtm.collab; bad = [m for m in ('rospy', 'lcm') if m in sys.modules];"
             "sys.exit(1 if bad else 0)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+# -- what the mutation run left alive --------------------------------------------------
+
+def test_a_topic_without_content_gives_nothing():
+    who = P("zed", {"sculpture", "people"})
+    for strategy in ("own_knowledge", "others_knowledge"):
+        assert benefit(strategy, who, G("c1", {"sculpture", "people"}), CONTENTS) == 2.0
+
+
+def test_every_shared_topic_counts_even_after_one_heard_in_full():
+    topics = [f"t{i}" for i in range(9)]
+    contents = {f"{t}-{k}": C(f"{t}-{k}", t) for t in topics for k in range(2)}
+    heard = {f"t{i}-{k}" for i in range(6) for k in range(2)}      # t0..t5 heard in full
+    who = P("yu", set(topics), heard)
+    for strategy in ("own_knowledge", "others_knowledge"):
+        assert benefit(strategy, who, G("c1", set(topics)), contents) == 6.0   # t6..t8
+
+
+def test_an_unknown_strategy_is_named():
+    with pytest.raises(BadArguments, match=r"^unknown matching strategy 'luck'; one of "
+                                           r"\('interests', 'own_knowledge', "
+                                           r"'others_knowledge'\)$"):
+        choose_transfers("luck", G("c1", ()), G("c2", ()), CONTENTS)
+
+
+def test_interests_count_topics_not_items():
+    # the peer's topic has three items for ann, the owner's one: by interests, a tie
+    who = P("ann", {"architecture", "research"})
+    owner, peer = G("c1", {"research"}, [who, P("bo")]), G("c2", {"architecture"})
+    assert choose_transfers("interests", owner, peer, CONTENTS) == []
+    assert choose_transfers("own_knowledge", owner, peer, CONTENTS) == ["ann"]
+
+
+def test_with_nothing_left_at_its_guide_a_participant_moves_whatever_the_cost():
+    who = P("ann", {"people"})
+    owner, peer = G("c1", {"research"}, [who, P("bo")]), G("c2", {"people"})
+    for strategy in STRATEGIES:             # gain 1 (a topic; two items for the others)
+        assert choose_transfers(strategy, owner, peer, CONTENTS, transfer_cost=50) == \
+            ["ann"], strategy
