@@ -156,6 +156,8 @@ def test_a_booking_keeps_what_was_booked_and_finishing_frees_it():
     assert (t.kind, t.place, t.start, t.end) == ("escort", "Office-7412", 10.0, 20.0)
     assert s.get(t.id) is t
     assert s.finish(t.id) == 0 and s.tasks() == []
+    with pytest.raises(UnknownTask, match=f"^cobot1 has no task '{t.id}'$"):
+        s.get(t.id)
     with pytest.raises(UnknownTask, match="^cobot1 has no task 'cobot1:x-1'$"):
         s.finish("cobot1:x-1")
 
