@@ -1,0 +1,226 @@
+"""The rule compiler (mrtm.kb.rules) on every construct it compiles: each OWL RL instance
+rule against the SPARQL oracle and against facts written out by hand, and each way a SWRL
+rule can be wrong named in its error."""
+from __future__ import annotations
+
+import pytest
+from rdflib import Graph, Literal, URIRef
+
+from mrtm.kb import RuleError, oracle
+from mrtm.kb.engine import Engine
+from mrtm.kb.rules import Atom, Builtin, Rule, Var, owl_rules, swrl_rules
+from mrtm.kb.vocab import OWL, RDF, XSD
+
+PREFIXES = """@prefix : <http://example.org/t#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+@prefix swrl: <http://www.w3.org/2003/11/swrl#> .
+@prefix swrlb: <http://www.w3.org/2003/11/swrlb#> .
+@prefix var: <urn:swrl:var#> .
+"""
+T = "http://example.org/t#"
+
+#: one axiom of every kind the compiler turns into a rule, and individuals that use it
+TBOX = PREFIXES + """
+:Dog rdfs:subClassOf :Animal .  :Animal rdfs:subClassOf owl:Thing .
+:Cat owl:equivalentClass :Feline .
+:hasSon rdfs:subPropertyOf :hasChild .
+:knows owl:equivalentProperty :acquaintedWith .
+:teaches rdfs:domain :Teacher ; rdfs:range :Student .
+:age rdfs:range xsd:integer .
+:owns rdfs:range rdfs:Literal .
+:parentOf owl:inverseOf :childOf .
+:marriedTo a owl:SymmetricProperty .
+:ancestorOf a owl:TransitiveProperty .
+:uncleOf owl:propertyChainAxiom ( :brotherOf :parentOf ) .
+:RedThing owl:onProperty :colour ; owl:hasValue :red .
+:PetOwner owl:onProperty :hasPet ; owl:someValuesFrom :Animal .
+:Busy owl:onProperty :does ; owl:someValuesFrom owl:Thing .
+:CatLover owl:onProperty :loves ; owl:allValuesFrom :Cat .
+:Tagged owl:onProperty :tag ; owl:allValuesFrom xsd:string .
+:Puppy owl:intersectionOf ( :Dog :Young ) .
+:Pet owl:unionOf ( :Dog :Cat ) .
+"""
+ABOX = PREFIXES + """
+:rex a :Dog .  :tom a :Feline .  :bo :hasSon :al .  :ann :knows :bob .
+:ms :teaches :kid .  :kid :age 9 .  :ann :owns "a boat" .
+:pa :parentOf :al .  :ann :marriedTo :bob .
+:g1 :ancestorOf :g2 .  :g2 :ancestorOf :g3 .  :ed :brotherOf :pa .
+:car :colour :red .  :cup a :RedThing .  :sue :hasPet :rex .  :job :does :work .
+:lia a :CatLover ; :loves :kit .  :box a :Tagged ; :tag :t1 .
+:fido a :Dog , :Young .  :pup a :Puppy .
+"""
+
+
+def _facts(*texts):
+    g = Graph()
+    for text in texts:
+        g.parse(data=text, format="turtle")
+    return g
+
+
+def _closure_by_engine():
+    tbox, data = _facts(TBOX), _facts(TBOX, ABOX)
+    engine = Engine(owl_rules(tbox))
+    engine.insert(set(data))
+    return engine, set(data)
+
+
+def t(s, p, o):
+    def term(x):
+        if x == "a":
+            return RDF.type
+        return OWL[x[4:]] if x.startswith("owl:") else URIRef(T + x)
+    return (term(s), term(p), term(o))
+
+
+EXPECTED = [
+    t("rex", "a", "Animal"), t("tom", "a", "Cat"), t("bo", "hasChild", "al"),
+    t("ann", "acquaintedWith", "bob"), t("ms", "a", "Teacher"), t("kid", "a", "Student"),
+    t("al", "childOf", "pa"), t("bob", "marriedTo", "ann"), t("g1", "ancestorOf", "g3"),
+    t("ed", "uncleOf", "al"), t("cup", "colour", "red"), t("car", "a", "RedThing"),
+    t("sue", "a", "PetOwner"), t("job", "a", "Busy"), t("kit", "a", "Cat"),
+    t("fido", "a", "Puppy"), t("pup", "a", "Dog"), t("pup", "a", "Young"),
+    t("rex", "a", "Pet"), t("tom", "a", "Pet"), t("kit", "a", "Pet"),
+]
+#: what the compiler must not infer: no class is made of a datatype, of owl:Thing or of a
+#: literal; nothing points back from a literal
+NOT_EXPECTED = [t("rex", "a", "owl:Thing"), (URIRef(T + "t1"), RDF.type, XSD.string),
+                (URIRef(T + "pup"), RDF.type, OWL.Thing)]
+
+
+def test_every_owl_construct_is_compiled_to_its_instance_rule():
+    engine, _ = _closure_by_engine()
+    missing = [f for f in EXPECTED if f not in engine.facts]
+    assert missing == []
+    assert not any(f in engine.facts for f in NOT_EXPECTED)
+    assert not any(isinstance(s, Literal) for s, _, _ in engine.facts)
+    names = {r.name for r in owl_rules(_facts(TBOX))}
+    assert names == {"cax-sco", "cax-eqc1", "cax-eqc2", "prp-spo1", "prp-eqp1", "prp-eqp2",
+                     "prp-dom", "prp-rng", "prp-inv1", "prp-inv2", "prp-symp", "prp-trp",
+                     "prp-spo2", "cls-hv1", "cls-hv2", "cls-svf1", "cls-svf2", "cls-avf",
+                     "cls-int1", "cls-int2", "cls-uni"}
+
+
+def test_the_compiled_rules_agree_with_the_sparql_oracle():
+    engine, asserted = _closure_by_engine()
+    expected = oracle.closure(asserted, [])
+    # the oracle's templates leave out intersection membership and property chains
+    beyond = {t("fido", "a", "Puppy"), t("ed", "uncleOf", "al")}
+    assert engine.facts - beyond == expected
+    assert beyond <= engine.facts
+
+
+def test_one_rule_per_axiom_and_none_for_a_class_equal_to_itself():
+    g = _facts(PREFIXES + """:A rdfs:subClassOf :B , :A .  :A owl:equivalentClass :A .
+        :p rdfs:subPropertyOf :p .  :p owl:equivalentProperty :p .  :A rdfs:subClassOf :B .
+        :p rdfs:domain owl:Thing ; rdfs:range rdfs:Resource .
+        :C owl:intersectionOf () .  :q owl:propertyChainAxiom () .""")
+    rules = owl_rules(g)
+    assert [r.name for r in rules] == ["cax-sco"]
+    assert rules[0].body == (Atom(Var("x"), RDF.type, g.namespace_manager.expand_curie(":A")),)
+
+
+def test_unsupported_axioms_are_named_in_the_log(caplog):
+    caplog.set_level("INFO", logger="mrtm.kb.rules")
+    owl_rules(_facts(PREFIXES + ":p a owl:FunctionalProperty .  :a owl:sameAs :b ."))
+    (line,) = [r.getMessage() for r in caplog.records]
+    assert line.startswith("not compiled for incremental reasoning (owlrl baseline only): ")
+    assert "sameAs" in line and "FunctionalProperty" in line
+
+
+# -- SWRL ------------------------------------------------------------------------------
+
+def _rule(body, head="[ a swrl:ClassAtom ; swrl:classPredicate :B ; swrl:argument1 var:x ]",
+          label='rdfs:label "r1" ;'):
+    return _facts(PREFIXES + f"""var:x a swrl:Variable . var:y a swrl:Variable .
+        [ a swrl:Imp ; {label} swrl:body ( {body} ) ; swrl:head ( {head} ) ] .""")
+
+
+def test_every_swrl_atom_kind_is_read():
+    g = _rule("""[ a swrl:ClassAtom ; swrl:classPredicate :A ; swrl:argument1 var:x ]
+                 [ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate :p ;
+                   swrl:argument1 var:x ; swrl:argument2 var:y ]
+                 [ a swrl:DatavaluedPropertyAtom ; swrl:propertyPredicate :age ;
+                   swrl:argument1 var:x ; swrl:argument2 <urn:swrl:z> ]
+                 [ a swrl:SameIndividualAtom ; swrl:argument1 var:x ; swrl:argument2 var:y ]
+                 [ a swrl:DifferentIndividualsAtom ; swrl:argument1 var:x ;
+                   swrl:argument2 :bob ]
+                 [ a swrl:BuiltinAtom ; swrl:builtin swrlb:lessThan ;
+                   swrl:arguments ( <urn:swrl:z> 30 ) ]""")
+    (rule,) = swrl_rules(g)
+    x, y, z = Var("x"), Var("y"), Var("z")          # urn:swrl names are variables too
+    a = g.namespace_manager.expand_curie
+    assert rule.name == "r1"
+    assert rule.body == (Atom(x, RDF.type, a(":A")), Atom(x, a(":p"), y),
+                         Atom(x, a(":age"), z))
+    assert [(f.op, f.args[:1]) for f in rule.filters] == [
+        ("equal", (x,)), ("notEqual", (x,)), ("lessThan", (z,))]
+    assert rule.filters[1].args[1] == a(":bob") and str(rule.filters[2].args[1]) == "30"
+    assert rule.head == (Atom(x, RDF.type, a(":B")),)
+
+
+def test_rules_are_read_in_a_stable_order_and_unlabelled_ones_named():
+    g = _facts(PREFIXES + """var:x a swrl:Variable .
+        :named a swrl:Imp ; swrl:body ( [ a swrl:ClassAtom ; swrl:classPredicate :A ;
+            swrl:argument1 var:x ] ) ; swrl:head ( [ a swrl:ClassAtom ;
+            swrl:classPredicate :B ; swrl:argument1 var:x ] ) .
+        [ a swrl:Imp ; rdfs:label "b-rule" ; swrl:body ( [ a swrl:ClassAtom ;
+            swrl:classPredicate :B ; swrl:argument1 var:x ] ) ; swrl:head ( [ a swrl:ClassAtom ;
+            swrl:classPredicate :C ; swrl:argument1 var:x ] ) ] .
+        [ a swrl:Imp ; swrl:body ( [ a swrl:ClassAtom ; swrl:classPredicate :C ;
+            swrl:argument1 var:x ] ) ; swrl:head ( [ a swrl:ClassAtom ;
+            swrl:classPredicate :D ; swrl:argument1 var:x ] ) ] .""")
+    # by label, then by node (a named rule's IRI sorts before rdflib's blank node ids);
+    # an unlabelled blank rule is named by its place
+    names = [r.name for r in swrl_rules(g)]
+    assert names == [T + "named", "swrl-rule-1", "b-rule"]
+
+
+@pytest.mark.parametrize("body, head, message", [
+    ("[ a swrl:ClassAtom ; swrl:argument1 var:x ]", None,
+     r"rule r1: atom \S+ has no swrl:classPredicate"),
+    ("[ a swrl:ClassAtom ; swrl:classPredicate :A ; swrl:argument1 [ ] ]", None,
+     r"rule r1: blank node \S+ used as an argument"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:add ; swrl:arguments ( var:x 1 ) ]", None,
+     r"rule r1: built-in http://www.w3.org/2003/11/swrlb#add is not supported \(supported: "
+     r"swrlb:equal, swrlb:notEqual, swrlb:lessThan, swrlb:lessThanOrEqual, "
+     r"swrlb:greaterThan, swrlb:greaterThanOrEqual\)"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin :lessThan ; swrl:arguments ( var:x 1 ) ]", None,
+     r"built-in http://example.org/t#lessThan is not supported"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:lessThan ; swrl:arguments ( var:x ) ]", None,
+     r"rule r1: swrlb:lessThan needs 2 arguments, got 1"),
+    ("[ a swrl:DataRangeAtom ; swrl:argument1 var:x ]", None,
+     r"rule r1: atom \S+ of type \['http://www.w3.org/2003/11/swrl#DataRangeAtom'\] is not "
+     r"supported"),
+    ("[ a swrl:ClassAtom ; swrl:classPredicate :A ; swrl:argument1 var:x ]",
+     "[ a swrl:BuiltinAtom ; swrl:builtin swrlb:equal ; swrl:arguments ( var:x var:x ) ]",
+     r"rule r1: built-ins are not allowed in the head"),
+    ("[ a swrl:ClassAtom ; swrl:classPredicate :A ; swrl:argument1 var:x ]",
+     "[ a swrl:ClassAtom ; swrl:classPredicate :B ; swrl:argument1 var:y ]",
+     r"rule r1: variable\(s\) \['y'\] of .* not bound by the body"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:equal ; swrl:arguments ( var:x 1 ) ]", None,
+     r"rule r1: variable\(s\) \['x'\] of .* not bound by the body"),
+])
+def test_a_bad_swrl_rule_is_named(body, head, message):
+    g = _rule(body) if head is None else _rule(body, head)
+    with pytest.raises(RuleError, match=message):
+        swrl_rules(g)
+
+
+def test_a_rule_without_body_is_refused():
+    with pytest.raises(RuleError, match="rule r0: empty body"):
+        Rule("r0", (), (Atom(RDF.type, RDF.type, RDF.type),)).check()
+    g = _facts(PREFIXES + """[ a swrl:Imp ; rdfs:label "r2" ; swrl:body () ;
+        swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate :B ; swrl:argument1 :a ] ) ] .""")
+    with pytest.raises(RuleError, match="rule r2: empty body"):
+        swrl_rules(g)
+
+
+def test_builtin_and_atom_variables():
+    x, y = Var("x"), Var("y")
+    assert Builtin("equal", (x, 3)).vars() == {x}
+    assert Atom(x, RDF.type, y).vars() == {x, y} and Atom(RDF.nil, RDF.type, 3).vars() == set()
+    assert repr(x) == "?x"
