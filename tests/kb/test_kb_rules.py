@@ -9,7 +9,8 @@ from rdflib import Graph, Literal, URIRef
 from mrtm.kb import RuleError, oracle
 from mrtm.kb.engine import Engine
 from mrtm.kb.rules import Atom, Builtin, Rule, Var, owl_rules, swrl_rules
-from mrtm.kb.vocab import OWL, RDF, XSD
+from mrtm.kb import vocab
+from mrtm.kb.vocab import OWL, RDF
 
 PREFIXES = """@prefix : <http://example.org/t#> .
 @prefix owl: <http://www.w3.org/2002/07/owl#> .
@@ -87,7 +88,7 @@ EXPECTED = [
 ]
 #: what the compiler must not infer: no class is made of a datatype, of owl:Thing or of a
 #: literal; nothing points back from a literal
-NOT_EXPECTED = [t("rex", "a", "owl:Thing"), (URIRef(T + "t1"), RDF.type, XSD.string),
+NOT_EXPECTED = [t("rex", "a", "owl:Thing"), (URIRef(T + "t1"), RDF.type, vocab.XSD.string),
                 (URIRef(T + "pup"), RDF.type, OWL.Thing)]
 
 
