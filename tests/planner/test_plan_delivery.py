@@ -252,3 +252,9 @@ def test_told_items_are_what_the_plan_tells():
     assert told_items("t", group(1, 2), CONTENT, detail_threshold=0.3) == \
         {"i2", "d2", "i4", "d4", "i5"}
     assert told_items("x", people, CONTENT) == frozenset()
+
+
+def test_without_a_radius_only_the_same_place_overlaps():
+    twins = {"A": Location("A", 1, 2.0, 2.0), "B": Location("B", 1, 2.0, 2.0)}  # one spot
+    assert not overlaps("A", "B", twins) and not overlaps("A", "B", twins, radius=0.0)
+    assert overlaps("A", "B", twins, radius=0.1)
