@@ -529,3 +529,42 @@ def test_beats_go_to_every_known_peer_every_beat():
     p.now = 1.0
     c1.tick()
     assert len(p.sent("c1", kind=Beat)) == 2
+
+
+# -- what the mutation run left alive --------------------------------------------------
+
+def test_refusals_answer_the_take_they_refuse():
+    p, c1, c2 = _pair()
+    c1.handle(Take("c2", 1, "c1", 1, "t1", "ann", 7))
+    c1.handle(Take("c2", 1, "c1", 1, "t2", "nobody", 1))          # never held
+    assert p.sent("c1") == [Refuse("c1", 1, "c2", 1, "t1", "ann", "not free"),
+                            Refuse("c1", 1, "c2", 1, "t2", "nobody", "not free")]
+    q = Pair()
+    d1 = q.guide("c1", admit=("ann",))
+    d1.learn("c2", 1, ())
+    d1.handle(Take("c2", 1, "c1", 1, "t3", "ann", 1))
+    assert q.sent("c1") == [Refuse("c1", 1, "c2", 1, "t3", "ann", "last member")]
+
+
+def test_a_dismissed_participant_stays_out_when_the_peer_dies():
+    p, c1, c2 = _pair(admit_c2=("zoe",))
+    assert c1.dismiss("kim")
+    p.now = CFG.lease + 1
+    c1.tick()                                             # c2 is dead: zoe re-homed
+    assert c1.roster.members() == ("ann", "bob", "zoe")
+    assert c1.roster.record("kim") == Record(2, "", 0, LEFT)
+
+
+def test_the_takes_of_a_dead_peer_are_not_resent():
+    p = Pair(config=GuideConfig(**{**CFG.__dict__, "timeout": 20.0}))   # outlives a lease
+    c1, c2 = p.guide("c1", admit=("ann", "bob", "kim")), p.guide("c2")
+    c1.learn("c2", 1, ())
+    c2.learn("c1", 1, c1.roster.holdings())
+    c2.handle(_take_context(p, c1, c2))
+    assert p.sent("c2", kind=Take)
+    p.now = CFG.lease + 1                                 # c1 silent: dead
+    c2.tick()
+    p.sent("c2")
+    p.now += CFG.retry
+    c2.tick()
+    assert p.sent("c2", kind=Take) == []

@@ -109,7 +109,11 @@ def explained() -> dict[str, str]:
     return dict(rows)
 
 
-def run_module(module: str, children: int) -> dict:
+def run_module(module: str, children: int, only: list[str] | None = None,
+               before: dict | None = None) -> dict:
+    """Mutate one module; with ``only``, test just those mutants (the survivors of
+    ``before``, an earlier entry of the same source) and keep the earlier verdicts of the
+    rest."""
     tests = MODULES[module]
     name = "mrtm." + module[:-3].replace("/", ".")
     work = WORK / module[:-3].replace("/", ".")
@@ -119,7 +123,8 @@ def run_module(module: str, children: int) -> dict:
     mutmut = Path(sys.executable).with_name("mutmut")
     started = time.monotonic()
     with open(work / "mutmut.log", "w", encoding="utf-8") as log:
-        proc = subprocess.run([str(mutmut), "run", "--max-children", str(children)],
+        proc = subprocess.run([str(mutmut), "run", "--max-children", str(children),
+                               *(only or [])],
                               cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT)
     took = time.monotonic() - started
     if proc.returncode != 0:
@@ -129,14 +134,26 @@ def run_module(module: str, children: int) -> dict:
     status = json.loads(subprocess.run(
         [sys.executable, "-c", _STATUS_SCRIPT, f"src/mrtm/{module}"], cwd=work, env=env,
         check=True, capture_output=True, text=True).stdout)
+    if only is not None:
+        kept = {s["mutant"] for s in before["surviving"]}
+        unchecked = [n for n, s in status.items() if s["status"] == "not checked"]
+        if any(n in kept for n in unchecked) or len(status) != before["mutants"]:
+            raise MutationError(f"{module} changed since the run being completed: run it "
+                                f"whole")
+        for n in unchecked:                 # killed or timed out in the earlier run
+            status[n] = {"status": "earlier", "diff": ""}
+        took += before["run_s"]
     counts: dict[str, int] = {}
     for item in status.values():
         counts[item["status"]] = counts.get(item["status"], 0) + 1
+    if counts.pop("earlier", 0):
+        counts["killed"] = counts.get("killed", 0) + before["killed"]
+        counts["timeout"] = counts.get("timeout", 0) + before["timed_out"]
     why = explained()
     surviving = [{"mutant": n, "status": s["status"], "change": _changes(s["diff"]),
                   "equivalent_because": why.get(n)}
                  for n, s in sorted(status.items(), key=lambda kv: _order(kv[0]))
-                 if s["status"] not in ("killed", "timeout")]
+                 if s["status"] not in ("killed", "timeout", "earlier")]
     total = len(status)
     killed, timed_out = counts.get("killed", 0), counts.get("timeout", 0)
     return {"module": name, "file": f"src/mrtm/{module}", "tests": tests,
@@ -160,6 +177,8 @@ def main(argv=None) -> int:
                     help="comma-separated modules under src/mrtm (default: all)")
     ap.add_argument("--children", type=int, default=2, help="mutants tested at once")
     ap.add_argument("--out", type=Path, default=RESULTS)
+    ap.add_argument("--survivors", action="store_true",
+                    help="test again only the survivors in --out (after new tests)")
     args = ap.parse_args(argv)
     modules = [m.strip() for m in args.modules.split(",") if m.strip()]
     unknown = [m for m in modules if m not in MODULES]
@@ -170,8 +189,14 @@ def main(argv=None) -> int:
     failed = []
     for module in modules:
         print(f"mutating src/mrtm/{module} ...", flush=True)
+        before = results.get(f"src/mrtm/{module}")
+        only = None
+        if args.survivors and before:
+            only = [s["mutant"] for s in before["surviving"]]
+            if not only:
+                continue
         try:
-            entry = run_module(module, args.children)
+            entry = run_module(module, args.children, only, before)
         except MutationError as exc:
             print(exc, file=sys.stderr, flush=True)
             failed.append(module)
@@ -182,6 +207,9 @@ def main(argv=None) -> int:
               f"({entry['unexplained']} not explained), {entry['no_tests']} without tests: "
               f"{100 * (entry['killed_share'] or 0):.1f}% in {entry['run_s']:.0f} s",
               flush=True)
+        if args.out.exists():                # another run may have written meanwhile
+            results = {**{m["file"]: m for m in json.loads(args.out.read_text())["modules"]},
+                       entry["file"]: entry}
         ordered = [results[f"src/mrtm/{m}"] for m in MODULES if f"src/mrtm/{m}" in results]
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({
