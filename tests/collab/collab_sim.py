@@ -33,6 +33,7 @@ class World:
     participants: dict[str, Participant]
     topics: dict[str, frozenset[str]]
     delta_bytes: int = 0
+    imports: list = field(default_factory=list)      # (importer, from peer)
 
 
 class Ctx:
@@ -46,6 +47,7 @@ class Ctx:
 
     def import_(self, peer, data):
         self.world.delta_bytes += len(data)
+        self.world.imports.append((self.robot, peer))
 
     def view(self, robot, members):
         return GuideView(robot, self.world.topics[robot],

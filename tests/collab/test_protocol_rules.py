@@ -568,3 +568,59 @@ def test_the_takes_of_a_dead_peer_are_not_resent():
     p.now += CFG.retry
     c2.tick()
     assert p.sent("c2", kind=Take) == []
+
+
+def test_ids_count_up_per_incarnation():
+    p, c1, c2 = _pair()
+    c1.start("c2", GIVE)
+    (req,) = p.sent("c1")
+    assert req.rid == "c1#1:1"
+    c2.handle(req)
+    c1.handle(p.sent("c2")[0])
+    assert [g.tid for g in p.sent("c1", kind=Give)] == ["c1#1:2", "c1#1:3"]
+    assert p.guide("c1", 2).roster.incarnation == 2
+    p.guides[("c1", 2)].start("c2", TAKE)
+    assert p.sent("c1", 2)[0].rid == "c1#2:1"
+
+
+def test_gives_and_commits_wait_a_retry_before_they_are_resent():
+    p, c1, c2 = _pair()
+    give = _offer_ann(p, c1, c2)
+    p.now = CFG.retry / 2
+    c1.tick()
+    assert p.sent("c1", kind=Give) == []
+    c2.handle(give)
+    c1.handle(p.sent("c2", kind=Accept)[0])            # committed at 0.5
+    assert len(p.sent("c1", kind=Commit)) == 1
+    p.now = CFG.retry
+    c1.tick()                                         # the other Give is due, not the Commit
+    assert p.sent("c1", kind=Commit) == []
+    p.now = CFG.retry * 1.5
+    c1.tick()
+    assert len(p.sent("c1", kind=Commit)) == 1
+
+
+def test_deltas_go_to_and_come_from_the_right_guide():
+    p, c1, c2 = _pair()
+    give = _offer_ann(p, c1, c2)
+    assert give.delta == b"c1>c2:ann"                  # what c2 lacks about ann
+    c2.handle(give)
+    assert p.world.imports == [("c1", "c2"), ("c2", "c1")]   # c1 read c2's Context; c2 the Give
+
+
+def test_a_stale_give_is_refused_to_its_sender():
+    p, c1, c2 = _pair()
+    c2.handle(Beat("c1", 1, "c2", 0, (("ann", 4),)))
+    c2.handle(Give("c1", 1, "c2", 1, "g1", "ann", 3, b""))
+    assert p.sent("c2") == [Refuse("c2", 1, "c1", 1, "g1", "ann", "stale")]
+
+
+def test_an_accept_after_the_owner_was_superseded_commits_nothing():
+    p, c1, c2 = _pair()
+    give = _offer_ann(p, c1, c2)
+    c2.handle(give)
+    (accept,) = p.sent("c2", kind=Accept)
+    c1.handle(Beat("c2", 1, "c1", 0, (("ann", 5),)))   # ann is c2's at 5 (a re-homing)
+    c1.handle(accept)
+    assert p.sent("c1", kind=Commit) == []
+    assert c1.roster.record("ann") == Record(5, "c2", 1, GIVEN)
