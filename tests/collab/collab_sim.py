@@ -39,8 +39,8 @@ class World:
 class Ctx:
     """A ContextProvider over the World, counting the delta bytes it receives."""
 
-    def __init__(self, world: World, robot: str):
-        self.world, self.robot, self.contents = world, robot, CONTENTS
+    def __init__(self, world: World, robot: str, contents=CONTENTS):
+        self.world, self.robot, self.contents = world, robot, contents
 
     def export(self, peer, participants):
         return f"{self.robot}>{peer}:{','.join(participants)}".encode()

@@ -8,11 +8,11 @@ from __future__ import annotations
 import pytest
 
 from mrtm.collab import (GIVE, TAKE, Accept, Ack, Beat, Commit, Context, ContextRequest, Give,
-                         Guide, GuideConfig, Refuse, Roster, Take, owner_of)
+                         Guide, GuideConfig, Message, Refuse, Roster, Take, owner_of)
 from mrtm.collab.roster import GIVEN, HELD, LEFT, Record
 from mrtm.core.errors import BadArguments
-from collab_sim import Ctx, World
-from mrtm.semantic.concepts import Participant
+from collab_sim import CONTENTS, Ctx, World
+from mrtm.semantic.concepts import Content, Participant
 
 CFG = GuideConfig(strategy="interests", timeout=4.0, retry=1.0, beat=1.0, lease=8.0)
 
@@ -20,8 +20,9 @@ CFG = GuideConfig(strategy="interests", timeout=4.0, retry=1.0, beat=1.0, lease=
 class Pair:
     """Guides on a manual clock; what each sends is kept in its own outbox."""
 
-    def __init__(self, people=None, topics=None, config=CFG):
+    def __init__(self, people=None, topics=None, config=CFG, contents=CONTENTS):
         self.now = 0.0
+        self.contents = contents
         self.people = people or {
             "ann": Participant("ann", frozenset({"people"})),
             "bob": Participant("bob", frozenset({"people"})),
@@ -34,8 +35,8 @@ class Pair:
 
     def guide(self, robot, inc=1, admit=()):
         box = self.out.setdefault((robot, inc), [])
-        g = Guide(robot, box.append, lambda: self.now, Ctx(self.world, robot), self.config,
-                  inc)
+        g = Guide(robot, box.append, lambda: self.now, Ctx(self.world, robot, self.contents),
+                  self.config, inc)
         for pid in admit:
             g.admit(pid)
         self.guides[(robot, inc)] = g
@@ -624,3 +625,87 @@ def test_an_accept_after_the_owner_was_superseded_commits_nothing():
     c1.handle(accept)
     assert p.sent("c1", kind=Commit) == []
     assert c1.roster.record("ann") == Record(5, "c2", 1, GIVEN)
+
+
+def test_requests_go_to_any_incarnation_and_defaults_hold():
+    p, c1, c2 = _pair()
+    c1.start("c2", GIVE)
+    (req,) = p.sent("c1")
+    assert (req.to, req.to_inc, req.sender_inc) == ("c2", 0, 1)     # c2#1 is known
+    g = Guide("c9", lambda m: None, lambda: 0.0, Ctx(p.world, "c9"))
+    assert g.inc == 1 and g.config == GuideConfig()
+    assert GuideConfig(timeout=0.5).timeout == 0.5
+    c1.handle(Message("c2", 1, "c1", 1))               # a kind it has no handler for
+    assert p.sent("c1") == []
+
+
+def test_takes_and_resends_wait_a_retry_each_time():
+    p, c1, c2 = _pair()
+    c2.handle(_take_context(p, c1, c2))
+    p.sent("c2")
+    p.now = CFG.retry / 2
+    c2.tick()
+    assert p.sent("c2", kind=Take) == []
+    for t in (1.0, 1.5, 2.0, 2.5):                    # resent at 1 and 2 only
+        p.now = t
+        c2.tick()
+        assert len(p.sent("c2", kind=Take)) == (2 if t in (1.0, 2.0) else 0), t
+    q, d1, d2 = _pair()
+    _offer_ann(q, d1, d2)
+    for t in (1.0, 1.5, 2.0):
+        q.now = t
+        d1.tick()
+        assert len(q.sent("c1", kind=Give)) == (2 if t != 1.5 else 0), t
+
+
+def test_a_commit_for_a_participant_never_heard_of_is_held():
+    p, c1, c2 = _pair()
+    c2.handle(Commit("c1", 1, "c2", 1, "t9", "newbie", 1))
+    assert c2.roster.record("newbie") == Record(1, "c2", 1, HELD)
+
+
+def test_after_a_partition_healed_a_real_death_is_still_noticed():
+    p, c1, c2 = _pair(admit_c2=("zoe",))
+    p.now = CFG.lease + 1
+    c1.tick()                                             # a cut: c2 taken for dead
+    assert "zoe" in c1.roster
+    c1.handle(Beat("c2", 1, "c1", 0, (("zoe", 3),)))      # healed: c2 is back, zoe its
+    assert "zoe" not in c1.roster
+    p.now += CFG.lease + 1                                # and now it dies for real
+    c1.tick()
+    assert c1.roster.record("zoe") == Record(4, "c1", 1, HELD)
+
+
+def test_keep_one_and_the_detail_threshold_are_the_configured_ones():
+    people = {"ann": Participant("ann", frozenset({"people"})),
+              "bob": Participant("bob", frozenset({"people"}))}
+    for mode in (GIVE, TAKE):
+        config = GuideConfig(**{**CFG.__dict__, "keep_one": False})
+        p = Pair(people, {"c1": frozenset({"research"}), "c2": frozenset({"people"})}, config)
+        c1, c2 = p.guide("c1", admit=("ann", "bob")), p.guide("c2")
+        c1.learn("c2", 1, ())
+        c2.learn("c1", 1, c1.roster.holdings())
+        (c1 if mode == GIVE else c2).start("c2" if mode == GIVE else "c1", mode)
+        p.deliver_all(c1, c2)
+        assert c1.roster.members() == () and c2.roster.members() == ("ann", "bob"), mode
+    # others' knowledge: at c2 (with dan) ann would hear r2, r3, details, since half of a
+    # group of two wants them; with the threshold at 1.0 it would not, and she stays
+    contents = {c.id: c for c in (Content("r1", "research", "introduction", "o1"),
+                                  Content("r2", "research", "details", "o1"),
+                                  Content("r3", "research", "details", "o1"),
+                                  Content("h1", "history", "introduction", "o2"))}
+    people = {"ann": Participant("ann", frozenset({"research", "history"})),
+              "cy": Participant("cy", frozenset({"history"})),
+              "dan": Participant("dan", frozenset({"art"}))}
+    for threshold, joined in ((0.5, ("ann", "dan")), (1.0, ("dan",))):
+        for mode in (GIVE, TAKE):
+            config = GuideConfig(**{**CFG.__dict__, "strategy": "others_knowledge",
+                                    "detail_threshold": threshold})
+            p = Pair(people, {"c1": frozenset({"history"}), "c2": frozenset({"research"})},
+                     config, contents)
+            c1, c2 = p.guide("c1", admit=("ann", "cy")), p.guide("c2", admit=("dan",))
+            c1.learn("c2", 1, c2.roster.holdings())
+            c2.learn("c1", 1, c1.roster.holdings())
+            (c1 if mode == GIVE else c2).start("c2" if mode == GIVE else "c1", mode)
+            p.deliver_all(c1, c2)
+            assert c2.roster.members() == joined, (threshold, mode)
