@@ -1,0 +1,58 @@
+"""The incremental engine on its own (mrtm.kb.engine): filters placed once their variables
+are bound, deletions that leave no trace in any index, the base load firing the rules on
+the facts it is told to, and an insert that fails half-way rolled back."""
+from __future__ import annotations
+
+import pytest
+from rdflib import URIRef
+
+from mrtm.kb.engine import Engine
+from mrtm.kb.rules import Atom, Builtin, Rule, Var
+from mrtm.kb.vocab import RDF
+
+N = "http://example.org/e#"
+P, Q, R, A = (URIRef(N + n) for n in ("p", "q", "r", "A"))
+a, b, c = (URIRef(N + n) for n in ("a", "b", "c"))
+x, y, z = Var("x"), Var("y"), Var("z")
+
+
+def test_a_filter_on_every_variable_of_the_trigger_still_filters():
+    # p(x, y), x != y -> q(x, y): the trigger binds both variables before any other atom
+    engine = Engine([Rule("ne", (Atom(x, P, y),), (Atom(x, Q, y),),
+                          (Builtin("notEqual", (x, y)),))])
+    engine.insert([(a, P, a), (a, P, b)])
+    assert engine.inferred() == {(a, Q, b)}
+
+
+def test_a_deleted_fact_is_gone_from_every_index():
+    # A(x), p(y, z) -> r(x, y): joining p with nothing bound reads the predicate index
+    engine = Engine([Rule("cross", (Atom(x, RDF.type, A), Atom(y, P, z)), (Atom(x, R, y),))])
+    engine.insert([(b, P, c)])
+    assert engine.delete([(b, P, c)]) == [(b, P, c)]
+    assert engine.objects(b, P) == set() and engine.subjects(P, c) == set()
+    engine.insert([(a, RDF.type, A)])
+    assert engine.inferred() == set()
+    assert engine.subjects(Q, c) == set() and engine.objects(c, Q) == set()   # never seen
+
+
+def test_the_base_load_fires_the_rules_on_what_it_is_told_to():
+    engine = Engine([Rule("pq", (Atom(x, P, y),), (Atom(y, Q, x),))])
+    base = [(a, P, b), (b, P, c)]
+    assert engine.load_base(base, fire=[(a, P, b)]) == [(b, Q, a)]
+    assert engine.asserted == set(base) and (c, Q, b) not in engine.facts
+    assert Engine([]).load_base(base) == []
+
+
+def test_an_insert_that_fails_half_way_changes_nothing():
+    engine = Engine([Rule("pq", (Atom(x, P, y),), (Atom(y, Q, x),))])
+    engine.insert([(a, P, a)])
+    before = (set(engine.facts), set(engine.asserted))
+
+    def facts():
+        yield (b, P, c)
+        raise RuntimeError("the source broke")
+
+    with pytest.raises(RuntimeError, match="the source broke"):
+        engine.insert(facts())
+    assert (engine.facts, engine.asserted) == before
+    assert engine.objects(b, P) == set()
