@@ -56,3 +56,17 @@ def test_an_insert_that_fails_half_way_changes_nothing():
         engine.insert(facts())
     assert (engine.facts, engine.asserted) == before
     assert engine.objects(b, P) == set()
+
+
+def test_joins_from_the_object_from_nothing_and_on_one_variable_twice():
+    engine = Engine([
+        Rule("by-object", (Atom(x, RDF.type, A), Atom(y, P, x)), (Atom(y, R, x),)),
+        Rule("loop", (Atom(x, RDF.type, A), Atom(y, Q, y)), (Atom(x, R, y),)),
+        Rule("constant", (Atom(x, RDF.type, A), Atom(a, Q, y)), (Atom(y, R, x),)),
+    ])
+    engine.insert([(b, P, a), (c, P, b), (c, Q, c), (b, Q, a), (a, Q, b)])
+    engine.insert([(a, RDF.type, A)])
+    # by-object: p(?, a) is b; loop: only c has q(c, c); constant: q(a, ?) is b
+    assert engine.inferred() == {(b, R, a), (a, R, c)}
+    engine.insert([(b, RDF.type, A)])
+    assert {(c, R, b), (b, R, c), (b, R, b)} <= engine.inferred()
