@@ -72,7 +72,6 @@ class Engine:
         self._p: dict = defaultdict(set)
         self._triggers: dict = defaultdict(list)
         self._heads: dict = defaultdict(list)
-        self.firings = 0
         for ri, rule in enumerate(self.rules):
             for ai, atom in enumerate(rule.body):
                 rest = [a for j, a in enumerate(rule.body) if j != ai]
@@ -171,7 +170,6 @@ class Engine:
                 if env is None:
                     continue
                 for sol in self._solve(plan, 0, env):
-                    self.firings += 1
                     for h in rule.head:
                         t = self._instantiate(h, sol)
                         if t is not None:
