@@ -4,7 +4,7 @@ the facts it is told to, and an insert that fails half-way rolled back."""
 from __future__ import annotations
 
 import pytest
-from rdflib import URIRef
+from rdflib import Literal, URIRef
 
 from mrtm.kb.engine import Engine
 from mrtm.kb.rules import Atom, Builtin, Rule, Var
@@ -70,3 +70,27 @@ def test_joins_from_the_object_from_nothing_and_on_one_variable_twice():
     assert engine.inferred() == {(b, R, a), (a, R, c)}
     engine.insert([(b, RDF.type, A)])
     assert {(c, R, b), (b, R, c), (b, R, b)} <= engine.inferred()
+
+
+def test_every_rule_a_fact_triggers_is_tried():
+    engine = Engine([Rule("only-a", (Atom(a, P, y),), (Atom(y, Q, y),)),   # fails to unify
+                     Rule("any", (Atom(x, P, y),), (Atom(x, R, y),)),
+                     Rule("to-a", (Atom(x, P, y),), (Atom(a, Q, x),))])      # a constant head
+    engine.insert([(b, P, c)])
+    assert engine.inferred() == {(b, R, c), (a, Q, b)}
+
+
+def test_nothing_is_said_about_a_literal():
+    engine = Engine([Rule("back", (Atom(x, P, y),), (Atom(y, Q, x),))])
+    engine.insert([(a, P, Literal("a name"))])
+    assert engine.inferred() == set()
+
+
+def test_a_filter_waits_for_variables_bound_by_different_atoms():
+    # A(x), p(x, y), q(z, w), y = z -> r(x, w): y is bound by p, z by q
+    w, d, e = Var("w"), URIRef(N + "d"), URIRef(N + "e")
+    engine = Engine([Rule("join", (Atom(x, RDF.type, A), Atom(x, P, y), Atom(z, Q, w)),
+                          (Atom(x, R, w),), (Builtin("equal", (y, z)),))])
+    engine.insert([(a, P, b), (c, Q, d), (b, Q, e)])
+    engine.insert([(a, RDF.type, A)])
+    assert engine.inferred() == {(a, R, e)}
