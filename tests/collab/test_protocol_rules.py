@@ -709,3 +709,16 @@ def test_keep_one_and_the_detail_threshold_are_the_configured_ones():
             (c1 if mode == GIVE else c2).start("c2" if mode == GIVE else "c1", mode)
             p.deliver_all(c1, c2)
             assert c2.roster.members() == joined, (threshold, mode)
+
+
+@pytest.mark.xfail(strict=True, reason="a departure does not travel: beats list members only, "
+                   "so a peer re-homes a dismissed visitor when the dismissing guide dies "
+                   "(found by these tests; a fix needs the wire, see issue 13)")
+def test_a_dismissed_participant_is_not_rehomed_when_its_guide_dies_later():
+    p, c1, c2 = _pair()
+    assert c1.dismiss("kim")
+    c2.handle(Beat("c1", 1, "c2", 0, c1.roster.holdings()))      # kim is not in it
+    p.now = CFG.lease + 1
+    c2.tick()                                                     # c1 died after its beat
+    assert "kim" not in c2.roster
+    assert owner_of("kim", [c1.roster, c2.roster]) is None
