@@ -94,3 +94,12 @@ def test_a_filter_waits_for_variables_bound_by_different_atoms():
     engine.insert([(a, P, b), (c, Q, d), (b, Q, e)])
     engine.insert([(a, RDF.type, A)])
     assert engine.inferred() == {(a, R, e)}
+
+
+def test_a_join_on_a_property_nothing_has_yet_finds_nothing():
+    S = URIRef(N + "s")
+    engine = Engine([Rule("cross", (Atom(x, RDF.type, A), Atom(y, S, z)), (Atom(x, R, y),))])
+    engine.insert([(a, RDF.type, A)])
+    assert engine.inferred() == set()
+    engine.insert([(b, S, c)])
+    assert engine.inferred() == {(a, R, b)}
