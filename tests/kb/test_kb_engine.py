@@ -103,3 +103,16 @@ def test_a_join_on_a_property_nothing_has_yet_finds_nothing():
     assert engine.inferred() == set()
     engine.insert([(b, S, c)])
     assert engine.inferred() == {(a, R, b)}
+
+
+@pytest.mark.parametrize("first", [Atom(y, P, x),            # joined from the object
+                                   Atom(y, P, y),            # from nothing, one variable
+                                   Atom(y, P, Var("w"))])    # from nothing, two
+def test_a_filter_on_a_variable_bound_after_the_first_join(first):
+    # A(x), <first>, q(y, z), z = d -> r(x, z): the filter needs q's z, bound last
+    d = URIRef(N + "d")
+    engine = Engine([Rule("chain", (Atom(x, RDF.type, A), first, Atom(y, Q, z)),
+                          (Atom(x, R, z),), (Builtin("equal", (z, d)),))])
+    engine.insert([(b, P, a), (b, P, b), (b, Q, d), (b, Q, c)])
+    engine.insert([(a, RDF.type, A)])
+    assert engine.inferred() == {(a, R, d)}
