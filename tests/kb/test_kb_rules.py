@@ -225,3 +225,60 @@ def test_builtin_and_atom_variables():
     assert Builtin("equal", (x, 3)).vars() == {x}
     assert Atom(x, RDF.type, y).vars() == {x, y} and Atom(RDF.nil, RDF.type, 3).vars() == set()
     assert repr(x) == "?x"
+
+
+CLASS_B = "[ a swrl:ClassAtom ; swrl:classPredicate :B ; swrl:argument1 var:x ]"
+
+
+@pytest.mark.parametrize("atom, message", [
+    ("[ a swrl:ClassAtom ; swrl:classPredicate :A ]", "has no swrl:argument1"),
+    ("[ a swrl:IndividualPropertyAtom ; swrl:argument1 var:x ; swrl:argument2 var:y ]",
+     "has no swrl:propertyPredicate"),
+    ("[ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate :p ; swrl:argument2 var:y ]",
+     "has no swrl:argument1"),
+    ("[ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate :p ; swrl:argument1 var:x ]",
+     "has no swrl:argument2"),
+    ("[ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate :p ; swrl:argument1 [ ] ; "
+     "swrl:argument2 var:y ]", "blank node"),
+    ("[ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate :p ; swrl:argument1 var:x ; "
+     "swrl:argument2 [ ] ]", "blank node"),
+    ("[ a swrl:SameIndividualAtom ; swrl:argument2 var:x ]", "has no swrl:argument1"),
+    ("[ a swrl:SameIndividualAtom ; swrl:argument1 var:x ]", "has no swrl:argument2"),
+    ("[ a swrl:DifferentIndividualsAtom ; swrl:argument1 [ ] ; swrl:argument2 var:x ]",
+     "blank node"),
+    ("[ a swrl:DifferentIndividualsAtom ; swrl:argument1 var:x ; swrl:argument2 [ ] ]",
+     "blank node"),
+    ("[ a swrl:BuiltinAtom ; swrl:arguments ( var:x 1 ) ]", "has no swrl:builtin"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:equal ]", "has no swrl:arguments"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:equal ; swrl:arguments ( var:x [ ] ) ]",
+     "blank node"),
+])
+def test_every_faulty_atom_is_named_with_its_rule(atom, message):
+    g = _rule(f"[ a swrl:ClassAtom ; swrl:classPredicate :A ; swrl:argument1 var:x ] {atom}",
+              label='rdfs:label "faulty" ;')
+    with pytest.raises(RuleError, match=f"^rule faulty: .*{message}"):
+        swrl_rules(g)
+
+
+def test_variables_are_named_by_the_last_part_of_their_iri():
+    g = _facts(PREFIXES + """<http://example.org/vars/who> a swrl:Variable .
+        <urn:swrl:var#what> a swrl:Variable .
+        [ a swrl:Imp ; rdfs:label "r" ;
+          swrl:body ( [ a swrl:ClassAtom ; swrl:classPredicate :A ;
+                        swrl:argument1 <http://example.org/vars/who> ] ) ;
+          swrl:head ( [ a swrl:IndividualPropertyAtom ; swrl:propertyPredicate :p ;
+                        swrl:argument1 <http://example.org/vars/who> ;
+                        swrl:argument2 <urn:swrl:var#what> ] ) ] .""")
+    with pytest.raises(RuleError, match=r"variable\(s\) \['what'\]"):
+        swrl_rules(g)
+
+
+def test_rules_are_ordered_by_label_then_iri_and_only_imps_are_rules():
+    def imp(iri, label, cls):
+        lab = f'rdfs:label "{label}" ;' if label else ""
+        return f"""{iri} a swrl:Imp ; {lab}
+            swrl:body ( [ a swrl:ClassAtom ; swrl:classPredicate :{cls} ;
+                          swrl:argument1 var:x ] ) ; swrl:head ( {CLASS_B} ) ."""
+    g = _facts(PREFIXES + "var:x a swrl:Variable . :note rdfs:seeAlso swrl:Imp ."
+               + imp(":z", "A-rule", "A") + imp(":m", "m-rule", "C") + imp(":a", "", "D"))
+    assert [r.name for r in swrl_rules(g)] == [T + "a", "A-rule", "m-rule"]
