@@ -134,7 +134,6 @@ class Engine:
         self._held: AbcSet = _NONE          # facts queued in _propagate, not yet joined
         self._triggers: dict = defaultdict(list)
         self._heads: dict = defaultdict(list)
-        self.firings = 0
         for ri, rule in enumerate(self.rules):
             for ai, atom in enumerate(rule.body):
                 rest = [a for j, a in enumerate(rule.body) if j != ai]
@@ -367,7 +366,6 @@ class Engine:
                                 for h in rule.head):
                     continue                      # every head names a gone term
                 for sol in self._solve(plan, 0, env):
-                    self.firings += 1
                     for h in rule.head:
                         t = self._instantiate(h, sol)
                         if t is not None:
