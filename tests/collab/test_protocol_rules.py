@@ -154,13 +154,14 @@ def test_the_commit_makes_the_next_epoch_and_the_receiver_holds_it():
 
 
 def test_a_commit_not_above_every_known_epoch_is_acked_but_changes_nothing():
-    p, c1, c2 = _pair(admit_c2=("zoe",))
-    c2.handle(Commit("c1", 1, "c2", 1, "c1#1:9", "zoe", 1))        # its own, epoch 1
-    c2.handle(Commit("c1", 1, "c2", 1, "c1#1:8", "kim", 1))        # c2 knows kim at 1
+    p, c1, c2 = _pair()
+    c2.handle(_take_context(p, c1, c2))                            # c2 asks for ann, bob
+    (take, _) = sorted(p.sent("c2", kind=Take), key=lambda t: t.pid)
+    c2.handle(Beat("c1", 1, "c2", 0, (("ann", 3),)))              # ann moved on meanwhile
+    c2.handle(Commit("c1", 1, "c2", 1, take.tid, "ann", 2))       # the Commit asked for
     acks = p.sent("c2", kind=Ack)
-    assert [(a.tid, a.pid, a.epoch) for a in acks] == [("c1#1:9", "zoe", 1),
-                                                       ("c1#1:8", "kim", 1)]
-    assert c2.roster.members() == ("zoe",) and c2.roster.epoch("zoe") == 1
+    assert [(a.tid, a.pid, a.epoch) for a in acks] == [(take.tid, "ann", 2)]
+    assert c2.roster.members() == () and c2.roster.record("ann") is None
 
 
 def test_a_commit_for_an_old_incarnation_is_ignored_by_the_new_one():
@@ -471,8 +472,10 @@ def test_a_guide_that_learns_it_is_superseded_drops_the_participant():
     p, c1, c2 = _pair()
     c1.handle(Beat("c2", 1, "c1", 0, (("ann", 3),)))
     assert "ann" not in c1.roster and c1.roster.record("ann") == Record(3, "c2", 1, GIVEN)
-    c1.handle(Beat("c2", 1, "c1", 0, (("bob", 1),)))        # the same epoch: stays
-    assert "bob" in c1.roster
+    # the same epoch (only a partition makes that): the higher holder id keeps it
+    c1.handle(Beat("c2", 1, "c1", 0, (("bob", 1),)))
+    assert "bob" not in c1.roster and c1.roster.record("bob") == Record(1, "c2", 1, GIVEN)
+    assert "kim" in c1.roster
 
 
 def test_a_guide_heard_again_after_its_lease_is_alive_and_higher_epochs_win():
@@ -516,7 +519,8 @@ def test_meet_greets_a_guide_with_this_group():
     p, c1, c2 = _pair()
     c1.meet("c3")
     (beat,) = p.sent("c1")
-    assert beat == Beat("c1", 1, "c3", 0, (("ann", 1), ("bob", 1), ("kim", 1)))
+    assert (beat.sender, beat.sender_inc, beat.to, beat.to_inc, beat.holdings) == (
+        "c1", 1, "c3", 0, (("ann", 1), ("bob", 1), ("kim", 1)))
 
 
 def test_beats_go_to_every_known_peer_every_beat():
@@ -660,8 +664,9 @@ def test_takes_and_resends_wait_a_retry_each_time():
 
 def test_a_commit_for_a_participant_never_heard_of_is_held():
     p, c1, c2 = _pair()
-    c2.handle(Commit("c1", 1, "c2", 1, "t9", "newbie", 1))
-    assert c2.roster.record("newbie") == Record(1, "c2", 1, HELD)
+    c2.handle(Give("c1", 1, "c2", 1, "t9", "newbie", 1, b""))     # its first word of newbie
+    c2.handle(Commit("c1", 1, "c2", 1, "t9", "newbie", 2))
+    assert c2.roster.record("newbie") == Record(2, "c2", 1, HELD)
 
 
 def test_after_a_partition_healed_a_real_death_is_still_noticed():
@@ -711,13 +716,13 @@ def test_keep_one_and_the_detail_threshold_are_the_configured_ones():
             assert c2.roster.members() == joined, (threshold, mode)
 
 
-@pytest.mark.xfail(strict=True, reason="a departure does not travel: beats list members only, "
-                   "so a peer re-homes a dismissed visitor when the dismissing guide dies "
-                   "(found by these tests; a fix needs the wire, see issue 13)")
 def test_a_dismissed_participant_is_not_rehomed_when_its_guide_dies_later():
     p, c1, c2 = _pair()
     assert c1.dismiss("kim")
-    c2.handle(Beat("c1", 1, "c2", 0, c1.roster.holdings()))      # kim is not in it
+    c1.tick()
+    (beat,) = p.sent("c1", kind=Beat)                             # the departure travels
+    assert ("kim", 2, "", 0) in beat.entries and "kim" not in dict(beat.holdings)
+    c2.handle(beat)
     p.now = CFG.lease + 1
     c2.tick()                                                     # c1 died after its beat
     assert "kim" not in c2.roster

@@ -29,7 +29,9 @@ interesting information hands the participant to one that can), so no cost stran
 participant; a tie stays. With ``keep_one=True`` (the default) the owner is never left
 with an empty group: the move that would empty it is not made. The result is in the
 order of the moves. Participants are compared by id; an unknown strategy, or a group
-holding one id twice, is BadArguments.
+holding one id twice, is BadArguments. ``choose_moves(strategy, owner, peers, contents)``
+does the same over several guides at once: each move is the largest gain over every peer,
+so a participant goes straight to the guide that serves it best.
 
 Under ``others_knowledge`` each group is kept as counts, per (topic, location) with
 details, of its members still keen on them, with bit masks of the locations reaching each
@@ -52,7 +54,7 @@ from mrtm.semantic.concepts import DETAILS, INTRODUCTION, Content, Participant
 log = logging.getLogger(__name__)
 
 __all__ = ["STRATEGIES", "Strategy", "register", "unregister", "strategy", "fixed_scorer",
-           "GuideView", "benefit", "choose_transfers", "gains", "EXCHANGES",
+           "GuideView", "benefit", "choose_transfers", "choose_moves", "gains", "EXCHANGES",
            "DEFAULT_STRATEGY"]
 
 #: When the evaluation's simulation lets two guides exchange under a strategy: once, as a
@@ -270,6 +272,10 @@ class _Keen:
         self.here.remove(prof)
         self.there.add(prof)
 
+    def leave(self, p: Participant) -> None:
+        """``p`` moved to another guide than this scorer's peer."""
+        self.here.remove(self.profiles[p.id])
+
 
 register(Strategy("interests", "Interests", fixed_scorer(_interests), exchange="start"))
 register(Strategy("own_knowledge", "Own knowledge", fixed_scorer(_unheard)))
@@ -278,7 +284,7 @@ register(Strategy("others_knowledge", "Others knowledge", _Keen, group_dependent
 
 def _scores(name: str, owner: GuideView, peer: GuideView, contents,
             detail_threshold: float):
-    return strategy(name).scorer(owner, peer, _Model(contents, detail_threshold))
+    return strategy_scorer(name, owner, peer, _Model(contents, detail_threshold))
 
 
 def benefit(strategy: str, participant: Participant, guide: GuideView,
@@ -304,25 +310,57 @@ def choose_transfers(strategy: str, owner: GuideView, peer: GuideView,
                      keep_one: bool = True,
                      detail_threshold: float = DETAIL_THRESHOLD) -> list[str]:
     """Ids of ``owner``'s participants that should move to ``peer``, in the order moved."""
-    score = _scores(strategy, owner, peer, contents, detail_threshold)
-    fixed = None if _check(strategy).group_dependent else {p.id: score(p)
-                                                           for p in owner.group}
-    moved: list[str] = []
+    return [pid for pid, _ in choose_moves(strategy, owner, [peer], contents,
+                                           transfer_cost=transfer_cost, keep_one=keep_one,
+                                           detail_threshold=detail_threshold)]
+
+
+def choose_moves(strategy: str, owner: GuideView, peers, contents: Mapping[str, Content], *,
+                 transfer_cost: float = 0.0, keep_one: bool = True,
+                 detail_threshold: float = DETAIL_THRESHOLD,
+                 stay=frozenset()) -> list[tuple[str, str]]:
+    """``(participant id, robot)`` moves of ``owner``'s participants to the guides of
+    ``peers``, in the order made: each time the move with the largest gain over every
+    peer (ties: participant id, then robot id), as ``choose_transfers`` does with one peer;
+    the ids in ``stay`` count in the owner's group but never move."""
+    _check(strategy)
+    peers = [p for p in peers if p.robot != owner.robot]
+    if not peers:
+        return []
+    model = _Model(contents, detail_threshold)
+    scorers = [strategy_scorer(strategy, owner, p, model) for p in peers]
+    fixed = None if _check(strategy).group_dependent else [
+        {p.id: sc(p) for p in owner.group if p.id not in stay} for sc in scorers]
+    moves: list[tuple[str, str]] = []
     staying = list(owner.group)
     while staying:
         best = None
         for p in staying:
-            now, then = fixed[p.id] if fixed is not None else score(p)
-            gain = then - now
-            if gain > transfer_cost or (now == 0 and gain > 0):
-                if best is None or (-gain, p.id) < (-best[0], best[1].id):
-                    best = (gain, p)
+            if p.id in stay:
+                continue
+            for k, sc in enumerate(scorers):
+                now, then = fixed[k][p.id] if fixed is not None else sc(p)
+                gain = then - now
+                if gain > transfer_cost or (now == 0 and gain > 0):
+                    rank = (-gain, p.id, peers[k].robot)
+                    if best is None or rank < best[0]:
+                        best = (rank, p, k)
         if best is None:
             break
         if keep_one and len(staying) == 1:
             log.debug("%s keeps %s so that its group is not empty", owner.robot, best[1].id)
             break
-        staying.remove(best[1])
-        score.move(best[1])
-        moved.append(best[1].id)
-    return moved
+        _, p, k = best
+        staying.remove(p)
+        for j, sc in enumerate(scorers):
+            if j == k:
+                sc.move(p)
+            else:
+                getattr(sc, "leave", lambda q: None)(p)
+        moves.append((p.id, peers[k].robot))
+    return moves
+
+
+def strategy_scorer(name: str, owner: GuideView, peer: GuideView, model: "_Model"):
+    """The scorer of strategy ``name`` between two guides (see ``Strategy``)."""
+    return strategy(name).scorer(owner, peer, model)

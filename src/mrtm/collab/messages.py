@@ -16,6 +16,10 @@ GIVE = "give"   # sequence A: the owner gives participants to the peer
 TAKE = "take"   # sequence B: the peer takes participants over from the owner
 
 Holdings = tuple[tuple[str, int], ...]   # (participant id, epoch) of a guide's group
+#: (participant id, epoch, holder, holder incarnation): what a guide knows of an owner;
+#: holder "" (incarnation 0) means the participant left the tour at that epoch
+Entries = tuple[tuple[str, int, str, int], ...]
+Incarnations = tuple[tuple[str, int], ...]   # (robot, incarnation)
 
 
 @dataclass(frozen=True)
@@ -28,8 +32,18 @@ class Message:
 
 @dataclass(frozen=True)
 class Beat(Message):
-    """Heartbeat with the sender's group; renews its lease at the peers."""
+    """Heartbeat with the sender's group; renews its lease at the peers.
+
+    It also carries what the sender knows of the owners (its ledger, mrtm.collab.ledger):
+    ``entries`` changed since ``acked`` of its versions reached the receiver, the sender's
+    ``version`` now, ``acked``: the version of the receiver's ledger (incarnation
+    ``acked_inc``) the sender has taken in, and ``dead``: the incarnations it holds dead."""
     holdings: Holdings = ()
+    version: int = 0
+    acked: int = 0
+    acked_inc: int = 0
+    entries: Entries = ()
+    dead: Incarnations = ()
 
 
 @dataclass(frozen=True)

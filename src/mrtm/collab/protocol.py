@@ -1,5 +1,5 @@
-"""The participant exchange between guides (paper §5.3.1-5.3.2) as a message-driven state
-machine: no threads, no transport, an injected clock and ``send`` function.
+"""The participant exchange between any number of guides (paper §5.3.1-5.3.2) as a
+message-driven state machine: no threads, no transport, an injected clock and ``send``.
 
 Sequences (the owner holds the participant, the peer may receive it)::
 
@@ -10,53 +10,77 @@ Sequences (the owner holds the participant, the peer may receive it)::
                  peer -Take(pid, epoch)-> owner commits -Commit(pid, epoch+1)-> peer adds -Ack->
 
 The paper's B lets the peer add before the owner deletes; here the owner always deletes
-first (it commits), so that two guides never guide one person.
+first (it commits), so that two guides never guide one person. A round may ask several
+guides at once (``start(peers, mode)``); it decides once over every guide that answered
+(mrtm.collab.rounds).
 
 **Group membership.** Every participant has an ownership *epoch*. A guide's roster holds a
-record per participant: ``HELD`` at epoch e (it is in my group), or ``GIVEN`` to peer
-incarnation Q at epoch e (I committed it to Q). The participant belongs to the guide named
-by the record with the highest epoch over all guides (:func:`owner_of`).
+record per participant: ``HELD`` at epoch e (it is in my group), ``GIVEN`` to peer
+incarnation Q at epoch e (I committed it to Q) or ``LEFT`` at e. The participant belongs to
+the guide named by the record with the highest epoch (:func:`owner_of`).
 
-**Invariant.** For every participant, at every instant: (1) the records at the highest
-epoch all name the same guide incarnation, and it is alive, or dead for less than a lease;
-(2) at most one live guide has it HELD; (3) once no hand-over is in flight, exactly one
-live guide has it HELD.
+**What every guide knows.** Each guide keeps a ledger (mrtm.collab.ledger): per participant,
+the highest key (epoch, holder) it knows, from its records, beats, offers and commits. A beat
+carries the entries its receiver has not acknowledged, so a fact one guide knows reaches
+every live guide; an entry naming the receiver is a relayed Commit, taken only as the answer
+to its own Take or Accept.
+
+**Invariant.** For every participant, at every instant: (1) the records at the highest epoch,
+over the live guides and the dead incarnations a live guide still listens to, all name the
+same guide incarnation, and it is alive, or dead until its group is re-homed; (2) at most
+one live guide has it HELD; (3) once no hand-over is in flight, exactly one live guide has it
+HELD. An admission counts once it is *confirmed*: every live peer has acknowledged the ledger
+version that holds it (``confirmed``); until then only this guide knows the visitor, and
+nobody should be told they were admitted.
 
 **Why it holds.** A new epoch is made by one guide in one step: the holder committing
 (HELD e -> GIVEN(Q, e+1), the Commit only carries it), or a survivor re-homing (below), so
 two records at one epoch name the same guide. The receiver adds only on a Commit whose epoch
-is above every epoch it knows, for its current incarnation; so duplicated, reordered or
-stale messages change nothing, and it acknowledges every Commit it has seen. Before the
-commit nothing changes ownership: a Give without Accept before ``timeout`` is abandoned and
-the owner simply keeps the participant; a Take is honoured only for the epoch it names.
-After the commit the owner resends Commit until Ack; it never rolls back. A Context leads
-to a decision only when it answers an outstanding request (``rid``), once; with
+is above every epoch it knows, that answers its own Take or Accept, for its current
+incarnation; so duplicated, reordered or stale messages change nothing, and it acknowledges
+every Commit it has seen. Before the commit nothing changes ownership: a Give without Accept
+before ``timeout`` is abandoned and the owner keeps the participant; a Take is honoured only
+for the epoch it names. After the commit the owner resends Commit until Ack; it never rolls
+back. A Context leads to a decision only when it answers an outstanding request, once; with
 ``keep_one`` the owner never commits its last member.
 
-**Re-homing (crashes).** Every guide beats every ``beat`` seconds with its holdings. A
-guide incarnation not heard for ``lease`` seconds, or superseded by a higher incarnation
-(a restart comes back empty), is dead: the survivor takes into its group, at epoch + 1,
-every participant it last knew held by it, including those it committed to it and those it
-was offered by it. Safety assumes the lease is a perfect failure detector (a live guide
-is heard within a lease); a guide that learns its epoch is superseded drops the
-participant. Argued and tested for two guides; with more, two survivors could re-home the
-same one. A participant admitted by a guide that dies before its next beat is known to
-nobody else and is not re-homed.
+**Crashes.** A guide incarnation not heard for ``lease`` seconds, or superseded by a higher
+incarnation (a restart comes back empty), is dead: it is *fenced* (nothing it sends is taken
+in again) and announced in every beat (mrtm.collab.peers). Re-homing waits until every death
+this guide knows is *flushed*: every live peer has announced it, in a beat sent after fencing
+it that carries what that peer knew. By then no live guide will take a late Commit of the
+dead, and every fact any live guide had of its participants is in this ledger, as it is in
+every other that got the same announcements. Each participant whose highest key names a dead
+incarnation is then taken in at epoch + 1 by exactly one survivor, the dead holder's
+successor (a rule of robot ids every guide computes alike): above every epoch a live guide
+knows; the dead one's own records no longer count, since every live guide has fenced it.
+If the successor dies before its beats spread this, the next one does the same.
+
+Assumed: the lease is a perfect failure detector (a live guide is heard within a lease),
+guides know one another (each meets every guide it hears of), and a message arrives within a
+lease of being sent or not at all (the signed team bus drops older ones). A partition longer
+than the lease breaks the first: each side takes the other for dead and re-homes its group;
+on healing a beat shows the cut (it names the receiver dead, or holds one of the receiver's
+members at a higher key), the incarnation counts again and the higher keys win, ties at one
+epoch by the holder's id.
 """
 from __future__ import annotations
 
 import logging
 from collections import deque
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
-from mrtm.collab.matching import DEFAULT_STRATEGY, GuideView, choose_transfers, strategy
-from mrtm.planner import DETAIL_THRESHOLD
+from mrtm.collab.ledger import LEFT, Key, Ledger
+from mrtm.collab.matching import DEFAULT_STRATEGY, GuideView, strategy
 from mrtm.collab.messages import (GIVE, TAKE, Accept, Ack, Beat, Commit, Context,
                                   ContextRequest, Give, Message, Refuse, Take)
+from mrtm.collab.peers import Peers
 from mrtm.collab.roster import HELD, Roster
+from mrtm.collab.rounds import Rounds
 from mrtm.core.errors import BadArguments
+from mrtm.planner import DETAIL_THRESHOLD
 from mrtm.semantic.concepts import Content
 
 __all__ = ["ContextProvider", "Guide", "GuideConfig", "owner_of"]
@@ -93,6 +117,8 @@ class GuideConfig:
     retry: float = 1.0        # resend interval of Give, Take, Commit
     beat: float = 1.0         # heartbeat interval
     lease: float = 10.0       # silence after which a peer incarnation is dead
+    #: a participant handed over stays until it has heard something new (no ping-pong)
+    settle_in: bool = False
 
     def __post_init__(self):
         strategy(self.strategy)             # BadArguments naming the known ones
@@ -114,13 +140,6 @@ class _Out:
     delta: bytes = b""
 
 
-@dataclass
-class _Peer:
-    inc: int
-    heard: float
-    dead: set = field(default_factory=set)   # dead incarnations already re-homed
-
-
 def owner_of(pid: str, rosters) -> tuple[str, int] | None:
     """The guide incarnation ``(robot, inc)`` that a participant belongs to: the one named
     by the records with the highest epoch over ``rosters`` (None once it left the tour);
@@ -136,7 +155,7 @@ def owner_of(pid: str, rosters) -> tuple[str, int] | None:
     if len(names) > 1:
         raise ValueError(f"{pid}: records at epoch {best} name {sorted(names)}")
     owner = next(iter(names)) if names else None
-    return None if owner == ("", 0) else owner      # ("", 0): the participant left
+    return None if owner == LEFT else owner
 
 
 class Guide:
@@ -150,6 +169,8 @@ class Guide:
         self.inc = incarnation
         self.roster = Roster(robot, incarnation)
         self.config = config
+        self.ledger = Ledger()
+        self.peers = Peers(robot, incarnation)
         self._send = send
         self._clock = clock
         self._context = context
@@ -160,47 +181,61 @@ class Guide:
         # from the guide asked or accepted, for that participant and the next epoch
         self._promised: dict[str, tuple[str, str, int]] = {}
         self.unsolicited = 0                                     # Commits refused so far
-        self._asked: dict[str, tuple[str, str, float]] = {}      # rid -> (peer, mode, deadline)
-        self._belief: dict[str, tuple[int, str, int]] = {}       # pid -> (epoch, robot, inc)
-        self._peers: dict[str, _Peer] = {}
+        self._rounds = Rounds(self)
+        self._pending: dict[str, int] = {}     # admitted, not yet confirmed: pid -> version
+        self._arrived: dict[str, int] = {}     # settle_in: handed over -> items heard then
         self._serial = 0
         self._next_beat = clock()
         self.log: deque[str] = deque(maxlen=LOG_LENGTH)        # the latest roster changes
         self.received = 0               # participants taken in from others (or re-homed)
+        self.fenced_drops = 0           # messages of dead incarnations dropped
 
     # -- public ---------------------------------------------------------------------
     def admit(self, pid: str) -> None:
-        """A new visitor joins this guide's group (from the receptionist), epoch 1."""
-        if self.roster.record(pid) is not None or pid in self._belief:
+        """A new visitor joins this guide's group (from the receptionist), epoch 1; it is
+        confirmed (``confirmed``) once every live peer knows it."""
+        if self.roster.record(pid) is not None or pid in self.ledger:
             raise BadArguments(f"{pid} is already known; it moves only by hand-over")
         self._hold(pid, 1)
+        self._pending[pid] = self.ledger.changed(pid)
+        self._confirm()
+
+    def confirmed(self, pid: str) -> bool:
+        """Whether an admission of this guide's would survive its death: every live peer
+        has acknowledged it (at once without peers), or the visitor has moved on."""
+        return pid not in self._pending
+
+    def pending(self) -> tuple[str, ...]:
+        """The admissions not confirmed yet."""
+        return tuple(sorted(self._pending))
 
     def dismiss(self, pid: str) -> bool:
         """The participant leaves the tour; False while it is in a hand-over or not held.
-        (A peer that still believes this guide holds it would re-home it, were this guide
-        to die before the peer heard a later epoch: a departed visitor, not a lost one.)"""
+        The departure travels in the beats like any other fact."""
         if not self._free(pid):
             return False
         epoch = self.roster.epoch(pid) + 1
         self.roster._leave(pid, epoch)
-        self._believe(pid, epoch, "", 0)
+        self._believe(pid, (epoch, *LEFT))
+        self._pending.pop(pid, None)
         self.log.append(f"left {pid} {epoch}")
         return True
 
     def forget(self, pid: str) -> bool:
         """Drop what this guide keeps of a participant it no longer holds (its tombstone,
-        answered requests, and its belief unless that names a live peer, which it would
-        re-home were the peer to die): False while held or in a hand-over."""
+        answered requests, and its ledger entry unless that names a live peer, which it
+        would re-home were the peer to die): False while held or in a hand-over."""
         rec = self.roster.record(pid)
         if (rec is not None and rec.state == HELD) or any(
                 o.pid == pid for o in self._out.values()) or any(
                 t.pid == pid for t, _, _ in self._takes.values()):
             return False
         self.roster._forget(pid)
-        _, robot, inc = self._belief.get(pid, (0, "", 0))
-        peer = self._peers.get(robot)
-        if peer is None or robot == self.robot or inc in peer.dead or inc < peer.inc:
-            self._belief.pop(pid, None)
+        self._arrived.pop(pid, None)
+        _, robot, inc = self.ledger.get(pid) or (0, "", 0)
+        if robot in ("", self.robot) or robot not in self.peers \
+                or self.peers.is_dead(robot, inc):
+            self.ledger.forget(pid)
         for tid in [t for t, (_, p, _) in self._promised.items() if p == pid]:
             del self._promised[tid]
         for tid in [t for t, a in self._accepted.items() if a.pid == pid]:
@@ -214,43 +249,49 @@ class Guide:
 
     def meet(self, peer: str) -> None:
         """Greet a guide found in the registry (e.g. after a restart): a Beat to it."""
-        self._send(Beat(self.robot, self.inc, peer, 0, self.roster.holdings()))
+        self._send(self._beat(peer))
 
-    def start(self, peer: str, mode: str) -> None:
-        """Begin an exchange with ``peer``: GIVE (A, I may give) or TAKE (B, I may take)."""
+    def start(self, peers, mode: str) -> None:
+        """Begin an exchange with ``peers`` (one robot id or several): GIVE (A, I may give)
+        or TAKE (B, I may take); one decision over every guide that answers."""
         if mode not in (GIVE, TAKE):
             raise BadArguments(f"mode {mode!r} is neither {GIVE!r} nor {TAKE!r}")
-        rid = self._tid()
-        self._asked[rid] = (peer, mode, self._clock() + self.config.timeout)
-        self._post(ContextRequest, peer, mode=mode, rid=rid)
+        self._rounds.start((peers,) if isinstance(peers, str) else tuple(peers), mode)
 
     def busy(self) -> bool:
         """True while a hand-over or a request is in flight."""
-        return bool(self._out or self._takes or self._asked)
+        return bool(self._out or self._takes or self._rounds.busy())
 
     def handle(self, msg: Message) -> None:
         """Process one received message (ignored unless it is for this incarnation)."""
         if msg.to != self.robot or msg.to_inc not in (0, self.inc) or msg.sender == self.robot:
             return
-        if not self._heard(msg.sender, msg.sender_inc):
+        if isinstance(msg, Beat) and msg.acked_inc not in (0, self.inc):
+            return                  # a beat to an older incarnation of this guide
+        if self.peers.is_dead(msg.sender, msg.sender_inc) and not self._healed(msg):
+            self.fenced_drops += 1
             return
+        self._heard(msg.sender, msg.sender_inc)
         if msg.to_inc == 0 and not isinstance(msg, (Beat, ContextRequest)):
             return
         handler = getattr(self, "_on_" + type(msg).__name__.lower(), None)
         if handler is not None:
             handler(msg)
+        if isinstance(msg, Beat):
+            self._settle()
 
     def tick(self) -> None:
         """Beats, resends, timeouts and lease expiry, as of ``clock()``."""
         now, cfg = self._clock(), self.config
-        for name, peer in list(self._peers.items()):
-            if now - peer.heard > cfg.lease and peer.inc not in peer.dead:
+        for name, peer in self.peers.items():
+            if peer.alive and now - peer.heard > cfg.lease:
                 log.warning("%s: lease of %s#%d expired", self.robot, name, peer.inc)
-                self._rehome(name, peer.inc)
+                self._fence(name, peer.inc)
+        self._settle()
         if now >= self._next_beat:
             self._next_beat = now + cfg.beat
-            for name, peer in self._peers.items():
-                self._send(Beat(self.robot, self.inc, name, 0, self.roster.holdings()))
+            for name, _ in self.peers.items():
+                self._send(self._beat(name))
         for out in list(self._out.values()):
             if not out.committed and now >= out.deadline:
                 log.info("%s: give %s to %s timed out; keeps it", self.robot, out.pid, out.peer)
@@ -258,7 +299,7 @@ class Guide:
             elif now >= out.next_send:
                 out.next_send = now + cfg.retry
                 self._resend(out)
-        self._asked = {r: a for r, a in self._asked.items() if now < a[2]}
+        self._rounds.tick(now)
         for tid, (take, deadline, nxt) in list(self._takes.items()):
             if now >= deadline:
                 del self._takes[tid]
@@ -266,72 +307,133 @@ class Guide:
                 self._takes[tid] = (take, deadline, now + cfg.retry)
                 self._send(take)
 
-    # -- peers and beliefs ----------------------------------------------------------
-    def _heard(self, name: str, inc: int) -> bool:
-        """Note a message from ``name#inc``; False if that incarnation is stale."""
+    # -- peers, deaths and the ledger -------------------------------------------------
+    def _heard(self, name: str, inc: int) -> None:
+        """Note a message from ``name#inc`` (not a dead incarnation); a newer incarnation
+        supersedes the one known, which is dead."""
         now = self._clock()
-        peer = self._peers.get(name)
+        peer = self.peers.get(name)
         if peer is None:
-            self._peers[name] = _Peer(inc, now)
-            return True
-        if inc < peer.inc:
-            return False
-        if inc in peer.dead:
-            # heard again after a partition longer than the lease: alive after all. Both
-            # sides re-homed the other's group at a higher epoch; the beats now exchanged
-            # make each drop what the other holds at a higher epoch, so the duplicates
-            # the partition made resolve to one group each.
-            log.warning("%s: %s#%d is back after its lease ran out", self.robot, name, inc)
-            peer.dead.discard(inc)
+            self.peers.add(name, inc, now)
+            return
         if inc > peer.inc:
             old = peer.inc
-            peer.inc = inc
+            peer.inc, peer.acked, peer.got = inc, 0, 0
+            peer.deaths, peer.announcing = set(), frozenset()
             if old not in peer.dead:
                 log.warning("%s: %s restarted (%d -> %d)", self.robot, name, old, inc)
-                self._rehome(name, old)
+                self._fence(name, old)
         peer.heard = now
+
+    def _healed(self, msg: Message) -> bool:
+        """A beat of a fenced incarnation that shows a partition, not a death: it names this
+        guide dead, or holds one of this guide's members at a higher key. (A guide that
+        really died cannot have done either.) The incarnation counts again."""
+        if not isinstance(msg, Beat) or msg.sender_inc < self.peers.get(msg.sender).inc:
+            return False
+        mine = {p: self._key(p) for p in self.roster.members()}
+        if (self.robot, self.inc) not in msg.dead and not any(
+                p in mine and (e, msg.sender, msg.sender_inc) > mine[p]
+                for p, e in msg.holdings):
+            return False
+        log.warning("%s: %s#%d is back after its lease ran out", self.robot, msg.sender,
+                    msg.sender_inc)
+        self.peers.revive(msg.sender, msg.sender_inc)
         return True
 
-    def _believe(self, pid: str, epoch: int, robot: str, inc: int) -> None:
-        if epoch > self._belief.get(pid, (0,))[0]:
-            self._belief[pid] = (epoch, robot, inc)
+    def _fence(self, name: str, inc: int) -> None:
+        """``name#inc`` is dead: nothing it sends counts again; its hand-overs end."""
+        self.peers.fence(name, inc, self._clock())
+        # what was committed to it is in the ledger under its name: re-homed with its group
+        for tid in [t for t, o in self._out.items() if (o.peer, o.peer_inc) == (name, inc)]:
+            del self._out[tid]
+        self._takes = {t: v for t, v in self._takes.items()
+                       if (v[0].to, v[0].to_inc) != (name, inc)}
+        self._rounds.forget_peer(name)
+
+    def _settle(self) -> None:
+        """Once every death known is flushed: re-home what the dead held, as successor."""
+        self._confirm()
+        if not self.peers.fenced or not self.peers.all_flushed():
+            return
+        for pid, (epoch, robot, inc) in self.ledger.items():
+            if robot and self.peers.is_dead(robot, inc) \
+                    and self.peers.successor(robot) == self.robot:
+                log.warning("%s re-homes %s from dead %s#%d", self.robot, pid, robot, inc)
+                self._hold(pid, epoch + 1)
+        self.peers.retire()
+
+    def _confirm(self) -> None:
+        """Admissions every live peer acknowledged, or that moved on, are confirmed."""
+        if not self._pending:
+            return
+        live = self.peers.live()
+        for pid, version in list(self._pending.items()):
+            if pid not in self.roster or all(p.acked >= version for _, p in live):
+                del self._pending[pid]
+
+    def _key(self, pid: str) -> Key:
+        """The highest key known of ``pid``: the ledger's (which holds every record)."""
+        return self.ledger.get(pid) or (0, *LEFT)
+
+    def _believe(self, pid: str, key: Key) -> None:
+        self.ledger.learn(pid, key)
 
     def _known_epoch(self, pid: str) -> int:
-        return max(self.roster.epoch(pid), self._belief.get(pid, (0,))[0])
+        return max(self.roster.epoch(pid), self.ledger.epoch(pid))
 
     def _note_holdings(self, peer: str, inc: int, holdings) -> None:
         for pid, epoch in holdings:
-            self._believe(pid, epoch, peer, inc)
-            rec = self.roster.record(pid)
-            if rec is not None and rec.state == HELD and rec.epoch < epoch:
-                log.warning("%s: %s is %s's at epoch %d > %d; drops it",
-                            self.robot, pid, peer, epoch, rec.epoch)
-                self.roster._give(pid, epoch, peer, inc)
+            self._note(pid, (epoch, peer, inc))
 
-    def _rehome(self, name: str, inc: int) -> None:
-        """Take in every participant last known held by the dead ``name#inc``."""
-        self._peers[name].dead.add(inc)
-        for tid in [t for t, o in self._out.items() if (o.peer, o.peer_inc) == (name, inc)]:
-            del self._out[tid]
-        self._takes = {t: v for t, v in self._takes.items() if v[0].to_inc != inc
-                       or v[0].to != name}
-        for pid in sorted(set(self._belief) | set(self.roster.records())):
-            rec = self.roster.record(pid)
-            mine = (rec.epoch, rec.holder, rec.holder_inc) if rec else (0, "", 0)
-            epoch, robot, rinc = max(mine, self._belief.get(pid, (0, "", 0)))
-            if (robot, rinc) == (name, inc):
-                log.warning("%s re-homes %s from dead %s#%d", self.robot, pid, name, inc)
-                self._hold(pid, epoch + 1)
+    def _note(self, pid: str, key: Key) -> None:
+        """A fact from a peer: believed; a member held at a lower key is dropped."""
+        self._believe(pid, key)
+        rec = self.roster.record(pid)
+        if rec is not None and rec.state == HELD and self._key(pid) > (
+                rec.epoch, self.robot, self.inc):
+            epoch, robot, inc = self._key(pid)
+            log.warning("%s: %s is %s's at epoch %d >= %d; drops it",
+                        self.robot, pid, robot or "nobody's", epoch, rec.epoch)
+            if robot:
+                self.roster._give(pid, epoch, robot, inc)
+            else:
+                self.roster._leave(pid, epoch)
+            self.log.append(f"superseded {pid} {epoch}")
 
     def _hold(self, pid: str, epoch: int) -> None:
         self.roster._hold(pid, epoch)
-        self._believe(pid, epoch, self.robot, self.inc)
+        self._believe(pid, (epoch, self.robot, self.inc))
         self.received += epoch > 1
+        if epoch > 1 and self.config.settle_in:
+            self._arrived[pid] = self._heard_count(pid)
         self.log.append(f"hold {pid} {epoch}")
+
+    def _heard_count(self, pid: str) -> int:
+        try:
+            return len(self._context.view(self.robot, (pid,)).group[0].knowledge)
+        except Exception:           # noqa: BLE001 - its data has not reached us: no hold
+            return -1
+
+    def _settled(self, pid: str) -> bool:
+        """May be passed on: not handed over here, or has heard something since."""
+        if pid not in self._arrived:
+            return True
+        if self._heard_count(pid) > self._arrived[pid]:
+            del self._arrived[pid]
+            return True
+        return False
+
+    def _beat(self, name: str) -> Beat:
+        peer = self.peers.get(name)
+        acked, got, inc = (peer.acked, peer.got, peer.inc) if peer else (0, 0, 0)
+        return Beat(self.robot, self.inc, name, 0, self.roster.holdings(),
+                    self.ledger.version, got, inc, self.ledger.since(acked),
+                    self.peers.announced())
 
     # -- sending --------------------------------------------------------------------
     def _post(self, cls, to: str, **fields) -> Message:
-        peer = self._peers.get(to)
+        peer = self.peers.get(to)
         to_inc = peer.inc if peer is not None and cls not in (ContextRequest,) else 0
         msg = cls(self.robot, self.inc, to, to_inc, **fields)
         self._send(msg)
@@ -358,13 +460,46 @@ class Guide:
         out.committed = True
         out.next_send = self._clock() + self.config.retry
         self.roster._give(out.pid, out.epoch + 1, out.peer, out.peer_inc)
-        self._believe(out.pid, out.epoch + 1, out.peer, out.peer_inc)
+        self._believe(out.pid, (out.epoch + 1, out.peer, out.peer_inc))
+        self._arrived.pop(out.pid, None)
         self.log.append(f"give {out.pid} {out.peer}")
         self._resend(out)
 
     # -- handlers -------------------------------------------------------------------
     def _on_beat(self, msg: Beat) -> None:
+        peer = self.peers.get(msg.sender)
         self._note_holdings(msg.sender, msg.sender_inc, msg.holdings)
+        for pid, epoch, holder, inc in msg.entries:
+            if (holder, inc) == (self.robot, self.inc):
+                self._relayed_commit(pid, epoch)
+            elif holder != self.robot or inc > self.inc:
+                self._note(pid, (epoch, holder, inc))
+            else:                   # a fact about an older incarnation of this guide
+                self._believe(pid, (epoch, holder, inc))
+        peer.got = max(peer.got, msg.version)
+        if msg.acked_inc == self.inc:
+            peer.acked = max(peer.acked, msg.acked)
+        peer.announcing = frozenset(msg.dead)
+        peer.deaths |= peer.announcing
+        for robot, inc in msg.dead:   # a death of an incarnation never heard: taken as said
+            known = self.peers.get(robot)
+            if robot != self.robot and (known is None or known.inc < inc):
+                self.peers.fence(robot, inc, self._clock())
+
+    def _relayed_commit(self, pid: str, epoch: int) -> None:
+        """A peer's ledger says ``pid`` is this guide's at ``epoch``: the Commit of a Take
+        or Accept of ours reached it, not us. Taken as that Commit."""
+        if epoch <= self._known_epoch(pid):
+            return
+        tids = [t for t, (_, p, e) in self._promised.items() if (p, e) == (pid, epoch - 1)]
+        if not tids:
+            self.unsolicited += 1
+            log.warning("%s: a ledger gives it %s, which it never asked for", self.robot, pid)
+            return
+        for tid in tids:
+            self._takes.pop(tid, None)
+            self._accepted.pop(tid, None)
+        self._hold(pid, epoch)
 
     def _on_contextrequest(self, msg: ContextRequest) -> None:
         # the requester may give (A): I answer as the peer; it may take (B): as the owner
@@ -378,33 +513,7 @@ class Guide:
         self._note_holdings(msg.sender, msg.sender_inc, msg.holdings)
         if msg.delta:
             self._context.import_(msg.sender, msg.delta)
-        asked = self._asked.get(msg.rid)
-        if asked is None or asked[:2] != (msg.sender, msg.mode):
-            return              # not an answer to an outstanding request: no decision
-        del self._asked[msg.rid]
-        cfg = self.config
-        theirs = self._context.view(msg.sender, tuple(p for p, _ in msg.holdings))
-        mine = self._context.view(self.robot, self.roster.members())
-        if msg.mode == GIVE:        # A.2: I am the owner, the sender the peer
-            chosen = choose_transfers(cfg.strategy, mine, theirs, self._context.contents,
-                                      transfer_cost=cfg.transfer_cost, keep_one=cfg.keep_one,
-                                      detail_threshold=cfg.detail_threshold)
-            for pid in chosen:
-                if self._free(pid):
-                    self._offer(pid, msg.sender, msg.sender_inc)
-        else:                       # B.2: I am the peer, the sender the owner
-            chosen = choose_transfers(cfg.strategy, theirs, mine, self._context.contents,
-                                      transfer_cost=cfg.transfer_cost, keep_one=cfg.keep_one,
-                                      detail_threshold=cfg.detail_threshold)
-            epochs = dict(msg.holdings)
-            now = self._clock()
-            for pid in chosen:
-                if self._known_epoch(pid) > epochs[pid]:
-                    continue
-                take = self._post(Take, msg.sender, tid=self._tid(), pid=pid,
-                                  epoch=epochs[pid])
-                self._takes[take.tid] = (take, now + cfg.timeout, now + cfg.retry)
-                self._promised[take.tid] = (msg.sender, pid, epochs[pid])
+        self._rounds.answer(msg)
 
     def _offer(self, pid: str, peer: str, peer_inc: int) -> None:
         now = self._clock()
@@ -414,8 +523,14 @@ class Guide:
         self._out[out.tid] = out
         self._resend(out)
 
+    def _ask_take(self, owner: str, pid: str, epoch: int) -> None:
+        now, cfg = self._clock(), self.config
+        take = self._post(Take, owner, tid=self._tid(), pid=pid, epoch=epoch)
+        self._takes[take.tid] = (take, now + cfg.timeout, now + cfg.retry)
+        self._promised[take.tid] = (owner, pid, epoch)
+
     def _on_give(self, msg: Give) -> None:
-        self._believe(msg.pid, msg.epoch, msg.sender, msg.sender_inc)
+        self._believe(msg.pid, (msg.epoch, msg.sender, msg.sender_inc))
         if msg.tid in self._accepted:
             self._send(self._accepted[msg.tid])
             return
@@ -458,6 +573,9 @@ class Guide:
             return
         if self._last(msg.pid):
             self._post(Refuse, msg.sender, tid=msg.tid, pid=msg.pid, reason="last member")
+            return
+        if not self._settled(msg.pid):
+            self._post(Refuse, msg.sender, tid=msg.tid, pid=msg.pid, reason="just arrived")
             return
         out = _Out(msg.tid, msg.pid, msg.sender, msg.sender_inc, rec.epoch, False, 0.0, 0.0)
         self._out[out.tid] = out
