@@ -23,7 +23,7 @@ Inc = tuple[str, int]        # (robot, incarnation)
 
 @dataclass
 class Peer:
-    inc: int
+    inc: int                # 0: met (mrtm.collab.protocol.Guide.meet), not heard yet
     heard: float
     dead: set = field(default_factory=set)       # fenced incarnations of this robot
     acked: int = 0          # the version of our ledger its incarnation ``inc`` took in
@@ -61,6 +61,10 @@ class Peers:
         peer = self._peers[robot] = Peer(inc, now)
         return peer
 
+    def drop(self, robot: str) -> None:
+        """Forget a robot met but never heard (incarnation 0)."""
+        self._peers.pop(robot, None)
+
     def is_dead(self, robot: str, inc: int) -> bool:
         """Held dead: fenced, or superseded by a newer incarnation (also our own older
         ones). An incarnation never heard of is not dead."""
@@ -70,11 +74,13 @@ class Peers:
         return peer is not None and (inc in peer.dead or inc < peer.inc)
 
     def fence(self, robot: str, inc: int, now: float) -> None:
+        self.fenced.setdefault((robot, inc), now)
+        if robot == self.me:
+            return                  # an older incarnation of ours: announced, no peer
         peer = self._peers.get(robot)
         if peer is None:
             peer = self._peers[robot] = Peer(inc, now, dead={inc})
         peer.dead.add(inc)
-        self.fenced.setdefault((robot, inc), now)
 
     def revive(self, robot: str, inc: int) -> None:
         """Heard again after a partition longer than the lease: alive after all."""

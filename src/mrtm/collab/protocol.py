@@ -77,7 +77,7 @@ from mrtm.collab.matching import DEFAULT_STRATEGY, GuideView, strategy
 from mrtm.collab.messages import (GIVE, TAKE, Accept, Ack, Beat, Commit, Context,
                                   ContextRequest, Give, Message, Refuse, Take)
 from mrtm.collab.peers import Peers
-from mrtm.collab.roster import HELD, Roster
+from mrtm.collab.roster import GIVEN, HELD, Roster
 from mrtm.collab.rounds import Rounds
 from mrtm.core.errors import BadArguments
 from mrtm.planner import DETAIL_THRESHOLD
@@ -202,7 +202,8 @@ class Guide:
 
     def confirmed(self, pid: str) -> bool:
         """Whether an admission of this guide's would survive its death: every live peer
-        has acknowledged it (at once without peers), or the visitor has moved on."""
+        (met or heard) has acknowledged it, or it was handed over. A guide that knows
+        no other confirms at once: nobody could re-home the visitor."""
         return pid not in self._pending
 
     def pending(self) -> tuple[str, ...]:
@@ -217,7 +218,6 @@ class Guide:
         epoch = self.roster.epoch(pid) + 1
         self.roster._leave(pid, epoch)
         self._believe(pid, (epoch, *LEFT))
-        self._pending.pop(pid, None)
         self.log.append(f"left {pid} {epoch}")
         return True
 
@@ -248,7 +248,11 @@ class Guide:
         self._note_holdings(peer, inc, holdings)
 
     def meet(self, peer: str) -> None:
-        """Greet a guide found in the registry (e.g. after a restart): a Beat to it."""
+        """Greet a guide found in the registry (e.g. after a restart): a Beat to it. Until
+        it is heard (within a lease, or it is forgotten) it counts as a live peer, so
+        admissions wait for its word."""
+        if peer != self.robot and peer not in self.peers:
+            self.peers.add(peer, 0, self._clock())
         self._send(self._beat(peer))
 
     def start(self, peers, mode: str) -> None:
@@ -266,17 +270,20 @@ class Guide:
         """Process one received message (ignored unless it is for this incarnation)."""
         if msg.to != self.robot or msg.to_inc not in (0, self.inc) or msg.sender == self.robot:
             return
-        if isinstance(msg, Beat) and msg.acked_inc not in (0, self.inc):
-            return                  # a beat to an older incarnation of this guide
+        if isinstance(msg, Beat) and (self.robot, self.inc) in msg.dead:
+            self._reincarnate(msg.sender)
         if self.peers.is_dead(msg.sender, msg.sender_inc) and not self._healed(msg):
             self.fenced_drops += 1
             return
         self._heard(msg.sender, msg.sender_inc)
-        if msg.to_inc == 0 and not isinstance(msg, (Beat, ContextRequest)):
-            return
-        handler = getattr(self, "_on_" + type(msg).__name__.lower(), None)
-        if handler is not None:
-            handler(msg)
+        if isinstance(msg, Beat) and msg.acked_inc not in (0, self.inc):
+            # its sender has not heard of this incarnation yet: its own group counts, not
+            # what it relays nor its acknowledgements (they are another incarnation's)
+            self._note_holdings(msg.sender, msg.sender_inc, msg.holdings)
+        elif msg.to_inc != 0 or isinstance(msg, (Beat, ContextRequest)):
+            handler = getattr(self, "_on_" + type(msg).__name__.lower(), None)
+            if handler is not None:
+                handler(msg)
         if isinstance(msg, Beat):
             self._settle()
 
@@ -285,6 +292,10 @@ class Guide:
         now, cfg = self._clock(), self.config
         for name, peer in self.peers.items():
             if peer.alive and now - peer.heard > cfg.lease:
+                if not peer.inc:
+                    log.info("%s: %s, met, never answered", self.robot, name)
+                    self.peers.drop(name)
+                    continue
                 log.warning("%s: lease of %s#%d expired", self.robot, name, peer.inc)
                 self._fence(name, peer.inc)
         self._settle()
@@ -308,38 +319,67 @@ class Guide:
                 self._send(take)
 
     # -- peers, deaths and the ledger -------------------------------------------------
-    def _heard(self, name: str, inc: int) -> None:
+    def _heard(self, name: str, inc: int) -> bool:
         """Note a message from ``name#inc`` (not a dead incarnation); a newer incarnation
-        supersedes the one known, which is dead."""
+        supersedes the one known, which is dead. True if the incarnation is new here."""
         now = self._clock()
         peer = self.peers.get(name)
-        if peer is None:
-            self.peers.add(name, inc, now)
-            return
-        if inc > peer.inc:
-            old = peer.inc
-            peer.inc, peer.acked, peer.got = inc, 0, 0
-            peer.deaths, peer.announcing = set(), frozenset()
-            if old not in peer.dead:
-                log.warning("%s: %s restarted (%d -> %d)", self.robot, name, old, inc)
-                self._fence(name, old)
+        fresh = peer is None or inc > peer.inc
+        if fresh:
+            if peer is None:
+                peer = self.peers.add(name, inc, now)
+            else:
+                old = peer.inc
+                peer.inc, peer.acked, peer.got = inc, 0, 0
+                peer.deaths, peer.announcing = set(), frozenset()
+                if old and old not in peer.dead:        # 0: met, not heard before
+                    log.warning("%s: %s restarted (%d -> %d)", self.robot, name, old, inc)
+                    self._fence(name, old)
         peer.heard = now
+        return fresh
 
     def _healed(self, msg: Message) -> bool:
-        """A beat of a fenced incarnation that shows a partition, not a death: it names this
-        guide dead, or holds one of this guide's members at a higher key. (A guide that
-        really died cannot have done either.) The incarnation counts again."""
+        """A beat of a fenced incarnation that shows a partition, not a death: it holds one
+        of this guide's members at a higher key (a guide that really died cannot have
+        re-homed them). The incarnation counts again."""
         if not isinstance(msg, Beat) or msg.sender_inc < self.peers.get(msg.sender).inc:
             return False
         mine = {p: self._key(p) for p in self.roster.members()}
-        if (self.robot, self.inc) not in msg.dead and not any(
-                p in mine and (e, msg.sender, msg.sender_inc) > mine[p]
-                for p, e in msg.holdings):
+        if not any(p in mine and (e, msg.sender, msg.sender_inc) > mine[p]
+                   for p, e in msg.holdings):
             return False
         log.warning("%s: %s#%d is back after its lease ran out", self.robot, msg.sender,
                     msg.sender_inc)
         self.peers.revive(msg.sender, msg.sender_inc)
         return True
+
+    def _reincarnate(self, by: str) -> None:
+        """A peer holds this incarnation dead (a partition fooled it): its word no longer
+        counts there, so this guide goes on as a new incarnation, keeping its group at the
+        next epoch (where the peer's side re-homed it too, the holder's id decides)."""
+        old, now = self.inc, self._clock()
+        log.warning("%s#%d: %s holds it dead; it goes on as incarnation %d", self.robot,
+                    old, by, old + 1)
+        self.inc = self.peers.inc = old + 1
+        self.peers.fenced.setdefault((self.robot, old), now)
+        roster, self.roster = self.roster, Roster(self.robot, self.inc)
+        for pid, rec in roster.records().items():
+            if rec.state == HELD:
+                self.roster._hold(pid, rec.epoch + 1)
+                self._believe(pid, (rec.epoch + 1, self.robot, self.inc))
+            elif rec.holder:
+                self.roster._give(pid, rec.epoch, rec.holder, rec.holder_inc)
+            else:
+                self.roster._leave(pid, rec.epoch)
+        self._out.clear()                   # what was committed travels in the ledger
+        self._takes.clear()
+        self._accepted.clear()
+        self._promised.clear()
+        self._rounds = Rounds(self)
+        for _, peer in self.peers.items():
+            peer.acked = 0
+        self._pending = {p: self.ledger.changed(p) for p in self._pending}
+        self.log.append(f"incarnation {self.inc}")
 
     def _fence(self, name: str, inc: int) -> None:
         """``name#inc`` is dead: nothing it sends counts again; its hand-overs end."""
@@ -354,22 +394,28 @@ class Guide:
     def _settle(self) -> None:
         """Once every death known is flushed: re-home what the dead held, as successor."""
         self._confirm()
+        orphans = [(pid, key) for pid, key in self.ledger.items()
+                   if key[1] and self.peers.is_dead(key[1], key[2])]
+        for _, (_, robot, inc) in orphans:     # a death known only from a newer incarnation
+            if (robot, inc) not in self.peers.fenced:
+                self.peers.fence(robot, inc, self._clock())
         if not self.peers.fenced or not self.peers.all_flushed():
             return
-        for pid, (epoch, robot, inc) in self.ledger.items():
-            if robot and self.peers.is_dead(robot, inc) \
-                    and self.peers.successor(robot) == self.robot:
+        for pid, (epoch, robot, inc) in orphans:
+            if self.peers.successor(robot) == self.robot:
                 log.warning("%s re-homes %s from dead %s#%d", self.robot, pid, robot, inc)
                 self._hold(pid, epoch + 1)
         self.peers.retire()
 
     def _confirm(self) -> None:
-        """Admissions every live peer acknowledged, or that moved on, are confirmed."""
+        """Admissions every live peer acknowledged, or handed over, are confirmed."""
         if not self._pending:
             return
         live = self.peers.live()
         for pid, version in list(self._pending.items()):
-            if pid not in self.roster or all(p.acked >= version for _, p in live):
+            rec = self.roster.record(pid)
+            if (rec is not None and rec.state == GIVEN) or all(p.acked >= version
+                                                               for _, p in live):
                 del self._pending[pid]
 
     def _key(self, pid: str) -> Key:
@@ -378,9 +424,6 @@ class Guide:
 
     def _believe(self, pid: str, key: Key) -> None:
         self.ledger.learn(pid, key)
-
-    def _known_epoch(self, pid: str) -> int:
-        return max(self.roster.epoch(pid), self.ledger.epoch(pid))
 
     def _note_holdings(self, peer: str, inc: int, holdings) -> None:
         for pid, epoch in holdings:
@@ -489,7 +532,7 @@ class Guide:
     def _relayed_commit(self, pid: str, epoch: int) -> None:
         """A peer's ledger says ``pid`` is this guide's at ``epoch``: the Commit of a Take
         or Accept of ours reached it, not us. Taken as that Commit."""
-        if epoch <= self._known_epoch(pid):
+        if (epoch, self.robot, self.inc) <= self._key(pid):
             return
         tids = [t for t, (_, p, e) in self._promised.items() if (p, e) == (pid, epoch - 1)]
         if not tids:
@@ -534,7 +577,7 @@ class Guide:
         if msg.tid in self._accepted:
             self._send(self._accepted[msg.tid])
             return
-        if msg.epoch < self._known_epoch(msg.pid):
+        if (msg.epoch, msg.sender, msg.sender_inc) < self._key(msg.pid):
             self._post(Refuse, msg.sender, tid=msg.tid, pid=msg.pid, reason="stale")
             return
         if msg.delta:
@@ -597,7 +640,7 @@ class Guide:
             return
         self._takes.pop(msg.tid, None)
         self._accepted.pop(msg.tid, None)      # a late copy of its Give is refused as stale
-        if msg.epoch > self._known_epoch(msg.pid):
+        if (msg.epoch, self.robot, self.inc) > self._key(msg.pid):
             self._hold(msg.pid, msg.epoch)
         self._post(Ack, msg.sender, tid=msg.tid, pid=msg.pid, epoch=msg.epoch)
 

@@ -105,7 +105,7 @@ class Rounds:
             theirs = views[owner]
             for pid, to in choose_moves(cfg.strategy, theirs, [me, *others], ctx.contents,
                                         **kw):
-                if to != g.robot or g._known_epoch(pid) > epochs[pid]:
+                if to != g.robot or g._key(pid) > (epochs[pid], owner, msg.sender_inc):
                     continue
                 g._ask_take(owner, pid, epochs[pid])
                 me = GuideView(me.robot, me.topics, me.group + tuple(
