@@ -20,10 +20,9 @@ incarnation Q at epoch e (I committed it to Q) or ``LEFT`` at e. The participant
 the guide named by the record with the highest epoch (:func:`owner_of`).
 
 **What every guide knows.** Each guide keeps a ledger (mrtm.collab.ledger): per participant,
-the highest key (epoch, holder) it knows, from its records, beats, offers and commits. A beat
-carries the entries its receiver has not acknowledged, so a fact one guide knows reaches
-every live guide; an entry naming the receiver is a relayed Commit, taken only as the answer
-to its own Take or Accept.
+the highest key (epoch, holder) it knows, from its records, beats, offers and commits; beats
+carry it to every live guide (mrtm.collab.team). Keys order facts: the higher epoch, then
+(only after a partition can two facts share an epoch) the holder's id.
 
 **Invariant.** For every participant, at every instant: (1) the records at the highest epoch,
 over the live guides and the dead incarnations a live guide still listens to, all name the
@@ -35,8 +34,8 @@ nobody should be told they were admitted.
 
 **Why it holds.** A new epoch is made by one guide in one step: the holder committing
 (HELD e -> GIVEN(Q, e+1), the Commit only carries it), or a survivor re-homing (below), so
-two records at one epoch name the same guide. The receiver adds only on a Commit whose epoch
-is above every epoch it knows, that answers its own Take or Accept, for its current
+two records at one epoch name the same guide. The receiver adds only on a Commit whose key
+is above every key it knows, that answers its own Take or Accept, for its current
 incarnation; so duplicated, reordered or stale messages change nothing, and it acknowledges
 every Commit it has seen. Before the commit nothing changes ownership: a Give without Accept
 before ``timeout`` is abandoned and the owner keeps the participant; a Take is honoured only
@@ -46,23 +45,22 @@ back. A Context leads to a decision only when it answers an outstanding request,
 
 **Crashes.** A guide incarnation not heard for ``lease`` seconds, or superseded by a higher
 incarnation (a restart comes back empty), is dead: it is *fenced* (nothing it sends is taken
-in again) and announced in every beat (mrtm.collab.peers). Re-homing waits until every death
-this guide knows is *flushed*: every live peer has announced it, in a beat sent after fencing
-it that carries what that peer knew. By then no live guide will take a late Commit of the
-dead, and every fact any live guide had of its participants is in this ledger, as it is in
-every other that got the same announcements. Each participant whose highest key names a dead
-incarnation is then taken in at epoch + 1 by exactly one survivor, the dead holder's
-successor (a rule of robot ids every guide computes alike): above every epoch a live guide
-knows; the dead one's own records no longer count, since every live guide has fenced it.
-If the successor dies before its beats spread this, the next one does the same.
+in again) and announced in every beat. Re-homing waits until every death this guide knows
+is *flushed*: every live peer has announced it, in a beat sent after fencing it that carries
+what that peer knew. By then no live guide will take a late Commit of the dead, and every
+fact any live guide had of its participants is in this ledger, as it is in every other that
+got the same announcements. Each participant whose highest key names a dead incarnation is
+then taken in at epoch + 1 by exactly one survivor, the dead holder's successor (a rule of
+robot ids every guide computes alike, mrtm.collab.peers): above every epoch a live guide
+knows; the dead one's own records no longer count, since every live guide has fenced it. If
+the successor dies before its beats spread this, the next one does the same.
 
 Assumed: the lease is a perfect failure detector (a live guide is heard within a lease),
 guides know one another (each meets every guide it hears of), and a message arrives within a
 lease of being sent or not at all (the signed team bus drops older ones). A partition longer
 than the lease breaks the first: each side takes the other for dead and re-homes its group;
-on healing a beat shows the cut (it names the receiver dead, or holds one of the receiver's
-members at a higher key), the incarnation counts again and the higher keys win, ties at one
-epoch by the holder's id.
+on healing the higher keys win (mrtm.collab.team) and every participant is in one group
+again.
 """
 from __future__ import annotations
 
@@ -72,13 +70,14 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
-from mrtm.collab.ledger import LEFT, Key, Ledger
+from mrtm.collab.ledger import LEFT, Ledger
 from mrtm.collab.matching import DEFAULT_STRATEGY, GuideView, strategy
 from mrtm.collab.messages import (GIVE, TAKE, Accept, Ack, Beat, Commit, Context,
                                   ContextRequest, Give, Message, Refuse, Take)
 from mrtm.collab.peers import Peers
-from mrtm.collab.roster import GIVEN, HELD, Roster
+from mrtm.collab.roster import HELD, Roster
 from mrtm.collab.rounds import Rounds
+from mrtm.collab.team import TeamMember
 from mrtm.core.errors import BadArguments
 from mrtm.planner import DETAIL_THRESHOLD
 from mrtm.semantic.concepts import Content
@@ -158,7 +157,7 @@ def owner_of(pid: str, rosters) -> tuple[str, int] | None:
     return None if owner == LEFT else owner
 
 
-class Guide:
+class Guide(TeamMember):
     """One guide incarnation's side of the exchange. Feed it ``handle(msg)`` and call
     ``tick()`` often; it calls ``send(msg)`` and reads time from ``clock()``."""
 
@@ -318,132 +317,6 @@ class Guide:
                 self._takes[tid] = (take, deadline, now + cfg.retry)
                 self._send(take)
 
-    # -- peers, deaths and the ledger -------------------------------------------------
-    def _heard(self, name: str, inc: int) -> bool:
-        """Note a message from ``name#inc`` (not a dead incarnation); a newer incarnation
-        supersedes the one known, which is dead. True if the incarnation is new here."""
-        now = self._clock()
-        peer = self.peers.get(name)
-        fresh = peer is None or inc > peer.inc
-        if fresh:
-            if peer is None:
-                peer = self.peers.add(name, inc, now)
-            else:
-                old = peer.inc
-                peer.inc, peer.acked, peer.got = inc, 0, 0
-                peer.deaths, peer.announcing = set(), frozenset()
-                if old and old not in peer.dead:        # 0: met, not heard before
-                    log.warning("%s: %s restarted (%d -> %d)", self.robot, name, old, inc)
-                    self._fence(name, old)
-        peer.heard = now
-        return fresh
-
-    def _healed(self, msg: Message) -> bool:
-        """A beat of a fenced incarnation that shows a partition, not a death: it holds one
-        of this guide's members at a higher key (a guide that really died cannot have
-        re-homed them). The incarnation counts again."""
-        if not isinstance(msg, Beat) or msg.sender_inc < self.peers.get(msg.sender).inc:
-            return False
-        mine = {p: self._key(p) for p in self.roster.members()}
-        if not any(p in mine and (e, msg.sender, msg.sender_inc) > mine[p]
-                   for p, e in msg.holdings):
-            return False
-        log.warning("%s: %s#%d is back after its lease ran out", self.robot, msg.sender,
-                    msg.sender_inc)
-        self.peers.revive(msg.sender, msg.sender_inc)
-        return True
-
-    def _reincarnate(self, by: str) -> None:
-        """A peer holds this incarnation dead (a partition fooled it): its word no longer
-        counts there, so this guide goes on as a new incarnation, keeping its group at the
-        next epoch (where the peer's side re-homed it too, the holder's id decides)."""
-        old, now = self.inc, self._clock()
-        log.warning("%s#%d: %s holds it dead; it goes on as incarnation %d", self.robot,
-                    old, by, old + 1)
-        self.inc = self.peers.inc = old + 1
-        self.peers.fenced.setdefault((self.robot, old), now)
-        roster, self.roster = self.roster, Roster(self.robot, self.inc)
-        for pid, rec in roster.records().items():
-            if rec.state == HELD:
-                self.roster._hold(pid, rec.epoch + 1)
-                self._believe(pid, (rec.epoch + 1, self.robot, self.inc))
-            elif rec.holder:
-                self.roster._give(pid, rec.epoch, rec.holder, rec.holder_inc)
-            else:
-                self.roster._leave(pid, rec.epoch)
-        self._out.clear()                   # what was committed travels in the ledger
-        self._takes.clear()
-        self._accepted.clear()
-        self._promised.clear()
-        self._rounds = Rounds(self)
-        for _, peer in self.peers.items():
-            peer.acked = 0
-        self._pending = {p: self.ledger.changed(p) for p in self._pending}
-        self.log.append(f"incarnation {self.inc}")
-
-    def _fence(self, name: str, inc: int) -> None:
-        """``name#inc`` is dead: nothing it sends counts again; its hand-overs end."""
-        self.peers.fence(name, inc, self._clock())
-        # what was committed to it is in the ledger under its name: re-homed with its group
-        for tid in [t for t, o in self._out.items() if (o.peer, o.peer_inc) == (name, inc)]:
-            del self._out[tid]
-        self._takes = {t: v for t, v in self._takes.items()
-                       if (v[0].to, v[0].to_inc) != (name, inc)}
-        self._rounds.forget_peer(name)
-
-    def _settle(self) -> None:
-        """Once every death known is flushed: re-home what the dead held, as successor."""
-        self._confirm()
-        orphans = [(pid, key) for pid, key in self.ledger.items()
-                   if key[1] and self.peers.is_dead(key[1], key[2])]
-        for _, (_, robot, inc) in orphans:     # a death known only from a newer incarnation
-            if (robot, inc) not in self.peers.fenced:
-                self.peers.fence(robot, inc, self._clock())
-        if not self.peers.fenced or not self.peers.all_flushed():
-            return
-        for pid, (epoch, robot, inc) in orphans:
-            if self.peers.successor(robot) == self.robot:
-                log.warning("%s re-homes %s from dead %s#%d", self.robot, pid, robot, inc)
-                self._hold(pid, epoch + 1)
-        self.peers.retire()
-
-    def _confirm(self) -> None:
-        """Admissions every live peer acknowledged, or handed over, are confirmed."""
-        if not self._pending:
-            return
-        live = self.peers.live()
-        for pid, version in list(self._pending.items()):
-            rec = self.roster.record(pid)
-            if (rec is not None and rec.state == GIVEN) or all(p.acked >= version
-                                                               for _, p in live):
-                del self._pending[pid]
-
-    def _key(self, pid: str) -> Key:
-        """The highest key known of ``pid``: the ledger's (which holds every record)."""
-        return self.ledger.get(pid) or (0, *LEFT)
-
-    def _believe(self, pid: str, key: Key) -> None:
-        self.ledger.learn(pid, key)
-
-    def _note_holdings(self, peer: str, inc: int, holdings) -> None:
-        for pid, epoch in holdings:
-            self._note(pid, (epoch, peer, inc))
-
-    def _note(self, pid: str, key: Key) -> None:
-        """A fact from a peer: believed; a member held at a lower key is dropped."""
-        self._believe(pid, key)
-        rec = self.roster.record(pid)
-        if rec is not None and rec.state == HELD and self._key(pid) > (
-                rec.epoch, self.robot, self.inc):
-            epoch, robot, inc = self._key(pid)
-            log.warning("%s: %s is %s's at epoch %d >= %d; drops it",
-                        self.robot, pid, robot or "nobody's", epoch, rec.epoch)
-            if robot:
-                self.roster._give(pid, epoch, robot, inc)
-            else:
-                self.roster._leave(pid, epoch)
-            self.log.append(f"superseded {pid} {epoch}")
-
     def _hold(self, pid: str, epoch: int) -> None:
         self.roster._hold(pid, epoch)
         self._believe(pid, (epoch, self.robot, self.inc))
@@ -466,13 +339,6 @@ class Guide:
             del self._arrived[pid]
             return True
         return False
-
-    def _beat(self, name: str) -> Beat:
-        peer = self.peers.get(name)
-        acked, got, inc = (peer.acked, peer.got, peer.inc) if peer else (0, 0, 0)
-        return Beat(self.robot, self.inc, name, 0, self.roster.holdings(),
-                    self.ledger.version, got, inc, self.ledger.since(acked),
-                    self.peers.announced())
 
     # -- sending --------------------------------------------------------------------
     def _post(self, cls, to: str, **fields) -> Message:
@@ -509,41 +375,6 @@ class Guide:
         self._resend(out)
 
     # -- handlers -------------------------------------------------------------------
-    def _on_beat(self, msg: Beat) -> None:
-        peer = self.peers.get(msg.sender)
-        self._note_holdings(msg.sender, msg.sender_inc, msg.holdings)
-        for pid, epoch, holder, inc in msg.entries:
-            if (holder, inc) == (self.robot, self.inc):
-                self._relayed_commit(pid, epoch)
-            elif holder != self.robot or inc > self.inc:
-                self._note(pid, (epoch, holder, inc))
-            else:                   # a fact about an older incarnation of this guide
-                self._believe(pid, (epoch, holder, inc))
-        peer.got = max(peer.got, msg.version)
-        if msg.acked_inc == self.inc:
-            peer.acked = max(peer.acked, msg.acked)
-        peer.announcing = frozenset(msg.dead)
-        peer.deaths |= peer.announcing
-        for robot, inc in msg.dead:   # a death of an incarnation never heard: taken as said
-            known = self.peers.get(robot)
-            if robot != self.robot and (known is None or known.inc < inc):
-                self.peers.fence(robot, inc, self._clock())
-
-    def _relayed_commit(self, pid: str, epoch: int) -> None:
-        """A peer's ledger says ``pid`` is this guide's at ``epoch``: the Commit of a Take
-        or Accept of ours reached it, not us. Taken as that Commit."""
-        if (epoch, self.robot, self.inc) <= self._key(pid):
-            return
-        tids = [t for t, (_, p, e) in self._promised.items() if (p, e) == (pid, epoch - 1)]
-        if not tids:
-            self.unsolicited += 1
-            log.warning("%s: a ledger gives it %s, which it never asked for", self.robot, pid)
-            return
-        for tid in tids:
-            self._takes.pop(tid, None)
-            self._accepted.pop(tid, None)
-        self._hold(pid, epoch)
-
     def _on_contextrequest(self, msg: ContextRequest) -> None:
         # the requester may give (A): I answer as the peer; it may take (B): as the owner
         mode = GIVE if msg.mode == GIVE else TAKE
