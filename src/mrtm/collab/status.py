@@ -35,6 +35,8 @@ class GuideStatus:
     told: int = 0
     topics: tuple[str, ...] = ()
     transfers_in: int = 0
+    #: admitted, not shown in the group until confirmed (known to every live guide)
+    joining: tuple[str, ...] = ()
 
     @property
     def members(self) -> tuple[str, ...]:

@@ -52,7 +52,10 @@ function card(r) {
       const pct = Math.round(m.coverage * 100);
       html += `<tr class="member" data-id="${esc(m.id)}"><td>${esc(m.id)}</td><td>${esc(m.name)}</td><td>${esc(m.age)}</td><td>${esc(m.origin)}</td><td>${esc(m.city)}</td><td>${esc(m.interests.join(", "))}</td><td><span class="bar"><span data-pct="${pct}"></span></span> <span class="coverage">${pct}%</span></td><td><button class="remove" data-id="${esc(m.id)}">remove</button></td></tr>`;
     }
-    html += `</table><form class="admit-form">add: <input name="id" placeholder="id" size="6"> <input name="name" placeholder="name" size="8"> <input name="interests" placeholder="interests, comma separated" size="20"> <button>Add participant</button></form>`;
+    html += `</table>`;
+    if (g.joining && g.joining.length)
+      html += `<div class="muted joining">joining (not yet known to every guide): ${esc(g.joining.join(", "))}</div>`;
+    html += `<form class="admit-form">add: <input name="id" placeholder="id" size="6"> <input name="name" placeholder="name" size="8"> <input name="interests" placeholder="interests, comma separated" size="20"> <button>Add participant</button></form>`;
   }
   return html + "</div>";
 }

@@ -43,7 +43,8 @@ class TeamView:
                 "guide": None if s is None else {
                     "topic": s.topic, "next": s.next_location, "told": s.told,
                     "topics": list(s.topics), "transfers_in": s.transfers_in,
-                    "group": [m.__dict__ | {"interests": list(m.interests)} for m in s.group]},
+                    "group": [m.__dict__ | {"interests": list(m.interests)} for m in s.group],
+                    "joining": list(s.joining)},
             })
         return {"robots": robots, "commands": self.commands[-20:]}
 

@@ -114,6 +114,16 @@ def encode(m: msgs.Message, sealer=None) -> bytes:
             out.holding_ids = [p for p, _ in value]
             out.holding_epochs = [int(e) for _, e in value]
             out.n_holdings = len(value)
+        elif f.name == "entries":
+            out.entry_ids = [e[0] for e in value]
+            out.entry_epochs = [int(e[1]) for e in value]
+            out.entry_holders = [e[2] for e in value]
+            out.entry_incs = [int(e[3]) for e in value]
+            out.n_entries = len(value)
+        elif f.name == "dead":
+            out.dead_robots = [r for r, _ in value]
+            out.dead_incs = [int(i) for _, i in value]
+            out.n_dead = len(value)
         elif f.name != "delta":
             setattr(out, f.name, value)
     delta = bytes(getattr(m, "delta", b""))
@@ -148,6 +158,11 @@ def decode(data: bytes, sealer=None) -> msgs.Message:
     for f in dataclasses.fields(cls):
         if f.name == "holdings":
             values[f.name] = tuple(zip(raw.holding_ids, raw.holding_epochs))
+        elif f.name == "entries":
+            values[f.name] = tuple(zip(raw.entry_ids, raw.entry_epochs, raw.entry_holders,
+                                       raw.entry_incs))
+        elif f.name == "dead":
+            values[f.name] = tuple(zip(raw.dead_robots, raw.dead_incs))
         elif f.name == "delta":
             values[f.name] = delta
         else:
@@ -158,12 +173,14 @@ def decode(data: bytes, sealer=None) -> msgs.Message:
 def encode_status(s: GuideStatus, sealer=None) -> bytes:
     out = mrtm_lcm.guide_status_t()
     for f in dataclasses.fields(s):
-        if f.name not in ("group", "topics"):
+        if f.name not in ("group", "topics", "joining"):
             setattr(out, f.name, getattr(s, f.name))
     out.group = [_member_to_lcm(m, s.robot, sealer) for m in s.group]
     out.n_group = len(out.group)
     out.topics = list(s.topics)
     out.n_topics = len(out.topics)
+    out.joining = list(s.joining)
+    out.n_joining = len(out.joining)
     return out.encode()
 
 
@@ -174,7 +191,7 @@ def decode_status(data: bytes, sealer=None) -> GuideStatus:
     return GuideStatus(raw.robot, raw.utime, raw.topic, raw.location, raw.next_location,
                        raw.floor, tuple(_member_from_lcm(m, raw.robot, sealer)
                                         for m in raw.group),
-                       raw.told, tuple(raw.topics), raw.transfers_in)
+                       raw.told, tuple(raw.topics), raw.transfers_in, tuple(raw.joining))
 
 
 def encode_privacy(r: PrivacyRequest) -> bytes:

@@ -59,7 +59,9 @@ def _call_samples() -> list[tuple[str, bytes]]:
 
 def _exchange_samples() -> list[tuple[str, bytes]]:
     common = dict(sender="cobot1", sender_inc=2, to="cobot2", to_inc=1)
-    msgs = [cm.Beat(**common, holdings=(("p1", 3), ("p2", 1))),
+    msgs = [cm.Beat(**common, holdings=(("p1", 3), ("p2", 1)), version=7, acked=4,
+                    acked_inc=1, entries=(("p1", 3, "cobot1", 2), ("p9", 2, "", 0)),
+                    dead=(("cobot3", 5),)),
             cm.ContextRequest(**common, mode=cm.TAKE, rid="q1"),
             cm.Context(**common, holdings=(("p1", 3),), delta=b"@prefix x: <y> .", rid="q1"),
             cm.Give(**common, tid="t1", pid="p1", epoch=3, delta=b"d"),

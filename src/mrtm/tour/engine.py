@@ -63,6 +63,8 @@ class GuideSettings:
     keep_one: bool = True
     #: seconds a visitor's data is kept after their tour with this guide ended
     retention_s: float = 3600.0
+    #: a visitor handed over stays until they have heard something new (no ping-pong)
+    settle_in: bool = True
 
     def __post_init__(self):
         strategy(self.strategy)             # BadArguments naming the known ones
@@ -104,7 +106,8 @@ class TourGuideApp:
                            GuideConfig(strategy=settings.strategy,
                                        transfer_cost=settings.transfer_cost,
                                        keep_one=settings.keep_one,
-                                       detail_threshold=settings.detail_threshold),
+                                       detail_threshold=settings.detail_threshold,
+                                       settle_in=settings.settle_in),
                            incarnation or int(time.time() * 1000))
         self.peers: dict[str, GuideStatus] = {}
         self.topic: str | None = None
@@ -193,12 +196,16 @@ class TourGuideApp:
 
     # -- the tour ---------------------------------------------------------------------
     def status(self) -> GuideStatus:
+        """What the others and the interface see: the group as far as it would survive
+        this guide's death; visitors admitted since, not yet known to every live guide,
+        as joining."""
         with self.lock:
-            group = tuple(self._member(p) for p in self.group())
+            joining = self.guide.pending()
+            group = tuple(self._member(p) for p in self.group() if p.id not in joining)
         return GuideStatus(self.robot, int(self.clock() * 1e6), self.topic or "",
                            self.location, self.next_location, self.floor_of(self.location),
                            group, self.told_count, tuple(sorted(self.topics)),
-                           self.transfers_in())
+                           self.transfers_in(), joining)
 
     def coverage(self, p: Participant) -> float:
         """Share of the building's content on ``p``'s interests that ``p`` has heard."""
@@ -249,7 +256,9 @@ class TourGuideApp:
                 for s in self.peers.values()]
 
     def maybe_exchange(self, at_start: bool = False) -> None:
-        """Start an exchange with each guide on this floor (or every guide at the start)."""
+        """One exchange round with every guide on this floor not met here yet (or every
+        guide at the start): the matching weighs them all at once, so a visitor goes
+        straight to the guide that serves them best."""
         on = self.settings.exchange_on
         if on == "never" or (at_start and on == "proximity") or (not at_start and on == "start"):
             return
@@ -257,13 +266,15 @@ class TourGuideApp:
         with self.lock:
             if self.guide.busy():
                 return
-            for peer, s in sorted(self.peers.items()):
-                if not at_start and (s.floor != floor or (peer, floor) in self._met):
-                    continue
-                self._met.add((peer, floor))
-                self.exchanges += 1
-                log.info("%s: exchange with %s (%s)", self.robot, peer, self.settings.mode)
-                self.guide.start(peer, self.settings.mode)
+            peers = [peer for peer, s in sorted(self.peers.items())
+                     if at_start or (s.floor == floor and (peer, floor) not in self._met)]
+            if not peers:
+                return
+            self._met |= {(peer, floor) for peer in peers}
+            self.exchanges += 1
+            log.info("%s: exchange with %s (%s)", self.robot, ", ".join(peers),
+                     self.settings.mode)
+            self.guide.start(peers, self.settings.mode)
 
     def plan(self):
         """The topic and stops for the group as it is now (None when nothing is left)."""
