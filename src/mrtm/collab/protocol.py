@@ -188,6 +188,7 @@ class Guide(TeamMember):
         self.log: deque[str] = deque(maxlen=LOG_LENGTH)        # the latest roster changes
         self.received = 0               # participants taken in from others (or re-homed)
         self.fenced_drops = 0           # messages of dead incarnations dropped
+        self._told_dead: dict[tuple[str, int], float] = {}   # ... and when told so
 
     # -- public ---------------------------------------------------------------------
     def admit(self, pid: str) -> None:
@@ -273,6 +274,7 @@ class Guide(TeamMember):
             self._reincarnate(msg.sender)
         if self.peers.is_dead(msg.sender, msg.sender_inc) and not self._healed(msg):
             self.fenced_drops += 1
+            self._tell_dead(msg.sender, msg.sender_inc)
             return
         self._heard(msg.sender, msg.sender_inc)
         if isinstance(msg, Beat) and msg.acked_inc not in (0, self.inc):

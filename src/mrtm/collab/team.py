@@ -20,6 +20,7 @@ itself announced dead goes on as a new incarnation, its group at the next epoch.
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 
 from mrtm.collab.ledger import LEFT, Key
@@ -69,6 +70,18 @@ class TeamMember:
                     msg.sender_inc)
         self.peers.revive(msg.sender, msg.sender_inc)
         return True
+
+    def _tell_dead(self, name: str, inc: int) -> None:
+        """The latest incarnation of a robot, fenced, still speaks: a partition, or a late
+        message. Tell it it is held dead (at most once a beat), so that, alive, it goes on
+        as a new incarnation."""
+        now, peer = self._clock(), self.peers.get(name)
+        if peer is None or inc != peer.inc or \
+                now < self._told_dead.get((name, inc), -1.0) + self.config.beat:
+            return                  # superseded by a newer incarnation: gone for good
+        self._told_dead[(name, inc)] = now
+        beat = self._beat(name)
+        self._send(dataclasses.replace(beat, dead=tuple(sorted({*beat.dead, (name, inc)}))))
 
     def _reincarnate(self, by: str) -> None:
         """A peer holds this incarnation dead (a partition fooled it): its word no longer
