@@ -18,7 +18,9 @@ from mrtm.bridge.rpc import NotAccepted, RpcEndpoint
 from mrtm.core.calls import IdGenerator, Reply, Request
 from mrtm.core.clock import Clock, WallClock
 from mrtm.core.errors import Busy, MrtmError, NoProvider, ProviderFailed, Timeout, clip
-from mrtm.core.locator import Locator, is_booking, resolve_method
+from mrtm.core.locator import Locator, is_booking, resolve_method, task_argument
+from mrtm.core.scheduler import task_robot
+from mrtm.bridge.keeper import BookingKeeper
 from mrtm.core.registry import Announce, Position, Registry
 from mrtm.teambus.listeners import TeamListener
 from mrtm.teambus import codec
@@ -70,6 +72,7 @@ class Mrtm:
         self._thread = threading.Thread(target=self._announcer, daemon=True,
                                         name=f"announce-{self.me}")
         self.on_change: Callable[[], None] | None = None
+        self.keeper = BookingKeeper(self)
 
     # -- life cycle -------------------------------------------------------------------
 
@@ -80,6 +83,7 @@ class Mrtm:
                                           on_change=self._changed, registry=self.registry)
         self.transport.subscribe(channels.PROBE, self._on_probe)
         self._thread.start()
+        self.keeper.start()
         self.transport.publish(channels.PROBE, codec.encode_probe(self.me, self._utime()))
         return self
 
@@ -87,6 +91,7 @@ class Mrtm:
         """Leave the team: a lease-0 announce removes this robot from every registry."""
         self._stop.set()
         self._wake.set()
+        self.keeper.stop()
         if self._thread.is_alive():
             self._thread.join(2)
         try:
@@ -119,6 +124,10 @@ class Mrtm:
         if changed:
             self.announce_now()
 
+    def announce_soon(self) -> None:
+        """Announce at the announcer's next turn (what this robot announces changed)."""
+        self._wake.set()
+
     def announce_now(self) -> None:
         self.transport.publish(channels.ANNOUNCE,
                                codec.encode_announce(self._announce(), self._utime()))
@@ -129,7 +138,8 @@ class Mrtm:
             return Announce(self.me, self.config.kind, frozenset(self.providers),
                             self._available, self._position, self._seq, self.config.lease_s,
                             codec.wire_fingerprints(self.providers),
-                            catalogue.catalogue_fingerprint())
+                            catalogue.catalogue_fingerprint(),
+                            self.keeper.bookings.superseded(self.clock.now()))
 
     def _announcer(self) -> None:
         while not self._stop.is_set():
@@ -165,10 +175,27 @@ class Mrtm:
     # -- calls ------------------------------------------------------------------------
 
     def call(self, interface: str, method: str, args: Mapping,
-             deadline_s: float | None = None) -> dict:
-        """Invoke ``interface.method`` wherever it runs; MrtmError when it cannot."""
+             deadline_s: float | None = None, caller: str = "", keep: bool = True) -> dict:
+        """Invoke ``interface.method`` wherever it runs; MrtmError when it cannot. A
+        booking made on another robot is kept (mrtm.bridge.keeper: booked again should that
+        robot die; ``keep=False`` for the keeper's own calls); a cancelTask names the task
+        its booking has now."""
         m = resolve_method(interface, method)
         codec.check_args(m, args)
+        if task_argument(m) and m.name == "cancelTask":
+            first = str(args["taskId"])
+            args = {**args, "taskId": self.keeper.bookings.current_task(first)}
+            result = self._call(m, interface, method, args, deadline_s)
+            self.keeper.bookings.cancelled(first, self.clock.now())
+            return result
+        result = self._call(m, interface, method, args, deadline_s)
+        robot = task_robot(str(result.get("taskId", ""))) if is_booking(m) else None
+        if keep and robot and robot != self.me:
+            self.keeper.made(m, args, result, robot, caller)
+        return result
+
+    def _call(self, m, interface: str, method: str, args: Mapping,
+              deadline_s: float | None) -> dict:
         now = self.clock.now()
         deadline = now + (deadline_s if deadline_s is not None else self.config.deadline(m))
         plan = self._plan(interface, method, args, deadline)

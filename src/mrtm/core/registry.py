@@ -47,6 +47,8 @@ class Announce:
     lease_s: float
     fingerprints: Mapping[str, str] = field(default_factory=dict, hash=False)
     catalogue_fingerprint: str = ""
+    #: task ids it booked elsewhere and booked again on another robot (mrtm.core.bookings)
+    superseded: tuple[str, ...] = ()
 
     def __post_init__(self):
         object.__setattr__(self, "provides", frozenset(self.provides))

@@ -77,7 +77,8 @@ class LcmMrtm:
 
     def _serve_app(self, req: Request) -> Reply:
         left = req.deadline - time.time() - REPLY_MARGIN_S
-        result = self.mrtm.call(req.interface, req.method, req.args, deadline_s=max(left, 0.01))
+        result = self.mrtm.call(req.interface, req.method, req.args, deadline_s=max(left, 0.01),
+                                caller=req.caller)
         return Reply.success(req, self.config.robot, result)
 
     def sweep(self) -> None:

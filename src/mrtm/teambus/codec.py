@@ -210,6 +210,8 @@ def encode_announce(a: Announce, utime: int, leaving: bool = False) -> bytes:
         item.qualname, item.fingerprint = qualname, fp
         msg.methods.append(item)
     msg.n_methods = len(msg.methods)
+    msg.superseded = list(a.superseded)
+    msg.n_superseded = len(msg.superseded)
     return msg.encode()
 
 
@@ -343,7 +345,7 @@ def _announce(msg):
         return Announce(msg.robot, msg.kind, frozenset(msg.provides), msg.available,
                         Position(msg.place, msg.floor, msg.x, msg.y), msg.seq,
                         float(msg.lease_s), {i.qualname: i.fingerprint for i in msg.methods},
-                        msg.catalogue_fp)
+                        msg.catalogue_fp, tuple(msg.superseded))
     except ValueError as exc:
         raise DecodeError("malformed", f"announce of {msg.robot}: {exc}") from None
 
