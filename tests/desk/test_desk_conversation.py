@@ -166,3 +166,35 @@ def test_a_script_answers_in_order_and_then_says_nothing():
     assert script.answer("interests", "?") == "history, people"
     script.begin({"wants": "tour", "interests": [["robots"], ["history"]]})
     assert [script.answer("interests", "?") for _ in range(3)] == ["robots", "history", ""]
+
+
+# -- a booking whose robot died before the visitor left the desk -----------------------
+
+def _serve_with(visitor, current):
+    team = Team()
+    script = ScriptedVisitor([visitor])
+    script.begin(visitor)
+    lines = []
+    desk = Receptionist(team, script.answer, lines.append, TOPICS, note=lambda line: None,
+                        now=team.clock.now, current=current)
+    return desk.serve(), spoken(lines)
+
+
+def test_a_visitor_still_at_the_desk_hears_where_the_rebooked_escort_meets_them():
+    outcome, said = _serve_with({"name": "Alice", "wants": "visit", "person": "Manuela Veloso",
+                                 "escort": True},
+                                lambda task: ("cobot2", "under_way", "cobot1 was lost"))
+    assert outcome["result"] == "escorted" and outcome["robot"] == "cobot2"
+    assert "A change of plan: cobot1 cannot come after all; cobot2 will." in said
+    assert said[-1] == ("Please take the elevator; cobot2 will meet you at the elevator on "
+                        "floor 7 and take you to Office-7002.")
+
+
+def test_a_visitor_is_told_plainly_when_no_robot_is_free_any_more():
+    outcome, said = _serve_with({"name": "Bob", "wants": "tour", "interests": ["history"],
+                                 "consent": True},
+                                lambda task: ("cobot1", "waiting", "no robot is free"))
+    assert outcome["result"] == "no_guide"
+    assert said[-2:] == ["I am sorry: cobot1 cannot come after all.",
+                         "I am sorry, Bob, no tour guide is free right now. Please ask me "
+                         "again in a few minutes."]

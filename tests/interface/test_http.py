@@ -128,7 +128,7 @@ def test_nothing_but_the_login_page_without_the_secret(served):
 
 def test_a_script_with_the_bearer_token_reaches_the_guide(served):
     status, _, body = served.ask("GET", "/api/state", served.bearer())
-    assert status == 200 and json.loads(body) == {"robots": [], "commands": []}
+    assert status == 200 and json.loads(body) == {"robots": [], "commands": [], "bookings": []}
     status, _, body = served.ask("POST", "/api/command",
                                  served.bearer(**{"Content-Type": "application/json"}), COMMAND)
     assert status == 200, body

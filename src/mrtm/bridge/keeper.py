@@ -8,7 +8,8 @@ lease ran out) is booked again through this MRTM, with the same arguments and it
 start moved to now, on whichever robot the locator picks: one lease plus one call after the
 robot went silent. Without a free robot it waits, tried again every period until its window
 ends. The tasks it replaced are announced (``Announce.superseded``); a robot whose own task
-is among them cancels it locally. ``on_change(booking)`` hears of every change.
+is among them cancels it locally. ``on_change(booking)`` hears of every change; the table
+goes out on MRTM_BOOKINGS at every change and every REPUBLISH_S while it holds any.
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from mrtm import catalogue
 from mrtm.core.bookings import Booking, Bookings
 from mrtm.core.errors import MrtmError, Timeout, UnknownTask
 from mrtm.core.scheduler import task_robot
+from mrtm.teambus import channels, collab_codec
 
 __all__ = ["BookingKeeper", "CANCEL_VIA"]
 
@@ -26,6 +28,8 @@ log = logging.getLogger(__name__)
 
 #: The local cancel a superseded task goes through (a CoBot's cancelTask frees any task).
 CANCEL_VIA = (("Escort", "cancelTask"), ("Navigation", "cancelTask"))
+#: The bookings table goes out at every change and then this often while it holds any.
+REPUBLISH_S = 5.0
 
 
 class BookingKeeper:
@@ -37,6 +41,7 @@ class BookingKeeper:
         self.bookings = Bookings(on_change=self._changed)
         self.on_change = None
         self._dropped: set[str] = set()       # superseded tasks of ours already cancelled
+        self._publish_due = float("inf")      # the table goes out at a change, then every
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True,
                                         name=f"bookings-{mrtm.me}")
@@ -57,8 +62,20 @@ class BookingKeeper:
 
     def _changed(self, b: Booking) -> None:
         self.mrtm.announce_soon()
+        self._publish_due = 0.0
         if self.on_change is not None:
             self.on_change(b)
+
+    def publish_soon(self) -> None:
+        """Send the table at the next round (a newcomer probed the team)."""
+        self._publish_due = 0.0
+
+    def publish(self) -> None:
+        """The bookings table on the team bus (MRTM_BOOKINGS)."""
+        now = self.mrtm.clock.now()
+        self.mrtm.transport.publish(channels.BOOKINGS, collab_codec.encode_bookings(
+            self.mrtm.me, int(now * 1e6), self.bookings.rows()))
+        self._publish_due = now + REPUBLISH_S
 
     # -- the loop ---------------------------------------------------------------------
     def _run(self) -> None:
@@ -79,6 +96,8 @@ class BookingKeeper:
         for b in self.bookings.orphans(lambda r: r in entries or r == self.mrtm.me, now):
             self._rebook(b, now)
         self.bookings.sweep(now)
+        if now >= self._publish_due and self.bookings.rows():
+            self.publish()
 
     def _rebook(self, b: Booking, now: float) -> None:
         interface, method = b.qualname.split(".")

@@ -163,6 +163,7 @@ class Mrtm:
             return
         if kind == "probe" and probe.robot != self.me:
             self._wake.set()      # the announcer answers; a burst of probes is one announce
+            self.keeper.publish_soon()
 
     def _changed(self) -> None:
         self._registry_changed.set()

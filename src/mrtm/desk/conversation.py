@@ -53,13 +53,17 @@ class Receptionist:
     """One conversation per visitor (``serve``). ``ask(key, question)`` returns the
     visitor's answer; ``log(line)`` records the transcript; ``note(line)`` the details of
     what went wrong inside the system. ``mrtm`` is anything with ``call()``; ``topics``
-    are what the guides speak about."""
+    are what the guides speak about. ``current(task)`` is ``(robot, state, reason)`` of the
+    booking a task id was given for, as Tank's MRTM keeps it (mrtm.core.bookings): re-booked
+    on another robot when its own died, the visitor still at the desk hears so."""
 
     def __init__(self, mrtm, ask: Callable[[str, str], str], log: Callable[[str], None],
                  topics: Sequence[str], note: Callable[[str], None] = _logger.warning,
                  now: Callable[[], float] = time.time, escort_window_s: float = 1800.0,
-                 tour_window_s: float = 3600.0, tour_start: str = "Elevator-1"):
+                 tour_window_s: float = 3600.0, tour_start: str = "Elevator-1",
+                 current: Callable[[str], tuple[str, str, str]] | None = None):
         self.mrtm = mrtm
+        self.current = current or (lambda task: (task_robot(task), "under_way", ""))
         self.ask = ask
         self.log = log
         self.topics = tuple(topics)
@@ -144,9 +148,14 @@ class Receptionist:
         self.say(f"{person} is in {office}.")
         if self._choose("escort", YES_NO):
             where = f"the elevator on floor {floor}" if floor else "the elevator"
+            robot = self._still_booked(robot, task)
+            if robot is None:
+                self.say(f"No robot is free to take you there just now; please take "
+                         f"{where.replace('the elevator on', 'the elevator to')}.")
+                return {**outcome, "result": "no_escort", "error": "its robot was lost"}
             self.say(f"Please take the elevator; {robot} will meet you at {where} and take "
                      f"you to {office}.")
-            return {**outcome, "result": "escorted"}
+            return {**outcome, "robot": robot, "result": "escorted"}
         try:
             status = self.mrtm.call("Escort", "cancelTask", {"taskId": task})["status"]
         except MrtmError as exc:
@@ -170,10 +179,29 @@ class Receptionist:
         robot = task_robot(got["taskId"])
         interests = self._interests()
         consent = self._choose("consent", YES_NO) is True    # no answer: nothing kept
+        robot = self._still_booked(robot, got["taskId"])
+        if robot is None:
+            self.say(f"I am sorry, {name}, no tour guide is free right now. Please ask me "
+                     "again in a few minutes.")
+            return {"wants": "tour", "result": "no_guide", "error": "its guide was lost"}
         self.say(f"Your guide {robot} will meet you at {got['meetPlace']}. Enjoy the tour!")
         return {"wants": "tour", "result": "tour_booked", "task": got["taskId"],
                 "robot": robot, "meet": got["meetPlace"], "interests": interests,
                 "consent": consent}
+
+    def _still_booked(self, robot: str, task: str) -> str | None:
+        """The robot that holds the booking now, said plainly when it is another; None
+        when none does (it is waiting for a free robot, or was given up)."""
+        now, state, reason = self.current(task)
+        if state in ("waiting", "given_up", "cancelled"):
+            self.note(f"booking {task} is {state}: {reason}")
+            self.say(f"I am sorry: {robot} cannot come after all.")
+            return None
+        if now and now != robot:
+            self.note(f"booking {task} moved to {now}: {reason}")
+            self.say(f"A change of plan: {robot} cannot come after all; {now} will.")
+            return now
+        return robot
 
     def _interests(self) -> list[str]:
         """The topics the visitor names, asked again for the ones no guide knows."""

@@ -28,6 +28,9 @@ from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.clock import shared_sim_clock
 from mrtm.core.errors import MrtmError
+from mrtm.core.scheduler import task_robot
+from mrtm.teambus import channels
+from mrtm.teambus.collab_codec import decode_bookings
 from mrtm.desk.conversation import Receptionist
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
@@ -63,6 +66,28 @@ class ScriptedVisitor:
         self._asked[key] = n + 1
         answers = _answers(key, self.current.get(key))
         return _text(answers[n]) if n < len(answers) else ""
+
+
+class BookingsSeen:
+    """Tank's MRTM's bookings table as it sends it on Tank's local bus
+    (``<local_prefix>BOOKINGS``): ``current(task)`` is ``(robot, state, reason)`` of the
+    booking that task id was given for."""
+
+    def __init__(self, transport, prefix: str):
+        self._rows: dict[str, dict] = {}
+        transport.subscribe(channels.bookings(prefix), self._on_table)
+
+    def _on_table(self, channel: str, data: bytes) -> None:
+        try:
+            _, _, rows = decode_bookings(data)
+        except MrtmError:
+            return
+        self._rows = {t: r for r in rows for t in r["tasks"]}
+
+    def current(self, task: str) -> tuple[str, str, str]:
+        r = self._rows.get(task)
+        return (task_robot(task), "under_way", "") if r is None else (
+            r["robot"], r["state"], r["reason"])
 
 
 def _answers(key: str, value) -> list:
@@ -110,6 +135,7 @@ def main(argv=None) -> int:
     transport = LcmTransport(config.local_bus)
     client = LocalClient(RpcEndpoint(transport, "receptionist", prefix=config.local_prefix),
                          config.robot, config.ack_timeout_s)
+    booked = BookingsSeen(transport, config.local_prefix)
 
     typed = script is None and sys.stdin.isatty()    # answers typed are on the terminal
 
@@ -123,14 +149,16 @@ def main(argv=None) -> int:
     now = shared_sim_clock().now     # real time, or a demo's simulated day
     if script is None:
         prompt = "> " if sys.stdout.isatty() else ""
-        tank = Receptionist(client, lambda key, q: input(prompt), log, topics, now=now)
+        tank = Receptionist(client, lambda key, q: input(prompt), log, topics, now=now,
+                            current=booked.current)
         try:
             while True:
                 served(tank)
         except (EOFError, KeyboardInterrupt):
             pass
     else:
-        tank = Receptionist(client, script.answer, log, topics, now=now)
+        tank = Receptionist(client, script.answer, log, topics, now=now,
+                            current=booked.current)
         for visitor in script.visitors:
             script.begin(visitor)
             served(tank)

@@ -83,6 +83,7 @@ function render() {
     document.getElementById("cards").innerHTML = state.robots.map(card).join("");
     bind();
   }
+  document.getElementById("bookings").innerHTML = (state.bookings || []).map(b => `<tr class="booking"><td>${esc(b.method)}</td><td>${esc(b.place)}</td><td class="booked-robot">${esc(b.robot)}</td><td>${esc(b.state)}</td><td class="muted">${esc(b.reason)}</td></tr>`).join("");
   document.getElementById("commands").innerHTML = state.commands.map(c => `<li>${esc(c.id)}: ${esc(c.command)} ${esc(c.participant || c.topics.join(", "))} to ${esc(c.robot)}</li>`).join("");
 }
 

@@ -41,8 +41,17 @@ class GuideInterface:
         self.transport = open_team_bus(bus_url, "guide-interface", key_file,
                                        identity_file=identity_file, roster_file=roster_file)
         self.team = TeamListener(self.transport, me="guide-interface", status=True)
-        self.team.probe()
         self.view = TeamView(self.team, building)
+        self.transport.subscribe(channels.exactly(channels.BOOKINGS), self._on_bookings)
+        self.team.probe()
+
+    def _on_bookings(self, channel: str, data: bytes) -> None:
+        try:
+            holder, _, rows = collab_codec.decode_bookings(data)
+        except MrtmError:
+            self.transport.counters.drop("malformed")
+            return
+        self.view.bookings[holder] = rows
 
     def send(self, cmd: GuideCommand) -> None:
         self.transport.publish(channels.command(cmd.robot), collab_codec.encode_command(

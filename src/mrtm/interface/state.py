@@ -14,6 +14,7 @@ class TeamView:
         self.building = building
         self.stale_s = stale_s
         self.commands: list[dict] = []
+        self.bookings: dict[str, list[dict]] = {}       # holder -> its bookings table
 
     def floors(self) -> list[dict]:
         if self.building is None:
@@ -46,7 +47,9 @@ class TeamView:
                     "group": [m.__dict__ | {"interests": list(m.interests)} for m in s.group],
                     "joining": list(s.joining)},
             })
-        return {"robots": robots, "commands": self.commands[-20:]}
+        bookings = [dict(r, holder=h, tasks=list(r["tasks"]))
+                    for h, rows in sorted(self.bookings.items()) for r in rows]
+        return {"robots": robots, "commands": self.commands[-20:], "bookings": bookings}
 
     def _xy(self, place: str, pos) -> tuple[float, float]:
         if pos is not None and pos.place == place and (pos.x or pos.y):

@@ -23,6 +23,8 @@ from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import MrtmError
 from mrtm.teambus.codec import check_lcm
 from mrtm.lcmbus.local import LcmProvider
+from mrtm.teambus import channels
+from mrtm.teambus.collab_codec import encode_bookings
 from mrtm.teambus.diagnostics import bus_fields
 from mrtm.teambus.transports import open_config_bus
 from mrtm.lcmbus.transport import LcmTransport
@@ -56,6 +58,10 @@ class LcmMrtm:
                 raise ConfigError(f"{config.source}: key 'providers.{iface}': an LCM robot "
                                   "has no ROS; use lcm or builtin")
         self.mrtm = Mrtm(config, self.team, providers)
+        if self.local is not None:         # the desk hears where its bookings went
+            self.mrtm.keeper.on_change = lambda booking: self.local.publish(
+                channels.bookings(config.local_prefix), encode_bookings(
+                    config.robot, int(time.time() * 1e6), self.mrtm.keeper.bookings.rows()))
 
     def start(self) -> "LcmMrtm":
         self.mrtm.start()

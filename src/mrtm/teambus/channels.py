@@ -6,12 +6,14 @@ bus (``docs/protocol.md``). ``prefix`` is ``MRTM_`` on the team bus, the robot's
 ``{prefix}REP.{caller}.{Interface}.{method}``  its reply
 ``{prefix}ACK.{caller}``                       ack (accepted) or refusal, by request id
 ``{prefix}DIAGNOSTICS``                        an LCM robot's counters on its local bus
+``{prefix}BOOKINGS``                           its MRTM's bookings table, for its apps
 ``MRTM_ANNOUNCE`` / ``MRTM_PROBE``             the registry's soft state
 ``MRTM_COLLAB.{robot}``                        the participant exchange, to ``robot``
 ``MRTM_GUIDE_STATUS``                          every guide's status
 ``MRTM_GUIDE_CMD.{robot}``                     operator commands to a guide
 ``MRTM_PRIVACY``                               erasure requests and who holds whom
 ``MRTM_ROSTER``                                a new team roster (mrtm.teambus.identity)
+``MRTM_BOOKINGS``                              the bookings an MRTM keeps (mrtm.core.bookings)
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ STATUS = "MRTM_GUIDE_STATUS"
 COMMAND_PREFIX = "MRTM_GUIDE_CMD."
 DIAGNOSTICS = "DIAGNOSTICS"
 PRIVACY = "MRTM_PRIVACY"
+BOOKINGS = "MRTM_BOOKINGS"
 #: A robot or caller id: part of channel names.
 ROBOT_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 #: Every channel of the team bus.
@@ -81,6 +84,11 @@ def command(robot: str) -> str:
 
 def diagnostics(prefix: str) -> str:
     return prefix + DIAGNOSTICS
+
+
+def bookings(prefix: str) -> str:
+    """A robot's bookings table on its local bus (the team bus has BOOKINGS)."""
+    return prefix + "BOOKINGS"
 
 
 def exactly(channel: str) -> str:

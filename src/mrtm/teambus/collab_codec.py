@@ -16,12 +16,13 @@ import mrtm_lcm
 from mrtm.collab import messages as msgs
 from mrtm.collab.status import (COMMANDS, PRIVACY_KINDS, GuideCommand, GuideStatus, Member,
                                 PrivacyRequest)
+from mrtm.core.errors import clip
 from mrtm.teambus.codec import DecodeError, decode_exact
 from mrtm.teambus.privacy import Unsealable
 
 __all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
            "GuideCommand", "encode_command", "decode_command", "COMMANDS", "encode_privacy",
-           "decode_privacy"]
+           "decode_privacy", "encode_bookings", "decode_bookings"]
 
 KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Context,
                                        msgs.Give, msgs.Accept, msgs.Refuse, msgs.Take,
@@ -211,3 +212,32 @@ def decode_privacy(data: bytes, sealer=None) -> PrivacyRequest:
         raise DecodeError("malformed", f"{raw.kind} without a visitor")
     return PrivacyRequest(raw.kind, raw.id, raw.robot, raw.visitor, raw.held,
                           tuple(raw.visitors))
+
+
+def encode_bookings(holder: str, utime: int, rows) -> bytes:
+    """The bookings table of ``holder`` (``mrtm.core.bookings.Booking`` rows)."""
+    out = mrtm_lcm.bookings_t()
+    out.holder, out.utime = holder, utime
+    out.bookings = []
+    for b in rows:
+        item = mrtm_lcm.booking_t()
+        item.id, item.method, item.place, item.task, item.robot = (b.id, b.qualname, b.place,
+                                                                   b.task, b.robot)
+        item.state, item.reason = b.state, clip(b.reason, 300)
+        item.start_utime, item.end_utime = int(b.start * 1e6), int(b.end * 1e6)
+        item.tasks = list(b.tasks)[-16:]
+        item.n_tasks = len(item.tasks)
+        out.bookings.append(item)
+    out.n_bookings = len(out.bookings)
+    return out.encode()
+
+
+def decode_bookings(data: bytes, sealer=None) -> tuple[str, int, list[dict]]:
+    """``(holder, utime, rows)``; each row a dict of the booking_t fields."""
+    raw = _decode_struct(mrtm_lcm.bookings_t, data)
+    if not raw.holder:
+        raise DecodeError("malformed", "bookings without a holder")
+    rows = [dict(id=b.id, method=b.method, place=b.place, task=b.task, robot=b.robot,
+                 state=b.state, reason=b.reason, start=b.start_utime / 1e6,
+                 end=b.end_utime / 1e6, tasks=tuple(b.tasks)) for b in raw.bookings]
+    return raw.holder, raw.utime, rows

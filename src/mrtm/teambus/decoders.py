@@ -96,6 +96,14 @@ def _privacy_samples() -> list[tuple[str, bytes]]:
         PrivacyRequest("holds", "w1", "cobot1", visitors=("v-0a0b0c0d",)))]
 
 
+def _bookings_samples() -> list[tuple[str, bytes]]:
+    from mrtm.core.bookings import Booking
+    b = Booking("cobot1:a1-1", "Escort.escort", {"room": "Office-7412"}, "cobot2:b2-1",
+                "cobot2", 1323000000.0, 1323001800.0, reason="cobot1 was lost",
+                tasks=("cobot1:a1-1", "cobot2:b2-1"))
+    return [(channels.BOOKINGS, collab_codec.encode_bookings("tank", 1323000000000000, [b]))]
+
+
 #: Every decoder of the team bus, by the channels it reads.
 DECODERS: tuple[Decoder, ...] = (
     Decoder("call", r"MRTM_(REQ|REP|ACK)\..*|MRTM_ANNOUNCE|MRTM_PROBE",
@@ -108,6 +116,8 @@ DECODERS: tuple[Decoder, ...] = (
             lambda data, channel: collab_codec.decode_command(data), _command_samples),
     Decoder("privacy", re.escape(channels.PRIVACY),
             lambda data, channel: collab_codec.decode_privacy(data), _privacy_samples),
+    Decoder("bookings", re.escape(channels.BOOKINGS),
+            lambda data, channel: collab_codec.decode_bookings(data), _bookings_samples),
 )
 
 

@@ -287,6 +287,9 @@ class Admission:
         elif kind == "guide_command":
             if entry.kind not in COMMANDERS:
                 return "not_granted"
+        elif kind == "bookings":
+            if value[0] != sender:
+                return "sender_mismatch"
         elif kind == "privacy":
             if value.robot != sender:
                 return "sender_mismatch"

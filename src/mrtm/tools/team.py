@@ -14,6 +14,8 @@ whatever carries it (LCM or Zenoh).
   mrtm-team forget VISITOR                             every guide erases that visitor's data
                                                        now, and says so
   mrtm-team holders                                    which guide holds whom
+  mrtm-team bookings                                   the bookings each MRTM keeps for its
+                                                       callers, with the robot each has now
 """
 from __future__ import annotations
 
@@ -31,7 +33,7 @@ from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import BadArguments, MrtmError, clip, name_of
 from mrtm.core.locator import resolve_method
 from mrtm.collab.status import PrivacyRequest
-from mrtm.teambus import channels, collab_codec
+from mrtm.teambus import channels, codec, collab_codec
 from mrtm.teambus.identity import load_identity
 from mrtm.teambus.listeners import TeamListener
 from mrtm.teambus.transports import open_team_bus
@@ -201,7 +203,8 @@ def main(argv=None) -> int:
     parser.add_argument("--deadline", type=float, help="seconds a call may take")
     parser.add_argument("--seconds", type=float, help="record, mirror, relay: stop after S s")
     parser.add_argument("command", nargs="?", choices=["list", "call", "record", "mirror",
-                                                       "relay", "forget", "holders"],
+                                                       "relay", "forget", "holders",
+                                                       "bookings"],
                         default="list")
     parser.add_argument("method", nargs="?",
                         help="call: Interface.method; record: FILE; mirror, relay: URL")
@@ -221,6 +224,8 @@ def main(argv=None) -> int:
             parser.error("forget needs VISITOR (a visitor's id, as mrtm-team holders lists)")
         return privacy(bus, "forget" if args.command == "forget" else "who",
                        args.method or "", max(args.wait, 2.0))
+    if args.command == "bookings":
+        return bookings(bus, max(args.wait, 1.0))
     if args.command in ("record", "mirror", "relay"):
         if not args.method:
             parser.error(f"{args.command} needs {'FILE' if args.command == 'record' else 'URL'}")
@@ -266,6 +271,33 @@ def privacy(bus: Bus, kind: str, visitor: str, wait: float, out=sys.stdout) -> i
     if not guides and not answers:
         print(f"(no guide answered on {bus.url} within {wait:g} s)", file=out)
     return 1 if guides - set(answers) else 0
+
+
+def bookings(bus: Bus, wait: float, out=sys.stdout) -> int:
+    """The bookings tables the MRTMs send on MRTM_BOOKINGS (asked for by a probe)."""
+    me = f"mrtm-team-{os.getpid()}"
+    transport = bus.open(me)
+    tables: dict[str, list[dict]] = {}
+
+    def on_table(channel, data):
+        try:
+            holder, _, rows = collab_codec.decode_bookings(data)
+        except MrtmError:
+            return
+        tables[holder] = rows
+    transport.subscribe(channels.exactly(channels.BOOKINGS), on_table)
+    transport.publish(channels.PROBE, codec.encode_probe(me, int(time.time() * 1e6)))
+    time.sleep(wait)
+    transport.close()
+    print(f"{'HOLDER':<8} {'BOOKING':<18} {'METHOD':<20} {'PLACE':<14} {'ROBOT':<8} "
+          f"{'STATE':<10} WHY", file=out)
+    for holder, rows in sorted(tables.items()):
+        for r in rows:
+            print(f"{holder:<8} {r['id']:<18} {r['method']:<20} {r['place'] or '-':<14} "
+                  f"{r['robot']:<8} {r['state']:<10} {r['reason'] or '-'}", file=out)
+    if not any(tables.values()):
+        print(f"(no booking kept on {bus.url}: none heard within {wait:g} s)", file=out)
+    return 0
 
 
 def carry(command: str, bus: str, target: str, seconds: float | None) -> int:
