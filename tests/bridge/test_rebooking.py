@@ -13,6 +13,7 @@ from mrtm.bridge.config import parse_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.bookings import CANCELLED, GIVEN_UP, UNDER_WAY, WAITING
 from mrtm.core.clock import WallClock
+from mrtm.core.errors import NoProvider
 from mrtm.core.scheduler import task_robot
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
@@ -154,3 +155,18 @@ def test_a_booking_still_waiting_when_its_window_ends_is_given_up_with_a_reason(
     assert _until(lambda: tank.keeper.bookings.get(task).state == GIVEN_UP, 6)
     assert tank.keeper.bookings.get(task).reason.startswith(
         "no robot was free before the window ended")
+
+
+def test_a_booking_cancelled_while_its_robot_is_gone_is_not_booked_again(team):
+    tank, (c1, b1), (c2, b2) = _three(team)
+    task = _escort(tank)
+    other = _escort(tank)                    # cobot2 is booked in the same window
+    _die(c1)
+    assert _until(lambda: tank.keeper.bookings.get(task).state == WAITING)
+    with pytest.raises(NoProvider, match="cobot1"):
+        tank.call("Escort", "cancelTask", {"taskId": task})
+    assert tank.keeper.bookings.get(task).state == CANCELLED
+    assert task in tank.keeper.bookings.superseded(time.time())     # cobot1, back, drops it
+    tank.call("Escort", "cancelTask", {"taskId": other})
+    time.sleep(3 * PERIOD_S)
+    assert b2.behaviours.tasks() == []                    # not booked again

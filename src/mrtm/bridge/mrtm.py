@@ -186,7 +186,11 @@ class Mrtm:
         if task_argument(m) and m.name == "cancelTask":
             first = str(args["taskId"])
             args = {**args, "taskId": self.keeper.bookings.current_task(first)}
-            result = self._call(m, interface, method, args, deadline_s)
+            try:
+                result = self._call(m, interface, method, args, deadline_s)
+            except NoProvider:   # its robot is gone: not to be booked again, nor run
+                self.keeper.bookings.cancelled(first, self.clock.now(), reached=False)
+                raise
             self.keeper.bookings.cancelled(first, self.clock.now())
             return result
         result = self._call(m, interface, method, args, deadline_s)

@@ -47,6 +47,7 @@ class Booking:
     tasks: tuple[str, ...] = ()        # every task it had, the current last
     seen_allocated: bool = False
     changed: float = 0.0
+    unreached: bool = False            # cancelled while its robot could not be reached
 
     @property
     def place(self) -> str:
@@ -81,9 +82,12 @@ class Bookings:
         b = self.get(task)
         return b.task if b is not None else task
 
-    def cancelled(self, task: str, now: float) -> None:
-        """The caller cancelled it (its current task)."""
-        self._set(task, now, state=CANCELLED, reason="cancelled by the caller")
+    def cancelled(self, task: str, now: float, reached: bool = True) -> None:
+        """The caller cancelled it; not ``reached``: its robot could not be told, so its
+        task is announced superseded too (the robot, back, drops it)."""
+        self._set(task, now, state=CANCELLED, unreached=not reached,
+                  reason="cancelled by the caller" + ("" if reached else
+                                                      "; its robot was not reachable"))
 
     def robot_state(self, robot: str, available: bool, now: float) -> None:
         """What ``robot`` announces: allocated while it holds a booking; available again
@@ -126,7 +130,7 @@ class Bookings:
     def superseded(self, now: float) -> tuple[str, ...]:
         """Task ids replaced by another (their robot, back, must not run them)."""
         return tuple(sorted(t for b in self.rows() if now - b.changed < KEEP_S
-                            for t in b.tasks[:-1]))
+                            for t in (b.tasks if b.unreached else b.tasks[:-1])))
 
     def rows(self, states=None) -> list[Booking]:
         with self._lock:
