@@ -359,7 +359,7 @@ class Net:
                 self.check(max_dt)
                 self.seen["deliveries while settling"] += 1
             if not any(g.busy() for g in self.guides.values()) and self.rehomed() \
-                    and (not self.weak or self._one_holder_each()):
+                    and self._ledgers_agree() and (not self.weak or self._one_holder_each()):
                 self.check(max_dt, strict=True)
                 self.check_settled()
                 return
@@ -375,6 +375,16 @@ class Net:
             owner = self.owner(p, strict=not self.weak)
             if owner is not None and (not owner or owner[0] not in self.guides
                                       or self.guides[owner[0]].inc != owner[1]):
+                return False
+        return True
+
+    def _ledgers_agree(self) -> bool:
+        """Every live guide knows the same owner of every participant (the beats have
+        carried every fact everywhere)."""
+        for p in self.world.participants:
+            if p in self.unconfirmed:
+                continue
+            if len({g.ledger.get(p) for g in self.guides.values()}) > 1:
                 return False
         return True
 

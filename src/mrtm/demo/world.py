@@ -307,7 +307,9 @@ class World:
         with self._lock:
             latest = dict(self.latest)
         real = lambda pid: self.real.get(pid, pid)      # noqa: E731 - the day's names back
-        groups = {r: tuple(real(p) for p in s.members) for r, s in latest.items()}
+        # a visitor joining (admitted, not yet known to every guide) is with their guide
+        groups = {r: tuple(real(p) for p in (*s.members, *s.joining))
+                  for r, s in latest.items()}
         where: dict[str, list[str]] = {}
         for robot, members in groups.items():
             for pid in members:

@@ -1,0 +1,44 @@
+# The demo day with three CoBot tour guides: `make demo DEMO_ARGS="--visitors
+# config/visitors_three.yaml"`. As config/visitors.yaml, a third guide and a third group;
+# three guides on a floor exchange in one round, a visitor goes to the guide that serves
+# them best.
+time_scale: 120
+content_seed: 3               # the building's content (mrtm.evaluation.generator)
+guides:                       # the CoBot tour guides and the topics each knows
+  cobot1: {topics: [research, people, history], start: Elevator-1}
+  cobot2: {topics: [architecture, history, people], start: Elevator-1}
+  cobot3: {topics: [architecture, research], start: Elevator-1}
+strategy: own_knowledge       # interests | own_knowledge | others_knowledge
+exchange_on: both             # proximity | start | both
+day:
+  - at: 0
+    visitor: {id: alice, name: Alice, wants: visit, person: Manuela Veloso, escort: yes}
+  - at: 1
+    visitor: {id: bob, name: Bob, wants: visit, person: Reid Simmons, escort: no}
+  - at: 2
+    tour:
+      - {id: anna, name: Anna, age: 34, origin: Spain, interests: [research, people]}
+      - {id: carlos, name: Carlos, age: 27, origin: Portugal, interests: [architecture, history]}
+      - {id: dmitri, name: Dmitri, age: 45, interests: [architecture], consent: no}
+      - {id: emma, name: Emma, age: 19, origin: Belgium, interests: [research, history]}
+  - at: 6
+    tour:
+      - {id: farah, name: Farah, age: 52, interests: [people, research]}
+      - {id: george, name: George, age: 61, origin: USA, interests: [architecture, people]}
+      - {id: hana, name: Hana, age: 23, origin: Japan, interests: [history, research]}
+  - at: 10
+    tour:
+      - {id: ivan, name: Ivan, age: 38, origin: Bulgaria, interests: [architecture, research]}
+      - {id: jun, name: Jun, age: 29, origin: Korea, interests: [history, people]}
+      - {id: kofi, name: Kofi, age: 44, origin: Ghana, interests: [research]}
+answers:                      # what visitors answer when a guide asks (origin, city)
+  anna: {origin: Spain, city: Madrid}
+  carlos: {origin: Portugal, city: Porto}
+  dmitri: {origin: Ukraine, city: Kyiv}
+  emma: {origin: Belgium, city: Ghent}
+  farah: {origin: Morocco, city: Rabat}
+  george: {origin: USA, city: Pittsburgh}
+  hana: {origin: Japan, city: Kyoto}
+  ivan: {origin: Bulgaria, city: Plovdiv}
+  jun: {origin: Korea, city: Busan}
+  kofi: {origin: Ghana, city: Kumasi}
