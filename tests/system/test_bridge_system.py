@@ -10,7 +10,8 @@ import pytest
 from mrtm.core.errors import NoProvider
 from mrtm.teambus.keys import load_key
 from mrtm.teambus.signing import EnvelopeCodec
-from mrtm.teambus import codec
+from mrtm.teambus import channels, codec
+from mrtm.teambus.collab_codec import decode_bookings
 
 VENV_BIN = Path(__file__).resolve().parents[2] / ".venv" / "bin"
 
@@ -53,6 +54,10 @@ def test_case_1_escort_declined_then_accepted(deployment, processes):
         # the struct comes first, so LCM's own decoder (lcm-spy's) reads it from the signed
         # bytes as they are; the signature trails it
         inner = envelopes.open(event.channel, event.data).payload
+        if event.channel == channels.BOOKINGS:   # Tank's bookings table (mrtm.core.bookings)
+            decode_bookings(inner)
+            kinds["bookings"] = kinds.get("bookings", 0) + 1
+            continue
         kind, _ = codec.decode(inner, event.channel)
         lcm_type = codec._DECODERS[event.data[:8]][0][2]
         assert lcm_type.decode(event.data).encode() == lcm_type.decode(inner).encode()
@@ -60,7 +65,7 @@ def test_case_1_escort_declined_then_accepted(deployment, processes):
     # (acks only for calls still running ACK_DELAY_S after they arrived: a quick
     # reply is its own ack)
     assert kinds.get("request", 0) >= 4 and kinds.get("reply", 0) >= 4
-    assert kinds.get("announce", 0) >= 3
+    assert kinds.get("announce", 0) >= 3 and kinds.get("bookings", 0) >= 1
 
 
 def test_case_2_start_tour_books_a_guide_and_says_where_to_meet(deployment):

@@ -7,6 +7,7 @@ goes over the team bus to that robot's MRTM. The registry is soft state from ann
 from __future__ import annotations
 
 import logging
+import random
 import threading
 import time
 from typing import Callable, Mapping, Protocol
@@ -29,6 +30,10 @@ __all__ = ["Mrtm", "Provider"]
 
 #: Probes within this many seconds of each other are answered by one announce.
 PROBE_ANSWER_SPACING_S = 0.02
+#: A probe is answered after a random delay of up to this much per robot in the registry
+#: (at most half an announce period): a team's answers to a newcomer come spread over time,
+#: about 1 / PROBE_SPREAD_PER_ROBOT_S a second, not all at once.
+PROBE_SPREAD_PER_ROBOT_S = 0.01
 #: How long after start-up the answers to this robot's probe are waited for.
 PROBE_SETTLE_S = 0.25
 
@@ -69,6 +74,8 @@ class Mrtm:
         self._stop = threading.Event()
         self._registry_changed = threading.Event()
         self._started = float("inf")
+        self._due = 0.0                    # when the announcer announces next
+        self.probe_spread_per_robot_s = PROBE_SPREAD_PER_ROBOT_S
         self._thread = threading.Thread(target=self._announcer, daemon=True,
                                         name=f"announce-{self.me}")
         self.on_change: Callable[[], None] | None = None
@@ -124,8 +131,11 @@ class Mrtm:
         if changed:
             self.announce_now()
 
-    def announce_soon(self) -> None:
-        """Announce at the announcer's next turn (what this robot announces changed)."""
+    def announce_soon(self, within: float = 0.0) -> None:
+        """Announce at the announcer's next turn, or ``within`` seconds (what this robot
+        announces changed, or a probe asks for it)."""
+        with self._lock:
+            self._due = min(self._due, self.clock.now() + within)
         self._wake.set()
 
     def announce_now(self) -> None:
@@ -144,6 +154,8 @@ class Mrtm:
     def _announcer(self) -> None:
         while not self._stop.is_set():
             try:
+                with self._lock:
+                    self._due = self.clock.now() + self.config.announce_period_s
                 self.announce_now()
                 self.rpc.sweep()
                 for robot in self.registry.expire(self.clock.now()):
@@ -151,9 +163,9 @@ class Mrtm:
                     self._changed()
             except Exception:  # keep announcing whatever one round did
                 log.exception("announce round")
-            self._wake.wait(self.config.announce_period_s)
-            self._stop.wait(PROBE_ANSWER_SPACING_S)   # coalesce probes arriving together
-            self._wake.clear()
+            while not self._stop.is_set() and (left := self._due - self.clock.now()) > 0:
+                self._wake.wait(left)
+                self._wake.clear()
 
     def _on_probe(self, channel: str, data: bytes) -> None:
         try:
@@ -162,7 +174,11 @@ class Mrtm:
             self.counters.drop(exc.reason)
             return
         if kind == "probe" and probe.robot != self.me:
-            self._wake.set()      # the announcer answers; a burst of probes is one announce
+            # the announcer answers, a random while later in a larger team; a burst of
+            # probes is one announce
+            spread = min(self.config.announce_period_s / 2, self.probe_spread_per_robot_s
+                         * (len(self.registry.entries(self.clock.now())) + 1))
+            self.announce_soon(PROBE_ANSWER_SPACING_S + random.uniform(0.0, spread))
             self.keeper.publish_soon()
 
     def _changed(self) -> None:
