@@ -9,12 +9,16 @@ LCMOUT  := build/lcm
 STAMP   := build/stamps
 LCMJAR   = $(shell $(PY) -c 'import lcm, os; print(os.path.realpath(os.path.join(os.path.dirname(lcm.__file__), "..", "share", "java", "lcm.jar")))')
 
-# Debian's ROS 1 (Noetic-era, built for /usr/bin/python3) and the tools the tests use.
+# Debian's ROS 1 (Noetic-era, built for /usr/bin/python3) and the tools the tests use;
+# actionlib (move_base_msgs), tf2, the standard messages, rosbag, and rviz under Xvfb.
 APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostest \
 	python3-rosservice python3-rosnode python3-rostopic python3-rosgraph catkin rosbash \
 	ros-message-generation python3-genpy python3-genmsg python3-std-msgs libstd-msgs-dev \
 	python3-catkin-pkg python3-venv default-jdk-headless iproute2 iptables espeak-ng \
-	chromium chromium-driver openssl
+	chromium chromium-driver openssl tmux \
+	python3-actionlib python3-actionlib-msgs python3-move-base-msgs \
+	python3-tf2-ros python3-geometry-msgs python3-nav-msgs python3-visualization-msgs \
+	python3-diagnostic-msgs python3-rosbag rviz xvfb imagemagick
 
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
@@ -23,6 +27,7 @@ ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg 
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
+	@echo "             (DEMO_ARGS=--stay keeps the robots and the page up until Ctrl-C)"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
 	@echo "make bench   run the benchmarks, write results/bench.json"
 	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"
@@ -103,11 +108,13 @@ demo: setup
 
 # Benchmarks (bridge latency/throughput/memory/bandwidth, reasoning, exchange bytes).
 bench: setup
-	launch_scripts/isolated $(PY) -m mrtm.bench --out results/bench.json $(BENCH_ARGS)
+	launch_scripts/isolated $(PY) -m mrtm.benchmarks.run --out results/bench.json $(BENCH_ARGS)
 
 # The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/.
+# Table 1 is measured once: taken from results/bench.json when make bench has written it.
+TABLE1_FROM = $(if $(shell grep -qs '"table1"' results/bench.json && echo y),--table1-from results/bench.json)
 eval: setup
-	$(VENV)/bin/mrtm-eval --out results/eval --beyond $(EVAL_ARGS)
+	$(VENV)/bin/mrtm-eval --out results/eval --beyond $(TABLE1_FROM) $(EVAL_ARGS)
 
 # Mutation testing (mutmut) of core, collab, planner and the kb rule engine, niced, module by
 # module -> results/mutation.json; MUTATE_ARGS="--modules core/calls.py" for some of them.

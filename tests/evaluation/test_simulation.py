@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from mrtm.evaluation import EXPERIMENTS, SimConfig, generate_set, simulate
+from mrtm.evaluation import experiment_names, SimConfig, generate_set, simulate
 from mrtm.evaluation.experiments import _area, curve_of
 from mrtm.evaluation.simulation import _Tour
 
@@ -23,7 +23,7 @@ def _watch_groups(monkeypatch):
     return seen
 
 
-@pytest.mark.parametrize("strategy", EXPERIMENTS)
+@pytest.mark.parametrize("strategy", experiment_names())
 def test_invariants_of_every_strategy(strategy, small_set, monkeypatch):
     seen = _watch_groups(monkeypatch)
     result = simulate(small_set, SimConfig(strategy=strategy))
@@ -103,3 +103,17 @@ def test_bad_config_is_refused():
         SimConfig(strategy="telepathy")
     with pytest.raises(ValueError):
         SimConfig(exchange="sometimes")
+
+
+def test_with_more_robots_a_tour_record_reaches_each_robot_once():
+    from mrtm.evaluation import SetConfig
+    test = generate_set(SetConfig(robots=4, participants_per_robot=3, floors=3,
+                                  offices_per_floor=8), seed=2)
+    kb = simulate(test, SimConfig("own_knowledge"))
+    ledger = simulate(test, SimConfig("own_knowledge", knowledge="ledger"))
+    assert kb.heard == ledger.heard and kb.transfers == ledger.transfers
+    told = len(kb.provided)
+    assert told and told * 2 <= kb.tours_shipped <= told * 3        # R - 1 = 3 at most
+    for robot, group in kb.groups.items():
+        for pid in group:
+            assert kb.kbs[robot].knowledge(pid) == frozenset(kb.heard[pid])

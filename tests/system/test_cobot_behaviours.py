@@ -32,7 +32,7 @@ def _wait_pose(core, robot, place, timeout):
 def test_goto_travels_the_building_in_simulated_time(deployment):
     d = deployment
     # Elevator-1 -> Office-3001: corridor, elevator ride, corridor; at 50x a few seconds
-    d.cobot("cobot1", time_scale=50.0, speed=1.0)
+    d.cobot("cobot1", time_scale=50.0)
     d.tank()
     d.watcher.wait_for({"cobot1", "tank"})
     transport, tank = tank_client(d)
@@ -79,7 +79,7 @@ def test_receptionist_at_the_keyboard(deployment):
     d.watcher.wait_for({"cobot1", "directory", "tank"})
     run = subprocess.run([d.processes.python, ROOT / "tests/helpers/no_ros.py",
                           "mrtm.desk.receptionist", d.config("tank")],
-                         input="Dana\nvisit\nManuela Veloso\nno\nEve\ntour\nhistory\n",
+                         input="Dana\nvisit\nManuela Veloso\nno\nEve\ntour\nhistory\nyes\n",
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert "TANK: Manuela Veloso is in Office-7002." in run.stdout

@@ -1,21 +1,59 @@
 """`make demo`'s day, run as the user runs it (minus make): it ends by itself, serves every
-visitor, loses and duplicates nobody, and leaves a decodable team-bus log and a report."""
+visitor, loses and duplicates nobody, and leaves a decodable team-bus log, a rosbag per
+CoBot and a report."""
+import base64
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import lcm
+import pytest
+import yaml
 
-from mrtm.teambus.keys import load_key
+from mrtm.teambus.identity import RobotScheme, RosterHolder, load_roster
 from mrtm.teambus.signing import EnvelopeCodec
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_the_demo_day(tmp_path, isolated):
+def _forms(token: str) -> set[bytes]:
+    """``token`` in every encoding it could be found in: UTF-8, UTF-16, hex, base64 (each
+    alignment), in its own, lower and upper case."""
+    out = set()
+    for t in {token, token.lower(), token.upper()}:
+        raw = t.encode()
+        out |= {raw, t.encode("utf-16-le"), t.encode("utf-16-be"), raw.hex().encode(),
+                raw.hex().upper().encode()}
+        for pad in range(3):        # the base64 of the token wherever it starts
+            b64 = base64.b64encode(b"\0" * pad + raw)
+            out.add(b64[4 * ((pad + 2) // 3):-4 or None] if len(b64) > 8 else b64)
+    return {f for f in out if len(f) >= 3}
+
+
+def _no_personal_data(log: bytes) -> None:
+    """None of the day's visitors' names, origins or cities is on the team bus."""
+    day = yaml.safe_load((ROOT / "config" / "visitors.yaml").read_text())
+    people = [v for item in day["day"] for v in ([item["visitor"]] if "visitor" in item
+                                                  else item["tour"])]
+    tokens = {str(p[k]) for p in people for k in ("id", "name", "origin") if k in p}
+    tokens |= {str(a[k]) for a in day["answers"].values() for k in ("origin", "city")}
+    punct = rb"[ -/:-@\[-`{-~]"
+    for token in sorted(tokens):
+        for form in _forms(token):
+            if len(form) >= 4:      # random bytes (signatures, ciphertext) hold no 4-byte word
+                assert form not in log, (token, form)
+            else:                   # a short one: as a word, between punctuation
+                assert not re.search(punct + re.escape(form) + punct, log), (token, form)
+
+
+@pytest.mark.parametrize("team_bus", ["lcm", "zenoh"])
+def test_the_demo_day(tmp_path, isolated, team_bus):
+    # on Zenoh the day is the same, and its log, recorded by mrtm-team record, too
     out = tmp_path / "demo"
-    run = subprocess.run([sys.executable, "-m", "mrtm.demo.run", "--out", out, "--port", "0"],
+    run = subprocess.run([sys.executable, "-m", "mrtm.demo.run", "--out", out, "--port", "0",
+                          "--team-bus", team_bus],
                          capture_output=True, text=True, timeout=240, cwd=ROOT)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     s = json.loads((out / "summary.json").read_text())
@@ -29,10 +67,19 @@ def test_the_demo_day(tmp_path, isolated):
     assert s["team_bus"]["kinds"]["collab:Commit"] >= 1
     log = Path(s["team_bus"]["log"])
     assert log == out / "team_bus.lcmlog"
-    opener = EnvelopeCodec(load_key(out / "team.key"))
+    # every robot signed as itself, under the day's roster
+    opener = EnvelopeCodec(RobotScheme(RosterHolder(load_roster(out / "roster.json")), None))
     events = [e for e in lcm.EventLog(str(log), "r") if e.channel != "LCM_SELF_TEST"]
     assert len(events) == s["team_bus"]["messages"]
     assert all(opener.open(e.channel, e.data) for e in events)     # every one signed
+    _no_personal_data(log.read_bytes())
+    for robot in ("cobot1", "cobot2"):         # a rosbag per CoBot, beside the team bus's log
+        bag = s["bags"][robot]
+        assert Path(bag["bag"]) == out / f"{robot}.bag"
+        for topic in ("/tf", "/tf_static", f"/{robot}/pose", f"/{robot}/odom",
+                      f"/{robot}/behaviours/state", "/diagnostics", f"/{robot}/tour_guide/path"):
+            assert bag["topics"].get(topic, 0) > 0, (robot, topic, bag["topics"])
+        _no_personal_data(Path(bag["bag"]).read_bytes())   # captions name no visitor
     report = (out / "report.html").read_text()
     assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
     assert "the day is over" in run.stdout
@@ -41,7 +88,7 @@ def test_the_demo_day(tmp_path, isolated):
 def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
     run = subprocess.run([ROOT / "launch_scripts/receptionist", "--out", tmp_path / "desk",
                           "--port", "0"],
-                         input="Dana\ntour\nresearch, history\nEd\nvisit\nManuela Veloso\nyes\n",
+                         input="Dana\ntour\nresearch, history\nyes\nEd\nvisit\nManuela Veloso\nyes\n",
                          capture_output=True, text=True, timeout=180)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     out = run.stdout
@@ -49,4 +96,4 @@ def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
     assert "(Dana meets cobot1 at Elevator-1 and joins the tour)" in out
     assert "TANK: Manuela Veloso is in Office-7002." in out
     assert "cobot2 will meet you at the elevator on floor 7" in out
-    assert "cobot1: group dana;" in out
+    assert "cobot1: group Dana;" in out

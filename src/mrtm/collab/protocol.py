@@ -46,11 +46,12 @@ nobody else and is not re-homed.
 from __future__ import annotations
 
 import logging
+from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from mrtm.collab.matching import GuideView, choose_transfers
+from mrtm.collab.matching import DEFAULT_STRATEGY, GuideView, choose_transfers, strategy
 from mrtm.planner import DETAIL_THRESHOLD
 from mrtm.collab.messages import (GIVE, TAKE, Accept, Ack, Beat, Commit, Context,
                                   ContextRequest, Give, Message, Refuse, Take)
@@ -61,6 +62,9 @@ from mrtm.semantic.concepts import Content
 __all__ = ["ContextProvider", "Guide", "GuideConfig", "owner_of"]
 
 log = logging.getLogger(__name__)
+
+#: How many of the latest roster changes ``Guide.log`` keeps (for tests and debugging).
+LOG_LENGTH = 1000
 
 
 class ContextProvider(Protocol):
@@ -81,7 +85,7 @@ class ContextProvider(Protocol):
 @dataclass(frozen=True)
 class GuideConfig:
     """Timing (seconds) and matching settings of a guide."""
-    strategy: str = "interests"
+    strategy: str = DEFAULT_STRATEGY
     transfer_cost: float = 0.0
     keep_one: bool = True
     detail_threshold: float = DETAIL_THRESHOLD   # the planner's, for others_knowledge
@@ -91,6 +95,7 @@ class GuideConfig:
     lease: float = 10.0       # silence after which a peer incarnation is dead
 
     def __post_init__(self):
+        strategy(self.strategy)             # BadArguments naming the known ones
         if not (self.retry > 0 and 0 < self.beat < self.lease and self.timeout > 0):
             raise BadArguments(f"bad timing {self}")
 
@@ -151,12 +156,17 @@ class Guide:
         self._out: dict[str, _Out] = {}
         self._takes: dict[str, tuple[Take, float, float]] = {}   # tid -> (msg, deadline, next)
         self._accepted: dict[str, Accept] = {}
+        # tid -> (peer, pid, epoch) of every Take and Accept sent: a Commit is taken only
+        # from the guide asked or accepted, for that participant and the next epoch
+        self._promised: dict[str, tuple[str, str, int]] = {}
+        self.unsolicited = 0                                     # Commits refused so far
         self._asked: dict[str, tuple[str, str, float]] = {}      # rid -> (peer, mode, deadline)
         self._belief: dict[str, tuple[int, str, int]] = {}       # pid -> (epoch, robot, inc)
         self._peers: dict[str, _Peer] = {}
         self._serial = 0
         self._next_beat = clock()
-        self.log: list[str] = []                                 # committed/added, for tests
+        self.log: deque[str] = deque(maxlen=LOG_LENGTH)        # the latest roster changes
+        self.received = 0               # participants taken in from others (or re-homed)
 
     # -- public ---------------------------------------------------------------------
     def admit(self, pid: str) -> None:
@@ -175,6 +185,26 @@ class Guide:
         self.roster._leave(pid, epoch)
         self._believe(pid, epoch, "", 0)
         self.log.append(f"left {pid} {epoch}")
+        return True
+
+    def forget(self, pid: str) -> bool:
+        """Drop what this guide keeps of a participant it no longer holds (its tombstone,
+        answered requests, and its belief unless that names a live peer, which it would
+        re-home were the peer to die): False while held or in a hand-over."""
+        rec = self.roster.record(pid)
+        if (rec is not None and rec.state == HELD) or any(
+                o.pid == pid for o in self._out.values()) or any(
+                t.pid == pid for t, _, _ in self._takes.values()):
+            return False
+        self.roster._forget(pid)
+        _, robot, inc = self._belief.get(pid, (0, "", 0))
+        peer = self._peers.get(robot)
+        if peer is None or robot == self.robot or inc in peer.dead or inc < peer.inc:
+            self._belief.pop(pid, None)
+        for tid in [t for t, (_, p, _) in self._promised.items() if p == pid]:
+            del self._promised[tid]
+        for tid in [t for t, a in self._accepted.items() if a.pid == pid]:
+            del self._accepted[tid]
         return True
 
     def learn(self, peer: str, inc: int, holdings) -> None:
@@ -296,6 +326,7 @@ class Guide:
     def _hold(self, pid: str, epoch: int) -> None:
         self.roster._hold(pid, epoch)
         self._believe(pid, epoch, self.robot, self.inc)
+        self.received += epoch > 1
         self.log.append(f"hold {pid} {epoch}")
 
     # -- sending --------------------------------------------------------------------
@@ -373,6 +404,7 @@ class Guide:
                 take = self._post(Take, msg.sender, tid=self._tid(), pid=pid,
                                   epoch=epochs[pid])
                 self._takes[take.tid] = (take, now + cfg.timeout, now + cfg.retry)
+                self._promised[take.tid] = (msg.sender, pid, epochs[pid])
 
     def _offer(self, pid: str, peer: str, peer_inc: int) -> None:
         now = self._clock()
@@ -394,6 +426,7 @@ class Guide:
             self._context.import_(msg.sender, msg.delta)
         self._accepted[msg.tid] = self._post(Accept, msg.sender, tid=msg.tid, pid=msg.pid,
                                              epoch=msg.epoch)
+        self._promised[msg.tid] = (msg.sender, msg.pid, msg.epoch)
 
     def _on_accept(self, msg: Accept) -> None:
         out = self._out.get(msg.tid)
@@ -437,7 +470,15 @@ class Guide:
         self._takes.pop(msg.tid, None)
 
     def _on_commit(self, msg: Commit) -> None:
+        if self._promised.get(msg.tid) != (msg.sender, msg.pid, msg.epoch - 1):
+            # no Take or Accept of ours asked for this: a guide committing another's
+            # participant (it holds no claim to), or a forgery; never taken, not acked
+            self.unsolicited += 1
+            log.warning("%s: Commit of %s from %s refused: not one this guide asked for",
+                        self.robot, msg.pid, msg.sender)
+            return
         self._takes.pop(msg.tid, None)
+        self._accepted.pop(msg.tid, None)      # a late copy of its Give is refused as stale
         if msg.epoch > self._known_epoch(msg.pid):
             self._hold(msg.pid, msg.epoch)
         self._post(Ack, msg.sender, tid=msg.tid, pid=msg.pid, epoch=msg.epoch)

@@ -2,8 +2,10 @@
 against running robots (two CoBots with their tour guides, the directory, Tank).
 
 Answer Tank's questions; a visitor who takes a tour then meets the guide and joins its
-group, one who accepts an escort is met at the elevator. Ctrl-D ends the session and
-stops every robot; the logs stay in the output folder.
+group, one who accepts an escort is met at the elevator. The Robot Guide Interface is
+relayed to this machine's loopback (``--host-port``), for the user's own browser. Ctrl-D
+ends the session and stops every robot; the logs stay in the output folder (what went
+wrong at the desk: logs/desk.log).
 """
 from __future__ import annotations
 
@@ -11,19 +13,18 @@ import argparse
 import json
 import logging
 import os
-import re
 import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-from mrtm.teambus.keys import generate_key
 from mrtm.demo.day import load_day
 from mrtm.demo.run import TANK_BUS, TEAM_BUS
 from mrtm.demo.world import BIN, World
 from mrtm.collab.status import Member
 from mrtm.paths import ROOT
+from mrtm.testing.hostrelay import relay_to_parent
 
 
 def main(argv=None) -> int:
@@ -31,7 +32,11 @@ def main(argv=None) -> int:
     parser.add_argument("--visitors", default=str(ROOT / "config" / "visitors.yaml"),
                         help="the guides (and their topics) to start")
     parser.add_argument("--out", default=str(ROOT / "results" / "reception"))
-    parser.add_argument("--port", type=int, default=8080, help="guide interface port")
+    parser.add_argument("--port", type=int, default=8080,
+                        help="guide interface port inside the namespace")
+    parser.add_argument("--host-port", type=int, default=8080,
+                        help="the guide interface's port on this machine's loopback, relayed "
+                             "into the namespace (the next free one if taken; 0: any)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     if os.environ.get("MRTM_ISOLATED") != "1":
@@ -41,17 +46,21 @@ def main(argv=None) -> int:
     out = Path(args.out).resolve()
     shutil.rmtree(out, ignore_errors=True)
     (out / "logs").mkdir(parents=True)
-    key = out / "team.key"
-    generate_key(key)
+    key = out / "team.key"          # the world makes the team's secrets there
     world = World(day, out, TEAM_BUS, TANK_BUS, key, args.port)
+    topics = sorted({t for spec in day.guides.values() for t in spec["topics"]})
     print("starting the robots ...", flush=True)
+    relay = None
     try:
         world.start()
-        print(f"robots up: tank, directory, {', '.join(day.guides)}; the guide interface "
-              f"is at {world.interface_url} (inside this session's network namespace; "
-              f"operators log in with the secret in {world.operator_secret})\n",
-              flush=True)
-        desk = subprocess.Popen([BIN / "mrtm-receptionist", world.tank_config], env=world.env,
+        url, relay = relay_to_parent(world.interface_url, args.host_port)
+        print(f"robots up: tank, directory, {', '.join(day.guides)}.\nThe Robot Guide "
+              f"Interface: open {url} in your browser and log in with the text of "
+              f"{world.operator_secret}.\nYou are the visitor at Tank's desk; Ctrl-D "
+              "ends the session.\n", flush=True)
+        desk = subprocess.Popen([BIN / "mrtm-receptionist", world.tank_config,
+                                 "--topics", ",".join(topics),
+                                 "--log", out / "logs" / "desk.log"], env=world.env,
                                 stdin=sys.stdin, stdout=subprocess.PIPE, text=True)
         for line in desk.stdout:
             if not line.startswith("OUTCOME:"):
@@ -59,8 +68,10 @@ def main(argv=None) -> int:
                 continue
             outcome = json.loads(line.split(":", 1)[1])
             if outcome.get("result") == "tour_booked":
-                pid = re.sub(r"[^A-Za-z0-9_-]", "", outcome["name"].lower()) or "visitor"
-                world.admit(outcome["robot"], Member(pid, outcome["name"],
+                pid = world.pseudonym(outcome["name"])       # on the bus: never a name
+                consent = outcome.get("consent", False)
+                world.admit(outcome["robot"], Member(pid, outcome["name"] if consent else "",
+                                                     consent=consent,
                                                      interests=tuple(outcome["interests"])))
                 print(f"({outcome['name']} meets {outcome['robot']} at {outcome['meet']} and "
                       "joins the tour)", flush=True)
@@ -71,9 +82,12 @@ def main(argv=None) -> int:
         desk.wait()
         time.sleep(2.0)                      # let the guides start and report
         for robot, status in sorted(world.latest.items()):
-            print(f"{robot}: group {', '.join(status.members) or '-'}; topic "
+            group = ", ".join(world.real.get(p, p) for p in status.members)
+            print(f"{robot}: group {group or '-'}; topic "
                   f"{status.topic or '-'}; {status.told} items told", flush=True)
     finally:
+        if relay is not None:
+            relay.close()
         world.stop()
     return 0
 

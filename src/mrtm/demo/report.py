@@ -6,7 +6,7 @@ import html
 import io
 from pathlib import Path
 
-__all__ = ["write_report"]
+__all__ = ["write_report", "read_bag", "bag_summary"]
 
 
 def _png(fig) -> str:
@@ -26,14 +26,46 @@ def _coverage(summary, plt):
     return fig
 
 
-def _paths(history, building, plt):
-    tracks: dict[str, list] = {}
-    for _, s in history:
-        if s.location and s.location in building:
-            t = tracks.setdefault(s.robot, [])
-            if not t or t[-1] != s.location:
-                t.append(s.location)
-    floors = sorted({building.place(p).floor for t in tracks.values() for p in t}) or [1]
+def read_bag(path: Path, robot: str, building) -> dict:
+    """What a CoBot's bag holds for the report: its track ((floor, x, y) of each pose), its
+    guide's planned routes (each Path, as (floor, x, y) points) and a count of messages per
+    topic."""
+    import rosbag
+    track, routes, counts = [], [], {}
+
+    def point(p):
+        return building.floor_at(p.z), p.x, p.y
+
+    with rosbag.Bag(str(path)) as bag:
+        for topic, msg, _ in bag.read_messages():
+            counts[topic] = counts.get(topic, 0) + 1
+            if topic == f"/{robot}/pose":
+                track.append(point(msg.pose.position))
+            elif topic == f"/{robot}/tour_guide/path" and msg.poses:
+                routes.append([point(q.pose.position) for q in msg.poses])
+    return {"track": track, "routes": routes, "topics": counts}
+
+
+def bag_summary(bags: dict) -> dict:
+    """summary.json's lines on the bags: path and messages per topic."""
+    return {robot: {"bag": str(path), "topics": data["topics"]}
+            for robot, (path, data) in bags.items()}
+
+
+def _runs(points, floor):
+    """The stretches of ``points`` on ``floor``, as ([x], [y])."""
+    runs, run = [], []
+    for f, x, y in points:
+        if f == floor:
+            run.append((x, y))
+        elif run:
+            runs.append(run)
+            run = []
+    return [([x for x, _ in r], [y for _, y in r]) for r in runs + ([run] if run else [])]
+
+
+def _paths(bags, building, plt):
+    floors = sorted({f for _, data in bags.values() for f, _, _ in data["track"]}) or [1]
     cols = min(3, len(floors))
     rows = (len(floors) + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 2.4 * rows), squeeze=False)
@@ -41,18 +73,23 @@ def _paths(history, building, plt):
     for ax, floor in zip(axes.flat, floors):
         places = building.places(floor=floor)
         ax.scatter([p.x for p in places], [p.y for p in places], s=12, c="#bbb")
-        for i, (robot, track) in enumerate(sorted(tracks.items())):
-            pts = [building.place(p) for p in track if building.place(p).floor == floor]
-            if pts:
-                ax.plot([p.x for p in pts], [p.y for p in pts], "-o", ms=3,
-                        color=colours[i % 4], label=robot)
+        for i, (robot, (_, data)) in enumerate(sorted(bags.items())):
+            colour = colours[i % 4]
+            for k, (xs, ys) in enumerate(r for route in data["routes"]
+                                         for r in _runs(route, floor)):
+                ax.plot(xs, ys, "-", lw=1.2, alpha=0.5, color=colour,
+                        label=f"{robot} planned" if k == 0 else None)
+            seen = _runs(data["track"], floor)
+            ax.scatter([x for xs, _ in seen for x in xs], [y for _, ys in seen for y in ys],
+                       s=4, color=colour, label=f"{robot} was here" if seen else None)
         ax.set_title(f"floor {floor}")
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.legend(fontsize=7, loc="upper right")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=6, loc="upper right")
     for ax in list(axes.flat)[len(floors):]:
         ax.axis("off")
-    fig.suptitle("The guides' paths (stops in order)")
+    fig.suptitle("The guides' planned routes and where they were, from their rosbags")
     return fig
 
 
@@ -72,14 +109,15 @@ def _exchanges(history, plt):
     return fig
 
 
-def write_report(out: Path, summary: dict, history, building, transcript) -> Path:
+def write_report(out: Path, summary: dict, history, building, transcript, bags: dict) -> Path:
+    """``bags``: {robot: (bag path, read_bag's dict)}."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     figures = []
     for title, make in (("Coverage", lambda: _coverage(summary, plt)),
-                        ("Paths", lambda: _paths(history, building, plt)),
+                        ("Paths", lambda: _paths(bags, building, plt)),
                         ("Exchanges", lambda: _exchanges(history, plt))):
         fig = make()
         figures.append((title, _png(fig)))

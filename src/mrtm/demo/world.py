@@ -11,6 +11,8 @@ import threading
 import time
 from pathlib import Path
 
+from typing import Mapping
+
 import yaml
 
 from mrtm.bridge.config import derived_config
@@ -20,15 +22,20 @@ from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.teambus import collab_codec
 from mrtm.collab.status import GuideCommand, GuideStatus, Member
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus.privacy import pseudonym
+from mrtm.tools.keygen import make_team
+from mrtm.teambus.transports import open_team_bus, sealer_of
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
-from mrtm.testing import ManagedProcess, Roscore, start_node
+from mrtm.testing import ManagedProcess, Roscore, start_cobot
 from mrtm.testing.browser import CHROMIUM, chromium, log_in
 from mrtm.teambus import channels
 from mrtm.teambus.listeners import TeamListener
 
-__all__ = ["World"]
+__all__ = ["World", "WORLD_PARTS"]
+
+#: The world's robots and tools on the team bus, besides the guides.
+WORLD_PARTS = ("tank", "directory", "interface", "visitors", "recorder")
 
 log = logging.getLogger("mrtm.demo")
 BIN = Path(sys.executable).parent
@@ -37,7 +44,10 @@ IDLE_TO_END_S = 4.0
 
 
 class World:
-    def __init__(self, day: Day, out: Path, team_bus: str, tank_bus: str, key: Path, port: int):
+    def __init__(self, day: Day, out: Path, team_bus: str | Mapping[str, str], tank_bus: str,
+                 key: Path, port: int):
+        """``team_bus``: one URL for every process (LCM), or one per robot and tool:
+        ``WORLD_PARTS`` and the guides (Zenoh: mrtm.zenohbus.team.peer_urls)."""
         self.day, self.out, self.team_bus, self.tank_bus = day, out, team_bus, tank_bus
         self.key, self.port = key, port
         self.epoch = time.time()
@@ -51,6 +61,8 @@ class World:
         self.outcomes: list[dict] = []
         self.transcript: list[str] = []
         self.admitted: list[str] = []
+        self.pseudonyms: dict[str, str] = {}      # a visitor's id in the day -> on the bus
+        self.real: dict[str, str] = {}
         self.escorts: dict[str, dict] = {}
         self._threads: list[threading.Thread] = []
         self._lock = threading.Lock()
@@ -64,9 +76,34 @@ class World:
         return (self.sim_now() - self.opening) / 60.0
 
     # -- start-up ---------------------------------------------------------------------
+    def bag(self, robot: str) -> Path:
+        """The rosbag a CoBot of the day records (tf, pose, odometry, state, diagnostics,
+        its guide's path), beside the team bus's log."""
+        return self.out / f"{robot}.bag"
+
+    def bus_of(self, part: str) -> str:
+        """The team-bus URL of a robot or tool of the world."""
+        return self.team_bus if isinstance(self.team_bus, str) else self.team_bus[part]
+
     def _config(self, name: str, robot: str, **extra) -> Path:
         return derived_config(name, self.out / "config", robot, self.tank_bus,
-                              team_bus=self.team_bus, team_key_file=str(self.key), **extra)
+                              team_bus=self.bus_of(robot), team_key_file=str(self.key),
+                              **self._identity(robot), **extra)
+
+    def _identity(self, member: str) -> dict:
+        """The files a member of the team signs as itself with (bridge config keys)."""
+        return {"identity_file": str(self.key.parent / f"{member}.id"),
+                "roster_file": str(self.key.parent / "roster.json")}
+
+    def _make_team(self) -> None:
+        """The day's team: its key, its authority, an identity per member, the roster
+        granting each what it provides (the guides' CoBots speak for themselves too)."""
+        members = {"tank": ("receptionist", ("Speech",)),
+                   "directory": ("agent", ("Directory",)),
+                   "interface": ("operator", ()), "visitors": ("operator", ())}
+        for robot in self.day.guides:
+            members[robot] = ("companion", ("Escort", "Navigation", "TourGuide", "Speech"))
+        make_team(self.key.parent, members, "demo", overwrite=True)
 
     def _proc(self, argv, name, ready=None, timeout=20.0) -> ManagedProcess:
         p = ManagedProcess(argv, self.out / "logs" / f"{name}.log", env=self.env,
@@ -77,40 +114,39 @@ class World:
         return p
 
     def start(self) -> None:
+        self._make_team()
         content = self.out / "config" / "content.ttl"
         content.parent.mkdir(exist_ok=True)
         test_set = generate_set(SetConfig(offices_per_floor=10), seed=self.day.content_seed)
         content.write_text(dataclasses.replace(test_set, robots=[], participants={}).to_turtle())
         self.contents = test_set.contents
         answers = self.out / "config" / "answers.yaml"
-        answers.write_text(yaml.safe_dump(self.day.answers))
-        self._proc([BIN / "lcm-logger", f"--lcm-url={self.team_bus}", "-q",
-                    self.out / "team_bus.lcmlog"], "lcm-logger")
+        answers.write_text(yaml.safe_dump({self.pseudonym(v): a
+                                           for v, a in self.day.answers.items()}))
+        log_file = self.out / "team_bus.lcmlog"
+        if self.bus_of("recorder").startswith("zenoh:"):    # lcm-logger's log, from Zenoh
+            self._proc([BIN / "mrtm-team", "--bus", self.bus_of("recorder"), "record",
+                        log_file], "recorder", ready="recording")
+        else:
+            self._proc([BIN / "lcm-logger", f"--lcm-url={self.bus_of('recorder')}", "-q",
+                        log_file], "lcm-logger")
         for robot, spec in self.day.guides.items():
             core = Roscore(self.out / "logs" / f"roscore-{robot}").start()
             self.cores[robot] = core
-            ns, logs = f"/{robot}", self.out / "logs"
-            start = spec.get("start", "Elevator-1")
-            self.procs.append(start_node(core, "behaviours", f"_start_place:={start}",
-                                         namespace=ns, services=["behaviours/drive_to"],
-                                         log_dir=logs, env=self.sim_env))
-            self.procs.append(start_node(core, "speech", namespace=ns,
-                                         services=["behaviours/Speech/say"], log_dir=logs,
-                                         env=self.sim_env))
             cfg = self._config("cobot1", robot)
             data = yaml.safe_load(cfg.read_text())
             data["providers"]["Speech"] = {"ros": "behaviours"}
             cfg.write_text(yaml.safe_dump(data))
-            self.procs.append(start_node(core, "cobot_mrtm", str(cfg), namespace=ns,
-                                         services=["mrtm/Escort/escort"], log_dir=logs,
-                                         env=self.sim_env))
             topics = yaml.safe_dump(list(spec["topics"]), default_flow_style=True).strip()
-            self.procs.append(start_node(
-                core, "tour_guide", f"_config:={cfg}", f"_content:={content}",
-                f"_topics:={topics}", f"_strategy:={self.day.strategy}",
-                f"_exchange_on:={self.day.exchange_on}", f"_start_place:={start}",
-                f"_answers:={answers}", namespace=ns, services=["tour_guide/report"],
-                log_dir=logs, env=self.sim_env, timeout=60))
+            # roslaunch mrtm cobot.launch, recording the robot's bag beside the team bus's
+            self.procs.append(start_cobot(
+                core, robot, cfg, guide=True, speech=True, content=content, topics=topics,
+                strategy=self.day.strategy, start_place=spec.get("start", "Elevator-1"),
+                answers=answers, bag=self.bag(robot),
+                params={"tour_guide": {"exchange_on": self.day.exchange_on}},
+                services=["behaviours/Escort/escort", "behaviours/Speech/say",
+                          "mrtm/Escort/escort", "tour_guide/report"],
+                log_dir=self.out / "logs", env=self.sim_env, timeout=60))
         self._proc([BIN / "mrtm-lcm", self._config("directory_agent", "directory")],
                    "directory", ready="mrtm-lcm directory")
         self._proc([BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", "TANK_"],
@@ -119,15 +155,27 @@ class World:
         self._proc([BIN / "mrtm-lcm", self.tank_config], "tank-mrtm", ready="mrtm-lcm tank")
         self.operator_secret = self.out / "operator.key"
         generate_key(self.operator_secret, overwrite=True)
-        ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.team_bus, "--key", self.key,
+        ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.bus_of("interface"),
+                         "--key", self.key, "--identity", self._identity("interface")[
+                             "identity_file"], "--roster", self._identity("interface")[
+                             "roster_file"],
                          "--operator-secret", self.operator_secret, "--port", str(self.port)],
                         "guide-interface", ready="guide interface on")
         self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
-        self.bus = open_team_bus(self.team_bus, "visitors", str(self.key))
+        self.bus = open_team_bus(self.bus_of("visitors"), "visitors", str(self.key),
+                                 **self._identity("visitors"))
         self.team = TeamListener(self.bus, me="visitors", status=True,
                                  on_status=self._on_status)
         self.team.probe()
         self.team.wait_for({"tank", "directory", *self.day.guides}, timeout=30)
+        # and every guide heard from: the visitors' commands to it reach it (on Zenoh a
+        # link to each guide's own process comes up a moment after its MRTM's)
+        end = time.monotonic() + 30
+        while not set(self.day.guides) <= set(self.team.statuses()):
+            if time.monotonic() > end:
+                raise TimeoutError(f"no status from the guides "
+                                   f"{sorted(set(self.day.guides) - set(self.team.statuses()))}")
+            time.sleep(0.1)
         self.opening = self.sim_now()
 
     def _on_status(self, s: GuideStatus) -> None:
@@ -199,21 +247,33 @@ class World:
 
     def _tour(self, arrival: Arrival) -> None:
         leader = arrival.tour[0]
-        outcome = self._reception({"name": leader.get("name", leader["id"]), "wants": "tour"})
+        outcome = self._reception({"name": leader.get("name", leader["id"]), "wants": "tour",
+                                   "interests": list(leader.get("interests", ())),
+                                   "consent": leader.get("consent", True)})
         if outcome["result"] != "tour_booked":
             log.warning("no guide for the group of %s", leader["id"])
             return
         robot = outcome["robot"]
         for m in arrival.tour:          # they meet the guide and join its group
-            self.admit(robot, Member(m["id"], str(m.get("name", "")), str(m.get("age", "")),
-                                     str(m.get("origin", "")), str(m.get("city", "")),
-                                     tuple(m.get("interests", ()))))
+            consent = m.get("consent", True)     # without it: the interests only
+            profile = [str(m.get(k, "")) if consent else "" for k in ("name", "age", "origin",
+                                                                      "city")]
+            self.admit(robot, Member(self.pseudonym(m["id"]), *profile,
+                                     tuple(m.get("interests", ())), consent=consent))
         log.info("min %5.1f  %d visitors joined %s", self.sim_minutes(), len(arrival.tour), robot)
+
+    def pseudonym(self, visitor: str) -> str:
+        """The pseudonymous id a visitor of the day travels as on the team bus."""
+        if visitor not in self.pseudonyms:
+            self.pseudonyms[visitor] = pid = pseudonym()
+            self.real[pid] = visitor
+        return self.pseudonyms[visitor]
 
     def admit(self, robot: str, member: Member) -> None:
         """A visitor meets their guide and joins its group."""
         self.bus.publish(channels.command(robot), collab_codec.encode_command(
-            GuideCommand(robot, "admit", member, (), f"desk-{member.id}")))
+            GuideCommand(robot, "admit", member, (), f"desk-{member.id}"),
+            sealer_of(self.bus)))
         self.admitted.append(member.id)
 
     def escort_visitor(self, outcome: dict) -> threading.Thread:
@@ -246,12 +306,13 @@ class World:
         time.sleep(1.5)                  # one more status from every guide
         with self._lock:
             latest = dict(self.latest)
-        groups = {r: s.members for r, s in latest.items()}
+        real = lambda pid: self.real.get(pid, pid)      # noqa: E731 - the day's names back
+        groups = {r: tuple(real(p) for p in s.members) for r, s in latest.items()}
         where: dict[str, list[str]] = {}
         for robot, members in groups.items():
             for pid in members:
                 where.setdefault(pid, []).append(robot)
-        lost = [p for p in self.admitted if p not in where]
+        lost = [real(p) for p in self.admitted if real(p) not in where]
         dup = [p for p, robots in where.items() if len(robots) > 1]
         cover = [m.coverage for s in latest.values() for m in s.group]
         r = [o["result"] for o in self.outcomes]
@@ -266,7 +327,7 @@ class World:
             "participants_lost": len(lost), "participants_duplicated": len(dup),
             "lost": lost, "duplicated": dup,
             "groups": {robot: list(m) for robot, m in groups.items()},
-            "coverage_by_participant": {m.id: round(m.coverage, 4)
+            "coverage_by_participant": {real(m.id): round(m.coverage, 4)
                                         for s in latest.values() for m in s.group},
             "told": {robot: s.told for robot, s in latest.items()},
             "reception": self.outcomes,
@@ -276,11 +337,12 @@ class World:
 
     def bus_log_summary(self) -> dict:
         import lcm
-        from mrtm.teambus.keys import load_key
+        from mrtm.teambus.identity import RobotScheme, RosterHolder, load_roster
         from mrtm.teambus.signing import EnvelopeCodec
         from mrtm.teambus.decoders import decode_message
         log_path = self.out / "team_bus.lcmlog"
-        opener = EnvelopeCodec(load_key(self.key))
+        opener = EnvelopeCodec(RobotScheme(RosterHolder(load_roster(
+            self._identity("tank")["roster_file"])), None))
         n = size = undecoded = 0
         kinds: dict[str, int] = {}
         for event in lcm.EventLog(str(log_path), "r"):

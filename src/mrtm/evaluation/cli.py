@@ -2,7 +2,8 @@
 
 ``mrtm-eval --sets N --robots R --participants P --seed S --out DIR`` writes
 ``DIR/results.json`` (spec/results.md), ``DIR/fig9.png``, ``DIR/fig10.png`` and
-``DIR/table1.json`` (also printed). ``--beyond`` adds ``DIR/beyond.json``,
+``DIR/table1.json`` (also printed); ``--knowledge ledger`` plans from the simulation's
+ledger instead of the robots' knowledge bases (same results). ``--beyond`` adds ``DIR/beyond.json``,
 ``DIR/fig_tradeoff.png`` and ``DIR/fig_fairness.png``.
 """
 from __future__ import annotations
@@ -20,7 +21,7 @@ from pathlib import Path
 from mrtm.evaluation import beyond, figures, table1
 from mrtm.evaluation.experiments import aggregate, run_experiments
 from mrtm.evaluation.generator import SetConfig
-from mrtm.evaluation.simulation import EXPERIMENTS, SimConfig
+from mrtm.evaluation.simulation import experiment_names, SimConfig
 
 log = logging.getLogger(__name__)
 
@@ -43,7 +44,15 @@ def parser() -> argparse.ArgumentParser:
                    help="worker processes (default: min(2, cpus))")
     p.add_argument("--transfer-cost", type=float, default=0.0,
                    help="transfer cost of the exchange strategies (default 0)")
+    p.add_argument("--knowledge", choices=("kb", "ledger"), default="kb",
+                   help="what plans read knowledge from: each robot's knowledge base, fed by "
+                        "its tours and the deltas it receives (kb, default), or the "
+                        "simulation's ledger of what was heard (ledger: no knowledge bases, "
+                        "same results, faster)")
     p.add_argument("--no-table1", action="store_true", help="skip Table 1")
+    p.add_argument("--table1-from", type=Path, metavar="BENCH_JSON",
+                   help="take Table 1 from a results/bench.json (make bench measures it) "
+                        "instead of measuring it again")
     p.add_argument("--beyond", action="store_true",
                    help="also more robots, larger groups, transfer cost, fairness")
     p.add_argument("--beyond-sets", type=int, default=3,
@@ -83,8 +92,8 @@ def main(argv: list[str] | None = None) -> int:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    sims = {name: SimConfig(strategy=name, transfer_cost=args.transfer_cost)
-            for name in EXPERIMENTS}
+    sims = {name: SimConfig(strategy=name, transfer_cost=args.transfer_cost,
+                            knowledge=args.knowledge) for name in experiment_names()}
     runs = run_experiments(config, args.sets, args.seed, sims, args.jobs)
     strategies = {name: aggregate(rows) for name, rows in runs.items()}
     eval_s = time.perf_counter() - started
@@ -92,8 +101,8 @@ def main(argv: list[str] | None = None) -> int:
         "config": {"sets": args.sets, "robots": args.robots,
                    "participants_per_robot": args.participants, "floors": args.floors,
                    "seed": args.seed, "generator": config.to_dict(),
-                   "simulation": {k: v for k, v in vars(SimConfig()).items()
-                                  if k != "strategy"},
+                   "simulation": {k: v for k, v in vars(sims[experiment_names()[0]]).items()
+                                  if k != "strategy" and v is not None},
                    "jobs": args.jobs},
         "strategies": strategies,
         "targets": _checks(strategies),
@@ -104,20 +113,32 @@ def main(argv: list[str] | None = None) -> int:
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     figures.fig9(strategies, out / "fig9.png")
     figures.fig10(strategies, out / "fig10.png")
-    for name in EXPERIMENTS:
+    for name in experiment_names():
         s = strategies[name]
         print(f"{name:17s} coverage {100 * s['coverage']:5.1f}%  transfers/participant "
               f"{s['transfers_per_participant']:.2f}  curve area {s['curve_area']:.3f}")
-    print(f"evaluation: {args.sets} sets x {len(EXPERIMENTS)} strategies in {eval_s:.1f} s")
+    print(f"evaluation: {args.sets} sets x {len(experiment_names())} strategies in {eval_s:.1f} s")
     if not args.no_table1:
-        start = time.perf_counter()
-        t1 = table1.measure(config, args.sets, args.seed)
-        t1["measure_s"] = round(time.perf_counter() - start, 2)
+        t1 = _table1(args)
         (out / "table1.json").write_text(json.dumps(t1, indent=2) + "\n")
         print(table1.format_table(t1))
     if args.beyond:
         _beyond(config, args, strategies, out)
     return 0
+
+
+def _table1(args) -> dict:
+    if args.table1_from is not None:
+        try:
+            t1 = json.loads(args.table1_from.read_text())["table1"]
+        except (OSError, ValueError, KeyError) as e:
+            raise SystemExit(f"mrtm-eval: --table1-from {args.table1_from}: no Table 1 there "
+                             f"({type(e).__name__}: {e}); run make bench first")
+        return dict(t1, source=str(args.table1_from))
+    start = time.perf_counter()
+    t1 = table1.measure(args.sets, args.seed)
+    t1["measure_s"] = round(time.perf_counter() - start, 2)
+    return t1
 
 
 def _beyond(config: SetConfig, args, strategies: dict, out: Path) -> None:

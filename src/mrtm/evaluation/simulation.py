@@ -8,7 +8,8 @@ has finished telling it decides: exchange participants (if its strategy says so 
 peer is on its floor), then its next stop. Plans come from ``mrtm.planner``
 (``select_topic``: Fig. 7, Eq. 1; ``plan_delivery``), transfers from
 ``mrtm.collab.matching.choose_transfers``, context from ``KnowledgeBase.export_delta`` /
-``import_delta``. A plan is redone when the group changed since it was made.
+``import_delta`` (the receiver's version vector travels with the request, so a tour
+record reaches each robot once). A plan is redone when the group changed since it was made.
 
 Knowledge: the planner and the matching read ``hasKnowledge`` back from the deciding
 robot's KnowledgeBase (inferred by the ontology's SWRL rule 2 from the recorded tours and
@@ -37,7 +38,8 @@ import logging
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
-from mrtm.evaluation.distances import BuildingDistances
+from mrtm.collab.matching import STRATEGIES, strategy
+from mrtm.robot.distances import BuildingDistances
 from mrtm.evaluation.generator import TestSet
 from mrtm.kb import KnowledgeBase
 from mrtm.planner import DETAIL_THRESHOLD, Coverage, Stop, plan_delivery, select_topic
@@ -45,16 +47,27 @@ from mrtm.semantic.concepts import DETAILS, GuidedTour, Participant, Robot
 
 log = logging.getLogger(__name__)
 
-__all__ = ["EXPERIMENTS", "FLOOR_STRATEGIES", "SimConfig", "TourResult", "simulate"]
+__all__ = ["BASELINES", "experiment_names", "SimConfig", "TourResult", "simulate"]
 
-EXPERIMENTS = ("random", "ordered", "interests", "own_knowledge", "others_knowledge")
-FLOOR_STRATEGIES = ("own_knowledge", "others_knowledge")
+#: The experiments without exchange: topics in alphabetical order, or by ContentGain.
+BASELINES = ("random", "ordered")
+
+
+def experiment_names() -> tuple[str, ...]:
+    """The baselines, then every registered matching strategy (mrtm.collab.STRATEGIES)."""
+    return BASELINES + tuple(STRATEGIES)
+
+
+def _exchanges_on_floors(name: str) -> bool:
+    return name in STRATEGIES and strategy(name).exchange == "floor"
+
+
 _EPOCH = datetime(2011, 12, 18, 7, 30, 0)
 
 
 @dataclass(frozen=True)
 class SimConfig:
-    """How one tour is simulated; ``strategy`` is one of :data:`EXPERIMENTS`."""
+    """How one tour is simulated; ``strategy`` is one of :func:`experiment_names`."""
     strategy: str = "ordered"
     speed_mps: float = 0.75
     intro_s: float = 30.0
@@ -64,12 +77,13 @@ class SimConfig:
     exchange: str = "encounter"          # encounter | every_stop
     knowledge: str = "kb"                # kb | ledger
     full_kb: bool = False                # load the whole test set into every robot's KB
+    ontology: str | None = None          # the robots' ontology file (None: Guided Tour)
     detail_threshold: float = DETAIL_THRESHOLD
     max_events: int = 200_000
 
     def __post_init__(self):
-        if self.strategy not in EXPERIMENTS:
-            raise ValueError(f"unknown strategy {self.strategy!r}; one of {EXPERIMENTS}")
+        if self.strategy not in experiment_names():
+            raise ValueError(f"unknown strategy {self.strategy!r}; one of {experiment_names()}")
         if self.exchange not in ("encounter", "every_stop"):
             raise ValueError(f"exchange must be 'encounter' or 'every_stop', not {self.exchange!r}")
         if self.knowledge not in ("kb", "ledger"):
@@ -90,6 +104,7 @@ class TourResult:
     end_time: float
     exchanges: int = 0
     delta_bytes: int = 0
+    tours_shipped: int = 0                   # tour records in the deltas (kb mode)
     update_ms: list[float] = field(default_factory=list)    # per recorded tour
     delta_ms: list[float] = field(default_factory=list)     # per imported delta
     kbs: dict[str, KnowledgeBase] = field(default_factory=dict, repr=False)
@@ -141,7 +156,9 @@ class _Tour:
         for r in test.robots:
             kb = None
             if cfg.knowledge == "kb":
-                kb = KnowledgeBase(robot=r.id)
+                # one short-lived process per tour: a fixed origin keeps the deltas
+                # reproducible, and the collector is left alone (mrtm.kb.heap)
+                kb = KnowledgeBase(cfg.ontology, robot=r.id, origin=r.id, freeze_every=None)
                 if cfg.full_kb:
                     kb.add_graph(test.to_graph())
                 for pid in r.participants:
@@ -153,7 +170,7 @@ class _Tour:
         self.transfers: list[tuple[float, str, str, str]] = []
         self.met: dict[tuple[str, str], tuple[int, int]] = {}
         self.settled: set[tuple[str, str]] = set()
-        self.exchanges = self.delta_bytes = 0
+        self.exchanges = self.delta_bytes = self.tours_shipped = 0
         self.update_ms: list[float] = []
         self.delta_ms: list[float] = []
         self.now = 0.0
@@ -249,8 +266,10 @@ class _Tour:
         participants (lower id first). Returns the number of participants moved."""
         self.exchanges += 1
         for src, dst in ((a, b), (b, a)) if self.cfg.knowledge == "kb" else ():
-            data = src.kb.export_delta(dst.id, src.group)
+            # the receiver asks with its version vector, so only what it lacks travels
+            data = src.kb.export_delta(dst.id, src.group, peer_has=dst.kb.version_vector())
             self.delta_bytes += len(data)
+            self.tours_shipped += data.count(b"\nT ")
             dst.kb.import_delta(data)
             self.delta_ms.append(dst.kb.last_update_ms)
         moved = 0
@@ -272,7 +291,7 @@ class _Tour:
     def meet(self, g: _Guide, t: float) -> None:
         """Exchange with every robot on g's floor that g has not met there yet (two idle
         robots that have not settled always exchange)."""
-        if self.cfg.strategy not in FLOOR_STRATEGIES:
+        if not _exchanges_on_floors(self.cfg.strategy):
             return
         floor = self.dist.floor(g.location)
         for o in sorted(self.guides.values(), key=lambda x: x.id):
@@ -318,7 +337,7 @@ class _Tour:
         """An idle robot of a floor strategy goes where it may still meet someone: the
         nearest robot still touring, else the nearest lower-id idle robot it has not
         settled with (the lowest id waits), so idle robots never chase each other."""
-        if self.cfg.strategy not in FLOOR_STRATEGIES:
+        if not _exchanges_on_floors(self.cfg.strategy):
             return
         active = [o for o in self.guides.values() if not o.idle]
         pool = active or [o for o in self.guides.values() if o.id < g.id
@@ -335,7 +354,7 @@ class _Tour:
             self.schedule(target.next_time + 1e-3, g, "decide")
 
     def run(self) -> TourResult:
-        if self.cfg.strategy == "interests":
+        if self.cfg.strategy in STRATEGIES and strategy(self.cfg.strategy).exchange == "start":
             ids = sorted(self.guides)
             for i, a in enumerate(ids):
                 for b in ids[i + 1:]:
@@ -363,7 +382,8 @@ class _Tour:
         self.check_groups()
         return TourResult(self.cfg.strategy, self.heard, self.relevant, self.provided_log,
                           self.transfers, {g.id: tuple(g.group) for g in self.guides.values()},
-                          self.now, self.exchanges, self.delta_bytes, self.update_ms, self.delta_ms,
+                          self.now, self.exchanges, self.delta_bytes, self.tours_shipped,
+                          self.update_ms, self.delta_ms,
                           {g.id: g.kb for g in self.guides.values() if g.kb is not None})
 
 
@@ -380,6 +400,6 @@ def _distances(test: TestSet) -> BuildingDistances:
 def simulate(test: TestSet, cfg: SimConfig = SimConfig()) -> TourResult:
     """Simulate one tour of ``test`` under ``cfg``; every robot starts at t = 0."""
     matching = None
-    if cfg.strategy not in ("random", "ordered"):
+    if cfg.strategy not in BASELINES:
         from mrtm.collab import matching
     return _Tour(test, cfg, matching).run()

@@ -12,7 +12,7 @@ from typing import Callable
 
 from mrtm import catalogue
 from mrtm.collab import messages as cm
-from mrtm.collab.status import GuideCommand, GuideStatus, Member
+from mrtm.collab.status import GuideCommand, GuideStatus, Member, PrivacyRequest
 from mrtm.core.calls import Reply, Request
 from mrtm.core.registry import Announce, Position
 from mrtm.teambus import channels, codec, collab_codec
@@ -86,16 +86,26 @@ def _command_samples() -> list[tuple[str, bytes]]:
         GuideCommand("cobot1", "set_topics", None, ("art",), "c2"))]
 
 
+def _privacy_samples() -> list[tuple[str, bytes]]:
+    return [(channels.PRIVACY, collab_codec.encode_privacy(r)) for r in (
+        PrivacyRequest("forget", "f1", "operator", "v-0a0b0c0d"),
+        PrivacyRequest("forgot", "f1", "cobot1", "v-0a0b0c0d", True),
+        PrivacyRequest("who", "w1", "operator"),
+        PrivacyRequest("holds", "w1", "cobot1", visitors=("v-0a0b0c0d",)))]
+
+
 #: Every decoder of the team bus, by the channels it reads.
 DECODERS: tuple[Decoder, ...] = (
     Decoder("call", r"MRTM_(REQ|REP|ACK)\..*|MRTM_ANNOUNCE|MRTM_PROBE",
             lambda data, channel: codec.decode(data, channel), _call_samples),
-    Decoder("exchange", re.escape(channels.COLLAB_PREFIX) + ".*",
+    Decoder("collab", re.escape(channels.COLLAB_PREFIX) + ".*",
             lambda data, channel: collab_codec.decode(data), _exchange_samples),
     Decoder("guide_status", re.escape(channels.STATUS),
             lambda data, channel: collab_codec.decode_status(data), _status_samples),
     Decoder("guide_command", re.escape(channels.COMMAND_PREFIX) + ".*",
             lambda data, channel: collab_codec.decode_command(data), _command_samples),
+    Decoder("privacy", re.escape(channels.PRIVACY),
+            lambda data, channel: collab_codec.decode_privacy(data), _privacy_samples),
 )
 
 
@@ -106,15 +116,15 @@ def decoder_for(channel: str) -> Decoder | None:
 def decode_message(channel: str, payload: bytes) -> tuple[str, object]:
     """``(kind, value)`` of a team-bus payload (the envelope already opened): ``kind`` is
     the codec's kind for calls ("request", "announce" ...), else the decoder's name with the
-    message's type for the exchange ("exchange:Give"). DecodeError otherwise."""
+    message's type for the exchange ("collab:Give"). DecodeError otherwise."""
     decoder = decoder_for(channel)
     if decoder is None:
         raise DecodeError("unknown_channel", f"no team-bus message travels on {channel[:80]!r}")
     value = decoder.decode(payload, channel)
     if decoder.name == "call":
         return value
-    if decoder.name == "exchange":
-        return f"exchange:{type(value).__name__}", value
+    if decoder.name == "collab":
+        return f"collab:{type(value).__name__}", value
     return decoder.name, value
 
 

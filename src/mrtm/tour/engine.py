@@ -21,12 +21,14 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections import deque
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from typing import Callable
 
 from rdflib import Literal
 
+from mrtm.collab.matching import DEFAULT_STRATEGY, strategy
 from mrtm.collab.messages import GIVE, TAKE, Message
 from mrtm.collab.protocol import Guide, GuideConfig
 from mrtm.kb import KnowledgeBase
@@ -37,6 +39,7 @@ from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
+from mrtm.tour.privacy import VisitorData
 
 __all__ = ["GuideSettings", "TourGuideApp", "QUESTIONS"]
 
@@ -46,18 +49,23 @@ QUESTIONS = {"origin": "Where are you from?", "city": "Which city were you born 
 EXCHANGE_ON = ("proximity", "start", "both", "never")
 #: How long a guide whose every stop overlaps a lower id's next point waits before going.
 OVERLAP_WAIT_S = 1.0
+#: How many of the latest told items ``TourGuideApp.told`` keeps.
+TOLD_KEPT = 200
 
 
 @dataclass(frozen=True)
 class GuideSettings:
-    strategy: str = "own_knowledge"     # interests | own_knowledge | others_knowledge
+    strategy: str = DEFAULT_STRATEGY    # a registered one (mrtm.collab.STRATEGIES)
     exchange_on: str = "proximity"      # proximity | start | both | never
     mode: str = TAKE                    # take (B, §5.3.2) or give (A, §5.3.1)
     detail_threshold: float = 0.5
     transfer_cost: float = 0.0
     keep_one: bool = True
+    #: seconds a visitor's data is kept after their tour with this guide ended
+    retention_s: float = 3600.0
 
     def __post_init__(self):
+        strategy(self.strategy)             # BadArguments naming the known ones
         if self.exchange_on not in EXCHANGE_ON:
             raise ValueError(f"exchange_on {self.exchange_on!r}: one of {', '.join(EXCHANGE_ON)}")
         if self.mode not in (GIVE, TAKE):
@@ -68,7 +76,8 @@ class TourGuideApp:
     """``drive(place) -> bool`` moves the robot (True on arrival); ``say(text)`` speaks;
     ``ask(pid, key, question) -> str`` is the visitor's answer; ``send(msg)`` and
     ``publish(status)`` reach the other guides; ``floor_of(place)`` and the planner's
-    ``places`` give the building."""
+    ``places`` give the building. ``on_plan(places)``, if set, is told each topic's planned
+    stops, from where the guide is (empty when nothing is left to tell)."""
 
     def __init__(self, robot: str, kb: KnowledgeBase, topics, places, start_place: str,
                  drive: Callable[[str], bool], say: Callable[[str], None],
@@ -100,13 +109,17 @@ class TourGuideApp:
         self.peers: dict[str, GuideStatus] = {}
         self.topic: str | None = None
         self.next_location = ""
-        self.told: list[tuple[str, tuple[str, ...]]] = []    # (content id, group then)
+        # (content id, group then) of the latest items told; told_count counts them all
+        self.told: deque[tuple[str, tuple[str, ...]]] = deque(maxlen=TOLD_KEPT)
+        self.told_count = 0
         self.greeted: set[str] = set()
         self.exchanges = 0
         self._met: set[tuple[str, int]] = set()               # (peer, floor) exchanged at
         self._planned_for: tuple[str, ...] = ()
         self._toured: set[str] = set()     # members whose tour has started
         self.stalled = False               # the last topic stopped: the robot could not drive
+        self.on_plan: Callable[[list[str]], None] = lambda places: None
+        self.visitor_data = VisitorData(self, settings.retention_s, clock)
 
     # -- visitors ---------------------------------------------------------------------
     def admit(self, participant: Participant) -> None:
@@ -119,6 +132,19 @@ class TourGuideApp:
         with self.lock:
             return self.guide.roster.members()
 
+    def present(self) -> set[str]:
+        """The visitors still touring: this guide's group and, as last heard, the others'."""
+        with self.lock:
+            return set(self.guide.roster.members()) | {
+                pid for s in self.peers.values() for pid in s.members}
+
+    def forgotten(self, pid: str) -> None:
+        """A visitor's data went (retention): the exchange and the greetings forget them."""
+        with self.lock:
+            self.guide.forget(pid)
+            self.greeted.discard(pid)
+            self._toured.discard(pid)
+
     def group(self) -> list[Participant]:
         with self.lock:
             return [self.kb.participant(p) for p in self.guide.roster.members()]
@@ -129,6 +155,8 @@ class TourGuideApp:
             if p.id in self.greeted:
                 continue
             self.greeted.add(p.id)
+            if p.profile.get("consent") == "false":
+                continue         # keeps their profile to themselves: nothing asked, kept
             name = p.profile.get("name", p.id)
             for key in ("origin", "city"):
                 if key in p.profile:
@@ -157,6 +185,11 @@ class TourGuideApp:
     def tick(self) -> None:
         with self.lock:
             self.guide.tick()
+        self.visitor_data.tick()
+
+    def on_privacy(self, req):
+        """An erasure request or a question about whom it holds: the answer."""
+        return self.visitor_data.handle(req)
 
     # -- the tour ---------------------------------------------------------------------
     def status(self) -> GuideStatus:
@@ -164,7 +197,7 @@ class TourGuideApp:
             group = tuple(self._member(p) for p in self.group())
         return GuideStatus(self.robot, int(self.clock() * 1e6), self.topic or "",
                            self.location, self.next_location, self.floor_of(self.location),
-                           group, len(self.told), tuple(sorted(self.topics)),
+                           group, self.told_count, tuple(sorted(self.topics)),
                            self.transfers_in())
 
     def coverage(self, p: Participant) -> float:
@@ -175,12 +208,12 @@ class TourGuideApp:
     def _member(self, p: Participant) -> Member:
         pr = p.profile
         return Member(p.id, pr.get("name", ""), pr.get("age", ""), pr.get("origin", ""),
-                      pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p))
+                      pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p),
+                      pr.get("consent") != "false")
 
     def transfers_in(self) -> int:
         """Participants this guide has received from other guides (or re-homed)."""
-        return sum(1 for line in self.guide.log
-                   if line.startswith("hold ") and int(line.split()[2]) > 1)
+        return self.guide.received
 
     # -- operator commands (Robot Guide Interface) ------------------------------------
     def command(self, cmd: GuideCommand) -> str:
@@ -188,7 +221,8 @@ class TourGuideApp:
         if cmd.command == "admit":
             m = cmd.participant
             profile = {k: v for k, v in (("name", m.name), ("age", m.age),
-                                          ("origin", m.origin), ("city", m.city)) if v}
+                                          ("origin", m.origin), ("city", m.city)) if v} \
+                if m.consent else {"consent": "false"}     # without consent: interests only
             try:
                 self.admit(Participant(m.id, frozenset(m.interests), profile=profile))
             except MrtmError as exc:
@@ -259,6 +293,7 @@ class TourGuideApp:
             self.maybe_exchange(at_start=True)
         topic, stops = self.plan()
         self.topic = topic
+        self.on_plan([self.location, *(s.location for s in stops)] if topic else [])
         if topic is None:
             self.publish_status(self.status())
             return None
@@ -303,7 +338,8 @@ class TourGuideApp:
             content = self.context.contents[cid]
             self.say(content.information or f"This is {cid}.")
             with self.lock:
-                tour_id = f"{self.robot}_tour_{len(self.told) + 1}_{int(self.clock())}"
+                self.told_count += 1
+                tour_id = f"{self.robot}_tour_{self.told_count}_{int(self.clock())}"
                 self.kb.record_tour(_tour(tour_id, cid, self.robot, members, self.clock()))
             self.told.append((cid, members))
         self.publish_status(self.status())
@@ -313,10 +349,14 @@ class TourGuideApp:
         self._planned_for = self.members()
         self.publish_status(self.status())
         while not stop.is_set():
-            self._planned_for = self.members()
-            if self.run_topic() is None or self.stalled:
+            if self.next_topic() is None or self.stalled:
                 self.maybe_exchange()
                 stop.wait(idle_wait)
+
+    def next_topic(self) -> str | None:
+        """Plan for the group as it is now and give one topic (see ``run_topic``)."""
+        self._planned_for = self.members()
+        return self.run_topic()
 
 
 def _tour(tour_id, content, robot, members, now):
