@@ -15,7 +15,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # Property tests are not timed: a loaded two-core machine (or a mutation run) is slower
 # than hypothesis's 200 ms deadline expects; what they assert does not depend on speed.
-settings.register_profile("mrtm", deadline=None)
+# They run the same examples in every run (a failure seen once is seen again).
+settings.register_profile("mrtm", deadline=None, derandomize=True, database=None)
 settings.load_profile("mrtm")
 
 

@@ -287,6 +287,21 @@ def test_others_knowledge_scores_as_the_planner_plans(scene):
         _reference_choice(owner, peer, contents, cost, keep_one, threshold)
 
 
+def test_a_mover_replaces_the_peers_stale_view_of_it():
+    # details at two stops; ann and bob heard those at o3, cy those at o1; the peer's view
+    # of ann is stale (she had heard nothing). Once ann and bob have moved, c2's group is
+    # them: at o3 only cy is keen, short of half a group of three, so cy gains nothing by
+    # moving. Counting the stale ann as well (a found bug) made o3 told there and moved cy.
+    d = {"d1": Content("d1", "architecture", "details", "o1"),
+         "d3": Content("d3", "architecture", "details", "o3")}
+    arch = {"architecture"}
+    owner = G("c1", arch, [P("ann", arch, {"d3"}), P("bob", arch, {"d3"}),
+                           P("cy", arch, {"d1"}), P("dan"), P("eve")])
+    peer = G("c2", arch, [P("ann", arch)])
+    assert choose_transfers("others_knowledge", owner, peer, d, keep_one=False,
+                            detail_threshold=0.5) == ["ann", "bob"]
+
+
 def test_a_participant_twice_in_one_group_is_refused():
     with pytest.raises(BadArguments, match="twice"):
         choose_transfers("others_knowledge", G("c1", {"people"}, (ANN, ANN)),

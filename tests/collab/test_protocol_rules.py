@@ -154,13 +154,21 @@ def test_the_commit_makes_the_next_epoch_and_the_receiver_holds_it():
 
 
 def test_a_commit_not_above_every_known_epoch_is_acked_but_changes_nothing():
-    p, c1, c2 = _pair(admit_c2=("zoe",))
-    c2.handle(Commit("c1", 1, "c2", 1, "c1#1:9", "zoe", 1))        # its own, epoch 1
-    c2.handle(Commit("c1", 1, "c2", 1, "c1#1:8", "kim", 1))        # c2 knows kim at 1
-    acks = p.sent("c2", kind=Ack)
-    assert [(a.tid, a.pid, a.epoch) for a in acks] == [("c1#1:9", "zoe", 1),
-                                                       ("c1#1:8", "kim", 1)]
-    assert c2.roster.members() == ("zoe",) and c2.roster.epoch("zoe") == 1
+    p, c1, c2 = _pair()
+    commit = _commit_ann(p, c1, c2)                       # c2 accepted ann at epoch 1
+    c2.handle(Beat("c1", 1, "c2", 0, (("ann", 5),)))      # then heard of a later epoch
+    c2.handle(commit)                                     # epoch 2
+    assert [(a.tid, a.pid, a.epoch) for a in p.sent("c2", kind=Ack)] == [
+        (commit.tid, "ann", 2)]
+    assert "ann" not in c2.roster and c2.received == 0
+    # a copy of a Commit already taken: acked again, held once
+    p, c1, c2 = _pair()
+    commit = _commit_ann(p, c1, c2)
+    c2.handle(commit)
+    c2.handle(commit)
+    assert [a.tid for a in p.sent("c2", kind=Ack)] == [commit.tid, commit.tid]
+    assert c2.roster.record("ann") == Record(2, "c2", 1, HELD)
+    assert c2.received == 1 and list(c2.log).count("hold ann 2") == 1
 
 
 def test_a_commit_for_an_old_incarnation_is_ignored_by_the_new_one():
@@ -658,10 +666,20 @@ def test_takes_and_resends_wait_a_retry_each_time():
         assert len(q.sent("c1", kind=Give)) == (2 if t != 1.5 else 0), t
 
 
-def test_a_commit_for_a_participant_never_heard_of_is_held():
+def test_a_commit_is_taken_only_as_the_take_or_accept_named_it():
     p, c1, c2 = _pair()
-    c2.handle(Commit("c1", 1, "c2", 1, "t9", "newbie", 1))
-    assert c2.roster.record("newbie") == Record(1, "c2", 1, HELD)
+    c2.handle(Commit("c1", 1, "c2", 1, "t9", "newbie", 1))        # nobody asked
+    assert c2.roster.record("newbie") is None and c2.unsolicited == 1
+    commit = _commit_ann(p, c1, c2)                 # c2 accepted (c1, ann, epoch 1)
+    for wrong in (Commit("c3", 1, "c2", 1, commit.tid, "ann", 2),      # another guide
+                  Commit("c1", 1, "c2", 1, commit.tid, "bob", 2),      # another visitor
+                  Commit("c1", 1, "c2", 1, commit.tid, "ann", 3),      # another epoch
+                  Commit("c1", 1, "c2", 1, "c1#1:99", "ann", 2)):      # another hand-over
+        c2.handle(wrong)
+    assert "ann" not in c2.roster and "bob" not in c2.roster
+    assert c2.unsolicited == 5 and p.sent("c2") == []                  # none acked
+    c2.handle(commit)
+    assert c2.roster.record("ann") == Record(2, "c2", 1, HELD) and c2.unsolicited == 5
 
 
 def test_after_a_partition_healed_a_real_death_is_still_noticed():

@@ -12,6 +12,7 @@ from mrtm.kb import KbError, KnowledgeBase, oracle
 from mrtm.kb import heap
 from mrtm.kb.vocab import DATA
 from mrtm.semantic import GuidedTour, Participant
+from swrl_sparql import PAPER_RULES
 
 
 def _visitor(kb, pid, interests=("history",), **profile):
@@ -24,7 +25,7 @@ def _tell(kb, tid, content, people, hour, day=18):
 
 
 def _closed(kb) -> bool:
-    return kb.engine.facts == oracle.closure(kb.engine.asserted, kb.compiled.swrl)
+    return kb.engine.facts == oracle.closure(kb.engine.asserted, PAPER_RULES)
 
 
 @pytest.fixture

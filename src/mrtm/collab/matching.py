@@ -193,6 +193,8 @@ class _Group:
             self.add(prof)
 
     def add(self, prof: _Profile) -> None:
+        if prof.id in self.members:          # a mover replaces the group's stale view of it
+            self.remove(self.members[prof.id])
         self.members[prof.id] = prof
         for bit in prof.bits:
             k = self.keen[bit] = self.keen[bit] + 1

@@ -353,7 +353,6 @@ class Engine:
                     same, heads = direct
                     if same and fact[0] is not fact[2]:
                         continue
-                    self.firings += 1
                     for s_at, p, o_at in heads:
                         s = fact[s_at] if s_at.__class__ is int else s_at
                         if s.__class__ not in _LITERALS:
