@@ -89,8 +89,14 @@ def test_availability_and_current():
 def test_task_robot():
     assert task_robot("cobot1:ab12-3") == "cobot1"
     assert task_robot("nonsense") is None and task_robot(":x") is None
+    assert task_robot("cobot1:") is None and task_robot("cobot1::3") is None
+    # neither a robot id nor a boot holds a colon: two colons are no task id
+    assert task_robot("cobot1:ab12:3") is None and task_robot("a:b:c") is None
     with pytest.raises(ValueError):
         Scheduler("bad:id")
+    with pytest.raises(ValueError):
+        Scheduler("cobot1", boot="ab:12")
+    assert task_robot(Scheduler("cobot1", boot="ab12").book("tour", "E", 0, 1).id) == "cobot1"
 
 
 def test_concurrent_bookings_of_one_window_accept_exactly_one():

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import re
 import secrets
 import threading
 from dataclasses import dataclass
@@ -37,10 +38,14 @@ def to_epoch(t: float | datetime) -> float:
     return float(t)
 
 
+_TASK_ID = re.compile(r"([^:]+):[^:]+")
+
+
 def task_robot(task_id: str) -> str | None:
-    """The robot id a task id was issued by; None when it is not a task id."""
-    robot, sep, rest = str(task_id).rpartition(":")
-    return robot if sep and robot and rest else None
+    """The robot id a task id was issued by; None when it is not a task id (one colon,
+    something either side)."""
+    m = _TASK_ID.fullmatch(str(task_id))
+    return m.group(1) if m else None
 
 
 @dataclass(frozen=True)
@@ -65,6 +70,8 @@ class Scheduler:
     def __init__(self, robot_id: str, boot: str | None = None):
         if not robot_id or ":" in robot_id:
             raise ValueError(f"bad robot id {robot_id!r}")
+        if boot is not None and ":" in boot:
+            raise ValueError(f"bad boot {boot!r}")
         self.robot_id = robot_id
         self._boot = boot or secrets.token_hex(3)
         self._counter = itertools.count(1)
