@@ -1,7 +1,8 @@
 """Matching (§5.3.3): hand-computed examples for each strategy and the transfer choice."""
 import pytest
 
-from mrtm.collab.matching import STRATEGIES, GuideView, benefit, choose_transfers, gains
+from mrtm.collab.matching import (STRATEGIES, GuideView, Strategy, benefit, choose_transfers,
+                                  fixed_scorer, gains, register, strategy, unregister)
 from mrtm.core.errors import BadArguments
 from mrtm.semantic.concepts import Content, Participant
 
@@ -300,6 +301,88 @@ def test_a_mover_replaces_the_peers_stale_view_of_it():
     peer = G("c2", arch, [P("ann", arch)])
     assert choose_transfers("others_knowledge", owner, peer, d, keep_one=False,
                             detail_threshold=0.5) == ["ann", "bob"]
+
+
+def test_a_visitor_leaving_lowers_the_keen_count_of_every_stop_they_were_keen_on():
+    # ann and bob have heard nothing of two topics detailed at one stop; the guides speak
+    # architecture only, and with a threshold of 1 a stop's details need the whole group.
+    # Once ann has moved, bob alone at c1 is two thirds of no group: c1 tells him no
+    # details, c2 (ann and bob, both keen) does, so he follows.
+    d = {"c0": C("c0", "architecture"), "c1": Content("c1", "architecture", "details", "o0"),
+         "c2": C("c2", "history"), "c3": Content("c3", "history", "details", "o0")}
+    both = {"architecture", "history"}
+    owner = G("c1", {"architecture"}, [P("ann", both), P("bob", both), P("cy")])
+    assert choose_transfers("others_knowledge", owner, G("c2", {"architecture"}), d,
+                            keep_one=False, detail_threshold=1.0) == ["ann", "bob"]
+
+
+def test_after_a_mover_replaced_its_stale_view_a_second_keen_visitor_counts_once():
+    # c2's view of ann is as she is; with a threshold of 1, bob joining ann makes the stop
+    # told only if ann is counted once, not zero times (nor twice)
+    d = {"p0": C("p0", "people"), "p1": Content("p1", "people", "details", "o0"),
+         "h1": C("h1", "history")}
+    both = {"people", "history"}
+    owner = G("c1", {"history"}, [P("ann", both), P("bob", both), P("cy")])
+    peer = G("c2", {"people"}, [P("ann", both)])
+    assert choose_transfers("others_knowledge", owner, peer, d, keep_one=False,
+                            detail_threshold=1.0) == ["ann", "bob"]
+
+
+def test_a_stale_view_without_interests_hides_nothing_the_mover_would_hear():
+    # c2 saw ann before she gave her interests: she would still hear the details there
+    d = {"a1": C("a1", "architecture"), "a2": Content("a2", "architecture", "details", "o1"),
+         "h1": C("h1", "history")}
+    owner = G("c1", {"history"}, [P("ann", {"architecture", "history"}), P("bob")])
+    peer = G("c2", {"architecture"}, [P("ann")])
+    assert gains("others_knowledge", owner, peer, d, detail_threshold=0.5) == \
+        {"ann": 1.0, "bob": 0.0}
+
+
+# -- the registry ------------------------------------------------------------------------
+
+def _c1_topics(p, guide, model):
+    """A toy strategy: at c1, the items of its topics (from the model); elsewhere none."""
+    return sum(len(model.items.get(t, ())) for t in guide.topics) if guide.robot == "c1" \
+        else 0
+
+
+@pytest.fixture
+def toy():
+    s = register(Strategy("toy", "Toy", fixed_scorer(_c1_topics), exchange="start"))
+    yield s
+    unregister("toy")
+
+
+def test_a_registered_strategy_is_named_scored_and_chosen_by(toy):
+    assert STRATEGIES[-1] == "toy" and strategy("toy") is toy
+    assert benefit("toy", ANN, G("c1", {"architecture", "people"}), CONTENTS) == 5.0
+    assert benefit("toy", ANN, G("c2", {"architecture"}), CONTENTS) == 0.0
+    owner, peer = G("c2", {"people"}, [ANN, P("bob")]), G("c1", {"research"})
+    assert gains("toy", owner, peer, CONTENTS) == {"ann": 1.0, "bob": 1.0}
+    assert choose_transfers("toy", owner, peer, CONTENTS) == ["ann"]
+
+
+def test_registering_a_name_again_replaces_it_in_place(toy):
+    again = register(Strategy("toy", "Toy again", fixed_scorer(_c1_topics)))
+    assert STRATEGIES.count("toy") == 1 and STRATEGIES[-1] == "toy"
+    assert strategy("toy") is again and strategy("toy").exchange == "floor"
+
+
+def test_unregistering_forgets_the_name():
+    register(Strategy("brief", "Brief", fixed_scorer(_c1_topics)))
+    unregister("brief")
+    assert "brief" not in STRATEGIES
+    with pytest.raises(BadArguments, match="unknown matching strategy 'brief'"):
+        strategy("brief")
+    unregister("brief")                      # unknown: nothing to do
+    assert STRATEGIES[:3] == ["interests", "own_knowledge", "others_knowledge"]
+
+
+def test_a_strategy_exchanges_at_a_start_or_on_a_floor():
+    assert Strategy("s", "S", fixed_scorer(_c1_topics), exchange="start").exchange == "start"
+    with pytest.raises(ValueError, match=r"^strategy s: exchange is one of "
+                                         r"\('start', 'floor'\)$"):
+        Strategy("s", "S", fixed_scorer(_c1_topics), exchange="hourly")
 
 
 def test_a_participant_twice_in_one_group_is_refused():

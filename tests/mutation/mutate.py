@@ -101,12 +101,16 @@ def _changes(diff: str) -> str:
 
 
 def explained() -> dict[str, str]:
-    """Mutants docs/mutation.md explains: ``| `name` | change | why |`` table rows."""
+    """Mutants docs/mutation.md explains: ``| `name`, `name` ... | change | why |`` table
+    rows (one reason for a group of mutants)."""
     if not EXPLAINED.exists():
         return {}
-    rows = re.findall(r"^\|\s*`([^`]+__mutmut_\d+)`\s*\|[^|]*\|\s*(.+?)\s*\|\s*$",
-                      EXPLAINED.read_text(encoding="utf-8"), re.M)
-    return dict(rows)
+    why = {}
+    for names, reason in re.findall(r"^\|([^|]*__mutmut_\d+`[^|]*)\|(?:\\\||[^|])*\|\s*(.+?)\s*\|\s*$",
+                                    EXPLAINED.read_text(encoding="utf-8"), re.M):
+        for name in re.findall(r"`([^`]+__mutmut_\d+)`", names):
+            why[name] = reason
+    return why
 
 
 def run_module(module: str, children: int, only: list[str] | None = None,
@@ -179,7 +183,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=RESULTS)
     ap.add_argument("--survivors", action="store_true",
                     help="test again only the survivors in --out (after new tests)")
+    ap.add_argument("--explain", action="store_true",
+                    help="only read docs/mutation.md again into --out (no mutants run)")
     args = ap.parse_args(argv)
+    if args.explain:
+        return _explain(args.out)
     modules = [m.strip() for m in args.modules.split(",") if m.strip()]
     unknown = [m for m in modules if m not in MODULES]
     if unknown:
@@ -222,6 +230,20 @@ def main(argv=None) -> int:
     if failed:
         print(f"not mutated: {', '.join(failed)}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def _explain(out: Path) -> int:
+    """Mark again which survivors docs/mutation.md explains."""
+    data = json.loads(out.read_text())
+    why = explained()
+    for entry in data["modules"]:
+        for s in entry["surviving"]:
+            s["equivalent_because"] = why.get(s["mutant"])
+        entry["unexplained"] = sum(1 for s in entry["surviving"] if not s["equivalent_because"])
+        print(f"{entry['module']}: {entry['unexplained']} of {len(entry['surviving'])} "
+              f"survivors not explained")
+    out.write_text(json.dumps(data, indent=1) + "\n")
+    return 0
 
 
 def _mutmut_version() -> str:
