@@ -448,6 +448,17 @@ def test_a_silent_guide_is_dead_after_its_lease_and_its_group_rehomed():
     assert c1.roster.epoch("zoe") == 2 and c1.log.count("hold zoe 2") == 1
 
 
+def test_forgetting_a_visitor_this_guide_holds_no_record_of():
+    # an erasure reaches every guide: c2 never held ann (it only knows c1 has her), nor
+    # anyone called nobody; it forgets nothing it needs, and re-homes ann were c1 to die
+    p, c1, c2 = _pair()
+    assert c2.forget("ann") and c2.forget("nobody")
+    assert c2.roster.record("ann") is None and c2.roster.members() == ()
+    p.now = CFG.lease + 0.01
+    c2.tick()
+    assert c2.roster.members() == ("ann", "bob", "kim")
+
+
 def test_rehoming_takes_back_what_was_committed_or_offered_to_the_dead():
     p, c1, c2 = _pair()
     _commit_ann(p, c1, c2)                                  # committed, the Commit lost
@@ -727,6 +738,99 @@ def test_keep_one_and_the_detail_threshold_are_the_configured_ones():
             (c1 if mode == GIVE else c2).start("c2" if mode == GIVE else "c1", mode)
             p.deliver_all(c1, c2)
             assert c2.roster.members() == joined, (threshold, mode)
+
+
+def test_the_transfer_cost_and_keep_one_hold_in_both_sequences():
+    # ann gains one topic by moving (research at c1; people and history at c2): not more
+    # than a cost of 1. bob has nothing left at c1: he moves whatever the cost. c1 keeps one.
+    people = {"ann": Participant("ann", frozenset({"research", "people", "history"})),
+              "bob": Participant("bob", frozenset({"people"}))}
+    topics = {"c1": frozenset({"research"}), "c2": frozenset({"people", "history"})}
+    for cost, moved in ((1.0, ("bob",)), (0.5, ("ann",))):
+        for mode in (GIVE, TAKE):
+            p = Pair(people, topics, GuideConfig(**{**CFG.__dict__, "transfer_cost": cost}))
+            c1, c2 = p.guide("c1", admit=("ann", "bob")), p.guide("c2")
+            c1.learn("c2", 1, ())
+            c2.learn("c1", 1, c1.roster.holdings())
+            asker, other = (c1, c2) if mode == GIVE else (c2, c1)
+            asker.start(other.robot, mode)
+            for m in p.sent(asker.robot):
+                other.handle(m)                                  # ContextRequest
+            for m in p.sent(other.robot):
+                asker.handle(m)                                  # Context: the decision
+            asked = p.sent(asker.robot, kind=Give if mode == GIVE else Take, clear=False)
+            assert tuple(m.pid for m in asked) == moved, (cost, mode)   # nothing refused
+            p.deliver_all(c1, c2)
+            assert c2.roster.members() == moved, (cost, mode)
+
+
+def test_a_copy_of_a_give_after_its_commit_is_refused_as_stale():
+    p, c1, c2 = _pair()
+    give = _offer_ann(p, c1, c2)
+    c2.handle(give)
+    c1.handle(p.sent("c2", kind=Accept)[0])
+    c2.handle(p.sent("c1", kind=Commit)[0])
+    p.sent("c2")
+    c2.handle(give)                                   # late, after ann is c2's
+    assert p.sent("c2") == [Refuse("c2", 1, "c1", 1, give.tid, "ann", "stale")]
+
+
+def test_forget_waits_for_the_hand_overs_of_that_participant_only():
+    p, c1, c2 = _pair()
+    commit = _commit_ann(p, c1, c2)                   # ann committed, not yet acked
+    assert not c1.forget("ann") and c1.roster.record("ann").state == GIVEN
+    assert c1.dismiss("kim") and c1.forget("kim")     # in no hand-over: forgotten
+    c2.handle(commit)
+    c1.handle(p.sent("c2", kind=Ack)[0])
+    assert c1.forget("ann") and c1.roster.record("ann") is None
+    # the taker: not while its Take of bob is out; another visitor meanwhile
+    q, d1, d2 = _pair()
+    d2.handle(_take_context(q, d1, d2))
+    assert [t.pid for t in q.sent("c2", kind=Take)] == ["ann", "bob"]
+    assert not d2.forget("bob") and d2.forget("zed")
+
+
+def test_forgetting_one_visitor_keeps_what_was_promised_for_another():
+    p, c1, c2 = _pair()
+    give = _offer_ann(p, c1, c2)
+    c2.handle(give)
+    (accept,) = p.sent("c2", kind=Accept)
+    assert c2.forget("kim")                          # c2 never held kim
+    c2.handle(give)                                  # a copy: the same Accept, delta once
+    assert p.sent("c2") == [accept] and p.world.imports.count(("c2", "c1")) == 1
+    c1.handle(accept)
+    c2.handle(p.sent("c1", kind=Commit)[0])
+    assert "ann" in c2.roster and c2.unsolicited == 0
+
+
+def test_a_forgotten_visitor_may_come_back():
+    p, c1, c2 = _pair()
+    assert c1.dismiss("kim") and c1.forget("kim")
+    c1.admit("kim")                                  # another day, a new tour
+    assert c1.roster.record("kim") == Record(1, "c1", 1, HELD)
+
+
+def test_a_death_leaves_the_takes_to_other_guides_alone():
+    p = Pair(topics={"c1": frozenset({"research"}), "c2": frozenset({"history"}),
+                     "c3": frozenset({"people"})},
+             config=GuideConfig(**{**CFG.__dict__, "timeout": 20.0}))   # outlives a lease
+    c1, c2, c3 = p.guide("c1", admit=("ann", "bob", "kim")), p.guide("c2"), p.guide("c3")
+    for g in (c1, c2):
+        c3.learn(g.robot, 1, g.roster.holdings())
+    c3.start("c1", TAKE)
+    for m in p.sent("c3"):
+        c1.handle(m)
+    c3.handle(p.sent("c1", kind=Context)[0])
+    takes = p.sent("c3", kind=Take)
+    assert takes and {t.to for t in takes} == {"c1"}
+    p.now = CFG.lease / 2
+    c3.handle(Beat("c1", 1, "c3", 0, c1.roster.holdings()))   # c1 stays alive; c2 does not
+    p.now = CFG.lease + 1
+    c3.tick()                                        # c2#1 dead; c1#1 (the same inc) is not
+    p.sent("c3")
+    p.now += CFG.retry
+    c3.tick()
+    assert sorted(t.pid for t in p.sent("c3", kind=Take)) == sorted(t.pid for t in takes)
 
 
 @pytest.mark.xfail(strict=True, reason="a departure does not travel: beats list members only, "
