@@ -116,3 +116,11 @@ def test_a_filter_on_a_variable_bound_after_the_first_join(first):
     engine.insert([(b, P, a), (b, P, b), (b, Q, d), (b, Q, c)])
     engine.insert([(a, RDF.type, A)])
     assert engine.inferred() == {(a, R, d)}
+
+
+def test_a_filter_compares_an_individual_by_the_text_of_its_iri():
+    # literals by value, other terms by text (mrtm.kb.rules.literal_value)
+    engine = Engine([Rule("named", (Atom(x, P, y),), (Atom(x, Q, y),),
+                          (Builtin("equal", (x, Literal(N + "a"))),))])
+    engine.insert([(a, P, b), (b, P, c)])
+    assert engine.inferred() == {(a, Q, b)}

@@ -191,6 +191,8 @@ def test_rules_are_read_in_a_stable_order_and_unlabelled_ones_named():
      r"swrlb:greaterThan, swrlb:greaterThanOrEqual\)"),
     ("[ a swrl:BuiltinAtom ; swrl:builtin :lessThan ; swrl:arguments ( var:x 1 ) ]", None,
      r"built-in http://example.org/t#lessThan is not supported"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin <urn:lessThan> ; swrl:arguments ( var:x 1 ) ]",
+     None, r"built-in urn:lessThan is not supported"),
     ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:lessThan ; swrl:arguments ( var:x ) ]", None,
      r"rule r1: swrlb:lessThan needs 2 arguments, got 1"),
     ("[ a swrl:DataRangeAtom ; swrl:argument1 var:x ]", None,
@@ -271,6 +273,18 @@ def test_variables_are_named_by_the_last_part_of_their_iri():
                         swrl:argument2 <urn:swrl:var#what> ] ) ] .""")
     with pytest.raises(RuleError, match=r"variable\(s\) \['what'\]"):
         swrl_rules(g)
+    g = _facts(PREFIXES + """<http://example.org/vars/who> a swrl:Variable .
+        [ a swrl:Imp ; rdfs:label "r" ;
+          swrl:body ( [ a swrl:ClassAtom ; swrl:classPredicate :A ;
+                        swrl:argument1 <http://example.org/vars/who> ]
+                      [ a swrl:DatavaluedPropertyAtom ; swrl:propertyPredicate :age ;
+                        swrl:argument1 <http://example.org/vars/who> ;
+                        swrl:argument2 <urn:swrl:ns:years> ] ) ;
+          swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate :B ;
+                        swrl:argument1 <http://example.org/vars/who> ] ) ] .""")
+    (rule,) = swrl_rules(g)
+    assert [(a.s, a.o) for a in rule.body][1] == (Var("who"), Var("years"))
+    assert rule.head[0].s == Var("who")
 
 
 def test_rules_are_ordered_by_label_then_iri_and_only_imps_are_rules():
@@ -282,3 +296,9 @@ def test_rules_are_ordered_by_label_then_iri_and_only_imps_are_rules():
     g = _facts(PREFIXES + "var:x a swrl:Variable . :note rdfs:seeAlso swrl:Imp ."
                + imp(":z", "A-rule", "A") + imp(":m", "m-rule", "C") + imp(":a", "", "D"))
     assert [r.name for r in swrl_rules(g)] == [T + "a", "A-rule", "m-rule"]
+    # one label, five rules: by IRI, whatever order the graph holds them in
+    g = _facts(PREFIXES + "var:x a swrl:Variable ." + "".join(
+        imp(f":{n}", "same", f"From{n}") for n in "ecadb"))
+    rules = swrl_rules(g)
+    assert [r.name for r in rules] == ["same"] * 5
+    assert [str(r.body[0].o) for r in rules] == [T + "From" + n for n in "abcde"]
