@@ -124,6 +124,16 @@ def test_one_rule_per_axiom_and_none_for_a_class_equal_to_itself():
     assert rules[0].body == (Atom(Var("x"), RDF.type, g.namespace_manager.expand_curie(":A")),)
 
 
+def test_no_rule_makes_a_class_of_a_datatype():
+    g = _facts(PREFIXES + """:Code a rdfs:Datatype .
+        :p rdfs:range rdfs:Literal .  :q rdfs:range xsd:int .  :r rdfs:range :Code .
+        :Age rdfs:subClassOf xsd:integer .  :Name rdfs:subClassOf rdfs:Literal .
+        :Pin rdfs:subClassOf :Code .  :Dog rdfs:subClassOf :Animal .""")
+    a = g.namespace_manager.expand_curie
+    assert [(r.name, r.head) for r in owl_rules(g)] == [
+        ("cax-sco", (Atom(Var("x"), RDF.type, a(":Animal")),))]
+
+
 def test_unsupported_axioms_are_named_in_the_log(caplog):
     caplog.set_level("INFO", logger="mrtm.kb.rules")
     owl_rules(_facts(PREFIXES + ":p a owl:FunctionalProperty .  :a owl:sameAs :b ."))
@@ -219,6 +229,10 @@ def test_a_rule_without_body_is_refused():
     g = _facts(PREFIXES + """[ a swrl:Imp ; rdfs:label "r2" ; swrl:body () ;
         swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate :B ; swrl:argument1 :a ] ) ] .""")
     with pytest.raises(RuleError, match="rule r2: empty body"):
+        swrl_rules(g)
+    g = _facts(PREFIXES + """[ a swrl:Imp ; rdfs:label "r3" ;
+        swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate :B ; swrl:argument1 :a ] ) ] .""")
+    with pytest.raises(RuleError, match="rule r3: empty body"):       # none at all
         swrl_rules(g)
 
 
