@@ -105,6 +105,65 @@ def test_every_owl_construct_is_compiled_to_its_instance_rule():
                      "cls-int1", "cls-int2", "cls-uni"}
 
 
+#: OWL 2 RL's instance rules (W3C OWL 2 Profiles, tables 4-9) for each axiom of TBOX, as
+#: (name, body, head); ?v are variables, "a" is rdf:type
+OWL_RL = [
+    ("cax-sco", ["?x a :Dog"], ["?x a :Animal"]),
+    ("cax-eqc1", ["?x a :Cat"], ["?x a :Feline"]),
+    ("cax-eqc2", ["?x a :Feline"], ["?x a :Cat"]),
+    ("prp-spo1", ["?x :hasSon ?y"], ["?x :hasChild ?y"]),
+    ("prp-eqp1", ["?x :knows ?y"], ["?x :acquaintedWith ?y"]),
+    ("prp-eqp2", ["?x :acquaintedWith ?y"], ["?x :knows ?y"]),
+    ("prp-dom", ["?x :teaches ?y"], ["?x a :Teacher"]),
+    ("prp-rng", ["?x :teaches ?y"], ["?y a :Student"]),
+    ("prp-inv1", ["?x :parentOf ?y"], ["?y :childOf ?x"]),
+    ("prp-inv2", ["?x :childOf ?y"], ["?y :parentOf ?x"]),
+    ("prp-symp", ["?x :marriedTo ?y"], ["?y :marriedTo ?x"]),
+    ("prp-trp", ["?x :ancestorOf ?y", "?y :ancestorOf ?z"], ["?x :ancestorOf ?z"]),
+    ("prp-spo2", ["?x :brotherOf ?y", "?y :parentOf ?z"], ["?x :uncleOf ?z"]),
+    ("cls-hv1", ["?x a :RedThing"], ["?x :colour :red"]),
+    ("cls-hv2", ["?x :colour :red"], ["?x a :RedThing"]),
+    ("cls-svf1", ["?x :hasPet ?y", "?y a :Animal"], ["?x a :PetOwner"]),
+    ("cls-svf2", ["?x :does ?y"], ["?x a :Busy"]),
+    ("cls-avf", ["?x a :CatLover", "?x :loves ?y"], ["?y a :Cat"]),
+    ("cls-int1", ["?x a :Dog", "?x a :Young"], ["?x a :Puppy"]),
+    ("cls-int2", ["?x a :Puppy"], ["?x a :Dog"]),
+    ("cls-int2", ["?x a :Puppy"], ["?x a :Young"]),
+    ("cls-uni", ["?x a :Dog"], ["?x a :Pet"]),
+    ("cls-uni", ["?x a :Cat"], ["?x a :Pet"]),
+]
+
+
+def _shape(rule):
+    """A rule as (name, body, head) of text triples, variables renamed in order of use."""
+    names: dict = {}
+
+    def text(x):
+        if isinstance(x, Var):
+            return names.setdefault(x, f"?v{len(names)}")
+        return "a" if x == RDF.type else str(x).replace(T, ":")
+
+    return (rule.name, tuple(" ".join(map(text, (a.s, a.p, a.o))) for a in rule.body),
+            tuple(" ".join(map(text, (a.s, a.p, a.o))) for a in rule.head))
+
+
+def _atoms(texts):
+    def term(w):
+        return Var(w[1:]) if w[0] == "?" else RDF.type if w == "a" else URIRef(T + w[1:])
+    return tuple(Atom(*map(term, a.split())) for a in texts)
+
+
+def test_each_axiom_compiles_to_its_owl_rl_rule():
+    expected = sorted(_shape(Rule(n, _atoms(body), _atoms(head))) for n, body, head in OWL_RL)
+    assert sorted(_shape(r) for r in owl_rules(_facts(TBOX))) == expected
+    # an annotation naming a property class, or a restriction without its property,
+    # declares nothing
+    more = _facts(TBOX, PREFIXES + """:note rdfs:seeAlso owl:SymmetricProperty ,
+        owl:TransitiveProperty .  :Odd owl:hasValue :red ; owl:someValuesFrom :Animal ;
+        owl:allValuesFrom :Cat .""")
+    assert sorted(_shape(r) for r in owl_rules(more)) == expected
+
+
 def test_the_compiled_rules_agree_with_the_sparql_oracle():
     engine, asserted = _closure_by_engine()
     expected = oracle.closure(asserted, [])
