@@ -124,3 +124,100 @@ def test_a_filter_compares_an_individual_by_the_text_of_its_iri():
                           (Builtin("equal", (x, Literal(N + "a"))),))])
     engine.insert([(a, P, b), (b, P, c)])
     assert engine.inferred() == {(a, Q, b)}
+
+
+# -- what the mutation run left alive ----------------------------------------------------
+
+def test_the_facts_view_holds_only_triples():
+    engine = Engine([])
+    engine.insert([(a, P, b)])
+    assert (a, P, b) in engine.facts and (a, P, c) not in engine.facts
+    assert "abc" not in engine.facts and (a, P) not in engine.facts and 3 not in engine.facts
+
+
+def test_match_with_every_term_given_is_that_fact_or_nothing():
+    engine = Engine([])
+    engine.insert([(a, P, b), (a, Q, c)])
+    assert list(engine.match(a, P, b)) == [(a, P, b)] and list(engine.match(a, P, c)) == []
+    assert sorted(engine.match(a)) == sorted([(a, P, b), (a, Q, c)])
+    assert list(engine.match(None, None, c)) == [(a, Q, c)]
+
+
+def test_an_index_entry_that_empties_is_dropped():
+    engine = Engine([Rule("pq", (Atom(x, P, y),), (Atom(y, Q, x),))])
+    engine.insert([(a, P, b), (c, P, b), (a, R, c)])
+    engine.delete([(a, P, b), (c, P, b), (a, R, c)])
+    assert (engine._s, engine._po, engine._pk, len(engine.facts)) == ({}, {}, {}, 0)
+
+
+def test_canonical_is_the_engines_own_object_for_an_equal_term():
+    engine = Engine([])
+    engine.insert([(a, P, b)])
+    copy, new = URIRef(str(a)), URIRef(N + "new")
+    assert copy is not a and engine.canonical(copy) is a
+    assert engine.canonical(new) is new
+
+
+def test_recanon_keeps_the_rules_terms_and_cleans_up_once_the_table_doubled():
+    # A(x), p(x, y) -> q(x, y): A, rdf:type, p, q are the rule's (4 terms)
+    engine = Engine([Rule("join", (Atom(x, RDF.type, A), Atom(x, P, y)), (Atom(x, Q, y),))])
+    engine.recanon()                                 # the first clean-up: 4 terms kept
+    s1, s2, o = URIRef(N + "s1"), URIRef(N + "s2"), URIRef(N + "o")
+    engine.insert([(s1, R, o)])                      # 7 terms
+    engine.delete([(s1, R, o)])
+    engine.recanon()                                 # fewer than twice 4: kept
+    assert engine.canonical(URIRef(str(s1))) is s1
+    engine.insert([(s2, R, o)])                      # 8 terms: twice 4
+    engine.delete([(s2, R, o)])
+    engine.recanon()
+    copy = URIRef(str(s1))
+    assert engine.canonical(copy) is copy            # s1 gone from the table
+    # the rule's own terms are still the engine's: a fact naming an equal copy joins
+    engine.insert([(a, URIRef(str(RDF.type)), URIRef(str(A))), (a, URIRef(str(P)), b)])
+    assert engine.inferred() == {(a, Q, b)}
+
+
+def test_a_constant_that_spells_a_variables_name_is_a_constant():
+    # y != "x": the literal "x" is not the variable ?x (variables are str, see rules.Var)
+    engine = Engine([Rule("ne", (Atom(x, P, y),), (Atom(x, Q, y),),
+                          (Builtin("notEqual", (y, Literal("x"))),))])
+    engine.insert([(a, P, Literal("x")), (a, P, b)])
+    assert engine.inferred() == {(a, Q, b)}
+
+
+def test_a_batch_joins_its_trigger_with_what_was_there_and_what_comes_with_it():
+    # A(x), p(y, z) -> r(x, y) from nothing bound: ten p-facts already there, ten more
+    # queued with A(a) (left out of the join until their turn, never ending it)
+    old = [(URIRef(N + f"old{i}"), P, c) for i in range(10)]
+    new = [(URIRef(N + f"new{i}"), P, c) for i in range(10)]
+    engine = Engine([Rule("cross", (Atom(x, RDF.type, A), Atom(y, P, z)), (Atom(x, R, y),))])
+    engine.insert(old)
+    engine.insert(new + [(a, RDF.type, A)])
+    assert engine.inferred() == {(a, R, s) for s, _, _ in old + new}
+
+
+def test_a_joined_rule_with_a_constant_head_subject_and_none_about_a_literal():
+    engine = Engine([Rule("to-c", (Atom(x, RDF.type, A), Atom(x, P, y)), (Atom(c, Q, y),)),
+                     Rule("back", (Atom(x, RDF.type, A), Atom(x, P, y)), (Atom(y, R, x),))])
+    engine.insert([(a, RDF.type, A), (a, P, b), (a, P, Literal("v"))])
+    assert engine.inferred() == {(c, Q, b), (c, Q, Literal("v")), (b, R, a)}
+
+
+def test_a_fact_with_another_derivation_outlives_the_deletion_of_one():
+    engine = Engine([Rule("pq", (Atom(x, P, y),), (Atom(x, Q, y),)),
+                     Rule("rq", (Atom(x, R, y),), (Atom(x, Q, y),))])
+    engine.insert([(a, P, b), (a, R, b)])
+    assert engine.delete([(a, P, b)]) == [(a, P, b)]
+    assert engine.inferred() == {(a, Q, b)}
+
+
+def test_gone_terms_take_every_fact_naming_them_subject_or_object():
+    # A(x), p(x, y) -> q(y, x) and -> r(x, y): joined rules skip heads naming a gone
+    # term (the index finds those), as subject (r) or as object (q)
+    engine = Engine([Rule("qr", (Atom(x, RDF.type, A), Atom(x, P, y)),
+                          (Atom(y, Q, x), Atom(x, R, y)))])
+    engine.insert([(a, RDF.type, A), (a, P, b)])
+    assert engine.inferred() == {(b, Q, a), (a, R, b)}
+    gone = engine.delete([(a, RDF.type, A), (a, P, b)], gone_terms={a})
+    assert sorted(gone) == sorted([(a, RDF.type, A), (a, P, b), (b, Q, a), (a, R, b)])
+    assert len(engine.facts) == 0
