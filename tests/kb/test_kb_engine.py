@@ -212,12 +212,37 @@ def test_a_fact_with_another_derivation_outlives_the_deletion_of_one():
 
 
 def test_gone_terms_take_every_fact_naming_them_subject_or_object():
-    # A(x), p(x, y) -> q(y, x) and -> r(x, y): joined rules skip heads naming a gone
-    # term (the index finds those), as subject (r) or as object (q)
+    # A(x), p(x, y) -> q(y, x), r(x, y): joined rules skip heads naming a gone term (the
+    # index finds those, as subject or object); s(y, y) names none, so the rules take it
+    S = URIRef(N + "s")
     engine = Engine([Rule("qr", (Atom(x, RDF.type, A), Atom(x, P, y)),
-                          (Atom(y, Q, x), Atom(x, R, y)))])
+                          (Atom(y, Q, x), Atom(x, R, y))),
+                     Rule("s", (Atom(x, RDF.type, A), Atom(x, P, y)), (Atom(y, S, y),))])
     engine.insert([(a, RDF.type, A), (a, P, b)])
-    assert engine.inferred() == {(b, Q, a), (a, R, b)}
+    assert engine.inferred() == {(b, Q, a), (a, R, b), (b, S, b)}
     gone = engine.delete([(a, RDF.type, A), (a, P, b)], gone_terms={a})
-    assert sorted(gone) == sorted([(a, RDF.type, A), (a, P, b), (b, Q, a), (a, R, b)])
+    assert sorted(gone) == sorted([(a, RDF.type, A), (a, P, b), (b, Q, a), (a, R, b),
+                                   (b, S, b)])
     assert len(engine.facts) == 0
+
+
+def test_a_one_atom_rule_on_one_variable_twice_and_the_rules_after_it():
+    # p(x, x) -> q(x, x) fires on a p-loop only; the next rule on p is tried all the same
+    engine = Engine([Rule("loop", (Atom(x, P, x),), (Atom(x, Q, x),)),
+                     Rule("any", (Atom(x, P, y),), (Atom(x, R, y),))])
+    engine.insert([(a, P, b), (c, P, c)])
+    assert engine.inferred() == {(c, Q, c), (a, R, b), (c, R, c)}
+
+
+def test_a_head_whose_predicate_is_a_variable_derives_nothing():
+    for body in ((Atom(x, P, y),), (Atom(x, RDF.type, A), Atom(x, P, y))):
+        engine = Engine([Rule("varp", body, (Atom(x, y, x),))])
+        engine.insert([(a, RDF.type, A), (a, P, Q)])
+        assert engine.inferred() == set(), body
+
+
+def test_the_engine_keeps_its_rules_names():
+    rules = [Rule("pq", (Atom(x, P, y),), (Atom(y, Q, x),)),
+             Rule("ne", (Atom(x, P, y),), (Atom(x, R, y),), (Builtin("notEqual", (x, y)),))]
+    assert [(r.name, len(r.body), len(r.filters)) for r in Engine(rules).rules] == [
+        ("pq", 1, 0), ("ne", 1, 1)]
