@@ -94,7 +94,7 @@ def test_task_robot():
     assert task_robot("cobot1:ab12:3") is None and task_robot("a:b:c") is None
     with pytest.raises(ValueError):
         Scheduler("bad:id")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^bad boot 'ab:12'$"):
         Scheduler("cobot1", boot="ab:12")
     assert task_robot(Scheduler("cobot1", boot="ab12").book("tour", "E", 0, 1).id) == "cobot1"
 
