@@ -105,6 +105,65 @@ def test_every_owl_construct_is_compiled_to_its_instance_rule():
                      "cls-int1", "cls-int2", "cls-uni"}
 
 
+#: OWL 2 RL's instance rules (W3C OWL 2 Profiles, tables 4-9) for each axiom of TBOX, as
+#: (name, body, head); ?v are variables, "a" is rdf:type
+OWL_RL = [
+    ("cax-sco", ["?x a :Dog"], ["?x a :Animal"]),
+    ("cax-eqc1", ["?x a :Cat"], ["?x a :Feline"]),
+    ("cax-eqc2", ["?x a :Feline"], ["?x a :Cat"]),
+    ("prp-spo1", ["?x :hasSon ?y"], ["?x :hasChild ?y"]),
+    ("prp-eqp1", ["?x :knows ?y"], ["?x :acquaintedWith ?y"]),
+    ("prp-eqp2", ["?x :acquaintedWith ?y"], ["?x :knows ?y"]),
+    ("prp-dom", ["?x :teaches ?y"], ["?x a :Teacher"]),
+    ("prp-rng", ["?x :teaches ?y"], ["?y a :Student"]),
+    ("prp-inv1", ["?x :parentOf ?y"], ["?y :childOf ?x"]),
+    ("prp-inv2", ["?x :childOf ?y"], ["?y :parentOf ?x"]),
+    ("prp-symp", ["?x :marriedTo ?y"], ["?y :marriedTo ?x"]),
+    ("prp-trp", ["?x :ancestorOf ?y", "?y :ancestorOf ?z"], ["?x :ancestorOf ?z"]),
+    ("prp-spo2", ["?x :brotherOf ?y", "?y :parentOf ?z"], ["?x :uncleOf ?z"]),
+    ("cls-hv1", ["?x a :RedThing"], ["?x :colour :red"]),
+    ("cls-hv2", ["?x :colour :red"], ["?x a :RedThing"]),
+    ("cls-svf1", ["?x :hasPet ?y", "?y a :Animal"], ["?x a :PetOwner"]),
+    ("cls-svf2", ["?x :does ?y"], ["?x a :Busy"]),
+    ("cls-avf", ["?x a :CatLover", "?x :loves ?y"], ["?y a :Cat"]),
+    ("cls-int1", ["?x a :Dog", "?x a :Young"], ["?x a :Puppy"]),
+    ("cls-int2", ["?x a :Puppy"], ["?x a :Dog"]),
+    ("cls-int2", ["?x a :Puppy"], ["?x a :Young"]),
+    ("cls-uni", ["?x a :Dog"], ["?x a :Pet"]),
+    ("cls-uni", ["?x a :Cat"], ["?x a :Pet"]),
+]
+
+
+def _shape(rule):
+    """A rule as (name, body, head) of text triples, variables renamed in order of use."""
+    names: dict = {}
+
+    def text(x):
+        if isinstance(x, Var):
+            return names.setdefault(x, f"?v{len(names)}")
+        return "a" if x == RDF.type else str(x).replace(T, ":")
+
+    return (rule.name, tuple(" ".join(map(text, (a.s, a.p, a.o))) for a in rule.body),
+            tuple(" ".join(map(text, (a.s, a.p, a.o))) for a in rule.head))
+
+
+def _atoms(texts):
+    def term(w):
+        return Var(w[1:]) if w[0] == "?" else RDF.type if w == "a" else URIRef(T + w[1:])
+    return tuple(Atom(*map(term, a.split())) for a in texts)
+
+
+def test_each_axiom_compiles_to_its_owl_rl_rule():
+    expected = sorted(_shape(Rule(n, _atoms(body), _atoms(head))) for n, body, head in OWL_RL)
+    assert sorted(_shape(r) for r in owl_rules(_facts(TBOX))) == expected
+    # an annotation naming a property class, or a restriction without its property,
+    # declares nothing
+    more = _facts(TBOX, PREFIXES + """:note rdfs:seeAlso owl:SymmetricProperty ,
+        owl:TransitiveProperty .  :Odd owl:hasValue :red ; owl:someValuesFrom :Animal ;
+        owl:allValuesFrom :Cat .""")
+    assert sorted(_shape(r) for r in owl_rules(more)) == expected
+
+
 def test_the_compiled_rules_agree_with_the_sparql_oracle():
     engine, asserted = _closure_by_engine()
     expected = oracle.closure(asserted, [])
@@ -122,6 +181,16 @@ def test_one_rule_per_axiom_and_none_for_a_class_equal_to_itself():
     rules = owl_rules(g)
     assert [r.name for r in rules] == ["cax-sco"]
     assert rules[0].body == (Atom(Var("x"), RDF.type, g.namespace_manager.expand_curie(":A")),)
+
+
+def test_no_rule_makes_a_class_of_a_datatype():
+    g = _facts(PREFIXES + """:Code a rdfs:Datatype .
+        :p rdfs:range rdfs:Literal .  :q rdfs:range xsd:int .  :r rdfs:range :Code .
+        :Age rdfs:subClassOf xsd:integer .  :Name rdfs:subClassOf rdfs:Literal .
+        :Pin rdfs:subClassOf :Code .  :Dog rdfs:subClassOf :Animal .""")
+    a = g.namespace_manager.expand_curie
+    assert [(r.name, r.head) for r in owl_rules(g)] == [
+        ("cax-sco", (Atom(Var("x"), RDF.type, a(":Animal")),))]
 
 
 def test_unsupported_axioms_are_named_in_the_log(caplog):
@@ -191,6 +260,8 @@ def test_rules_are_read_in_a_stable_order_and_unlabelled_ones_named():
      r"swrlb:greaterThan, swrlb:greaterThanOrEqual\)"),
     ("[ a swrl:BuiltinAtom ; swrl:builtin :lessThan ; swrl:arguments ( var:x 1 ) ]", None,
      r"built-in http://example.org/t#lessThan is not supported"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin <urn:lessThan> ; swrl:arguments ( var:x 1 ) ]",
+     None, r"built-in urn:lessThan is not supported"),
     ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:lessThan ; swrl:arguments ( var:x ) ]", None,
      r"rule r1: swrlb:lessThan needs 2 arguments, got 1"),
     ("[ a swrl:DataRangeAtom ; swrl:argument1 var:x ]", None,
@@ -217,6 +288,10 @@ def test_a_rule_without_body_is_refused():
     g = _facts(PREFIXES + """[ a swrl:Imp ; rdfs:label "r2" ; swrl:body () ;
         swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate :B ; swrl:argument1 :a ] ) ] .""")
     with pytest.raises(RuleError, match="rule r2: empty body"):
+        swrl_rules(g)
+    g = _facts(PREFIXES + """[ a swrl:Imp ; rdfs:label "r3" ;
+        swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate :B ; swrl:argument1 :a ] ) ] .""")
+    with pytest.raises(RuleError, match="rule r3: empty body"):       # none at all
         swrl_rules(g)
 
 
@@ -271,6 +346,18 @@ def test_variables_are_named_by_the_last_part_of_their_iri():
                         swrl:argument2 <urn:swrl:var#what> ] ) ] .""")
     with pytest.raises(RuleError, match=r"variable\(s\) \['what'\]"):
         swrl_rules(g)
+    g = _facts(PREFIXES + """<http://example.org/vars/who> a swrl:Variable .
+        [ a swrl:Imp ; rdfs:label "r" ;
+          swrl:body ( [ a swrl:ClassAtom ; swrl:classPredicate :A ;
+                        swrl:argument1 <http://example.org/vars/who> ]
+                      [ a swrl:DatavaluedPropertyAtom ; swrl:propertyPredicate :age ;
+                        swrl:argument1 <http://example.org/vars/who> ;
+                        swrl:argument2 <urn:swrl:ns:years> ] ) ;
+          swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate :B ;
+                        swrl:argument1 <http://example.org/vars/who> ] ) ] .""")
+    (rule,) = swrl_rules(g)
+    assert [(a.s, a.o) for a in rule.body][1] == (Var("who"), Var("years"))
+    assert rule.head[0].s == Var("who")
 
 
 def test_rules_are_ordered_by_label_then_iri_and_only_imps_are_rules():
@@ -282,3 +369,9 @@ def test_rules_are_ordered_by_label_then_iri_and_only_imps_are_rules():
     g = _facts(PREFIXES + "var:x a swrl:Variable . :note rdfs:seeAlso swrl:Imp ."
                + imp(":z", "A-rule", "A") + imp(":m", "m-rule", "C") + imp(":a", "", "D"))
     assert [r.name for r in swrl_rules(g)] == [T + "a", "A-rule", "m-rule"]
+    # one label, five rules: by IRI, whatever order the graph holds them in
+    g = _facts(PREFIXES + "var:x a swrl:Variable ." + "".join(
+        imp(f":{n}", "same", f"From{n}") for n in "ecadb"))
+    rules = swrl_rules(g)
+    assert [r.name for r in rules] == ["same"] * 5
+    assert [str(r.body[0].o) for r in rules] == [T + "From" + n for n in "abcde"]
