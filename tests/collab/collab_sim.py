@@ -271,10 +271,14 @@ class Net:
 
     def rosters(self, counting: bool = False):
         """Every roster, or (``counting``) those whose records still count: the live
-        guides' and those of dead incarnations some live guide still listens to (once
-        every live guide has fenced one, nothing it holds or sends can change anything)."""
-        dead = [g for key, g in self.dead.items() if not counting or not all(
-            live.peers.is_dead(*key) for live in self.guides.values())]
+        guides' and those of dead incarnations something they sent may still reach (once
+        every live guide has fenced one, or with ``max_age`` once its last message is too
+        old to be delivered, nothing it holds or sends can change anything)."""
+        def counts(key):
+            if self.max_age is not None and self.now > self.died[key] + self.max_age:
+                return False
+            return not all(live.peers.is_dead(*key) for live in self.guides.values())
+        dead = [g for key, g in self.dead.items() if not counting or counts(key)]
         return [g.roster for g in self.guides.values()] + [g.roster for g in dead]
 
     def owner(self, pid: str, strict: bool):
