@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 from mrtm.collab import Beat, Commit, Context, Guide, GuideConfig, GuideView, owner_of
-from mrtm.collab.roster import LEFT as LEFT_STATE
+from mrtm.collab.roster import HELD as HELD_STATE
 from mrtm.semantic.concepts import Content, Participant
 
 #: What the property tests ran, by kind (printed by conftest at the session end).
@@ -56,6 +56,17 @@ class Ctx:
     def view(self, robot, members):
         return GuideView(robot, self.world.topics[robot],
                          tuple(self.world.participants[p] for p in members))
+
+
+@dataclass
+class _Counted:
+    """A roster seen through ``keep(record)``: the records that still count."""
+    roster: object
+    keep: object
+
+    def record(self, pid: str):
+        rec = self.roster.record(pid)
+        return rec if rec is not None and self.keep(rec) else None
 
 
 @dataclass
@@ -270,16 +281,27 @@ class Net:
         return g
 
     def rosters(self, counting: bool = False):
-        """Every roster, or (``counting``) those whose records still count: the live
-        guides' and those of dead incarnations something they sent may still reach (once
-        every live guide has fenced one, or with ``max_age`` once its last message is too
-        old to be delivered, nothing it holds or sends can change anything)."""
-        def counts(key):
+        """Every roster, or (``counting``) views of them with the records that still
+        count: every record of a live guide; a dead incarnation's while something it sent
+        may still change a live guide. Once every live guide has fenced it, or with
+        ``max_age`` once its last message is too old to be delivered, none counts; and a
+        guide that never heard of it (restarted since) takes in at most its group from a
+        late beat, so its tombstones (given, left) count only while a guide that knew it
+        has not fenced it."""
+        views = [g.roster for g in self.guides.values()]
+        if not counting:
+            return views + [g.roster for g in self.dead.values()]
+        for key, g in self.dead.items():
             if self.max_age is not None and self.now > self.died[key] + self.max_age:
-                return False
-            return not all(live.peers.is_dead(*key) for live in self.guides.values())
-        dead = [g for key, g in self.dead.items() if not counting or counts(key)]
-        return [g.roster for g in self.guides.values()] + [g.roster for g in dead]
+                continue
+            robot, inc = key
+            unfenced = [x for x in self.guides.values() if not x.peers.is_dead(robot, inc)]
+            knew = any((p := x.peers.get(robot)) is not None and p.inc == inc
+                       for x in unfenced)
+            if unfenced:
+                views.append(_Counted(g.roster, lambda rec, knew=knew:
+                                      knew or rec.state == HELD_STATE))
+        return views
 
     def owner(self, pid: str, strict: bool):
         """``(robot, inc)`` that ``pid`` belongs to: the top key over the records that

@@ -202,8 +202,9 @@ class Guide(TeamMember):
 
     def confirmed(self, pid: str) -> bool:
         """Whether an admission of this guide's would survive its death: every live peer
-        (met or heard) has acknowledged it, or it was handed over. A guide that knows
-        no other confirms at once: nobody could re-home the visitor."""
+        (met or heard) has acknowledged it, or it was handed over. A guide that never knew
+        another confirms at once (there is nobody to tell); one whose peers are all held
+        dead confirms nothing until one is back."""
         return pid not in self._pending
 
     def pending(self) -> tuple[str, ...]:

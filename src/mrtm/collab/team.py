@@ -138,14 +138,17 @@ class TeamMember:
         self.peers.retire()
 
     def _confirm(self) -> None:
-        """Admissions every live peer acknowledged, or handed over, are confirmed."""
+        """Admissions every live peer acknowledged, or handed over, are confirmed; with
+        every peer known held dead (crashed, or a partition) none is: nobody would re-home
+        the visitor."""
         if not self._pending:
             return
         live = self.peers.live()
+        alone = not self.peers.items()          # no other guide ever heard, or met
         for pid, version in list(self._pending.items()):
             rec = self.roster.record(pid)
-            if (rec is not None and rec.state == GIVEN) or all(p.acked >= version
-                                                               for _, p in live):
+            if (rec is not None and rec.state == GIVEN) or alone or (
+                    live and all(p.acked >= version for _, p in live)):
                 del self._pending[pid]
 
     def _key(self, pid: str) -> Key:
