@@ -125,7 +125,7 @@ def run_module(module: str, children: int, only: list[str] | None = None,
     (work / "setup.cfg").write_text(_setup_cfg(module, tests), encoding="utf-8")
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     mutmut = Path(sys.executable).with_name("mutmut")
-    started = time.monotonic()
+    started, rerun = time.monotonic(), None
     with open(work / "mutmut.log", "w", encoding="utf-8") as log:
         proc = subprocess.run([str(mutmut), "run", "--max-children", str(children),
                                *(only or [])],
@@ -146,7 +146,7 @@ def run_module(module: str, children: int, only: list[str] | None = None,
                                 f"whole")
         for n in unchecked:                 # killed or timed out in the earlier run
             status[n] = {"status": "earlier", "diff": ""}
-        took += before["run_s"]
+        rerun, took = took, before["run_s"]      # run_s stays the whole module's run
     counts: dict[str, int] = {}
     for item in status.values():
         counts[item["status"]] = counts.get(item["status"], 0) + 1
@@ -167,7 +167,9 @@ def run_module(module: str, children: int, only: list[str] | None = None,
                       if k not in ("killed", "survived", "timeout", "no tests")},
             "killed_share": round((killed + timed_out) / total, 4) if total else None,
             "unexplained": sum(1 for s in surviving if not s["equivalent_because"]),
-            "run_s": round(took, 1), "surviving": surviving}
+            "run_s": round(took, 1),
+            **({"survivors_rerun_s": round(rerun, 1)} if rerun is not None else {}),
+            "surviving": surviving}
 
 
 def _order(mutant: str):
@@ -233,16 +235,20 @@ def main(argv=None) -> int:
 
 
 def _explain(out: Path) -> int:
-    """Mark again which survivors docs/mutation.md explains."""
+    """Mark again which survivors docs/mutation.md explains; print the results table."""
     data = json.loads(out.read_text())
     why = explained()
     for entry in data["modules"]:
         for s in entry["surviving"]:
             s["equivalent_because"] = why.get(s["mutant"])
         entry["unexplained"] = sum(1 for s in entry["surviving"] if not s["equivalent_because"])
-        print(f"{entry['module']}: {entry['unexplained']} of {len(entry['surviving'])} "
-              f"survivors not explained")
     out.write_text(json.dumps(data, indent=1) + "\n")
+    print("| module | mutants | killed | timed out | survived | explained | killed share | run |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for e in data["modules"]:
+        print(f"| {e['module']} | {e['mutants']} | {e['killed']} | {e['timed_out']} | "
+              f"{e['survived'] + e['no_tests']} | {len(e['surviving']) - e['unexplained']} | "
+              f"{100 * e['killed_share']:.1f}% | {e['run_s'] / 60:.0f} min |")
     return 0
 
 
