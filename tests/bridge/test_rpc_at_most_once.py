@@ -68,20 +68,21 @@ class Served:
     def answers(self, *running):
         """Everything heard until a marker request sent now is answered: the server reads
         its channel in order and answers every copy before it reads the marker, so what
-        the copies got has all arrived (and the replies of the ``running`` ids, which come
-        when their handler returns). [(kind, value, bytes)] without the marker's."""
+        the copies got has all arrived; a handler's reply comes when it returns, from a
+        pool thread that may finish after the marker's: name each executed id in
+        ``running``, once per reply awaited. [(kind, value, bytes)] without the marker's."""
         self._markers += 1
         rid = f"marker-{self._markers}"
         self.send(self.request(rid, "marker"))
-        got, waiting, marked = [], set(running), False
-        while waiting or not marked:
+        got, waiting, marked = [], collections.Counter(running), False
+        while +waiting or not marked:
             ch, data = self.heard.get(timeout=WAIT_S)
             kind, value = codec.decode(data, ch)
             if value.id == rid:
                 marked = marked or kind == "reply"
                 continue
             if kind == "reply":
-                waiting.discard(value.id)
+                waiting[value.id] -= 1
             got.append((kind, value, data))
         return got
 
@@ -160,7 +161,7 @@ def test_copies_after_the_reply_get_the_same_reply(served):
     s = served
     data = s.request("tank-3", "Bo")
     s.send(data)
-    [(first, raw)] = _replies(s.answers())
+    [(first, raw)] = _replies(s.answers("tank-3"))
     assert first.result["office"] == "office-of-Bo"
     s.clock.advance(REPLY_TTL_S / 2)                        # within the reply's lifetime
     s.send(data, copies=5)
@@ -174,7 +175,7 @@ def test_copies_after_the_reply_was_dropped_are_acked_never_run(served):
     s = served
     data = s.request("tank-4", "Cy", deadline_s=10.0)
     s.send(data)
-    assert _kinds(s.answers()) == {"ack": 1, "reply": 1}
+    assert _kinds(s.answers("tank-4")) == {"ack": 1, "reply": 1}
     s.clock.advance(REPLY_TTL_S * 1.25 + 0.01)             # the reply is gone, its tombstone left
     s.server.sweep()
     assert len(s.server.cache) == 0 and s.server.cache.tombstones >= 1
@@ -192,7 +193,7 @@ def test_copies_after_the_deadline_are_dropped(served):
     s = served
     data = s.request("tank-5", "Di", deadline_s=3.0)
     s.send(data)
-    assert _kinds(s.answers()) == {"ack": 1, "reply": 1}
+    assert _kinds(s.answers("tank-5")) == {"ack": 1, "reply": 1}
     s.clock.advance(3.0)                                    # the deadline itself
     s.send(data, copies=2)
     assert s.answers() == [] and _dropped(s, "expired") == 2
@@ -215,7 +216,7 @@ def test_a_failing_provider_is_run_once_and_its_failure_resent(served):
     s = served
     data = s.request("tank-7", "broken")
     s.send(data)
-    [(first, raw)] = _replies(s.answers())
+    [(first, raw)] = _replies(s.answers("tank-7"))
     assert first.status == ProviderFailed.code and "table corrupted" in first.error
     s.send(data, copies=2)
     assert [r for _, _, r in s.answers()] == [raw, raw]
@@ -227,7 +228,7 @@ def test_other_calls_with_the_same_id_are_other_requests(served):
     s.send(s.request("tank-8", "Fay"))
     s.send(s.request("tank-8", "Gus"))                      # the id reused, other arguments
     s.send(s.request("tank-8", "Fay", caller="desk"))       # another caller's numbering
-    first = s.answers()                                     # (desk's answers go to desk)
+    first = s.answers("tank-8", "tank-8")                   # (desk's answers go to desk)
     assert sorted(v.result["office"] for v, _ in _replies(first)) == \
         ["office-of-Fay", "office-of-Gus"]
     s.send(s.request("tank-8", "Fay"))                      # a copy of the first
@@ -248,6 +249,7 @@ def test_a_full_cache_of_running_calls_answers_busy_and_runs_nothing_blind():
         s.release.set()
         assert len(_replies(s.answers("tank-10", "tank-11"))) == 2
         s.send(s.request("tank-12", "Ivy"))                 # room again: now it runs
-        assert [v.result["office"] for v, _ in _replies(s.answers())] == ["office-of-Ivy"]
+        assert [v.result["office"] for v, _ in _replies(s.answers("tank-12"))] == \
+            ["office-of-Ivy"]
     finally:
         s.close()
