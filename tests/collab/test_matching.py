@@ -252,3 +252,24 @@ def test_a_participant_twice_in_one_group_is_refused():
     with pytest.raises(BadArguments, match="twice"):
         choose_transfers("others_knowledge", G("c1", {"people"}, (ANN, ANN)),
                          G("c2", {"people"}), CONTENTS)
+
+
+def test_own_knowledge_by_the_papers_rule_leaves_out_what_either_guide_covered():
+    # ann knows a1; c1 has told a2 on its tours, c2 has told p1: of architecture and
+    # people only a3 and p2 are known to none of the three parties
+    c1 = GuideView("c1", frozenset({"architecture", "people"}), (ANN,), frozenset({"a2"}))
+    c2 = GuideView("c2", frozenset({"people", "research"}), (), frozenset({"p1", "r1"}))
+    assert gains("own_knowledge_paper", c1, c2, CONTENTS) == {"ann": 1.0 - 2.0}
+    # our own knowledge counts what ann has not heard, whoever told it: a2 a3 p1 p2 / p1 p2
+    assert gains("own_knowledge", c1, c2, CONTENTS) == {"ann": 2.0 - 4.0}
+    # alone, a guide's score leaves out only what it covered itself
+    assert benefit("own_knowledge_paper", ANN, c1, CONTENTS) == 3.0      # a3, p1, p2
+    assert benefit("own_knowledge_paper", ANN, c2, CONTENTS) == 1.0      # p2
+    # once c2 has covered people too, c1 gains nothing for ann by c2's leaving p2 to it
+    c2_all = GuideView("c2", c2.topics, (), frozenset({"p1", "p2"}))
+    bob = P("bob", {"people"})
+    owner = GuideView("c2", c2.topics, (bob,), c2_all.covered)
+    taker = GuideView("c1", c1.topics, (), frozenset({"a2"}))
+    # bob: people items known to none: none (c2 covered p1 p2) -> 0 at both: stays
+    assert choose_transfers("own_knowledge_paper", owner, taker, CONTENTS, keep_one=False) == []
+    assert choose_transfers("own_knowledge", owner, taker, CONTENTS, keep_one=False) == []

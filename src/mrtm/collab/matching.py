@@ -13,6 +13,11 @@ exchanges under it. Matching, the guides' settings, the simulation, the figures 
   participant has not heard. What a guide told on its tours counts only through its
   hearers' knowledge (SWRL rule 2): the planner tells an item again to any interested
   participant who has not heard it (spec/plan-scenario.md, R(t)).
+* ``own_knowledge_paper``: own knowledge as the paper words it (§5.3.3: "remove from the
+  matching interests topics and content known by the three parties ... content already
+  covered by the robots during their tours and prior participant knowledge"): of those
+  items, the ones neither the participant heard nor either guide covered on its tours
+  (``GuideView.covered``).
 * ``others_knowledge``: of those items, the ones the guide's planner would tell the group
   it would have with the participant in it (as ``mrtm.planner.told_items`` plans them):
   every introduction left, and the details at a stop only when enough of that group is
@@ -115,6 +120,7 @@ class GuideView:
     robot: str
     topics: frozenset[str]            # topics the guide knows / talks about
     group: tuple[Participant, ...]    # its current participants
+    covered: frozenset[str] = frozenset()   # content ids it told on its tours
 
 
 def _check(name: str) -> Strategy:
@@ -252,6 +258,24 @@ def fixed_scorer(score: Callable[[Participant, GuideView, "_Model"], int]) -> Ca
     return lambda owner, peer, model: _Fixed(score, owner, peer, model)
 
 
+class _Uncovered:
+    """Own knowledge, the paper's rule: items unheard and covered by neither guide."""
+
+    def __init__(self, owner: GuideView, peer: GuideView, model: _Model):
+        self.owner, self.peer, self.model = owner, peer, model
+        self.covered = owner.covered | peer.covered
+
+    def _score(self, p: Participant, guide: GuideView) -> int:
+        return sum(1 for t in p.interests & guide.topics for c in self.model.items.get(t, ())
+                   if c.id not in p.knowledge and c.id not in self.covered)
+
+    def __call__(self, p: Participant) -> tuple[int, int]:
+        return self._score(p, self.owner), self._score(p, self.peer)
+
+    def move(self, p: Participant) -> None:
+        pass
+
+
 class _Keen:
     """Others' knowledge: what each guide's planner would tell the group it would have."""
 
@@ -274,6 +298,7 @@ class _Keen:
 register(Strategy("interests", "Interests", fixed_scorer(_interests), exchange="start"))
 register(Strategy("own_knowledge", "Own knowledge", fixed_scorer(_unheard)))
 register(Strategy("others_knowledge", "Others knowledge", _Keen, group_dependent=True))
+register(Strategy("own_knowledge_paper", "Own knowledge (paper's rule)", _Uncovered))
 
 
 def _scores(name: str, owner: GuideView, peer: GuideView, contents,
@@ -287,7 +312,8 @@ def benefit(strategy: str, participant: Participant, guide: GuideView,
     """How much ``guide`` can still give ``participant`` under ``strategy`` (see module):
     its score at a guide whose group is ``guide.group`` with it in it."""
     me = GuideView(guide.robot, guide.topics,
-                   tuple(q for q in guide.group if q.id != participant.id) + (participant,))
+                   tuple(q for q in guide.group if q.id != participant.id) + (participant,),
+                   guide.covered)
     return float(_scores(strategy, me, me, contents, detail_threshold)(participant)[0])
 
 

@@ -33,7 +33,7 @@ SCALE_STRATEGIES = ("ordered", "interests", "others_knowledge")
 
 
 def _brief(entry: dict) -> dict:
-    keep = ("coverage", "transfers_per_participant", "least_served_coverage",
+    keep = ("coverage", "coverage_strict", "transfers_per_participant", "least_served_coverage",
             "participant_coverage_mean", "exchanges", "delta_bytes", "tour_length_s",
             "transfer_cost", "wall_s")
     return {k: entry[k] for k in keep}

@@ -3,8 +3,12 @@
 ``mrtm-eval --sets N --robots R --participants P --seed S --out DIR`` writes
 ``DIR/results.json`` (spec/results.md), ``DIR/fig9.png``, ``DIR/fig10.png`` and
 ``DIR/table1.json`` (also printed); ``--knowledge ledger`` plans from the simulation's
-ledger instead of the robots' knowledge bases (same results). ``--beyond`` adds ``DIR/beyond.json``,
-``DIR/fig_tradeoff.png`` and ``DIR/fig_fairness.png``.
+ledger instead of the robots' knowledge bases (same results). ``--seeds K`` repeats the
+evaluation on K disjoint blocks of N sets (``mrtm.evaluation.seeds``): results.json's
+``strategies`` and the figures average all K x N sets, its ``seeds`` gives each strategy's
+spread over the seeds and how often each of the paper's relations holds. ``--beyond`` adds
+``DIR/beyond.json``, ``DIR/fig_tradeoff.png`` and ``DIR/fig_fairness.png``;
+``--differences`` adds ``DIR/differences.json`` (``mrtm.evaluation.differences``).
 """
 from __future__ import annotations
 
@@ -18,7 +22,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from mrtm.evaluation import beyond, figures, table1
+from mrtm.evaluation import beyond, differences, figures, seeds, table1
 from mrtm.evaluation.experiments import aggregate, run_experiments
 from mrtm.evaluation.generator import SetConfig
 from mrtm.evaluation.simulation import experiment_names, SimConfig
@@ -36,6 +40,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--participants", type=int, default=5,
                    help="participants per robot (default 5)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first set (default 0)")
+    p.add_argument("--seeds", type=int, default=1,
+                   help="evaluations of --sets sets each, on disjoint sets (default 1)")
     p.add_argument("--out", type=Path, default=Path("results/eval"), help="output folder")
     p.add_argument("--offices", type=int, default=SetConfig.offices_per_floor,
                    help="offices per floor (default %(default)s)")
@@ -57,23 +63,11 @@ def parser() -> argparse.ArgumentParser:
                    help="also more robots, larger groups, transfer cost, fairness")
     p.add_argument("--beyond-sets", type=int, default=3,
                    help="test sets of each beyond-the-paper setting (default 3)")
+    p.add_argument("--differences", action="store_true",
+                   help="also measure each of the simulation's differences from the paper "
+                        "against the alternative, on every set of every seed")
     p.add_argument("-v", "--verbose", action="store_true")
     return p
-
-
-def _checks(strategies: dict) -> dict:
-    """The issue's targets, measured."""
-    cov = {k: v["coverage"] for k, v in strategies.items()}
-    best = max(("own_knowledge", "others_knowledge"), key=lambda k: cov[k])
-    return {"best_knowledge_strategy": best,
-            "best_knowledge_coverage_ge_0_90": cov[best] >= 0.90,
-            "interests_minus_ordered": round(cov["interests"] - cov["ordered"], 4),
-            "interests_ge_ordered_plus_0_05": cov["interests"] >= cov["ordered"] + 0.05,
-            "ordered_area_minus_random_area": round(strategies["ordered"]["curve_area"]
-                                                    - strategies["random"]["curve_area"], 4),
-            "ordered_curve_above_random": all(
-                o[1] >= r[1] - 1e-9 for o, r in zip(strategies["ordered"]["curve"],
-                                                    strategies["random"]["curve"]))}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -86,26 +80,28 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f"mrtm-eval: {exc}", file=sys.stderr)
         return 2
-    if args.sets < 1:
-        print("mrtm-eval: --sets must be at least 1", file=sys.stderr)
+    if args.sets < 1 or args.seeds < 1:
+        print("mrtm-eval: --sets and --seeds must be at least 1", file=sys.stderr)
         return 2
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     sims = {name: SimConfig(strategy=name, transfer_cost=args.transfer_cost,
                             knowledge=args.knowledge) for name in experiment_names()}
-    runs = run_experiments(config, args.sets, args.seed, sims, args.jobs)
+    runs = run_experiments(config, args.sets * args.seeds, args.seed, sims, args.jobs)
     strategies = {name: aggregate(rows) for name, rows in runs.items()}
+    spread = seeds.summarize(runs, args.sets, args.seed)
     eval_s = time.perf_counter() - started
     results = {
         "config": {"sets": args.sets, "robots": args.robots,
                    "participants_per_robot": args.participants, "floors": args.floors,
-                   "seed": args.seed, "generator": config.to_dict(),
+                   "seed": args.seed, "seeds": args.seeds, "generator": config.to_dict(),
                    "simulation": {k: v for k, v in vars(sims[experiment_names()[0]]).items()
                                   if k != "strategy" and v is not None},
                    "jobs": args.jobs},
         "strategies": strategies,
-        "targets": _checks(strategies),
+        "targets": seeds.targets(strategies),
+        "seeds": spread,
         "paper": PAPER,
         "timing": {"evaluation_s": round(eval_s, 2),
                    "cpus": os.cpu_count(), "python": platform.python_version()},
@@ -115,15 +111,27 @@ def main(argv: list[str] | None = None) -> int:
     figures.fig10(strategies, out / "fig10.png")
     for name in experiment_names():
         s = strategies[name]
-        print(f"{name:17s} coverage {100 * s['coverage']:5.1f}%  transfers/participant "
+        print(f"{name:19s} coverage {100 * s['coverage']:5.1f}% (strict "
+              f"{100 * s['coverage_strict']:5.1f}%)  transfers/participant "
               f"{s['transfers_per_participant']:.2f}  curve area {s['curve_area']:.3f}")
-    print(f"evaluation: {args.sets} sets x {len(experiment_names())} strategies in {eval_s:.1f} s")
+    if args.seeds > 1:
+        print(seeds.format_table(spread, figures.label))
+    print(f"evaluation: {args.seeds} x {args.sets} sets x {len(experiment_names())} strategies "
+          f"in {eval_s:.1f} s")
+    if args.differences:
+        started = time.perf_counter()
+        diff = differences.measure(config, args.sets * args.seeds, args.seed, args.jobs)
+        diff["measure_s"] = round(time.perf_counter() - started, 1)
+        (out / "differences.json").write_text(json.dumps(diff, indent=2) + "\n")
+        print(differences.format_table(diff))
+        print(f"differences in {diff['measure_s']} s")
     if not args.no_table1:
         t1 = _table1(args)
         (out / "table1.json").write_text(json.dumps(t1, indent=2) + "\n")
         print(table1.format_table(t1))
-    if args.beyond:
-        _beyond(config, args, strategies, out)
+    if args.beyond:     # on the first seed's sets, and compared with that seed's figures
+        _beyond(config, args, {name: aggregate(rows[:args.sets])
+                               for name, rows in runs.items()}, out)
     return 0
 
 

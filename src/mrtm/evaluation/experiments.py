@@ -4,10 +4,15 @@ Each (test set, strategy) run is one :func:`~mrtm.evaluation.simulation.simulate
 are independent, so ``jobs > 1`` spreads them over processes (same results: every run
 depends only on its seed and configuration). Per run we keep a :class:`RunSummary`:
 
-* ``coverage``: relevant items heard over relevant items, summed over all participants
-  (spec/results.md); ``participant_coverage`` each participant's own share;
+* ``coverage``: the paper's (spec/results.md): relevant items heard over relevant items,
+  summed over all participants, where an item is relevant to a participant when it is on
+  one of their interests and a robot of the set knows its topic; ``participant_coverage``
+  each participant's own share; ``coverage_strict``: the same over every item of the
+  building on their interests; ``known_share``: relevant items over strictly relevant ones
+  (the most ``coverage_strict`` can reach);
 * ``curve``: at x = 0, 1/(n-1), ..., 1 of the items told (in time order, both robots),
-  the relevant items heard so far over all relevant items (the y of Fig. 9 / Fig. 10);
+  the relevant items heard so far over all relevant items (the y of Fig. 9 / Fig. 10, in
+  the paper's metric);
 * ``transfers``: participants moved between groups.
 
 :func:`aggregate` averages the runs of a strategy over the sets.
@@ -38,12 +43,15 @@ class RunSummary:
     strategy: str
     transfer_cost: float
     coverage: float
+    coverage_strict: float
+    known_share: float
     participant_coverage: tuple[float, ...]
     curve: tuple[float, ...]
     transfers: int
     participants: int
     items_told: int
     exchanges: int
+    rerouted: int
     delta_bytes: int
     tours_shipped: int
     end_time_s: float
@@ -71,9 +79,13 @@ def curve_of(result: TourResult, points: int = CURVE_POINTS) -> tuple[float, ...
 def summarize(result: TourResult, seed: int, cost: float, wall_s: float) -> RunSummary:
     """The RunSummary of one result."""
     per = tuple(result.coverage(p) for p in sorted(result.relevant))
-    return RunSummary(seed, result.strategy, cost, result.pooled_coverage, per,
+    strict = sum(len(r) for r in result.relevant_strict.values())
+    known = sum(len(r) for r in result.relevant.values()) / strict if strict else 1.0
+    return RunSummary(seed, result.strategy, cost, result.pooled_coverage,
+                      result.pooled(strict=True), known, per,
                       curve_of(result), len(result.transfers), len(result.relevant),
-                      len(result.provided), result.exchanges, result.delta_bytes,
+                      len(result.provided), result.exchanges, result.rerouted,
+                      result.delta_bytes,
                       result.tours_shipped,
                       result.end_time,
                       statistics.fmean(result.update_ms) if result.update_ms else 0.0,
@@ -117,13 +129,17 @@ def aggregate(runs: list[RunSummary]) -> dict:
               round(statistics.fmean(r.curve[k] for r in runs), 4)]
              for k in range(CURVE_POINTS)]
     deltas = [r.delta_update_ms for r in runs if r.delta_update_ms is not None]
+    strict = [r.coverage_strict for r in runs]
     entry = {
         "coverage": round(statistics.fmean(cov), 4),
+        "coverage_strict": round(statistics.fmean(strict), 4),
         "transfers_per_participant": round(
             statistics.fmean(r.transfers / r.participants for r in runs), 4),
         "curve": curve,
         "coverage_sd": round(statistics.stdev(cov), 4) if n > 1 else 0.0,
         "coverage_per_set": [round(c, 4) for c in cov],
+        "coverage_strict_per_set": [round(c, 4) for c in strict],
+        "known_share": round(statistics.fmean(r.known_share for r in runs), 4),
         "participant_coverage_mean": round(
             statistics.fmean(statistics.fmean(r.participant_coverage) for r in runs), 4),
         "least_served_coverage": round(
@@ -131,6 +147,7 @@ def aggregate(runs: list[RunSummary]) -> dict:
         "curve_area": round(statistics.fmean(_area(r.curve) for r in runs), 4),
         "items_told": round(statistics.fmean(r.items_told for r in runs), 1),
         "exchanges": round(statistics.fmean(r.exchanges for r in runs), 2),
+        "rerouted_stops": round(statistics.fmean(r.rerouted for r in runs), 2),
         "delta_bytes": round(statistics.fmean(r.delta_bytes for r in runs), 1),
         "tour_records_shipped_per_told": round(statistics.fmean(
             r.tours_shipped / r.items_told if r.items_told else 0.0 for r in runs), 3),

@@ -6,6 +6,9 @@ from the topic list, which has details with probability 0.5; and, independently,
 probability 0.5 an introduction on another topic, again with details with probability
 0.5. Robots and participants draw their interests from the same topic list. Everything
 comes from one ``random.Random(seed)``: a seed gives the same set on every machine.
+Participants know nothing before the tour unless ``prior_knowledge`` > 0: then each
+knows each item on their interests with that probability (drawn from a second stream of
+the seed, so the rest of the set is the same).
 
 A set is emitted as semantic concepts (:meth:`TestSet.contents`, ``robots``,
 ``participants``) for the simulation, and as Turtle of the Guided Tour ontology
@@ -46,6 +49,7 @@ class SetConfig:
     p_content: float = 0.5
     p_details: float = 0.5
     p_second: float = 0.5
+    prior_knowledge: float = 0.0
 
     def __post_init__(self):
         if self.robots < 1 or self.participants_per_robot < 0:
@@ -56,6 +60,8 @@ class SetConfig:
             raise ValueError(f"offices_per_floor must be 1..999, got {self.offices_per_floor}")
         if len(set(self.topics)) != len(self.topics) or len(self.topics) < 2:
             raise ValueError("topics must be at least two distinct names")
+        if not 0.0 <= self.prior_knowledge <= 1.0:
+            raise ValueError(f"prior_knowledge must be 0..1, got {self.prior_knowledge}")
         for name in ("robot_interests", "participant_interests"):
             if not 1 <= getattr(self, name) <= len(self.topics):
                 raise ValueError(f"{name} must be 1..{len(self.topics)}")
@@ -67,7 +73,7 @@ class SetConfig:
                 "topics": list(self.topics), "robot_interests": self.robot_interests,
                 "participant_interests": self.participant_interests,
                 "p_content": self.p_content, "p_details": self.p_details,
-                "p_second": self.p_second}
+                "p_second": self.p_second, "prior_knowledge": self.prior_knowledge}
 
 
 _BUILDINGS: dict[tuple[int, int], Building] = {}
@@ -99,10 +105,25 @@ class TestSet:
         """The building graph the content is placed in."""
         return building_for(self.config.floors, self.config.offices_per_floor)
 
+    @property
+    def known_topics(self) -> frozenset[str]:
+        """The topics at least one robot of the set knows (and so can tell)."""
+        return frozenset(t for r in self.robots for t in r.topics)
+
     def relevant(self, participant: str) -> frozenset[str]:
-        """Content ids on a topic the participant is interested in (all of the building)."""
-        interests = self.participants[participant].interests
-        return frozenset(c.id for c in self.contents.values() if c.topic in interests)
+        """Content ids relevant to the participant as the paper measures it (§6.2, "in
+        respect to the total content knowledge of the robots"): on a topic they are
+        interested in that at least one robot of the set knows, and new to them."""
+        return self.relevant_strict(participant, self.known_topics)
+
+    def relevant_strict(self, participant: str, topics=None) -> frozenset[str]:
+        """Content ids on a topic the participant is interested in, all of the building,
+        whether or not a robot knows it (of ``topics`` only, when given), and new to them
+        (not in their prior knowledge)."""
+        p = self.participants[participant]
+        interests = p.interests if topics is None else p.interests & topics
+        return frozenset(c.id for c in self.contents.values()
+                         if c.topic in interests and c.id not in p.knowledge)
 
     def to_graph(self) -> Graph:
         """The set as Guided Tour triples: places, content, robots, groups, profiles."""
@@ -203,6 +224,13 @@ def generate_set(config: SetConfig = SetConfig(), seed: int = 0) -> TestSet:
             group.append(pid)
         robots.append(Robot(rid, topics=topics, location=elevator_name(1),
                             participants=tuple(group)))
+    if cfg.prior_knowledge > 0:
+        prior = random.Random(f"prior-{seed}")
+        ordered = sorted(contents.values(), key=lambda c: c.id)
+        for pid, p in people.items():
+            known = frozenset(c.id for c in ordered if c.topic in p.interests
+                              and prior.random() < cfg.prior_knowledge)
+            people[pid] = Participant(pid, p.interests, known, p.profile)
     log.debug("set %d: %d content items, %d participants", seed, len(contents), len(people))
     return TestSet(cfg, seed, contents, robots, people)
 

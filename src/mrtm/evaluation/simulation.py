@@ -24,12 +24,12 @@ Exchanges (paper §5.3.2, taking over): ``interests`` once at the start; ``own_k
 and ``others_knowledge`` each time two robots are on the same floor. "Each time" is one
 exchange per encounter: a pair exchanges again only after one of them has changed floor
 (``exchange="every_stop"``: at every decision on a shared floor). Transfers use
-``keep_one=False`` by default (a robot may give its whole group away; measured +1.0
-(own) and +0.4 (others' knowledge) points of coverage on the default setting over
-``keep_one=True``). A robot with nothing
-left to tell goes to the floor of the nearest robot still touring (exchange strategies
-only); the tour ends when every robot is idle and every pair of idle robots has met
-without a transfer.
+``keep_one=False`` by default (a robot may give its whole group away; the live guides keep
+one). A robot with nothing left to tell goes to the floor of the nearest robot still
+touring (exchange strategies only; ``wander=False``: it stays); the tour ends when every
+robot is idle and every pair of idle robots has met without a transfer. The overlap rule
+of §5.4 (``path_rule``) keeps a robot off the next stop of a lower-id robot. Each of
+these choices is measured against the other by ``mrtm.evaluation.differences``.
 """
 from __future__ import annotations
 
@@ -42,7 +42,8 @@ from mrtm.collab.matching import STRATEGIES, strategy
 from mrtm.evaluation.distances import BuildingDistances
 from mrtm.evaluation.generator import TestSet
 from mrtm.kb import KnowledgeBase
-from mrtm.planner import DETAIL_THRESHOLD, Coverage, Stop, plan_delivery, select_topic
+from mrtm.planner import (DETAIL_THRESHOLD, Coverage, Stop, plan_delivery, replan_next,
+                          select_topic)
 from mrtm.semantic.concepts import DETAILS, GuidedTour, Participant, Robot
 
 log = logging.getLogger(__name__)
@@ -74,6 +75,8 @@ class SimConfig:
     details_s: float = 30.0
     transfer_cost: float = 0.0
     keep_one: bool = False               # True: a taker never empties the owner's group
+    wander: bool = True                  # an idle robot goes to the nearest touring one
+    path_rule: bool = True               # off a lower id's next stop (paper §5.4)
     exchange: str = "encounter"          # encounter | every_stop
     knowledge: str = "kb"                # kb | ledger
     full_kb: bool = False                # load the whole test set into every robot's KB
@@ -94,7 +97,12 @@ class SimConfig:
 
 @dataclass
 class TourResult:
-    """What one simulated tour gave: per-participant hearing, the tours, the transfers."""
+    """What one simulated tour gave: per-participant hearing, the tours, the transfers.
+
+    ``relevant`` is the paper's (§6.2): the items on a participant's interests that a
+    robot of the set knows; ``relevant_strict`` every item of the building on them. A
+    robot tells only what it knows, so what was heard of either is the same: the two
+    coverages differ by their denominators only."""
     strategy: str
     heard: dict[str, set[str]]               # participant -> content ids heard
     relevant: dict[str, frozenset[str]]      # participant -> relevant content ids
@@ -108,18 +116,26 @@ class TourResult:
     update_ms: list[float] = field(default_factory=list)    # per recorded tour
     delta_ms: list[float] = field(default_factory=list)     # per imported delta
     kbs: dict[str, KnowledgeBase] = field(default_factory=dict, repr=False)
+    relevant_strict: dict[str, frozenset[str]] = field(default_factory=dict)
+    rerouted: int = 0                        # stops changed by the overlap rule
 
-    def coverage(self, participant: str) -> float:
-        """Share of the participant's relevant content it heard (1.0 if nothing relevant)."""
-        rel = self.relevant[participant]
+    def coverage(self, participant: str, strict: bool = False) -> float:
+        """Share of the participant's relevant content it heard (1.0 if nothing relevant);
+        ``strict``: of every item of the building on its interests."""
+        rel = (self.relevant_strict if strict else self.relevant)[participant]
         return len(self.heard[participant] & rel) / len(rel) if rel else 1.0
+
+    def pooled(self, strict: bool = False) -> float:
+        """Relevant items heard over relevant items, summed over the participants."""
+        relevant = self.relevant_strict if strict else self.relevant
+        total = sum(len(r) for r in relevant.values())
+        got = sum(len(self.heard[p] & r) for p, r in relevant.items())
+        return got / total if total else 1.0
 
     @property
     def pooled_coverage(self) -> float:
-        """Relevant items heard over relevant items, summed over the participants."""
-        total = sum(len(r) for r in self.relevant.values())
-        got = sum(len(self.heard[p] & r) for p, r in self.relevant.items())
-        return got / total if total else 1.0
+        """The paper's coverage (spec/results.md ``coverage``) of this tour."""
+        return self.pooled()
 
 
 class _Guide:
@@ -138,6 +154,7 @@ class _Guide:
         self.idle = False
         self.visits = 0          # floor changes so far (for encounters)
         self.tours = 0
+        self.told: set[str] = set()      # content ids told (the ledger of its tours)
         self.pending = 0         # seq of the one event that counts
         self.next_time = 0.0
 
@@ -150,8 +167,9 @@ class _Tour:
         self.contents = test.contents
         self.content_list = sorted(test.contents.values(), key=lambda c: c.id)
         self.people = test.participants
-        self.heard = {p: set() for p in self.people}
+        self.heard = {p: set(self.people[p].knowledge) for p in self.people}
         self.relevant = {p: test.relevant(p) for p in self.people}
+        self.relevant_strict = {p: test.relevant_strict(p) for p in self.people}
         self.guides: dict[str, _Guide] = {}
         for r in test.robots:
             kb = None
@@ -170,7 +188,7 @@ class _Tour:
         self.transfers: list[tuple[float, str, str, str]] = []
         self.met: dict[tuple[str, str], tuple[int, int]] = {}
         self.settled: set[tuple[str, str]] = set()
-        self.exchanges = self.delta_bytes = self.tours_shipped = 0
+        self.exchanges = self.delta_bytes = self.tours_shipped = self.rerouted = 0
         self.update_ms: list[float] = []
         self.delta_ms: list[float] = []
         self.now = 0.0
@@ -242,6 +260,7 @@ class _Tour:
         duration = 0.0
         for cid in stop.contents:
             g.tours += 1
+            g.told.add(cid)
             if g.kb is not None:
                 g.kb.record_tour(GuidedTour(f"{g.id}_t{g.tours}", cid, g.id, tuple(g.group),
                                             stamp))
@@ -259,7 +278,9 @@ class _Tour:
     # -- exchange -------------------------------------------------------------------
     def view(self, at: _Guide, of: _Guide):
         """``of`` as ``at`` knows it after the exchange of context."""
-        return self.matching.GuideView(of.id, of.topics, self.participants(at, of.group))
+        covered = frozenset(of.told) if at.kb is None else at.kb.covered(of.id)
+        return self.matching.GuideView(of.id, of.topics, self.participants(at, of.group),
+                                       covered)
 
     def exchange(self, a: _Guide, b: _Guide, t: float) -> int:
         """Deltas both ways, then each robot takes over the other's better-fitting
@@ -328,16 +349,32 @@ class _Tour:
             self.replan(g)
         if g.plan:
             g.idle = False
-            self.go(g, g.plan[0].location, t, "arrive", g.plan.pop(0))
+            stop = self.next_stop(g)
+            self.go(g, stop.location, t, "arrive", stop)
             return
         g.idle = True
         self.wander(g, t)
+
+    def next_stop(self, g: _Guide) -> Stop:
+        """The next stop of g's plan, taken out of it. Under the overlap rule (paper §5.4,
+        as the live guides apply it: ``mrtm.planner.replan_next``) a guide whose next stop
+        is where a lower-id guide is going or telling takes its nearest stop that is not;
+        when every one is, it goes anyway (a live guide waits once, then goes)."""
+        if self.cfg.path_rule:
+            announced = {o.id: o.stop.location for o in self.guides.values()
+                         if o is not g and not o.idle and o.stop is not None}
+            nxt = replan_next(g.id, g.location, [s.location for s in g.plan], announced,
+                              self.dist)
+            if nxt is not None and nxt != g.plan[0].location:
+                self.rerouted += 1
+                return g.plan.pop(next(i for i, s in enumerate(g.plan) if s.location == nxt))
+        return g.plan.pop(0)
 
     def wander(self, g: _Guide, t: float) -> None:
         """An idle robot of a floor strategy goes where it may still meet someone: the
         nearest robot still touring, else the nearest lower-id idle robot it has not
         settled with (the lowest id waits), so idle robots never chase each other."""
-        if not _exchanges_on_floors(self.cfg.strategy):
+        if not (self.cfg.wander and _exchanges_on_floors(self.cfg.strategy)):
             return
         active = [o for o in self.guides.values() if not o.idle]
         pool = active or [o for o in self.guides.values() if o.id < g.id
@@ -384,7 +421,8 @@ class _Tour:
                           self.transfers, {g.id: tuple(g.group) for g in self.guides.values()},
                           self.now, self.exchanges, self.delta_bytes, self.tours_shipped,
                           self.update_ms, self.delta_ms,
-                          {g.id: g.kb for g in self.guides.values() if g.kb is not None})
+                          {g.id: g.kb for g in self.guides.values() if g.kb is not None},
+                          self.relevant_strict, self.rerouted)
 
 
 _DISTANCES: dict[int, BuildingDistances] = {}

@@ -324,6 +324,13 @@ class KnowledgeBase:
             terms = self.engine.subjects(GT.hasTourGuide, self.iri(robot))
         return sorted((self.tour(t) for t in terms), key=lambda t: (t.timestamp, t.id))
 
+    def covered(self, robot: str) -> frozenset[str]:
+        """Content ids of the tours ``robot`` gave that this knowledge base holds (its own,
+        and a peer's from the deltas; tours compacted away are gone)."""
+        return frozenset(self.id_of(c) for t in self.engine.subjects(GT.hasTourGuide,
+                                                                     self.iri(robot))
+                         for c in self.engine.objects(t, GT.hasContent))
+
     def knowledge(self, participant: str) -> frozenset[str]:
         """Content ids the participant knows (hasKnowledge, inferred included; from the
         summary of a summarised participant)."""

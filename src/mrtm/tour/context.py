@@ -55,4 +55,5 @@ class KbContext:
         except KbError:          # a peer whose profile has not reached us yet
             topics = frozenset()
         return GuideView(robot, topics,
-                         tuple(self.kb.participant(p) for p in members))
+                         tuple(self.kb.participant(p) for p in members),
+                         self.kb.covered(robot))
