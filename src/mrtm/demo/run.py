@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 from mrtm.demo.day import load_day
-from mrtm.demo.report import write_report
+from mrtm.demo.report import bag_summary, read_bag, write_report
 from mrtm.demo.world import WORLD_PARTS, World
 from mrtm.zenohbus.team import peer_urls
 from mrtm.paths import ROOT
@@ -48,6 +48,8 @@ def main(argv=None) -> int:
     parser.add_argument("--host-port", type=int, default=8080,
                         help="the guide interface's port on this machine's loopback, relayed "
                              "into the namespace (the next free one if taken; 0: any)")
+    parser.add_argument("--rviz-shot", metavar="PNG",
+                        help="take a picture of cobot1 in RViz (under Xvfb) while it tours")
     parser.add_argument("--stay", action="store_true",
                         help="keep the robots and the guide interface up after the day, "
                              "until Ctrl-C")
@@ -77,7 +79,15 @@ def main(argv=None) -> int:
         log.info("all robots up in %.1f s; the day begins (x%g)", time.monotonic() - t0,
                  day.time_scale)
         log.info("watch it at %s (log in with the text of %s)", url, world.operator_secret)
+        shot = None
+        if args.rviz_shot:
+            from mrtm.demo.rviz import snapshot
+            shot = threading.Thread(target=snapshot, args=(world, Path(args.rviz_shot)),
+                                    daemon=True)
+            shot.start()
         world.play(deadline=time.monotonic() + args.max_seconds)
+        if shot is not None:
+            shot.join(60)
         summary = world.summary()
         world.screenshot(out / "guide_interface.png")
         if args.stay:
@@ -87,8 +97,11 @@ def main(argv=None) -> int:
             relay.close()
         world.stop()
     summary["team_bus"] = world.bus_log_summary()
+    bags = {robot: (world.bag(robot), read_bag(world.bag(robot), robot, world.building))
+            for robot in day.guides}
+    summary["bags"] = bag_summary(bags)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    write_report(out, summary, world.history, world.building, world.transcript)
+    write_report(out, summary, world.history, world.building, world.transcript, bags)
     print(_summary_text(summary, time.monotonic() - t0))
     return 0 if summary["participants_lost"] == 0 and summary["participants_duplicated"] == 0 \
         else 1

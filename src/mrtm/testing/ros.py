@@ -1,11 +1,15 @@
-"""A real roscore on a free port, and ROS nodes started with rosrun."""
+"""A real roscore on a free port, ROS nodes started with rosrun, CoBots with roslaunch."""
 from __future__ import annotations
 
 import os
+import signal
 import time
 import xmlrpc.client
 from pathlib import Path
 
+import yaml
+
+from mrtm.paths import config_path
 from mrtm.testing.processes import ManagedProcess, free_port
 
 
@@ -70,7 +74,10 @@ def wait_for_service(master_uri: str, service: str, timeout: float = 15.0,
     master = xmlrpc.client.ServerProxy(master_uri)
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        code, _, uri = master.lookupService("/mrtm_test", service)
+        try:
+            code, _, uri = master.lookupService("/mrtm_test", service)
+        except OSError:             # no master yet (roslaunch is starting one)
+            code = uri = None
         if code == 1:
             return uri
         if process is not None and not process.alive():
@@ -97,6 +104,82 @@ def start_node(roscore: Roscore, node: str, *args, namespace: str = "/",
             full = service if service.startswith("/") else \
                 "/" + "/".join(p for p in (namespace.strip("/"), service) if p)
             wait_for_service(roscore.uri, full, timeout, proc)
+    except Exception:
+        proc.stop()
+        raise
+    return proc
+
+
+class LaunchedProcess(ManagedProcess):
+    """A roslaunch: its nodes run in sessions of their own, so stopping or killing it also
+    SIGKILLs whatever of them outlives it (a node slow to exit, or a robot losing power)."""
+
+    def stop(self, sig=signal.SIGINT, grace: float = 10.0) -> int | None:
+        nodes = _descendants(self.proc.pid) if self.proc is not None else []
+        if sig == signal.SIGKILL:           # power off: the nodes first, then roslaunch
+            _kill(nodes)
+        code = super().stop(sig, grace)
+        _kill(nodes)
+        return code
+
+
+def _descendants(pid: int) -> list[tuple[int, str]]:
+    """(pid, start time) of every process below ``pid``."""
+    children: dict[int, list[int]] = {}
+    starts = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        children.setdefault(int(fields[1]), []).append(int(entry.name))
+        starts[int(entry.name)] = fields[19]
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append((child, starts[child]))
+            todo.append(child)
+    return out
+
+
+def _kill(processes: list[tuple[int, str]]) -> None:
+    for pid, start in processes:
+        try:
+            stat = Path(f"/proc/{pid}/stat").read_text()
+            if stat[stat.rindex(")") + 2:].split()[19] == start:   # not a reused pid
+                os.kill(pid, signal.SIGKILL)
+        except (OSError, ValueError):
+            pass
+
+
+def start_cobot(roscore: Roscore, robot: str, config, *, services=("mrtm/Escort/escort",),
+                params: dict | None = None, timeout: float = 30.0, log_dir: Path | None = None,
+                env: dict | None = None, **args) -> ManagedProcess:
+    """``roslaunch mrtm cobot.launch robot:=ROBOT config:=CONFIG ARGS`` against ``roscore``
+    (``guide`` and ``speech`` default to false here); ``params`` overrides the nodes'
+    private parameters of config/cobot_params.yaml ({node: {name: value}}). Waits for
+    ``services`` (relative to the robot's namespace)."""
+    log_dir = Path(log_dir or roscore.workdir)
+    log_dir.mkdir(parents=True, exist_ok=True)
+    args = {"guide": False, "speech": False, **args}
+    if params:
+        merged = yaml.safe_load(config_path("cobot_params.yaml").read_text())
+        for node, values in params.items():
+            merged.setdefault(node, {}).update(values)
+        path = log_dir / f"{robot}-params.yaml"
+        path.write_text(yaml.safe_dump(merged))
+        args["params"] = path
+    argv = ["roslaunch", "--skip-log-check", "mrtm", "cobot.launch", f"robot:={robot}",
+            f"config:={config}",
+            *(f"{k}:={str(v).lower() if isinstance(v, bool) else v}" for k, v in args.items())]
+    proc = LaunchedProcess(argv, log_dir / f"{robot}-launch.log",
+                          env=dict(roscore.env, PYTHONUNBUFFERED="1", **(env or {}))).start()
+    try:
+        for service in services:
+            wait_for_service(roscore.uri, f"/{robot}/{service}", timeout, proc)
     except Exception:
         proc.stop()
         raise
