@@ -9,6 +9,7 @@ import sys
 import pytest
 
 FIVE = ("random", "ordered", "interests", "own_knowledge", "others_knowledge")
+SIX = FIVE + ("own_knowledge_paper",)      # and own knowledge by the paper's rule
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
@@ -56,10 +57,13 @@ def test_results_json_matches_the_spec(run):
             cfg["seed"]) == (2, 2, 3, 3, 5)
     for key in ("sets", "robots", "participants_per_robot", "floors", "seed"):
         assert type(cfg[key]) is int
-    assert set(data["strategies"]) == set(FIVE)
-    for name in FIVE:
+    assert set(data["strategies"]) == set(SIX)
+    for name in SIX:
         s = data["strategies"][name]
         assert isinstance(s["coverage"], float) and 0.0 <= s["coverage"] <= 1.0
+        # the strict metric counts content no robot knows too: never above the paper's
+        assert isinstance(s["coverage_strict"], float)
+        assert 0.0 <= s["coverage_strict"] <= s["coverage"] + 1e-9
         assert isinstance(s["transfers_per_participant"], float)
         assert s["transfers_per_participant"] >= 0.0
         curve = s["curve"]
