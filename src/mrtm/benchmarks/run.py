@@ -2,8 +2,9 @@
 
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
 starts a roscore, ROS nodes and LCM buses). ``--only PART`` runs one part (bridge,
-bridge_zenoh, security_modes, reasoning, security, load, load_zenoh, scale, guide_day); the
-file keeps the other parts of an earlier run. ``reasoning`` is Table 1, measured by
+bridge_zenoh, security_modes, reasoning, security, load, load_zenoh, scale, guide_day,
+bandwidth); the file keeps the other parts of an earlier run. ``bandwidth`` plays the demo
+day and reads its team-bus log (``mrtm.benchmarks.bandwidth``). ``reasoning`` is Table 1, measured by
 ``mrtm.evaluation.table1``: it writes ``reasoning``, ``exchange`` and ``table1``, which
 ``make eval`` reuses. Each transport's figures are measured in the same run as the
 other's (``bridge`` and ``bridge_zenoh``, ``load`` and ``load_zenoh``).
@@ -26,7 +27,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default="results/bench.json")
     parser.add_argument("--only", choices=["bridge", "bridge_zenoh", "security_modes",
                                            "reasoning", "load", "load_zenoh", "security",
-                                           "scale", "guide_day"])
+                                           "scale", "guide_day", "bandwidth"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     out = Path(args.out)
@@ -76,6 +77,11 @@ def main(argv=None) -> int:
         result["guide_day"] = guide_day.run()
         print("guide_day:", json.dumps({k: result["guide_day"][k]["heap_mb_each_hour"]
                                         for k in ("housekeeping", "baseline")}), flush=True)
+    if args.only in (None, "bandwidth"):
+        from mrtm.benchmarks import bandwidth
+        result["bandwidth"] = bandwidth.run()
+        print("bandwidth:", json.dumps({k: v for k, v in result["bandwidth"].items()
+                                        if k != "by_method"}), flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {out}")

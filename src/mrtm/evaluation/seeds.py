@@ -112,12 +112,14 @@ def format_table(summary: dict, labels) -> str:
     k = summary["seeds"]
     lines = [f"over {k} seeds of {summary['sets_per_seed']} sets: coverage (the paper's "
              "metric) mean, sd [min, max]; strict; transfers per participant",
-             f"{'strategy':34s} {'coverage':>24s} {'strict':>7s} {'transfers':>9s}"]
+             f"{'strategy':34s} {'coverage':>8s} {'sd':>4s} {'[min, max]':>14s} "
+             f"{'strict':>7s} {'sd':>4s} {'transfers':>9s}"]
     for name, s in summary["strategies"].items():
         c = s["coverage"]
-        lines.append(f"{labels(name):34s} {100 * c['mean']:6.1f}% {100 * c['sd']:4.1f} "
+        lines.append(f"{labels(name):34s} {100 * c['mean']:7.1f}% {100 * c['sd']:4.1f} "
                      f"[{100 * c['min']:5.1f}, {100 * c['max']:5.1f}] "
                      f"{100 * s['coverage_strict']['mean']:6.1f}% "
+                     f"{100 * s['coverage_strict']['sd']:4.1f} "
                      f"{s['transfers_per_participant']['mean']:9.2f}")
     for name, g in summary["gaps"].items():
         lines.append(f"{name:34s} {100 * g['mean']:+6.1f} points [{100 * g['min']:+.1f}, "
