@@ -109,11 +109,13 @@ demo: setup
 bench: setup
 	launch_scripts/isolated $(PY) -m mrtm.benchmarks.run --out results/bench.json $(BENCH_ARGS)
 
-# The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/.
+# The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/: 10 seeds of
+# 10 sets (the seeds' spread and relations), each difference from the paper measured.
 # Table 1 is measured once: taken from results/bench.json when make bench has written it.
 TABLE1_FROM = $(if $(shell grep -qs '"table1"' results/bench.json && echo y),--table1-from results/bench.json)
 eval: setup
-	$(VENV)/bin/mrtm-eval --out results/eval --beyond $(TABLE1_FROM) $(EVAL_ARGS)
+	$(VENV)/bin/mrtm-eval --out results/eval --seeds 10 --beyond --differences $(TABLE1_FROM) \
+		$(EVAL_ARGS)
 
 clean:
 	rm -rf build $(VENV)

@@ -2,9 +2,9 @@
 on the same test sets: ``mrtm-eval --differences`` writes ``DIR/differences.json``.
 
 Each row names a choice, what the paper says and what we do, and gives, for the strategies
-it concerns, coverage (the paper's metric), strict coverage and transfers per participant
-under ours and under each alternative, over every set of every seed. Plans read knowledge
-from the simulation's ledger (equal to the knowledge bases', tested).
+it concerns, coverage (the paper's metric), strict coverage, transfers per participant and
+the tour's length under ours and under each alternative, over every set of every seed.
+Plans read knowledge from the simulation's ledger (equal to the knowledge bases', tested).
 """
 from __future__ import annotations
 
@@ -106,7 +106,8 @@ def _figures(rows: list[RunSummary]) -> dict:
     return {"coverage": round(statistics.fmean(r.coverage for r in rows), 4),
             "coverage_strict": round(statistics.fmean(r.coverage_strict for r in rows), 4),
             "transfers_per_participant": round(statistics.fmean(
-                r.transfers / r.participants for r in rows), 4)}
+                r.transfers / r.participants for r in rows), 4),
+            "tour_length_s": round(statistics.fmean(r.end_time_s for r in rows), 1)}
 
 
 def measure(config: SetConfig, sets: int, seed: int, jobs: int = 1,
@@ -137,7 +138,7 @@ def measure(config: SetConfig, sets: int, seed: int, jobs: int = 1,
 def format_table(data: dict) -> str:
     """One line per (difference, alternative, strategy): ours, theirs, the change."""
     lines = [f"where the simulation differs from the paper ({data['sets']} sets): coverage "
-             "ours -> alternative (points)"]
+             "ours -> alternative (points); tour length ours -> alternative"]
     for row in data["rows"]:
         for name, entry in row["strategies"].items():
             for label, alt in entry.items():
@@ -146,5 +147,7 @@ def format_table(data: dict) -> str:
                 lines.append(f"{row['name']:22s} {name:17s} {label:36s} "
                              f"{100 * entry['ours']['coverage']:5.1f}% -> "
                              f"{100 * alt['coverage']:5.1f}% "
-                             f"({100 * alt['coverage_change']:+.1f})")
+                             f"({100 * alt['coverage_change']:+.1f}); "
+                             f"{entry['ours']['tour_length_s'] / 60:5.1f} -> "
+                             f"{alt['tour_length_s'] / 60:5.1f} min")
     return "\n".join(lines)
