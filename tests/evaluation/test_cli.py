@@ -141,7 +141,9 @@ def test_the_knowledge_mode_is_an_option_and_changes_no_result(tmp_path, kb_cach
         results[mode] = json.loads((out / "results.json").read_text())
     assert results["ledger"]["config"]["simulation"]["knowledge"] == "ledger"
     assert results["kb"]["config"]["simulation"]["knowledge"] == "kb"
-    for name in FIVE:
+    # own knowledge by the paper's rule reads what each guide covered from the knowledge
+    # base's tours (KnowledgeBase.covered) or from the ledger: the same
+    for name in SIX:
         kb, ledger = results["kb"]["strategies"][name], results["ledger"]["strategies"][name]
         for key in ("coverage", "transfers_per_participant", "curve"):
             assert kb[key] == ledger[key], (name, key)

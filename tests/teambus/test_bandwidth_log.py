@@ -71,6 +71,9 @@ def test_calls_and_seconds_of_a_known_log(tmp_path, team):
     assert got["demo_median_bytes_s"] == (per_second[1] + per_second[2]) / 2
     assert got["demo_seconds"] == 3.4 and got["demo_messages_undecoded"] == 0
     assert got["paper_peak_bytes_s"] == 125.0
+    assert got["demo_by_kind"]["request"] == {"messages": 2, "bytes_each": sizes["request"][0],
+                                              "bytes_s": round(2 * sizes["request"][0] / 3.4, 1)}
+    assert got["demo_by_kind"]["probe"]["messages"] == 2
 
 
 def test_a_log_without_messages_is_named(tmp_path, team):

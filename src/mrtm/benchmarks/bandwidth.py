@@ -9,7 +9,11 @@ recorded by lcm-logger) into a folder of its own and reads its log with :func:`a
   request id, whole signed envelopes): ``bytes_per_call`` and its parts, per method too;
 * per second of the log (wall clock): ``demo_peak_bytes_s`` of all traffic and what made
   it, ``demo_peak_calls_bytes_s`` of the calls alone, ``demo_median_bytes_s`` (the
-  continuous part: announces, guide beats and statuses).
+  continuous part: announces, guide beats and statuses); ``demo_by_kind``: messages, their
+  size and rate, per kind of message over the whole log.
+
+A call is acked only when it is still running 20 ms after it arrived
+(``mrtm.bridge.rpc.ACK_DELAY_S``): a quick call travels as a request and a reply.
 
 The demo day runs simulated time ``time_scale`` times faster than real time, so the tours'
 own traffic (statuses, exchanges) is that much denser than on a real day; the calls and
@@ -75,6 +79,7 @@ def analyse(log_path, opener) -> dict:
     per_s: dict[int, int] = {}
     calls_per_s: dict[int, int] = {}
     kinds_per_s: dict[int, dict[str, int]] = {}
+    kinds: dict[str, list[int]] = {}              # kind -> [messages, bytes]
     calls: dict[tuple[str, str], dict] = {}
     first = last = None
     undecoded = copies = 0
@@ -93,6 +98,9 @@ def analyse(log_path, opener) -> dict:
             kind = value = None
         bucket = kinds_per_s.setdefault(sec, {})
         bucket[kind or "undecoded"] = bucket.get(kind or "undecoded", 0) + size
+        count = kinds.setdefault(kind or "undecoded", [0, 0])
+        count[0] += 1
+        count[1] += size
         role = _role(event.channel)
         if role is None:
             continue
@@ -131,6 +139,9 @@ def analyse(log_path, opener) -> dict:
         "demo_median_bytes_s": statistics.median(every),
         "demo_mean_bytes_s": round(sum(per_s.values()) / seconds, 1),
         "demo_seconds": round(seconds, 1),
+        "demo_by_kind": {k: {"messages": n, "bytes_each": round(b / n, 1),
+                             "bytes_s": round(b / seconds, 1)}
+                         for k, (n, b) in sorted(kinds.items(), key=lambda kv: -kv[1][1])},
         "demo_messages_undecoded": undecoded,
         "paper_peak_bits_s": PAPER_PEAK_BITS_S,
         "paper_peak_bytes_s": PAPER_PEAK_BITS_S / 8,

@@ -1,9 +1,10 @@
 """The evaluation's figures, drawn with matplotlib's Agg backend (no display needed).
 
 ``fig9``: random, ordered and interests; ``fig10``: interests, own knowledge and others'
-knowledge (and own knowledge by the paper's rule); both as the paper draws them: ContentGain (% of the relevant content, in the
-paper's metric: the content on the participants' interests that the robots know) against
-the share of the content provided (% of what is provided by the end of the tour).
+knowledge (and own knowledge by the paper's rule); both as the paper draws them:
+ContentGain (% of the relevant content, in the paper's metric: the content on the
+participants' interests that the robots know) against the share of the content provided
+(% of what is provided by the end of the tour).
 ``fig_tradeoff``: coverage against transfers per participant as the transfer cost varies;
 ``fig_fairness``: coverage of the least-served participant per strategy and team size.
 """
@@ -51,7 +52,7 @@ def curve_figure(strategies: dict, names: tuple[str, ...], path: str | Path,
         ax.plot(xs, ys, style, color=color, marker="o", markersize=3,
                 label=f"{label(name)} ({100 * strategies[name]['coverage']:.1f}%)")
     ax.set_xlabel("Provided content (% of the content provided by the end of the tour)")
-    ax.set_ylabel("ContentGain (% of the relevant content the robots know)")
+    ax.set_ylabel("ContentGain (% of relevant content the robots know)")
     ax.set_xlim(0, 100)
     ax.set_ylim(0, 100)
     ax.grid(True, alpha=0.3)
