@@ -60,8 +60,12 @@ def test_calls_and_seconds_of_a_known_log(tmp_path, team):
     assert got["request_bytes"] == 2 * sizes["request"][0]      # the copy counts
     assert (got["ack_bytes"], got["reply_bytes"]) == (sizes["ack"][0], sizes["reply"][0])
     assert got["bytes_per_call"] == call
+    payloads = 2 * len(req) + len(encode_ack("7", "cobot1", ACCEPTED)) + len(
+        encode_reply(say, Reply("7", "cobot1")))
+    assert got["payload_bytes_per_call"] == payloads < call
     assert got["by_method"] == {"Speech.say": {k: got[k] for k in (
-        "calls", "request_bytes", "reply_bytes", "ack_bytes", "bytes_per_call")}}
+        "calls", "request_bytes", "reply_bytes", "ack_bytes", "bytes_per_call",
+        "payload_bytes_per_call")}}
     # second 1 holds the call; seconds 0, 2 and 3 a probe or nothing
     assert got["demo_peak_bytes_s"] == got["demo_peak_calls_bytes_s"] == call
     assert got["demo_peak_at_s"] == 1

@@ -69,6 +69,9 @@ def _parts(calls: list[dict]) -> dict:
         out[f"{role}_bytes"] = round(sum(c[role] for c in calls) / n, 1) if n else None
     out["bytes_per_call"] = round(sum(c["request"] + c["reply"] + c["ack"]
                                       for c in calls) / n, 1) if n else None
+    # the LCM structs alone; the rest is the envelopes' signatures, senders and counters
+    out["payload_bytes_per_call"] = round(sum(c["payload"] for c in calls) / n, 1) if n \
+        else None
     return out
 
 
@@ -90,9 +93,10 @@ def analyse(log_path, opener) -> dict:
         first = event.timestamp if first is None else first
         last = event.timestamp
         per_s[sec] = per_s.get(sec, 0) + size
+        payload = b""
         try:
-            kind, value = decode_message(event.channel, opener.open(event.channel,
-                                                                    event.data).payload)
+            payload = opener.open(event.channel, event.data).payload
+            kind, value = decode_message(event.channel, payload)
         except ValueError:
             undecoded += 1
             kind = value = None
@@ -109,9 +113,10 @@ def analyse(log_path, opener) -> dict:
             continue
         key, method = _call_key(event.channel, kind, value)
         call = calls.setdefault(key, {"method": "", "request": 0, "reply": 0, "ack": 0,
-                                      "sent": 0})
+                                      "payload": 0, "sent": 0})
         call["method"] = call["method"] or method
         call[role] += size
+        call["payload"] += len(payload)
         if role == "request":
             call["sent"] += 1
             copies += call["sent"] > 1
