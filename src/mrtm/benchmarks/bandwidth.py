@@ -21,6 +21,7 @@ the periodic traffic are not.
 """
 from __future__ import annotations
 
+import json
 import logging
 import os
 import statistics
@@ -153,24 +154,25 @@ def analyse(log_path, opener) -> dict:
     }
 
 
+def _unmeasured(why: str) -> dict:
+    return {"bytes_per_call": None, "demo_peak_bytes_s": None,
+            "bytes_per_call_why": why, "demo_peak_bytes_s_why": why}
+
+
 def run(out: Path | None = None, timeout_s: float = 400.0) -> dict:
     """Play the demo day (inside the benchmark's private network namespace) and analyse
     its team bus. ``out``: where the day's results go (a temporary folder if None)."""
     if os.environ.get("MRTM_ISOLATED") != "1":
-        return {"bytes_per_call": None, "demo_peak_bytes_s": None,
-                "bytes_per_call_why": "needs a private network namespace: run make bench",
-                "demo_peak_bytes_s_why": "needs a private network namespace: run make bench"}
+        return _unmeasured("needs a private network namespace: run make bench")
     with tempfile.TemporaryDirectory(prefix="mrtm-bandwidth-") as tmp:
         day = Path(out) if out is not None else Path(tmp) / "demo"
         proc = subprocess.run([sys.executable, "-m", "mrtm.demo.run", "--out", str(day),
                                "--host-port", "0"], cwd=ROOT, capture_output=True, text=True,
                               timeout=timeout_s)
         if proc.returncode != 0:
-            why = f"the demo day failed ({proc.returncode}): {proc.stderr[-300:]}"
-            return {"bytes_per_call": None, "demo_peak_bytes_s": None,
-                    "bytes_per_call_why": why, "demo_peak_bytes_s_why": why}
+            return _unmeasured(f"the demo day failed ({proc.returncode}): "
+                               f"{proc.stderr[-300:]}")
         result = analyse(day / "team_bus.lcmlog", log_opener(day / "roster.json"))
-        import json
         summary = json.loads((day / "summary.json").read_text())
     result["demo_time_scale"] = summary.get("time_scale")
     result["demo_visitors"] = summary.get("visitors")
