@@ -17,7 +17,8 @@
   <arg name="content" default="$(find mrtm)/ontologies/examples/robotics_tour.ttl"
        doc="Turtle file with the building's content"/>
   <arg name="topics" default="[research, people]" doc="topics this guide knows (YAML list)"/>
-  <arg name="strategy" default="own_knowledge" doc="interests | own_knowledge | others_knowledge"/>
+  <arg name="strategy" default=""
+       doc="a registered matching strategy (empty: mrtm.tour.GuideSettings' default)"/>
   <arg name="start_place" default="Elevator-1"/>
   <arg name="time_scale" default="1.0" doc="simulated seconds per wall second"/>
   <arg name="guide" default="true" doc="start the tour guide"/>
@@ -63,7 +64,7 @@
       <param name="config" value="$(arg config)"/>
       <param name="content" value="$(arg content)"/>
       <rosparam param="topics" subst_value="true">$(arg topics)</rosparam>
-      <param name="strategy" value="$(arg strategy)"/>
+      <param name="strategy" value="$(arg strategy)" if="$(eval arg('strategy') != '')"/>
       <param name="start_place" value="$(arg start_place)"/>
       <param name="group" value="$(arg group)" if="$(eval arg('group') != '')"/>
       <param name="answers" value="$(arg answers)" if="$(eval arg('answers') != '')"/>

@@ -47,8 +47,8 @@ def test_a_registered_strategy_runs_everywhere(first, tmp_path):
 
 
 def test_an_unknown_strategy_is_named_with_the_known_ones():
-    from mrtm.core.errors import BadArguments
-    with pytest.raises(BadArguments, match="unknown matching strategy 'nearest'.*interests"):
+    from mrtm.core.errors import ConfigError
+    with pytest.raises(ConfigError, match="unknown matching strategy 'nearest'.*interests"):
         GuideSettings(strategy="nearest")
     with pytest.raises(ValueError, match="unknown strategy 'nearest'"):
         SimConfig(strategy="nearest")

@@ -21,12 +21,13 @@ ROS interface (relative to the robot's namespace):
                          answer when asked
             ~start_place where the guide starts (default Elevator-1)
             ~building    building YAML (default: the package's config/building.yaml)
-            ~strategy    interests | own_knowledge | others_knowledge (default own_knowledge)
-            ~exchange_on proximity | start | both | never (default proximity)
-            ~mode        take | give (default take)
-            ~retention_s seconds a visitor's data is kept after their tour here ended
-                         (default 3600); an erasure request (MRTM_PRIVACY) acts at once
             ~autostart   start touring at once (default true)
+            and the fields of mrtm.tour.GuideSettings, with its defaults: ~strategy (a
+            registered matching strategy), ~exchange_on (proximity | start | both | never),
+            ~mode (take | give), ~detail_threshold, ~transfer_cost, ~keep_one,
+            ~retention_s (seconds a visitor's data is kept after their tour here ended; an
+            erasure request on MRTM_PRIVACY acts at once)
+  The guide plans on the building graph's distances, the ones its base drives.
 """
 from __future__ import annotations
 
@@ -46,11 +47,11 @@ from mrtm.core.clock import WallClock
 from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
 from mrtm.teambus.transports import open_config_bus
-from mrtm.planner import Floorplan
 from mrtm.ros import params
 from mrtm.ros.markers import guide_markers, planned_path
 from mrtm.ros.navigation import ActionBase
 from mrtm.ros.services import request_from_args, srv_class
+from mrtm.robot.distances import BuildingDistances
 from mrtm.tour import GuideSettings, TourGuideApp
 from mrtm.tour.group import load_group
 
@@ -90,104 +91,115 @@ class _DriveGate:
         return self.base.travel(place)
 
 
-def main(argv=None) -> None:
-    from mrtm.srv import Exchange, ExchangeResponse, GuideReport, GuideReportResponse
+class TourGuideNode:
+    """The node: :meth:`setup` reads the parameters and builds the guide, its base, its
+    bus link, publishers and services; :meth:`spin` runs it until shutdown."""
 
-    argv = rospy.myargv(sys.argv if argv is None else argv)
-    rospy.init_node("tour_guide")
-    logging.getLogger("mrtm").setLevel(logging.INFO)
-    config = load_config(rospy.get_param("~config", argv[1] if len(argv) > 1 else ""))
-    robot = config.robot
-    kb = KnowledgeBase(robot=robot)
-    for path in _list(rospy.get_param("~content", [])):
-        kb.load(path)
-    places = Floorplan(kb.locations())
-    group, answers = load_group(rospy.get_param("~group")) if rospy.has_param("~group") \
-        else ([], {})
-    if rospy.has_param("~answers"):       # answers of visitors who join later
-        with open(rospy.get_param("~answers")) as f:
-            answers.update({k: dict(v) for k, v in (yaml.safe_load(f) or {}).items()})
-    settings = GuideSettings(strategy=rospy.get_param("~strategy", "own_knowledge"),
-                             exchange_on=rospy.get_param("~exchange_on", "proximity"),
-                             mode=rospy.get_param("~mode", "take"),
-                             retention_s=float(rospy.get_param("~retention_s", 3600.0)))
-    transport = open_config_bus(config, f"{robot}-guide")
-    building = params.building()
-    start_place = rospy.get_param("~start_place", "Elevator-1")
-    base = ActionBase(building, WallClock(), start_place)
-    drive = _DriveGate(robot, base)
-    say_m = method("Speech", "say")
-    say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(say_m))
+    def __init__(self, argv):
+        self.argv = argv
+        self.plan: list[str] = []
 
-    def say(text):
-        rospy.loginfo("%s says: %s", robot, text)
+    def setup(self) -> None:
+        argv = self.argv
+        config = load_config(rospy.get_param("~config", argv[1] if len(argv) > 1 else ""))
+        self.robot = robot = config.robot
+        self.settings = GuideSettings.from_params(lambda k, d: rospy.get_param(f"~{k}", d))
+        self.kb = kb = KnowledgeBase(robot=robot)
+        for path in _list(rospy.get_param("~content", [])):
+            kb.load(path)
+        self.group, self.answers = load_group(rospy.get_param("~group")) \
+            if rospy.has_param("~group") else ([], {})
+        if rospy.has_param("~answers"):       # answers of visitors who join later
+            with open(rospy.get_param("~answers")) as f:
+                self.answers.update({k: dict(v) for k, v in (yaml.safe_load(f) or {}).items()})
+        self.building = params.building()
+        places = BuildingDistances(self.building)
+        start_place = rospy.get_param("~start_place", "Elevator-1")
+        self.base = ActionBase(self.building, WallClock(), start_place)
+        self.transport = open_config_bus(config, f"{robot}-guide")
+        self.link = GuideLink(self.transport, robot)
+        self.say_m = method("Speech", "say")
+        self.say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(self.say_m))
+        self.app = app = TourGuideApp(
+            robot, kb, rospy.get_param("~topics", []), places, start_place,
+            _DriveGate(robot, self.base), self.say,
+            lambda pid, key, q: self.answers.get(pid, {}).get(key, ""), self.link.send,
+            self.link.publish, lambda p: places.floor(p) if p in places else 0,
+            self.settings)
+        for p in self.group:
+            app.admit(p)
+        self.path_pub = rospy.Publisher("tour_guide/path", Path, queue_size=1, latch=True)
+        self.markers_pub = rospy.Publisher("tour_guide/markers", MarkerArray, queue_size=1)
+        app.on_plan = self.on_plan
+        self.link.attach(app.handle, app.on_status, self.on_command, app.on_privacy)
+        from mrtm.srv import Exchange, GuideReport
+        rospy.Service("tour_guide/report", GuideReport, self.report)
+        rospy.Service("tour_guide/exchange", Exchange, self.exchange)
+
+    def say(self, text: str) -> None:
+        rospy.loginfo("%s says: %s", self.robot, text)
         try:
-            res = say_srv(request_from_args(say_m, {"message": text}))
+            res = self.say_srv(request_from_args(self.say_m, {"message": text}))
             if not res.success:
-                rospy.logwarn("%s: Speech.say: %s", robot, res.error)
+                rospy.logwarn("%s: Speech.say: %s", self.robot, res.error)
         except rospy.ServiceException as exc:
-            rospy.logwarn("%s: Speech.say unavailable: %s", robot, exc)
+            rospy.logwarn("%s: Speech.say unavailable: %s", self.robot, exc)
 
-    link = GuideLink(transport, robot)
-    app = TourGuideApp(robot, kb, rospy.get_param("~topics", []), places,
-                       start_place, drive, say,
-                       lambda pid, key, q: answers.get(pid, {}).get(key, ""), link.send,
-                       link.publish, lambda p: places.get(p).floor if p in places else 0,
-                       settings)
-    for p in group:
-        app.admit(p)
-    path_pub = rospy.Publisher("tour_guide/path", Path, queue_size=1, latch=True)
-    markers_pub = rospy.Publisher("tour_guide/markers", MarkerArray, queue_size=1)
-    plan: list[str] = []
+    def on_plan(self, places) -> None:
+        self.plan[:] = places
+        self.path_pub.publish(planned_path(self.building, places))
 
-    def on_plan(places):
-        plan[:] = places
-        path_pub.publish(planned_path(building, places))
+    def on_command(self, cmd) -> None:
+        rospy.loginfo("%s: operator command %s: %s", self.robot, cmd.id or cmd.command,
+                      self.app.command(cmd))
+        self.link.publish(self.app.status())
 
-    app.on_plan = on_plan
-
-    def on_command(cmd):
-        rospy.loginfo("%s: operator command %s: %s", robot, cmd.id or cmd.command,
-                      app.command(cmd))
-        link.publish(app.status())
-
-    link.attach(app.handle, app.on_status, on_command, app.on_privacy)
-
-    def report(req):
+    def report(self, req):
+        from mrtm.srv import GuideReportResponse
+        app = self.app
         return GuideReportResponse(
             members=list(app.members()),
-            knowledge=sorted(kb.knowledge(req.participant)) if req.participant else [],
+            knowledge=sorted(self.kb.knowledge(req.participant)) if req.participant else [],
             deltas_sent=list(app.context.deltas_sent), told=app.told_count,
             exchanges=app.exchanges, topic=app.topic or "")
 
-    def exchange(req):
-        before = app.exchanges
-        app._met.clear()
-        app.maybe_exchange(at_start=req.all)
-        return ExchangeResponse(app.exchanges - before)
+    def exchange(self, req):
+        from mrtm.srv import ExchangeResponse
+        return ExchangeResponse(self.app.exchange_now(everyone=req.all))
 
-    rospy.Service("tour_guide/report", GuideReport, report)
-    rospy.Service("tour_guide/exchange", Exchange, exchange)
-    stop = threading.Event()
-    rospy.on_shutdown(stop.set)
-    base.wait_for_server(30.0)
-    if rospy.get_param("~autostart", True):
-        threading.Thread(target=app.run, args=(stop,), daemon=True, name="tour").start()
-    rospy.loginfo("tour guide %s: %d participants, %d content items, strategy %s", robot,
-                  len(group), len(app.context.contents), settings.strategy)
-    rate = rospy.Rate(20)
-    beat = 0
-    while not rospy.is_shutdown():
-        app.tick()
-        beat += 1
-        if beat % 20 == 0:
-            status = app.status()
-            link.publish(status)
-            with app.lock:
-                peers = list(app.peers.values())
-            markers_pub.publish(guide_markers(status, peers, building, plan[1:]))
-        try:
-            rate.sleep()
-        except rospy.ROSInterruptException:
-            break
-    transport.close()
+    def spin(self) -> None:
+        app = self.app
+        stop = threading.Event()
+        rospy.on_shutdown(stop.set)
+        self.base.wait_for_server(30.0)
+        if rospy.get_param("~autostart", True):
+            threading.Thread(target=app.run, args=(stop,), daemon=True, name="tour").start()
+        rospy.loginfo("tour guide %s: %d participants, %d content items, strategy %s",
+                      self.robot, len(self.group), len(app.context.contents),
+                      self.settings.strategy)
+        rate = rospy.Rate(20)
+        beat = 0
+        while not rospy.is_shutdown():
+            app.tick()
+            beat += 1
+            if beat % 20 == 0:
+                status = app.status()
+                self.link.publish(status)
+                with app.lock:
+                    peers = list(app.peers.values())
+                self.markers_pub.publish(guide_markers(status, peers, self.building,
+                                                       self.plan[1:]))
+            try:
+                rate.sleep()
+            except rospy.ROSInterruptException:
+                break
+        self.transport.close()
+
+
+def main(argv=None) -> None:
+    argv = rospy.myargv(sys.argv if argv is None else argv)
+    rospy.init_node("tour_guide")
+    logging.getLogger("mrtm").setLevel(logging.INFO)
+    node = TourGuideNode(argv)
+    node.setup()
+    node.spin()

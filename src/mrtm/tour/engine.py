@@ -22,62 +22,43 @@ import logging
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass
 from datetime import datetime, timezone
 from typing import Callable
 
 from rdflib import Literal
 
-from mrtm.collab.matching import DEFAULT_STRATEGY, strategy
-from mrtm.collab.messages import GIVE, TAKE, Message
-from mrtm.collab.protocol import Guide, GuideConfig
+from mrtm.collab.messages import Message
+from mrtm.collab.protocol import Guide
 from mrtm.kb import KnowledgeBase
 from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
-from mrtm.core.errors import MrtmError
+from mrtm.core.errors import ConfigError, MrtmError
 from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
 from mrtm.tour.privacy import VisitorData
+from mrtm.tour.settings import GuideSettings
 
-__all__ = ["GuideSettings", "TourGuideApp", "QUESTIONS"]
+__all__ = ["TourGuideApp", "QUESTIONS"]
 
 log = logging.getLogger(__name__)
 
 QUESTIONS = {"origin": "Where are you from?", "city": "Which city were you born in?"}
-EXCHANGE_ON = ("proximity", "start", "both", "never")
 #: How long a guide whose every stop overlaps a lower id's next point waits before going.
 OVERLAP_WAIT_S = 1.0
 #: How many of the latest told items ``TourGuideApp.told`` keeps.
 TOLD_KEPT = 200
 
 
-@dataclass(frozen=True)
-class GuideSettings:
-    strategy: str = DEFAULT_STRATEGY    # a registered one (mrtm.collab.STRATEGIES)
-    exchange_on: str = "proximity"      # proximity | start | both | never
-    mode: str = TAKE                    # take (B, §5.3.2) or give (A, §5.3.1)
-    detail_threshold: float = 0.5
-    transfer_cost: float = 0.0
-    keep_one: bool = True
-    #: seconds a visitor's data is kept after their tour with this guide ended
-    retention_s: float = 3600.0
-
-    def __post_init__(self):
-        strategy(self.strategy)             # BadArguments naming the known ones
-        if self.exchange_on not in EXCHANGE_ON:
-            raise ValueError(f"exchange_on {self.exchange_on!r}: one of {', '.join(EXCHANGE_ON)}")
-        if self.mode not in (GIVE, TAKE):
-            raise ValueError(f"mode {self.mode!r}: give or take")
-
-
 class TourGuideApp:
     """``drive(place) -> bool`` moves the robot (True on arrival); ``say(text)`` speaks;
     ``ask(pid, key, question) -> str`` is the visitor's answer; ``send(msg)`` and
     ``publish(status)`` reach the other guides; ``floor_of(place)`` and the planner's
-    ``places`` give the building. ``on_plan(places)``, if set, is told each topic's planned
-    stops, from where the guide is (empty when nothing is left to tell)."""
+    ``places`` (a ``Distances``: the deployed guide's are the building graph's, as its base
+    drives) give the building, which must hold every content item's place.
+    ``on_plan(places)``, if set, is told each topic's planned stops, from where the guide
+    is (empty when nothing is left to tell)."""
 
     def __init__(self, robot: str, kb: KnowledgeBase, topics, places, start_place: str,
                  drive: Callable[[str], bool], say: Callable[[str], None],
@@ -100,11 +81,12 @@ class TourGuideApp:
         kb.add([(r, RDF.type, GT.Companion)]
                + [(r, GT.hasInterest, kb.topic_iri(t)) for t in sorted(self.topics)])
         self.context = KbContext(kb)
-        self.guide = Guide(robot, send, clock, self.context,
-                           GuideConfig(strategy=settings.strategy,
-                                       transfer_cost=settings.transfer_cost,
-                                       keep_one=settings.keep_one,
-                                       detail_threshold=settings.detail_threshold),
+        nowhere = sorted(f"{c.id} at {c.location}" for c in self.context.contents.values()
+                         if c.location not in places)
+        if nowhere:
+            raise ConfigError(f"{robot}: content at places the building does not have: "
+                              + ", ".join(nowhere[:5]) + (" ..." if len(nowhere) > 5 else ""))
+        self.guide = Guide(robot, send, clock, self.context, settings.exchange_config(),
                            incarnation or int(time.time() * 1000))
         self.peers: dict[str, GuideStatus] = {}
         self.topic: str | None = None
@@ -264,6 +246,15 @@ class TourGuideApp:
                 self.exchanges += 1
                 log.info("%s: exchange with %s (%s)", self.robot, peer, self.settings.mode)
                 self.guide.start(peer, self.settings.mode)
+
+    def exchange_now(self, everyone: bool = False) -> int:
+        """An operator's exchange: with each guide on this floor, met here before or not
+        (``everyone``: with every guide, as at the start); returns how many started."""
+        with self.lock:
+            before = self.exchanges
+            self._met.clear()
+            self.maybe_exchange(at_start=everyone)
+            return self.exchanges - before
 
     def plan(self):
         """The topic and stops for the group as it is now (None when nothing is left)."""
