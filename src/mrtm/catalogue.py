@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass
+from typing import Callable
 
 from mrtm.core.errors import CatalogueMismatch
 
-__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError", "check_fields", "methods",
-           "method", "catalogue_fingerprint", "method_fingerprint"]
+__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError",
+           "check_fields", "methods", "method", "catalogue_fingerprint", "method_fingerprint",
+           "bind"]
 
 #: Catalogue field types and how each is carried by ROS and by LCM.
 FIELD_TYPES = {
@@ -53,6 +55,11 @@ class Method:
     def srv_name(self) -> str:
         """ROS service type name, e.g. ``EscortCancelTask``."""
         return self.interface + self.name[0].upper() + self.name[1:]
+
+    @property
+    def python_name(self) -> str:
+        """The Python method that implements it, e.g. ``cancel_task``."""
+        return _snake(self.name)
 
     @property
     def lcm_base(self) -> str:
@@ -143,6 +150,25 @@ def catalogue_fingerprint() -> str:
     """Hash of the whole catalogue, carried by announces to detect drift."""
     joined = ";".join(method_fingerprint(m) for m in methods())
     return hashlib.sha256(joined.encode()).hexdigest()[:16]
+
+
+def bind(interface: str, obj, names=None) -> dict[Method, Callable[[dict], dict]]:
+    """The methods of ``interface`` (or only those ``names``) bound to ``obj``: each calls
+    ``obj.<python_name>(**args)`` and returns its result dict (``{}`` for None). The one
+    way a behaviour object is served, on ROS and on LCM; a KeyError names what is
+    unknown, a MappingError the method ``obj`` lacks."""
+    wanted = [method(interface, n) for n in names] if names is not None else \
+        [m for iface in CATALOGUE if iface.name == interface for m in iface.methods]
+    if not wanted:
+        raise KeyError(f"unknown interface {interface!r}")
+    bound = {}
+    for m in wanted:
+        fn = getattr(obj, m.python_name, None)
+        if not callable(fn):
+            raise MappingError(f"{type(obj).__name__} cannot serve {m.qualname}: it has no "
+                               f"method {m.python_name}()")
+        bound[m] = (lambda fn: lambda args: fn(**args) or {})(fn)
+    return bound
 
 
 class MappingError(CatalogueMismatch):

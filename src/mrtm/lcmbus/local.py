@@ -49,12 +49,13 @@ class LocalClient:
 
 
 def serve_behaviour(endpoint: RpcEndpoint, interface: str, obj) -> None:
-    """Serve ``interface``'s methods on ``endpoint`` by calling ``obj.<method>(**args)``."""
+    """Serve ``interface``'s methods on ``endpoint`` with ``obj`` (``catalogue.bind``)."""
     from mrtm.core.calls import Reply
+    bound = {m.name: fn for m, fn in catalogue.bind(interface, obj).items()}
 
     def handle(req: Request):
-        if req.interface != interface:
-            raise NoProvider(f"{endpoint.me} provides {interface}, not {req.interface}")
-        return Reply.success(req, endpoint.me, getattr(obj, req.method)(**req.args) or {})
+        if req.interface != interface or req.method not in bound:
+            raise NoProvider(f"{endpoint.me} provides {interface}, not {req.qualname}")
+        return Reply.success(req, endpoint.me, bound[req.method](req.args))
 
     endpoint.serve(handle)

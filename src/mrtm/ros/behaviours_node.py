@@ -28,7 +28,7 @@ import rospy
 from visualization_msgs.msg import MarkerArray
 
 from mrtm.behaviours.cobot import CobotBehaviours
-from mrtm.catalogue import method
+from mrtm.catalogue import bind
 from mrtm.core.clock import shared_sim_clock
 from mrtm.ros import params
 from mrtm.ros.markers import building_markers
@@ -65,15 +65,9 @@ def main(argv=None) -> None:
                                      active_task=task, active_kind=kind, active_phase=phase))
 
     cobot.on_change = publish_state
-    handlers = {
-        ("Navigation", "goto"): lambda a: cobot.goto(**a),
-        ("Navigation", "cancelTask"): lambda a: cobot.cancel_task(**a),
-        ("Escort", "escort"): lambda a: cobot.escort(**a),
-        ("Escort", "cancelTask"): lambda a: cobot.cancel_task(**a),
-        ("TourGuide", "startTour"): lambda a: cobot.start_tour(**a),
-    }
-    services = [offer(method(i, n), service_name("behaviours", method(i, n)), h)
-                for (i, n), h in handlers.items()]
+    services = [offer(m, service_name("behaviours", m), handler)
+                for interface in ("Navigation", "Escort", "TourGuide")
+                for m, handler in bind(interface, cobot).items()]
 
     def on_visitor(req):
         try:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import rospy
 
 from mrtm.behaviours.directory import Directory
-from mrtm.catalogue import method
+from mrtm.catalogue import bind
 from mrtm.paths import config_path
 from mrtm.ros.services import offer, service_name
 
@@ -19,7 +19,7 @@ def main(argv=None) -> None:
     rospy.init_node("directory")
     table = rospy.get_param("~table", str(config_path("directory.yaml")))
     directory = Directory.load(table)
-    m = method("Directory", "people2office")
-    offer(m, service_name("behaviours", m), lambda args: directory.people2office(**args))
+    for m, handler in bind("Directory", directory).items():
+        offer(m, service_name("behaviours", m), handler)
     rospy.loginfo("directory: %d people from %s", len(directory), table)
     rospy.spin()

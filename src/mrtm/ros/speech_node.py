@@ -9,7 +9,7 @@ from __future__ import annotations
 import rospy
 
 from mrtm.behaviours.speech import Speaker
-from mrtm.catalogue import method
+from mrtm.catalogue import bind
 from mrtm.ros.services import offer, service_name
 
 
@@ -17,6 +17,6 @@ def main(argv=None) -> None:
     rospy.init_node("speech")
     robot = rospy.get_namespace().strip("/").split("/")[-1] or "robot"
     speaker = Speaker(robot, rospy.get_param("~wav_dir", "") or None)
-    m = method("Speech", "say")
-    offer(m, service_name("behaviours", m), lambda args: speaker.say(**args))
+    for m, handler in bind("Speech", speaker).items():
+        offer(m, service_name("behaviours", m), handler)
     rospy.spin()
