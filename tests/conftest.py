@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
+from mrtm.testing.processes import stop_all
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -64,8 +65,7 @@ def nodes(tmp_path):
             return proc
 
     yield Nodes()
-    for proc in reversed(started):
-        proc.stop()
+    stop_all(reversed(started), grace=10)
 
 
 @pytest.fixture
@@ -88,5 +88,4 @@ def processes(tmp_path):
             return proc
 
     yield Processes()
-    for proc in reversed(started):
-        proc.stop()
+    stop_all(reversed(started), grace=10)

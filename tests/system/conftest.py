@@ -12,6 +12,7 @@ import yaml
 from mrtm.bridge.config import derived_config
 from mrtm.teambus.keys import generate_key
 from mrtm.testing import Roscore, start_cobot, unique_lcm_url
+from mrtm.testing.processes import stop_all
 from mrtm.testing.team import TeamWatcher
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -93,10 +94,8 @@ class Deployment:
 
     def close(self):
         self.watcher.close()
-        for proc in reversed(self.launched):
-            proc.stop()
-        for core in self.cores:
-            core.stop()
+        stop_all(reversed(self.launched), grace=10)
+        stop_all((core.process for core in self.cores), grace=10)
 
 
 @pytest.fixture

@@ -107,7 +107,17 @@ def test_two_cobots_share_bookings_then_no_robot_available(deployment):
         with pytest.raises(NoProvider, match="no robot available for Escort.escort"):
             tank.call("Escort", "escort", window)
         assert tank.call("Escort", "cancelTask", {"taskId": first}) == {"status": 0}
-        third = tank.call("Escort", "escort", window)["taskId"]
+        # the cancel's reply and cobot1's announce that it is free travel separately: it is
+        # bookable again once its announce reached Tank (one announce period at most)
+        end = time.monotonic() + 5.0
+        while True:
+            try:
+                third = tank.call("Escort", "escort", window)["taskId"]
+                break
+            except NoProvider:
+                if time.monotonic() > end:
+                    raise
+                time.sleep(0.1)
         assert third.startswith("cobot1:")
     finally:
         transport.close()

@@ -31,7 +31,7 @@ import time
 from pathlib import Path
 
 from mrtm.core.errors import MrtmError
-from mrtm.testing.processes import ManagedProcess
+from mrtm.testing.processes import ManagedProcess, stop_all
 from mrtm.testing.ros import Roscore, start_node
 
 __all__ = ["Network", "Host", "HostRoscore", "NetnsError", "enter_netns",
@@ -209,8 +209,8 @@ class Host:
 
     def close(self) -> None:
         """Stop its processes, then everything else left in its namespace, then it."""
-        for proc in reversed(self.processes):
-            proc.stop(grace=5)
+        stop_all(reversed(self.processes), grace=5)
+        self.processes.clear()
         kill_netns(self.inode, spare=self.pid)
         if self._holder.poll() is None:
             self._holder.kill()
@@ -270,6 +270,8 @@ class Network:
         return self.hosts[name]
 
     def close(self) -> None:
+        stop_all([p for host in self.hosts.values() for p in reversed(host.processes)],
+                 grace=5)
         errors = []
         for host in reversed(list(self.hosts.values())):
             try:

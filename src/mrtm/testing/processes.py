@@ -80,6 +80,11 @@ class ManagedProcess:
         self._log.close()
         return self.proc.returncode
 
+    def signal(self, sig) -> None:
+        """Signal the whole process group (nothing when it has not started or has ended)."""
+        if self.proc is not None and self.proc.poll() is None:
+            _signal_group(self.proc.pid, sig)
+
     def kill(self) -> None:
         """Die at once, as a robot losing power: SIGKILL to the whole group."""
         self.stop(sig=signal.SIGKILL, grace=5)
@@ -96,3 +101,21 @@ def _signal_group(pgid: int, sig) -> None:
         os.killpg(pgid, sig)
     except ProcessLookupError:
         pass
+
+
+def stop_all(procs, sig=signal.SIGINT, grace: float = 5.0) -> None:
+    """Stop several processes at once: signal every group, give them ``grace`` seconds
+    together, then stop each (SIGKILL for what is left). A process slow to close (a Zenoh
+    session waiting on peers already gone) then costs its grace once, not once each."""
+    procs = list(procs)
+    for p in procs:
+        p.signal(sig)
+    end = time.monotonic() + grace
+    for p in procs:
+        if p.proc is not None and p.proc.poll() is None:
+            try:
+                p.proc.wait(max(0.0, end - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+    for p in procs:
+        p.stop(signal.SIGKILL, grace=5)
