@@ -22,6 +22,9 @@ FIELD_TYPES = {
     "int32": ("int32", "int32_t"),
     "bool": ("bool", "boolean"),
     "time": ("time", "string"),      # ISO 8601 on LCM
+    # a visitor's data: sealed on the team bus when it has a key (mrtm.teambus.privacy),
+    # opened by the provider that uses it; text everywhere else
+    "sealed": ("string", "string"),
 }
 
 
@@ -86,6 +89,11 @@ def _snake(name: str) -> str:
 _WINDOW = (Field("start", "time"), Field("end", "time"))
 _TASK_ID = (Field("taskId", "string"),)
 _STATUS = (Field("status", "int32"),)
+#: A visitor's profile as the receptionist registers it (interests comma-separated; the
+#: picture a data: URI, mrtm.tour.visitors).
+_PROFILE = (Field("visitor", "string"), Field("name", "sealed"), Field("age", "sealed"),
+            Field("origin", "sealed"), Field("interests", "sealed"), Field("picture", "sealed"),
+            Field("consent", "bool"))
 
 
 def _iface(name, *methods):
@@ -112,7 +120,10 @@ CATALOGUE: tuple[Interface, ...] = (
     _iface("TourGuide",
            ("startTour", (Field("startPlace", "string"),) + _WINDOW,
             _TASK_ID + (Field("meetPlace", "string"),),
-            "Book a tour guide; returns the task id and where to meet it.")),
+            "Book a tour guide; returns the task id and where to meet it."),
+           ("registerVisitor", _TASK_ID + _PROFILE, (Field("meetPlace", "string"),),
+            "Add a visitor (pseudonymous id, profile) to the group of tour taskId; returns "
+            "where to meet the group now.", 5.0)),
 )
 
 

@@ -13,10 +13,17 @@ ROOT = Path(__file__).resolve().parents[2]
 ALL = methods()
 
 
-def test_catalogue_is_the_papers_module():
+def test_catalogue_is_the_papers_module_and_the_hand_over():
+    # the paper's Slice module, and Tank handing its visitors to their guide (Fig. 1)
     assert [m.qualname for m in ALL] == [
         "Directory.people2office", "Speech.say", "Escort.escort", "Escort.cancelTask",
-        "Navigation.goto", "Navigation.cancelTask", "TourGuide.startTour"]
+        "Navigation.goto", "Navigation.cancelTask", "TourGuide.startTour",
+        "TourGuide.registerVisitor"]
+    register = method("TourGuide", "registerVisitor")
+    assert [(f.name, f.type) for f in register.args] == [
+        ("taskId", "string"), ("visitor", "string"), ("name", "sealed"), ("age", "sealed"),
+        ("origin", "sealed"), ("interests", "sealed"), ("picture", "sealed"),
+        ("consent", "bool")]
     assert [f.type for f in method("Escort", "escort").args] == ["string", "time", "time"]
     assert len(catalogue_fingerprint()) == 16
 

@@ -132,6 +132,6 @@ def test_a_decoder_added_to_the_table_is_fuzzed(monkeypatch):
         return kind.decode("ascii"), sender.decode("utf-8")   # lets UnicodeDecodeError out
     toy = decoders.Decoder("toy", "TOY", decode, lambda: [("TOY", b"Beat:cobot1")])
     monkeypatch.setattr(decoders, "DECODERS", decoders.DECODERS + (toy,))
-    r = fuzz_decoders(500, seed=2)
+    r = fuzz_decoders(1000, seed=3)     # enough inputs to reach the toy among the samples
     assert "toy" in r["decoders"] and r["crashes"] > 0
     assert any(f["target"] == "toy" for f in r["findings"])

@@ -2,9 +2,12 @@
 to the message they travel in; routing stays readable."""
 import pytest
 
+from mrtm import catalogue
 from mrtm.collab import messages as cm
-from mrtm.collab.status import GuideCommand, GuideStatus, Member
-from mrtm.teambus import collab_codec
+from mrtm.collab.status import GuideStatus, Member, Picture, TourRecord
+from mrtm.core.calls import Request
+from mrtm.core.errors import BadArguments
+from mrtm.teambus import codec, collab_codec
 from mrtm.teambus.codec import DecodeError
 from mrtm.teambus.privacy import Sealer, Unsealable, pseudonym
 
@@ -40,11 +43,55 @@ def test_a_guide_status_carries_profiles_sealed_and_routing_in_clear():
         collab_codec.decode_status(data.replace(b"cobot1", b"cobot2"), Sealer(KEY))
 
 
-def test_commands_and_exchange_deltas_are_sealed():
+REGISTER = catalogue.method("TourGuide", "registerVisitor")
+PICTURE = "data:image/svg+xml;base64,PHN2Zz48dGV4dD5BPC90ZXh0Pjwvc3ZnPg=="
+PROFILE = {"taskId": "cobot1:ab12cd-1", "visitor": ANNA.id, "name": "Anna", "age": "34",
+           "origin": "Spain", "interests": "research,people", "picture": PICTURE,
+           "consent": True}
+
+
+def _register(args, sealer):
+    req = Request("r-1", "tank", "cobot1", "TourGuide", "registerVisitor", args, 2e9)
+    return codec.encode_request(req, codec.wire_fingerprint(REGISTER), sealer)
+
+
+def test_a_visitors_registration_travels_sealed_and_opens_only_where_it_is_used():
+    data = _register(PROFILE, Sealer(KEY))
+    for word in (b"Anna", b"Spain", b"research", b"PHN2Zz"):
+        assert word not in data
+    assert b"cobot1:ab12cd-1" in data and ANNA.id.encode() in data    # routing: readable
+    _, (req, _) = codec.decode(data, "MRTM_REQ.cobot1.TourGuide.registerVisitor")
+    assert req.args["name"].startswith("sealed:")      # a CoBot's MRTM passes it on sealed
+    assert codec.open_args(REGISTER, req.args, Sealer(KEY)) == PROFILE   # its tour guide
+    for sealer, args, problem in (
+            (Sealer(OTHER), req.args, "does not open"),
+            (None, req.args, "no team key"),
+            (Sealer(KEY), {**req.args, "visitor": pseudonym()}, "'name'")):  # moved
+        with pytest.raises(BadArguments, match=problem):
+            codec.open_args(REGISTER, args, sealer)
+    plain = _register(PROFILE, None)        # a team bus without a key: as they are
+    assert b"Anna" in plain
+    _, (req, _) = codec.decode(plain, "MRTM_REQ.cobot1.TourGuide.registerVisitor")
+    assert codec.open_args(REGISTER, req.args, Sealer(KEY)) == PROFILE
+
+
+def test_who_heard_an_item_and_pictures_are_sealed():
     s = Sealer(KEY)
-    cmd = GuideCommand("cobot1", "admit", ANNA, (), "c1")
-    data = collab_codec.encode_command(cmd, s)
-    assert b"Anna" not in data and collab_codec.decode_command(data, s) == cmd
+    record = TourRecord("cobot1", 4, 1_000_000, "Office-7412", "research", "lab_intro",
+                        (ANNA.id,))
+    data = collab_codec.encode_record(record, s)
+    assert ANNA.id.encode() not in data and b"lab_intro" in data
+    assert collab_codec.decode_record(data, s) == record
+    assert collab_codec.decode_record(data).members == ()              # no key: nobody
+    with pytest.raises(DecodeError, match="does not open"):
+        collab_codec.decode_record(data.replace(b"cobot1", b"cobot2"), s)
+    picture = Picture("cobot1", "k-1", PICTURE)
+    data = collab_codec.encode_record(picture, s)
+    assert b"PHN2Zz" not in data and collab_codec.decode_record(data, s) == picture
+
+
+def test_exchange_deltas_are_sealed():
+    s = Sealer(KEY)
     delta = b'P v-1 name "Anna" origin "Spain"'
     give = cm.Give(sender="cobot1", sender_inc=1, to="cobot2", to_inc=1, tid="t1",
                    pid=ANNA.id, epoch=3, delta=delta)

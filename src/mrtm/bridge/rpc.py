@@ -29,6 +29,7 @@ from mrtm.core.droplog import DropLog
 from mrtm.core.errors import (BadArguments, Busy, CatalogueMismatch, ProviderFailed, Timeout,
                               UnknownInterface, UnknownMethod, clip)
 from mrtm.teambus import codec
+from mrtm.teambus.transports import sealer_of
 
 __all__ = ["RpcEndpoint", "NotAccepted"]
 
@@ -133,7 +134,8 @@ class RpcEndpoint:
         The request is resent every ``ack_timeout / (resends + 1)`` until acked, for
         ``ack_window`` seconds (default ``ack_timeout``; a caller with no other provider to
         turn to gives it the time left to the deadline)."""
-        data = codec.encode_request(req, self._fingerprints[req.qualname])
+        data = codec.encode_request(req, self._fingerprints[req.qualname],
+                                    sealer_of(self.transport))
         channel = channels.request(self.prefix, req.target, req.interface, req.method)
         accepted, replied = threading.Event(), threading.Event()
         with self._lock:

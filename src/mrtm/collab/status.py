@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 __all__ = ["Member", "GuideStatus", "GuideCommand", "COMMANDS", "PrivacyRequest",
-           "PRIVACY_KINDS"]
+           "PRIVACY_KINDS", "TourRecord", "Picture", "RecordWant"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -20,6 +20,8 @@ class Member:
     coverage: float = 0.0
     #: False: the visitor lets the guides keep no profile (only the interests given)
     consent: bool = True
+    #: the key of their picture (``Picture``), "" for none
+    picture: str = ""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,6 +37,9 @@ class GuideStatus:
     told: int = 0
     topics: tuple[str, ...] = ()
     transfers_in: int = 0
+    #: the tour task the robot holds (booked or under way), "" for none: what
+    #: TourGuide.registerVisitor takes to add a visitor to this guide's group
+    tour: str = ""
 
     @property
     def members(self) -> tuple[str, ...]:
@@ -43,7 +48,8 @@ class GuideStatus:
 
 @dataclasses.dataclass(frozen=True)
 class GuideCommand:
-    """An operator's change to a running guide: admit, remove or set_topics."""
+    """An operator's change to a running guide: remove or set_topics (a visitor joins by
+    TourGuide.registerVisitor)."""
     robot: str
     command: str
     participant: Member | None = None
@@ -51,7 +57,7 @@ class GuideCommand:
     id: str = ""
 
 
-COMMANDS = ("admit", "remove", "set_topics")
+COMMANDS = ("remove", "set_topics")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,3 +73,33 @@ class PrivacyRequest:
 
 
 PRIVACY_KINDS = ("forget", "forgot", "who", "holds")
+
+
+@dataclasses.dataclass(frozen=True)
+class TourRecord:
+    """One item a guide told (its ``seq``-th), when, where, on which topic, to whom."""
+    robot: str
+    seq: int
+    utime: int
+    place: str
+    topic: str
+    content: str
+    members: tuple[str, ...] = ()
+
+
+@dataclasses.dataclass(frozen=True)
+class Picture:
+    """A visitor's picture (a data: URI, ``mrtm.pictures``), by its key, from ``robot``."""
+    robot: str
+    key: str
+    data: str
+
+
+@dataclasses.dataclass(frozen=True)
+class RecordWant:
+    """``robot`` asks guide ``asked`` for the tour records after ``since``, and any holder
+    for the ``pictures`` (keys) it lacks."""
+    robot: str
+    asked: str = ""
+    since: int = 0
+    pictures: tuple[str, ...] = ()

@@ -102,7 +102,8 @@ class Reply:
         return self.result
 
 
-_PY_TYPES = {"string": (str,), "int32": (int,), "bool": (bool,), "time": (int, float)}
+_PY_TYPES = {"string": (str,), "sealed": (str,), "int32": (int,), "bool": (bool,),
+             "time": (int, float)}
 
 
 def resolve_method(interface: str, method: str) -> catalogue.Method:

@@ -11,6 +11,7 @@ bus (``docs/protocol.md``). ``prefix`` is ``MRTM_`` on the team bus, the robot's
 ``MRTM_GUIDE_STATUS``                          every guide's status
 ``MRTM_GUIDE_CMD.{robot}``                     operator commands to a guide
 ``MRTM_PRIVACY``                               erasure requests and who holds whom
+``MRTM_GUIDE_RECORD``                          items told, visitors' pictures, and wants
 ``MRTM_ROSTER``                                a new team roster (mrtm.teambus.identity)
 """
 from __future__ import annotations
@@ -25,6 +26,7 @@ STATUS = "MRTM_GUIDE_STATUS"
 COMMAND_PREFIX = "MRTM_GUIDE_CMD."
 DIAGNOSTICS = "DIAGNOSTICS"
 PRIVACY = "MRTM_PRIVACY"
+RECORD = "MRTM_GUIDE_RECORD"
 #: A robot or caller id: part of channel names.
 ROBOT_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 #: Every channel of the team bus.

@@ -17,12 +17,13 @@ from mrtm.catalogue import FIELD_TYPES, MappingError, Method, check_fields
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import BadArguments, MrtmError
 from mrtm.core.registry import Announce, Position
+from mrtm.teambus.privacy import Unsealable, is_sealed, open_text, seal_text
 from mrtm.timewin import from_iso, to_iso
 
 __all__ = ["DecodeError", "Probe", "Ack", "decode", "encode_request", "encode_reply",
            "encode_ack", "encode_announce", "encode_probe", "wire_fingerprint", "check_lcm",
            "wire_fingerprints", "check_args", "Leaving", "ACCEPTED", "peek_header", "decode_exact",
-           "MAX_ID"]
+           "MAX_ID", "seal_args", "open_args"]
 
 #: Reply status of an ack: the provider took the request and is executing it.
 ACCEPTED = -1
@@ -99,7 +100,7 @@ def wire_fingerprints(interfaces=None) -> dict[str, str]:
 
 def _to_lcm(m: Method, field: catalogue.Field, value):
     where = f"{m.qualname}: argument {field.name!r}"
-    if field.type == "string":
+    if field.type in ("string", "sealed"):
         if not isinstance(value, str):
             raise BadArguments(f"{where} must be a string, not {type(value).__name__}")
         return value
@@ -145,16 +146,54 @@ def check_args(m: Method, args) -> None:
         _to_lcm(m, f, args[f.name])
 
 
-def encode_request(req: Request, fingerprint: str) -> bytes:
+def _sealed_aad(m: Method, name: str, args) -> bytes:
+    """What a sealed argument is bound to: its method and name, and the call's string
+    arguments (the visitor's id, their tour), so it cannot be moved to another visitor."""
+    parts = [m.qualname, name, *(str(args[f.name]) for f in m.args if f.type == "string")]
+    return "|".join(parts).encode("utf-8", "surrogatepass")
+
+
+def seal_args(m: Method, args, sealer) -> dict:
+    """``args`` with every non-empty ``sealed`` argument sealed (one already sealed stays
+    as it is); unchanged without a sealer (a team bus without a key)."""
+    if sealer is None:
+        return dict(args)
+    return {k: seal_text(sealer, v, _sealed_aad(m, k, args))
+            if v and any(f.name == k and f.type == "sealed" for f in m.args) and not is_sealed(v)
+            else v for k, v in args.items()}
+
+
+def open_args(m: Method, args, sealer) -> dict:
+    """``args`` with every sealed argument opened (a plain one, from a caller on this robot
+    or a team bus without a key, is taken as it is); BadArguments naming the argument that
+    does not open with ``sealer`` (or arrived sealed where there is no key)."""
+    out = dict(args)
+    for f in m.args:
+        value = args.get(f.name)
+        if f.type != "sealed" or not is_sealed(value):
+            continue
+        if sealer is None:
+            raise BadArguments(f"{m.qualname}: argument {f.name!r} is sealed and this robot "
+                               "has no team key to open it")
+        try:
+            out[f.name] = open_text(sealer, value, _sealed_aad(m, f.name, args))
+        except Unsealable as exc:
+            raise BadArguments(f"{m.qualname}: argument {f.name!r}: {exc}") from None
+    return out
+
+
+def encode_request(req: Request, fingerprint: str, sealer=None) -> bytes:
+    """The request struct; with ``sealer`` its ``sealed`` arguments are sealed."""
     m = catalogue.method(req.interface, req.method)
     check_args(m, req.args)
+    args = seal_args(m, req.args, sealer)
     msg = _classes(m)[0]()
     h = msg.header
     h.id, h.caller, h.target = req.id, req.caller, req.target
     h.iface, h.method, h.fingerprint = req.interface, req.method, fingerprint
     h.deadline_utime = int(min(req.deadline, 2 ** 62 / 1e6) * 1e6)
     for f in m.args:
-        setattr(msg, f.name, _to_lcm(m, f, req.args[f.name]))
+        setattr(msg, f.name, _to_lcm(m, f, args[f.name]))
     return msg.encode()
 
 

@@ -1,6 +1,6 @@
-"""The participant-exchange messages, guide status and operator commands as LCM structs
-(``collab_t``, ``guide_status_t``, ``guide_command_t``); their channels are in
-``mrtm.teambus.channels``.
+"""The participant-exchange messages, guide status, operator commands and the guides'
+records as LCM structs (``collab_t``, ``guide_status_t``, ``guide_command_t``,
+``guide_record_t``); their channels are in ``mrtm.teambus.channels``.
 
 Every function takes a ``sealer`` (``mrtm.teambus.privacy.Sealer``, or None for a team bus
 without a key): participants' profiles and knowledge deltas are sealed on the way out and
@@ -15,13 +15,13 @@ import json
 import mrtm_lcm
 from mrtm.collab import messages as msgs
 from mrtm.collab.status import (COMMANDS, PRIVACY_KINDS, GuideCommand, GuideStatus, Member,
-                                PrivacyRequest)
+                                Picture, PrivacyRequest, RecordWant, TourRecord)
 from mrtm.teambus.codec import DecodeError, decode_exact
 from mrtm.teambus.privacy import Unsealable
 
 __all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
            "GuideCommand", "encode_command", "decode_command", "COMMANDS", "encode_privacy",
-           "decode_privacy"]
+           "decode_privacy", "encode_record", "decode_record"]
 
 KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Context,
                                        msgs.Give, msgs.Accept, msgs.Refuse, msgs.Take,
@@ -29,7 +29,10 @@ KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Cont
 _MAX_DELTA = 1 << 20
 
 
-_PROFILE = ("name", "age", "origin", "city", "interests")
+_PROFILE = ("name", "age", "origin", "city", "interests", "picture")
+#: The most pictures one want asks for, and the longest record data.
+MAX_WANTED = 64
+_MAX_RECORD = 48 * 1024
 
 
 def _aad(*parts: str) -> bytes:
@@ -69,7 +72,8 @@ def _member_from_lcm(raw, robot: str, sealer) -> Member:
             raise ValueError
         return Member(raw.id, *(str(profile.get(k, "")) for k in _PROFILE[:4]),
                       tuple(str(t) for t in profile.get("interests", ())),
-                      float(raw.coverage), profile.get("consent", True) is not False)
+                      float(raw.coverage), profile.get("consent", True) is not False,
+                      str(profile.get("picture", "")))
     except (ValueError, TypeError):
         raise DecodeError("malformed", f"profile of {raw.id[:64]!r} is not a JSON object") \
             from None
@@ -174,7 +178,7 @@ def decode_status(data: bytes, sealer=None) -> GuideStatus:
     return GuideStatus(raw.robot, raw.utime, raw.topic, raw.location, raw.next_location,
                        raw.floor, tuple(_member_from_lcm(m, raw.robot, sealer)
                                         for m in raw.group),
-                       raw.told, tuple(raw.topics), raw.transfers_in)
+                       raw.told, tuple(raw.topics), raw.transfers_in, raw.tour)
 
 
 def encode_privacy(r: PrivacyRequest) -> bytes:
@@ -194,3 +198,77 @@ def decode_privacy(data: bytes, sealer=None) -> PrivacyRequest:
         raise DecodeError("malformed", f"{raw.kind} without a visitor")
     return PrivacyRequest(raw.kind, raw.id, raw.robot, raw.visitor, raw.held,
                           tuple(raw.visitors))
+
+
+def _seal_data(raw: bytes, aad: bytes, sealer) -> tuple[int, bytes]:
+    if sealer is not None and raw:
+        return 1, sealer.seal("profile", raw, aad)
+    return 0, raw
+
+
+def _open_data(raw, aad: bytes, sealer, what: str) -> bytes | None:
+    """The data of a record: None when it is sealed and there is no key to open it."""
+    data = bytes(raw.data)
+    if raw.sealing == 0:
+        return data
+    if raw.sealing != 1:
+        raise DecodeError("malformed", f"record sealing {raw.sealing}")
+    if sealer is None:
+        return None
+    try:
+        return sealer.open("profile", data, aad)
+    except Unsealable as exc:
+        raise DecodeError("unsealable", f"{what}: {exc}") from None
+
+
+def encode_record(r: TourRecord | Picture | RecordWant, sealer=None) -> bytes:
+    out = mrtm_lcm.guide_record_t()
+    out.robot, out.pictures, raw, aad = r.robot, [], b"", b""
+    if isinstance(r, TourRecord):
+        out.kind, out.seq, out.utime = "tour", r.seq, r.utime
+        out.place, out.topic, out.content = r.place, r.topic, r.content
+        raw, aad = json.dumps(list(r.members)).encode(), _aad("tour", r.robot, str(r.seq))
+    elif isinstance(r, Picture):
+        out.kind, out.pictures = "picture", [r.key]
+        raw, aad = r.data.encode(), _aad("picture", r.key)
+    else:
+        out.kind, out.asked, out.seq = "want", r.asked, r.since
+        out.pictures = list(r.pictures[:MAX_WANTED])
+    out.n_pictures = len(out.pictures)
+    out.sealing, out.data = _seal_data(raw, aad, sealer)
+    out.data_len = len(out.data)
+    return out.encode()
+
+
+def decode_record(data: bytes, sealer=None) -> TourRecord | Picture | RecordWant:
+    """A tour record (without a key its members read empty), a picture (its data empty
+    without a key) or a want; DecodeError otherwise."""
+    raw = _decode_struct(mrtm_lcm.guide_record_t, data)
+    if not raw.robot or raw.data_len > _MAX_RECORD:
+        raise DecodeError("malformed", f"guide record {raw.kind[:16]!r} without a robot, "
+                          "or oversized")
+    if raw.kind == "want":
+        if raw.n_pictures > MAX_WANTED:
+            raise DecodeError("malformed", f"a want of {raw.n_pictures} pictures")
+        return RecordWant(raw.robot, raw.asked, raw.seq, tuple(raw.pictures))
+    if raw.kind == "picture":
+        if raw.n_pictures != 1 or not raw.pictures[0]:
+            raise DecodeError("malformed", "a picture without its key")
+        opened = _open_data(raw, _aad("picture", raw.pictures[0]), sealer, "picture")
+        try:
+            return Picture(raw.robot, raw.pictures[0], (opened or b"").decode("ascii"))
+        except UnicodeDecodeError:
+            raise DecodeError("malformed", "a picture that is not a data: URI") from None
+    if raw.kind != "tour":
+        raise DecodeError("malformed", f"guide record of kind {raw.kind[:16]!r}")
+    opened = _open_data(raw, _aad("tour", raw.robot, str(raw.seq)), sealer,
+                        f"tour record {raw.seq} of {raw.robot[:64]}")
+    try:
+        members = json.loads(opened) if opened else []
+        if not isinstance(members, list) or not all(isinstance(m, str) for m in members):
+            raise ValueError
+    except ValueError:
+        raise DecodeError("malformed", "tour record members are not a JSON list of ids") \
+            from None
+    return TourRecord(raw.robot, raw.seq, raw.utime, raw.place, raw.topic, raw.content,
+                      tuple(members))

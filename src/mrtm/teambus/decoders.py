@@ -12,7 +12,8 @@ from typing import Callable
 
 from mrtm import catalogue
 from mrtm.collab import messages as cm
-from mrtm.collab.status import GuideCommand, GuideStatus, Member, PrivacyRequest
+from mrtm.collab.status import (GuideCommand, GuideStatus, Member, Picture, PrivacyRequest,
+                                RecordWant, TourRecord)
 from mrtm.core.calls import Reply, Request
 from mrtm.core.registry import Announce, Position
 from mrtm.teambus import channels, codec, collab_codec
@@ -31,7 +32,8 @@ class Decoder:
 
 
 def _sample_value(t):
-    return {"string": "Office-7412", "int32": 3, "bool": True, "time": 1323000000.5}[t]
+    return {"string": "Office-7412", "sealed": "Ann", "int32": 3, "bool": True,
+            "time": 1323000000.5}[t]
 
 
 def _call_samples() -> list[tuple[str, bytes]]:
@@ -71,18 +73,18 @@ def _exchange_samples() -> list[tuple[str, bytes]]:
     return [(channels.collab("cobot2"), collab_codec.encode(m)) for m in msgs]
 
 
-_MEMBER = Member("p1", "Ann", "34", "BE", "Ghent", ("robots",), 0.5)
+_MEMBER = Member("p1", "Ann", "34", "BE", "Ghent", ("robots",), 0.5, picture="k1")
 
 
 def _status_samples() -> list[tuple[str, bytes]]:
     s = GuideStatus("cobot1", 5, "robots", "Office-7412", "Elevator-1", 7, (_MEMBER,), 3,
-                    ("robots",), 1)
+                    ("robots",), 1, "cobot1:ab12cd-3")
     return [(channels.STATUS, collab_codec.encode_status(s))]
 
 
 def _command_samples() -> list[tuple[str, bytes]]:
     return [(channels.command("cobot1"), collab_codec.encode_command(c)) for c in (
-        GuideCommand("cobot1", "admit", _MEMBER, (), "c1"),
+        GuideCommand("cobot1", "remove", Member("p1"), (), "c1"),
         GuideCommand("cobot1", "set_topics", None, ("art",), "c2"))]
 
 
@@ -92,6 +94,14 @@ def _privacy_samples() -> list[tuple[str, bytes]]:
         PrivacyRequest("forgot", "f1", "cobot1", "v-0a0b0c0d", True),
         PrivacyRequest("who", "w1", "operator"),
         PrivacyRequest("holds", "w1", "cobot1", visitors=("v-0a0b0c0d",)))]
+
+
+def _record_samples() -> list[tuple[str, bytes]]:
+    return [(channels.RECORD, collab_codec.encode_record(r)) for r in (
+        TourRecord("cobot1", 3, 1323000000000000, "Office-7412", "robots", "lab_intro",
+                   ("p1", "p2")),
+        Picture("cobot1", "k1", "data:image/svg+xml;base64,PHN2Zy8+"),
+        RecordWant("interface", "cobot1", 2, ("k1",)))]
 
 
 #: Every decoder of the team bus, by the channels it reads.
@@ -106,6 +116,8 @@ DECODERS: tuple[Decoder, ...] = (
             lambda data, channel: collab_codec.decode_command(data), _command_samples),
     Decoder("privacy", re.escape(channels.PRIVACY),
             lambda data, channel: collab_codec.decode_privacy(data), _privacy_samples),
+    Decoder("guide_record", re.escape(channels.RECORD),
+            lambda data, channel: collab_codec.decode_record(data), _record_samples),
 )
 
 

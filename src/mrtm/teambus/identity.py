@@ -11,7 +11,8 @@
   roster. ``Admission``: a verified message must speak for its signer (an announce, reply,
   ack, request, exchange message or status naming another robot is dropped,
   ``sender_mismatch``), an announce may offer, and a reply answer, only what the roster
-  grants (``not_granted``), and only operators and receptionists command guides.
+  grants (``not_granted``), and only operators and receptionists command guides or hand
+  them visitors' data (a call with ``sealed`` arguments: TourGuide.registerVisitor).
 """
 from __future__ import annotations
 
@@ -269,8 +270,11 @@ class Admission:
             if not isinstance(value, Leaving) and not value.provides <= entry.interfaces:
                 return "not_granted"
         elif kind == "request":
-            if value[0].caller != sender:
+            req = value[0]
+            if req.caller != sender:
                 return "sender_mismatch"
+            if entry.kind not in COMMANDERS and _carries_visitor_data(req):
+                return "not_granted"
         elif kind in ("reply", "ack"):
             robot = value.robot
             if robot != sender:
@@ -287,9 +291,17 @@ class Admission:
         elif kind == "guide_command":
             if entry.kind not in COMMANDERS:
                 return "not_granted"
+        elif kind == "guide_record":
+            if value.robot != sender:
+                return "sender_mismatch"
         elif kind == "privacy":
             if value.robot != sender:
                 return "sender_mismatch"
             if value.kind in ("forget", "who") and entry.kind not in COMMANDERS:
                 return "not_granted"
         return None
+
+
+def _carries_visitor_data(req) -> bool:
+    from mrtm.catalogue import method
+    return any(f.type == "sealed" for f in method(req.interface, req.method).args)

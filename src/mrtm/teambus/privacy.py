@@ -2,8 +2,10 @@
 with a key per purpose, derived from the team key by HKDF-SHA256.
 
 What is sealed: a participant's profile (name, age, origin, city, interests) wherever it
-travels (guide status, operator commands), and every knowledge delta of the exchange
-(profiles, what each visitor knows and heard). What stays readable: routing (channels,
+travels (guide status, operator commands, the catalogue's ``sealed`` arguments such as
+TourGuide.registerVisitor's, as text: ``seal_text``), every knowledge delta of the exchange
+(profiles, what each visitor knows and heard), who heard each item told and visitors'
+pictures (``MRTM_GUIDE_RECORD``). What stays readable: routing (channels,
 robot ids, request ids), a participant's pseudonymous id, epochs, coverage figures. A
 sealed field is bound to where it travels (the additional data names the robot and the
 participant or the exchange), so it cannot be moved into another message.
@@ -15,14 +17,19 @@ MRTM) does not pay its memory.
 """
 from __future__ import annotations
 
+import base64
+import binascii
 import os
 import secrets
 import threading
 
-__all__ = ["Sealer", "PURPOSES", "NONCE_LEN", "Unsealable", "pseudonym"]
+__all__ = ["Sealer", "PURPOSES", "NONCE_LEN", "Unsealable", "pseudonym", "SEALED_PREFIX",
+           "is_sealed", "seal_text", "open_text"]
 
 PURPOSES = ("profile", "delta")
 NONCE_LEN = 12
+#: How a sealed text starts (then the base64 of nonce, ciphertext and tag).
+SEALED_PREFIX = "sealed:"
 
 
 def pseudonym() -> str:
@@ -67,3 +74,25 @@ class Sealer:
         except InvalidTag:
             raise Unsealable(f"a sealed {purpose} that does not open with this team's "
                              "key") from None
+
+
+def is_sealed(text: str) -> bool:
+    return isinstance(text, str) and text.startswith(SEALED_PREFIX)
+
+
+def seal_text(sealer: Sealer, text: str, aad: bytes) -> str:
+    """``text`` sealed as text (``SEALED_PREFIX`` and base64), for a string field."""
+    raw = sealer.seal("profile", text.encode("utf-8", "surrogatepass"), aad)
+    return SEALED_PREFIX + base64.b64encode(raw).decode("ascii")
+
+
+def open_text(sealer: Sealer, text: str, aad: bytes) -> str:
+    """The text ``seal_text`` sealed; Unsealable when it does not open here."""
+    try:
+        raw = base64.b64decode(text[len(SEALED_PREFIX):], validate=True)
+    except (binascii.Error, ValueError):
+        raise Unsealable("a sealed text that is not base64") from None
+    try:
+        return sealer.open("profile", raw, aad).decode("utf-8")
+    except UnicodeDecodeError:
+        raise Unsealable("a sealed text that is not UTF-8") from None
