@@ -10,9 +10,12 @@ from mrtm.teambus import MemoryBus
 from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
 from mrtm.planner import Floorplan
-from mrtm.collab.status import GuideCommand, Member
+from mrtm.collab.status import GuideCommand, Member, Picture, RecordWant, TourRecord
+from mrtm.core.errors import BadArguments
+from mrtm.pictures import avatar
 from mrtm.semantic.concepts import Participant
 from mrtm.tour import GuideSettings, TourGuideApp
+from mrtm.tour.visitors import registration
 
 DATA = Path(__file__).with_name("two_guides.ttl")
 
@@ -83,7 +86,7 @@ def test_a_participant_moves_to_the_better_guide_and_both_agree_on_knowledge(pai
     assert _wait(lambda: "cobot2" in a.peers and "cobot1" in b.peers)
     a.converse()
     assert a.run_topic() == "research"
-    told_bob = {c for c, group in a.told if "bob" in group}
+    told_bob = {r.content for r in a.records.told if "bob" in r.members}
     assert told_bob == {"lab_intro", "lab_projects", "vision_intro"}
     sent_before = a.context.bytes_sent
     b.maybe_exchange(at_start=True)         # cobot2 takes over (B) whoever fits it better
@@ -134,12 +137,35 @@ def test_a_guide_plans_topics_until_nothing_is_left(pair):
     assert members["bob"].coverage == 0.0 and members["bob"].interests == ("architecture",)
 
 
-def test_operator_commands_change_the_running_guide(pair):
+def _registered(visitor, consent=True, **profile):
+    """TourGuide.registerVisitor's arguments, as the guide's node has them opened."""
+    args = {"taskId": "cobot1:ab12cd-1", "visitor": visitor, "name": "", "age": "",
+            "origin": "", "interests": "", "picture": "", "consent": consent, **profile}
+    return registration(args)
+
+
+def test_a_registered_visitor_joins_and_operator_commands_change_the_guide(pair):
     a, b, transcript = pair
-    from mrtm.collab.status import GuideCommand, Member
-    assert a.command(GuideCommand("cobot1", "admit", Member("eve", "Eve", interests=("people",)))) \
-        == "admitted eve"
+    assert a.register(*_registered("eve", name="Eve", age="29", interests="people")) == \
+        "Elevator-7"                  # where to meet the group: the guide is there
     assert "eve" in a.members()
+    eve = a.kb.participant("eve")
+    assert eve.profile == {"name": "Eve", "age": "29"} and eve.interests == {"people"}
+    # registered again (an operator correcting it): one profile, replaced
+    a.register(*_registered("eve", name="Eve", origin="Peru", interests="people,research"))
+    eve = a.kb.participant("eve")
+    assert eve.profile == {"name": "Eve", "origin": "Peru"}
+    assert eve.interests == {"people", "research"} and a.members().count("eve") == 1
+    a.publish_status(a.status())           # the guides meet: cobot2 hears whom cobot1 holds
+    b.publish_status(b.status())
+    assert _wait(lambda: "anna" in b.guide._belief)
+    with pytest.raises(BadArguments, match="already known"):      # cobot1's visitor
+        b.register(*_registered("anna", interests="research"))
+    for bad, problem in (({"age": "old"}, "age"), ({"interests": "a b"}, "interests"),
+                         ({"picture": "http://x/a.png"}, "picture"), ({"visitor": "a b"},
+                                                                     "visitor")):
+        with pytest.raises(BadArguments, match=problem):
+            _registered(**{"visitor": "fay", **bad})
     assert a.command(GuideCommand("cobot1", "remove", Member("bob"))) == "removed bob"
     assert "bob" not in a.members()
     assert a.command(GuideCommand("cobot1", "set_topics", topics=("people",))) == "topics now people"
@@ -171,8 +197,8 @@ def test_details_too_few_care_for_end_the_tour_instead_of_looping(pair):
 
 def test_a_visitor_without_consent_is_asked_nothing_and_kept_as_interests(pair):
     a, b, transcript = pair
-    dana = Member("v-0d4a0d4a", "", interests=("architecture",), consent=False)
-    assert a.command(GuideCommand("cobot1", "admit", dana)) == "admitted v-0d4a0d4a"
+    a.register(*_registered("v-0d4a0d4a", consent=False, name="Dana", origin="Denmark",
+                            interests="architecture", picture=avatar("x", "D")))
     a.converse()
     assert not any("v-0d4a0d4a" in line or "Dana" in line for _, line in transcript)
     kept = a.kb.participant("v-0d4a0d4a")
@@ -186,3 +212,40 @@ def test_a_visitor_without_consent_is_asked_nothing_and_kept_as_interests(pair):
     delta = a.kb.export_delta("cobot2", ("v-0d4a0d4a",))
     assert b"profileConsent" in delta and b"name" not in delta.lower().replace(
         b"hasknowledge", b"")
+
+
+def test_pictures_are_named_by_key_and_travel_only_on_request(pair):
+    a, b, transcript = pair
+    published = []
+    a.records.publish = b.records.publish = published.append
+    picture = avatar("v-00000001", "Fay")
+    a.register(*_registered("v-00000001", name="Fay", interests="research",
+                            picture=picture))
+    key = next(m.picture for m in a.status().group if m.id == "v-00000001")
+    assert key and a.records.pictures.get(key) == picture
+    delta = a.kb.export_delta("cobot2", ("v-00000001",)).decode()
+    assert key in delta and picture[30:60] not in delta     # an exchange carries the key
+    # a guide that holds Fay's profile but not her picture asks any holder for it
+    b.kb.add(b.kb.profile_triples(a.kb.participant("v-00000001")))
+    b.guide.admit("v-00000002")            # (a stand-in for a hand-over: the roster)
+    named = {key: "v-00000001"}
+    want = b.records.want(named)
+    assert want == RecordWant("cobot2", pictures=(key,)) and b.records.want(named) is None
+    a.records.handle(want, a.pictures_named())
+    assert published[-1] == Picture("cobot1", key, picture)
+    b.records.handle(published[-1], named)
+    assert b.records.pictures.get(key) == picture
+    b.records.handle(Picture("cobot1", "other", picture), named)     # named by nobody
+    assert b.records.pictures.get("other") is None
+    # every item told is a record; the ones after a number are sent again on request
+    assert a.run_topic() == "research"
+    told = [r for r in published if isinstance(r, TourRecord)]
+    assert told and told[-1].seq == a.told_count and "v-00000001" in told[-1].members
+    assert told[-1].topic == "research" and told[-1].place.startswith("Office-")
+    published.clear()
+    a.records.handle(RecordWant("interface", "cobot1", a.told_count - 1), {})
+    assert published == [told[-1]]
+    # erasure takes the picture with the profile
+    from mrtm.collab.status import PrivacyRequest
+    assert a.on_privacy(PrivacyRequest("forget", "f1", "operator", "v-00000001")).held
+    assert a.records.pictures.get(key) is None

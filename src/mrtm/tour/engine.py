@@ -15,13 +15,16 @@ would credit a newcomer with every tour the robot gave before they joined).
 
 The dialogue carries over: a participant is asked for their country of origin only when
 no guide has asked before, then for their city.
+
+Visitors join by ``register`` (TourGuide.registerVisitor, from the receptionist or an
+operator): their profile, and their picture, kept in ``records.pictures`` and named in
+the profile by its key. Every item told is a ``TourRecord`` (``records``).
 """
 from __future__ import annotations
 
 import logging
 import threading
 import time
-from collections import deque
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from typing import Callable
@@ -34,7 +37,8 @@ from mrtm.collab.protocol import Guide, GuideConfig
 from mrtm.kb import KnowledgeBase
 from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
-from mrtm.core.errors import MrtmError
+from mrtm.tour.records import GuideRecords
+from mrtm.tour.visitors import PICTURE_URN, picture_key
 from mrtm.collab.status import GuideCommand, GuideStatus, Member
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
@@ -49,8 +53,6 @@ QUESTIONS = {"origin": "Where are you from?", "city": "Which city were you born 
 EXCHANGE_ON = ("proximity", "start", "both", "never")
 #: How long a guide whose every stop overlaps a lower id's next point waits before going.
 OVERLAP_WAIT_S = 1.0
-#: How many of the latest told items ``TourGuideApp.told`` keeps.
-TOLD_KEPT = 200
 
 
 @dataclass(frozen=True)
@@ -77,7 +79,9 @@ class TourGuideApp:
     ``ask(pid, key, question) -> str`` is the visitor's answer; ``send(msg)`` and
     ``publish(status)`` reach the other guides; ``floor_of(place)`` and the planner's
     ``places`` give the building. ``on_plan(places)``, if set, is told each topic's planned
-    stops, from where the guide is (empty when nothing is left to tell)."""
+    stops, from where the guide is (empty when nothing is left to tell); ``records.publish``,
+    if set, gets every item told and the answers to others' wants (``mrtm.tour.records``).
+    ``tour`` is the tour task the robot holds, as its behaviours say."""
 
     def __init__(self, robot: str, kb: KnowledgeBase, topics, places, start_place: str,
                  drive: Callable[[str], bool], say: Callable[[str], None],
@@ -109,9 +113,9 @@ class TourGuideApp:
         self.peers: dict[str, GuideStatus] = {}
         self.topic: str | None = None
         self.next_location = ""
-        # (content id, group then) of the latest items told; told_count counts them all
-        self.told: deque[tuple[str, tuple[str, ...]]] = deque(maxlen=TOLD_KEPT)
+        self.records = GuideRecords(robot)      # the latest items told; told_count: them all
         self.told_count = 0
+        self.tour = ""
         self.greeted: set[str] = set()
         self.exchanges = 0
         self._met: set[tuple[str, int]] = set()               # (peer, floor) exchanged at
@@ -128,6 +132,31 @@ class TourGuideApp:
             self.kb.add(self.kb.profile_triples(participant))
             self.guide.admit(participant.id)
 
+    def register(self, visitor: Participant, picture: str = "") -> str:
+        """A visitor handed to this guide (``mrtm.tour.visitors.registration``) joins its
+        group; one already in it has their profile replaced. Where to meet the group now
+        (where the guide is, or its next stop). BadArguments when another guide holds them."""
+        with self.lock:
+            known = visitor.id in self.guide.roster.members()
+            if not known:
+                self.guide.admit(visitor.id)        # BadArguments when held elsewhere
+            self.records.pictures.drop(visitor.id)
+            if picture:
+                key = self.records.pictures.add(visitor.id, picture)
+                visitor = Participant(visitor.id, visitor.interests, visitor.knowledge,
+                                      {**visitor.profile, "picture": PICTURE_URN + key})
+            u = self.kb.iri(visitor.id)
+            if known:
+                self.kb.remove([(u, prop, o) for prop in (*PROFILE_FIELDS.values(), GT.hasInterest)
+                                for o in list(self.kb.engine.objects(u, prop))])
+            self.kb.add(self.kb.profile_triples(visitor))
+            return self.next_location or self.location
+
+    def pictures_named(self) -> dict[str, str]:
+        """Picture key -> visitor, of the pictures this guide's group's profiles name."""
+        return {key: p.id for p in self.group()
+                if (key := picture_key(p.profile.get("picture", "")))}
+
     def members(self) -> tuple[str, ...]:
         with self.lock:
             return self.guide.roster.members()
@@ -142,6 +171,7 @@ class TourGuideApp:
         """A visitor's data went (retention): the exchange and the greetings forget them."""
         with self.lock:
             self.guide.forget(pid)
+            self.records.pictures.drop(pid)
             self.greeted.discard(pid)
             self._toured.discard(pid)
 
@@ -198,7 +228,7 @@ class TourGuideApp:
         return GuideStatus(self.robot, int(self.clock() * 1e6), self.topic or "",
                            self.location, self.next_location, self.floor_of(self.location),
                            group, self.told_count, tuple(sorted(self.topics)),
-                           self.transfers_in())
+                           self.transfers_in(), self.tour)
 
     def coverage(self, p: Participant) -> float:
         """Share of the building's content on ``p``'s interests that ``p`` has heard."""
@@ -209,7 +239,7 @@ class TourGuideApp:
         pr = p.profile
         return Member(p.id, pr.get("name", ""), pr.get("age", ""), pr.get("origin", ""),
                       pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p),
-                      pr.get("consent") != "false")
+                      pr.get("consent") != "false", picture_key(pr.get("picture", "")))
 
     def transfers_in(self) -> int:
         """Participants this guide has received from other guides (or re-homed)."""
@@ -218,16 +248,6 @@ class TourGuideApp:
     # -- operator commands (Robot Guide Interface) ------------------------------------
     def command(self, cmd: GuideCommand) -> str:
         """Apply an operator's change; returns what was done, for the log."""
-        if cmd.command == "admit":
-            m = cmd.participant
-            profile = {k: v for k, v in (("name", m.name), ("age", m.age),
-                                          ("origin", m.origin), ("city", m.city)) if v} \
-                if m.consent else {"consent": "false"}     # without consent: interests only
-            try:
-                self.admit(Participant(m.id, frozenset(m.interests), profile=profile))
-            except MrtmError as exc:
-                return f"admit {m.id} refused: {exc}"
-            return f"admitted {m.id}"
         if cmd.command == "remove":
             with self.lock:
                 done = self.guide.dismiss(cmd.participant.id)
@@ -339,9 +359,11 @@ class TourGuideApp:
             self.say(content.information or f"This is {cid}.")
             with self.lock:
                 self.told_count += 1
-                tour_id = f"{self.robot}_tour_{self.told_count}_{int(self.clock())}"
-                self.kb.record_tour(_tour(tour_id, cid, self.robot, members, self.clock()))
-            self.told.append((cid, members))
+                now = self.clock()
+                tour_id = f"{self.robot}_tour_{self.told_count}_{int(now)}"
+                self.kb.record_tour(_tour(tour_id, cid, self.robot, members, now))
+            self.records.told_item(self.told_count, int(now * 1e6), self.location,
+                                   content.topic, cid, members)
         self.publish_status(self.status())
 
     def run(self, stop: threading.Event, idle_wait: float = 1.0) -> None:

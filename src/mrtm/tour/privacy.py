@@ -2,10 +2,10 @@
 
 * Retention: a visitor who left this guide's group (their tour over, or moved to another
   guide) is forgotten ``retention_s`` later: every fact naming them leaves the knowledge
-  base (``KnowledgeBase.forget_participant``).
+  base (``KnowledgeBase.forget_participant``), and their picture goes.
 * Erasure on request (``forget``, from any robot's ``mrtm-team forget``): at once; a visitor
   still touring keeps their interests and what they heard (the tour goes on), everything
-  identifying goes (``erase_profile``). The answer says whether there was anything.
+  identifying goes (``erase_profile``, and their picture). The answer says whether there was anything.
 * ``who``: the visitors this guide holds identifying data of.
 * Compaction: every ``compact_every_s`` the tours older than ``retention_s`` whose visitors
   all left are summarised (``KnowledgeBase.compact``), so that a guide's memory stays flat
@@ -27,7 +27,7 @@ log = logging.getLogger(__name__)
 
 
 class VisitorData:
-    """``app``: the guide (its ``kb``, ``guide``, ``lock``, ``members()``, ``present()`` and
+    """``app``: the guide (its ``kb``, ``guide``, ``lock``, ``records``, ``members()``, ``present()`` and
     ``forgotten(pid)``); ``clock``: seconds."""
 
     def __init__(self, app, retention_s: float, clock: Callable[[], float],
@@ -83,6 +83,7 @@ class VisitorData:
         if req.kind == "forget":
             with self.app.lock:
                 held = kb.holds_identity(req.visitor)
+                held = self.app.records.pictures.drop(req.visitor) > 0 or held
                 if req.visitor in self.app.guide.roster:
                     kb.erase_profile(req.visitor)
                 else:

@@ -1,0 +1,77 @@
+"""A visitor's picture, as the desk takes it and the guides and the interface keep it: a
+``data:`` URI of a PNG, JPEG or SVG image of at most ``MAX_PICTURE_BYTES`` (a thumbnail:
+it travels on the team bus), from an image file or a generated avatar."""
+from __future__ import annotations
+
+import base64
+import binascii
+import hashlib
+from pathlib import Path
+
+from mrtm.core.errors import BadArguments
+
+__all__ = ["MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_from_file", "avatar"]
+
+#: The largest image a picture may hold (bytes, before base64).
+MAX_PICTURE_BYTES = 8192
+#: The image types a picture may be, with how each file starts.
+TYPES = {"image/png": b"\x89PNG\r\n\x1a\n", "image/jpeg": b"\xff\xd8\xff",
+         "image/svg+xml": b"<svg"}
+_SUFFIXES = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg",
+             ".svg": "image/svg+xml"}
+_COLOURS = ("#c33", "#36c", "#393", "#c80", "#939", "#077", "#a52", "#557")
+
+
+def _uri(mime: str, data: bytes) -> str:
+    return f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
+
+
+def check_picture(uri: str) -> str:
+    """``uri`` when it is a picture (module docstring); BadArguments naming what is not."""
+    head, comma, body = uri.partition(",")
+    mime = head[len("data:"):-len(";base64")] if head.startswith("data:") and \
+        head.endswith(";base64") else None
+    if not comma or mime not in TYPES:
+        raise BadArguments(f"a picture is a data: URI of {', '.join(TYPES)} in base64, not "
+                           f"{uri[:40]!r}")
+    try:
+        data = base64.b64decode(body, validate=True)
+    except (binascii.Error, ValueError):
+        raise BadArguments("the picture's data is not base64") from None
+    if len(data) > MAX_PICTURE_BYTES:
+        raise BadArguments(f"a picture of {len(data)} bytes: at most {MAX_PICTURE_BYTES} "
+                           "(a thumbnail)")
+    if not data.lstrip().startswith(TYPES[mime]):
+        raise BadArguments(f"the picture's data is not {mime}")
+    return uri
+
+
+def picture_from_file(path) -> str:
+    """The picture in an image file (PNG, JPEG or SVG by its suffix); BadArguments naming
+    the file when it is none, or too large."""
+    path = Path(path)
+    mime = _SUFFIXES.get(path.suffix.lower())
+    if mime is None:
+        raise BadArguments(f"{path}: a picture is a {', '.join(_SUFFIXES)} file")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise BadArguments(f"{path}: {exc.strerror}") from None
+    try:
+        return check_picture(_uri(mime, data))
+    except BadArguments as exc:
+        raise BadArguments(f"{path}: {exc}") from None
+
+
+def avatar(seed: str, initials: str = "") -> str:
+    """A generated avatar: a disc in a colour drawn from ``seed`` with ``initials`` (at
+    most two letters; none for a visitor who keeps their name to themselves)."""
+    digest = hashlib.sha256(seed.encode("utf-8", "surrogatepass")).digest()
+    colour = _COLOURS[digest[0] % len(_COLOURS)]
+    letters = "".join(ch for ch in initials if ch.isalpha())[:2].upper()
+    text = (f'<text x="32" y="41" font-family="sans-serif" font-size="26" fill="#fff" '
+            f'text-anchor="middle">{letters}</text>') if letters else \
+        '<circle cx="32" cy="25" r="10" fill="#fff"/><path d="M14 54a18 14 0 0 1 36 0" fill="#fff"/>'
+    svg = (f'<svg xmlns="http://www.w3.org/2000/svg" width="64" height="64" viewBox="0 0 64 64">'
+           f'<circle cx="32" cy="32" r="32" fill="{colour}"/>{text}</svg>')
+    return _uri("image/svg+xml", svg.encode("ascii"))

@@ -1,0 +1,98 @@
+"""A visitor handed to a guide (TourGuide.registerVisitor), and the pictures it holds.
+
+* ``registration(args)``: the method's arguments, opened, as a Participant and their
+  picture; BadArguments naming the field. Without consent only the interests are kept:
+  nothing else of theirs is looked at.
+* ``PictureStore``: the pictures of the visitors whose profile this guide holds, by key (a
+  random token, never derived from the picture or the visitor). The knowledge base names
+  a picture ``urn:mrtm:picture:<key>`` in the visitor's profile, so an exchange carries the
+  key, not the image; a picture goes with the profile that names it (retention, erasure,
+  ``mrtm.tour.privacy``).
+"""
+from __future__ import annotations
+
+import re
+import secrets
+from typing import Mapping
+
+from mrtm.core.errors import BadArguments
+from mrtm.pictures import check_picture
+from mrtm.semantic.concepts import Participant
+
+__all__ = ["registration", "PictureStore", "PICTURE_URN", "picture_key", "VISITOR_ID"]
+
+#: A visitor's id: a pseudonym (mrtm.teambus.privacy.pseudonym) or another id of that form.
+VISITOR_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
+_TOPIC = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
+PICTURE_URN = "urn:mrtm:picture:"
+#: Longest name or place of origin a profile keeps.
+MAX_TEXT = 100
+
+
+def picture_key(uri: str) -> str:
+    """The key of a profile's picture (``""`` for none)."""
+    return uri[len(PICTURE_URN):] if uri.startswith(PICTURE_URN) else ""
+
+
+def registration(args: Mapping) -> tuple[Participant, str]:
+    """``(participant, picture)`` from TourGuide.registerVisitor's opened arguments;
+    the picture is a data: URI or ``""``; BadArguments names the field that is wrong."""
+    visitor = str(args.get("visitor", ""))
+    if not VISITOR_ID.fullmatch(visitor):
+        raise BadArguments("TourGuide.registerVisitor: visitor must be a pseudonymous id "
+                           "(letters, digits, _ and -, at most 64)")
+    interests = [t.strip() for t in str(args.get("interests", "")).split(",") if t.strip()]
+    bad = [t for t in interests if not _TOPIC.fullmatch(t)]
+    if bad:
+        raise BadArguments(f"TourGuide.registerVisitor: interests: {bad[0][:40]!r} is not "
+                           "a topic name")
+    if not args.get("consent"):
+        return Participant(visitor, frozenset(interests), profile={"consent": "false"}), ""
+    profile = {}
+    for key in ("name", "origin"):
+        value = " ".join(str(args.get(key, "")).split())
+        if len(value) > MAX_TEXT:
+            raise BadArguments(f"TourGuide.registerVisitor: {key} is longer than {MAX_TEXT} "
+                               "characters")
+        if value:
+            profile[key] = value
+    age = str(args.get("age", "")).strip()
+    if age:
+        if not age.isdigit() or not 0 < int(age) < 150:
+            raise BadArguments(f"TourGuide.registerVisitor: age must be a number of years, "
+                               f"not {age[:20]!r}")
+        profile["age"] = str(int(age))
+    picture = str(args.get("picture", ""))
+    if picture:
+        try:
+            check_picture(picture)
+        except BadArguments as exc:
+            raise BadArguments(f"TourGuide.registerVisitor: picture: {exc}") from None
+    return Participant(visitor, frozenset(interests), profile=profile), picture
+
+
+class PictureStore:
+    """Pictures by key, each with the visitor it shows."""
+
+    def __init__(self):
+        self._pictures: dict[str, tuple[str, str]] = {}     # key -> (visitor, data: URI)
+
+    def add(self, visitor: str, picture: str, key: str | None = None) -> str:
+        """Keep ``picture`` of ``visitor`` (a new key unless given); its key."""
+        key = key or secrets.token_hex(8)
+        self._pictures[key] = (visitor, picture)
+        return key
+
+    def get(self, key: str) -> str | None:
+        held = self._pictures.get(key)
+        return held[1] if held else None
+
+    def drop(self, visitor: str) -> int:
+        """Forget every picture of ``visitor``; how many went."""
+        gone = [k for k, (v, _) in self._pictures.items() if v == visitor]
+        for k in gone:
+            del self._pictures[k]
+        return len(gone)
+
+    def __len__(self) -> int:
+        return len(self._pictures)
