@@ -1,7 +1,10 @@
 """The desk's conversation (mrtm.desk) with scripted visitors, against the real directory
-(config/directory.yaml), a CoBot's real bookings and Tank's real speech, called in-process:
-the Receptionist takes any object with ``call()``, here one that calls the behaviours
-directly where the MRTM would route the call over the buses."""
+(config/directory.yaml), a CoBot's real bookings, its real tour guide and Tank's real
+speech, called in-process: the Receptionist takes any object with ``call()``, here one that
+calls the behaviours directly where the MRTM would route the call over the buses."""
+import base64
+from pathlib import Path
+
 import pytest
 
 from mrtm.behaviours.cobot import CobotBehaviours
@@ -10,18 +13,35 @@ from mrtm.behaviours.speech import Speaker
 from mrtm.core.clock import ManualClock
 from mrtm.core.errors import NoProvider
 from mrtm.desk.conversation import AGAIN, QUESTIONS, Receptionist
+from mrtm.kb import KnowledgeBase
+from mrtm.planner import Floorplan
+from mrtm.tour import TourGuideApp
+from mrtm.tour.visitors import picture_key, registration
 from mrtm.desk.receptionist import ScriptedVisitor
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
 
 TOPICS = ("architecture", "history", "people", "research")
+CONTENT = Path(__file__).resolve().parents[1] / "tour" / "two_guides.ttl"
+
+
+def _guide(robot):
+    """cobot1's tour guide, as its node runs it, that never drives or speaks."""
+    kb = KnowledgeBase(robot=robot)
+    kb.load(CONTENT)
+    places = Floorplan(kb.locations())
+    return TourGuideApp(robot, kb, ("research", "people"), places, "Elevator-1",
+                        drive=lambda place: True, say=lambda text: None,
+                        ask=lambda pid, key, q: "", send=lambda msg: None,
+                        publish=lambda status: None, floor_of=lambda place: 1)
 
 
 class Team:
     """The behaviours the desk calls, by catalogue name; a behaviour nobody provides is a
-    NoProvider, as the locator answers it."""
+    NoProvider, as the locator answers it. TourGuide.registerVisitor is what a CoBot does
+    with it: its behaviours check the tour, its tour guide takes the visitor."""
 
-    def __init__(self, escort=True, guide=True):
+    def __init__(self, escort=True, guide=True, tour_guide=True):
         self.clock = ManualClock(1_000_000.0)
         self.cobot = CobotBehaviours("cobot1", Building.from_yaml(config_path("building.yaml")),
                                      self.clock, "Elevator-1")
@@ -33,8 +53,24 @@ class Team:
         if escort:
             self.table[("Escort", "escort")] = self.cobot.escort
             self.table[("Escort", "cancelTask")] = self.cobot.cancel_task
+        self.table[("Navigation", "cancelTask")] = self.cobot.cancel_task
         if guide:
             self.table[("TourGuide", "startTour")] = self.cobot.start_tour
+            self.table[("TourGuide", "registerVisitor")] = self.register
+        self.tour_guide = tour_guide
+        self._app = None
+
+    @property
+    def app(self) -> TourGuideApp:
+        if self._app is None:
+            self._app = _guide("cobot1")
+        return self._app
+
+    def register(self, **args):
+        self.cobot.tour(args["taskId"])
+        if not self.tour_guide:
+            raise NoProvider("cobot1 runs no tour guide")
+        return {"meetPlace": self.app.register(*registration(args))}
 
     def call(self, iface, method, args):
         self.calls.append((iface, method, args))
@@ -43,14 +79,19 @@ class Team:
         return self.table[(iface, method)](**args)
 
 
-def serve(visitor, team=None):
-    """``(outcome, transcript lines, notes, team)`` of one scripted visitor at the desk."""
+def serve(visitor, team=None, folder=Path(".")):
+    """``(outcome, transcript lines, notes, team)`` of one scripted visitor at the desk;
+    the desk of ``team`` when it served visitors before (``team.desk``)."""
     team = team or Team()
-    script = ScriptedVisitor([visitor])
+    script = ScriptedVisitor([visitor], folder=folder)
     script.begin(visitor)
     lines, notes = [], []
-    desk = Receptionist(team, script.answer, lines.append, TOPICS, note=notes.append,
-                        now=team.clock.now)
+    if getattr(team, "desk", None) is None:
+        team.desk = Receptionist(team, script.answer, lines.append, TOPICS,
+                                 note=notes.append, now=team.clock.now, photo=script.photo)
+    desk = team.desk
+    desk.ask, desk.photo, desk.log, desk.note = script.answer, script.photo, lines.append, \
+        notes.append
     return desk.serve(), lines, notes, team
 
 
@@ -166,3 +207,80 @@ def test_a_script_answers_in_order_and_then_says_nothing():
     assert script.answer("interests", "?") == "history, people"
     script.begin({"wants": "tour", "interests": [["robots"], ["history"]]})
     assert [script.answer("interests", "?") for _ in range(3)] == ["robots", "history", ""]
+
+
+PNG = base64.b64decode("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwAD"
+                       "hgGAWjR9awAAAABJRU5ErkJggg==")
+
+
+def test_a_tour_hands_the_visitor_to_the_guide_that_holds_it(tmp_path):
+    (tmp_path / "nia.png").write_bytes(PNG)
+    outcome, lines, notes, team = serve(
+        {"name": "Nia", "wants": "tour", "interests": ["research", "people"], "consent": True,
+         "age": 31, "origin": "Kenya", "picture": "nia.png"}, folder=tmp_path)
+    assert outcome["result"] == "tour_booked" and not notes
+    pid = outcome["visitor"]
+    assert pid.startswith("v-") and "Nia" not in pid
+    # the guide holding the tour has her in its group, with what she gave
+    assert team.app.members() == (pid,)
+    nia = team.app.kb.participant(pid)
+    assert nia.interests == {"research", "people"}
+    key = picture_key(nia.profile.pop("picture"))
+    assert nia.profile == {"name": "Nia", "age": "31", "origin": "Kenya"}
+    assert team.app.records.pictures.get(key) == "data:image/png;base64," + \
+        base64.b64encode(PNG).decode()
+    said = spoken(lines)
+    assert QUESTIONS["age"] in said and QUESTIONS["origin"] in said
+    assert said[-1] == "Your guide cobot1 will meet you at Elevator-1. Enjoy the tour!"
+    register, = [c[2] for c in team.calls if c[1] == "registerVisitor"]
+    assert register["taskId"] == outcome["task"] and register["visitor"] == pid
+
+
+def test_without_consent_the_guide_gets_only_the_interests():
+    outcome, lines, _, team = serve({"name": "Oz", "wants": "tour", "interests": ["people"],
+                                     "consent": False, "age": 50, "origin": "Fiji"})
+    oz = team.app.kb.participant(outcome["visitor"])
+    assert oz.profile == {"consent": "false"} and oz.interests == {"people"}
+    register, = [c[2] for c in team.calls if c[1] == "registerVisitor"]
+    assert register["name"] == register["picture"] == register["origin"] == ""
+    assert QUESTIONS["age"] not in spoken(lines)             # nothing of theirs asked
+
+
+def test_the_rest_of_the_group_and_a_late_visitor_join_the_running_tour():
+    outcome, lines, notes, team = serve({"name": "Pia", "wants": "tour",
+                                         "interests": ["research"], "consent": True})
+    team.app.location = "Office-7002"       # the group left: the guide is touring
+    team.clock.advance(600)
+    late, lines, _, _ = serve({"name": "Quin", "wants": "tour", "join": True,
+                               "interests": ["people"], "consent": True}, team)
+    assert late["result"] == "tour_joined" and late["task"] == outcome["task"]
+    assert sorted(team.app.members()) == sorted([outcome["visitor"], late["visitor"]])
+    assert "A tour with cobot1 started 10 minutes ago and is still on. Are you joining it? " \
+           "[yes/no]" in spoken(lines)
+    assert spoken(lines)[-1] == "Your group is with cobot1; please meet it at Office-7002. " \
+        "Enjoy the tour!"
+    assert [t.kind for t in team.cobot.tasks()] == ["tour"]        # one booking
+    # one who is not with them gets a tour of their own (here: no guide is free)
+    other, lines, notes, _ = serve({"name": "Rui", "wants": "tour", "join": False,
+                                    "interests": ["people"]}, team)
+    assert other["result"] == "no_guide" and "Overlap (10)" in notes[-1]
+
+
+def test_a_tour_over_before_the_visitor_joins_gets_them_a_new_one():
+    outcome, _, _, team = serve({"name": "Sam", "wants": "tour", "interests": ["research"]})
+    team.cobot.cancel_task(outcome["task"])          # the guide's tour ended meanwhile
+    late, lines, notes, _ = serve({"name": "Tia", "wants": "tour", "join": True,
+                                   "interests": ["research"]}, team)
+    assert late["result"] == "tour_booked" and late["task"] != outcome["task"]
+    assert notes[0].startswith("TourGuide.registerVisitor: UnknownTask (11): the tour "
+                               f"{outcome['task']} is over (it was cancelled)")
+    assert late["visitor"] in team.app.members()
+
+
+def test_a_guide_that_cannot_take_the_visitor_frees_the_booking():
+    outcome, lines, notes, team = serve({"name": "Uma", "wants": "tour",
+                                         "interests": ["research"]}, Team(tour_guide=False))
+    assert outcome["result"] == "no_guide" and team.cobot.tasks() == []
+    assert spoken(lines)[-1] == ("I am sorry, Uma, I cannot reach your guide just now. "
+                                 "Please ask me again in a few minutes.")
+    assert notes == ["TourGuide.registerVisitor: NoProvider (4): cobot1 runs no tour guide"]

@@ -113,6 +113,23 @@ class CobotBehaviours:
         self._changed()
         return {"status": status}
 
+    def tour(self, task_id: str) -> Task:
+        """The tour ``task_id`` while it is booked or under way; UnknownTask saying when it
+        is over (and how it ended), not a tour, or not this robot's."""
+        try:
+            task = self.scheduler.get(task_id)
+        except UnknownTask:
+            ended = next((e for e in reversed(self.history) if e[0] == task_id), None)
+            if ended is None:
+                raise
+            how = {"cancel": "it was cancelled", "expired": "its window is over"}.get(
+                ended[1], ended[2])
+            raise UnknownTask(f"the tour {task_id} is over ({how})") from None
+        if task.kind != "tour":
+            raise UnknownTask(f"task {task_id} is {'an' if task.kind == 'escort' else 'a'} "
+                              f"{task.kind}, not a tour")
+        return task
+
     def visitor_arrived(self, task_id: str) -> None:
         """The visitor of escort ``task_id`` is at the meeting place."""
         with self._lock:

@@ -1,17 +1,26 @@
 """The desk's conversation with one visitor, as a receptionist holds it: a question not
 understood, a name the directory cannot find or a topic no guide knows is asked again,
 keeping what is known, and the visitor may give up. Tank speaks sentences meant for the
-visitor; what went wrong inside the system goes to the log (``note``)."""
+visitor; what went wrong inside the system goes to the log (``note``).
+
+A visitor for a tour is booked a guide (TourGuide.startTour), or joins a tour the desk
+booked lately that is still on (the rest of a group, or one who arrives after the group
+left), and is handed to the guide that holds it (TourGuide.registerVisitor): a
+pseudonymous id, their interests and, with their consent, their name, age, where they are
+from and their picture (a photo, or an avatar drawn for them)."""
 from __future__ import annotations
 
 import difflib
 import logging
 import time
+from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from mrtm.core.errors import Ambiguous, MrtmError, NotFound, clip, name_of
+from mrtm.core.errors import Ambiguous, MrtmError, NotFound, UnknownTask, clip, name_of
 from mrtm.core.scheduler import task_robot
+from mrtm.pictures import avatar
 from mrtm.robot.building import parse_office
+from mrtm.teambus.privacy import pseudonym
 
 __all__ = ["Receptionist", "QUESTIONS", "AGAIN", "TRIES", "GIVING_UP"]
 
@@ -23,8 +32,12 @@ QUESTIONS = {
     "person": "Whom are you visiting?",
     "escort": "Shall a robot escort you there? [yes/no]",
     "interests": "What would you like to hear about? ({topics})",
-    "consent": "May your guide keep your name and where you are from during the tour? "
-               "They are forgotten after it. [yes/no]",
+    "consent": "May your guide keep your name, age, picture and where you are from during "
+               "the tour? They are forgotten after it. [yes/no]",
+    "age": "How old are you? (press Enter to skip)",
+    "origin": "Where are you from? (press Enter to skip)",
+    "join": "A tour with {robot} started {minutes} ago and is still on. Are you joining it? "
+            "[yes/no]",
 }
 #: The same questions, asked again.
 AGAIN = {
@@ -35,8 +48,9 @@ AGAIN = {
     "escort": "Please say yes or no: shall a robot escort you there?",
     "interests": "What else would you like to hear about? ({topics}; press Enter if that is "
                  "all)",
-    "consent": "Please say yes or no: may your guide keep your name and where you are from "
-               "during the tour?",
+    "consent": "Please say yes or no: may your guide keep your name, age, picture and where "
+               "you are from during the tour?",
+    "join": "Please say yes or no: are you joining the tour with {robot}?",
 }
 #: How often a question is asked before the desk sends the visitor to the front office.
 TRIES = 3
@@ -49,16 +63,29 @@ YES_NO = {"yes": True, "y": True, "yeah": True, "sure": True, "ok": True, "okay"
           "please": True, "no": False, "n": False, "nope": False}
 
 
+@dataclass(frozen=True)
+class BookedTour:
+    """A tour the desk booked: its task, guide, meeting place, when and until when."""
+    task: str
+    robot: str
+    meet: str
+    booked: float
+    end: float
+
+
 class Receptionist:
     """One conversation per visitor (``serve``). ``ask(key, question)`` returns the
     visitor's answer; ``log(line)`` records the transcript; ``note(line)`` the details of
-    what went wrong inside the system. ``mrtm`` is anything with ``call()``; ``topics``
-    are what the guides speak about."""
+    what went wrong inside the system; ``photo()`` the visitor's picture (a data: URI,
+    ``mrtm.pictures``) when there is a camera, else "" (an avatar is drawn). ``mrtm`` is
+    anything with ``call()``; ``topics`` are what the guides speak about. A tour booked
+    within ``join_window_s`` and not over is offered to the next visitors for a tour."""
 
     def __init__(self, mrtm, ask: Callable[[str, str], str], log: Callable[[str], None],
                  topics: Sequence[str], note: Callable[[str], None] = _logger.warning,
                  now: Callable[[], float] = time.time, escort_window_s: float = 1800.0,
-                 tour_window_s: float = 3600.0, tour_start: str = "Elevator-1"):
+                 tour_window_s: float = 3600.0, tour_start: str = "Elevator-1",
+                 photo: Callable[[], str] = lambda: "", join_window_s: float = 1800.0):
         self.mrtm = mrtm
         self.ask = ask
         self.log = log
@@ -68,6 +95,9 @@ class Receptionist:
         self.escort_window_s = escort_window_s
         self.tour_window_s = tour_window_s
         self.tour_start = tour_start
+        self.photo = photo
+        self.join_window_s = join_window_s
+        self.tours: list[BookedTour] = []
         self.outcomes: list[dict] = []
 
     def say(self, text: str) -> None:
@@ -158,6 +188,54 @@ class Receptionist:
     # -- a tour -------------------------------------------------------------------------
 
     def _tour(self, name: str) -> dict:
+        tour = self._running_tour()
+        if tour is not None:
+            minutes = max(1, round((self.now() - tour.booked) / 60))
+            fill = {"robot": tour.robot, "minutes": f"{minutes} minute{'s' * (minutes > 1)}"}
+            if self._choose("join", YES_NO, fill) is not True:
+                tour = None
+        joined = tour is not None
+        if tour is None:
+            tour = self._book(name)
+            if tour is None:
+                return {"wants": "tour", "result": "no_guide"}
+        interests = self._interests()
+        consent = self._choose("consent", YES_NO) is True    # no answer: nothing kept
+        visitor = pseudonym()
+        profile = {"visitor": visitor, "interests": ",".join(interests), "consent": consent,
+                   **self._profile(name, visitor, consent)}
+        outcome = {"wants": "tour", "visitor": visitor, "interests": interests,
+                   "consent": consent}
+        try:
+            meet = self._register(tour, profile)
+        except UnknownTask as exc:           # the tour joined ended meanwhile: a new one
+            self._failed("TourGuide.registerVisitor", exc)
+            self.tours.remove(tour)
+            joined, tour = False, self._book(name)
+            try:
+                meet = self._register(tour, profile) if tour else None
+            except MrtmError as exc:
+                meet = self._not_registered(name, tour, exc)
+        except MrtmError as exc:
+            meet = self._not_registered(name, None if joined else tour, exc)
+        if meet is None:
+            return {**outcome, "result": "no_guide"}
+        if joined:
+            self.say(f"Your group is with {tour.robot}; please meet it at {meet}. Enjoy the "
+                     "tour!")
+        else:
+            self.say(f"Your guide {tour.robot} will meet you at {meet}. Enjoy the tour!")
+        return {**outcome, "result": "tour_joined" if joined else "tour_booked",
+                "task": tour.task, "robot": tour.robot, "meet": meet}
+
+    def _running_tour(self) -> BookedTour | None:
+        """The latest tour this desk booked within the join window that is not over."""
+        now = self.now()
+        self.tours = [t for t in self.tours if t.end > now]
+        return next((t for t in reversed(self.tours) if now - t.booked <= self.join_window_s),
+                    None)
+
+    def _book(self, name: str) -> BookedTour | None:
         now = self.now()
         try:
             got = self.mrtm.call("TourGuide", "startTour", {
@@ -166,14 +244,40 @@ class Receptionist:
             self._failed("TourGuide.startTour", exc)
             self.say(f"I am sorry, {name}, no tour guide is free right now. Please ask me "
                      "again in a few minutes.")
-            return {"wants": "tour", "result": "no_guide", "error": str(exc)}
-        robot = task_robot(got["taskId"])
-        interests = self._interests()
-        consent = self._choose("consent", YES_NO) is True    # no answer: nothing kept
-        self.say(f"Your guide {robot} will meet you at {got['meetPlace']}. Enjoy the tour!")
-        return {"wants": "tour", "result": "tour_booked", "task": got["taskId"],
-                "robot": robot, "meet": got["meetPlace"], "interests": interests,
-                "consent": consent}
+            return None
+        tour = BookedTour(got["taskId"], task_robot(got["taskId"]), got["meetPlace"], now,
+                          now + self.tour_window_s)
+        self.tours.append(tour)
+        return tour
+
+    def _profile(self, name: str, visitor: str, consent: bool) -> dict:
+        """What the guide may keep of the visitor: nothing without their consent."""
+        if not consent:
+            return {"name": "", "age": "", "origin": "", "picture": ""}
+        age = self._ask("age")
+        origin = self._ask("origin")
+        return {"name": name if name != "visitor" else "",
+                "age": age if age.isdigit() else "",
+                "origin": "" if origin.casefold() in GIVING_UP else clip(origin, 60),
+                "picture": self.photo() or avatar(visitor, name)}
+
+    def _register(self, tour: BookedTour, profile: dict) -> str:
+        """Hand the visitor to the guide holding ``tour``; where to meet it."""
+        return self.mrtm.call("TourGuide", "registerVisitor",
+                              {"taskId": tour.task, **profile})["meetPlace"]
+
+    def _not_registered(self, name: str, booked: BookedTour | None, exc: MrtmError) -> None:
+        """The guide could not take the visitor: a tour booked for them is cancelled."""
+        self._failed("TourGuide.registerVisitor", exc)
+        if booked is not None:
+            self.tours.remove(booked)
+            try:      # a tour is the robot's trip to the meeting place, booked (§6.1)
+                self.mrtm.call("Navigation", "cancelTask", {"taskId": booked.task})
+            except MrtmError as cancel:
+                self._failed("Navigation.cancelTask", cancel)
+        self.say(f"I am sorry, {name}, I cannot reach your guide just now. Please ask me "
+                 "again in a few minutes.")
+        return None
 
     def _interests(self) -> list[str]:
         """The topics the visitor names, asked again for the ones no guide knows."""
@@ -201,18 +305,19 @@ class Receptionist:
 
     # -- asking -------------------------------------------------------------------------
 
-    def _ask(self, key: str, again: bool = False) -> str:
-        question = (AGAIN if again else QUESTIONS)[key].format(topics=", ".join(self.topics))
+    def _ask(self, key: str, again: bool = False, fill: dict | None = None) -> str:
+        question = (AGAIN if again else QUESTIONS)[key].format(topics=", ".join(self.topics),
+                                                               **(fill or {}))
         self.log(f"TANK: {question}")
         answer = " ".join(self.ask(key, question).split())
         self.log(f"VISITOR: {clip(answer, 200)}")
         return answer
 
-    def _choose(self, key: str, choices: dict):
+    def _choose(self, key: str, choices: dict, fill: dict | None = None):
         """The choice the visitor's answer names, asking again when it names none; None
         when they never do (or give up)."""
         for attempt in range(TRIES):
-            answer = self._ask(key, again=attempt > 0).casefold()
+            answer = self._ask(key, again=attempt > 0, fill=fill).casefold()
             if answer in GIVING_UP:
                 return None
             for word in answer.replace(",", " ").split():

@@ -1,16 +1,22 @@
 """Tank's receptionist application (paper §6.1): greets visitors, finds offices, books
 escorts and tour guides through its MRTM, over Tank's local LCM bus.
 
-``mrtm-receptionist CONFIG.yaml [--script VISITORS.yaml] [--log FILE]``: without a script,
-a person plays the visitor at the keyboard. A script lists visitors and their answers; a
-list gives the answers to a question Tank asks again, in order (``interests``: a list of
-topics is one answer, a list of such lists the answers in order); a visitor whose answers
-are used up says nothing more, which gives the question up::
+``mrtm-receptionist CONFIG.yaml [--script VISITORS.yaml | --script -] [--log FILE]``:
+without a script, a person plays the visitor at the keyboard. A script lists visitors and
+their answers (keys: the questions of ``mrtm.desk.conversation.QUESTIONS``); a list gives
+the answers to a question Tank asks again, in order (``interests``: a list of topics is
+one answer, a list of such lists the answers in order); a visitor whose answers are used
+up says nothing more, which gives the question up. ``picture``: an image file Tank's
+camera stands in for (PNG, JPEG or SVG, relative to the script; else Tank draws an
+avatar). ``--script -`` reads one visitor a line (a JSON or YAML flow mapping) from stdin,
+each served as it arrives (a day's visitors at one desk)::
 
     visitors:
       - {name: Alice, wants: visit, person: Manuela Veloso, escort: yes}
       - {name: Cleo, wants: visit, person: [Nobody, manuela], escort: no}
-      - {name: Bob, wants: tour, interests: [[robots], [history]]}
+      - {name: Bob, wants: tour, interests: [[robots], [history]], consent: yes, age: 40,
+         origin: Chile, picture: bob.png}
+      - {name: Cy, wants: tour, join: yes, interests: [history], consent: no}
 
 What Tank says and hears is printed (``TANK:``, ``VISITOR:``, one ``OUTCOME:`` JSON line per
 visitor); what went wrong inside the system goes to the log (``--log FILE``, else stderr).
@@ -24,13 +30,18 @@ import sys
 
 import yaml
 
+from pathlib import Path
+
 from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.clock import shared_sim_clock
-from mrtm.core.errors import MrtmError
+from mrtm.core.errors import BadArguments, MrtmError
 from mrtm.desk.conversation import Receptionist
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
+from mrtm.pictures import picture_from_file
+
+_logger = logging.getLogger("mrtm.desk")
 
 __all__ = ["Receptionist", "ScriptedVisitor", "main"]
 
@@ -38,11 +49,11 @@ __all__ = ["Receptionist", "ScriptedVisitor", "main"]
 class ScriptedVisitor:
     """Answers from a script: one dict of answers per visitor (module docstring)."""
 
-    def __init__(self, visitors: list[dict], source: str = "script"):
+    def __init__(self, visitors: list[dict], source: str = "script", folder: Path = Path(".")):
         for i, v in enumerate(visitors):
-            if not isinstance(v, dict) or "wants" not in v:
-                raise ConfigError(f"{source}: visitors[{i}]: needs at least 'wants'")
+            _check(v, f"{source}: visitors[{i}]")
         self.visitors = visitors
+        self.folder = folder
         self.current: dict = {}
         self._asked: dict[str, int] = {}
 
@@ -52,17 +63,46 @@ class ScriptedVisitor:
         visitors = data.get("visitors") if isinstance(data, dict) else None
         if not isinstance(visitors, list):
             raise ConfigError(f"{path}: key 'visitors' must be a list")
-        return cls(visitors, str(path))
+        return cls(visitors, str(path), Path(path).parent)
 
     def begin(self, visitor: dict) -> None:
         """``visitor`` is the one at the desk now."""
         self.current, self._asked = visitor, {}
+
+    def photo(self) -> str:
+        """The visitor's picture from their image file; "" without one (or a file that is
+        no picture: logged)."""
+        path = self.current.get("picture")
+        if not path:
+            return ""
+        try:
+            return picture_from_file(self.folder / str(path))
+        except BadArguments as exc:
+            _logger.warning("no picture of the visitor: %s", exc)
+            return ""
 
     def answer(self, key: str, question: str) -> str:
         n = self._asked.get(key, 0)
         self._asked[key] = n + 1
         answers = _answers(key, self.current.get(key))
         return _text(answers[n]) if n < len(answers) else ""
+
+
+def _check(visitor, where: str) -> dict:
+    if not isinstance(visitor, dict) or "wants" not in visitor:
+        raise ConfigError(f"{where}: needs at least 'wants'")
+    return visitor
+
+
+def _stream(lines):
+    """The visitors of ``--script -``: one a line; a bad line is reported and skipped."""
+    for n, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            yield _check(yaml.safe_load(line), f"stdin line {n}")
+        except (yaml.YAMLError, ConfigError) as exc:
+            print(f"mrtm-receptionist: {exc}".splitlines()[0], file=sys.stderr, flush=True)
 
 
 def _answers(key: str, value) -> list:
@@ -86,7 +126,8 @@ def _text(value) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="mrtm-receptionist", description=__doc__.splitlines()[0])
     parser.add_argument("config", help="Tank's bridge config YAML (robot id, local_bus)")
-    parser.add_argument("--script", help="visitors and their answers (YAML); else the keyboard")
+    parser.add_argument("--script", help="visitors and their answers (YAML; -: one a line "
+                                         "on stdin); else the keyboard")
     parser.add_argument("--log", help="where what went wrong inside the system is written "
                                       "(default: stderr)")
     parser.add_argument("--topics", help="what the guides speak about, comma-separated "
@@ -96,7 +137,8 @@ def main(argv=None) -> int:
         config = load_config(args.config)
         if not config.local_bus:
             raise ConfigError(f"{args.config}: key 'local_bus': the receptionist needs it")
-        script = ScriptedVisitor.load(args.script) if args.script else None
+        script = ScriptedVisitor([]) if args.script == "-" else \
+            ScriptedVisitor.load(args.script) if args.script else None
         handler = logging.FileHandler(args.log) if args.log else logging.StreamHandler()
     except (MrtmError, OSError, yaml.YAMLError) as exc:
         print(f"mrtm-receptionist: {exc}", file=sys.stderr)
@@ -130,8 +172,8 @@ def main(argv=None) -> int:
         except (EOFError, KeyboardInterrupt):
             pass
     else:
-        tank = Receptionist(client, script.answer, log, topics, now=now)
-        for visitor in script.visitors:
+        tank = Receptionist(client, script.answer, log, topics, now=now, photo=script.photo)
+        for visitor in _stream(sys.stdin) if args.script == "-" else script.visitors:
             script.begin(visitor)
             served(tank)
     transport.close()

@@ -7,7 +7,9 @@ by a real robot's navigation stack; cancelling a booking cancels its goal.
 ROS interface (names relative to the robot's namespace):
   services  behaviours/Navigation/goto, behaviours/Navigation/cancelTask,
             behaviours/Escort/escort, behaviours/Escort/cancelTask,
-            behaviours/TourGuide/startTour       (mrtm/<Interface><Method>)
+            behaviours/TourGuide/startTour,
+            behaviours/TourGuide/registerVisitor (mrtm/<Interface><Method>): a visitor for a
+              tour this robot holds, handed to its tour guide (tour_guide/TourGuide/...)
             behaviours/visitor_arrived           (mrtm/VisitorArrived)
   action    move_base (move_base_msgs/MoveBaseAction, client)
   topics    pose              (geometry_msgs/PoseStamped, in): where the base is, in map
@@ -30,10 +32,33 @@ from visualization_msgs.msg import MarkerArray
 from mrtm.behaviours.cobot import CobotBehaviours
 from mrtm.catalogue import method
 from mrtm.core.clock import shared_sim_clock
+from mrtm.core.errors import ProviderFailed
 from mrtm.ros import params
 from mrtm.ros.markers import building_markers
 from mrtm.ros.navigation import ActionBase
-from mrtm.ros.services import offer, service_name
+from mrtm.ros.services import offer, request_from_args, result_from_response, service_name, \
+    srv_class
+
+
+def _tour_guide(robot: str, cobot: CobotBehaviours):
+    """registerVisitor: the tour must be this robot's and not over; then its tour guide
+    node takes the visitor (their data as it came: it opens what is sealed)."""
+    m = method("TourGuide", "registerVisitor")
+    name = service_name("tour_guide", m)
+
+    def register(args):
+        cobot.tour(args["taskId"])
+        try:
+            rospy.wait_for_service(name, timeout=1.0)
+        except rospy.ROSException:
+            raise ProviderFailed(f"{robot} runs no tour guide to take the visitor "
+                                 f"({rospy.resolve_name(name)})") from None
+        try:
+            return result_from_response(m, rospy.ServiceProxy(name, srv_class(m))(
+                request_from_args(m, args)))
+        except rospy.ServiceException as exc:
+            raise ProviderFailed(f"{robot}'s tour guide: {exc}") from None
+    return register
 
 
 def main(argv=None) -> None:
@@ -71,6 +96,7 @@ def main(argv=None) -> None:
         ("Escort", "escort"): lambda a: cobot.escort(**a),
         ("Escort", "cancelTask"): lambda a: cobot.cancel_task(**a),
         ("TourGuide", "startTour"): lambda a: cobot.start_tour(**a),
+        ("TourGuide", "registerVisitor"): _tour_guide(robot, cobot),
     }
     services = [offer(method(i, n), service_name("behaviours", method(i, n)), h)
                 for (i, n), h in handlers.items()]

@@ -5,20 +5,24 @@ ROS interface (relative to the robot's namespace):
   action    move_base (move_base_msgs/MoveBaseAction, client): drives to each stop, once
             behaviours/state says the robot is its to drive (its tour holds it, or no task)
   calls     mrtm/Speech/say (mrtm/SpeechSay): speaks, wherever Speech runs
-  services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange)
+  services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange),
+            tour_guide/TourGuide/registerVisitor (mrtm/TourGuideRegisterVisitor): a visitor
+            joins the group (called by the behaviours node, which checks the tour); sealed
+            arguments are opened here
   topics    behaviours/state (mrtm/RobotState, in), pose (geometry_msgs/PoseStamped, in)
             tour_guide/path (nav_msgs/Path, latched): the planned stops of the topic
             tour_guide/markers (visualization_msgs/MarkerArray, 1 Hz): the group and topic
             over the robot, the other guides where they are
   LCM       MRTM_COLLAB.<robot> (exchange), MRTM_GUIDE_STATUS (out, 1 Hz and on change),
             MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface),
-            MRTM_PRIVACY (erasure requests and whom it holds, answered)
+            MRTM_PRIVACY (erasure requests and whom it holds, answered),
+            MRTM_GUIDE_RECORD (each item told, out; pictures and wants, both ways)
   params    ~config      the robot's bridge config (robot id, team bus)
             ~topics      topics this guide knows (list)
             ~content     Turtle file(s) with the building's content (list or one path)
             ~group       YAML of the starting group (mrtm.tour.group)
-            ~answers     YAML {participant: {origin, city}}: what visitors joining later
-                         answer when asked
+            ~answers     YAML {participant id or name: {origin, city}}: what visitors
+                         joining later answer when asked
             ~start_place where the guide starts (default Elevator-1)
             ~building    building YAML (default: the package's config/building.yaml)
             ~strategy    interests | own_knowledge | others_knowledge (default own_knowledge)
@@ -43,16 +47,18 @@ from mrtm.behaviours.cobot import BUSY, WAIT, drive_verdict
 from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
 from mrtm.core.clock import WallClock
+from mrtm.teambus import codec
 from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
-from mrtm.teambus.transports import open_config_bus
+from mrtm.teambus.transports import open_config_bus, sealer_of
 from mrtm.planner import Floorplan
 from mrtm.ros import params
 from mrtm.ros.markers import guide_markers, planned_path
 from mrtm.ros.navigation import ActionBase
-from mrtm.ros.services import request_from_args, srv_class
+from mrtm.ros.services import offer, request_from_args, service_name, srv_class
 from mrtm.tour import GuideSettings, TourGuideApp
 from mrtm.tour.group import load_group
+from mrtm.tour.visitors import registration
 
 
 def _list(value):
@@ -62,11 +68,12 @@ def _list(value):
 class _DriveGate:
     """Drives through ``base`` when behaviours/state says the robot is the guide's to drive
     (``drive_verdict``): waits while its tour is on its way to the meeting place, refuses
-    while an escort or a booked trip is under way."""
+    while an escort or a booked trip is under way. ``on_tour(task_id)`` is told the tour
+    the robot holds (the first booked, "" for none) on every state."""
 
-    def __init__(self, robot: str, base: ActionBase):
+    def __init__(self, robot: str, base: ActionBase, on_tour=lambda task_id: None):
         from mrtm.msg import RobotState
-        self.robot, self.base = robot, base
+        self.robot, self.base, self.on_tour = robot, base, on_tour
         self._active = ("", "", "")
         self._changed = threading.Condition()
         self._sub = rospy.Subscriber("behaviours/state", RobotState, self._on_state,
@@ -76,6 +83,7 @@ class _DriveGate:
         with self._changed:
             self._active = (msg.active_task, msg.active_kind, msg.active_phase)
             self._changed.notify_all()
+        self.on_tour(next((t for t, k in zip(msg.task_ids, msg.task_kinds) if k == "tour"), ""))
 
     def __call__(self, place: str) -> bool:
         with self._changed:
@@ -115,7 +123,8 @@ def main(argv=None) -> None:
     building = params.building()
     start_place = rospy.get_param("~start_place", "Elevator-1")
     base = ActionBase(building, WallClock(), start_place)
-    drive = _DriveGate(robot, base)
+    holds = [""]                        # the tour the robot holds, once the app is there
+    drive = _DriveGate(robot, base, lambda task_id: holds.__setitem__(0, task_id))
     say_m = method("Speech", "say")
     say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(say_m))
 
@@ -128,12 +137,17 @@ def main(argv=None) -> None:
         except rospy.ServiceException as exc:
             rospy.logwarn("%s: Speech.say unavailable: %s", robot, exc)
 
+    def ask(pid, key, question):        # a simulated visitor answers by id or by name
+        with app.lock:
+            name = kb.participant(pid).profile.get("name", "")
+        return (answers.get(pid) or answers.get(name) or {}).get(key, "")
+
     link = GuideLink(transport, robot)
     app = TourGuideApp(robot, kb, rospy.get_param("~topics", []), places,
-                       start_place, drive, say,
-                       lambda pid, key, q: answers.get(pid, {}).get(key, ""), link.send,
+                       start_place, drive, say, ask, link.send,
                        link.publish, lambda p: places.get(p).floor if p in places else 0,
                        settings)
+    app.records.publish = link.publish_record
     for p in group:
         app.admit(p)
     path_pub = rospy.Publisher("tour_guide/path", Path, queue_size=1, latch=True)
@@ -151,7 +165,17 @@ def main(argv=None) -> None:
                       app.command(cmd))
         link.publish(app.status())
 
-    link.attach(app.handle, app.on_status, on_command, app.on_privacy)
+    link.attach(app.handle, app.on_status, on_command, app.on_privacy, app.on_record)
+    register_m, sealer = method("TourGuide", "registerVisitor"), sealer_of(transport)
+
+    def register(args):
+        visitor, picture = registration(codec.open_args(register_m, args, sealer))
+        meet = app.register(visitor, picture)
+        rospy.loginfo("%s: %s joined the group (tour %s)", robot, visitor.id, args["taskId"])
+        link.publish(app.status())
+        return {"meetPlace": meet}
+
+    offer(register_m, service_name("tour_guide", register_m), register)
 
     def report(req):
         return GuideReportResponse(
@@ -178,11 +202,15 @@ def main(argv=None) -> None:
     rate = rospy.Rate(20)
     beat = 0
     while not rospy.is_shutdown():
+        app.tour = holds[0]
         app.tick()
         beat += 1
         if beat % 20 == 0:
             status = app.status()
             link.publish(status)
+            want = app.records.want(app.pictures_named())
+            if want is not None:
+                link.publish_record(want)
             with app.lock:
                 peers = list(app.peers.values())
             markers_pub.publish(guide_markers(status, peers, building, plan[1:]))

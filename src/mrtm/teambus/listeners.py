@@ -4,7 +4,8 @@
   guide reports (``MRTM_GUIDE_STATUS``). The MRTM keeps its registry with one; so do
   ``mrtm-team``, the Robot Guide Interface, the demo and the tests.
 * ``GuideLink``: a tour guide's side of the bus: exchange messages to and from the other
-  guides, its status out, the guides' status and the operators' commands in.
+  guides, its status and records out, the guides' status and records and the operators'
+  commands in.
 
 Messages that do not decode are dropped and counted in the transport's counters.
 """
@@ -140,12 +141,19 @@ class GuideLink:
         self.transport.publish(channels.STATUS,
                                collab_codec.encode_status(status, sealer_of(self.transport)))
 
+    def publish_record(self, record) -> None:
+        """An item told, a picture or a want (``MRTM_GUIDE_RECORD``)."""
+        self.transport.publish(channels.RECORD,
+                               collab_codec.encode_record(record, sealer_of(self.transport)))
+
     def attach(self, on_message: Callable, on_status: Callable[[GuideStatus], None],
                on_command: Callable[[GuideCommand], None] | None = None,
-               on_privacy: Callable | None = None) -> None:
+               on_privacy: Callable | None = None,
+               on_record: Callable | None = None) -> None:
         """Exchange messages to this guide go to ``on_message``, every guide's status to
         ``on_status``, operator commands for this guide to ``on_command``; privacy requests
-        (erase a visitor, whom do you hold) to ``on_privacy``, whose answer is published."""
+        (erase a visitor, whom do you hold) to ``on_privacy``, whose answer is published;
+        the guides' records and wants to ``on_record``."""
         counters = self.transport.counters
         sealer = sealer_of(self.transport)
 
@@ -169,6 +177,9 @@ class GuideLink:
                     on_command(cmd)
             self.transport.subscribe(channels.exactly(channels.command(self.robot)),
                                      decoded(collab_codec.decode_command, command))
+        if on_record is not None:
+            self.transport.subscribe(channels.exactly(channels.RECORD),
+                                     decoded(collab_codec.decode_record, on_record))
         if on_privacy is not None:
             def privacy(req) -> None:
                 answer = on_privacy(req)

@@ -39,7 +39,7 @@ from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
 from mrtm.tour.records import GuideRecords
 from mrtm.tour.visitors import PICTURE_URN, picture_key
-from mrtm.collab.status import GuideCommand, GuideStatus, Member
+from mrtm.collab.status import GuideCommand, GuideStatus, Member, Picture
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
@@ -151,6 +151,11 @@ class TourGuideApp:
                                 for o in list(self.kb.engine.objects(u, prop))])
             self.kb.add(self.kb.profile_triples(visitor))
             return self.next_location or self.location
+
+    def on_record(self, record) -> None:
+        """A guide record or want heard on the bus (``mrtm.tour.records``)."""
+        self.records.handle(record, self.pictures_named() if isinstance(record, Picture)
+                            else {})
 
     def pictures_named(self) -> dict[str, str]:
         """Picture key -> visitor, of the pictures this guide's group's profiles name."""
