@@ -1,5 +1,9 @@
 # A day at the reception desk, played by `make demo`. Times are simulated minutes after
-# opening; the demo runs simulated time `time_scale` times faster than real time.
+# opening; the demo runs simulated time `time_scale` times faster than real time. Each
+# visitor comes to Tank's desk (mrtm-receptionist) with these answers: a tour group's
+# first visitor books a guide, the others join that tour (`join`: yes unless said);
+# `consent: no` keeps all but the interests from the guides; `picture: FILE` is a photo
+# (else Tank draws an avatar).
 time_scale: 120
 content_seed: 3               # the building's content (mrtm.evaluation.generator)
 guides:                       # the CoBot tour guides and the topics each knows
@@ -18,6 +22,9 @@ day:
       - {id: carlos, name: Carlos, age: 27, origin: Portugal, interests: [architecture, history]}
       - {id: dmitri, name: Dmitri, age: 45, interests: [architecture], consent: no}
       - {id: emma, name: Emma, age: 19, origin: Belgium, interests: [research, history]}
+  - at: 4                     # late for the group of 2 minutes: joins its running tour
+    tour:
+      - {id: ivan, name: Ivan, age: 38, origin: Italy, interests: [history, people], join: yes}
   - at: 6
     tour:
       - {id: farah, name: Farah, age: 52, interests: [people, research]}
@@ -31,3 +38,4 @@ answers:                      # what visitors answer when a guide asks (origin, 
   farah: {origin: Morocco, city: Rabat}
   george: {origin: USA, city: Pittsburgh}
   hana: {origin: Japan, city: Kyoto}
+  ivan: {origin: Italy, city: Turin}

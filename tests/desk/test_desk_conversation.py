@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from mrtm.behaviours.cobot import CobotBehaviours
+from mrtm.behaviours.cobot import HOLDING, CobotBehaviours
 from mrtm.behaviours.directory import Directory
 from mrtm.behaviours.speech import Speaker
 from mrtm.core.clock import ManualClock
@@ -67,10 +67,11 @@ class Team:
         return self._app
 
     def register(self, **args):
-        self.cobot.tour(args["taskId"])
+        task = self.cobot.tour(args["taskId"])
         if not self.tour_guide:
             raise NoProvider("cobot1 runs no tour guide")
-        return {"meetPlace": self.app.register(*registration(args))}
+        guide_at = self.app.register(*registration(args))
+        return {"meetPlace": self.cobot.meeting_place(task, guide_at)}
 
     def call(self, iface, method, args):
         self.calls.append((iface, method, args))
@@ -249,7 +250,9 @@ def test_without_consent_the_guide_gets_only_the_interests():
 def test_the_rest_of_the_group_and_a_late_visitor_join_the_running_tour():
     outcome, lines, notes, team = serve({"name": "Pia", "wants": "tour",
                                          "interests": ["research"], "consent": True})
-    team.app.location = "Office-7002"       # the group left: the guide is touring
+    # the guide met the group at the elevator (as the tour's runner marks it) and left
+    team.cobot._enter(team.cobot.tour(outcome["task"]), HOLDING)
+    team.app.location = "Office-7002"
     team.clock.advance(600)
     late, lines, _, _ = serve({"name": "Quin", "wants": "tour", "join": True,
                                "interests": ["people"], "consent": True}, team)

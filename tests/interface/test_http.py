@@ -128,13 +128,27 @@ def test_nothing_but_the_login_page_without_the_secret(served):
 
 def test_a_script_with_the_bearer_token_reaches_the_guide(served):
     status, _, body = served.ask("GET", "/api/state", served.bearer())
-    assert status == 200 and json.loads(body) == {"robots": [], "commands": []}
+    assert status == 200 and json.loads(body) == {"robots": [], "tours": [], "commands": []}
     status, _, body = served.ask("POST", "/api/command",
                                  served.bearer(**{"Content-Type": "application/json"}), COMMAND)
     assert status == 200, body
     assert _until(lambda: served.commands)
     cmd, = served.commands
     assert (cmd.robot, cmd.command, cmd.participant.id) == ("cobot1", "remove", "bob")
+
+
+def test_a_visitor_for_a_guide_that_is_not_there_is_a_clear_refusal(served):
+    post = served.bearer(**{"Content-Type": "application/json"})
+    admit = json.dumps({"robot": "cobot1", "command": "admit",
+                        "participant": {"name": "Eve", "interests": "people", "consent": True}})
+    status, _, body = served.ask("POST", "/api/command", post, admit)
+    assert status == 409 and json.loads(body) == {"error": "NotFound: no guide cobot1 is on "
+                                                            "the team"}
+    # pictures are the operators' too, and one the interface does not hold is not found
+    assert served.ask("GET", "/api/picture?key=0123abcd")[0] == 401
+    status, headers, _ = served.ask("GET", "/api/picture?key=0123abcd", served.bearer())
+    assert status == 404
+    assert json.loads(served.ask("GET", "/api/state", served.bearer())[2])["commands"] == []
 
 
 @pytest.mark.parametrize("headers, body, status, why", [

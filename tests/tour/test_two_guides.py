@@ -12,7 +12,7 @@ from mrtm.teambus.listeners import GuideLink
 from mrtm.planner import Floorplan
 from mrtm.collab.status import GuideCommand, Member, Picture, RecordWant, TourRecord
 from mrtm.core.errors import BadArguments
-from mrtm.pictures import avatar
+from mrtm.visitor_profile import avatar
 from mrtm.semantic.concepts import Participant
 from mrtm.tour import GuideSettings, TourGuideApp
 from mrtm.tour.visitors import registration

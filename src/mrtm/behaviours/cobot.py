@@ -130,6 +130,12 @@ class CobotBehaviours:
                               f"{task.kind}, not a tour")
         return task
 
+    def meeting_place(self, task: Task, guide_at: str) -> str:
+        """Where a visitor of tour ``task`` meets their group: its meeting place until the
+        tour holds the robot there, then where the tour guide is (``guide_at``)."""
+        active, _, phase = self.activity()
+        return guide_at if active == task.id and phase == HOLDING else task.place
+
     def visitor_arrived(self, task_id: str) -> None:
         """The visitor of escort ``task_id`` is at the meeting place."""
         with self._lock:

@@ -89,7 +89,7 @@ class TourRecord:
 
 @dataclasses.dataclass(frozen=True)
 class Picture:
-    """A visitor's picture (a data: URI, ``mrtm.pictures``), by its key, from ``robot``."""
+    """A visitor's picture (a data: URI, ``mrtm.visitor_profile``), by its key, from ``robot``."""
     robot: str
     key: str
     data: str

@@ -1,8 +1,8 @@
 """``launch_scripts/receptionist``: play the visitor at Tank's keyboard, as in the paper,
 against running robots (two CoBots with their tour guides, the directory, Tank).
 
-Answer Tank's questions; a visitor who takes a tour then meets the guide and joins its
-group, one who accepts an escort is met at the elevator. The Robot Guide Interface is
+Answer Tank's questions; a visitor who takes a tour is handed to the guide that holds it
+(the desk registers them) and meets it, one who accepts an escort is met at the elevator. The Robot Guide Interface is
 relayed to this machine's loopback (``--host-port``), for the user's own browser. Ctrl-D
 ends the session and stops every robot; the logs stay in the output folder (what went
 wrong at the desk: logs/desk.log).
@@ -22,7 +22,6 @@ from pathlib import Path
 from mrtm.demo.day import load_day
 from mrtm.demo.run import TANK_BUS, TEAM_BUS
 from mrtm.demo.world import BIN, World
-from mrtm.collab.status import Member
 from mrtm.paths import ROOT
 from mrtm.testing.hostrelay import relay_to_parent
 
@@ -67,12 +66,8 @@ def main(argv=None) -> int:
                 print(line, end="", flush=True)
                 continue
             outcome = json.loads(line.split(":", 1)[1])
-            if outcome.get("result") == "tour_booked":
-                pid = world.pseudonym(outcome["name"])       # on the bus: never a name
-                consent = outcome.get("consent", False)
-                world.admit(outcome["robot"], Member(pid, outcome["name"] if consent else "",
-                                                     consent=consent,
-                                                     interests=tuple(outcome["interests"])))
+            if outcome.get("result") in ("tour_booked", "tour_joined"):
+                world.real[outcome["visitor"]] = outcome["name"]   # on the bus: a pseudonym
                 print(f"({outcome['name']} meets {outcome['robot']} at {outcome['meet']} and "
                       "joins the tour)", flush=True)
             elif outcome.get("result") == "escorted":

@@ -4,9 +4,11 @@ time that runs faster than real time; ends by itself and writes results/demo/.
 Started (inside launch_scripts/isolated): a roscore per CoBot, on each CoBot its
 behaviours, speech, MRTM and tour guide; Tank's MRTM and speech; the directory agent;
 an lcm-logger on the team bus; the Robot Guide Interface. The day of
-config/visitors.yaml is played through Tank's receptionist (mrtm-receptionist): visitors
-are told their office and escorted or not; groups get a tour guide, meet it, and join
-its group; the guides exchange participants on the way. The guide interface is relayed to
+config/visitors.yaml is played at Tank's desk (one mrtm-receptionist for the day, the
+visitors coming to it one at a time): visitors are told their office and escorted or not;
+a group's first visitor books a tour guide, the others (and one who comes late) join that
+tour, and the desk hands each to the guide (TourGuide.registerVisitor); the guides
+exchange participants on the way. The guide interface is relayed to
 the loopback of the network the demo was started from (``--host-port``); ``--stay``
 keeps everything up after the day until Ctrl-C.
 """

@@ -5,6 +5,7 @@ import dataclasses
 import json
 import logging
 import os
+import queue
 import subprocess
 import sys
 import threading
@@ -20,16 +21,13 @@ from mrtm.teambus.keys import generate_key
 from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
-from mrtm.teambus import collab_codec
-from mrtm.collab.status import GuideCommand, GuideStatus, Member
-from mrtm.teambus.privacy import pseudonym
+from mrtm.collab.status import GuideStatus
 from mrtm.tools.keygen import make_team
-from mrtm.teambus.transports import open_team_bus, sealer_of
+from mrtm.teambus.transports import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
 from mrtm.testing import ManagedProcess, Roscore, start_cobot
 from mrtm.testing.browser import CHROMIUM, chromium, log_in
-from mrtm.teambus import channels
 from mrtm.teambus.listeners import TeamListener
 
 __all__ = ["World", "WORLD_PARTS"]
@@ -41,6 +39,8 @@ log = logging.getLogger("mrtm.demo")
 BIN = Path(sys.executable).parent
 #: Real seconds every guide must stay idle (no topic, nothing new told) to end the day.
 IDLE_TO_END_S = 4.0
+#: Real seconds the desk may take with one visitor.
+DESK_TIMEOUT_S = 60.0
 
 
 class World:
@@ -60,13 +60,13 @@ class World:
         self.history: list[tuple[float, GuideStatus]] = []
         self.outcomes: list[dict] = []
         self.transcript: list[str] = []
-        self.admitted: list[str] = []
-        self.pseudonyms: dict[str, str] = {}      # a visitor's id in the day -> on the bus
-        self.real: dict[str, str] = {}
+        self.admitted: list[str] = []             # the pseudonyms the desk handed to guides
+        self.real: dict[str, str] = {}            # a pseudonym -> the visitor's id in the day
         self.escorts: dict[str, dict] = {}
         self._threads: list[threading.Thread] = []
         self._lock = threading.Lock()
         self.opening = None
+        self.desk: subprocess.Popen | None = None     # Tank's desk, once a visitor comes
 
     # -- time -------------------------------------------------------------------------
     def sim_now(self) -> float:
@@ -120,8 +120,9 @@ class World:
         test_set = generate_set(SetConfig(offices_per_floor=10), seed=self.day.content_seed)
         content.write_text(dataclasses.replace(test_set, robots=[], participants={}).to_turtle())
         self.contents = test_set.contents
-        answers = self.out / "config" / "answers.yaml"
-        answers.write_text(yaml.safe_dump({self.pseudonym(v): a
+        answers = self.out / "config" / "answers.yaml"     # by name: the desk makes the ids
+        names = {m["id"]: m.get("name", m["id"]) for a in self.day.arrivals for m in a.tour}
+        answers.write_text(yaml.safe_dump({names.get(v, v): a
                                            for v, a in self.day.answers.items()}))
         log_file = self.out / "team_bus.lcmlog"
         if self.bus_of("recorder").startswith("zenoh:"):    # lcm-logger's log, from Zenoh
@@ -199,16 +200,41 @@ class World:
             t.join(max(0.0, deadline - time.monotonic()))
         self._wait_idle(deadline)
 
+    def _desk(self) -> subprocess.Popen:
+        """Tank's receptionist for the day: visitors come to it one at a time (on its
+        stdin), its transcript and outcomes go to ``self.lines``."""
+        desk = subprocess.Popen([BIN / "mrtm-receptionist", self.tank_config, "--script", "-",
+                                 "--log", self.out / "logs" / "desk.log"], env=self.env,
+                                cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                text=True)
+        self.lines: queue.Queue[str | None] = queue.Queue()
+
+        def read():
+            for line in desk.stdout:
+                self.lines.put(line.rstrip("\n"))
+            self.lines.put(None)
+        threading.Thread(target=read, daemon=True, name="desk").start()
+        return desk
+
     def _reception(self, visitor: dict) -> dict:
-        script = self.out / "config" / f"desk-{visitor.get('id', 'group')}.yaml"
-        script.write_text(yaml.safe_dump({"visitors": [visitor]}))
-        run = subprocess.run([BIN / "mrtm-receptionist", self.tank_config, "--script", script],
-                             env=self.env, capture_output=True, text=True, timeout=60)
-        self.transcript += run.stdout.splitlines()
-        outcome = next((json.loads(line.split(":", 1)[1]) for line in run.stdout.splitlines()
-                        if line.startswith("OUTCOME:")), None)
-        if run.returncode != 0 or outcome is None:
-            raise RuntimeError(f"the receptionist failed: {run.stdout}{run.stderr}")
+        """The visitor at Tank's desk: what was said, and the outcome."""
+        if self.desk is None:
+            self.desk = self._desk()
+        self.desk.stdin.write(json.dumps(visitor) + "\n")
+        self.desk.stdin.flush()
+        outcome, end = None, time.monotonic() + DESK_TIMEOUT_S
+        while outcome is None:
+            try:
+                line = self.lines.get(timeout=max(0.1, end - time.monotonic()))
+            except queue.Empty:
+                line = None
+            if line is None:
+                raise RuntimeError(f"the receptionist failed with {visitor.get('name')}: see "
+                                   f"{self.out / 'logs' / 'desk.log'}")
+            if line.startswith("OUTCOME:"):
+                outcome = json.loads(line.split(":", 1)[1])
+            else:
+                self.transcript.append(line)
         outcome["at_min"] = round(self.sim_minutes(), 1)
         self.outcomes.append(outcome)
         log.info("min %5.1f  reception: %s", self.sim_minutes(),
@@ -246,35 +272,21 @@ class World:
             time.sleep(0.5)
 
     def _tour(self, arrival: Arrival) -> None:
-        leader = arrival.tour[0]
-        outcome = self._reception({"name": leader.get("name", leader["id"]), "wants": "tour",
-                                   "interests": list(leader.get("interests", ())),
-                                   "consent": leader.get("consent", True)})
-        if outcome["result"] != "tour_booked":
-            log.warning("no guide for the group of %s", leader["id"])
-            return
-        robot = outcome["robot"]
-        for m in arrival.tour:          # they meet the guide and join its group
-            consent = m.get("consent", True)     # without it: the interests only
-            profile = [str(m.get(k, "")) if consent else "" for k in ("name", "age", "origin",
-                                                                      "city")]
-            self.admit(robot, Member(self.pseudonym(m["id"]), *profile,
-                                     tuple(m.get("interests", ())), consent=consent))
-        log.info("min %5.1f  %d visitors joined %s", self.sim_minutes(), len(arrival.tour), robot)
-
-    def pseudonym(self, visitor: str) -> str:
-        """The pseudonymous id a visitor of the day travels as on the team bus."""
-        if visitor not in self.pseudonyms:
-            self.pseudonyms[visitor] = pid = pseudonym()
-            self.real[pid] = visitor
-        return self.pseudonyms[visitor]
-
-    def admit(self, robot: str, member: Member) -> None:
-        """A visitor meets their guide and joins its group."""
-        self.bus.publish(channels.command(robot), collab_codec.encode_command(
-            GuideCommand(robot, "admit", member, (), f"desk-{member.id}"),
-            sealer_of(self.bus)))
-        self.admitted.append(member.id)
+        """A group at the desk, one after the other: the first books a tour (unless they
+        say they join one: a late visitor), the others join it; the desk hands each to the
+        guide."""
+        for i, m in enumerate(arrival.tour):
+            outcome = self._reception({
+                "name": m.get("name", m["id"]), "wants": "tour", "join": m.get("join", i > 0),
+                "interests": list(m.get("interests", ())), "consent": m.get("consent", True),
+                **{k: m[k] for k in ("age", "origin", "picture") if k in m}})
+            if outcome["result"] in ("tour_booked", "tour_joined"):
+                self.admitted.append(outcome["visitor"])
+                self.real[outcome["visitor"]] = m["id"]
+            else:
+                log.warning("%s got no guide (%s)", m["id"], outcome["result"])
+        log.info("min %5.1f  %d visitors at the desk for a tour", self.sim_minutes(),
+                 len(arrival.tour))
 
     def escort_visitor(self, outcome: dict) -> threading.Thread:
         """The escorted visitor walks to the meeting place (in the background)."""
@@ -377,6 +389,13 @@ class World:
             log.warning("no screenshot of the guide interface: %s", exc)
 
     def stop(self) -> None:
+        desk = self.desk
+        if desk is not None:
+            desk.stdin.close()            # the day is over: the desk ends
+            try:
+                desk.wait(10)
+            except subprocess.TimeoutExpired:
+                desk.kill()
         if getattr(self, "bus", None) is not None:
             self.bus.close()
         for p in reversed(self.procs):

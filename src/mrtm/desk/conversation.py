@@ -18,7 +18,7 @@ from typing import Callable, Sequence
 
 from mrtm.core.errors import Ambiguous, MrtmError, NotFound, UnknownTask, clip, name_of
 from mrtm.core.scheduler import task_robot
-from mrtm.pictures import avatar
+from mrtm.visitor_profile import profile_args
 from mrtm.robot.building import parse_office
 from mrtm.teambus.privacy import pseudonym
 
@@ -77,7 +77,7 @@ class Receptionist:
     """One conversation per visitor (``serve``). ``ask(key, question)`` returns the
     visitor's answer; ``log(line)`` records the transcript; ``note(line)`` the details of
     what went wrong inside the system; ``photo()`` the visitor's picture (a data: URI,
-    ``mrtm.pictures``) when there is a camera, else "" (an avatar is drawn). ``mrtm`` is
+    ``mrtm.visitor_profile``) when there is a camera, else "" (an avatar is drawn). ``mrtm`` is
     anything with ``call()``; ``topics`` are what the guides speak about. A tour booked
     within ``join_window_s`` and not over is offered to the next visitors for a tour."""
 
@@ -202,8 +202,7 @@ class Receptionist:
         interests = self._interests()
         consent = self._choose("consent", YES_NO) is True    # no answer: nothing kept
         visitor = pseudonym()
-        profile = {"visitor": visitor, "interests": ",".join(interests), "consent": consent,
-                   **self._profile(name, visitor, consent)}
+        profile = profile_args(visitor, interests, consent, **self._profile(name, consent))
         outcome = {"wants": "tour", "visitor": visitor, "interests": interests,
                    "consent": consent}
         try:
@@ -250,16 +249,17 @@ class Receptionist:
         self.tours.append(tour)
         return tour
 
-    def _profile(self, name: str, visitor: str, consent: bool) -> dict:
-        """What the guide may keep of the visitor: nothing without their consent."""
+    def _profile(self, name: str, consent: bool) -> dict:
+        """What else the visitor gives, asked only with their consent; a photo when there
+        is a camera (else ``profile_args`` draws an avatar)."""
         if not consent:
-            return {"name": "", "age": "", "origin": "", "picture": ""}
+            return {}
         age = self._ask("age")
         origin = self._ask("origin")
         return {"name": name if name != "visitor" else "",
                 "age": age if age.isdigit() else "",
                 "origin": "" if origin.casefold() in GIVING_UP else clip(origin, 60),
-                "picture": self.photo() or avatar(visitor, name)}
+                "picture": self.photo()}
 
     def _register(self, tour: BookedTour, profile: dict) -> str:
         """Hand the visitor to the guide holding ``tour``; where to meet it."""

@@ -39,7 +39,7 @@ from mrtm.core.errors import BadArguments, MrtmError
 from mrtm.desk.conversation import Receptionist
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
-from mrtm.pictures import picture_from_file
+from mrtm.visitor_profile import picture_from_file
 
 _logger = logging.getLogger("mrtm.desk")
 

@@ -1,18 +1,34 @@
-"""An operator's command, from the JSON body of ``POST /api/command`` (plain Python)."""
+"""An operator's command, from the JSON body of ``POST /api/command`` (plain Python): a
+change to a running guide (``GuideCommand``: remove, set_topics) or a visitor to add to
+its tour (``NewVisitor``: admit, which goes as TourGuide.registerVisitor)."""
 from __future__ import annotations
 
 import itertools
+from dataclasses import dataclass
 
 from mrtm.collab.status import COMMANDS, GuideCommand, Member
 from mrtm.core.errors import BadArguments
 
-__all__ = ["CommandError", "parse_command"]
+__all__ = ["CommandError", "NewVisitor", "parse_command"]
 
 _ids = itertools.count(1)
 
 
 class CommandError(BadArguments, ValueError):
     """A command the interface cannot send; the message says why."""
+
+
+@dataclass(frozen=True)
+class NewVisitor:
+    """A visitor an operator adds to guide ``robot``'s tour; without ``consent`` only the
+    interests go to the guide."""
+    robot: str
+    name: str = ""
+    age: str = ""
+    origin: str = ""
+    interests: tuple[str, ...] = ()
+    consent: bool = False
+    id: str = ""
 
 
 def _words(value, field: str) -> tuple[str, ...]:
@@ -24,27 +40,35 @@ def _words(value, field: str) -> tuple[str, ...]:
     return tuple(t.strip() for t in value if t.strip())
 
 
-def parse_command(body) -> GuideCommand:
+def parse_command(body) -> GuideCommand | NewVisitor:
     """``{"robot": ..., "command": "admit"|"remove"|"set_topics", "participant": {...},
-    "topics": [...]}`` as a GuideCommand; CommandError names what is wrong."""
+    "topics": [...]}``; CommandError names what is wrong. ``admit``'s participant: name,
+    age, origin, interests, consent (an id is made for them: a pseudonym); ``remove``'s:
+    its id."""
     if not isinstance(body, dict):
         raise CommandError("a JSON object is expected")
     robot, command = body.get("robot"), body.get("command")
     if not isinstance(robot, str) or not robot:
         raise CommandError("'robot' is required")
-    if command not in COMMANDS:
-        raise CommandError(f"'command' must be one of {', '.join(COMMANDS)}")
+    if command not in ("admit", *COMMANDS):
+        raise CommandError(f"'command' must be one of {', '.join(('admit', *COMMANDS))}")
+    p = body.get("participant") or {}
+    if command in ("admit", "remove") and not isinstance(p, dict):
+        raise CommandError("'participant' must be an object")
+    if command == "admit":
+        consent = p.get("consent", False)
+        if not isinstance(consent, bool):
+            raise CommandError("'participant.consent' must be true or false")
+        return NewVisitor(robot, str(p.get("name", "")), str(p.get("age", "")),
+                          str(p.get("origin", "")),
+                          _words(p.get("interests") or [], "participant.interests"),
+                          consent, f"ui-{next(_ids)}")
     member = None
-    if command in ("admit", "remove"):
-        p = body.get("participant") or {}
-        if not isinstance(p, dict):
-            raise CommandError("'participant' must be an object")
+    if command == "remove":
         pid = str(p.get("id", "")).strip()
         if not pid or not pid.replace("_", "").replace("-", "").isalnum():
             raise CommandError("'participant.id' is required: letters, digits, _ and -")
-        member = Member(pid, str(p.get("name", "")), str(p.get("age", "")),
-                        str(p.get("origin", "")), str(p.get("city", "")),
-                        _words(p.get("interests") or [], "participant.interests"))
+        member = Member(pid)
     topics = _words(body.get("topics") or [], "topics")
     if command == "set_topics" and not topics:
         raise CommandError("'topics' must list at least one topic")

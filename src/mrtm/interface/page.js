@@ -1,5 +1,5 @@
 "use strict";
-let floors = [], floor = null, state = {robots: [], commands: []};
+let floors = [], floor = null, state = {robots: [], tours: [], commands: []};
 const colours = ["#c33", "#36c", "#393", "#c80", "#939", "#077"];
 
 // A session that ended (logged out, expired, the server restarted) goes back to the login.
@@ -47,12 +47,15 @@ function card(r) {
   if (g) {
     html += `<div>topic: <b class="topic">${esc(g.topic || "-")}</b>, next ${esc(g.next || "-")}; tours given: <b class="told">${g.told}</b>; taken over: ${g.transfers_in}</div>`;
     html += `<form class="topics-form"><input name="topics" size="30" value="${esc(g.topics.join(", "))}"> <button>Set topics</button></form>`;
-    html += `<table><tr><th>id</th><th>name</th><th>age</th><th>origin</th><th>city</th><th>interests</th><th>coverage</th><th></th></tr>`;
+    html += `<table><tr><th></th><th>id</th><th>name</th><th>age</th><th>origin</th><th>city</th><th>interests</th><th>coverage</th><th>heard</th><th></th></tr>`;
     for (const m of g.group) {
       const pct = Math.round(m.coverage * 100);
-      html += `<tr class="member" data-id="${esc(m.id)}"><td>${esc(m.id)}</td><td>${esc(m.name)}</td><td>${esc(m.age)}</td><td>${esc(m.origin)}</td><td>${esc(m.city)}</td><td>${esc(m.interests.join(", "))}</td><td><span class="bar"><span data-pct="${pct}"></span></span> <span class="coverage">${pct}%</span></td><td><button class="remove" data-id="${esc(m.id)}">remove</button></td></tr>`;
+      const picture = m.picture ? `<img class="picture" src="${esc(m.picture)}" alt="${esc(m.name || m.id)}">` : `<span class="picture none" title="no picture"></span>`;
+      const heard = m.heard.length ? `<details><summary class="heard">${m.heard.length}</summary>${esc(m.heard.join(", "))}</details>` : `<span class="heard">0</span>`;
+      html += `<tr class="member" data-id="${esc(m.id)}"><td>${picture}</td><td>${esc(m.id)}</td><td>${esc(m.name)}</td><td>${esc(m.age)}</td><td>${esc(m.origin)}</td><td>${esc(m.city)}</td><td>${esc(m.interests.join(", "))}</td><td><span class="bar"><span data-pct="${pct}"></span></span> <span class="coverage">${pct}%</span></td><td>${heard}</td><td><button class="remove" data-id="${esc(m.id)}">remove</button></td></tr>`;
     }
-    html += `</table><form class="admit-form">add: <input name="id" placeholder="id" size="6"> <input name="name" placeholder="name" size="8"> <input name="interests" placeholder="interests, comma separated" size="20"> <button>Add participant</button></form>`;
+    html += `</table>`;
+    html += g.tour ? `<form class="admit-form">add to tour <span class="muted">${esc(g.tour)}</span>: <input name="name" placeholder="name" size="8"> <input name="age" placeholder="age" size="3"> <input name="origin" placeholder="from" size="8"> <input name="interests" placeholder="interests, comma separated" size="20"> <label><input type="checkbox" name="consent"> may keep name, age, picture, origin</label> <button>Add participant</button></form>` : `<div class="muted">no tour booked: a visitor joins a booked tour</div>`;
   }
   return html + "</div>";
 }
@@ -64,7 +67,8 @@ function bind() {
     const el = document.getElementById("robot-" + r.robot);
     if (!el || !r.guide) continue;
     el.querySelector(".topics-form").onsubmit = e => { e.preventDefault(); send({robot: r.robot, command: "set_topics", topics: e.target.topics.value}); };
-    el.querySelector(".admit-form").onsubmit = e => { e.preventDefault(); const f = e.target; send({robot: r.robot, command: "admit", participant: {id: f.id.value, name: f.name.value, interests: f.interests.value}}); };
+    const admit = el.querySelector(".admit-form");
+    if (admit) admit.onsubmit = e => { e.preventDefault(); const f = e.target; send({robot: r.robot, command: "admit", participant: {name: f.name.value, age: f.age.value, origin: f.origin.value, interests: f.interests.value, consent: f.consent.checked}}); };
     el.querySelectorAll(".remove").forEach(b => b.onclick = () => send({robot: r.robot, command: "remove", participant: {id: b.dataset.id}}));
   }
 }
@@ -80,6 +84,7 @@ function render() {
     document.getElementById("cards").innerHTML = state.robots.map(card).join("");
     bind();
   }
+  document.getElementById("tours").innerHTML = `<tr><th>time</th><th>guide</th><th>place</th><th>topic</th><th>item</th><th>heard by</th></tr>` + state.tours.map(t => `<tr class="tour" data-robot="${esc(t.robot)}" data-seq="${t.seq}"><td>${esc(t.time.slice(11, 19))}</td><td>${esc(t.robot)}</td><td>${esc(t.place)}</td><td class="topic">${esc(t.topic)}</td><td class="item">${esc(t.content)}</td><td class="heard-by">${esc(t.heard_by.map(p => p.name || p.id).join(", "))}</td></tr>`).join("");
   document.getElementById("commands").innerHTML = state.commands.map(c => `<li>${esc(c.id)}: ${esc(c.command)} ${esc(c.participant || c.topics.join(", "))} to ${esc(c.robot)}</li>`).join("");
 }
 

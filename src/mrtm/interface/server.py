@@ -1,5 +1,8 @@
 """``mrtm-guide-interface``: serves the Robot Guide Interface to operators and relays their
-commands to the guides over the team bus.
+commands to the guides over the team bus: a change to a guide on its command channel, a
+visitor to add to its tour through the interface's own MRTM (TourGuide.registerVisitor, as
+Tank's desk does). It keeps the guides' records (the tours given, visitors' pictures) and
+asks the guides for what it lacks, once a second.
 
   mrtm-guide-interface --bus URL [--key FILE] --operator-secret FILE [--host 127.0.0.1]
       [--port 8080] [--server-name NAME ...] [--tls-cert FILE [--tls-key FILE]]
@@ -15,17 +18,23 @@ import signal
 import sys
 import threading
 
+from mrtm.bridge.config import parse_config
+from mrtm.bridge.mrtm import Mrtm
 from mrtm.collab.status import GuideCommand
-from mrtm.core.errors import MrtmError
+from mrtm.core.errors import MrtmError, NoProvider, NotFound, UnknownTask
 from mrtm.interface.auth import OperatorSecret
+from mrtm.interface.commands import NewVisitor
 from mrtm.interface.options import ServeOptions
 from mrtm.interface.state import TeamView
+from mrtm.interface.tours import ToursView
 from mrtm.interface.web import InterfaceServer, make_handler
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
-from mrtm.teambus import channels, collab_codec
+from mrtm.teambus import channels, codec, collab_codec
 from mrtm.teambus.listeners import TeamListener
+from mrtm.teambus.privacy import pseudonym
 from mrtm.teambus.transports import open_team_bus, sealer_of
+from mrtm.visitor_profile import profile_args
 
 __all__ = ["GuideInterface", "main"]
 
@@ -33,24 +42,86 @@ log = logging.getLogger(__name__)
 
 
 class GuideInterface:
-    """Listens to the team bus and serves the page; ``send(cmd)`` reaches a guide."""
+    """Listens to the team bus and serves the page; ``send(cmd)`` reaches a guide. An
+    interface that cannot sign (a roster, and no identity) sees but adds no visitor."""
 
     def __init__(self, bus_url: str, building: Building | None = None,
                  key_file: str | None = None, identity_file: str | None = None,
                  roster_file: str | None = None):
         self.transport = open_team_bus(bus_url, "guide-interface", key_file,
                                        identity_file=identity_file, roster_file=roster_file)
-        self.team = TeamListener(self.transport, me="guide-interface", status=True)
+        self.me = getattr(self.transport, "sender", "guide-interface")
+        self.team = TeamListener(self.transport, me=self.me, status=True)
+        self.tours = ToursView(self.me)
+        self.transport.subscribe(channels.exactly(channels.RECORD), self._on_record)
+        self.view = TeamView(self.team, building, tours=self.tours)
+        self.mrtm = None
+        if identity_file or not roster_file:
+            self.mrtm = Mrtm(parse_config({"robot": self.me, "kind": "agent",
+                                           "team_bus": bus_url}, "mrtm-guide-interface"),
+                             self.transport, {}).start()
         self.team.probe()
-        self.view = TeamView(self.team, building)
+        self._stop = threading.Event()
+        threading.Thread(target=self._ask, daemon=True, name="records").start()
 
-    def send(self, cmd: GuideCommand) -> None:
+    def send(self, cmd: GuideCommand | NewVisitor) -> dict:
+        """A change to a guide, or a visitor for its tour; what the guide answered
+        (MrtmError when it could not take the visitor)."""
+        if isinstance(cmd, NewVisitor):
+            return self.register(cmd)
         self.transport.publish(channels.command(cmd.robot), collab_codec.encode_command(
             cmd, sealer_of(self.transport)))
-        self.view.commands.append({"id": cmd.id, "robot": cmd.robot, "command": cmd.command,
-                                   "participant": cmd.participant.id if cmd.participant else "",
-                                   "topics": list(cmd.topics)})
-        log.info("sent %s to %s", cmd.command, cmd.robot)
+        self._sent(cmd.id, cmd.robot, cmd.command,
+                   cmd.participant.id if cmd.participant else "", cmd.topics)
+        return {}
+
+    def register(self, v: NewVisitor) -> dict:
+        """The visitor joins the tour guide ``v.robot`` holds, by TourGuide.registerVisitor."""
+        if self.mrtm is None:
+            raise NoProvider("this interface has no identity to sign with (--identity): it "
+                             "cannot hand visitors to a guide")
+        status = self.team.statuses(self.view.stale_s).get(v.robot)
+        if status is None:
+            raise NotFound(f"no guide {v.robot} is on the team")
+        if not status.tour:
+            raise UnknownTask(f"{v.robot} holds no tour: a visitor joins a booked tour "
+                              "(TourGuide.startTour, as Tank's desk books one)")
+        pid = pseudonym()
+        got = self.mrtm.call("TourGuide", "registerVisitor", {
+            "taskId": status.tour, **profile_args(pid, v.interests, v.consent, v.name, v.age,
+                                                  v.origin)})
+        self._sent(v.id, v.robot, "admit", pid, ())
+        return {"visitor": pid, "meetPlace": got["meetPlace"]}
+
+    def _sent(self, cid, robot, command, participant, topics) -> None:
+        self.view.commands.append({"id": cid, "robot": robot, "command": command,
+                                   "participant": participant, "topics": list(topics)})
+        log.info("sent %s to %s", command, robot)
+
+    def _on_record(self, channel: str, data: bytes) -> None:
+        try:
+            record = collab_codec.decode_record(data, sealer_of(self.transport))
+        except codec.DecodeError as exc:
+            self.transport.counters.drop(exc.reason)
+            return
+        named = {m.picture: m.id for s in self.team.statuses().values() for m in s.group
+                 if m.picture}
+        self.tours.on_record(record, named)
+
+    def _ask(self) -> None:
+        """Once a second: ask the guides for the records and pictures the page lacks."""
+        while not self._stop.wait(1.0):
+            try:
+                for want in self.tours.wants(self.team.statuses(self.view.stale_s)):
+                    self.transport.publish(channels.RECORD, collab_codec.encode_record(want))
+            except Exception:  # a bus that went away at shutdown: the page stays up
+                log.debug("asking the guides", exc_info=True)
+
+    def close(self) -> None:
+        self._stop.set()
+        if self.mrtm is not None:
+            self.mrtm.stop()
+        self.transport.close()
 
     def serve(self, options: ServeOptions, secret: OperatorSecret, tls=None) -> InterfaceServer:
         """Serve the page in a thread of its own; ``tls``: ``options.tls_context()``."""
@@ -105,7 +176,7 @@ def main(argv=None) -> int:
     except OSError as exc:
         print(f"mrtm-guide-interface: cannot listen on {options.host}:{options.port}: "
               f"{exc.strerror}", file=sys.stderr)
-        ui.transport.close()
+        ui.close()
         return 1
     log.info("answering to %s", ", ".join(sorted(options.site().names)))
     print(f"guide interface on {options.url(server.server_port)}", flush=True)
@@ -114,7 +185,7 @@ def main(argv=None) -> int:
         signal.signal(sig, lambda *_: done.set())
     done.wait()
     server.shutdown()
-    ui.transport.close()
+    ui.close()
     return 0
 
 

@@ -6,9 +6,11 @@ from ``POST /login`` or ``Authorization: Bearer <operator secret>``.
 
 GET  /login, POST /login (form field ``secret``), POST /logout
 GET  /              the page (live: it polls /api/state); without a session, to /login
-GET  /api/state     robots, positions, groups with profiles, tours told, coverage
+GET  /api/state     robots, positions, groups with profiles, tours given, coverage
 GET  /api/floors    the building's floor plans
-POST /api/command   application/json, see ``mrtm.interface.commands``
+GET  /api/picture?key=KEY   a visitor's picture (sandboxed: an image, never a page)
+POST /api/command   application/json, see ``mrtm.interface.commands``; adding a visitor
+                    answers 409 when the guide could not take them (holds no tour ...)
 """
 from __future__ import annotations
 
@@ -20,9 +22,11 @@ import socket
 import string
 import sys
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+import base64
 from pathlib import Path
 from urllib.parse import parse_qs
 
+from mrtm.core.errors import BadArguments, MrtmError, name_of
 from mrtm.interface import guard
 from mrtm.interface.auth import (LoginLimiter, OperatorSecret, Sessions, bearer_token,
                                  cleared_cookie, cookie_name, cookie_value, session_cookie)
@@ -228,8 +232,21 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
                 cmd = parse_command(json.loads(body or b"{}"))
             except (CommandError, ValueError, RecursionError) as exc:
                 raise Refused(400, str(exc)) from None
-            ui.send(cmd)
-            self._json({"sent": cmd.id})
+            try:
+                answer = ui.send(cmd)
+            except MrtmError as exc:      # the guide could not take the visitor
+                raise Refused(400 if isinstance(exc, BadArguments) else 409,
+                              f"{name_of(exc.code)}: {exc}") from None
+            self._json({"sent": cmd.id, **answer})
+
+        def get_picture(self):
+            key = (parse_qs(self.path.partition("?")[2]).get("key") or [""])[0]
+            picture = ui.view.tours.picture(key) if key else None
+            if picture is None:
+                raise Refused(404, "no such picture here (yet)")
+            head, _, data = picture.partition(",")
+            self._send(200, base64.b64decode(data), head[len("data:"):-len(";base64")],
+                       (("Content-Security-Policy", "sandbox"),))
 
     G, P = "GET", "POST"
     #: path -> (public, {method: route})
@@ -241,6 +258,7 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
         "/page.js": (False, {G: lambda h: h._file("page.js")}),
         "/api/state": (False, {G: lambda h: h._json(ui.view.snapshot())}),
         "/api/floors": (False, {G: lambda h: h._json(ui.view.floors())}),
+        "/api/picture": (False, {G: Handler.get_picture}),
         "/api/command": (False, {P: Handler.post_command}),
     }
     return Handler

@@ -47,17 +47,18 @@ def _tour_guide(robot: str, cobot: CobotBehaviours):
     name = service_name("tour_guide", m)
 
     def register(args):
-        cobot.tour(args["taskId"])
+        task = cobot.tour(args["taskId"])
         try:
             rospy.wait_for_service(name, timeout=1.0)
         except rospy.ROSException:
             raise ProviderFailed(f"{robot} runs no tour guide to take the visitor "
                                  f"({rospy.resolve_name(name)})") from None
         try:
-            return result_from_response(m, rospy.ServiceProxy(name, srv_class(m))(
+            got = result_from_response(m, rospy.ServiceProxy(name, srv_class(m))(
                 request_from_args(m, args)))
         except rospy.ServiceException as exc:
             raise ProviderFailed(f"{robot}'s tour guide: {exc}") from None
+        return {"meetPlace": cobot.meeting_place(task, got["meetPlace"])}
     return register
 
 

@@ -16,7 +16,7 @@ import secrets
 from typing import Mapping
 
 from mrtm.core.errors import BadArguments
-from mrtm.pictures import check_picture
+from mrtm.visitor_profile import check_picture
 from mrtm.semantic.concepts import Participant
 
 __all__ = ["registration", "PictureStore", "PICTURE_URN", "picture_key", "VISITOR_ID"]

@@ -1,6 +1,8 @@
-"""A visitor's picture, as the desk takes it and the guides and the interface keep it: a
-``data:`` URI of a PNG, JPEG or SVG image of at most ``MAX_PICTURE_BYTES`` (a thumbnail:
-it travels on the team bus), from an image file or a generated avatar."""
+"""A visitor's profile as a receptionist or an operator hands it to their guide
+(TourGuide.registerVisitor): ``profile_args`` (without consent, nothing but the interests),
+and their picture: a ``data:`` URI of a PNG, JPEG or SVG image of at most
+``MAX_PICTURE_BYTES`` (a thumbnail: it travels on the team bus), from an image file or a
+generated avatar. The guide checks what it gets (``mrtm.tour.visitors``)."""
 from __future__ import annotations
 
 import base64
@@ -10,7 +12,8 @@ from pathlib import Path
 
 from mrtm.core.errors import BadArguments
 
-__all__ = ["MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_from_file", "avatar"]
+__all__ = ["MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_from_file", "avatar",
+           "profile_args"]
 
 #: The largest image a picture may hold (bytes, before base64).
 MAX_PICTURE_BYTES = 8192
@@ -75,3 +78,15 @@ def avatar(seed: str, initials: str = "") -> str:
     svg = (f'<svg xmlns="http://www.w3.org/2000/svg" width="64" height="64" viewBox="0 0 64 64">'
            f'<circle cx="32" cy="32" r="32" fill="{colour}"/>{text}</svg>')
     return _uri("image/svg+xml", svg.encode("ascii"))
+
+
+def profile_args(visitor: str, interests, consent: bool, name: str = "", age: str = "",
+                 origin: str = "", picture: str = "") -> dict:
+    """TourGuide.registerVisitor's arguments but ``taskId`` for ``visitor`` (a pseudonym):
+    their interests, and with their consent what else they gave, the picture an avatar
+    when they gave none; without it nothing else of theirs."""
+    if not consent:
+        name = age = origin = picture = ""
+    return {"visitor": visitor, "name": name, "age": age, "origin": origin,
+            "interests": ",".join(interests), "picture": picture or
+            (avatar(visitor, name) if consent else ""), "consent": bool(consent)}
