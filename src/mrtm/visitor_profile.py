@@ -66,18 +66,19 @@ def picture_from_file(path) -> str:
         raise BadArguments(f"{path}: {exc}") from None
 
 
-def avatar(seed: str, initials: str = "") -> str:
-    """A generated avatar: a disc in a colour drawn from ``seed`` with ``initials`` (at
-    most two letters; none for a visitor who keeps their name to themselves)."""
+def avatar(seed: str, name: str = "") -> str:
+    """A generated avatar: a disc in a colour drawn from ``seed`` with the initials of
+    ``name`` (of its first two words; a figure for a visitor without a name)."""
     digest = hashlib.sha256(seed.encode("utf-8", "surrogatepass")).digest()
     colour = _COLOURS[digest[0] % len(_COLOURS)]
-    letters = "".join(ch for ch in initials if ch.isalpha())[:2].upper()
+    letters = "".join(next((ch for ch in w if ch.isalpha()), "")
+                      for w in name.split()[:2]).upper()
     text = (f'<text x="32" y="41" font-family="sans-serif" font-size="26" fill="#fff" '
             f'text-anchor="middle">{letters}</text>') if letters else \
         '<circle cx="32" cy="25" r="10" fill="#fff"/><path d="M14 54a18 14 0 0 1 36 0" fill="#fff"/>'
     svg = (f'<svg xmlns="http://www.w3.org/2000/svg" width="64" height="64" viewBox="0 0 64 64">'
            f'<circle cx="32" cy="32" r="32" fill="{colour}"/>{text}</svg>')
-    return _uri("image/svg+xml", svg.encode("ascii"))
+    return _uri("image/svg+xml", svg.encode("utf-8"))
 
 
 def profile_args(visitor: str, interests, consent: bool, name: str = "", age: str = "",

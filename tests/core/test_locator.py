@@ -22,7 +22,7 @@ def test_booking_and_task_methods_come_from_the_catalogue():
     assert {m.qualname for m in catalogue.methods() if is_booking(m)} == \
         {"Escort.escort", "Navigation.goto", "TourGuide.startTour"}
     assert {m.qualname for m in catalogue.methods() if task_argument(m)} == \
-        {"Escort.cancelTask", "Navigation.cancelTask"}
+        {"Escort.cancelTask", "Navigation.cancelTask", "TourGuide.registerVisitor"}
 
 
 def test_local_first_then_others_by_id():

@@ -1,6 +1,8 @@
 """The Robot Guide Interface in headless Chromium (Debian's chromium, driven by Selenium):
-an operator logs in, sees a running guide live, and their changes reach it; another site's
-page and a DNS-rebinding page get nothing and change nothing; the login needs the secret."""
+an operator logs in, sees a running guide live, adds a visitor to its tour and sees their
+picture, the tours given and what each participant heard, and their changes reach it;
+another site's page and a DNS-rebinding page get nothing and change nothing; the login
+needs the secret."""
 import json
 import subprocess
 import threading
@@ -62,8 +64,21 @@ def _guide(d):
     group = d.tmp / "group.yaml"
     group.write_text(yaml.safe_dump({"participants": GROUP}))
     d.cobot("cobot1", time_scale=5.0, start_place="Elevator-7", guide=True, content=CONTENT,
-            group=group, topics="[research, people]", services=["tour_guide/report"],
+            group=group, topics="[research, people]", services=[
+                "tour_guide/report", "mrtm/TourGuide/startTour"],
             params={"tour_guide": {"exchange_on": "never"}})
+
+
+def _book_tour(core, robot):
+    """A tour of ``robot`` from now, booked on its own MRTM (as an app on the robot)."""
+    now = int(time.time())
+    run = subprocess.run(["rosservice", "call", f"/{robot}/mrtm/TourGuide/startTour",
+                          f"{{startPlace: Elevator-7, start: {{secs: {now}, nsecs: 0}}, "
+                          f"end: {{secs: {now + 3600}, nsecs: 0}}}}"], env=core.env,
+                         capture_output=True, text=True, timeout=30)
+    reply = yaml.safe_load(run.stdout)
+    assert reply["success"], run.stdout + run.stderr
+    return reply["taskId"]
 
 
 def _interface(processes, team_bus, key_file, folder):
@@ -112,19 +127,48 @@ def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, p
         _until(lambda: browser.find_element(
             By.CSS_SELECTOR, "#robot-cobot1 tr.member[data-id=anna] .coverage").text != "0%",
             30, "Anna's coverage to rise")
-        ARTIFACTS.mkdir(parents=True, exist_ok=True)
-        browser.save_screenshot(str(ARTIFACTS / "guide_interface.png"))
+        # the tours given, live: each item with its time, place, topic, who heard it
+        tours = _until(lambda: browser.execute_script(
+            "return [...document.querySelectorAll('#tours tr.tour')].map(r => [...r.cells]"
+            ".map(c => c.textContent))"), 20, "the tours given")
+        when, robot, place, topic, item, heard_by = tours[-1]      # the first told
+        assert robot == "cobot1" and topic == "research" and place.startswith("Office-7")
+        assert item == "lab_intro" and "Anna" in heard_by and len(when) == 8
 
-        # the operator adds a participant ...
+        # the operator adds a participant to the tour the guide holds ...
+        task = _book_tour(d.roscore, "cobot1")
+        _until(lambda: task in browser.find_element(By.CSS_SELECTOR,
+                                                    "#robot-cobot1 .admit-form").text,
+               15, "the form for the booked tour")
+
         def admit():
             form = browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .admit-form")
-            for name, text in (("id", "eve"), ("name", "Eve"), ("interests", "people")):
+            for name, text in (("name", "Eve"), ("age", "29"), ("interests", "people")):
                 field = form.find_element(By.NAME, name)
                 field.clear()
                 field.send_keys(text)
+            form.find_element(By.NAME, "consent").click()
             form.find_element(By.TAG_NAME, "button").click()
         _act(admit, "the admit form")
-        _until(lambda: "eve" in _report(d.roscore, "cobot1")["members"], 15, "Eve to join")
+        eve = _until(lambda: [m for m in _report(d.roscore, "cobot1")["members"]
+                              if m not in ("anna", "bob")], 15, "Eve to join")[0]
+        assert eve.startswith("v-")                     # a pseudonym, made by the interface
+        # ... and sees her picture (the avatar drawn for her, as the guide holds it) and,
+        # as the tour goes on, what she has heard
+        row = f"#robot-cobot1 tr.member[data-id={eve}]"
+        _until(lambda: browser.execute_script(
+            f"const i = document.querySelector('{row} img.picture');"
+            "return i && i.complete && i.naturalWidth > 0"), 20, "Eve's picture")
+        assert "Eve" in _act(lambda: browser.find_element(By.CSS_SELECTOR, row).text, "Eve")
+        _until(lambda: int(browser.find_element(By.CSS_SELECTOR, f"{row} .heard").text) > 0,
+               40, "Eve to hear something")
+        _until(lambda: any("Eve" in t[5] for t in browser.execute_script(
+            "return [...document.querySelectorAll('#tours tr.tour')].map(r => [...r.cells]"
+            ".map(c => c.textContent))")), 10, "Eve among who heard an item")
+        assert not browser.find_elements(By.CSS_SELECTOR,
+                                         "#robot-cobot1 tr.member[data-id=anna] img")
+        ARTIFACTS.mkdir(parents=True, exist_ok=True)
+        browser.save_screenshot(str(ARTIFACTS / "guide_interface.png"))
         # ... removes one ...
         _act(lambda: browser.find_element(
             By.CSS_SELECTOR, "#robot-cobot1 button.remove[data-id=bob]").click(), "Bob's row")
@@ -142,7 +186,7 @@ def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, p
         members = _until(lambda: [e.get_attribute("data-id") for e in browser.find_elements(
             By.CSS_SELECTOR, "#robot-cobot1 tr.member")] if len(browser.find_elements(
                 By.CSS_SELECTOR, "#robot-cobot1 tr.member")) == 2 else None, 15, "the page")
-        assert sorted(members) == ["anna", "eve"]
+        assert sorted(members) == ["anna", eve]
         browser.save_screenshot(str(ARTIFACTS / "guide_interface_after_commands.png"))
     finally:
         browser.quit()

@@ -7,8 +7,8 @@ import pytest
 
 from mrtm import catalogue
 from mrtm.collab import messages as cm
-from mrtm.collab.status import GuideCommand, GuideStatus, Member
-from mrtm.core.calls import Reply
+from mrtm.collab.status import GuideCommand, GuideStatus, Member, TourRecord
+from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import ConfigError
 from mrtm.core.registry import Announce, Position
 from mrtm.teambus import MemoryBus, channels, codec, collab_codec
@@ -99,6 +99,11 @@ def test_each_robot_signs_as_itself_and_is_heard(team):
      "not_granted"),
     (channels.command("cobot1"), lambda: collab_codec.encode_command(GuideCommand(
         "cobot1", "remove", Member("p1"), (), "x")), "not_granted"),
+    # ... or handing a guide a visitor's data: only receptionists and operators do
+    (channels.request("MRTM_", "cobot1", "TourGuide", "registerVisitor"),
+     lambda: _register("cobot3"), "not_granted"),
+    (channels.RECORD, lambda: collab_codec.encode_record(TourRecord(
+        "cobot1", 1, 1, "Office-7001", "research", "lab_intro")), "sender_mismatch"),
 ])
 def test_a_member_cannot_speak_for_another_or_beyond_its_grant(team, channel, payload, reason):
     _, member = team
@@ -110,14 +115,25 @@ def test_a_member_cannot_speak_for_another_or_beyond_its_grant(team, channel, pa
     assert tank.counters.snapshot()["dropped"].get(reason, 0) == before + 1
 
 
+def _register(caller: str) -> bytes:
+    m = catalogue.method("TourGuide", "registerVisitor")
+    args = {"taskId": "cobot1:ab-1", "visitor": "v-00000001", "name": "", "age": "",
+            "origin": "", "interests": "people", "picture": "", "consent": False}
+    return codec.encode_request(Request(f"{caller}-1-aa", caller, "cobot1", "TourGuide",
+                                        "registerVisitor", args, time.time() + 5),
+                                codec.wire_fingerprint(m))
+
+
 def test_what_is_granted_passes(team):
     _, member = team
     tank, cobot3, op = member("tank"), member("cobot3"), member("operator")
-    heard = Heard(tank)
+    heard = Heard(member("cobot1"))
     cobot3.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
     op.publish(channels.command("cobot1"), collab_codec.encode_command(GuideCommand(
         "cobot1", "remove", Member("p1"), (), "x")))
-    assert len(heard.wait(2)) == 2
+    tank.publish(channels.request("MRTM_", "cobot1", "TourGuide", "registerVisitor"),
+                 _register("tank"))          # the receptionist hands a guide its visitor
+    assert len(heard.wait(3)) == 3
 
 
 def test_an_outsider_and_a_forged_signature_are_dropped(team, tmp_path):
