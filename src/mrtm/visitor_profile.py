@@ -75,7 +75,8 @@ def avatar(seed: str, name: str = "") -> str:
                       for w in name.split()[:2]).upper()
     text = (f'<text x="32" y="41" font-family="sans-serif" font-size="26" fill="#fff" '
             f'text-anchor="middle">{letters}</text>') if letters else \
-        '<circle cx="32" cy="25" r="10" fill="#fff"/><path d="M14 54a18 14 0 0 1 36 0" fill="#fff"/>'
+        ('<circle cx="32" cy="25" r="10" fill="#fff"/>'
+         '<path d="M14 54a18 14 0 0 1 36 0" fill="#fff"/>')
     svg = (f'<svg xmlns="http://www.w3.org/2000/svg" width="64" height="64" viewBox="0 0 64 64">'
            f'<circle cx="32" cy="32" r="32" fill="{colour}"/>{text}</svg>')
     return _uri("image/svg+xml", svg.encode("utf-8"))

@@ -57,11 +57,19 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
                          capture_output=True, text=True, timeout=240, cwd=ROOT)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     s = json.loads((out / "summary.json").read_text())
-    assert s["visitors"] == 9 and s["escorted"] == 1 and s["escorts_declined"] == 1
-    assert s["toured"] == 7 and s["robots"] == ["tank", "cobot1", "cobot2"]
+    assert s["visitors"] == 10 and s["escorted"] == 1 and s["escorts_declined"] == 1
+    assert s["toured"] == 8 and s["robots"] == ["tank", "cobot1", "cobot2"]
     assert s["participants_lost"] == 0 and s["participants_duplicated"] == 0
     assert sorted(p for g in s["groups"].values() for p in g) == sorted(
-        ["anna", "carlos", "dmitri", "emma", "farah", "george", "hana"])
+        ["anna", "carlos", "dmitri", "emma", "farah", "george", "hana", "ivan"])
+    # every visitor of a tour came through Tank's desk: a group's first booked the guide,
+    # the others and Ivan, who came late, joined that tour
+    results = {o["name"]: (o["result"], o.get("task")) for o in s["reception"]
+               if o["wants"] == "tour"}
+    assert results["Anna"][0] == results["Farah"][0] == "tour_booked"
+    assert {results[n] for n in ("Anna", "Carlos", "Dmitri", "Emma", "Ivan")} == \
+        {("tour_booked", results["Anna"][1]), ("tour_joined", results["Anna"][1])}
+    assert results["Farah"][1] != results["Anna"][1]
     assert 0.5 < s["coverage"] <= 1.0 and s["transfers"] >= 1
     assert s["team_bus"]["messages"] > 100 and s["team_bus"]["undecoded"] == 0
     assert s["team_bus"]["kinds"]["collab:Commit"] >= 1
@@ -88,7 +96,8 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
 def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
     run = subprocess.run([ROOT / "launch_scripts/receptionist", "--out", tmp_path / "desk",
                           "--port", "0"],
-                         input="Dana\ntour\nresearch, history\nyes\nEd\nvisit\nManuela Veloso\nyes\n",
+                         input="Dana\ntour\nresearch, history\nyes\n29\nGreece\n"
+                               "Ed\nvisit\nManuela Veloso\nyes\n",
                          capture_output=True, text=True, timeout=180)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     out = run.stdout

@@ -14,8 +14,9 @@ INSIDE = ("NotFound", "Ambiguous", "NoProvider", "Busy", "(12)", "(13)", "(4)", 
 
 def test_scripted_visitors_play_every_turn_of_the_desk(deployment):
     d = deployment
-    d.cobot("cobot1", d.own_roscore())
-    d.cobot("cobot2", d.own_roscore())
+    for robot in ("cobot1", "cobot2"):       # with their tour guides, who take the visitors
+        d.cobot(robot, d.own_roscore(), guide=True, services=(
+            "mrtm/Escort/escort", "tour_guide/TourGuide/registerVisitor"))
     d.directory()
     d.tank()
     d.watcher.wait_for({"cobot1", "cobot2", "directory", "tank"})
@@ -38,7 +39,7 @@ def test_scripted_visitors_play_every_turn_of_the_desk(deployment):
     assert got["Finn"]["result"] == "gave_up"
     assert got["Gus"]["result"] == "unknown_person" and len(got["Gus"]["asked"]) == 3
     assert got["Alice"]["result"] == "escorted" and got["Alice"]["office"] == "Office-7002"
-    assert got["Hana"]["result"] == "tour_booked"
+    assert got["Hana"]["result"] == "tour_booked" and got["Hana"]["visitor"].startswith("v-")
     assert got["Hana"]["interests"] == ["history", "architecture"]
     assert {got["Alice"]["robot"], got["Hana"]["robot"]} == {"cobot1", "cobot2"}
     assert got["Ivo"]["wants"] == "tour" and got["Ivo"]["result"] == "no_guide"

@@ -27,8 +27,8 @@ log = logging.getLogger(__name__)
 
 
 class VisitorData:
-    """``app``: the guide (its ``kb``, ``guide``, ``lock``, ``records``, ``members()``, ``present()`` and
-    ``forgotten(pid)``); ``clock``: seconds."""
+    """``app``: the guide (its ``kb``, ``guide``, ``lock``, ``records``, ``members()``,
+    ``present()`` and ``forgotten(pid)``); ``clock``: seconds."""
 
     def __init__(self, app, retention_s: float, clock: Callable[[], float],
                  compact_every_s: float = 3600.0):
