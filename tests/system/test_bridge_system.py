@@ -1,5 +1,6 @@
 """MRTM end to end: ROS CoBots, the LCM Tank and a directory agent as real processes on an
-isolated team bus (paper §6.1, test cases 1 and 2, and what a bridge must survive)."""
+isolated team bus (paper §6.1, test case 1 (case 2: test_tour_handover.py), and what a bridge
+must survive)."""
 import subprocess
 from pathlib import Path
 import time
@@ -61,19 +62,6 @@ def test_case_1_escort_declined_then_accepted(deployment, processes):
     # reply is its own ack)
     assert kinds.get("request", 0) >= 4 and kinds.get("reply", 0) >= 4
     assert kinds.get("announce", 0) >= 3
-
-
-def test_case_2_start_tour_books_a_guide_and_says_where_to_meet(deployment):
-    d = deployment
-    d.cobot("cobot1")
-    d.tank()
-    d.watcher.wait_for({"cobot1", "tank"})
-    (tour,) = d.receptionist([{"name": "Carlos", "wants": "tour"}])
-    assert tour["result"] == "tour_booked" and tour["robot"] == "cobot1"
-    assert tour["meet"] == "Elevator-1"
-    assert "Your guide cobot1 will meet you at Elevator-1." in d.transcript
-    state = d.state("cobot1")
-    assert state["task_ids"] == [tour["task"]] and state["task_kinds"] == ["tour"]
 
 
 def test_a_cobot_node_calls_speech_provided_only_by_tank(deployment):

@@ -73,13 +73,15 @@ def test_escort_waits_for_the_visitor_then_leads_to_the_room(deployment):
 
 def test_receptionist_at_the_keyboard(deployment):
     d = deployment
-    d.cobot("cobot1")
+    d.cobot("cobot1", guide=True, services=["mrtm/Escort/escort",
+                                            "tour_guide/TourGuide/registerVisitor"])
     d.directory()
     d.tank()
     d.watcher.wait_for({"cobot1", "directory", "tank"})
     run = subprocess.run([d.processes.python, ROOT / "tests/helpers/no_ros.py",
                           "mrtm.desk.receptionist", d.config("tank")],
-                         input="Dana\nvisit\nManuela Veloso\nno\nEve\ntour\nhistory\nyes\n",
+                         input="Dana\nvisit\nManuela Veloso\nno\nEve\ntour\nhistory\nyes\n"
+                               "\n\n",         # Eve's age and origin: skipped
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert "TANK: Manuela Veloso is in Office-7002." in run.stdout

@@ -422,8 +422,9 @@ def test_where_the_network_carries_no_multicast_lcm_sees_no_team_and_zenoh_does(
     site = _site_on_a_network_without_multicast(tmp_path / "zenoh", "zenoh")
     try:
         site.tank()
-        site.cobot("cobot1")
-        site.cobot("cobot2")
+        for robot in ("cobot1", "cobot2"):       # with the tour guides that take visitors
+            site.cobot(robot, guide=True, services=["mrtm/Escort/escort",
+                                                    "tour_guide/TourGuide/registerVisitor"])
         site.watch("tank")["tank"].wait_for({"tank", "directory", "cobot1", "cobot2"},
                                             timeout=20)
         bob, alice, ann = site.receptionist([
@@ -434,8 +435,9 @@ def test_where_the_network_carries_no_multicast_lcm_sees_no_team_and_zenoh_does(
         assert (bob["office"], bob["result"], bob["cancel_status"]) == (
             "Office-3001", "declined", 0), site.transcript
         assert (alice["office"], alice["result"]) == ("Office-7002", "escorted")
-        # test case 2: a tour guide booked on the other (free) CoBot, and where to meet it
-        assert ann["result"] == "tour_booked" and ann["meet"], ann
+        # test case 2: a tour guide booked on the other (free) CoBot, Ann handed to it, and
+        # where to meet it
+        assert ann["result"] == "tour_booked" and ann["meet"] and ann["visitor"], ann
         assert {alice["robot"], ann["robot"]} == {"cobot1", "cobot2"}
         booked = sorted(t for r in ("cobot1", "cobot2") for t in site.state(r)["task_ids"])
         assert booked == sorted([alice["task"], ann["task"]])

@@ -58,6 +58,8 @@ def test_a_visitor_at_tanks_desk_is_in_the_booked_guides_group(deployment):
         assert (member.name, member.age, member.origin) == ("Nia", "31", "Kenya")
         assert member.picture                    # the avatar Tank drew for her
         assert guides.statuses()["cobot1"].tour == outcome["task"]
+        state = d.state("cobot1")                # the one booking: the tour
+        assert state["task_ids"] == [outcome["task"]] and state["task_kinds"] == ["tour"]
         # cobot1's first topic is one she wants, though it knows research too
         assert _until(lambda: topics, 15, "cobot1's first topic")[0] == "people"
         # her name and origin crossed the team bus sealed

@@ -51,7 +51,7 @@ def main(argv=None) -> int:
     print("starting the robots ...", flush=True)
     relay = None
     try:
-        world.start()
+        world.start(desk=False)               # the person's own desk, below
         url, relay = relay_to_parent(world.interface_url, args.host_port)
         print(f"robots up: tank, directory, {', '.join(day.guides)}.\nThe Robot Guide "
               f"Interface: open {url} in your browser and log in with the text of "

@@ -66,7 +66,7 @@ class World:
         self._threads: list[threading.Thread] = []
         self._lock = threading.Lock()
         self.opening = None
-        self.desk: subprocess.Popen | None = None     # Tank's desk, once a visitor comes
+        self.desk: subprocess.Popen | None = None     # Tank's desk (start)
 
     # -- time -------------------------------------------------------------------------
     def sim_now(self) -> float:
@@ -113,7 +113,8 @@ class World:
             p.wait_for_output(ready, timeout)
         return p
 
-    def start(self) -> None:
+    def start(self, desk: bool = True) -> None:
+        """Every robot and tool of the day, and (``desk``) Tank's desk for its visitors."""
         self._make_team()
         content = self.out / "config" / "content.ttl"
         content.parent.mkdir(exist_ok=True)
@@ -154,6 +155,8 @@ class World:
                    "tank-speech", ready="up on")
         self.tank_config = self._config("tank", "tank")
         self._proc([BIN / "mrtm-lcm", self.tank_config], "tank-mrtm", ready="mrtm-lcm tank")
+        if desk:
+            self.desk = self._desk()
         self.operator_secret = self.out / "operator.key"
         generate_key(self.operator_secret, overwrite=True)
         ui = self._proc([BIN / "mrtm-guide-interface", "--bus", self.bus_of("interface"),
@@ -218,8 +221,6 @@ class World:
 
     def _reception(self, visitor: dict) -> dict:
         """The visitor at Tank's desk: what was said, and the outcome."""
-        if self.desk is None:
-            self.desk = self._desk()
         self.desk.stdin.write(json.dumps(visitor) + "\n")
         self.desk.stdin.flush()
         outcome, end = None, time.monotonic() + DESK_TIMEOUT_S
