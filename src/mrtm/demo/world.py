@@ -100,7 +100,7 @@ class World:
         granting each what it provides (the guides' CoBots speak for themselves too)."""
         members = {"tank": ("receptionist", ("Speech",)),
                    "directory": ("agent", ("Directory",)),
-                   "interface": ("operator", ()), "visitors": ("operator", ())}
+                   "interface": ("operator", ()), "visitors": ("agent", ())}   # listens
         for robot in self.day.guides:
             members[robot] = ("companion", ("Escort", "Navigation", "TourGuide", "Speech"))
         make_team(self.key.parent, members, "demo", overwrite=True)
