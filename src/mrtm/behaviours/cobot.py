@@ -119,11 +119,11 @@ class CobotBehaviours:
         try:
             task = self.scheduler.get(task_id)
         except UnknownTask:
-            ended = next((e for e in reversed(self.history) if e[0] == task_id), None)
-            if ended is None:
+            ended = [(kind, outcome) for t, kind, outcome in self.history if t == task_id]
+            if not ended:
                 raise
-            how = {"cancel": "it was cancelled", "expired": "its window is over"}.get(
-                ended[1], ended[2])
+            how = "it was cancelled" if ("cancel", "cancelled") in ended else \
+                "its window is over" if any(k == "expired" for k, _ in ended) else ended[-1][1]
             raise UnknownTask(f"the tour {task_id} is over ({how})") from None
         if task.kind != "tour":
             raise UnknownTask(f"task {task_id} is {'an' if task.kind == 'escort' else 'a'} "
