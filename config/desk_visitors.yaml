@@ -16,5 +16,8 @@ visitors:
   - {name: Alice, wants: visit, person: Manuela Veloso, escort: yes}
   # a topic no guide knows, asked again keeping the known one
   - {name: Hana, wants: tour, interests: [[robots, histroy], [architecture]]}
+  # joining the tour Hana's guide holds, with their details for it
+  - {name: Jo, wants: tour, join: yes, interests: [history], consent: yes, age: 30,
+     origin: Peru}
   # an errand not understood, asked again; then no guide is free (both are booked)
   - {name: Ivo, wants: [dunno, tour]}

@@ -42,6 +42,9 @@ def test_scripted_visitors_play_every_turn_of_the_desk(deployment):
     assert got["Hana"]["result"] == "tour_booked" and got["Hana"]["visitor"].startswith("v-")
     assert got["Hana"]["interests"] == ["history", "architecture"]
     assert {got["Alice"]["robot"], got["Hana"]["robot"]} == {"cobot1", "cobot2"}
+    assert (got["Jo"]["result"], got["Jo"]["task"]) == ("tour_joined", got["Hana"]["task"])
+    assert f"Your group is with {got['Hana']['robot']}; please meet it at {got['Jo']['meet']}. " \
+           "Enjoy the tour!" in said             # at the elevator, or where the group is
     assert got["Ivo"]["wants"] == "tour" and got["Ivo"]["result"] == "no_guide"
     assert "I am sorry, Ivo, no tour guide is free right now. Please ask me again in a few " \
            "minutes." in said
