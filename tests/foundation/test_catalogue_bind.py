@@ -45,8 +45,13 @@ def test_a_missing_method_is_named_when_bound_not_when_called():
 def test_every_catalogue_method_is_implemented_by_a_product_behaviour():
     implementations = {"Directory": Directory, "Speech": Speaker, "Escort": CobotBehaviours,
                        "Navigation": CobotBehaviours, "TourGuide": CobotBehaviours}
+    # a visitor's registration is checked by the behaviours (the tour is this robot's),
+    # then taken by the tour guide node, which opens its sealed arguments
+    elsewhere = {"TourGuide.registerVisitor"}
     assert {i.name for i in catalogue.CATALOGUE} == set(implementations)
     for iface in catalogue.CATALOGUE:
         for m in iface.methods:
-            assert callable(getattr(implementations[iface.name], m.python_name, None)), \
-                m.qualname
+            if m.qualname not in elsewhere:
+                assert callable(getattr(implementations[iface.name], m.python_name, None)), \
+                    m.qualname
+    assert {m.qualname for m in catalogue.methods()} >= elsewhere

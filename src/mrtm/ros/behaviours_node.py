@@ -7,7 +7,9 @@ by a real robot's navigation stack; cancelling a booking cancels its goal.
 ROS interface (names relative to the robot's namespace):
   services  behaviours/Navigation/goto, behaviours/Navigation/cancelTask,
             behaviours/Escort/escort, behaviours/Escort/cancelTask,
-            behaviours/TourGuide/startTour       (mrtm/<Interface><Method>)
+            behaviours/TourGuide/startTour,
+            behaviours/TourGuide/registerVisitor (mrtm/<Interface><Method>): a visitor for a
+              tour this robot holds, handed to its tour guide (tour_guide/TourGuide/...)
             behaviours/visitor_arrived           (mrtm/VisitorArrived)
   action    move_base (move_base_msgs/MoveBaseAction, client)
   topics    pose              (geometry_msgs/PoseStamped, in): where the base is, in map
@@ -28,12 +30,36 @@ import rospy
 from visualization_msgs.msg import MarkerArray
 
 from mrtm.behaviours.cobot import CobotBehaviours
-from mrtm.catalogue import bind
+from mrtm.catalogue import bind, method
 from mrtm.core.clock import shared_sim_clock
+from mrtm.core.errors import ProviderFailed
 from mrtm.ros import params
 from mrtm.ros.markers import building_markers
 from mrtm.ros.navigation import ActionBase
-from mrtm.ros.services import offer, service_name
+from mrtm.ros.services import offer, request_from_args, result_from_response, service_name, \
+    srv_class
+
+
+def _tour_guide(robot: str, cobot: CobotBehaviours):
+    """registerVisitor: the tour must be this robot's and not over; then its tour guide
+    node takes the visitor (their data as it came: it opens what is sealed)."""
+    m = method("TourGuide", "registerVisitor")
+    name = service_name("tour_guide", m)
+
+    def register(args):
+        task = cobot.tour(args["taskId"])
+        try:
+            rospy.wait_for_service(name, timeout=1.0)
+        except rospy.ROSException:
+            raise ProviderFailed(f"{robot} runs no tour guide to take the visitor "
+                                 f"({rospy.resolve_name(name)})") from None
+        try:
+            got = result_from_response(m, rospy.ServiceProxy(name, srv_class(m))(
+                request_from_args(m, args)))
+        except rospy.ServiceException as exc:
+            raise ProviderFailed(f"{robot}'s tour guide: {exc}") from None
+        return {"meetPlace": cobot.meeting_place(task, got["meetPlace"])}
+    return register
 
 
 def main(argv=None) -> None:
@@ -65,9 +91,14 @@ def main(argv=None) -> None:
                                      active_task=task, active_kind=kind, active_phase=phase))
 
     cobot.on_change = publish_state
+    # a visitor is registered by the tour guide node, once this robot's tour is checked
     services = [offer(m, service_name("behaviours", m), handler)
-                for interface in ("Navigation", "Escort", "TourGuide")
-                for m, handler in bind(interface, cobot).items()]
+                for interface, names in (("Navigation", None), ("Escort", None),
+                                         ("TourGuide", ["startTour"]))
+                for m, handler in bind(interface, cobot, names).items()]
+    register = method("TourGuide", "registerVisitor")
+    services.append(offer(register, service_name("behaviours", register),
+                          _tour_guide(robot, cobot)))
 
     def on_visitor(req):
         try:

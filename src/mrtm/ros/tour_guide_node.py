@@ -5,20 +5,24 @@ ROS interface (relative to the robot's namespace):
   action    move_base (move_base_msgs/MoveBaseAction, client): drives to each stop, once
             behaviours/state says the robot is its to drive (its tour holds it, or no task)
   calls     mrtm/Speech/say (mrtm/SpeechSay): speaks, wherever Speech runs
-  services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange)
+  services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange),
+            tour_guide/TourGuide/registerVisitor (mrtm/TourGuideRegisterVisitor): a visitor
+            joins the group (called by the behaviours node, which checks the tour); sealed
+            arguments are opened here
   topics    behaviours/state (mrtm/RobotState, in), pose (geometry_msgs/PoseStamped, in)
             tour_guide/path (nav_msgs/Path, latched): the planned stops of the topic
             tour_guide/markers (visualization_msgs/MarkerArray, 1 Hz): the group and topic
             over the robot, the other guides where they are
   LCM       MRTM_COLLAB.<robot> (exchange), MRTM_GUIDE_STATUS (out, 1 Hz and on change),
             MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface),
-            MRTM_PRIVACY (erasure requests and whom it holds, answered)
+            MRTM_PRIVACY (erasure requests and whom it holds, answered),
+            MRTM_GUIDE_RECORD (each item told, out; pictures and wants, both ways)
   params    ~config      the robot's bridge config (robot id, team bus)
             ~topics      topics this guide knows (list)
             ~content     Turtle file(s) with the building's content (list or one path)
             ~group       YAML of the starting group (mrtm.tour.group)
-            ~answers     YAML {participant: {origin, city}}: what visitors joining later
-                         answer when asked
+            ~answers     YAML {participant id or name: {origin, city}}: what visitors
+                         joining later answer when asked
             ~start_place where the guide starts (default Elevator-1)
             ~building    building YAML (default: the package's config/building.yaml)
             ~autostart   start touring at once (default true)
@@ -44,16 +48,18 @@ from mrtm.behaviours.cobot import BUSY, WAIT, drive_verdict
 from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
 from mrtm.core.clock import WallClock
+from mrtm.teambus import codec
 from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
-from mrtm.teambus.transports import open_config_bus
+from mrtm.teambus.transports import open_config_bus, sealer_of
 from mrtm.ros import params
 from mrtm.ros.markers import guide_markers, planned_path
 from mrtm.ros.navigation import ActionBase
-from mrtm.ros.services import request_from_args, srv_class
+from mrtm.ros.services import offer, request_from_args, service_name, srv_class
 from mrtm.robot.distances import BuildingDistances
 from mrtm.tour import GuideSettings, TourGuideApp
 from mrtm.tour.group import load_group
+from mrtm.tour.visitors import registration
 
 
 def _list(value):
@@ -63,11 +69,12 @@ def _list(value):
 class _DriveGate:
     """Drives through ``base`` when behaviours/state says the robot is the guide's to drive
     (``drive_verdict``): waits while its tour is on its way to the meeting place, refuses
-    while an escort or a booked trip is under way."""
+    while an escort or a booked trip is under way. ``on_tour(task_id)`` is told the tour
+    the robot holds (the first booked, "" for none) on every state."""
 
-    def __init__(self, robot: str, base: ActionBase):
+    def __init__(self, robot: str, base: ActionBase, on_tour=lambda task_id: None):
         from mrtm.msg import RobotState
-        self.robot, self.base = robot, base
+        self.robot, self.base, self.on_tour = robot, base, on_tour
         self._active = ("", "", "")
         self._changed = threading.Condition()
         self._sub = rospy.Subscriber("behaviours/state", RobotState, self._on_state,
@@ -77,6 +84,7 @@ class _DriveGate:
         with self._changed:
             self._active = (msg.active_task, msg.active_kind, msg.active_phase)
             self._changed.notify_all()
+        self.on_tour(next((t for t, k in zip(msg.task_ids, msg.task_kinds) if k == "tour"), ""))
 
     def __call__(self, place: str) -> bool:
         with self._changed:
@@ -98,6 +106,7 @@ class TourGuideNode:
     def __init__(self, argv):
         self.argv = argv
         self.plan: list[str] = []
+        self.holds = ""                 # the tour the robot holds, as behaviours/state says
 
     def setup(self) -> None:
         argv = self.argv
@@ -120,18 +129,22 @@ class TourGuideNode:
         self.link = GuideLink(self.transport, robot)
         self.say_m = method("Speech", "say")
         self.say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(self.say_m))
+        drive = _DriveGate(robot, self.base, lambda task_id: setattr(self, "holds", task_id))
         self.app = app = TourGuideApp(
-            robot, kb, rospy.get_param("~topics", []), places, start_place,
-            _DriveGate(robot, self.base), self.say,
-            lambda pid, key, q: self.answers.get(pid, {}).get(key, ""), self.link.send,
-            self.link.publish, lambda p: places.floor(p) if p in places else 0,
-            self.settings)
+            robot, kb, rospy.get_param("~topics", []), places, start_place, drive, self.say,
+            self.ask, self.link.send, self.link.publish,
+            lambda p: places.floor(p) if p in places else 0, self.settings)
+        app.records.publish = self.link.publish_record
         for p in self.group:
             app.admit(p)
         self.path_pub = rospy.Publisher("tour_guide/path", Path, queue_size=1, latch=True)
         self.markers_pub = rospy.Publisher("tour_guide/markers", MarkerArray, queue_size=1)
         app.on_plan = self.on_plan
-        self.link.attach(app.handle, app.on_status, self.on_command, app.on_privacy)
+        self.link.attach(app.handle, app.on_status, self.on_command, app.on_privacy,
+                         app.on_record)
+        self.register_m, self.sealer = method("TourGuide", "registerVisitor"), \
+            sealer_of(self.transport)
+        offer(self.register_m, service_name("tour_guide", self.register_m), self.register)
         from mrtm.srv import Exchange, GuideReport
         rospy.Service("tour_guide/report", GuideReport, self.report)
         rospy.Service("tour_guide/exchange", Exchange, self.exchange)
@@ -145,6 +158,12 @@ class TourGuideNode:
         except rospy.ServiceException as exc:
             rospy.logwarn("%s: Speech.say unavailable: %s", self.robot, exc)
 
+    def ask(self, pid: str, key: str, question: str) -> str:
+        """A simulated visitor's answer (``~answers``, by id or by name)."""
+        with self.app.lock:
+            name = self.kb.participant(pid).profile.get("name", "")
+        return (self.answers.get(pid) or self.answers.get(name) or {}).get(key, "")
+
     def on_plan(self, places) -> None:
         self.plan[:] = places
         self.path_pub.publish(planned_path(self.building, places))
@@ -153,6 +172,15 @@ class TourGuideNode:
         rospy.loginfo("%s: operator command %s: %s", self.robot, cmd.id or cmd.command,
                       self.app.command(cmd))
         self.link.publish(self.app.status())
+
+    def register(self, args) -> dict:
+        """TourGuide.registerVisitor, once the behaviours node checked the tour."""
+        visitor, picture = registration(codec.open_args(self.register_m, args, self.sealer))
+        meet = self.app.register(visitor, picture)
+        rospy.loginfo("%s: %s joined the group (tour %s)", self.robot, visitor.id,
+                      args["taskId"])
+        self.link.publish(self.app.status())
+        return {"meetPlace": meet}
 
     def report(self, req):
         from mrtm.srv import GuideReportResponse
@@ -180,11 +208,15 @@ class TourGuideNode:
         rate = rospy.Rate(20)
         beat = 0
         while not rospy.is_shutdown():
+            app.tour = self.holds
             app.tick()
             beat += 1
             if beat % 20 == 0:
                 status = app.status()
                 self.link.publish(status)
+                want = app.records.want(app.pictures_named())
+                if want is not None:
+                    self.link.publish_record(want)
                 with app.lock:
                     peers = list(app.peers.values())
                 self.markers_pub.publish(guide_markers(status, peers, self.building,
