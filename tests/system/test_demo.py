@@ -12,8 +12,7 @@ import lcm
 import pytest
 import yaml
 
-from mrtm.teambus.identity import RobotScheme, RosterHolder, load_roster
-from mrtm.teambus.signing import EnvelopeCodec
+from mrtm.teambus.identity import log_opener
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -76,7 +75,7 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     log = Path(s["team_bus"]["log"])
     assert log == out / "team_bus.lcmlog"
     # every robot signed as itself, under the day's roster
-    opener = EnvelopeCodec(RobotScheme(RosterHolder(load_roster(out / "roster.json")), None))
+    opener = log_opener(out / "roster.json")
     events = [e for e in lcm.EventLog(str(log), "r") if e.channel != "LCM_SELF_TEST"]
     assert len(events) == s["team_bus"]["messages"]
     assert all(opener.open(e.channel, e.data) for e in events)     # every one signed

@@ -6,7 +6,8 @@ import lcm
 import pytest
 
 from mrtm import catalogue
-from mrtm.benchmarks.bandwidth import analyse, log_opener
+from mrtm.benchmarks.bandwidth import analyse
+from mrtm.teambus.identity import log_opener
 from mrtm.core.calls import Reply, Request
 from mrtm.teambus import channels
 from mrtm.teambus.codec import (ACCEPTED, encode_ack, encode_probe, encode_reply,

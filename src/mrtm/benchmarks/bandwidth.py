@@ -34,18 +34,11 @@ from mrtm.paths import ROOT
 
 log = logging.getLogger(__name__)
 
-__all__ = ["PAPER_PEAK_BITS_S", "analyse", "log_opener", "run"]
+__all__ = ["PAPER_PEAK_BITS_S", "analyse", "run"]
 
 #: The paper's peak, "1Kb/sec", read as a kilobit a second (as a kilobyte it is 1,024 B/s).
 PAPER_PEAK_BITS_S = 1000
 _ROLES = {"MRTM_REQ.": "request", "MRTM_REP.": "reply", "MRTM_ACK.": "ack"}
-
-
-def log_opener(roster_file):
-    """An opener of the team's envelopes (checks signatures, signs nothing)."""
-    from mrtm.teambus.identity import RobotScheme, RosterHolder, load_roster
-    from mrtm.teambus.signing import EnvelopeCodec
-    return EnvelopeCodec(RobotScheme(RosterHolder(load_roster(roster_file)), None))
 
 
 def _role(channel: str) -> str | None:
@@ -172,6 +165,7 @@ def run(out: Path | None = None, timeout_s: float = 400.0) -> dict:
         if proc.returncode != 0:
             return _unmeasured(f"the demo day failed ({proc.returncode}): "
                                f"{proc.stderr[-300:]}")
+        from mrtm.teambus.identity import log_opener
         result = analyse(day / "team_bus.lcmlog", log_opener(day / "roster.json"))
         summary = json.loads((day / "summary.json").read_text())
     result["demo_time_scale"] = summary.get("time_scale")

@@ -350,12 +350,10 @@ class World:
 
     def bus_log_summary(self) -> dict:
         import lcm
-        from mrtm.teambus.identity import RobotScheme, RosterHolder, load_roster
-        from mrtm.teambus.signing import EnvelopeCodec
+        from mrtm.teambus.identity import log_opener
         from mrtm.teambus.decoders import decode_message
         log_path = self.out / "team_bus.lcmlog"
-        opener = EnvelopeCodec(RobotScheme(RosterHolder(load_roster(
-            self._identity("tank")["roster_file"])), None))
+        opener = log_opener(self._identity("tank")["roster_file"])
         n = size = undecoded = 0
         kinds: dict[str, int] = {}
         for event in lcm.EventLog(str(log_path), "r"):

@@ -36,7 +36,7 @@ from mrtm.teambus.signing import SIG_LEN, EnvelopeError
 
 __all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme", "Admission",
            "load_identity", "write_identity", "load_roster", "KINDS", "COMMANDERS",
-           "ROSTER_CHANNEL", "public_hex"]
+           "ROSTER_CHANNEL", "public_hex", "log_opener"]
 
 log = logging.getLogger(__name__)
 
@@ -305,3 +305,10 @@ class Admission:
 def _carries_visitor_data(req) -> bool:
     from mrtm.catalogue import method
     return any(f.type == "sealed" for f in method(req.interface, req.method).args)
+
+
+def log_opener(roster_file):
+    """An opener of a recorded team bus's envelopes under a roster: checks each robot's
+    signature, signs nothing (``mrtm.teambus.signing.EnvelopeCodec``)."""
+    from mrtm.teambus.signing import EnvelopeCodec
+    return EnvelopeCodec(RobotScheme(RosterHolder(load_roster(roster_file)), None))
