@@ -23,9 +23,10 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
 
-.PHONY: help setup test demo bench eval check-generated clean
+.PHONY: help setup test test-full demo bench eval check-generated clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
+	@echo "make test-full  the same, and the Zenoh twins of three LCM system tests"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
 	@echo "             (DEMO_ARGS=--stay keeps the robots and the page up until Ctrl-C)"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
@@ -100,6 +101,10 @@ build/team.key build/operator.key: | $(STAMP)/venv
 # The whole suite, in a private network namespace with multicast on loopback.
 test: setup
 	launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
+
+# make test, and the Zenoh twins of the LCM demo day, host cut and packet loss tests.
+test-full: setup
+	MRTM_FULL_TESTS=1 launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
 
 # A day of reception and tours, every part a real process -> results/demo/.
 demo: setup

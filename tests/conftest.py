@@ -89,3 +89,20 @@ def processes(tmp_path):
 
     yield Processes()
     stop_all(reversed(started), grace=10)
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "zenoh_in_full: runs on the LCM team bus in make test, and on Zenoh too "
+        "in make test-full (MRTM_FULL_TESTS=1); other tests cover Zenoh in make test")
+
+
+def pytest_collection_modifyitems(config, items):
+    if os.environ.get("MRTM_FULL_TESTS"):
+        return
+    skip = pytest.mark.skip(reason="the Zenoh twin of an LCM test: make test-full runs it")
+    for item in items:
+        params = getattr(item, "callspec", None)
+        if item.get_closest_marker("zenoh_in_full") and params is not None and \
+                "zenoh" in params.params.values():
+            item.add_marker(skip)

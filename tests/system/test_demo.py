@@ -47,6 +47,7 @@ def _no_personal_data(log: bytes) -> None:
                 assert not re.search(punct + re.escape(form) + punct, log), (token, form)
 
 
+@pytest.mark.zenoh_in_full
 @pytest.mark.parametrize("team_bus", ["lcm", "zenoh"])
 def test_the_demo_day(tmp_path, isolated, team_bus):
     # on Zenoh the day is the same, and its log, recorded by mrtm-team record, too

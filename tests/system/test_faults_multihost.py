@@ -283,6 +283,7 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
     assert sorted(members) == EVERYONE and len(members) == len(set(members))
 
 
+@pytest.mark.zenoh_in_full
 def test_a_host_cut_off_and_healed_loses_and_duplicates_no_one(site):
     site.tank()
     site.guide("cobot1")
@@ -323,6 +324,7 @@ def test_a_host_cut_off_and_healed_loses_and_duplicates_no_one(site):
     assert _each_once(after), after
 
 
+@pytest.mark.zenoh_in_full
 def test_ten_percent_loss_every_call_completes_by_retry_and_nothing_is_booked_twice(site):
     site.tank()
     site.cobot("cobot1")
