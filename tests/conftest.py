@@ -7,11 +7,18 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
 from mrtm.testing.processes import stop_all
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# Property tests are not timed: a loaded two-core machine (or a mutation run) is slower
+# than hypothesis's 200 ms deadline expects; what they assert does not depend on speed.
+# They run the same examples in every run (a failure seen once is seen again).
+settings.register_profile("mrtm", deadline=None, derandomize=True, database=None)
+settings.load_profile("mrtm")
 
 
 def _needs_isolation():
