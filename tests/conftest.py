@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
-from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
-from mrtm.testing.processes import stop_all
+from mrtm.launch import ManagedProcess, Roscore, start_node, unique_lcm_url
+from mrtm.launch.processes import stop_all
 
 ROOT = Path(__file__).resolve().parents[1]
 

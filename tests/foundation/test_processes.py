@@ -55,7 +55,7 @@ def test_a_failing_call_is_a_reply_not_a_dead_node(roscore, nodes):
 
 
 def test_roscore_teardown_leaves_no_process(tmp_path, isolated):
-    from mrtm.testing import Roscore
+    from mrtm.launch import Roscore
     core = Roscore(tmp_path).start()
     pgid = core.process.pid
     assert core.services() == ["/rosout/get_loggers", "/rosout/set_logger_level"]

@@ -1,10 +1,10 @@
 """A TCP echo server in this process's network namespace, relayed to its parent's loopback
-(mrtm.testing.hostrelay); prints ``echo PORT relayed URL`` and runs until stdin closes."""
+(mrtm.launch.hostrelay); prints ``echo PORT relayed URL`` and runs until stdin closes."""
 import socket
 import sys
 import threading
 
-from mrtm.testing.hostrelay import relay_to_parent
+from mrtm.launch.hostrelay import relay_to_parent
 
 
 def serve(listener):

@@ -11,9 +11,9 @@ import yaml
 
 from mrtm.bridge.config import derived_config
 from mrtm.teambus.keys import generate_key
-from mrtm.testing import Roscore, start_cobot, unique_lcm_url
-from mrtm.testing.processes import stop_all
-from mrtm.testing.team import TeamWatcher
+from mrtm.launch import Roscore, start_cobot, unique_lcm_url
+from mrtm.launch.processes import stop_all
+from mrtm.launch.team import TeamWatcher
 
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = ROOT / ".venv" / "bin"

@@ -9,7 +9,7 @@ import time
 import urllib.request
 from pathlib import Path
 
-from mrtm.testing.netns import kill_netns, netns_inode
+from mrtm.launch.netns import kill_netns, netns_inode
 
 ROOT = Path(__file__).resolve().parents[2]
 

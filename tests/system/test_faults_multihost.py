@@ -1,5 +1,5 @@
 """Faults with several hosts: Tank, cobot1 and cobot2 each on its own host (a network
-namespace on one bridge, mrtm.testing.netns), each CoBot with its own roscore; a CoBot
+namespace on one bridge, mrtm.launch.netns), each CoBot with its own roscore; a CoBot
 killed mid-tour, a host cut off and healed, 10% of packets dropped. Each on an LCM team bus
 (multicast across the network), and on Zenoh where the network carries no multicast."""
 from __future__ import annotations
@@ -20,9 +20,9 @@ from mrtm.core.errors import MrtmError, NoProvider
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.bridge.rpc import RpcEndpoint
-from mrtm.testing import start_cobot, unique_lcm_url
-from mrtm.testing.netns import Network
-from mrtm.testing.team import WatcherProcess
+from mrtm.launch import start_cobot, unique_lcm_url
+from mrtm.launch.netns import Network
+from mrtm.launch.team import WatcherProcess
 from mrtm.zenohbus.team import peer_urls
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
 from tests_support import TWO_GUIDES_GROUPS as GROUPS

@@ -18,7 +18,7 @@ import yaml
 from mrtm.teambus.keys import generate_key
 from mrtm.teambus import channels
 from mrtm.teambus.transports import open_team_bus
-from mrtm.testing.browser import chromium, log_in
+from mrtm.launch.browser import chromium, log_in
 
 ROOT = Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "results" / "test-artifacts"

@@ -1,5 +1,5 @@
 """The relay from a private namespace to the loopback of the network it was started from
-(mrtm.testing.hostrelay), with a real nested namespace (launch_scripts/isolated run from the
+(mrtm.launch.hostrelay), with a real nested namespace (launch_scripts/isolated run from the
 test's own network): bytes arrive as sent, both ways, on several connections at once; a
 taken port gives the next; in the starter's own namespace nothing is relayed."""
 import os

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.testing import ManagedProcess
-from mrtm.testing.browser import chromium, log_in
-from mrtm.testing.netns import kill_netns, netns_inode
+from mrtm.launch import ManagedProcess
+from mrtm.launch.browser import chromium, log_in
+from mrtm.launch.netns import kill_netns, netns_inode
 
 ROOT = Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "results" / "test-artifacts"

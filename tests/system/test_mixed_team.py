@@ -11,8 +11,8 @@ import lcm
 
 from mrtm.teambus.keys import load_key
 from mrtm.teambus.signing import EnvelopeCodec
-from mrtm.testing import free_port
-from mrtm.testing.team import TeamWatcher
+from mrtm.launch import free_port
+from mrtm.launch.team import TeamWatcher
 from tests_support import tank_client
 
 VENV_BIN = Path(__file__).resolve().parents[2] / ".venv" / "bin"

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import lcm
 
-from mrtm.testing import Roscore
+from mrtm.launch import Roscore
 from tests_support import tank_client
 
 HELPERS = Path(__file__).resolve().parents[1] / "helpers"

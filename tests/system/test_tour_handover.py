@@ -8,7 +8,7 @@ import time
 import pytest
 
 from mrtm.core.errors import NoProvider, UnknownTask
-from mrtm.testing.team import TeamWatcher
+from mrtm.launch.team import TeamWatcher
 from mrtm.teambus.transports import open_transport
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
 from tests_support import tank_client

@@ -9,7 +9,7 @@ from mrtm.lcmbus.transport import LcmTransport
 from mrtm.teambus import MemoryBus, channels
 from mrtm.teambus.signing import MAX_ENVELOPE
 from mrtm.teambus.transport import MAX_MESSAGE, BusError
-from mrtm.testing import free_port, unique_lcm_url
+from mrtm.launch import free_port, unique_lcm_url
 from mrtm.zenohbus.transport import ZenohTransport
 
 

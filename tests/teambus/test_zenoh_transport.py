@@ -10,7 +10,7 @@ import pytest
 from mrtm.core.errors import ConfigError
 from mrtm.teambus import channels, codec
 from mrtm.teambus.transport import BusError
-from mrtm.testing import free_port
+from mrtm.launch import free_port
 from mrtm.zenohbus.transport import (ZenohOptions, ZenohTransport, key_expr_of, key_of,
                                      parse_url)
 

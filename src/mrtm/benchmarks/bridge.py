@@ -40,8 +40,8 @@ from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
-from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
-from mrtm.testing.team import TeamWatcher
+from mrtm.launch import ManagedProcess, Roscore, start_node, unique_lcm_url
+from mrtm.launch.team import TeamWatcher
 from mrtm.teambus.transports import open_transport
 from mrtm.zenohbus.team import peer_urls
 

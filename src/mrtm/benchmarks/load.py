@@ -17,8 +17,8 @@ from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.teambus.keys import generate_key
 from mrtm.core.calls import IdGenerator, Request
 from mrtm.teambus.transports import open_team_bus
-from mrtm.testing import ManagedProcess, unique_lcm_url
-from mrtm.testing.team import TeamWatcher
+from mrtm.launch import ManagedProcess, unique_lcm_url
+from mrtm.launch.team import TeamWatcher
 from mrtm.zenohbus.team import peer_urls
 
 __all__ = ["run"]

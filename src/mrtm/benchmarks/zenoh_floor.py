@@ -14,7 +14,7 @@ import sys
 import time
 
 from mrtm.benchmarks.lcm_floor import PAYLOAD
-from mrtm.testing import free_port
+from mrtm.launch import free_port
 
 __all__ = ["round_trips"]
 

@@ -23,7 +23,7 @@ from mrtm.demo.day import load_day
 from mrtm.demo.run import TANK_BUS, TEAM_BUS
 from mrtm.demo.world import BIN, World
 from mrtm.paths import ROOT
-from mrtm.testing.hostrelay import relay_to_parent
+from mrtm.launch.hostrelay import relay_to_parent
 
 
 def main(argv=None) -> int:

@@ -30,7 +30,7 @@ from mrtm.demo.report import bag_summary, read_bag, write_report
 from mrtm.demo.world import WORLD_PARTS, World
 from mrtm.zenohbus.team import peer_urls
 from mrtm.paths import ROOT
-from mrtm.testing.hostrelay import relay_to_parent
+from mrtm.launch.hostrelay import relay_to_parent
 
 log = logging.getLogger("mrtm.demo")
 

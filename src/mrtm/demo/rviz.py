@@ -8,7 +8,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from mrtm.testing import ManagedProcess
+from mrtm.launch import ManagedProcess
 
 __all__ = ["snapshot"]
 

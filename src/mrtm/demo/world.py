@@ -26,8 +26,8 @@ from mrtm.tools.keygen import make_team
 from mrtm.teambus.transports import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
-from mrtm.testing import ManagedProcess, Roscore, start_cobot
-from mrtm.testing.browser import CHROMIUM, chromium, log_in
+from mrtm.launch import ManagedProcess, Roscore, start_cobot
+from mrtm.launch.browser import CHROMIUM, chromium, log_in
 from mrtm.teambus.listeners import TeamListener
 
 __all__ = ["World", "WORLD_PARTS"]

@@ -1,7 +1,7 @@
 """Watch a team bus from a test: wait until robots are registered, or have left.
 
 ``TeamWatcher`` listens in the test's own process. ``WatcherProcess`` runs one as a process
-(``python -m mrtm.testing.team URL KEY``, which prints the registry as JSON lines) where a
+(``python -m mrtm.launch.team URL KEY``, which prints the registry as JSON lines) where a
 test needs it inside another host: a Zenoh session's I/O runs on threads of its runtime,
 which stay in the network namespace the process's first session was opened in, so several
 hosts' Zenoh sessions cannot share one test process.
@@ -42,7 +42,7 @@ class WatcherProcess:
     ``provides``, as the process last printed them."""
 
     def __init__(self, popen, url: str, key_file: str | None, log_path):
-        argv = [sys.executable, "-m", "mrtm.testing.team", url] + ([key_file] if key_file else [])
+        argv = [sys.executable, "-m", "mrtm.launch.team", url] + ([key_file] if key_file else [])
         self.proc = popen(argv, log_path)
         self._robots: dict = {}
         self._lock = threading.Lock()
@@ -75,7 +75,7 @@ class WatcherProcess:
 
 
 def main(argv=None) -> int:
-    """``python -m mrtm.testing.team URL [KEY]``: the registry, one JSON line per change."""
+    """``python -m mrtm.launch.team URL [KEY]``: the registry, one JSON line per change."""
     args = sys.argv[1:] if argv is None else argv
     watcher = TeamWatcher(args[0], args[1] if len(args) > 1 else None)
     last = None

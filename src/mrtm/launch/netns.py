@@ -31,8 +31,8 @@ import time
 from pathlib import Path
 
 from mrtm.core.errors import MrtmError
-from mrtm.testing.processes import ManagedProcess, stop_all
-from mrtm.testing.ros import Roscore, start_node
+from mrtm.launch.processes import ManagedProcess, stop_all
+from mrtm.launch.ros import Roscore, start_node
 
 __all__ = ["Network", "Host", "HostRoscore", "NetnsError", "enter_netns",
            "kill_netns", "netns_inode"]

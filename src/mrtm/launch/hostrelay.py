@@ -18,7 +18,7 @@ import socket
 import threading
 from urllib.parse import urlsplit
 
-from mrtm.testing.netns import enter_netns
+from mrtm.launch.netns import enter_netns
 
 __all__ = ["HostRelay", "parent_netns", "relay_to_parent"]
 

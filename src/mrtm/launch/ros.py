@@ -10,7 +10,7 @@ from pathlib import Path
 import yaml
 
 from mrtm.paths import config_path
-from mrtm.testing.processes import ManagedProcess, free_port
+from mrtm.launch.processes import ManagedProcess, free_port
 
 
 class Roscore:
