@@ -23,9 +23,10 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
 
-.PHONY: help setup test demo bench eval mutate check-generated clean
+.PHONY: help setup test test-full demo bench eval mutate check-generated clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
+	@echo "make test-full  the same, and the Zenoh twins of three LCM system tests"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
 	@echo "             (DEMO_ARGS=--stay keeps the robots and the page up until Ctrl-C)"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
@@ -102,6 +103,10 @@ build/team.key build/operator.key: | $(STAMP)/venv
 test: setup
 	launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
 
+# make test, and the Zenoh twins of the LCM demo day, host cut and packet loss tests.
+test-full: setup
+	MRTM_FULL_TESTS=1 launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
+
 # A day of reception and tours, every part a real process -> results/demo/.
 demo: setup
 	launch_scripts/isolated $(PY) -m mrtm.demo.run --out results/demo $(DEMO_ARGS)
@@ -110,11 +115,13 @@ demo: setup
 bench: setup
 	launch_scripts/isolated $(PY) -m mrtm.benchmarks.run --out results/bench.json $(BENCH_ARGS)
 
-# The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/.
+# The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/: 10 seeds of
+# 10 sets (the seeds' spread and relations), each difference from the paper measured.
 # Table 1 is measured once: taken from results/bench.json when make bench has written it.
 TABLE1_FROM = $(if $(shell grep -qs '"table1"' results/bench.json && echo y),--table1-from results/bench.json)
 eval: setup
-	$(VENV)/bin/mrtm-eval --out results/eval --beyond $(TABLE1_FROM) $(EVAL_ARGS)
+	$(VENV)/bin/mrtm-eval --out results/eval --seeds 10 --beyond --differences $(TABLE1_FROM) \
+		$(EVAL_ARGS)
 
 # Mutation testing (mutmut) of core, collab, planner and the kb rule engine, niced, module by
 # module -> results/mutation.json; MUTATE_ARGS="--modules core/calls.py" for some of them.

@@ -174,8 +174,8 @@ def test_collab_imports_neither_rospy_nor_lcm():
 
 def test_a_topic_without_content_gives_nothing():
     who = P("zed", {"sculpture", "people"})
-    for strategy in ("own_knowledge", "others_knowledge"):
-        assert benefit(strategy, who, G("c1", {"sculpture", "people"}), CONTENTS) == 2.0
+    for name in ("own_knowledge", "others_knowledge"):
+        assert benefit(name, who, G("c1", {"sculpture", "people"}), CONTENTS) == 2.0
 
 
 def test_every_shared_topic_counts_even_after_one_heard_in_full():
@@ -183,13 +183,14 @@ def test_every_shared_topic_counts_even_after_one_heard_in_full():
     contents = {f"{t}-{k}": C(f"{t}-{k}", t) for t in topics for k in range(2)}
     heard = {f"t{i}-{k}" for i in range(6) for k in range(2)}      # t0..t5 heard in full
     who = P("yu", set(topics), heard)
-    for strategy in ("own_knowledge", "others_knowledge"):
-        assert benefit(strategy, who, G("c1", set(topics)), contents) == 6.0   # t6..t8
+    for name in ("own_knowledge", "others_knowledge"):
+        assert benefit(name, who, G("c1", set(topics)), contents) == 6.0   # t6..t8
 
 
 def test_an_unknown_strategy_is_named():
     with pytest.raises(BadArguments, match=r"^unknown matching strategy 'luck'; one of "
-                                           r"interests, own_knowledge, others_knowledge$"):
+                                           r"interests, own_knowledge, others_knowledge, "
+                                           r"own_knowledge_paper$"):
         choose_transfers("luck", G("c1", ()), G("c2", ()), CONTENTS)
 
 
@@ -204,9 +205,9 @@ def test_interests_count_topics_not_items():
 def test_with_nothing_left_at_its_guide_a_participant_moves_whatever_the_cost():
     who = P("ann", {"people"})
     owner, peer = G("c1", {"research"}, [who, P("bo")]), G("c2", {"people"})
-    for strategy in STRATEGIES[:3]:         # gain 1 (a topic; two items for the others)
-        assert choose_transfers(strategy, owner, peer, CONTENTS, transfer_cost=50) == \
-            ["ann"], strategy
+    for name in STRATEGIES[:3]:         # gain 1 (a topic; two items for the others)
+        assert choose_transfers(name, owner, peer, CONTENTS, transfer_cost=50) == \
+            ["ann"], name
 
 
 # -- the incremental scoring equals the planner's own plans -----------------------------
@@ -389,3 +390,24 @@ def test_a_participant_twice_in_one_group_is_refused():
     with pytest.raises(BadArguments, match="twice"):
         choose_transfers("others_knowledge", G("c1", {"people"}, (ANN, ANN)),
                          G("c2", {"people"}), CONTENTS)
+
+
+def test_own_knowledge_by_the_papers_rule_leaves_out_what_either_guide_covered():
+    # ann knows a1; c1 has told a2 on its tours, c2 has told p1: of architecture and
+    # people only a3 and p2 are known to none of the three parties
+    c1 = GuideView("c1", frozenset({"architecture", "people"}), (ANN,), frozenset({"a2"}))
+    c2 = GuideView("c2", frozenset({"people", "research"}), (), frozenset({"p1", "r1"}))
+    assert gains("own_knowledge_paper", c1, c2, CONTENTS) == {"ann": 1.0 - 2.0}
+    # our own knowledge counts what ann has not heard, whoever told it: a2 a3 p1 p2 / p1 p2
+    assert gains("own_knowledge", c1, c2, CONTENTS) == {"ann": 2.0 - 4.0}
+    # alone, a guide's score leaves out only what it covered itself
+    assert benefit("own_knowledge_paper", ANN, c1, CONTENTS) == 3.0      # a3, p1, p2
+    assert benefit("own_knowledge_paper", ANN, c2, CONTENTS) == 1.0      # p2
+    # once c2 has covered people too, c1 gains nothing for ann by c2's leaving p2 to it
+    c2_all = GuideView("c2", c2.topics, (), frozenset({"p1", "p2"}))
+    bob = P("bob", {"people"})
+    owner = GuideView("c2", c2.topics, (bob,), c2_all.covered)
+    taker = GuideView("c1", c1.topics, (), frozenset({"a2"}))
+    # bob: people items known to none: none (c2 covered p1 p2) -> 0 at both: stays
+    assert choose_transfers("own_knowledge_paper", owner, taker, CONTENTS, keep_one=False) == []
+    assert choose_transfers("own_knowledge", owner, taker, CONTENTS, keep_one=False) == []

@@ -1,5 +1,5 @@
 """Faults with several hosts: Tank, cobot1 and cobot2 each on its own host (a network
-namespace on one bridge, mrtm.testing.netns), each CoBot with its own roscore; a CoBot
+namespace on one bridge, mrtm.launch.netns), each CoBot with its own roscore; a CoBot
 killed mid-tour, a host cut off and healed, 10% of packets dropped. Each on an LCM team bus
 (multicast across the network), and on Zenoh where the network carries no multicast."""
 from __future__ import annotations
@@ -20,9 +20,9 @@ from mrtm.core.errors import MrtmError, NoProvider
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.bridge.rpc import RpcEndpoint
-from mrtm.testing import start_cobot, unique_lcm_url
-from mrtm.testing.netns import Network
-from mrtm.testing.team import WatcherProcess
+from mrtm.launch import start_cobot, unique_lcm_url
+from mrtm.launch.netns import Network
+from mrtm.launch.team import WatcherProcess
 from mrtm.zenohbus.team import peer_urls
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
 from tests_support import TWO_GUIDES_GROUPS as GROUPS
@@ -283,6 +283,7 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
     assert sorted(members) == EVERYONE and len(members) == len(set(members))
 
 
+@pytest.mark.zenoh_in_full
 def test_a_host_cut_off_and_healed_loses_and_duplicates_no_one(site):
     site.tank()
     site.guide("cobot1")
@@ -323,6 +324,7 @@ def test_a_host_cut_off_and_healed_loses_and_duplicates_no_one(site):
     assert _each_once(after), after
 
 
+@pytest.mark.zenoh_in_full
 def test_ten_percent_loss_every_call_completes_by_retry_and_nothing_is_booked_twice(site):
     site.tank()
     site.cobot("cobot1")
@@ -422,8 +424,9 @@ def test_where_the_network_carries_no_multicast_lcm_sees_no_team_and_zenoh_does(
     site = _site_on_a_network_without_multicast(tmp_path / "zenoh", "zenoh")
     try:
         site.tank()
-        site.cobot("cobot1")
-        site.cobot("cobot2")
+        for robot in ("cobot1", "cobot2"):       # with the tour guides that take visitors
+            site.cobot(robot, guide=True, services=["mrtm/Escort/escort",
+                                                    "tour_guide/TourGuide/registerVisitor"])
         site.watch("tank")["tank"].wait_for({"tank", "directory", "cobot1", "cobot2"},
                                             timeout=20)
         bob, alice, ann = site.receptionist([
@@ -434,8 +437,9 @@ def test_where_the_network_carries_no_multicast_lcm_sees_no_team_and_zenoh_does(
         assert (bob["office"], bob["result"], bob["cancel_status"]) == (
             "Office-3001", "declined", 0), site.transcript
         assert (alice["office"], alice["result"]) == ("Office-7002", "escorted")
-        # test case 2: a tour guide booked on the other (free) CoBot, and where to meet it
-        assert ann["result"] == "tour_booked" and ann["meet"], ann
+        # test case 2: a tour guide booked on the other (free) CoBot, Ann handed to it, and
+        # where to meet it
+        assert ann["result"] == "tour_booked" and ann["meet"] and ann["visitor"], ann
         assert {alice["robot"], ann["robot"]} == {"cobot1", "cobot2"}
         booked = sorted(t for r in ("cobot1", "cobot2") for t in site.state(r)["task_ids"])
         assert booked == sorted([alice["task"], ann["task"]])

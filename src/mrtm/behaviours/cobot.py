@@ -113,6 +113,29 @@ class CobotBehaviours:
         self._changed()
         return {"status": status}
 
+    def tour(self, task_id: str) -> Task:
+        """The tour ``task_id`` while it is booked or under way; UnknownTask saying when it
+        is over (and how it ended), not a tour, or not this robot's."""
+        try:
+            task = self.scheduler.get(task_id)
+        except UnknownTask:
+            ended = [(kind, outcome) for t, kind, outcome in self.history if t == task_id]
+            if not ended:
+                raise
+            how = "it was cancelled" if ("cancel", "cancelled") in ended else \
+                "its window is over" if any(k == "expired" for k, _ in ended) else ended[-1][1]
+            raise UnknownTask(f"the tour {task_id} is over ({how})") from None
+        if task.kind != "tour":
+            raise UnknownTask(f"task {task_id} is {'an' if task.kind == 'escort' else 'a'} "
+                              f"{task.kind}, not a tour")
+        return task
+
+    def meeting_place(self, task: Task, guide_at: str) -> str:
+        """Where a visitor of tour ``task`` meets their group: its meeting place until the
+        tour holds the robot there, then where the tour guide is (``guide_at``)."""
+        active, _, phase = self.activity()
+        return guide_at if active == task.id and phase == HOLDING else task.place
+
     def visitor_arrived(self, task_id: str) -> None:
         """The visitor of escort ``task_id`` is at the meeting place."""
         with self._lock:
