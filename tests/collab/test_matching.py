@@ -174,7 +174,7 @@ def test_collab_imports_neither_rospy_nor_lcm():
 
 def test_a_topic_without_content_gives_nothing():
     who = P("zed", {"sculpture", "people"})
-    for name in ("own_knowledge", "others_knowledge"):
+    for name in ("own_knowledge", "others_knowledge", "own_knowledge_paper"):
         assert benefit(name, who, G("c1", {"sculpture", "people"}), CONTENTS) == 2.0
 
 
