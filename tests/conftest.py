@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
-from mrtm.testing import ManagedProcess, Roscore, start_node, unique_lcm_url
+from mrtm.launch import ManagedProcess, Roscore, start_node, unique_lcm_url
+from mrtm.launch.processes import stop_all
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -71,8 +72,7 @@ def nodes(tmp_path):
             return proc
 
     yield Nodes()
-    for proc in reversed(started):
-        proc.stop()
+    stop_all(reversed(started), grace=10)
 
 
 @pytest.fixture
@@ -95,5 +95,21 @@ def processes(tmp_path):
             return proc
 
     yield Processes()
-    for proc in reversed(started):
-        proc.stop()
+    stop_all(reversed(started), grace=10)
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "zenoh_in_full: runs on the LCM team bus in make test, and on Zenoh too "
+        "in make test-full (MRTM_FULL_TESTS=1); other tests cover Zenoh in make test")
+
+
+def pytest_collection_modifyitems(config, items):
+    if os.environ.get("MRTM_FULL_TESTS"):
+        return
+    skip = pytest.mark.skip(reason="the Zenoh twin of an LCM test: make test-full runs it")
+    for item in items:
+        params = getattr(item, "callspec", None)
+        if item.get_closest_marker("zenoh_in_full") and params is not None and \
+                "zenoh" in params.params.values():
+            item.add_marker(skip)

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass
+from typing import Callable
 
 from mrtm.core.errors import CatalogueMismatch
 
-__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError", "check_fields", "methods",
-           "method", "catalogue_fingerprint", "method_fingerprint"]
+__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError",
+           "check_fields", "methods", "method", "catalogue_fingerprint", "method_fingerprint",
+           "bind"]
 
 #: Catalogue field types and how each is carried by ROS and by LCM.
 FIELD_TYPES = {
@@ -22,6 +24,9 @@ FIELD_TYPES = {
     "int32": ("int32", "int32_t"),
     "bool": ("bool", "boolean"),
     "time": ("time", "string"),      # ISO 8601 on LCM
+    # a visitor's data: sealed on the team bus when it has a key (mrtm.teambus.privacy),
+    # opened by the provider that uses it; text everywhere else
+    "sealed": ("string", "string"),
 }
 
 
@@ -55,6 +60,11 @@ class Method:
         return self.interface + self.name[0].upper() + self.name[1:]
 
     @property
+    def python_name(self) -> str:
+        """The Python method that implements it, e.g. ``cancel_task``."""
+        return _snake(self.name)
+
+    @property
     def lcm_base(self) -> str:
         """Stem of the LCM struct names, e.g. ``escort_cancel_task``."""
         return _snake(self.interface) + "_" + _snake(self.name)
@@ -86,6 +96,11 @@ def _snake(name: str) -> str:
 _WINDOW = (Field("start", "time"), Field("end", "time"))
 _TASK_ID = (Field("taskId", "string"),)
 _STATUS = (Field("status", "int32"),)
+#: A visitor's profile as the receptionist registers it (interests comma-separated; the
+#: picture a data: URI, mrtm.tour.visitors).
+_PROFILE = (Field("visitor", "string"), Field("name", "sealed"), Field("age", "sealed"),
+            Field("origin", "sealed"), Field("interests", "sealed"), Field("picture", "sealed"),
+            Field("consent", "bool"))
 
 
 def _iface(name, *methods):
@@ -112,7 +127,10 @@ CATALOGUE: tuple[Interface, ...] = (
     _iface("TourGuide",
            ("startTour", (Field("startPlace", "string"),) + _WINDOW,
             _TASK_ID + (Field("meetPlace", "string"),),
-            "Book a tour guide; returns the task id and where to meet it.")),
+            "Book a tour guide; returns the task id and where to meet it."),
+           ("registerVisitor", _TASK_ID + _PROFILE, (Field("meetPlace", "string"),),
+            "Add a visitor (pseudonymous id, profile) to the group of tour taskId; returns "
+            "where to meet the group now.", 5.0)),
 )
 
 
@@ -143,6 +161,25 @@ def catalogue_fingerprint() -> str:
     """Hash of the whole catalogue, carried by announces to detect drift."""
     joined = ";".join(method_fingerprint(m) for m in methods())
     return hashlib.sha256(joined.encode()).hexdigest()[:16]
+
+
+def bind(interface: str, obj, names=None) -> dict[Method, Callable[[dict], dict]]:
+    """The methods of ``interface`` (or only those ``names``) bound to ``obj``: each calls
+    ``obj.<python_name>(**args)`` and returns its result dict (``{}`` for None). The one
+    way a behaviour object is served, on ROS and on LCM; a KeyError names what is
+    unknown, a MappingError the method ``obj`` lacks."""
+    wanted = [method(interface, n) for n in names] if names is not None else \
+        [m for iface in CATALOGUE if iface.name == interface for m in iface.methods]
+    if not wanted:
+        raise KeyError(f"unknown interface {interface!r}")
+    bound = {}
+    for m in wanted:
+        fn = getattr(obj, m.python_name, None)
+        if not callable(fn):
+            raise MappingError(f"{type(obj).__name__} cannot serve {m.qualname}: it has no "
+                               f"method {m.python_name}()")
+        bound[m] = (lambda fn: lambda args: fn(**args) or {})(fn)
+    return bound
 
 
 class MappingError(CatalogueMismatch):

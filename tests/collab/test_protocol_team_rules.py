@@ -11,7 +11,6 @@ from mrtm.collab.matching import GuideView, choose_moves
 from mrtm.collab.peers import Peers
 from mrtm.collab.roster import GIVEN, HELD, Record
 from mrtm.semantic.concepts import Participant
-from collab_sim import CONTENTS
 from test_protocol_rules import CFG, Pair
 
 LEASE = CFG.lease

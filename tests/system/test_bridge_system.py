@@ -1,5 +1,6 @@
 """MRTM end to end: ROS CoBots, the LCM Tank and a directory agent as real processes on an
-isolated team bus (paper §6.1, test cases 1 and 2, and what a bridge must survive)."""
+isolated team bus (paper §6.1, test case 1 (case 2: test_tour_handover.py), and what a bridge
+must survive)."""
 import subprocess
 from pathlib import Path
 import time
@@ -68,19 +69,6 @@ def test_case_1_escort_declined_then_accepted(deployment, processes):
     assert kinds.get("announce", 0) >= 3 and kinds.get("bookings", 0) >= 1
 
 
-def test_case_2_start_tour_books_a_guide_and_says_where_to_meet(deployment):
-    d = deployment
-    d.cobot("cobot1")
-    d.tank()
-    d.watcher.wait_for({"cobot1", "tank"})
-    (tour,) = d.receptionist([{"name": "Carlos", "wants": "tour"}])
-    assert tour["result"] == "tour_booked" and tour["robot"] == "cobot1"
-    assert tour["meet"] == "Elevator-1"
-    assert "Your guide cobot1 will meet you at Elevator-1." in d.transcript
-    state = d.state("cobot1")
-    assert state["task_ids"] == [tour["task"]] and state["task_kinds"] == ["tour"]
-
-
 def test_a_cobot_node_calls_speech_provided_only_by_tank(deployment):
     d = deployment
     d.cobot("cobot1")
@@ -112,7 +100,17 @@ def test_two_cobots_share_bookings_then_no_robot_available(deployment):
         with pytest.raises(NoProvider, match="no robot available for Escort.escort"):
             tank.call("Escort", "escort", window)
         assert tank.call("Escort", "cancelTask", {"taskId": first}) == {"status": 0}
-        third = tank.call("Escort", "escort", window)["taskId"]
+        # the cancel's reply and cobot1's announce that it is free travel separately: it is
+        # bookable again once its announce reached Tank (one announce period at most)
+        end = time.monotonic() + 5.0
+        while True:
+            try:
+                third = tank.call("Escort", "escort", window)["taskId"]
+                break
+            except NoProvider:
+                if time.monotonic() > end:
+                    raise
+                time.sleep(0.1)
         assert third.startswith("cobot1:")
     finally:
         transport.close()

@@ -22,7 +22,7 @@ from mrtm.bridge.mrtm import Mrtm
 from mrtm.teambus import channels
 from mrtm.teambus.keys import generate_key
 from mrtm.teambus.transports import open_team_bus, open_transport
-from mrtm.testing import unique_lcm_url
+from mrtm.launch import unique_lcm_url
 
 __all__ = ["run"]
 

@@ -195,13 +195,14 @@ class Mrtm:
              deadline_s: float | None = None, caller: str = "", keep: bool = True) -> dict:
         """Invoke ``interface.method`` wherever it runs; MrtmError when it cannot. A
         booking made on another robot is kept (mrtm.bridge.keeper: booked again should that
-        robot die; ``keep=False`` for the keeper's own calls); a cancelTask names the task
-        its booking has now."""
+        robot die; ``keep=False`` for the keeper's own calls); a call naming a task names
+        the one its booking has now."""
         m = resolve_method(interface, method)
         codec.check_args(m, args)
-        if task_argument(m) and m.name == "cancelTask":
+        if task_argument(m):          # a task that moved to another robot is asked there
             first = str(args["taskId"])
             args = {**args, "taskId": self.keeper.bookings.current_task(first)}
+        if task_argument(m) and m.name == "cancelTask":
             try:
                 result = self._call(m, interface, method, args, deadline_s)
             except NoProvider:   # its robot is gone: not to be booked again, nor run
