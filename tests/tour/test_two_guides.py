@@ -158,7 +158,7 @@ def test_a_registered_visitor_joins_and_operator_commands_change_the_guide(pair)
     assert eve.interests == {"people", "research"} and a.members().count("eve") == 1
     a.publish_status(a.status())           # the guides meet: cobot2 hears whom cobot1 holds
     b.publish_status(b.status())
-    assert _wait(lambda: "anna" in b.guide._belief)
+    assert _wait(lambda: "anna" in b.guide.ledger)
     with pytest.raises(BadArguments, match="already known"):      # cobot1's visitor
         b.register(*_registered("anna", interests="research"))
     for bad, problem in (({"age": "old"}, "age"), ({"interests": "a b"}, "interests"),
