@@ -1,7 +1,9 @@
-"""Faults with several hosts: Tank, cobot1 and cobot2 each on its own host (a network
-namespace on one bridge, mrtm.launch.netns), each CoBot with its own roscore; a CoBot
-killed mid-tour, a host cut off and healed, 10% of packets dropped. Each on an LCM team bus
-(multicast across the network), and on Zenoh where the network carries no multicast."""
+"""Faults with several hosts: Tank, cobot1 and cobot2 (and cobot3) each on its own host (a
+network namespace on one bridge, mrtm.launch.netns), each CoBot with its own roscore; a
+CoBot killed mid-tour, a host cut off and healed, 10% of packets dropped; with three CoBots,
+one killed mid-escort and mid-tour (its escort booked again elsewhere, its group re-homed to
+one survivor) and another cut off for longer than the exchange lease. Each on an LCM team
+bus (multicast across the network), and on Zenoh where the network carries no multicast."""
 from __future__ import annotations
 
 import json
@@ -35,6 +37,10 @@ TIMING = {"lease_s": 3.0, "announce_period_s": 1.0, "ack_timeout_s": 0.5}
 #: The guides' collaboration lease (mrtm.collab.protocol.GuideConfig) and beat.
 COLLAB_LEASE_S, COLLAB_BEAT_S = 10.0, 1.0
 EVERYONE = sorted(p["id"] for g in GROUPS.values() for p in g)
+#: The third guide of the three-CoBot test, its group and topics.
+GROUPS3 = {**GROUPS, "cobot3": [{"id": "dana", "name": "Dana", "interests": ["people"],
+                                 "answers": {"origin": "Denmark", "city": "Aarhus"}}]}
+TOPICS3 = {**TOPICS, "cobot3": ["people", "architecture"]}
 
 
 def _wait(cond, timeout, what, step=0.2):
@@ -52,14 +58,16 @@ class Site:
     ttl=1 multicast team bus) or ``zenoh`` (each host listening on its own address, listing
     the others; the network carries no multicast at all)."""
 
-    def __init__(self, tmp: Path, net: Network, transport: str = "lcm"):
+    def __init__(self, tmp: Path, net: Network, transport: str = "lcm",
+                 cobots=("cobot1", "cobot2"), groups=GROUPS, topics=TOPICS):
         self.tmp = tmp
+        self.groups, self.topics = groups, topics
         self.net = net
         self.transport = transport
         self.tank_bus = unique_lcm_url(ttl=0)     # Tank's own bus never leaves its host
         self.key_file = tmp / "team.key"
         generate_key(self.key_file)
-        self.hosts = {name: net.add_host(name) for name in ("tank", "cobot1", "cobot2")}
+        self.hosts = {name: net.add_host(name) for name in ("tank", *cobots)}
         if transport == "lcm":
             url = unique_lcm_url(ttl=1)
             self.urls = {name: url for name in self.hosts}
@@ -112,8 +120,8 @@ class Site:
     def guide(self, robot: str, time_scale: float = 20.0):
         """A CoBot touring with its group (as test_tour_guides, exchange on proximity)."""
         group = self.tmp / f"{robot}-group.yaml"
-        group.write_text(yaml.safe_dump({"participants": GROUPS[robot]}))
-        topics = yaml.safe_dump(TOPICS[robot], default_flow_style=True).strip()
+        group.write_text(yaml.safe_dump({"participants": self.groups[robot]}))
+        topics = yaml.safe_dump(self.topics[robot], default_flow_style=True).strip()
         self.cobot(robot, time_scale=time_scale, start_place="Elevator-7", guide=True,
                    content=CONTENT, group=group, topics=topics, strategy="interests",
                    services=["mrtm/Escort/escort", "tour_guide/report"])
@@ -281,6 +289,104 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
     members = _wait(rehomed, COLLAB_LEASE_S + 6, "cobot2 to re-home cobot1's participants")
     print(f"cobot2 guides {members} {time.monotonic() - killed:.1f} s after the kill")
     assert sorted(members) == EVERYONE and len(members) == len(set(members))
+
+
+@pytest.fixture(params=["lcm", pytest.param("zenoh", marks=pytest.mark.zenoh_in_full)])
+def site3(request, tmp_path, isolated):
+    """Tank and three touring CoBots, each on its own host."""
+    net = Network()
+    s = None
+    try:
+        s = Site(tmp_path, net, request.param, cobots=("cobot1", "cobot2", "cobot3"),
+                 groups=GROUPS3, topics=TOPICS3)
+        yield s
+    finally:
+        try:
+            if s is not None:
+                s.close()
+        finally:
+            net.close()
+
+
+def _escorts(site, robots) -> dict:
+    """The tasks each CoBot's scheduler holds."""
+    return {r: list(site.state(r)["task_ids"]) for r in robots}
+
+
+def test_three_cobots_a_dead_robots_escort_and_group_move_on_and_a_long_cut_heals(site3):
+    site = site3
+    robots = ("cobot1", "cobot2", "cobot3")
+    everyone = sorted(p["id"] for g in GROUPS3.values() for p in g)
+    site.tank()
+    for robot in robots:
+        site.guide(robot, time_scale=0.5)          # slower than real time: still touring
+    watchers = site.watch("tank")
+    watchers["tank"].wait_for({"tank", "directory", *robots}, timeout=20)
+    _wait(lambda: all(site.members(r) for r in robots), 30, "three groups")
+    time.sleep(2 * COLLAB_BEAT_S)
+    assert sorted(p for g in _groups(site, robots).values() for p in g) == everyone
+
+    # an escort from now: its CoBot leaves to meet the visitor, and dies on the way
+    app = site.tank_app()
+    now = time.time()
+    first = app.call("Escort", "escort", {"room": "Office-7412", "start": now,
+                                          "end": now + 1800})["taskId"]
+    dead = first.split(":")[0]
+    survivors = tuple(r for r in robots if r != dead)
+    assert _escorts(site, (dead,)) == {dead: [first]}
+    dead_group = site.members(dead)
+    site.procs[dead].kill()
+    killed = time.monotonic()
+
+    # Tank's MRTM books it again on one survivor, once: within a lease plus one call
+    def rebooked():
+        held = _escorts(site, survivors)
+        return held if sum(len(t) for t in held.values()) else None
+    held = _wait(rebooked, TIMING["lease_s"] + 6, "the escort booked again", step=0.1)
+    rebooked_s = time.monotonic() - killed
+    (carrier, (again,)), = [(r, t) for r, t in held.items() if t]
+    print(f"{dead} killed mid-escort ({first}); booked again on {carrier} as {again} "
+          f"after {rebooked_s:.1f} s")
+    assert rebooked_s <= TIMING["lease_s"] + TIMING["announce_period_s"] + 2.0
+    # mrtm-team bookings shows the booking with its robot now, and why
+    run = site.hosts["tank"].run([VENV_BIN / "mrtm-team", "--bus", site.bus("tank"), "--key",
+                                  site.key_file, "--wait", "2", "bookings"], timeout=30)
+    print(run.stdout)
+    row, = [line.split() for line in run.stdout.splitlines() if line.startswith("tank ")]
+    assert row[1] == first and row[2] == "Escort.escort" and row[4] == carrier, row
+    assert dead in " ".join(row[6:]), row
+
+    # the dead guide's group is re-homed to exactly one survivor; nobody lost or twice
+    def rehomed():
+        got = _groups(site, survivors)
+        return got if sorted(p for g in got.values() for p in g) == everyone else None
+    after_kill = _wait(rehomed, 1.5 * COLLAB_LEASE_S + 8, f"{dead}'s group re-homed")
+    print(f"{dead}'s group {dead_group} re-homed {time.monotonic() - killed:.1f} s after "
+          "the kill:", after_kill)
+    rehomers = [r for r in survivors
+                if any(f"re-homes {p} from dead {dead}" in site.procs[r].output()
+                       for p in dead_group)]
+    assert len(rehomers) == 1, rehomers
+
+    # the survivor without the escort is cut off for longer than the exchange lease
+    cut = next(r for r in survivors if r != carrier)
+    site.hosts[cut].cut()
+    cut_at = time.monotonic()
+    time.sleep(COLLAB_LEASE_S + 4)
+    during = _groups(site, survivors)
+    site.hosts[cut].heal()
+    print(f"groups during the {time.monotonic() - cut_at:.1f} s cut of {cut}:", during)
+    after_heal = _wait(lambda: (lambda g: g if sorted(p for m in g.values() for p in m)
+                                == everyone else None)(_groups(site, survivors)),
+                       COLLAB_LEASE_S + 10, "one group each after the heal")
+    time.sleep(2 * COLLAB_BEAT_S)                  # and it stays so
+    settled = _groups(site, survivors)
+    print("groups after the heal:", settled)
+    assert sorted(p for g in settled.values() for p in g) == everyone, (after_heal, settled)
+    # no booking run twice: the escort is on its carrier only, and cancels by its first id
+    assert _escorts(site, survivors) == {carrier: [again], cut: []}
+    assert app.call("Escort", "cancelTask", {"taskId": first}) == {"status": 0}
+    assert _escorts(site, survivors) == {carrier: [], cut: []}
 
 
 @pytest.mark.zenoh_in_full

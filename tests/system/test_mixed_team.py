@@ -18,12 +18,13 @@ from tests_support import tank_client
 VENV_BIN = Path(__file__).resolve().parents[2] / ".venv" / "bin"
 
 
-def _envelopes(path: Path, key) -> collections.Counter:
-    """(channel, sender, boot, sequence) of every team-bus message in an LCM log."""
+def _envelopes(path: Path, key, until: float = float("inf")) -> collections.Counter:
+    """(channel, sender, boot, sequence) of every team-bus message in an LCM log, logged
+    before ``until`` (Unix time)."""
     opener = EnvelopeCodec(key)
     seen = collections.Counter()
     for e in lcm.EventLog(str(path), "r"):
-        if e.channel.startswith("MRTM_"):
+        if e.channel.startswith("MRTM_") and e.timestamp / 1e6 < until:
             env = opener.open(e.channel, e.data)
             seen[(e.channel, env.sender, env.boot, env.seq)] += 1
     return seen
@@ -80,6 +81,7 @@ def test_an_lcm_lan_and_a_zenoh_robot_are_one_team_through_a_relay(deployment, p
     d.speech.wait_for_output("hello from across the relay", 5)
 
     time.sleep(1.0)
+    stopped = time.time()          # what was said in the last second may still be on its way
     for proc in (recorder, logger, relay):
         proc.stop()
     key = load_key(d.key_file)
@@ -88,7 +90,7 @@ def test_an_lcm_lan_and_a_zenoh_robot_are_one_team_through_a_relay(deployment, p
     assert max(lan.values()) == 1 and max(far.values()) == 1, "a message carried twice"
     # everything cobot2 said reached the LAN, and everything Tank said reached cobot2's side
     from_cobot2 = {k for k in far if k[1] == "cobot2"}
-    from_tank = {k for k in lan if k[1] == "tank"}
+    from_tank = {k for k in _envelopes(lan_log, key, stopped - 1.0) if k[1] == "tank"}
     started = min(k[3] for k in from_tank if k in far)      # once the relay was up
     assert from_cobot2 <= set(lan)
     assert {k for k in from_tank if k[3] >= started} <= set(far)

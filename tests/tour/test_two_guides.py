@@ -11,7 +11,7 @@ from mrtm.kb import KnowledgeBase
 from mrtm.teambus.listeners import GuideLink
 from mrtm.planner import Floorplan
 from mrtm.collab.status import GuideCommand, Member, Picture, RecordWant, TourRecord
-from mrtm.core.errors import BadArguments
+from mrtm.core.errors import BadArguments, Busy
 from mrtm.visitor_profile import avatar
 from mrtm.semantic.concepts import Participant
 from mrtm.tour import GuideSettings, TourGuideApp
@@ -171,6 +171,33 @@ def test_a_registered_visitor_joins_and_operator_commands_change_the_guide(pair)
     assert a.command(GuideCommand("cobot1", "set_topics", topics=("people",))) == "topics now people"
     assert a.kb.robot("cobot1").topics == {"people"}
     assert a.run_topic() == "people"
+
+
+def test_a_registration_is_answered_once_every_live_guide_knows_the_visitor(pair):
+    a, b, _ = pair
+    a.publish_status(a.status())           # the guides meet
+    b.publish_status(b.status())
+    assert _wait(lambda: "anna" in b.guide.ledger)
+    a.register(*_registered("gil", interests="people"))
+    assert "gil" in a.status().joining and "gil" not in b.guide.ledger
+    a.confirm("gil", timeout_s=5.0)
+    assert "gil" in b.guide.ledger          # cobot2 would re-home gil were cobot1 to die
+    assert "gil" not in a.status().joining
+    assert "gil" in [m.id for m in a.status().group]
+
+
+def test_a_registration_no_live_guide_acknowledges_is_withdrawn_with_busy():
+    bus = MemoryBus()
+    settings = GuideSettings(strategy="interests", exchange_on="start")
+    a, ta = _guide(bus, "cobot1", {"research"}, settings, [], {})
+    b, tb = _guide(bus, "cobot2", {"architecture"}, settings, [], {})
+    a.on_status(b.status())                 # cobot1 knows cobot2, which never answers
+    a.register(*_registered("hal", interests="research"))
+    with pytest.raises(Busy, match="hal's admission .* within 0.3 s .*cobot2"):
+        a.confirm("hal", timeout_s=0.3)
+    assert "hal" not in a.members() and a.status().joining == ()
+    ta.close()
+    tb.close()
 
 
 def test_on_an_overlap_the_higher_id_takes_another_stop(pair):

@@ -115,7 +115,8 @@ def _stay(url: str) -> None:
              "Ctrl-C (the results are written then)", url)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
-        threading.Event().wait()
+        while True:       # a blocking wait misses a signal that another thread took
+            time.sleep(0.5)
     except KeyboardInterrupt:
         log.info("stopping the robots")
 

@@ -8,7 +8,8 @@ ROS interface (relative to the robot's namespace):
   services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange),
             tour_guide/TourGuide/registerVisitor (mrtm/TourGuideRegisterVisitor): a visitor
             joins the group (called by the behaviours node, which checks the tour); sealed
-            arguments are opened here
+            arguments are opened here; answered once every live guide knows the visitor
+            (Busy, the admission withdrawn, if that takes over 3 s)
   topics    behaviours/state (mrtm/RobotState, in), pose (geometry_msgs/PoseStamped, in)
             tour_guide/path (nav_msgs/Path, latched): the planned stops of the topic
             tour_guide/markers (visualization_msgs/MarkerArray, 1 Hz): the group and topic
@@ -177,6 +178,7 @@ class TourGuideNode:
         """TourGuide.registerVisitor, once the behaviours node checked the tour."""
         visitor, picture = registration(codec.open_args(self.register_m, args, self.sealer))
         meet = self.app.register(visitor, picture)
+        self.app.confirm(visitor.id)       # acknowledged once it would survive this robot
         rospy.loginfo("%s: %s joined the group (tour %s)", self.robot, visitor.id,
                       args["taskId"])
         self.link.publish(self.app.status())

@@ -35,7 +35,7 @@ from mrtm.collab.protocol import Guide
 from mrtm.kb import KnowledgeBase
 from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
-from mrtm.core.errors import ConfigError
+from mrtm.core.errors import Busy, ConfigError
 from mrtm.tour.records import GuideRecords
 from mrtm.tour.visitors import PICTURE_URN, picture_key
 from mrtm.collab.status import GuideCommand, GuideStatus, Member, Picture
@@ -52,6 +52,9 @@ log = logging.getLogger(__name__)
 QUESTIONS = {"origin": "Where are you from?", "city": "Which city were you born in?"}
 #: How long a guide whose every stop overlaps a lower id's next point waits before going.
 OVERLAP_WAIT_S = 1.0
+#: Real seconds a registration waits for every live guide to know the visitor (about two
+#: beats), within TourGuide.registerVisitor's deadline of 5 s.
+CONFIRM_WAIT_S = 3.0
 #: How many of the latest told items ``TourGuideApp.told`` keeps.
 TOLD_KEPT = 200
 
@@ -136,6 +139,23 @@ class TourGuideApp:
                                 for o in list(self.kb.engine.objects(u, prop))])
             self.kb.add(self.kb.profile_triples(visitor))
             return self.next_location or self.location
+
+    def confirm(self, pid: str, timeout_s: float = CONFIRM_WAIT_S, poll_s: float = 0.02) -> None:
+        """Return once the admission of ``pid`` would survive this guide's death (every
+        live guide knows of it: ``Guide.confirmed``). Busy after ``timeout_s`` of real time,
+        the admission withdrawn, so that nobody is told of a visitor only this guide knows."""
+        end = time.monotonic() + timeout_s
+        while True:
+            with self.lock:
+                if self.guide.confirmed(pid):
+                    return
+                if time.monotonic() >= end:
+                    self.guide.dismiss(pid)
+                    raise Busy(f"{self.robot} could not make {pid}'s admission known to "
+                               f"the other guides within {timeout_s:g} s (live: "
+                               f"{', '.join(r for r, _ in self.guide.peers.live()) or 'none'}"
+                               "); ask again")
+            time.sleep(poll_s)
 
     def on_record(self, record) -> None:
         """A guide record or want heard on the bus (``mrtm.tour.records``)."""
