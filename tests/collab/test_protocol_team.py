@@ -135,21 +135,21 @@ SEEDS = st.integers(0, 2 ** 32 - 1)
 COSTS = st.sampled_from((0.0, -1.0))
 
 
-@_settings(700)
+@_settings(950)
 @given(team_worlds(THREE), st.sampled_from(STRATEGIES), COSTS, SEEDS, st.integers(1, 2),
        st.booleans())
 def test_three_guides_one_or_two_crashes(wg, strategy, cost, seed, crashes, settle_in):
     _run(wg, strategy, cost, seed, THREE, crashes, False, settle_in)
 
 
-@_settings(600)
+@_settings(700)
 @given(team_worlds(FOUR), st.sampled_from(STRATEGIES), COSTS, SEEDS, st.integers(1, 2),
        st.booleans())
 def test_four_guides_one_or_two_crashes(wg, strategy, cost, seed, crashes, settle_in):
     _run(wg, strategy, cost, seed, FOUR, crashes, False, settle_in)
 
 
-@_settings(700)
+@_settings(800)
 @given(st.sampled_from((THREE, FOUR)).flatmap(
        lambda robots: st.tuples(st.just(robots), team_worlds(robots))),
        st.sampled_from(STRATEGIES), COSTS, SEEDS, st.integers(0, 2))

@@ -6,6 +6,7 @@ one survivor) and another cut off for longer than the exchange lease. Each on an
 bus (multicast across the network), and on Zenoh where the network carries no multicast."""
 from __future__ import annotations
 
+import datetime
 import json
 import os
 import sys
@@ -308,6 +309,18 @@ def site3(request, tmp_path, isolated):
             net.close()
 
 
+def _node_log(site, robot: str, node: str) -> str:
+    """What ``node`` of ``robot`` logged (its ROS log file, with Python logging's lines)."""
+    logs = sorted((site.cores[robot].workdir / "ros_home" / "log").glob(f"*/{robot}-{node}-*.log"))
+    return "".join(p.read_text(errors="replace") for p in logs)
+
+
+def _logged_at(line: str) -> float:
+    """The Unix time of a ``2026-12-15 06:34:37,733 ...`` log line (this host's local time)."""
+    stamp = datetime.datetime.strptime(line[:23], "%Y-%m-%d %H:%M:%S,%f")
+    return stamp.timestamp()
+
+
 def _escorts(site, robots) -> dict:
     """The tasks each CoBot's scheduler holds."""
     return {r: list(site.state(r)["task_ids"]) for r in robots}
@@ -336,18 +349,20 @@ def test_three_cobots_a_dead_robots_escort_and_group_move_on_and_a_long_cut_heal
     assert _escorts(site, (dead,)) == {dead: [first]}
     dead_group = site.members(dead)
     site.procs[dead].kill()
-    killed = time.monotonic()
+    killed, killed_at = time.monotonic(), time.time()
 
     # Tank's MRTM books it again on one survivor, once: within a lease plus one call
     def rebooked():
         held = _escorts(site, survivors)
         return held if sum(len(t) for t in held.values()) else None
-    held = _wait(rebooked, TIMING["lease_s"] + 6, "the escort booked again", step=0.1)
-    rebooked_s = time.monotonic() - killed
+    held = _wait(rebooked, TIMING["lease_s"] + 10, "the escort booked again")
     (carrier, (again,)), = [(r, t) for r, t in held.items() if t]
+    moved, = [line for line in site.procs["tank-mrtm"].output().splitlines()
+              if f"booking {first} " in line and f"moved from {dead} to {carrier}" in line]
+    rebooked_s = _logged_at(moved) - killed_at
     print(f"{dead} killed mid-escort ({first}); booked again on {carrier} as {again} "
-          f"after {rebooked_s:.1f} s")
-    assert rebooked_s <= TIMING["lease_s"] + TIMING["announce_period_s"] + 2.0
+          f"{rebooked_s:.2f} s later")
+    assert rebooked_s <= TIMING["lease_s"] + TIMING["announce_period_s"] + 1.0
     # mrtm-team bookings shows the booking with its robot now, and why
     run = site.hosts["tank"].run([VENV_BIN / "mrtm-team", "--bus", site.bus("tank"), "--key",
                                   site.key_file, "--wait", "2", "bookings"], timeout=30)
@@ -363,10 +378,11 @@ def test_three_cobots_a_dead_robots_escort_and_group_move_on_and_a_long_cut_heal
     after_kill = _wait(rehomed, 1.5 * COLLAB_LEASE_S + 8, f"{dead}'s group re-homed")
     print(f"{dead}'s group {dead_group} re-homed {time.monotonic() - killed:.1f} s after "
           "the kill:", after_kill)
-    rehomers = [r for r in survivors
-                if any(f"re-homes {p} from dead {dead}" in site.procs[r].output()
-                       for p in dead_group)]
-    assert len(rehomers) == 1, rehomers
+    rehomers = {p: [r for r in survivors
+                    if f"re-homes {p} from dead {dead}" in _node_log(site, r, "tour_guide")]
+                for p in dead_group}
+    print("re-homed by:", rehomers)
+    assert all(len(by) == 1 for by in rehomers.values()), rehomers
 
     # the survivor without the escort is cut off for longer than the exchange lease
     cut = next(r for r in survivors if r != carrier)

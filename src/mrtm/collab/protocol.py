@@ -218,7 +218,6 @@ class Guide(TeamMember):
             return False
         epoch = self.roster.epoch(pid) + 1
         self.roster._leave(pid, epoch)
-        self._pending.pop(pid, None)
         self._believe(pid, (epoch, *LEFT))
         self.log.append(f"left {pid} {epoch}")
         return True

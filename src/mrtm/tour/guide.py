@@ -237,7 +237,8 @@ class TourGuideApp:
         this guide's death; visitors admitted since, not yet known to every live guide,
         as joining."""
         with self.lock:
-            joining = self.guide.pending()
+            held = set(self.guide.roster.members())
+            joining = tuple(p for p in self.guide.pending() if p in held)
             group = tuple(self._member(p) for p in self.group() if p.id not in joining)
         return GuideStatus(self.robot, int(self.clock() * 1e6), self.topic or "",
                            self.location, self.next_location, self.floor_of(self.location),
