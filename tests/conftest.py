@@ -102,6 +102,9 @@ def pytest_configure(config):
     config.addinivalue_line(
         "markers", "zenoh_in_full: runs on the LCM team bus in make test, and on Zenoh too "
         "in make test-full (MRTM_FULL_TESTS=1); other tests cover Zenoh in make test")
+    config.addinivalue_line(
+        "markers", "full_only: runs in make test-full only (a long variant of a test that "
+        "make test runs)")
 
 
 def pytest_collection_modifyitems(config, items):
@@ -109,6 +112,8 @@ def pytest_collection_modifyitems(config, items):
         return
     skip = pytest.mark.skip(reason="the Zenoh twin of an LCM test: make test-full runs it")
     for item in items:
+        if item.get_closest_marker("full_only"):
+            item.add_marker(pytest.mark.skip(reason="make test-full runs it"))
         params = getattr(item, "callspec", None)
         if item.get_closest_marker("zenoh_in_full") and params is not None and \
                 "zenoh" in params.params.values():

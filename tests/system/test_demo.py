@@ -93,6 +93,29 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     assert "the day is over" in run.stdout
 
 
+@pytest.mark.full_only
+def test_the_demo_day_with_three_cobots(tmp_path, isolated):
+    out = tmp_path / "demo3"
+    run = subprocess.run([sys.executable, "-m", "mrtm.demo.run", "--out", out, "--port", "0",
+                          "--visitors", ROOT / "config" / "visitors_three.yaml"],
+                         capture_output=True, text=True, timeout=240, cwd=ROOT)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    s = json.loads((out / "summary.json").read_text())
+    assert s["robots"] == ["tank", "cobot1", "cobot2", "cobot3"]
+    assert s["visitors"] == 12 and s["toured"] == 10
+    assert s["participants_lost"] == 0 and s["participants_duplicated"] == 0
+    # each visitor of a tour in one guide's group (the day's ids are their names)
+    toured = sorted(o["name"].lower() for o in s["reception"] if o["wants"] == "tour")
+    assert sorted(p for g in s["groups"].values() for p in g) == toured, s["groups"]
+    assert set(s["groups"]) <= {"cobot1", "cobot2", "cobot3"}
+    # three tours booked, one per guide; everyone else joined one of them
+    booked = {o["robot"] for o in s["reception"] if o.get("result") == "tour_booked"}
+    assert booked == {"cobot1", "cobot2", "cobot3"}, s["reception"]
+    assert s["transfers"] >= 1 and s["team_bus"]["undecoded"] == 0
+    for robot in ("cobot1", "cobot2", "cobot3"):       # every guide a real ROS node
+        assert s["bags"][robot]["topics"].get(f"/{robot}/tour_guide/path", 0) > 0
+
+
 def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
     run = subprocess.run([ROOT / "launch_scripts/receptionist", "--out", tmp_path / "desk",
                           "--port", "0"],
