@@ -26,7 +26,7 @@ ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg 
 .PHONY: help setup test test-full demo bench eval mutate check-generated clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
-	@echo "make test-full  the same, and the Zenoh twins of three LCM system tests"
+	@echo "make test-full  the same, the Zenoh twins of four LCM system tests, three CoBots' demo day"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
 	@echo "             (DEMO_ARGS=--stay keeps the robots and the page up until Ctrl-C)"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
@@ -103,7 +103,7 @@ build/team.key build/operator.key: | $(STAMP)/venv
 test: setup
 	launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
 
-# make test, and the Zenoh twins of the LCM demo day, host cut and packet loss tests.
+# make test, the Zenoh twins of four LCM system tests, and the three-CoBot demo day.
 test-full: setup
 	MRTM_FULL_TESTS=1 launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
 

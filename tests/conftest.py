@@ -3,6 +3,7 @@ helpers that start nodes (rosrun) and LCM processes as real processes."""
 from __future__ import annotations
 
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -99,6 +100,12 @@ def processes(tmp_path):
 
 
 def pytest_configure(config):
+    # A suite started in the background of a script (bash without job control) inherits
+    # SIGINT ignored, and so would every process it starts: none would stop on the Ctrl-C
+    # its teardown sends (each waits out its grace and is killed). A handler here is reset
+    # to the default in each child.
+    if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     config.addinivalue_line(
         "markers", "zenoh_in_full: runs on the LCM team bus in make test, and on Zenoh too "
         "in make test-full (MRTM_FULL_TESTS=1); other tests cover Zenoh in make test")
