@@ -201,10 +201,15 @@ class Site:
 
 @pytest.fixture(params=["lcm", "zenoh"])
 def site(request, tmp_path, isolated):
+    yield from _site(tmp_path, request.param)
+
+
+def _site(tmp_path, transport, **kw):
+    """A Site on a network of its own, closed with it."""
     net = Network()
     s = None
     try:
-        s = Site(tmp_path, net, request.param)
+        s = Site(tmp_path, net, transport, **kw)
         yield s
     finally:
         try:
@@ -295,18 +300,8 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
 @pytest.fixture(params=["lcm", pytest.param("zenoh", marks=pytest.mark.zenoh_in_full)])
 def site3(request, tmp_path, isolated):
     """Tank and three touring CoBots, each on its own host."""
-    net = Network()
-    s = None
-    try:
-        s = Site(tmp_path, net, request.param, cobots=("cobot1", "cobot2", "cobot3"),
-                 groups=GROUPS3, topics=TOPICS3)
-        yield s
-    finally:
-        try:
-            if s is not None:
-                s.close()
-        finally:
-            net.close()
+    yield from _site(tmp_path, request.param, cobots=("cobot1", "cobot2", "cobot3"),
+                     groups=GROUPS3, topics=TOPICS3)
 
 
 def _node_log(site, robot: str, node: str) -> str:
