@@ -847,3 +847,18 @@ def test_a_dismissed_participant_is_not_rehomed_when_its_guide_dies_later():
     c2.tick()                                                     # c1 died after its beat
     assert "kim" not in c2.roster
     assert owner_of("kim", [c1.roster, c2.roster]) is None
+
+
+def test_a_visitor_forgotten_while_their_hand_over_to_this_guide_is_under_way_arrives():
+    # c2 accepted ann from c1 when ann's old data here ran out (retention, an erasure):
+    # the Commit c1 sends next is still c2's to take, or ann would be in no group at all
+    p, c1, c2 = _pair()
+    give = _offer_ann(p, c1, c2)
+    c2.handle(give)
+    (accept,) = [m for m in p.sent("c2") if isinstance(m, Accept)]
+    assert c2.forget("ann")
+    c1.handle(accept)
+    (commit,) = p.sent("c1", kind=Commit)
+    c2.handle(commit)
+    assert "ann" in c2.roster and c2.unsolicited == 0
+    assert [type(m) for m in p.sent("c2")] == [Ack]

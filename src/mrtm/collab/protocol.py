@@ -37,7 +37,8 @@ nobody should be told they were admitted.
 two records at one epoch name the same guide. The receiver adds only on a Commit whose key
 is above every key it knows, that answers its own Take or Accept, for its current
 incarnation; so duplicated, reordered or stale messages change nothing, and it acknowledges
-every Commit it has seen. Before the commit nothing changes ownership: a Give without Accept
+every Commit that answers its own Take or Accept (forgetting a visitor keeps an Accept its
+live owner may still commit; any other Commit is refused, unacked). Before the commit nothing changes ownership: a Give without Accept
 before ``timeout`` is abandoned and the owner keeps the participant; a Take is honoured only
 for the epoch it names. After the commit the owner resends Commit until Ack; it never rolls
 back. A Context leads to a decision only when it answers an outstanding request, once; with
@@ -225,7 +226,8 @@ class Guide(TeamMember):
     def forget(self, pid: str) -> bool:
         """Drop what this guide keeps of a participant it no longer holds (its tombstone,
         answered requests, and its ledger entry unless that names a live peer, which it
-        would re-home were the peer to die): False while held or in a hand-over."""
+        would re-home were the peer to die; an Accept that peer may still commit stays
+        answerable): False while held or in a hand-over it started."""
         rec = self.roster.record(pid)
         if (rec is not None and rec.state == HELD) or any(
                 o.pid == pid for o in self._out.values()) or any(
@@ -233,13 +235,17 @@ class Guide(TeamMember):
             return False
         self.roster._forget(pid)
         self._arrived.pop(pid, None)
-        _, robot, inc = self.ledger.get(pid) or (0, "", 0)
-        if robot in ("", self.robot) or robot not in self.peers \
-                or self.peers.is_dead(robot, inc):
+        epoch, robot, inc = self.ledger.get(pid) or (0, "", 0)
+        live = robot not in ("", self.robot) and robot in self.peers \
+            and not self.peers.is_dead(robot, inc)
+        if not live:
             self.ledger.forget(pid)
-        for tid in [t for t, (_, p, _) in self._promised.items() if p == pid]:
+        # an Accept of ours its live owner may still answer with a Commit stays promised
+        for tid in [t for t, (peer, p, e) in self._promised.items()
+                    if p == pid and not (live and (peer, e) == (robot, epoch))]:
             del self._promised[tid]
-        for tid in [t for t, a in self._accepted.items() if a.pid == pid]:
+        for tid in [t for t, a in self._accepted.items() if a.pid == pid
+                    and t not in self._promised]:
             del self._accepted[tid]
         return True
 
