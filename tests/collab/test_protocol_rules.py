@@ -308,6 +308,7 @@ def test_the_owner_never_commits_its_last_member():
     assert [m.reason for m in p.sent("c1")] == ["last member"] and "ann" in c1.roster
     # nor on an Accept: a Give made when it had two, accepted after the other left
     c1.admit("bob")
+    p.sent("c1")                                         # its beat to c2, not delivered
     c1.start("c2", GIVE)
     c2.handle(p.sent("c1")[0])
     c1.handle(p.sent("c2")[0])

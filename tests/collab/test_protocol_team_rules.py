@@ -44,6 +44,18 @@ def _beats(p, guides, now=None, skip=()):
                 guides[m.to].handle(m)
 
 
+def _deliver(guides, rounds=10):
+    """Deliver the beats in every outbox, ``rounds`` times (no tick: only what the
+    messages cause); with the default, until none is left."""
+    for _ in range(rounds):
+        sent = [m for g in guides.values() for m in _sent(g) if isinstance(m, Beat)]
+        if not sent:
+            return
+        for m in sent:
+            guides[m.to].handle(m)
+    assert rounds < 10 or not any(_sent(g) for g in guides.values()), "beats kept flowing"
+
+
 def _run(p, guides, until, live=None, quiet=()):
     """Time runs to ``until`` a second at a time: the ``live`` guides (default all) tick
     and beat one another; what the ``quiet`` ones send is lost."""
@@ -152,12 +164,14 @@ def test_two_deaths_at_once_are_both_flushed_before_anyone_rehomes():
 
 def test_an_admission_is_confirmed_once_every_live_peer_acknowledged_it():
     p, g = _team()
-    g["c1"].admit("eve")
+    g["c1"].admit("eve")                     # beaten to every live peer at once
     assert not g["c1"].confirmed("eve") and g["c1"].pending() == ("eve",)
-    _beats(p, g)                             # the others take it in ...
+    assert {m.to for m in g["c1"]._send.__self__ if isinstance(m, Beat)} == {"c2", "c3"}
+    _deliver(g, rounds=1)                    # the others take it in and say so at once
     assert not g["c1"].confirmed("eve")
-    _beats(p, g)                             # ... and say so
+    _deliver(g, rounds=1)                    # their answers
     assert g["c1"].confirmed("eve") and g["c1"].pending() == ()
+    _deliver(g)                              # and the exchange of beats stops by itself
 
 
 def test_an_admission_known_to_nobody_else_is_not_rehomed_nor_confirmed():

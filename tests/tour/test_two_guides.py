@@ -192,6 +192,7 @@ def test_a_registration_no_live_guide_acknowledges_is_withdrawn_with_busy():
     a, ta = _guide(bus, "cobot1", {"research"}, settings, [], {})
     b, tb = _guide(bus, "cobot2", {"architecture"}, settings, [], {})
     a.on_status(b.status())                 # cobot1 knows cobot2, which never answers
+    tb.close()
     a.register(*_registered("hal", interests="research"))
     with pytest.raises(Busy, match="hal's admission .* within 0.3 s .*cobot2"):
         a.confirm("hal", timeout_s=0.3)

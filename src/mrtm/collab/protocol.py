@@ -200,6 +200,9 @@ class Guide(TeamMember):
         self._hold(pid, 1)
         self._pending[pid] = self.ledger.changed(pid)
         self._confirm()
+        if pid in self._pending:        # tell the peers now: confirmed in a round trip
+            for name, peer in self.peers.live():
+                self._send(self._beat(name))
 
     def confirmed(self, pid: str) -> bool:
         """Whether an admission of this guide's would survive its death: every live peer

@@ -6,7 +6,9 @@ entries that peer has not acknowledged (``since`` the version it acked), its led
 the version of the peer's ledger it has taken in, and the deaths it announces. A fact one
 guide knows so reaches every live guide; an entry naming the receiver is a relayed Commit,
 taken only as the answer to its own Take or Accept. A beat from a peer that has not heard of
-this incarnation yet counts for its sender's group only.
+this incarnation yet counts for its sender's group only. A beat bringing new entries is
+answered at once with a beat (its acknowledgement), and an admission is beaten to every
+live peer at once: an admission is confirmed in a round trip, not a beat or two.
 
 **Deaths.** An incarnation not heard for a lease, or superseded by a newer one, is fenced
 (nothing it sends counts again) and announced until every live peer announces it too: it is
@@ -194,9 +196,12 @@ class TeamMember:
                 self._note(pid, (epoch, holder, inc))
             else:                   # a fact about an older incarnation of this guide
                 self._believe(pid, (epoch, holder, inc))
+        news = msg.version > peer.got
         peer.got = max(peer.got, msg.version)
         if msg.acked_inc == self.inc:
             peer.acked = max(peer.acked, msg.acked)
+        if news and msg.entries:    # acknowledged at once (what its sender waits to confirm)
+            self._send(self._beat(msg.sender))
         peer.announcing = frozenset(msg.dead)
         peer.deaths |= peer.announcing
         for robot, inc in msg.dead:   # a death of an incarnation never heard: taken as said
