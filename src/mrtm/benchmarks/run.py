@@ -12,6 +12,7 @@ other's (``bridge`` and ``bridge_zenoh``, ``load`` and ``load_zenoh``).
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import json
 import logging
 import os
@@ -20,6 +21,20 @@ import sys
 from pathlib import Path
 
 __all__ = ["main"]
+
+
+class _Results(dict):
+    """bench.json as it fills: written again as each part is done, so that a part that
+    fails (or crashes the process) keeps what the others measured."""
+
+    def __init__(self, out: Path):
+        super().__init__(json.loads(out.read_text()) if out.exists() else {})
+        self.out = out
+
+    def __setitem__(self, key, value):
+        super().__setitem__(key, value)
+        self.out.parent.mkdir(parents=True, exist_ok=True)
+        self.out.write_text(json.dumps(self, indent=2) + "\n")
 
 
 def main(argv=None) -> int:
@@ -31,8 +46,9 @@ def main(argv=None) -> int:
                                            "discovery"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
+    faulthandler.enable()               # a crash in a C extension names its Python stack
     out = Path(args.out)
-    result = json.loads(out.read_text()) if out.exists() else {}
+    result = _Results(out)
     result["machine"] = {"cpus": os.cpu_count(), "python": platform.python_version()}
     for part, transport in (("bridge", "lcm"), ("bridge_zenoh", "zenoh")):
         if args.only in (None, part):
