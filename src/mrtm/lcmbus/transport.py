@@ -71,10 +71,11 @@ class LcmTransport:
         self._thread.start()
 
     def publish(self, channel: str, data: bytes) -> None:
-        if self._stop.is_set():
+        lc = self._lcm            # held while it publishes: the receive thread may let go
+        if self._stop.is_set() or lc is None:
             raise BusError(f"publish on {channel}: the LCM bus {self.url} is closed")
         self.counters.count_sent(channel, len(data))
-        self._lcm.publish(channel, data)
+        lc.publish(channel, data)
 
     def subscribe(self, pattern: str, handler) -> None:
         """``pattern`` is a regex over whole channel names (LCM's own matching)."""
@@ -84,7 +85,10 @@ class LcmTransport:
                 handler(channel, data)
             except Exception:  # a handler bug must not stop the receive loop
                 log.exception("handler for %s raised", channel)
-        sub = self._lcm.subscribe(pattern, on_message)
+        lc = self._lcm
+        if self._stop.is_set() or lc is None:
+            raise BusError(f"subscribe to {pattern}: the LCM bus {self.url} is closed")
+        sub = lc.subscribe(pattern, on_message)
         # LCM drops what is queued beyond a subscription's capacity (30 by default) while
         # the handler runs: a burst on a loaded machine would be lost without a trace
         sub.set_queue_capacity(QUEUE_CAPACITY)
@@ -101,3 +105,8 @@ class LcmTransport:
                 self._lcm.handle_timeout(100)
             except Exception:  # a broken handler or packet must not kill the bus
                 log.exception("LCM receive loop")
+        # Python's LCM has no close: its sockets go with its last reference, dropped here,
+        # once no handle() runs. Kept, every closed transport held six descriptors, and a
+        # long run passed select()'s limit of 1024 and crashed inside LCM.
+        self._subs.clear()
+        self._lcm = None
