@@ -30,8 +30,11 @@ def goal(x, y, floor):
     return g
 
 
-def where(buffer, robot):
-    t = buffer.lookup_transform("map", f"{robot}/base_link", rospy.Time(0),
+def where(buffer, robot, at=None):
+    """Where tf puts the robot: its latest transform, or the first one stamped at or after
+    ``at`` (tf and the action's result travel on different topics: after a result, ask
+    for a transform from then on)."""
+    t = buffer.lookup_transform("map", f"{robot}/base_link", at or rospy.Time(0),
                                 rospy.Duration(5.0)).transform.translation
     return [round(t.x, 3), round(t.y, 3), round(t.z, 3)]
 
@@ -45,7 +48,8 @@ def drive(robot):
     client = actionlib.SimpleActionClient(f"/{robot}/move_base", MoveBaseAction)
     assert client.wait_for_server(rospy.Duration(10)), "no move_base server"
     client.send_goal_and_wait(goal(8.0, 0.0, 1), rospy.Duration(30))      # Hall-1-1
-    out["arrived"] = {"state": client.get_state(), "at": where(buffer, robot)}
+    out["arrived"] = {"state": client.get_state(),
+                      "at": where(buffer, robot, rospy.Time.now())}
     feedback = []
     client.send_goal(goal(8.0, 4.0, 3), feedback_cb=lambda f: feedback.append(
         f.base_position.pose.position.z))                                  # Office-3001
@@ -54,7 +58,7 @@ def drive(robot):
         time.sleep(0.05)                     # until it rides the elevator
     client.cancel_goal()
     client.wait_for_result(rospy.Duration(10))
-    stopped = where(buffer, robot)
+    stopped = where(buffer, robot, rospy.Time.now())
     time.sleep(1.0)
     out["cancelled"] = {"state": client.get_state(), "at": stopped,
                         "later": where(buffer, robot), "feedback": len(feedback),
