@@ -367,10 +367,11 @@ def test_three_cobots_a_dead_robots_escort_and_group_move_on_and_a_long_cut_heal
     assert dead in " ".join(row[6:]), row
 
     # the dead guide's group is re-homed to exactly one survivor; nobody lost or twice
-    def rehomed():
+    def each_once():
+        """The survivors' groups once everyone is in exactly one of them, else None."""
         got = _groups(site, survivors)
         return got if sorted(p for g in got.values() for p in g) == everyone else None
-    after_kill = _wait(rehomed, 1.5 * COLLAB_LEASE_S + 8, f"{dead}'s group re-homed")
+    after_kill = _wait(each_once, 1.5 * COLLAB_LEASE_S + 8, f"{dead}'s group re-homed")
     print(f"{dead}'s group {dead_group} re-homed {time.monotonic() - killed:.1f} s after "
           "the kill:", after_kill)
     rehomers = {p: [r for r in survivors
@@ -387,9 +388,7 @@ def test_three_cobots_a_dead_robots_escort_and_group_move_on_and_a_long_cut_heal
     during = _groups(site, survivors)
     site.hosts[cut].heal()
     print(f"groups during the {time.monotonic() - cut_at:.1f} s cut of {cut}:", during)
-    after_heal = _wait(lambda: (lambda g: g if sorted(p for m in g.values() for p in m)
-                                == everyone else None)(_groups(site, survivors)),
-                       COLLAB_LEASE_S + 10, "one group each after the heal")
+    after_heal = _wait(each_once, COLLAB_LEASE_S + 10, "one group each after the heal")
     time.sleep(2 * COLLAB_BEAT_S)                  # and it stays so
     settled = _groups(site, survivors)
     print("groups after the heal:", settled)

@@ -38,9 +38,9 @@ two records at one epoch name the same guide. The receiver adds only on a Commit
 is above every key it knows, that answers its own Take or Accept, for its current
 incarnation; so duplicated, reordered or stale messages change nothing, and it acknowledges
 every Commit that answers its own Take or Accept (forgetting a visitor keeps an Accept its
-live owner may still commit; any other Commit is refused, unacked). Before the commit nothing changes ownership: a Give without Accept
-before ``timeout`` is abandoned and the owner keeps the participant; a Take is honoured only
-for the epoch it names. After the commit the owner resends Commit until Ack; it never rolls
+live owner may still commit; any other Commit is refused, unacked). Before the commit
+nothing changes ownership: a Give without Accept before ``timeout`` is abandoned and the
+owner keeps the participant; a Take is honoured only for the epoch it names. After the commit the owner resends Commit until Ack; it never rolls
 back. A Context leads to a decision only when it answers an outstanding request, once; with
 ``keep_one`` the owner never commits its last member.
 
@@ -201,7 +201,7 @@ class Guide(TeamMember):
         self._pending[pid] = self.ledger.changed(pid)
         self._confirm()
         if pid in self._pending:        # tell the peers now: confirmed in a round trip
-            for name, peer in self.peers.live():
+            for name, _ in self.peers.live():
                 self._send(self._beat(name))
 
     def confirmed(self, pid: str) -> bool:
