@@ -309,13 +309,16 @@ def test_the_login_needs_the_operator_secret(processes, lcm_url, tmp_path):
     assert status == 401 and "robots" not in body
 
     def try_secret(browser, text):
-        from selenium.webdriver.support import expected_conditions
-        from selenium.webdriver.support.ui import WebDriverWait
         browser.get(url + "login")
-        field = browser.find_element(By.ID, "secret")
-        field.send_keys(text)
+        browser.find_element(By.ID, "secret").send_keys(text)
+        # the answer is a new document: the mark set on this one is gone from it (Selenium's
+        # staleness_of raced the navigation: chromedriver's "Node ... does not belong to the
+        # document" is not a StaleElementReferenceException)
+        browser.execute_script("window.mrtmAsked = true")
         browser.find_element(By.ID, "login").click()
-        WebDriverWait(browser, 30).until(expected_conditions.staleness_of(field))
+        _until(lambda: browser.execute_script(
+            "return window.mrtmAsked === undefined && document.readyState === 'complete'"),
+            30, "the answer to the login")
         return _act(lambda: browser.find_element(By.ID, "message").text, "the answer")
 
     browser = chromium()
