@@ -121,6 +121,27 @@ def test_an_escort_booked_on_a_robot_that_dies_moves_to_another_within_a_lease_a
     assert b2.behaviours.tasks() == [] and tank.keeper.bookings.get(task).state == CANCELLED
 
 
+def test_a_dead_guides_tour_is_booked_again_on_the_next_guide_in_the_ring(team):
+    """Where the exchange re-homes the dead guide's group (mrtm.collab.peers.successor),
+    not on the free robot with the lowest id."""
+    tank, (c1, b1), (c2, b2) = _three(team)
+    c3, b3 = team("cobot3")
+    assert tank.wait_for("TourGuide", 5, robot="cobot3")
+    now = time.time()
+    tours = [tank.call("TourGuide", "startTour", {"startPlace": "Elevator-7", "start": now,
+                                                  "end": now + 1800})["taskId"]
+             for _ in range(2)]
+    assert [task_robot(t) for t in tours] == ["cobot1", "cobot2"]
+    tank.call("Escort", "cancelTask", {"taskId": tours[0]})       # cobot1 is free again
+    assert _until(lambda: tank.locator.candidates("TourGuide", "startTour", time.time())
+                  == ["cobot1", "cobot3"])
+    _die(c2)
+    assert _until(lambda: tank.keeper.bookings.get(tours[1]).robot == "cobot3")
+    (moved,) = b3.behaviours.tasks()
+    assert moved.kind == "tour" and b1.behaviours.tasks() == []
+    assert tank.keeper.bookings.get(tours[1]).reason == "cobot2 was lost; re-booked on cobot3"
+
+
 def test_a_robot_that_comes_back_drops_the_booking_made_again_elsewhere(team):
     tank, (c1, b1), (c2, b2) = _three(team)
     task = _escort(tank)

@@ -217,3 +217,20 @@ def test_every_robot_built_from_another_catalogue_is_named():
     with pytest.raises(CatalogueMismatch, match="^no robot available for Escort.escort: "
                                                 "cobot3, cobot4 built from another catalogue$"):
         Locator(reg, "tank").plan("Escort", "escort", 1.0)
+
+
+def test_a_booking_made_again_after_a_robot_died_asks_the_ring_after_it_first():
+    # cobot2 died (its lease ran out: gone from the registry); cobot1 has the lowest id
+    reg = team(("cobot1", COBOT, True), ("cobot3", COBOT, True), ("cobot4", COBOT, True),
+               ("cobot5", COBOT, False))
+    loc = Locator(reg, "tank", {"Speech"})
+    assert loc.candidates("TourGuide", "startTour", 1.0) == ["cobot1", "cobot3", "cobot4"]
+    assert loc.candidates("TourGuide", "startTour", 1.0, after="cobot2") == \
+        ["cobot3", "cobot4", "cobot1"]
+    assert loc.plan("Escort", "escort", 1.0, after="cobot4").next_candidate() == "cobot1"
+    # the local robot takes its place in the ring; the dead robot, back, comes last
+    local = Locator(reg, "cobot4", COBOT)
+    assert local.candidates("Escort", "escort", 1.0, after="cobot2") == \
+        ["cobot3", "cobot4", "cobot1"]
+    assert local.candidates("Escort", "escort", 1.0, after="cobot3") == \
+        ["cobot4", "cobot1", "cobot3"]

@@ -5,11 +5,12 @@ Every ``period`` (a tenth of the lease, at most a quarter second) the keeper rea
 registry: a robot's availability tells when its bookings of ours are done
 (``mrtm.core.bookings``); a booking under way whose robot is no longer in the registry (its
 lease ran out) is booked again through this MRTM, with the same arguments and its window's
-start moved to now, on whichever robot the locator picks: one lease plus one call after the
-robot went silent. Without a free robot it waits, tried again every period until its window
-ends. The tasks it replaced are announced (``Announce.superseded``); a robot whose own task
-is among them cancels it locally. ``on_change(booking)`` hears of every change; the table
-goes out on MRTM_BOOKINGS at every change and every REPUBLISH_S while it holds any.
+start moved to now, on the first free robot in the ring after the dead one (the guide that
+re-homes its group, mrtm.core.ring): one lease plus one call after the robot went silent.
+Without a free robot it waits, tried again every period until its window ends. The tasks
+it replaced are announced (``Announce.superseded``); a robot whose own task is among them
+cancels it locally. ``on_change(booking)`` hears of every change; the table goes out on
+MRTM_BOOKINGS at every change and every REPUBLISH_S while it holds any.
 """
 from __future__ import annotations
 
@@ -103,7 +104,7 @@ class BookingKeeper:
         interface, method = b.qualname.split(".")
         args = {**b.args, "start": max(b.start, now), "end": b.end}
         try:
-            reply = self.mrtm.call(interface, method, args, keep=False)
+            reply = self.mrtm.call(interface, method, args, keep=False, after=b.robot)
         except Timeout as exc:      # it may have booked: asked again next round, not another
             self.bookings.waiting(b, f"no answer from the robot asked ({exc})", now)
             return

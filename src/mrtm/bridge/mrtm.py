@@ -192,11 +192,12 @@ class Mrtm:
     # -- calls ------------------------------------------------------------------------
 
     def call(self, interface: str, method: str, args: Mapping,
-             deadline_s: float | None = None, caller: str = "", keep: bool = True) -> dict:
+             deadline_s: float | None = None, caller: str = "", keep: bool = True,
+             after: str | None = None) -> dict:
         """Invoke ``interface.method`` wherever it runs; MrtmError when it cannot. A
         booking made on another robot is kept (mrtm.bridge.keeper: booked again should that
-        robot die; ``keep=False`` for the keeper's own calls); a call naming a task names
-        the one its booking has now."""
+        robot die; ``keep=False`` and ``after=`` the dead robot for the keeper's own calls);
+        a call naming a task names the one its booking has now."""
         m = resolve_method(interface, method)
         codec.check_args(m, args)
         if task_argument(m):          # a task that moved to another robot is asked there
@@ -204,23 +205,23 @@ class Mrtm:
             args = {**args, "taskId": self.keeper.bookings.current_task(first)}
         if task_argument(m) and m.name == "cancelTask":
             try:
-                result = self._call(m, interface, method, args, deadline_s)
+                result = self._call(m, interface, method, args, deadline_s, after)
             except NoProvider:   # its robot is gone: not to be booked again, nor run
                 self.keeper.bookings.cancelled(first, self.clock.now(), reached=False)
                 raise
             self.keeper.bookings.cancelled(first, self.clock.now())
             return result
-        result = self._call(m, interface, method, args, deadline_s)
+        result = self._call(m, interface, method, args, deadline_s, after)
         robot = task_robot(str(result.get("taskId", ""))) if is_booking(m) else None
         if keep and robot and robot != self.me:
             self.keeper.made(m, args, result, robot, caller)
         return result
 
     def _call(self, m, interface: str, method: str, args: Mapping,
-              deadline_s: float | None) -> dict:
+              deadline_s: float | None, after: str | None = None) -> dict:
         now = self.clock.now()
         deadline = now + (deadline_s if deadline_s is not None else self.config.deadline(m))
-        plan = self._plan(interface, method, args, deadline)
+        plan = self._plan(interface, method, args, deadline, after)
         booking = is_booking(m)
         refusals = []
         while (robot := plan.next_candidate()) is not None:
@@ -254,7 +255,7 @@ class Mrtm:
             raise NoProvider(f"no robot available for {m.qualname} ({'; '.join(refusals)})")
         raise plan.error()
 
-    def _plan(self, interface, method, args, deadline):
+    def _plan(self, interface, method, args, deadline, after=None):
         """The locator's plan. A robot that has just joined has not heard everyone yet: it
         gives the answers to its start-up probe PROBE_SETTLE_S to arrive, and waits up to
         an announce period for a provider before saying NoProvider."""
@@ -265,7 +266,8 @@ class Mrtm:
         while True:
             self._registry_changed.clear()
             try:
-                return self.locator.plan(interface, method, self.clock.now(), args, deadline)
+                return self.locator.plan(interface, method, self.clock.now(), args, deadline,
+                                         after)
             except NoProvider:
                 left = settle_until - self.clock.now()
                 if left <= 0:

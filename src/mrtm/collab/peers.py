@@ -8,13 +8,15 @@ carries what it knows): then no live guide takes anything from the dead incarnat
 and this guide knows all that any of them knew of it.
 
 ``successor(robot)`` is the live guide that re-homes a dead robot's participants: the first
-live robot after it in the ring of robot ids (sorted), a robot's own newer incarnation only
+live robot after it in the ring of robot ids (mrtm.core.ring), a robot's own newer incarnation only
 when no other guide is live. Guides that know one another and agree on who is live compute
 the same one.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+from mrtm.core import ring
 
 __all__ = ["Peer", "Peers"]
 
@@ -113,8 +115,8 @@ class Peers:
 
     def successor(self, robot: str) -> str | None:
         """The live guide that re-homes what ``robot``'s dead incarnation held."""
-        live = sorted({self.me} | {r for r, _ in self.live()})
-        others = [r for r in live if r != robot]
+        live = {self.me} | {r for r, _ in self.live()}
+        others = ring.after(live, robot)
         if not others:
             return robot if robot in live else None
-        return next((r for r in others if r > robot), others[0])
+        return others[0]

@@ -12,6 +12,9 @@ Candidate order, for ``Locator.plan``:
    never goes to an allocated robot, the local one included; with none left the caller
    gets ``NoProvider("no robot available for Escort.escort")`` (``CatalogueMismatch`` when
    the only robots offering it were built from another catalogue).
+5. A booking made again for a robot that died (``after=`` that robot) tries the robots in
+   the ring after it (mrtm.core.ring), the local one included, and that robot itself last:
+   the guide that re-homes the dead guide's group is asked first for its tour.
 
 A ``CallPlan`` walks the candidates. The bridge moves to the next one only after
 ``mark_failed(robot, executed=False)``: the robot certainly did not perform the call (no
@@ -27,6 +30,7 @@ from typing import Callable, Iterable, Mapping
 from .. import catalogue
 from .calls import resolve_method
 from .errors import CatalogueMismatch, MrtmError, NoProvider, Timeout, UnknownTask
+from . import ring
 from .registry import Registry
 from .scheduler import task_robot
 
@@ -111,7 +115,8 @@ class Locator:
         self._local_available = local_available
 
     def candidates(self, interface: str, method: str, now: float,
-                   args: Mapping[str, object] | None = None) -> list[str]:
+                   args: Mapping[str, object] | None = None,
+                   after: str | None = None) -> list[str]:
         """Robot ids to try, best first; may be empty. Unknown names raise."""
         m = resolve_method(interface, method)
         booking = is_booking(m)
@@ -121,6 +126,8 @@ class Locator:
                   if a.robot_id != self.local_id and (a.available or not booking)]
         remote.sort(key=lambda a: (not a.available, a.robot_id))
         order = ([self.local_id] if local else []) + [a.robot_id for a in remote]
+        if after is not None:
+            order = ring.after(order, after) + [r for r in order if r == after]
         key = task_argument(m)
         if key is not None and args is not None:
             owner = task_robot(str(args.get(key, "")))
@@ -131,10 +138,10 @@ class Locator:
 
     def plan(self, interface: str, method: str, now: float,
              args: Mapping[str, object] | None = None,
-             deadline: float | None = None) -> CallPlan:
+             deadline: float | None = None, after: str | None = None) -> CallPlan:
         """A CallPlan for the call; ``NoProvider`` when no robot can take it."""
         qualname = f"{interface}.{method}"
-        order = self.candidates(interface, method, now, args)
+        order = self.candidates(interface, method, now, args, after)
         if not order:
             m = resolve_method(interface, method)
             key = task_argument(m)
