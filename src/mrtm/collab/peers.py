@@ -8,9 +8,9 @@ carries what it knows): then no live guide takes anything from the dead incarnat
 and this guide knows all that any of them knew of it.
 
 ``successor(robot)`` is the live guide that re-homes a dead robot's participants: the first
-live robot after it in the ring of robot ids (mrtm.core.ring), a robot's own newer incarnation only
-when no other guide is live. Guides that know one another and agree on who is live compute
-the same one.
+live robot after it in the ring of robot ids (mrtm.core.ring), a robot's own newer
+incarnation only when no other guide is live. Guides that know one another and agree on who
+is live compute the same one.
 """
 from __future__ import annotations
 

@@ -28,9 +28,9 @@ import threading
 from typing import Callable, Iterable, Mapping
 
 from .. import catalogue
+from . import ring
 from .calls import resolve_method
 from .errors import CatalogueMismatch, MrtmError, NoProvider, Timeout, UnknownTask
-from . import ring
 from .registry import Registry
 from .scheduler import task_robot
 
