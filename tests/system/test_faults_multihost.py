@@ -387,9 +387,16 @@ def test_three_cobots_a_dead_robots_escort_and_group_move_on_and_a_long_cut_heal
     time.sleep(COLLAB_LEASE_S + 4)
     during = _groups(site, survivors)
     site.hosts[cut].heal()
-    print(f"groups during the {time.monotonic() - cut_at:.1f} s cut of {cut}:", during)
+    healed_at = time.monotonic()
+    print(f"groups during the {healed_at - cut_at:.1f} s cut of {cut} (monotonic {cut_at:.2f}-{healed_at:.2f}):", during)
     after_heal = _wait(each_once, COLLAB_LEASE_S + 10, "one group each after the heal")
     time.sleep(2 * COLLAB_BEAT_S)                  # and it stays so
+    # the robots never cut off were heard as usual all through the cut: none came near
+    # its lease (a publish held up by the unreachable robot would show here)
+    gaps = {r: round(watchers["tank"].largest_gap(r, cut_at, healed_at), 2)
+            for r in ("tank", "directory", carrier)}
+    print(f"longest silence heard on tank's host during the cut ({site.transport}):", gaps)
+    assert all(g < TIMING["lease_s"] / 2 for g in gaps.values()), gaps
     settled = _groups(site, survivors)
     print("groups after the heal:", settled)
     assert sorted(p for g in settled.values() for p in g) == everyone, (after_heal, settled)

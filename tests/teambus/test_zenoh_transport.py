@@ -1,5 +1,8 @@
 """What the Zenoh transport adds to the contract: its URL, channels as keys, a robot's
 second process joining through the first, and who it cannot reach."""
+import os
+import socket
+import struct
 import subprocess
 import threading
 import time
@@ -11,6 +14,7 @@ from mrtm.core.errors import ConfigError
 from mrtm.teambus import channels, codec
 from mrtm.teambus.transport import BusError
 from mrtm.launch import free_port
+from mrtm.zenohbus.linger import address_of, socket_fd
 from mrtm.zenohbus.transport import (ZenohOptions, ZenohTransport, key_expr_of, key_of,
                                      parse_url)
 
@@ -128,3 +132,23 @@ def test_the_mirror_puts_the_zenoh_team_bus_on_lcm_for_lcm_spy(isolated, opened,
     finally:
         mirror.terminate()
         mirror.wait(10)
+
+
+def test_every_link_socket_is_set_not_to_linger(isolated, opened):
+    """Zenoh lingers 10 s on closing a TCP link (mrtm.zenohbus.linger): ours do not."""
+    port = free_port()
+    one = opened(f"zenoh:?listen=tcp/127.0.0.1:{port}")
+    two = opened(f"zenoh:?connect=tcp/127.0.0.1:{port}")
+    assert _hears(one, two) and _hears(two, one)
+    for transport in (one, two):
+        links = list(transport._session.info.links())
+        assert links and transport.unlingered == len(links)
+        for link in links:
+            fd = socket_fd(str(link.src), str(link.dst))
+            assert fd is not None, link
+            with socket.socket(fileno=os.dup(fd)) as dup:
+                onoff, _ = struct.unpack("ii", dup.getsockopt(socket.SOL_SOCKET,
+                                                              socket.SO_LINGER, 8))
+            assert onoff == 0, (str(link.src), str(link.dst))
+    assert address_of("udp/10.0.0.1:7447") is None            # only TCP streams linger
+    assert address_of("tls/[::ffff:10.0.0.1]:7447") == ("10.0.0.1", 7447)

@@ -39,12 +39,15 @@ class TeamWatcher(TeamListener):
 class WatcherProcess:
     """A ``TeamWatcher`` in its own process, started by ``popen(argv, log)`` (a host's
     ``popen``); ``robots()`` maps ids to objects with ``available``, ``kind``,
-    ``provides``, as the process last printed them."""
+    ``provides``, as the process last printed them; ``largest_gap`` tells how long a robot
+    went unheard (every announce heard is printed with its ``time.monotonic()``, which is
+    the machine's, shared by every process and namespace)."""
 
     def __init__(self, popen, url: str, key_file: str | None, log_path):
         argv = [sys.executable, "-m", "mrtm.launch.team", url] + ([key_file] if key_file else [])
         self.proc = popen(argv, log_path)
         self._robots: dict = {}
+        self._heard: dict[str, list[float]] = {}
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._follow, daemon=True)
@@ -55,16 +58,34 @@ class WatcherProcess:
         while not self._stop.is_set():
             lines = self.proc.output().splitlines()
             for line in lines[seen:]:
-                if line.startswith("{"):
-                    robots = json.loads(line)["robots"]
-                    with self._lock:
-                        self._robots = {r: SimpleNamespace(**a) for r, a in robots.items()}
+                if not line.startswith("{"):
+                    continue
+                event = json.loads(line)
+                with self._lock:
+                    if "heard" in event:
+                        self._heard.setdefault(event["heard"], []).append(event["at"])
+                    else:
+                        self._robots = {r: SimpleNamespace(**a)
+                                        for r, a in event["robots"].items()}
             seen = len(lines)
             time.sleep(0.02)
 
     def robots(self) -> dict:
         with self._lock:
             return dict(self._robots)
+
+    def largest_gap(self, robot: str, start: float, end: float) -> float:
+        """The longest time in ``[start, end]`` (monotonic seconds) between two announces
+        of ``robot`` heard here, counting from the last one before ``start`` to the first
+        one after ``end``; infinite when it was not heard on both sides."""
+        with self._lock:
+            heard = sorted(self._heard.get(robot, ()))
+        before = [t for t in heard if t <= start]
+        after = [t for t in heard if t >= end]
+        if not before or not after:
+            return float("inf")
+        times = [before[-1], *(t for t in heard if start < t < end), after[0]]
+        return max(b - a for a, b in zip(times, times[1:]))
 
     wait_for = TeamListener.wait_for
     wait_gone = TeamListener.wait_gone
@@ -75,9 +96,13 @@ class WatcherProcess:
 
 
 def main(argv=None) -> int:
-    """``python -m mrtm.launch.team URL [KEY]``: the registry, one JSON line per change."""
+    """``python -m mrtm.launch.team URL [KEY]``: the registry, one JSON line per change,
+    and a line for each announce heard."""
     args = sys.argv[1:] if argv is None else argv
-    watcher = TeamWatcher(args[0], args[1] if len(args) > 1 else None)
+
+    def heard(robot: str) -> None:
+        print(json.dumps({"heard": robot, "at": time.monotonic()}), flush=True)
+    watcher = TeamWatcher(args[0], args[1] if len(args) > 1 else None, on_heard=heard)
     last = None
     try:
         while True:

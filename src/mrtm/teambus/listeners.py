@@ -31,19 +31,22 @@ class TeamListener:
     """The registry of the team on ``transport``, kept from announces; passive (it never
     announces). ``me``: an id whose own announces are not taken (an MRTM's own).
     ``on_change()`` runs when a robot joins, changes its announce or leaves (not when it
-    expires: ``expire`` reports those). With ``status`` the guides' status is kept too and
-    handed to ``on_status(status)``. ``clock``: epoch seconds (leases are timed on it)."""
+    expires: ``expire`` reports those); ``on_heard(robot)`` runs for every announce taken.
+    With ``status`` the guides' status is kept too and handed to ``on_status(status)``.
+    ``clock``: epoch seconds (leases are timed on it)."""
 
     def __init__(self, transport, me: str | None = None, clock: Callable[[], float] = time.time,
                  status: bool = False, on_change: Callable[[], None] | None = None,
                  on_status: Callable[[GuideStatus], None] | None = None,
-                 registry: Registry | None = None):
+                 registry: Registry | None = None,
+                 on_heard: Callable[[str], None] | None = None):
         self.transport = transport
         self.me = me
         self.clock = clock
         self.registry = registry if registry is not None else Registry(codec.wire_fingerprints())
         self.on_change = on_change
         self.on_status = on_status
+        self.on_heard = on_heard
         self._status: dict[str, tuple[GuideStatus, float]] = {}
         self._lock = threading.Lock()
         transport.subscribe(channels.ANNOUNCE, self._on_announce)
@@ -110,6 +113,8 @@ class TeamListener:
             changed = self.registry.remove(value)
         else:
             changed = self.registry.update(value, self.clock())
+            if self.on_heard is not None:
+                self.on_heard(robot)
         if changed and self.on_change is not None:
             self.on_change()
 

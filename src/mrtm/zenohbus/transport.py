@@ -35,6 +35,7 @@ from urllib.parse import parse_qs
 
 from mrtm.core.errors import ConfigError
 from mrtm.teambus.transport import BusCounters, BusError
+from mrtm.zenohbus.linger import clear_linger
 
 __all__ = ["ZenohOptions", "ZenohTransport", "parse_url", "check_url", "open_transport",
            "key_of", "key_expr_of", "SCHEMES"]
@@ -177,6 +178,10 @@ class ZenohTransport:
         self.counters = BusCounters()
         self._zenoh = zenoh
         self._session = self._open()
+        #: links whose socket was set not to linger (mrtm.zenohbus.linger: why)
+        self.unlingered = 0
+        self._links_listener = self._session.info.declare_link_events_listener(
+            self._on_link, history=True)
         self._subs = []
         self._inbox: queue.Queue = queue.Queue()
         self._closed = False
@@ -209,6 +214,19 @@ class ZenohTransport:
         raise BusError(f"cannot open the Zenoh team bus {self.url!r}: {opts.listen[0]} and "
                        f"the {PORT_RANGE} ports after it are all taken")
 
+    def _on_link(self, event) -> None:
+        """A link came up (or went): its socket is set not to linger (mrtm.zenohbus.linger)."""
+        if event.kind != self._zenoh.SampleKind.PUT:
+            return
+        src, dst = str(event.link.src), str(event.link.dst)
+        try:
+            if clear_linger(src, dst):
+                self.unlingered += 1
+            else:
+                log.debug("zenoh link %s -> %s: no TCP socket of it to unlinger", src, dst)
+        except Exception:  # on Zenoh's thread: never let it raise there
+            log.exception("zenoh link %s -> %s: unlingering its socket", src, dst)
+
     # -- the transport contract -------------------------------------------------------
 
     def publish(self, channel: str, data: bytes) -> None:
@@ -217,10 +235,13 @@ class ZenohTransport:
         key = key_of(self.options.root, channel)
         self.counters.count_sent(channel, len(data))
         try:
-            # BLOCK: a full queue waits for room rather than dropping (Zenoh closes a link
-            # that stays congested, so a dead peer cannot hold a publisher for long)
+            # DROP: a message that finds the queue toward one peer full is lost to that
+            # peer only, as a datagram is on LCM (the protocol resends what matters).
+            # BLOCK would hold the publisher, and every robot it talks to, for as long as
+            # the slowest peer takes (up to 5 s before Zenoh closes that link): measured
+            # with one robot's link at 20 kbit/s, the others went 1.2 s unheard.
             self._session.put(key, bytes(data), express=True,
-                              congestion_control=self._zenoh.CongestionControl.BLOCK)
+                              congestion_control=self._zenoh.CongestionControl.DROP)
         except self._zenoh.ZError as exc:
             raise BusError(f"publish on {channel}: {exc}") from None
 
@@ -241,7 +262,7 @@ class ZenohTransport:
             if self._closed:
                 return
             self._closed = True
-            subs, self._subs = self._subs, []
+            subs, self._subs = self._subs + [self._links_listener], []
         for sub in subs:
             try:
                 sub.undeclare()

@@ -1,0 +1,94 @@
+"""On Zenoh, one robot cut off, or on a slow link, must not make the others go unheard.
+
+Three robot stand-ins (tests/helpers/zenoh_beats.py), each on a host of its own (network
+namespaces, no multicast), beat every 0.1 s and send a guide's worth of other traffic. One
+is cut off for longer than Zenoh's link lease, or held to 20 kbit/s; the other two must
+keep hearing each other as before. Before the fixes in mrtm.zenohbus (sockets that do not
+linger, puts that drop rather than block) the cut silenced both for 3-10 s, starting when
+Zenoh dropped its links to the cut robot, and the slow link held a publisher 1.1 s."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mrtm.launch.netns import Network
+from mrtm.zenohbus.team import peer_urls
+
+HELPER = Path(__file__).resolve().parents[1] / "helpers" / "zenoh_beats.py"
+#: Zenoh's link lease (transport/link/tx/lease, its default): past it, links are dropped.
+ZENOH_LINK_LEASE_S = 10.0
+#: Other traffic of each stand-in, bytes a second (a busy guide: statuses, exchanges).
+BULK_B_S = 50_000
+#: The longest two live robots may go unheard: a third of the tests' 3 s MRTM lease.
+LONGEST_SILENCE_S = 1.0
+
+
+def _here(argv, check=True):
+    """``argv`` in the test's own namespace, where the network's bridge is."""
+    return subprocess.run(argv, check=check, capture_output=True, text=True, timeout=30)
+
+
+def _heard(proc) -> dict[str, list[float]]:
+    """Sender -> the monotonic times its beats reached ``proc``."""
+    heard: dict[str, list[float]] = {}
+    for line in proc.output().splitlines():
+        if line.startswith("{"):
+            beat = json.loads(line)
+            heard.setdefault(beat["from"], []).append(beat["at"])
+    return heard
+
+
+def _longest_silence(times: list[float], start: float, end: float) -> float:
+    inside = [t for t in times if start <= t <= end]
+    points = [start, *inside, end]
+    return max(b - a for a, b in zip(points, points[1:]))
+
+
+def _wait_heard(procs, senders, since: float, timeout: float) -> float:
+    """Seconds after ``since`` until every proc has heard every sender after ``since``."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if all(any(t > since for t in _heard(p).get(s, ())) for p in procs for s in senders):
+            return time.monotonic() - since
+        time.sleep(0.1)
+    raise AssertionError(f"{senders} not heard by every robot within {timeout} s")
+
+
+@pytest.mark.parametrize("fault", ["cut", "slow"])
+def test_one_robot_cut_off_or_slow_leaves_the_others_heard(fault, tmp_path, isolated):
+    with Network() as net:
+        net.block_multicast()
+        hosts = {name: net.add_host(name) for name in ("a", "b", "c")}
+        urls = peer_urls(hosts, {n: h.ip for n, h in hosts.items()}, step=0)
+        procs = {n: h.popen([sys.executable, HELPER, n, urls[n], BULK_B_S],
+                            tmp_path / f"{n}.log") for n, h in hosts.items()}
+        for proc in procs.values():
+            proc.wait_for_output("ready", 20)
+        _wait_heard(procs.values(), hosts, time.monotonic(), 20)
+        time.sleep(1)
+        c = hosts["c"]
+        start = time.monotonic()
+        if fault == "cut":
+            c.cut()
+        else:       # both ways: c's own link, and the bridge's port toward c
+            for run, dev in ((c.run, "eth0"), (_here, c.port)):
+                run(["tc", "qdisc", "add", "dev", dev, "root", "tbf", "rate", "20kbit",
+                     "burst", "1600", "latency", "50ms"], check=True)
+        time.sleep(ZENOH_LINK_LEASE_S + 3)      # past the lease: Zenoh drops c's links
+        end = time.monotonic()
+        if fault == "cut":
+            c.heal()
+        else:
+            for run, dev in ((c.run, "eth0"), (_here, c.port)):
+                run(["tc", "qdisc", "del", "dev", dev, "root"], check=True)
+        back = _wait_heard([procs["a"], procs["b"]], ["c"], end, 10)
+        silences = {f"{s} at {r}": round(_longest_silence(_heard(procs[r])[s], start, end), 2)
+                    for r in "ab" for s in "ab"}
+        print(f"{fault} of c for {end - start:.1f} s: longest silences {silences}; "
+              f"c heard again {back:.2f} s after")
+        assert all(v < LONGEST_SILENCE_S for v in silences.values()), silences
