@@ -23,10 +23,9 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
 
-.PHONY: help setup test test-full demo bench eval mutate check-generated clean
+.PHONY: help setup test demo bench eval mutate check-generated clean
 help:
-	@echo "make test    set up everything needed (first run: a few minutes), then run the tests"
-	@echo "make test-full  the same, the Zenoh twins of four LCM system tests, three CoBots' demo day"
+	@echo "make test    set up everything needed (first run: a few minutes), then run every test"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
 	@echo "             (DEMO_ARGS=--stay keeps the robots and the page up until Ctrl-C)"
 	@echo "make setup   only the set-up: Debian packages, .venv, catkin workspace, LCM types"
@@ -99,13 +98,12 @@ $(STAMP)/pycache: $(STAMP)/catkin $(STAMP)/lcm
 build/team.key build/operator.key: | $(STAMP)/venv
 	$(VENV)/bin/mrtm-keygen $@
 
-# The whole suite, in a private network namespace with multicast on loopback.
+# The whole suite, in a private network namespace with multicast on loopback; TEST_JOBS
+# pytest-xdist workers (each in a namespace of its own), handed one test at a time.
+TEST_JOBS ?= 3
 test: setup
-	launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
-
-# make test, the Zenoh twins of four LCM system tests, and the three-CoBot demo day.
-test-full: setup
-	MRTM_FULL_TESTS=1 launch_scripts/isolated $(PY) -m pytest $(or $(TESTS),tests) $(PYTEST_ARGS)
+	launch_scripts/isolated $(PY) -m pytest -n $(TEST_JOBS) --dist load --maxschedchunk 1 \
+		$(or $(TESTS),tests) $(PYTEST_ARGS)
 
 # A day of reception and tours, every part a real process -> results/demo/.
 demo: setup

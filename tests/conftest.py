@@ -11,6 +11,7 @@ import pytest
 from hypothesis import settings
 
 from mrtm.launch import ManagedProcess, Roscore, start_node, unique_lcm_url
+from mrtm.launch.netns import leave_for_private_netns
 from mrtm.launch.processes import stop_all
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -106,22 +107,14 @@ def pytest_configure(config):
     # to the default in each child.
     if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
         signal.signal(signal.SIGINT, signal.default_int_handler)
-    config.addinivalue_line(
-        "markers", "zenoh_in_full: runs on the LCM team bus in make test, and on Zenoh too "
-        "in make test-full (MRTM_FULL_TESTS=1); other tests cover Zenoh in make test")
-    config.addinivalue_line(
-        "markers", "full_only: runs in make test-full only (a long variant of a test that "
-        "make test runs)")
+    # Each worker of a parallel run (make test: pytest-xdist) in a network namespace of
+    # its own: its roscores, buses, Zenoh ports and test networks meet no other worker's.
+    if hasattr(config, "workerinput") and not _needs_isolation():
+        leave_for_private_netns()
 
 
 def pytest_collection_modifyitems(config, items):
-    if os.environ.get("MRTM_FULL_TESTS"):
-        return
-    skip = pytest.mark.skip(reason="the Zenoh twin of an LCM test: make test-full runs it")
-    for item in items:
-        if item.get_closest_marker("full_only"):
-            item.add_marker(pytest.mark.skip(reason="make test-full runs it"))
-        params = getattr(item, "callspec", None)
-        if item.get_closest_marker("zenoh_in_full") and params is not None and \
-                "zenoh" in params.params.values():
-            item.add_marker(skip)
+    """System tests first: they take seconds to a minute each, so a parallel run (which
+    hands out one test at a time) starts the longest ones early and ends on short ones."""
+    system = ROOT / "tests" / "system"
+    items.sort(key=lambda item: not Path(item.path).is_relative_to(system))

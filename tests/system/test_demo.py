@@ -47,7 +47,6 @@ def _no_personal_data(log: bytes) -> None:
                 assert not re.search(punct + re.escape(form) + punct, log), (token, form)
 
 
-@pytest.mark.zenoh_in_full
 @pytest.mark.parametrize("team_bus", ["lcm", "zenoh"])
 def test_the_demo_day(tmp_path, isolated, team_bus):
     # on Zenoh the day is the same, and its log, recorded by mrtm-team record, too
@@ -93,7 +92,6 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     assert "the day is over" in run.stdout
 
 
-@pytest.mark.full_only
 def test_the_demo_day_with_three_cobots(tmp_path, isolated):
     out = tmp_path / "demo3"
     run = subprocess.run([sys.executable, "-m", "mrtm.demo.run", "--out", out, "--port", "0",

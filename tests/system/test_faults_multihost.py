@@ -297,7 +297,7 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
     assert sorted(members) == EVERYONE and len(members) == len(set(members))
 
 
-@pytest.fixture(params=["lcm", pytest.param("zenoh", marks=pytest.mark.zenoh_in_full)])
+@pytest.fixture(params=["lcm", "zenoh"])
 def site3(request, tmp_path, isolated):
     """Tank and three touring CoBots, each on its own host."""
     yield from _site(tmp_path, request.param, cobots=("cobot1", "cobot2", "cobot3"),
@@ -406,7 +406,6 @@ def test_three_cobots_a_dead_robots_escort_and_group_move_on_and_a_long_cut_heal
     assert _escorts(site, survivors) == {carrier: [], cut: []}
 
 
-@pytest.mark.zenoh_in_full
 def test_a_host_cut_off_and_healed_loses_and_duplicates_no_one(site):
     site.tank()
     site.guide("cobot1")
@@ -447,7 +446,6 @@ def test_a_host_cut_off_and_healed_loses_and_duplicates_no_one(site):
     assert _each_once(after), after
 
 
-@pytest.mark.zenoh_in_full
 def test_ten_percent_loss_every_call_completes_by_retry_and_nothing_is_booked_twice(site):
     site.tank()
     site.cobot("cobot1")

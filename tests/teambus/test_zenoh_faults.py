@@ -36,7 +36,8 @@ def _here(argv, check=True):
 def _heard(proc) -> dict[str, list[float]]:
     """Sender -> the monotonic times its beats reached ``proc``."""
     heard: dict[str, list[float]] = {}
-    for line in proc.output().splitlines():
+    text = proc.output()
+    for line in text[:text.rfind("\n") + 1].splitlines():        # whole lines only
         if line.startswith("{"):
             beat = json.loads(line)
             heard.setdefault(beat["from"], []).append(beat["at"])

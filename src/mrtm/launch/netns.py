@@ -35,7 +35,7 @@ from mrtm.launch.processes import ManagedProcess, stop_all
 from mrtm.launch.ros import Roscore, start_node
 
 __all__ = ["Network", "Host", "HostRoscore", "NetnsError", "enter_netns",
-           "kill_netns", "netns_inode"]
+           "kill_netns", "netns_inode", "leave_for_private_netns"]
 
 CLONE_NEWNET = 0x40000000
 SUBNET = "10.99.0"
@@ -67,6 +67,18 @@ def enter_netns(path, name: str) -> None:
             raise NetnsError(f"setns into {name}: {os.strerror(ctypes.get_errno())}")
     finally:
         os.close(fd)
+
+
+def leave_for_private_netns() -> None:
+    """Move the calling thread into a new network namespace of its own, its loopback up and
+    carrying multicast (as ``launch_scripts/isolated`` makes one): each worker of a
+    parallel test run gets its own ports, multicast groups and bridges. Call it from the
+    main thread before anything opens a socket; threads and processes started from it
+    afterwards are in the new namespace."""
+    if _libc.unshare(CLONE_NEWNET) != 0:
+        raise NetnsError(f"unshare(CLONE_NEWNET): {os.strerror(ctypes.get_errno())}")
+    _ip("link", "set", "lo", "up", "multicast", "on")
+    _ip("route", "add", "224.0.0.0/4", "dev", "lo")
 
 
 def kill_netns(inode: int, spare: int | None = None) -> None:

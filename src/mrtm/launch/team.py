@@ -56,7 +56,8 @@ class WatcherProcess:
     def _follow(self) -> None:
         seen = 0
         while not self._stop.is_set():
-            lines = self.proc.output().splitlines()
+            text = self.proc.output()
+            lines = text[:text.rfind("\n") + 1].splitlines()     # whole lines only
             for line in lines[seen:]:
                 if not line.startswith("{"):
                     continue
@@ -99,9 +100,15 @@ def main(argv=None) -> int:
     """``python -m mrtm.launch.team URL [KEY]``: the registry, one JSON line per change,
     and a line for each announce heard."""
     args = sys.argv[1:] if argv is None else argv
+    out = threading.Lock()          # lines from the receive thread and this one
+
+    def emit(event: dict) -> None:
+        line = json.dumps(event)
+        with out:
+            print(line, flush=True)
 
     def heard(robot: str) -> None:
-        print(json.dumps({"heard": robot, "at": time.monotonic()}), flush=True)
+        emit({"heard": robot, "at": time.monotonic()})
     watcher = TeamWatcher(args[0], args[1] if len(args) > 1 else None, on_heard=heard)
     last = None
     try:
@@ -110,7 +117,7 @@ def main(argv=None) -> int:
                           "provides": sorted(a.provides)}
                       for r, a in watcher.robots().items()}
             if robots != last:
-                print(json.dumps({"robots": robots}), flush=True)
+                emit({"robots": robots})
                 last = robots
             time.sleep(0.02)
     except KeyboardInterrupt:
