@@ -32,6 +32,7 @@
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rdflib</exec_depend>
+  <exec_depend>python3-cryptography</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>

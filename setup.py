@@ -29,7 +29,8 @@ setup(**generate_distutils_setup(
     package_dir={"": "src"},
     data_files=_shared_files(),
     python_requires=">=3.11",
-    install_requires=["lcm>=1.5", "rdflib>=7", "owlrl>=7", "pyparsing>=3.1", "PyYAML>=6"],
+    install_requires=["lcm>=1.5", "rdflib>=7", "owlrl>=7", "pyparsing>=3.1", "PyYAML>=6",
+                      "cryptography>=38"],
     entry_points={"console_scripts": [
         "mrtm-codegen = mrtm.codegen:main",
         "mrtm-kb = mrtm.kb.cli:main",

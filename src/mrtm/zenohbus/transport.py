@@ -49,6 +49,8 @@ _ENDPOINT = re.compile(r"(tcp|udp|tls|quic)/(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+):
 _NOT_IN_KEY = re.compile(r"[/*$?#\s]")
 #: Milliseconds ``open`` waits for the listed peers before going on without them.
 CONNECT_WAIT_MS = 500
+#: Batches a link's transmit queue holds (Zenoh's most): a burst waits there, not dropped.
+TX_QUEUE_BATCHES = 16
 #: A robot's later processes listen on the next of this many ports after the given one.
 PORT_RANGE = 9
 _SPECIAL = set(".^$*+?{}[]|()\\")
@@ -162,6 +164,9 @@ def _config(zenoh, opts: ZenohOptions, listen: tuple[str, ...], connect: tuple[s
     c.insert_json5("connect/exit_on_failure", "false")
     c.insert_json5("connect/retry", "{period_init_ms: 250, period_max_ms: 2000, "
                                     "period_increase_factor: 2}")
+    # puts drop rather than block (ZenohTransport.publish): a queue of 16 batches a link
+    # (Zenoh's default is 2, allocated as needed) keeps a burst on a healthy link whole
+    c.insert_json5("transport/link/tx/queue/size/data", str(TX_QUEUE_BATCHES))
     c.insert_json5("scouting/multicast/enabled", "true" if opts.scout else "false")
     return c
 
