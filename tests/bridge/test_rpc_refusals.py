@@ -222,3 +222,38 @@ def test_a_flood_of_bad_requests_is_summarised_in_the_log(tank, caplog):
     assert 2 <= len(lines) <= 4, lines
     assert any("998 more requests dropped or refused" in line for line in lines), lines
     assert max(len(line) for line in lines) < 400
+
+
+def _not_utf8(data: bytes, good: bytes, bad: bytes) -> bytes:
+    """``data`` with the bytes ``good`` replaced by as many bytes that are not UTF-8."""
+    assert len(good) == len(bad) and data.count(good) == 1
+    return data.replace(good, bad)
+
+
+def test_text_that_is_not_utf8_is_refused_naming_the_argument(tank):
+    server, raw, heard, runs, _ = tank
+    # 'Manuela Velo\xff\xc3': LCM's decoder would read 'Manuela Velo\ufffd\ufffd', and the
+    # directory's close matching would then find Manuela Veloso
+    data = _not_utf8(_raw_request("8", "appA", "Manuela VeloXY"), b"XY", b"\xff\xc3")
+    raw.publish(f"{P}REQ.tank.Directory.people2office", data)
+    ch, (kind, reply) = _next(heard)
+    assert ch == f"{P}REP.appA.Directory.people2office" and reply.status == BadArguments.code
+    assert "argument 'personName' is not UTF-8 text" in reply.error
+    assert runs == [] and server.counters.dropped["bad_arguments"] == 1
+    # a header that is not UTF-8 (the id) is refused too, as malformed
+    bad_id = _not_utf8(_raw_request("9Z", "appA", "Ann"), b"9Z", b"9\xfe")
+    with pytest.raises(codec.DecodeError, match="header id is not UTF-8"):
+        codec.decode(bad_id)
+    # U+FFFD itself is text like any other: it is taken as sent
+    raw.publish(f"{P}REQ.tank.Directory.people2office", _raw_request("10", "appA", "A\ufffdn"))
+    ch, (kind, reply) = _next(heard)
+    assert reply.status == 0 and reply.result["office"] == "office-of-A\ufffdn"
+
+
+def test_a_reply_that_is_not_utf8_is_dropped_as_malformed():
+    rep = mrtm_lcm.directory_people2office_rep_t()
+    rep.header.id, rep.header.robot, rep.office = "1", "tank", "Office-70QQ"
+    data = _not_utf8(rep.encode(), b"QQ", b"\xc3\x28")
+    with pytest.raises(codec.DecodeError, match="office is not UTF-8") as err:
+        codec.decode(data, "TANK_REP.app.Directory.people2office")
+    assert err.value.reason == "malformed"

@@ -1,6 +1,8 @@
 """docs/protocol.md is what a client is built from: its worked example, tables and
 constants are the code's."""
 import hashlib
+import logging
+import time
 import inspect
 import re
 from pathlib import Path
@@ -106,3 +108,83 @@ def test_the_directory_rules_are_the_code():
             assert f"`{exc}`" in DOC
         else:
             raise AssertionError(f"{name!r} found one person")
+
+
+def test_the_probe_answer_delay_is_the_code():
+    from mrtm.bridge import mrtm
+    assert mrtm.PROBE_ANSWER_SPACING_S == 0.02 and "(20 ms later" in DOC
+    assert mrtm.PROBE_SPREAD_PER_ROBOT_S == 0.01 and "up to 10 ms per robot it knows" in DOC
+
+
+def _signed_tank(runs):
+    """A MemoryBus with 'tank' serving the directory on a signed team bus, a signed caller
+    'app' and a raw transport that sees the bytes as they travel."""
+    from mrtm.bridge.rpc import RpcEndpoint
+    from mrtm.core.calls import Reply
+    from mrtm.teambus import MemoryBus
+    key = b"k" * 32
+    bus = MemoryBus()
+    server = RpcEndpoint(signing.SignedTransport(bus.transport(), key, "tank"), "tank")
+
+    def handler(req):
+        runs.append(req.id)
+        return Reply.success(req, "tank", {"office": "Office-7002"})
+    server.serve(handler)
+    return bus, server, signing.SignedTransport(bus.transport(), key, "app"), bus.transport()
+
+
+def _request(rid, deadline_s=3.0):
+    msg = mrtm_lcm.directory_people2office_req_t()
+    h = msg.header
+    h.id, h.caller, h.target, h.iface, h.method = rid, "app", "tank", "Directory", "people2office"
+    h.fingerprint = codec.wire_fingerprints()["Directory.people2office"]
+    h.deadline_utime = int((time.time() + deadline_s) * 1e6)
+    msg.personName = "Manuela Veloso"
+    return msg.encode()
+
+
+def _until(predicate, timeout=2.0):
+    end = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < end, "timed out"
+        time.sleep(0.005)
+
+
+def test_a_resend_on_the_team_bus_is_the_request_signed_again():
+    assert "**signed again**" in DOC and "byte-for-byte copy is dropped as `replayed`" in DOC
+    runs, replies, wire = [], [], []
+    bus, server, app, raw = _signed_tank(runs)
+    req_channel = "MRTM_REQ.tank.Directory.people2office"
+    app.subscribe("MRTM_REP.app.*", lambda ch, data: replies.append(data))
+    raw.subscribe(req_channel, lambda ch, data: wire.append(data))
+    request = _request("app-1-x")
+    app.publish(req_channel, request)
+    _until(lambda: replies and wire)
+    raw.publish(req_channel, wire[0])                 # the same bytes: a replay
+    _until(lambda: server.counters.dropped.get("replayed") == 1)
+    time.sleep(0.1)
+    assert len(replies) == 1
+    app.publish(req_channel, request)                 # the same struct, signed again
+    _until(lambda: len(replies) == 2)
+    assert runs == ["app-1-x"] and replies[0] == replies[1]     # the cached reply
+    server.close()
+
+
+def test_envelope_drops_and_expired_requests_are_logged_once_each_then_summarised(caplog):
+    caplog.set_level(logging.WARNING, logger="mrtm")
+    logged = DOC[DOC.index("are also logged") - 400:DOC.index("are also logged")]
+    for reason in set(signing.REASONS) - {"internal_error"}:     # that one is a traceback
+        assert f"`{reason}`" in logged, reason
+    runs = []
+    bus, server, app, raw = _signed_tank(runs)
+    req_channel = "MRTM_REQ.tank.Directory.people2office"
+    for _ in range(3):
+        raw.publish(req_channel, b"not signed at all")
+    _until(lambda: server.counters.dropped.get("unsigned") == 3)
+    app.publish(req_channel, _request("app-2-x", deadline_s=-1))
+    _until(lambda: server.counters.dropped.get("expired") == 1)
+    lines = [r.getMessage() for r in caplog.records]
+    assert sum(": unsigned (" in line for line in lines) == 1, lines
+    assert sum("past its deadline" in line for line in lines) == 1, lines
+    assert runs == []
+    server.close()

@@ -242,6 +242,8 @@ class RpcEndpoint:
         claim, cached = self.cache.claim_reply(key, now, req.deadline)
         if claim is Claim.EXPIRED:
             self.counters.drop("expired")
+            self._drops.note("expired", "%s dropped a request of %s on %s: past its deadline",
+                             self.me, clip(req.caller), clip(channel))
         elif claim is Claim.ANSWERED:
             # executed, its reply no longer kept: an ack tells the caller it ran, so it
             # waits for its deadline (Timeout) and never tries another provider

@@ -330,6 +330,8 @@ def decode(data: bytes, channel: str | None = None):
         raise DecodeError("unknown_type", "not an mrtm message (unknown LCM fingerprint)")
     kind, m, cls = _pick(entries, channel)
     msg = decode_exact(cls, data)
+    if kind in ("request", "reply"):
+        _check_utf8(kind, m, msg, data)
     if kind == "request":
         if len(entries) > 1 and channel is None:    # same layout: the header says which
             m = next((e[1] for e in entries
@@ -347,6 +349,28 @@ def decode(data: bytes, channel: str | None = None):
     if kind == "probe":
         return kind, Probe((msg.robot, msg.utime))
     return kind, _announce(msg)
+
+
+def _check_utf8(kind: str, m: Method, msg, data: bytes) -> None:
+    """Strings on the wire are UTF-8. LCM's Python decoders replace bytes that are not
+    with U+FFFD, so a text holding one is checked against the bytes that came: the struct
+    encoded again differs from them where a replacement was made. A request's argument
+    found so is BadArguments naming it (answered); anything else is malformed."""
+    h = msg.header
+    texts = {f"header {name}": getattr(h, name) for name in h.__slots__
+             if isinstance(getattr(h, name), str)}
+    fields = m.args if kind == "request" else m.returns
+    texts.update({f.name: getattr(msg, f.name) for f in fields
+                  if isinstance(getattr(msg, f.name), str)})
+    suspects = [name for name, text in texts.items() if "\ufffd" in text]
+    if not suspects or msg.encode() == bytes(data):
+        return
+    args = [n for n in suspects if not n.startswith("header ")]
+    if kind == "request" and args and len(suspects) == len(args):
+        raise DecodeError("bad_arguments", f"{m.qualname}: argument {args[0]!r} is not "
+                          "UTF-8 text", h)
+    raise DecodeError("malformed", f"{m.qualname} {kind}: {suspects[0]} is not UTF-8 text",
+                      h if kind == "request" else None)
 
 
 def _reply_value(m, f, value):

@@ -51,7 +51,8 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
-from mrtm.core.errors import MrtmError
+from mrtm.core.droplog import DropLog
+from mrtm.core.errors import MrtmError, clip
 from mrtm.teambus.transport import BusCounters, Transport
 
 __all__ = ["SignedTransport", "EnvelopeCodec", "Envelope", "EnvelopeError", "ReplayGuard",
@@ -299,6 +300,7 @@ class SignedTransport:
         self.boot_id = os.urandom(8)
         self._codec = EnvelopeCodec(key)
         self._admit = admit
+        self._drops = DropLog(log, "team-bus messages dropped")
         self.url = getattr(inner, "url", "")
         self._seq = 0
         self._lock = threading.Lock()
@@ -332,7 +334,8 @@ class SignedTransport:
                 raise EnvelopeError(refusal, f"{env.sender} on {channel[:80]}")
         except EnvelopeError as exc:
             self.counters.drop(exc.reason)
-            log.debug("dropped message on %s: %s (%s)", channel, exc.reason, exc)
+            self._drops.note(exc.reason, "%s dropped a message on %s: %s (%s)", self.sender,
+                             clip(channel), exc.reason, clip(str(exc), 200))
             return False
         except Exception:   # a verification bug must not stop the receive loop
             self.counters.drop("internal_error")
