@@ -18,6 +18,9 @@ catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
 file(GLOB MRTM_NODES ${PROJECT_SOURCE_DIR}/nodes/*)
 catkin_install_python(PROGRAMS ${MRTM_NODES}
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# the test node of `rostest mrtm cobot.test`, run with the same Python as the nodes
+catkin_install_python(PROGRAMS ${PROJECT_SOURCE_DIR}/tests/rostest/cobot_interfaces
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # config/, ontologies/, launch_scripts/, lcmtypes/: installed into share/mrtm by setup.py
 # (data_files), for pip and catkin alike

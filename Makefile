@@ -21,7 +21,8 @@ APT_PACKAGES := python3-rospy python3-roslaunch python3-rosmaster python3-rostes
 	python3-diagnostic-msgs python3-rosbag rviz xvfb imagemagick
 
 LCM_FILES := $(wildcard lcmtypes/*.lcm)
-ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*)
+ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*) \
+	tests/rostest/cobot_interfaces
 
 .PHONY: help setup test demo bench eval mutate check-generated clean
 help:
@@ -64,7 +65,7 @@ check-generated: $(STAMP)/venv
 # The workspace's src/mrtm links to each part of the package, not to the repository
 # itself, so nothing loops back into build/ (rosrun's find would warn of it).
 PKG_LINKS := package.xml CMakeLists.txt setup.py msg srv nodes src config launch_scripts \
-	lcmtypes ontologies
+	lcmtypes ontologies tests
 
 $(STAMP)/catkin: $(STAMP)/venv $(ROS_FILES)
 	@[ ! -L $(WS)/src/mrtm ] || rm $(WS)/src/mrtm

@@ -1,4 +1,4 @@
-"""mrtm-eval end to end as a process, and results.json checked against spec/results.md."""
+"""mrtm-eval end to end as a process, and results.json checked against docs/results.md."""
 from __future__ import annotations
 
 import json

@@ -1,4 +1,4 @@
-"""Every step, tie rule and boundary of spec/plan-scenario.md, through mrtm-plan."""
+"""Every step, tie rule and boundary of docs/scenario.md, through mrtm-plan."""
 from __future__ import annotations
 
 import pytest

@@ -1,4 +1,4 @@
-"""``mrtm-bench``: writes results/bench.json as spec/results.md lays it out.
+"""``mrtm-bench``: writes results/bench.json as docs/results.md lays it out.
 
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
 starts a roscore, ROS nodes and LCM buses). ``--only PART`` runs one part (bridge,

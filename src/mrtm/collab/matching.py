@@ -12,7 +12,7 @@ exchanges under it. Matching, the guides' settings, the simulation, the figures 
 * ``own_knowledge``: the items (introductions and details alike) of those topics that the
   participant has not heard. What a guide told on its tours counts only through its
   hearers' knowledge (SWRL rule 2): the planner tells an item again to any interested
-  participant who has not heard it (spec/plan-scenario.md, R(t)).
+  participant who has not heard it (docs/scenario.md, R(t)).
 * ``own_knowledge_paper``: own knowledge as the paper words it (§5.3.3: "remove from the
   matching interests topics and content known by the three parties ... content already
   covered by the robots during their tours and prior participant knowledge"): of those

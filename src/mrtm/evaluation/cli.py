@@ -1,7 +1,7 @@
 """``mrtm-eval``: the evaluation of paper §6.2 (Fig. 9, Fig. 10, Table 1) and beyond.
 
 ``mrtm-eval --sets N --robots R --participants P --seed S --out DIR`` writes
-``DIR/results.json`` (spec/results.md), ``DIR/fig9.png``, ``DIR/fig10.png`` and
+``DIR/results.json`` (docs/results.md), ``DIR/fig9.png``, ``DIR/fig10.png`` and
 ``DIR/table1.json`` (also printed); ``--knowledge ledger`` plans from the simulation's
 ledger instead of the robots' knowledge bases (same results). ``--seeds K`` repeats the
 evaluation on K disjoint blocks of N sets (``mrtm.evaluation.seeds``): results.json's

@@ -4,7 +4,7 @@ Each (test set, strategy) run is one :func:`~mrtm.evaluation.simulation.simulate
 are independent, so ``jobs > 1`` spreads them over processes (same results: every run
 depends only on its seed and configuration). Per run we keep a :class:`RunSummary`:
 
-* ``coverage``: the paper's (spec/results.md): relevant items heard over relevant items,
+* ``coverage``: the paper's (docs/results.md): relevant items heard over relevant items,
   summed over all participants, where an item is relevant to a participant when it is on
   one of their interests and a robot of the set knows its topic; ``participant_coverage``
   each participant's own share; ``coverage_strict``: the same over every item of the

@@ -134,7 +134,7 @@ class TourResult:
 
     @property
     def pooled_coverage(self) -> float:
-        """The paper's coverage (spec/results.md ``coverage``) of this tour."""
+        """The paper's coverage (docs/results.md ``coverage``) of this tour."""
         return self.pooled()
 
 

@@ -205,7 +205,7 @@ def measure(sets: int = 10, seed: int = 0, config: SetConfig = TABLE1_SET,
 
 
 def bench_sections(table: dict) -> dict:
-    """results/bench.json's ``reasoning`` and ``exchange`` (spec/results.md) from a table."""
+    """results/bench.json's ``reasoning`` and ``exchange`` (docs/results.md) from a table."""
     o, g, b = table["ontology"], table["generated"], table["baseline"]
     reasoning = {
         "classes": o["classes"], "object_properties": o["object_properties"],

@@ -1,7 +1,7 @@
 """``mrtm-plan SCENARIO.yaml``: print the topic ranking and selection as JSON.
 
 Exit status 0 with the JSON on stdout; 2 with one line on stderr when the file is not
-valid (or cannot be read). See ``spec/plan-scenario.md``.
+valid (or cannot be read). See ``docs/scenario.md``.
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG, description="Topic selection of the Tour Planner (paper §5.4, Fig. 7) "
                                "on a scenario file; prints the ranking as JSON.")
-    parser.add_argument("scenario", help="scenario YAML file (spec/plan-scenario.md)")
+    parser.add_argument("scenario", help="scenario YAML file (docs/scenario.md)")
     parser.add_argument("--indent", type=int, default=None,
                         help="indent the JSON by this many spaces (default: one line)")
     return parser

@@ -1,7 +1,7 @@
 """Distances between locations of the building, on one floor and across floors.
 
 On one floor the distance is the Euclidean distance of (x, y), exactly as
-``spec/plan-scenario.md`` fixes it. Across floors a robot rides an elevator: the
+``docs/scenario.md`` fixes it. Across floors a robot rides an elevator: the
 distance is the walk from the start to the nearest elevator area on its floor, plus
 ``floor_cost`` per floor travelled, plus the walk from the nearest elevator area on the
 target floor to the target. When either floor has no elevator area (a Location of kind

@@ -1,6 +1,6 @@
 """Scenario files for ``mrtm-plan``: YAML read and checked into semantic concepts.
 
-The format is the one of ``spec/plan-scenario.md``. Beyond it, a location may carry a
+The format is the one of ``docs/scenario.md``. Beyond it, a location may carry a
 ``kind`` (``elevator`` areas are used for distances across floors), a content item an
 ``information`` text and ``details`` ids, a participant a ``profile``, and the file a
 ``floor_cost``. Any other field, and every inconsistency, raises :class:`ScenarioError`

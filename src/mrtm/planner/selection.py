@@ -1,7 +1,7 @@
 """Topic selection of the Tour Planner: Fig. 7 with ContentGain, Eq. (1) (paper §5.4).
 
 The meaning of every step, the tie rules and the JSON form are fixed by
-``spec/plan-scenario.md``; ``mrtm-plan`` and the tour guide node both call
+``docs/scenario.md``; ``mrtm-plan`` and the tour guide node both call
 :func:`select_topic`.
 """
 from __future__ import annotations
