@@ -4,13 +4,14 @@ compiler (``mrtm.kb.rules``):
 * ``PAPER_RULES``: the two rules of the paper's section 5.2, written here by hand from
   the paper's text;
 * ``updates(graph)``: every ``swrl:Imp`` of a graph, read from its SWRL RDF with SPARQL
-  queries, for rules added to the ontology (the comparison built-ins included).
+  queries, for rules added to the ontology (the comparison and math built-ins included).
 
 ``mrtm.kb.oracle.closure`` runs them with the OWL RL templates to a fixpoint.
 """
 from __future__ import annotations
 
 from rdflib import BNode, Graph, URIRef
+from rdflib.collection import Collection
 
 GT = "http://example.org/mrtm/guided_tour#"
 
@@ -33,6 +34,7 @@ _SWRL = "http://www.w3.org/2003/11/swrl#"
 _SWRLB = "http://www.w3.org/2003/11/swrlb#"
 _COMPARE = {"equal": "=", "notEqual": "!=", "lessThan": "<", "lessThanOrEqual": "<=",
             "greaterThan": ">", "greaterThanOrEqual": ">="}
+_MATH = {"add": "+", "subtract": "-", "multiply": "*", "divide": "/"}
 
 _ATOMS = f"""PREFIX swrl: <{_SWRL}>
 PREFIX rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#>
@@ -59,6 +61,14 @@ def _term(graph: Graph, node) -> str:
     return node.n3()
 
 
+def _bound_result(text: str, atoms: str) -> str:
+    """A BIND of a variable the body's atoms bind already is a check of it."""
+    if not text.startswith("BIND("):
+        return text
+    value, _, var = text[len("BIND("):-1].rpartition(" AS ")
+    return f"FILTER({var} = {value})" if f"{var} " in atoms + " " else text
+
+
 def updates(graph: Graph) -> list[str]:
     """``INSERT { head } WHERE { body }`` for every swrl:Imp of ``graph``."""
     rules: dict = {}
@@ -74,6 +84,15 @@ def updates(graph: Graph) -> list[str]:
             text = f"FILTER({_term(graph, row.a1)} = {_term(graph, row.a2)})"
         elif kind == "DifferentIndividualsAtom":
             text = f"FILTER({_term(graph, row.a1)} != {_term(graph, row.a2)})"
+        elif kind == "BuiltinAtom" and str(row.builtin)[len(_SWRLB):] in _MATH:
+            # the first argument is the result: bound here (BIND) unless an atom binds it,
+            # checked then (the caller's rules do not chain one result into another)
+            op = _MATH[str(row.builtin)[len(_SWRLB):]]
+            args = [_term(graph, a) for a in Collection(graph, graph.value(
+                row.atom, URIRef(_SWRL + "arguments")))]
+            value = "(" + f" {op} ".join(args[1:]) + ")"
+            text = (f"BIND({value} AS {args[0]})" if args[0].startswith("?")
+                    else f"FILTER({args[0]} = {value})")
         elif kind == "BuiltinAtom":
             op = _COMPARE[str(row.builtin)[len(_SWRLB):]]
             text = f"FILTER({_term(graph, row.b1)} {op} {_term(graph, row.b2)})"
@@ -82,7 +101,9 @@ def updates(graph: Graph) -> list[str]:
         rule[side][row.atom] = text
     out = []
     for rule in rules.values():
-        body = sorted(rule["body"].values(), key=lambda t: t.startswith("FILTER"))
+        atoms = " ".join(t for t in rule["body"].values() if t[0] == "?")
+        body = sorted((_bound_result(t, atoms) for t in rule["body"].values()),
+                      key=lambda t: (t.startswith("BIND"), t.startswith("FILTER")))
         subjects = {h.split()[0] for h in rule["head"].values() if h.startswith("?")}
         guards = [f"FILTER(!isLiteral({s}))" for s in sorted(subjects)]
         out.append(f"INSERT {{ {' '.join(rule['head'].values())} }} "

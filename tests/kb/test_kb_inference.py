@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import shutil
 
+from decimal import Decimal
+
 import pytest
 from rdflib import Graph, Literal
 
@@ -179,3 +181,75 @@ def test_an_order_with_a_value_of_another_kind_is_false_and_it_is_not_equal(tmp_
     kb.add([(DATA.Zed, RDF.type, GT.User), (DATA.Zed, GT.age, Literal("thirty"))])
     classes = {o for s, p, o in kb.engine.facts if s == DATA.Zed and p == RDF.type}
     assert classes & {GT[c] for c in BOUNDARY_RULES.values()} == {GT.Not30}   # SWRL: not the same
+
+
+#: the math built-ins of SWRL (the paper names them): each derives a value from a visitor's
+#: age, and one checks a bound result (multiply as a test: ages whose double is 60)
+MATH_RULES = {
+    "nextAge": ("add", "( var:n var:a 1 )"), "yearsTo65": ("subtract", "( var:n 65 var:a )"),
+    "ageInMonths": ("multiply", "( var:n var:a 12 )"), "halfAge": ("divide", "( var:n var:a 2 )"),
+    "ageInDecades": ("divide", "( var:n var:a 10.0e0 )")}
+
+
+def _by_value(facts):
+    """Facts with each numeric literal as its value."""
+    def v(term):
+        value = term.toPython() if isinstance(term, Literal) else term
+        return float(value) if isinstance(value, (int, float, Decimal)) and \
+            not isinstance(value, bool) else term
+    return {(s, p, v(o)) for s, p, o in facts}
+
+
+def _math_ontology(tmp_path):
+    text = ["@prefix gt: <http://example.org/mrtm/guided_tour#> .",
+            "@prefix swrl: <http://www.w3.org/2003/11/swrl#> .",
+            "@prefix swrlb: <http://www.w3.org/2003/11/swrlb#> .",
+            "@prefix owl: <http://www.w3.org/2002/07/owl#> .",
+            "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .",
+            "@prefix var: <urn:swrl:var#> .",
+            "var:u a swrl:Variable . var:a a swrl:Variable . var:n a swrl:Variable .",
+            "gt:Thirty a owl:Class ; rdfs:subClassOf gt:User ."]
+    body = """[ a swrl:ClassAtom ; swrl:classPredicate gt:User ; swrl:argument1 var:u ]
+              [ a swrl:DatavaluedPropertyAtom ; swrl:propertyPredicate gt:age ;
+                swrl:argument1 var:u ; swrl:argument2 var:a ]"""
+    for prop, (op, args) in MATH_RULES.items():
+        text.append(f"""gt:{prop} a owl:DatatypeProperty .
+[ a swrl:Imp ; rdfs:label "{prop}" ;
+  swrl:body ( {body} [ a swrl:BuiltinAtom ; swrl:builtin swrlb:{op} ; swrl:arguments {args} ] ) ;
+  swrl:head ( [ a swrl:DatavaluedPropertyAtom ; swrl:propertyPredicate gt:{prop} ;
+                swrl:argument1 var:u ; swrl:argument2 var:n ] ) ] .""")
+    text.append(f"""[ a swrl:Imp ; rdfs:label "Thirty" ;
+  swrl:body ( {body} [ a swrl:BuiltinAtom ; swrl:builtin swrlb:multiply ;
+                       swrl:arguments ( 60 var:a 2 ) ] ) ;
+  swrl:head ( [ a swrl:ClassAtom ; swrl:classPredicate gt:Thirty ; swrl:argument1 var:u ] ) ] .""")
+    path = tmp_path / "math.ttl"
+    path.write_text(ONTOLOGY_FILE.read_text() + "\n".join(text) + "\n")
+    return path
+
+
+def test_math_built_ins_derive_values_as_the_sparql_oracle_does(tmp_path):
+    path = _math_ontology(tmp_path)
+    kb = KnowledgeBase(path)
+    for name, age in {"Ann": 30, "Ben": 9, "Cy": 30.5, "Di": "thirty"}.items():
+        kb.add([(DATA[name], RDF.type, GT.User), (DATA[name], GT.age, Literal(age))])
+
+    def value(who, prop):
+        (got,) = [o for s, p, o in kb.engine.facts if s == DATA[who] and p == GT[prop]]
+        return got.toPython()
+    assert (value("Ann", "nextAge"), value("Ann", "yearsTo65"), value("Ann", "ageInMonths")) \
+        == (31, 35, 360)
+    assert str(value("Ben", "halfAge")) == "4.5"                  # integers divide to a decimal
+    assert value("Cy", "ageInDecades") == 3.05 and value("Cy", "nextAge") == 31.5
+    assert not [f for f in kb.engine.facts if f[0] == DATA.Di and f[1] == GT.nextAge]
+    thirty = {str(s).rsplit("#", 1)[-1] for s, p, o in kb.engine.facts
+              if p == RDF.type and o == GT.Thirty}
+    assert thirty == {"Ann"}
+    # the oracle reads the same rules without the engine's compiler, and agrees on every
+    # value (rdflib's SPARQL types a product of integers, or a double over an integer, as
+    # a decimal, where XPath, and the engine, keep an integer or a double)
+    assert _by_value(kb.engine.facts) == _by_value(
+        oracle.closure(kb.engine.asserted, updates(Graph().parse(path))))
+    # a changed age changes what was derived from it
+    kb.remove([(DATA.Ann, GT.age, Literal(30))])
+    kb.add([(DATA.Ann, GT.age, Literal(40))])
+    assert value("Ann", "nextAge") == 41 and (DATA.Ann, RDF.type, GT.Thirty) not in kb.engine.facts

@@ -254,10 +254,19 @@ def test_rules_are_read_in_a_stable_order_and_unlabelled_ones_named():
      r"rule r1: atom \S+ has no swrl:classPredicate"),
     ("[ a swrl:ClassAtom ; swrl:classPredicate :A ; swrl:argument1 [ ] ]", None,
      r"rule r1: blank node \S+ used as an argument"),
-    ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:add ; swrl:arguments ( var:x 1 ) ]", None,
-     r"rule r1: built-in http://www.w3.org/2003/11/swrlb#add is not supported \(supported: "
+    ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:pow ; swrl:arguments ( var:x 1 2 ) ]", None,
+     r"rule r1: built-in http://www.w3.org/2003/11/swrlb#pow is not supported \(supported: "
      r"swrlb:equal, swrlb:notEqual, swrlb:lessThan, swrlb:lessThanOrEqual, "
-     r"swrlb:greaterThan, swrlb:greaterThanOrEqual\)"),
+     r"swrlb:greaterThan, swrlb:greaterThanOrEqual, swrlb:add, swrlb:multiply, "
+     r"swrlb:subtract, swrlb:divide\)"),
+    ("[ a swrl:BuiltinAtom ; swrl:builtin swrlb:add ; swrl:arguments ( var:x 1 ) ]", None,
+     r"rule r1: swrlb:add needs at least 3 arguments, got 2"),
+    ("[ a swrl:ClassAtom ; swrl:classPredicate :A ; swrl:argument1 var:x ] "
+     "[ a swrl:BuiltinAtom ; swrl:builtin swrlb:divide ; swrl:arguments ( var:y var:x 1 2 ) ]",
+     None, r"rule r1: swrlb:divide needs 3 arguments, got 4"),
+    ("[ a swrl:ClassAtom ; swrl:classPredicate :A ; swrl:argument1 var:x ] "
+     "[ a swrl:BuiltinAtom ; swrl:builtin swrlb:add ; swrl:arguments ( var:x var:y 1 ) ]",
+     None, r"rule r1: variable\(s\) \['y'\] of .* not bound by the body"),
     ("[ a swrl:BuiltinAtom ; swrl:builtin :lessThan ; swrl:arguments ( var:x 1 ) ]", None,
      r"built-in http://example.org/t#lessThan is not supported"),
     ("[ a swrl:BuiltinAtom ; swrl:builtin <urn:lessThan> ; swrl:arguments ( var:x 1 ) ]",

@@ -89,6 +89,9 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
         _no_personal_data(Path(bag["bag"]).read_bytes())   # captions name no visitor
     report = (out / "report.html").read_text()
     assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
+    table = report[report.index("<table>"):report.index("</table>")]
+    assert "<th>Team bus</th>" in table and "cobot1&#x27;s rosbag" in table
+    assert not re.search(r"[{\[]", table), table          # read as a person would
     assert "the day is over" in run.stdout
 
 

@@ -6,7 +6,7 @@ import html
 import io
 from pathlib import Path
 
-__all__ = ["write_report", "read_bag", "bag_summary"]
+__all__ = ["write_report", "read_bag", "bag_summary", "summary_rows"]
 
 
 def _png(fig) -> str:
@@ -50,6 +50,48 @@ def bag_summary(bags: dict) -> dict:
     """summary.json's lines on the bags: path and messages per topic."""
     return {robot: {"bag": str(path), "topics": data["topics"]}
             for robot, (path, data) in bags.items()}
+
+
+def _names(items) -> str:
+    return ", ".join(str(i) for i in items) or "nobody"
+
+
+def _counts(counts: dict, unit: str) -> str:
+    return "; ".join(f"{k}: {v:,} {unit}" for k, v in counts.items()) or "none"
+
+
+def summary_rows(s: dict) -> list[tuple[str, str]]:
+    """summary.json as a person reads it: (what, how much) rows, every number in words."""
+    bus = s.get("team_bus", {})
+    kinds = sorted(bus.get("kinds", {}).items(), key=lambda kv: -kv[1])
+    rows = [
+        ("Visitors", f"{s['visitors']}: {s['toured']} toured, {s['escorted']} escorted to "
+                     f"their host, {s['escorts_declined']} declined an escort"),
+        ("Robots", _names(s["robots"])),
+        ("Coverage", f"{s['coverage']:.0%} of what the touring visitors could hear, "
+                     "on average"),
+        ("Hand-overs between guides", str(s["transfers"])),
+        ("Lost or in two groups", f"{s['participants_lost']} lost "
+                                  f"({_names(s.get('lost', []))}), "
+                                  f"{s['participants_duplicated']} in two groups "
+                                  f"({_names(s.get('duplicated', []))})"),
+    ]
+    for robot, members in s.get("groups", {}).items():
+        rows.append((f"{robot}'s group at the end", _names(members)))
+    if s.get("told"):
+        rows.append(("Items told", _counts(s["told"], "items")))
+    rows.append(("Day", f"{s['simulated_minutes']:g} simulated minutes, played "
+                        f"{s['time_scale']:g} times faster than real time"))
+    if bus:
+        rows.append(("Team bus", f"{bus['messages']:,} messages, {bus['bytes'] / 1000:,.1f} kB, "
+                                 f"{bus['undecoded']} not decodable; recorded in "
+                                 f"{Path(bus['log']).name}"))
+        rows.append(("Team bus by kind", "; ".join(f"{k} {n:,}" for k, n in kinds) or "none"))
+    for robot, bag in s.get("bags", {}).items():
+        topics = bag["topics"]
+        rows.append((f"{robot}'s rosbag", f"{sum(topics.values()):,} messages on "
+                                          f"{len(topics)} topics, in {Path(bag['bag']).name}"))
+    return rows
 
 
 def _runs(points, floor):
@@ -122,8 +164,8 @@ def write_report(out: Path, summary: dict, history, building, transcript, bags: 
         fig = make()
         figures.append((title, _png(fig)))
         plt.close(fig)
-    rows = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(str(v))}</td></tr>"
-                   for k, v in summary.items() if k not in ("reception", "coverage_by_participant"))
+    rows = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
+                   for k, v in summary_rows(summary))
     shot = out / "guide_interface.png"
     shot_html = (f'<h2>Robot Guide Interface at the end of the day</h2><img src="data:image/png;'
                  f'base64,{base64.b64encode(shot.read_bytes()).decode()}" width="900">'

@@ -43,9 +43,10 @@ function drawPlan() {
 function card(r) {
   const g = r.guide;
   let html = `<div class="card" id="robot-${esc(r.robot)}"><h2>${esc(r.robot)} <span class="muted">${esc(r.kind)}, ${r.available === false ? "allocated" : "available"}</span></h2>`;
-  html += `<div class="muted">at ${esc(r.place || "?")} (floor ${r.floor}); provides ${esc(r.provides.join(", ") || "-")}</div>`;
+  const where = r.place ? `at ${esc(r.place)} (floor ${esc(r.floor)})` : "no position (not a mobile robot)";
+  html += `<div class="muted">${where}; provides ${esc(r.provides.join(", ") || "nothing")}</div>`;
   if (g) {
-    html += `<div>topic: <b class="topic">${esc(g.topic || "-")}</b>, next ${esc(g.next || "-")}; tours given: <b class="told">${g.told}</b>; taken over: ${g.transfers_in}</div>`;
+    html += `<div>topic: <b class="topic">${esc(g.topic || "-")}</b>, next ${esc(g.next || "-")}; items told: <b class="told">${esc(g.told)}</b>; visitors taken over from other guides: ${esc(g.transfers_in)}</div>`;
     html += `<form class="topics-form"><input name="topics" size="30" value="${esc(g.topics.join(", "))}"> <button>Set topics</button></form>`;
     html += `<table><tr><th></th><th>id</th><th>name</th><th>age</th><th>origin</th><th>city</th><th>interests</th><th>coverage</th><th>heard</th><th></th></tr>`;
     for (const m of g.group) {

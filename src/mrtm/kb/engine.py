@@ -20,7 +20,7 @@ from collections.abc import Set as AbcSet
 from rdflib import Literal, URIRef
 from rdflib.namespace import RDF
 
-from mrtm.kb.rules import Atom, Builtin, Rule, Var, literal_value
+from mrtm.kb.rules import MATH, Atom, Builtin, Rule, Var, literal_value, math_result
 
 log = logging.getLogger(__name__)
 
@@ -46,14 +46,26 @@ def _cost(atom: Atom, bound: set) -> int:
     return 4
 
 
+def _same_number(term, result) -> bool:
+    """Whether ``term`` is a literal of the same numeric value as ``result``."""
+    try:
+        return literal_value(term) == literal_value(result) and \
+            not isinstance(literal_value(term), (str, bool))
+    except TypeError:
+        return False
+
+
 def _plan(atoms: list[Atom], filters: tuple[Builtin, ...], bound: set) -> tuple:
-    """Order ``atoms`` most-bound first; place each filter once its variables are bound."""
+    """Order ``atoms`` most-bound first; place each built-in once the variables it needs
+    are bound (a math built-in then binds its result)."""
     bound = set(bound)
     steps, left, pending = [], list(atoms), list(filters)
     while True:
-        for f in [f for f in pending if f.vars() <= bound]:
-            steps.append(f)
-            pending.remove(f)
+        while ready := [f for f in pending if f.needs() <= bound]:
+            for f in ready:            # a math built-in's result may ready another
+                steps.append(f)
+                pending.remove(f)
+                bound |= f.binds()
         if not left:
             break
         best = min(left, key=lambda a: _cost(a, bound))
@@ -301,9 +313,19 @@ class Engine:
             return
         step = steps[i]
         if isinstance(step, Builtin):
-            a, b = (env.get(x, x) if isinstance(x, Var) else x for x in step.args)
+            args = [env.get(x, x) if isinstance(x, Var) else x for x in step.args]
+            if step.op in MATH:
+                result = math_result(step.op, args[1:])
+                if result is None:
+                    return
+                target = step.args[0]
+                if isinstance(target, Var) and target not in env:
+                    yield from self._solve(steps, i + 1, {**env, target: self._term(result)})
+                elif _same_number(args[0], result):
+                    yield from self._solve(steps, i + 1, env)
+                return
             try:
-                ok = _OPS[step.op](literal_value(a), literal_value(b))
+                ok = _OPS[step.op](literal_value(args[0]), literal_value(args[1]))
             except TypeError:
                 ok = False
             if ok:

@@ -21,6 +21,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["rule_to_sparql", "OWL_SPARQL", "closure"]
 
+_MATH_OPS = {"add": "+", "subtract": "-", "multiply": "*", "divide": "/"}
 _FILTER_OPS = {"equal": "=", "notEqual": "!=", "lessThan": "<", "lessThanOrEqual": "<=",
                "greaterThan": ">", "greaterThanOrEqual": ">="}
 
@@ -42,7 +43,19 @@ def rule_to_sparql(rule: Rule) -> str:
     props = [a for a in rule.body if a.p != RDF.type]
     classes = [a for a in rule.body if a.p == RDF.type]
     where = [_triple(a) for a in props + classes]
-    for f in rule.filters:
+    bound = set().union(*(a.vars() for a in rule.body))
+    pending = list(rule.filters)
+    while pending:          # in the order their arguments are bound (Rule.check: they are)
+        f = next(f for f in pending if f.needs() <= bound)
+        pending.remove(f)
+        if f.op in _MATH_OPS:
+            value = "(" + f" {_MATH_OPS[f.op]} ".join(_t(x) for x in f.args[1:]) + ")"
+            if f.binds() - bound:
+                where.append(f"BIND({value} AS {_t(f.args[0])})")
+                bound |= f.binds()
+            else:
+                where.append(f"FILTER({_t(f.args[0])} = {value})")
+            continue
         a, b = (_t(x) for x in f.args)
         where.append(f"FILTER({a} {_FILTER_OPS[f.op]} {b})")
     for h in rule.head:

@@ -1,7 +1,8 @@
 """Rules as triple patterns: SWRL rules read from the ontology, OWL RL axioms compiled.
 
-A ``Rule`` is a conjunction of triple ``Atom`` s (and comparison ``Builtin`` s) implying
-triple atoms. ``swrl_rules(graph)`` reads every ``swrl:Imp`` of a graph; ``owl_rules(graph)``
+A ``Rule`` is a conjunction of triple ``Atom`` s (and SWRL ``Builtin`` s: comparisons, and
+the math built-ins add, subtract, multiply, divide, whose first argument is the result and
+may be a variable they bind) implying triple atoms. ``swrl_rules(graph)`` reads every ``swrl:Imp`` of a graph; ``owl_rules(graph)``
 turns the instance-level OWL RL rules that the (closed) ontology instantiates into rules
 of the same form: subclasses, subproperties, domains, ranges, inverses, symmetric and
 transitive properties, property chains, hasValue, some/allValuesFrom, intersection and
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
+from decimal import Decimal, InvalidOperation
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.collection import Collection
@@ -20,7 +22,8 @@ from mrtm.kb.vocab import OWL, RDF, RDFS, SWRL, SWRLB, XSD
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Var", "Atom", "Builtin", "Rule", "swrl_rules", "owl_rules", "COMPARISONS"]
+__all__ = ["Var", "Atom", "Builtin", "Rule", "swrl_rules", "owl_rules", "COMPARISONS", "MATH",
+           "math_result"]
 
 
 class Var(str):
@@ -50,12 +53,22 @@ class Atom:
 
 @dataclass(frozen=True)
 class Builtin:
-    """A SWRL comparison built-in (swrlb:equal, lessThan ...) over two arguments."""
+    """A SWRL built-in: a comparison (swrlb:equal, lessThan ...) of two arguments, or a math
+    built-in (swrlb:add ...) whose first argument is the result of the others."""
     op: str
     args: tuple
 
     def vars(self) -> set[Var]:
         return {t for t in self.args if isinstance(t, Var)}
+
+    def needs(self) -> set[Var]:
+        """The variables that must be bound before it is evaluated."""
+        return {t for t in (self.args[1:] if self.op in MATH else self.args)
+                if isinstance(t, Var)}
+
+    def binds(self) -> set[Var]:
+        """The variable it may bind: a math built-in's result."""
+        return {self.args[0]} if self.op in MATH and isinstance(self.args[0], Var) else set()
 
 
 @dataclass(frozen=True)
@@ -67,9 +80,21 @@ class Rule:
     filters: tuple[Builtin, ...] = ()
 
     def check(self) -> None:
-        """Raise RuleError unless every head and filter variable occurs in the body."""
-        bound = set().union(*(a.vars() for a in self.body)) if self.body else set()
-        for item in self.head + self.filters:
+        """Raise RuleError unless every head and built-in variable is bound by the body's
+        atoms, or by a math built-in whose own arguments are."""
+        bound = set().union(*(a.vars() for a in self.body))
+        pending = list(self.filters)
+        while pending:
+            ready = [f for f in pending if f.needs() <= bound]
+            if not ready:
+                f = pending[0]
+                free = f.needs() - bound
+                raise RuleError(f"rule {self.name}: variable(s) {sorted(v.name for v in free)} "
+                                f"of {f} not bound by the body")
+            for f in ready:
+                bound |= f.binds()
+                pending.remove(f)
+        for item in self.head:
             free = item.vars() - bound
             if free:
                 raise RuleError(f"rule {self.name}: variable(s) {sorted(v.name for v in free)} "
@@ -80,6 +105,11 @@ class Rule:
 
 COMPARISONS = ("equal", "notEqual", "lessThan", "lessThanOrEqual", "greaterThan",
                "greaterThanOrEqual")
+#: The math built-ins (SWRL's swrlb namespace): the first argument is the sum, difference,
+#: product or quotient of the others (add and multiply take two or more, the others two).
+MATH = ("add", "subtract", "multiply", "divide")
+_ARITY = {**{op: (2, 2) for op in COMPARISONS}, "add": (3, None), "multiply": (3, None),
+          "subtract": (3, 3), "divide": (3, 3)}
 
 
 def _term(graph: Graph, node, rule: str):
@@ -114,13 +144,15 @@ def _atom(graph: Graph, node, rule: str):
     if SWRL.BuiltinAtom in kinds:
         builtin = _one(graph, node, SWRL.builtin, rule)
         op = str(builtin).rsplit("#", 1)[-1]
-        if not str(builtin).startswith(str(SWRLB)) or op not in COMPARISONS:
+        if not str(builtin).startswith(str(SWRLB)) or op not in _ARITY:
             raise RuleError(f"rule {rule}: built-in {builtin} is not supported "
-                            f"(supported: swrlb:{', swrlb:'.join(COMPARISONS)})")
+                            f"(supported: swrlb:{', swrlb:'.join(_ARITY)})")
         args_node = _one(graph, node, SWRL.arguments, rule)
         args = tuple(_term(graph, a, rule) for a in Collection(graph, args_node))
-        if len(args) != 2:
-            raise RuleError(f"rule {rule}: swrlb:{op} needs 2 arguments, got {len(args)}")
+        least, most = _ARITY[op]
+        if len(args) < least or (most is not None and len(args) > most):
+            want = f"{least}" if least == most else f"at least {least}"
+            raise RuleError(f"rule {rule}: swrlb:{op} needs {want} arguments, got {len(args)}")
         return Builtin(op, args)
     raise RuleError(f"rule {rule}: atom {node} of type {sorted(map(str, kinds))} is not supported")
 
@@ -250,3 +282,43 @@ def owl_rules(graph: Graph) -> list[Rule]:
 def literal_value(term):
     """A Python value to compare a term with (literals by value, other terms by text)."""
     return term.toPython() if isinstance(term, Literal) else str(term)
+
+
+def _number(term):
+    """The numeric value of a literal (Decimal, int or float), else None."""
+    if not isinstance(term, Literal) or isinstance(term.toPython(), bool):
+        return None
+    value = term.toPython()
+    return value if isinstance(value, (int, float, Decimal)) else None
+
+
+def math_result(op: str, terms) -> Literal | None:
+    """The literal a math built-in computes from its input terms; None when one is not a
+    number or the quotient has no value (division by zero): the built-in then does not
+    hold. Integers give integers (divide: a decimal), a double makes it a double, else a
+    decimal, as XPath's numeric operators do."""
+    values = [_number(t) for t in terms]
+    if any(v is None for v in values):
+        return None
+    if any(isinstance(v, float) for v in values):
+        values = [float(v) for v in values]
+    elif any(isinstance(v, Decimal) for v in values) or op == "divide":
+        values = [Decimal(v) for v in values]
+    try:
+        if op == "add":
+            out = sum(values[1:], values[0])
+        elif op == "multiply":
+            out = values[0]
+            for v in values[1:]:
+                out = out * v
+        elif op == "subtract":
+            out = values[0] - values[1]
+        else:
+            out = values[0] / values[1]
+    except (ZeroDivisionError, InvalidOperation):
+        return None
+    if isinstance(out, float):
+        return Literal(out, datatype=XSD.double)
+    if isinstance(out, Decimal):
+        return Literal(out, datatype=XSD.decimal)
+    return Literal(out, datatype=XSD.integer)
