@@ -24,7 +24,7 @@ LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*) \
 	tests/rostest/cobot_interfaces
 
-.PHONY: help setup test demo bench eval mutate check-generated clean
+.PHONY: help setup test demo bench eval mutate docs check-generated clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run every test"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
@@ -33,6 +33,7 @@ help:
 	@echo "make bench   run the benchmarks, write results/bench.json"
 	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"
 	@echo "make mutate  mutation testing of the pure rooms, write results/mutation.json (long)"
+	@echo "make docs    write the tables in docs/ from the committed results/"
 	@echo "make clean   remove build/ and .venv/"
 
 setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm build/team.key \
@@ -130,6 +131,11 @@ $(STAMP)/mutmut: $(STAMP)/venv tests/mutation/requirements.txt
 
 mutate: setup $(STAMP)/mutmut
 	launch_scripts/isolated nice -n 19 $(PY) tests/mutation/mutate.py $(MUTATE_ARGS)
+
+# The tables in docs/ from results/ (bench.json, eval/, demo/summary.json, mutation.json);
+# make test fails when one no longer matches them (tests/foundation/test_docs.py).
+docs: $(STAMP)/venv
+	$(PY) -m mrtm.tools.docs --write
 
 clean:
 	rm -rf build $(VENV)

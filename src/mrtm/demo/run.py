@@ -98,15 +98,23 @@ def main(argv=None) -> int:
         if relay is not None:
             relay.close()
         world.stop()
-    summary["team_bus"] = world.bus_log_summary()
+    summary["team_bus"] = dict(world.bus_log_summary())
+    summary["team_bus"]["log"] = _shown(summary["team_bus"]["log"])
     bags = {robot: (world.bag(robot), read_bag(world.bag(robot), robot, world.building))
             for robot in day.guides}
-    summary["bags"] = bag_summary(bags)
+    summary["bags"] = {robot: dict(b, bag=_shown(b["bag"]))
+                       for robot, b in bag_summary(bags).items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     write_report(out, summary, world.history, world.building, world.transcript, bags)
     print(_summary_text(summary, time.monotonic() - t0))
     return 0 if summary["participants_lost"] == 0 and summary["participants_duplicated"] == 0 \
         else 1
+
+
+def _shown(path) -> str:
+    """A path as summary.json gives it: relative to where the demo was run, when under it."""
+    path = Path(path).resolve()
+    return str(path.relative_to(Path.cwd())) if path.is_relative_to(Path.cwd()) else str(path)
 
 
 def _stay(url: str) -> None:

@@ -65,6 +65,8 @@ def _n(value, digits: int = 0, unit: str = "") -> str:
 def _ms(value) -> str:
     if value is None:
         return "-"
+    if value >= 100:
+        return f"{value:,.0f} ms"
     return f"{value:.3f} ms" if value < 1 else f"{value:.2f} ms" if value < 10 else \
         f"{value:.1f} ms"
 
@@ -224,6 +226,26 @@ def scale(r: Results) -> str:
     if shipped:
         rows.append(["tour records shipped per tour told, " + " / ".join(shipped) + " robots",
                      " / ".join(_n(v, 1) for v in shipped.values()), "", "<= robots - 1"])
+    nights = s.get("kb_rss_mb_each_night") or []
+    if nights:
+        rows.append(["knowledge base memory after each night's compaction", "",
+                     f"{_n(min(nights), 1)} to {_n(max(nights), 1)} MB", "<= 150 MB"])
+    rows.append(["worst record_tour over the month, wall (CPU)", "",
+                 f"{_ms(s.get('record_tour_worst_ms_month'))} "
+                 f"({_ms(s.get('record_tour_worst_cpu_ms_month'))})", "<= 20 ms"])
+    rows.append(["longest compaction (a day's tours)", "", _ms(s.get("compact_ms_max")), ""])
+    plan = s.get("planning") or {}
+    matching = plan.get("matching_others_knowledge_ms") or {}
+    if matching:
+        rows.append(["others'-knowledge matching, groups of " + " / ".join(matching),
+                     " / ".join(_ms(v) for v in matching.values()), "", "80: < 100 ms"])
+    if plan:
+        rows.append([f"plan_delivery, {_n(plan.get('plan_delivery_stops'))} stops "
+                     f"({_n(plan.get('offices_per_floor'))} offices a floor)",
+                     f"{_ms(plan.get('plan_delivery_ms'))} (comparing every place: "
+                     f"{_ms(plan.get('plan_delivery_compare_all_ms'))})", "", "< 50 ms"])
+        rows.append(["first plan on the building graph, the same building",
+                     _ms(plan.get("first_plan_building_graph_ms")), "", ""])
     return _table([f"{_n(s.get('guides'))} guides, {_n(s.get('days'))} days, "
                    f"{_n(s.get('tours_per_guide_day'))} tours a guide a day",
                    "the month's start", "its end", "target"], rows)

@@ -8,7 +8,7 @@ off without a goodbye), its socket still holds data the peer never acknowledged,
 through or 10 s pass. Zenoh drops a peer's links on its receive runtime, which has two
 threads, and one peer is usually two links (each side connects): both threads block, and
 the process hears no robot at all, the live ones included, until the cut heals or 10 s
-pass (``docs/running.md``, *Known limits*, has the figures).
+pass (``docs/limits.md`` has the figures).
 
 The fix is the one the operating system offers: as each link comes up, its socket's
 ``SO_LINGER`` is cleared, so ``close`` returns at once and the kernel still sends what is
