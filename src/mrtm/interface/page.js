@@ -14,6 +14,7 @@ function esc(s) { return String(s).replace(/[&<>"']/g, c => ({"&": "&amp;", "<":
 async function send(body) {
   const res = await api("/api/command", {method: "POST", headers: {"Content-Type": "application/json"}, body: JSON.stringify(body)});
   const out = await res.json();
+  typedAt = 0;                      // sent: the cards show what the guide has now
   document.getElementById("status").textContent = res.ok ? "sent " + out.sent : "error: " + out.error;
   return res.ok;
 }
@@ -76,14 +77,21 @@ function bind() {
   }
 }
 
-let editing = false;
-document.addEventListener("focusin", e => { editing = e.target.tagName === "INPUT"; });
-document.addEventListener("focusout", () => { editing = false; });
+// The cards are not redrawn under a person filling in a form: while a field has the focus,
+// and for a while after the last keystroke (moving from one field to the next, or to its
+// button, leaves a moment with no field focused), until what was typed is sent.
+const TYPING_MS = 10000;
+let typedAt = 0;
+document.addEventListener("input", () => { typedAt = Date.now(); });
+function editing() {
+  const a = document.activeElement;
+  return (a && a.tagName === "INPUT") || Date.now() - typedAt < TYPING_MS;
+}
 
 function render() {
   drawFloors();
   drawPlan();
-  if (!editing) {
+  if (!editing()) {
     document.getElementById("cards").innerHTML = state.robots.map(card).join("");
     bind();
   }
