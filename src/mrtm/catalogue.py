@@ -24,7 +24,7 @@ FIELD_TYPES = {
     "int32": ("int32", "int32_t"),
     "bool": ("bool", "boolean"),
     "time": ("time", "string"),      # ISO 8601 on LCM
-    # a visitor's data: sealed on the team bus when it has a key (mrtm.teambus.privacy),
+    # a visitor's data: sealed on the team bus when it has a key (mrtm.security.privacy),
     # opened by the provider that uses it; text everywhere else
     "sealed": ("string", "string"),
 }

@@ -8,7 +8,7 @@ from mrtm.catalogue import MappingError, method, methods
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import BadArguments
 from mrtm.core.registry import Announce, Position
-from mrtm.teambus import codec
+from mrtm.wire import codec
 
 
 @pytest.mark.parametrize("m", methods(), ids=lambda m: m.qualname)

@@ -17,7 +17,8 @@ from mrtm.bridge.rpc import ACK_DELAY_S, REPLY_TTL_S, RpcEndpoint
 from mrtm.core.calls import Reply, Request
 from mrtm.core.clock import ManualClock
 from mrtm.core.errors import Busy, ProviderFailed
-from mrtm.teambus import MemoryBus, channels, codec
+from mrtm.teambus import MemoryBus, channels
+from mrtm.wire import codec
 
 PREFIX = channels.TEAM_PREFIX
 CHANNEL = channels.request(PREFIX, "cobot1", "Directory", "people2office")

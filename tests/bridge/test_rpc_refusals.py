@@ -13,7 +13,7 @@ from mrtm.teambus import MemoryBus
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import (BadArguments, CatalogueMismatch, NotFound, UnknownInterface,
                               UnknownMethod)
-from mrtm.teambus import codec
+from mrtm.wire import codec
 
 P = "TANK_"
 FP = codec.wire_fingerprints()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from mrtm import catalogue
 from mrtm.core.registry import Announce, Position, Registry
-from mrtm.teambus import codec
+from mrtm.wire import codec
 
 
 def announce(robot: str, kind: str, provides, available: bool = True,

@@ -7,7 +7,7 @@ from mrtm.core.errors import (CatalogueMismatch, NoProvider, Timeout, UnknownInt
 from mrtm.core.locator import CallPlan, Locator, is_booking, task_argument
 from announces import announce, registry
 from mrtm.core.registry import Announce, Position
-from mrtm.teambus import codec
+from mrtm.wire import codec
 from mrtm.core.scheduler import Scheduler
 
 COBOT = ("Escort", "Navigation", "TourGuide", "Speech")

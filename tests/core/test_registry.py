@@ -6,7 +6,7 @@ from hypothesis import given, strategies as st
 from mrtm import catalogue
 from announces import announce, registry
 from mrtm.core.registry import Announce, Position, Registry
-from mrtm.teambus import codec
+from mrtm.wire import codec
 
 HERE = Position("Office-7001", 7, 8.0, 4.0)
 

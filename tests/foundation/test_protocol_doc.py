@@ -12,9 +12,9 @@ import mrtm_lcm
 from mrtm import catalogue
 from mrtm.bridge import rpc
 from mrtm.bridge.config import parse_config
-from mrtm.teambus import signing
+from mrtm.security import signing
 from mrtm.core import errors
-from mrtm.teambus import codec
+from mrtm.wire import codec
 from mrtm.lcmbus.lcm_mrtm import REPLY_MARGIN_S
 
 DOC = (Path(__file__).resolve().parents[2] / "docs" / "protocol.md").read_text()

@@ -5,7 +5,7 @@ methods get another wire fingerprint, as a robot with other srv/LCM types would 
 import runpy
 import sys
 
-from mrtm.teambus import codec
+from mrtm.wire import codec
 
 drifted = set(sys.argv[1].split(","))
 real = codec.wire_fingerprints

@@ -4,7 +4,7 @@ from email.message import Message
 
 import pytest
 
-from mrtm.teambus.keys import KeyFileError, generate_key
+from mrtm.security.keys import KeyFileError, generate_key
 from mrtm.interface.auth import (LoginLimiter, OperatorSecret, Sessions, bearer_token,
                                  cleared_cookie, cookie_name, cookie_value, session_cookie)
 

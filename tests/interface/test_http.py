@@ -14,10 +14,11 @@ from urllib.parse import urlencode
 
 import pytest
 
-from mrtm.teambus.keys import generate_key
+from mrtm.security.keys import generate_key
 from mrtm.interface.guard import SECURITY_HEADERS
-from mrtm.teambus import channels, collab_codec
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus import channels
+from mrtm.wire import collab_codec
+from mrtm.wire.opener import open_team_bus
 
 ROOT = Path(__file__).resolve().parents[2]
 UI = ROOT / ".venv/bin/mrtm-guide-interface"
@@ -81,7 +82,7 @@ def _serve(processes, lcm_url, tmp_path, *args) -> Served:
 @pytest.fixture
 def served(processes, lcm_url, tmp_path):
     s = _serve(processes, lcm_url, tmp_path)
-    bus = open_team_bus(lcm_url, "test-listener", str(tmp_path / "team.key"))
+    bus = open_team_bus(lcm_url, "test-listener", str(tmp_path / "team.key")).transport
     bus.subscribe(channels.COMMAND_PREFIX.replace(".", r"\.") + ".*",
                   lambda channel, data: s.commands.append(collab_codec.decode_command(data)))
     yield s

@@ -7,7 +7,7 @@ from mrtm.collab.status import GuideStatus, Member, Picture, RecordWant, TourRec
 from mrtm.interface.state import TeamView
 from mrtm.interface.tours import ASK_EVERY_S, ToursView
 from mrtm.teambus import MemoryBus
-from mrtm.teambus.listeners import GuideLink, TeamListener
+from mrtm.wire.listeners import GuideLink, TeamListener
 from mrtm.visitor_profile import avatar
 
 ANNA = Member("v-0000000a", "Anna", interests=("research",), picture="k-anna")

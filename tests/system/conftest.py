@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from mrtm.bridge.config import derived_config
-from mrtm.teambus.keys import generate_key
+from mrtm.security.keys import generate_key
 from mrtm.launch import Roscore, start_cobot, unique_lcm_url
 from mrtm.launch.processes import stop_all
 from mrtm.launch.team import TeamWatcher

@@ -9,10 +9,11 @@ import lcm
 import pytest
 
 from mrtm.core.errors import NoProvider
-from mrtm.teambus.keys import load_key
-from mrtm.teambus.signing import EnvelopeCodec
-from mrtm.teambus import channels, codec
-from mrtm.teambus.collab_codec import decode_bookings
+from mrtm.security.keys import load_key
+from mrtm.security.signing import EnvelopeCodec
+from mrtm.teambus import channels
+from mrtm.wire import codec
+from mrtm.wire.collab_codec import decode_bookings
 
 VENV_BIN = Path(__file__).resolve().parents[2] / ".venv" / "bin"
 

@@ -12,7 +12,7 @@ import lcm
 import pytest
 import yaml
 
-from mrtm.teambus.identity import log_opener
+from mrtm.wire.logs import log_opener
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -18,7 +18,7 @@ import pytest
 import yaml
 
 from mrtm.bridge.config import derived_config
-from mrtm.teambus.keys import generate_key
+from mrtm.security.keys import generate_key
 from mrtm.core.errors import MrtmError, NoProvider
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.teambus.keys import generate_key
+from mrtm.security.keys import generate_key
 from mrtm.teambus import channels
-from mrtm.teambus.transports import open_team_bus
+from mrtm.wire.opener import open_team_bus
 from mrtm.launch.browser import chromium, log_in
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -250,7 +250,7 @@ def test_another_sites_page_and_a_rebinding_page_are_refused(deployment, process
     ui, url, secret = _interface(processes, d.team_bus, d.key_file, d.tmp)
     port = int(url.rstrip("/").rsplit(":", 1)[1])
     commands = []                         # every guide command on the team bus
-    bus = open_team_bus(d.team_bus, "test-listener", str(d.key_file))
+    bus = open_team_bus(d.team_bus, "test-listener", str(d.key_file)).transport
     bus.subscribe(channels.COMMAND_PREFIX.replace(".", r"\.") + ".*",
                   lambda channel, data: commands.append(channel))
     other = _other_site(d.tmp / "other-site", url)

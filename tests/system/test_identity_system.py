@@ -15,9 +15,9 @@ from mrtm import catalogue
 from mrtm.collab import messages as cm
 from mrtm.core.calls import Reply
 from mrtm.core.registry import Announce, Position
-from mrtm.teambus import channels, codec, collab_codec
-from mrtm.teambus.identity import ROSTER_CHANNEL
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus import channels
+from mrtm.wire import codec, collab_codec
+from mrtm.wire.opener import open_team_bus
 from mrtm.tools.keygen import main as keygen, make_team
 from test_tour_guides import _report, _wait
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
@@ -86,8 +86,8 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
     try:
         watcher = open_team_bus(d.team_bus, "w", str(keys / "team.key"),
                                 roster_file=str(keys / "roster.json"))
-        from mrtm.teambus.listeners import TeamListener
-        team = TeamListener(watcher)
+        from mrtm.wire.listeners import TeamListener
+        team = TeamListener(watcher.transport)
         team.wait_for({"tank", "directory", "cobot1", "cobot2"}, timeout=20)
         _wait(lambda: _report(core1, "cobot1")["members"] and
               _report(core2, "cobot2")["members"], 20, "both groups")
@@ -95,17 +95,17 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
 
         # cobot3, signing as itself, speaks for Tank and for the directory
         for _ in range(3):
-            mallory.publish(channels.ANNOUNCE, _announce("tank", {"Speech", "Directory"}))
-            mallory.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort", "Directory"}))
-            mallory.publish(channels.reply("MRTM_", "tank", "Directory", "people2office"),
+            mallory.transport.publish(channels.ANNOUNCE, _announce("tank", {"Speech", "Directory"}))
+            mallory.transport.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort", "Directory"}))
+            mallory.transport.publish(channels.reply("MRTM_", "tank", "Directory", "people2office"),
                             codec.encode_reply(catalogue.method("Directory", "people2office"),
                                                Reply("tank-1-x", "cobot3", 0, "",
                                                      {"office": "Office-0000"})))
-            mallory.publish(channels.ack("MRTM_", "cobot1"), codec.encode_ack("c-1", "tank"))
+            mallory.transport.publish(channels.ack("MRTM_", "cobot1"), codec.encode_ack("c-1", "tank"))
         # ... and commits cobot1's participant to cobot2
         anna = GROUPS["cobot1"][0]["id"]
         for epoch in (5, 50):
-            mallory.publish(channels.collab("cobot2"), collab_codec.encode(cm.Commit(
+            mallory.transport.publish(channels.collab("cobot2"), collab_codec.encode(cm.Commit(
                 sender="cobot3", sender_inc=1, to="cobot2", to_inc=epoch % 2, tid=f"cobot3#1:{epoch}",
                 pid=anna, epoch=epoch), mallory.sealer))
         time.sleep(2.5)
@@ -122,15 +122,15 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
         assert anna not in _report(core2, "cobot2")["members"]
 
         # cobot3 granted Escort announces as itself and is heard; then it is revoked
-        mallory.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
+        mallory.transport.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
         _wait(lambda: "cobot3" in team.robots(), 5, "cobot3 registered")
         assert keygen(["roster", str(keys / "roster.json"), "--authority",
                        str(keys / "authority.key"), "revoke", "cobot3"]) == 0
-        operator.publish(ROSTER_CHANNEL, (keys / "roster.json").read_bytes())
+        operator.transport.publish(channels.ROSTER, (keys / "roster.json").read_bytes())
         time.sleep(1.0)
         before = _drops(d.tank_bus).get("unknown_sender", 0)
         for _ in range(3):
-            mallory.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
+            mallory.transport.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
         time.sleep(1.5)
         assert _drops(d.tank_bus).get("unknown_sender", 0) >= before + 3
         assert app.call("Directory", "people2office",

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import lcm
 
-from mrtm.teambus.keys import load_key
-from mrtm.teambus.signing import EnvelopeCodec
+from mrtm.security.keys import load_key
+from mrtm.security.signing import EnvelopeCodec
 from mrtm.launch import free_port
 from mrtm.launch.team import TeamWatcher
 from tests_support import tank_client

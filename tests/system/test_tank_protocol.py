@@ -13,7 +13,7 @@ import lcm
 import mrtm_lcm
 import pytest
 
-from mrtm.teambus.codec import wire_fingerprint
+from mrtm.wire.codec import wire_fingerprint
 from mrtm import catalogue
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -86,7 +86,7 @@ def test_garbage_on_the_bus_is_dropped_and_the_team_keeps_working(deployment):
     good = req.encode()
     forged = announce_t()
     forged.robot, forged.kind, forged.lease_s = "ghost", "agent", float("nan")
-    from mrtm.teambus.signing import EnvelopeCodec
+    from mrtm.security.signing import EnvelopeCodec
     wrong_key = EnvelopeCodec(b"k" * 32).seal("MRTM_ANNOUNCE", "evil", b"12345678", 1,
                                              int(time.time() * 1e6), forged.encode())
     junk = [b"", b"\x00" * 3, b"garbage bytes of no type", good[:12], good[:-3],

@@ -7,13 +7,13 @@ import pytest
 
 from mrtm import catalogue
 from mrtm.benchmarks.bandwidth import analyse
-from mrtm.teambus.identity import log_opener
+from mrtm.wire.logs import log_opener
 from mrtm.core.calls import Reply, Request
 from mrtm.teambus import channels
-from mrtm.teambus.codec import (ACCEPTED, encode_ack, encode_probe, encode_reply,
+from mrtm.wire.codec import (ACCEPTED, encode_ack, encode_probe, encode_reply,
                                 encode_request, wire_fingerprints)
-from mrtm.teambus.identity import RobotScheme, RosterHolder, load_identity, load_roster
-from mrtm.teambus.signing import EnvelopeCodec
+from mrtm.security.identity import RobotScheme, RosterHolder, load_identity, load_roster
+from mrtm.security.signing import EnvelopeCodec
 
 T0 = 1_700_000_000          # a whole second, the log's first
 

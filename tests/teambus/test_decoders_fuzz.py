@@ -7,10 +7,10 @@ from hypothesis import strategies as st
 
 from mrtm.teambus import MemoryBus
 from mrtm.benchmarks.fuzz import fuzz_decoders, main
-from mrtm.teambus import decoders
-from mrtm.teambus.signing import (REPLAY_WINDOW, Envelope, EnvelopeCodec, EnvelopeError,
+from mrtm.wire import decoders
+from mrtm.security.signing import (REPLAY_WINDOW, Envelope, EnvelopeCodec, EnvelopeError,
                               ReplayGuard, SignedTransport)
-from mrtm.teambus import codec
+from mrtm.wire import codec
 
 KEY = b"k" * 32
 NOW = 1_700_000_000.0
@@ -130,7 +130,8 @@ def test_a_decoder_added_to_the_table_is_fuzzed(monkeypatch):
         if not sep or not kind.isalpha():
             raise codec.DecodeError("malformed", "not a toy message")
         return kind.decode("ascii"), sender.decode("utf-8")   # lets UnicodeDecodeError out
-    toy = decoders.Decoder("toy", "TOY", decode, lambda: [("TOY", b"Beat:cobot1")])
+    toy = decoders.Decoder("toy", "TOY", decode, lambda: [("TOY", b"Beat:cobot1")],
+                           lambda kind, value, channel, sender, entry: None)
     monkeypatch.setattr(decoders, "DECODERS", decoders.DECODERS + (toy,))
     r = fuzz_decoders(1000, seed=3)     # enough inputs to reach the toy among the samples
     assert "toy" in r["decoders"] and r["crashes"] > 0

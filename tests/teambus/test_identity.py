@@ -11,11 +11,12 @@ from mrtm.collab.status import GuideCommand, GuideStatus, Member, TourRecord
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import ConfigError
 from mrtm.core.registry import Announce, Position
-from mrtm.teambus import MemoryBus, channels, codec, collab_codec
-from mrtm.teambus.identity import (ROSTER_CHANNEL, Roster, load_identity, load_roster,
+from mrtm.teambus import MemoryBus, channels
+from mrtm.wire import codec, collab_codec
+from mrtm.security.identity import (Roster, load_identity, load_roster,
                                    write_identity)
-from mrtm.teambus.keys import KeyFileError
-from mrtm.teambus.transports import open_team_bus
+from mrtm.security.keys import KeyFileError
+from mrtm.wire.opener import open_team_bus
 from mrtm.tools.keygen import main as keygen, make_team
 
 MEMBERS = {"tank": ("receptionist", ("Speech",)),
@@ -71,8 +72,8 @@ def test_each_robot_signs_as_itself_and_is_heard(team):
     _, member = team
     tank, cobot1 = member("tank"), member("cobot1")
     assert tank.sender == "tank"
-    heard = Heard(tank, channels.ANNOUNCE)
-    cobot1.publish(channels.ANNOUNCE, _announce("cobot1", {"Escort"}))
+    heard = Heard(tank.transport, channels.ANNOUNCE)
+    cobot1.transport.publish(channels.ANNOUNCE, _announce("cobot1", {"Escort"}))
     assert heard.wait()
     kind, a = codec.decode(heard.items[0][1])
     assert kind == "announce" and a.robot_id == "cobot1"
@@ -108,11 +109,11 @@ def test_each_robot_signs_as_itself_and_is_heard(team):
 def test_a_member_cannot_speak_for_another_or_beyond_its_grant(team, channel, payload, reason):
     _, member = team
     tank, cobot3 = member("tank"), member("cobot3")
-    heard = Heard(tank)
-    before = tank.counters.snapshot()["dropped"].get(reason, 0)
-    cobot3.publish(channel, payload())
+    heard = Heard(tank.transport)
+    before = tank.transport.counters.snapshot()["dropped"].get(reason, 0)
+    cobot3.transport.publish(channel, payload())
     assert _quiet(heard)
-    assert tank.counters.snapshot()["dropped"].get(reason, 0) == before + 1
+    assert tank.transport.counters.snapshot()["dropped"].get(reason, 0) == before + 1
 
 
 def _register(caller: str) -> bytes:
@@ -127,11 +128,11 @@ def _register(caller: str) -> bytes:
 def test_what_is_granted_passes(team):
     _, member = team
     tank, cobot3, op = member("tank"), member("cobot3"), member("operator")
-    heard = Heard(member("cobot1"))
-    cobot3.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
-    op.publish(channels.command("cobot1"), collab_codec.encode_command(GuideCommand(
+    heard = Heard(member("cobot1").transport)
+    cobot3.transport.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
+    op.transport.publish(channels.command("cobot1"), collab_codec.encode_command(GuideCommand(
         "cobot1", "remove", Member("p1"), (), "x")))
-    tank.publish(channels.request("MRTM_", "cobot1", "TourGuide", "registerVisitor"),
+    tank.transport.publish(channels.request("MRTM_", "cobot1", "TourGuide", "registerVisitor"),
                  _register("tank"))          # the receptionist hands a guide its visitor
     assert len(heard.wait(3)) == 3
 
@@ -139,12 +140,12 @@ def test_what_is_granted_passes(team):
 def test_an_outsider_and_a_forged_signature_are_dropped(team, tmp_path):
     folder, member = team
     tank = member("tank")
-    heard = Heard(tank)
+    heard = Heard(tank.transport)
     stranger = write_identity(tmp_path / "mallory.id", "mallory")
     # a process signing with a key the roster does not list, under a member's name
     from mrtm.teambus import transports
-    from mrtm.teambus.identity import RobotScheme, RosterHolder
-    from mrtm.teambus.signing import SignedTransport
+    from mrtm.security.identity import RobotScheme, RosterHolder
+    from mrtm.security.signing import SignedTransport
     holder = RosterHolder(load_roster(folder / "roster.json"))
     fake = type(stranger)("cobot1", stranger.key)
     forger = SignedTransport(transports.open_transport("memory:"), RobotScheme(holder, fake),
@@ -154,35 +155,35 @@ def test_an_outsider_and_a_forged_signature_are_dropped(team, tmp_path):
                                RobotScheme(holder, stranger), "mallory")
     outsider.publish(channels.ANNOUNCE, _announce("mallory", set()))
     assert _quiet(heard)
-    dropped = tank.counters.snapshot()["dropped"]
+    dropped = tank.transport.counters.snapshot()["dropped"]
     assert dropped.get("bad_signature") == 1 and dropped.get("unknown_sender") == 1
 
 
 def test_a_revoked_robot_is_dropped_once_the_new_roster_arrives(team):
     folder, member = team
     tank, cobot3, op = member("tank"), member("cobot3"), member("operator")
-    heard = Heard(tank, channels.ANNOUNCE)
-    cobot3.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
+    heard = Heard(tank.transport, channels.ANNOUNCE)
+    cobot3.transport.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
     assert heard.wait()
     # a forged roster (signed by a member, not the authority) changes nothing
     mine = load_identity(folder / "cobot3.id")
     members = load_roster(folder / "roster.json").members()
     forged = Roster.make("test-team", 99, mine.key, {"cobot3": members["cobot3"]})
-    op.publish(ROSTER_CHANNEL, forged.to_json())
+    op.transport.publish(channels.ROSTER, forged.to_json())
     # the authority revokes cobot3; the operator carries the new roster to the team
     assert keygen(["roster", str(folder / "roster.json"), "--authority",
                    str(folder / "authority.key"), "revoke", "cobot3"]) == 0
-    op.publish(ROSTER_CHANNEL, (folder / "roster.json").read_bytes())
+    op.transport.publish(channels.ROSTER, (folder / "roster.json").read_bytes())
     end = time.monotonic() + 2
     while tank.roster.roster.version != 2 and time.monotonic() < end:
         time.sleep(0.01)
     assert tank.roster.roster.version == 2 and tank.roster.entry("cobot3") is None
     heard.items.clear()
-    cobot3.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
+    cobot3.transport.publish(channels.ANNOUNCE, _announce("cobot3", {"Escort"}))
     assert _quiet(heard)
-    assert tank.counters.snapshot()["dropped"].get("unknown_sender") == 1
+    assert tank.transport.counters.snapshot()["dropped"].get("unknown_sender") == 1
     # an older roster heard later does not bring it back
-    op.publish(ROSTER_CHANNEL, forged.to_json())
+    op.transport.publish(channels.ROSTER, forged.to_json())
     time.sleep(0.1)
     assert tank.roster.roster.version == 2
 

@@ -4,7 +4,7 @@ import stat
 
 import pytest
 
-from mrtm.teambus.keys import KeyFileError, generate_key, load_key
+from mrtm.security.keys import KeyFileError, generate_key, load_key
 from mrtm.tools.keygen import main
 
 

@@ -7,9 +7,9 @@ from mrtm.collab import messages as cm
 from mrtm.collab.status import GuideStatus, Member, Picture, TourRecord
 from mrtm.core.calls import Request
 from mrtm.core.errors import BadArguments
-from mrtm.teambus import codec, collab_codec
-from mrtm.teambus.codec import DecodeError
-from mrtm.teambus.privacy import Sealer, Unsealable, pseudonym
+from mrtm.wire import codec, collab_codec
+from mrtm.wire.codec import DecodeError
+from mrtm.security.privacy import Sealer, Unsealable, pseudonym
 
 KEY, OTHER = bytes(range(32)), bytes(range(1, 33))
 ANNA = Member(pseudonym(), "Anna", "34", "Spain", "Madrid", ("research", "people"), 0.5)

@@ -10,11 +10,11 @@ import time
 import pytest
 
 from mrtm.teambus import MemoryBus
-from mrtm.teambus import signing
-from mrtm.teambus.signing import (MAX_ENVELOPE, MAX_PAYLOAD, REPLAY_WINDOW, Envelope,
+from mrtm.security import signing
+from mrtm.security.signing import (MAX_ENVELOPE, MAX_PAYLOAD, REPLAY_WINDOW, Envelope,
                               EnvelopeCodec, EnvelopeError, ReplayGuard, SignedTransport)
-from mrtm.teambus import codec
-from mrtm.teambus.codec import _DECODERS
+from mrtm.wire import codec
+from mrtm.wire.codec import _DECODERS
 
 KEY = b"k" * 32
 OTHER_KEY = b"o" * 32
@@ -283,7 +283,7 @@ def test_macs_are_compared_in_constant_time(monkeypatch):
 
 
 def test_signing_imports_neither_lcm_nor_rospy():
-    code = ("import sys, mrtm.teambus.signing, mrtm.teambus.keys; "
+    code = ("import sys, mrtm.security.signing, mrtm.security.keys; "
             "print(sorted({'lcm', 'rospy'} & set(sys.modules)))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -7,7 +7,7 @@ import pytest
 
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.teambus import MemoryBus, channels
-from mrtm.teambus.signing import MAX_ENVELOPE
+from mrtm.security.signing import MAX_ENVELOPE
 from mrtm.teambus.transport import MAX_MESSAGE, BusError
 from mrtm.launch import free_port, unique_lcm_url
 from mrtm.zenohbus.transport import ZenohTransport

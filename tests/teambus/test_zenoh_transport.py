@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 from mrtm.core.errors import ConfigError
-from mrtm.teambus import channels, codec
+from mrtm.teambus import channels
+from mrtm.wire import codec
 from mrtm.teambus.transport import BusError
 from mrtm.launch import free_port
 from mrtm.zenohbus.linger import address_of, socket_fd

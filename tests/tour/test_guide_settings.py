@@ -14,7 +14,7 @@ from mrtm.robot.building import Building
 from mrtm.robot.distances import BuildingDistances
 from mrtm.semantic.concepts import Participant
 from mrtm.teambus import MemoryBus
-from mrtm.teambus.listeners import GuideLink
+from mrtm.wire.listeners import GuideLink
 from mrtm.tour import GuideSettings, TourGuideApp
 
 DATA = Path(__file__).with_name("two_guides.ttl")

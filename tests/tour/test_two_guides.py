@@ -8,7 +8,7 @@ import pytest
 
 from mrtm.teambus import MemoryBus
 from mrtm.kb import KnowledgeBase
-from mrtm.teambus.listeners import GuideLink
+from mrtm.wire.listeners import GuideLink
 from mrtm.planner import Floorplan
 from mrtm.collab.status import GuideCommand, Member, Picture, RecordWant, TourRecord
 from mrtm.core.errors import BadArguments, Busy

@@ -9,8 +9,9 @@ from mrtm.core.clock import ManualClock
 from mrtm.kb import KnowledgeBase
 from mrtm.planner import Floorplan
 from mrtm.semantic.concepts import Participant
-from mrtm.teambus import MemoryBus, channels, collab_codec
-from mrtm.teambus.listeners import GuideLink
+from mrtm.teambus import MemoryBus, channels
+from mrtm.wire import collab_codec
+from mrtm.wire.listeners import GuideLink
 from mrtm.tour import GuideSettings, TourGuideApp
 from test_two_guides import DATA
 

@@ -71,8 +71,7 @@ def _parts(calls: list[dict]) -> dict:
 
 def analyse(log_path, opener) -> dict:
     """The bandwidth figures of one team-bus log (see module)."""
-    import lcm
-    from mrtm.teambus.decoders import decode_message
+    from mrtm.wire.logs import read_team_log
     per_s: dict[int, int] = {}
     calls_per_s: dict[int, int] = {}
     kinds_per_s: dict[int, dict[str, int]] = {}
@@ -80,20 +79,13 @@ def analyse(log_path, opener) -> dict:
     calls: dict[tuple[str, str], dict] = {}
     first = last = None
     undecoded = copies = 0
-    for event in lcm.EventLog(str(log_path), "r"):
-        if event.channel == "LCM_SELF_TEST":
-            continue
-        size, sec = len(event.data), event.timestamp // 1_000_000
-        first = event.timestamp if first is None else first
-        last = event.timestamp
+    for event in read_team_log(log_path, opener):
+        size, sec = event.size, event.utime // 1_000_000
+        first = event.utime if first is None else first
+        last = event.utime
         per_s[sec] = per_s.get(sec, 0) + size
-        payload = b""
-        try:
-            payload = opener.open(event.channel, event.data).payload
-            kind, value = decode_message(event.channel, payload)
-        except ValueError:
-            undecoded += 1
-            kind = value = None
+        kind, value, payload = event.kind, event.value, event.payload
+        undecoded += kind is None
         bucket = kinds_per_s.setdefault(sec, {})
         bucket[kind or "undecoded"] = bucket.get(kind or "undecoded", 0) + size
         count = kinds.setdefault(kind or "undecoded", [0, 0])
@@ -165,7 +157,7 @@ def run(out: Path | None = None, timeout_s: float = 400.0) -> dict:
         if proc.returncode != 0:
             return _unmeasured(f"the demo day failed ({proc.returncode}): "
                                f"{proc.stderr[-300:]}")
-        from mrtm.teambus.identity import log_opener
+        from mrtm.wire.logs import log_opener
         result = analyse(day / "team_bus.lcmlog", log_opener(day / "roster.json"))
         summary = json.loads((day / "summary.json").read_text())
     result["demo_time_scale"] = summary.get("time_scale")

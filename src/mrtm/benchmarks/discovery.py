@@ -20,8 +20,9 @@ from pathlib import Path
 from mrtm.bridge.config import parse_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.teambus import channels
-from mrtm.teambus.keys import generate_key
-from mrtm.teambus.transports import open_team_bus, open_transport
+from mrtm.security.keys import generate_key
+from mrtm.teambus.transports import open_transport
+from mrtm.wire.opener import open_team_bus
 from mrtm.launch import unique_lcm_url
 
 __all__ = ["run"]
@@ -56,7 +57,8 @@ class _Tap:
 def _mrtm(url: str, key: Path, name: str, spread: float | None) -> Mrtm:
     cfg = parse_config({"robot": name, "kind": "agent", "team_bus": url, "lease_s": LEASE_S,
                         "announce_period_s": PERIOD_S, "team_key_file": str(key)}, name)
-    m = Mrtm(cfg, open_team_bus(url, name, str(key)), {})
+    bus = open_team_bus(url, name, str(key))
+    m = Mrtm(cfg, bus.transport, {}, sealer=bus.sealer)
     if spread is not None:
         m.probe_spread_per_robot_s = spread
     return m.start()

@@ -1,6 +1,6 @@
 """Fuzz every decoder of the team bus with random and mutated messages.
 
-Targets, each fed every input: every decoder of ``mrtm.teambus.decoders.DECODERS`` (on one of
+Targets, each fed every input: every decoder of ``mrtm.wire.decoders.DECODERS`` (on one of
 its own channels), the call codec without a channel, the envelope parser
 (``EnvelopeCodec.open``), and the SignedTransport receive path (mutated envelopes, and
 freshly signed mutated payloads decoded by channel behind it). A decoder may decode or
@@ -19,7 +19,7 @@ import time
 import traceback
 from collections import Counter
 
-from mrtm.teambus.signing import (MAX_PAYLOAD, EnvelopeCodec, EnvelopeError, ReplayGuard,
+from mrtm.security.signing import (MAX_PAYLOAD, EnvelopeCodec, EnvelopeError, ReplayGuard,
                                SignedTransport)
 
 __all__ = ["fuzz_decoders", "Mutator", "main"]
@@ -191,9 +191,9 @@ def _lcm_classes() -> dict:
 def fuzz_decoders(n: int, seed: int) -> dict:
     """Feed ``n`` inputs to every bus decoder; counts, and ``crashes`` (must be 0) with the
     first findings (target, operation, exception, input hex)."""
-    from mrtm.teambus import codec
-    from mrtm.teambus.codec import DecodeError
-    from mrtm.teambus.decoders import DECODERS, decode_message, samples
+    from mrtm.wire import codec
+    from mrtm.wire.codec import DecodeError
+    from mrtm.wire.decoders import DECODERS, decode_message, samples
 
     rng = random.Random(seed)
     seeds = samples()

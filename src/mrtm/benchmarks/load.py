@@ -14,9 +14,9 @@ from pathlib import Path
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import RpcEndpoint
-from mrtm.teambus.keys import generate_key
+from mrtm.security.keys import generate_key
 from mrtm.core.calls import IdGenerator, Request
-from mrtm.teambus.transports import open_team_bus
+from mrtm.wire.opener import open_team_bus
 from mrtm.launch import ManagedProcess, unique_lcm_url
 from mrtm.launch.team import TeamWatcher
 from mrtm.zenohbus.team import peer_urls
@@ -52,7 +52,7 @@ def run(robots: int = ROBOTS, rate: float = RATE, seconds: float = SECONDS,
         watcher = TeamWatcher(urls["watcher"], str(key))
         watcher.wait_for(set(names), 30)
         watcher.close()
-        transport = open_team_bus(urls["load"], "load", str(key))
+        transport = open_team_bus(urls["load"], "load", str(key)).transport
         endpoints = [RpcEndpoint(transport, f"load{c}") for c in range(CALLERS)]
         results = {"ok": 0, "failed": 0, "lost": 0}
         latencies: list[float] = []

@@ -21,7 +21,8 @@ from mrtm import catalogue
 from mrtm.core.bookings import Booking, Bookings
 from mrtm.core.errors import MrtmError, Timeout, UnknownTask
 from mrtm.core.scheduler import task_robot
-from mrtm.teambus import channels, collab_codec
+from mrtm.teambus import channels
+from mrtm.wire import collab_codec
 
 __all__ = ["BookingKeeper", "CANCEL_VIA"]
 

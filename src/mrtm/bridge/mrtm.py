@@ -23,8 +23,8 @@ from mrtm.core.locator import Locator, is_booking, resolve_method, task_argument
 from mrtm.core.scheduler import task_robot
 from mrtm.bridge.keeper import BookingKeeper
 from mrtm.core.registry import Announce, Position, Registry
-from mrtm.teambus.listeners import TeamListener
-from mrtm.teambus import codec
+from mrtm.wire.listeners import TeamListener
+from mrtm.wire import codec
 
 __all__ = ["Mrtm", "Provider"]
 
@@ -48,10 +48,10 @@ class Provider(Protocol):
 
 class Mrtm:
     """One robot's MRTM on the team bus ``transport``. ``providers`` maps interface
-    names to the robot's own providers."""
+    names to the robot's own providers; ``sealer`` is the team bus's (``TeamBus.sealer``)."""
 
     def __init__(self, config: BridgeConfig, transport, providers: Mapping[str, Provider],
-                 clock: Clock | None = None):
+                 clock: Clock | None = None, sealer=None):
         missing = set(config.providers) - set(providers)
         if missing:
             raise ConfigError(f"{config.source}: no provider object for {sorted(missing)}")
@@ -64,7 +64,8 @@ class Mrtm:
         self.registry = Registry(codec.wire_fingerprints())
         self.locator = Locator(self.registry, self.me, self.providers,
                                lambda now: self._available)
-        self.rpc = RpcEndpoint(transport, self.me, clock=self.clock, counters=self.counters)
+        self.rpc = RpcEndpoint(transport, self.me, clock=self.clock, counters=self.counters,
+                               sealer=sealer)
         self._ids = IdGenerator(self.me)
         self._available = True
         self._position = Position()

@@ -28,8 +28,7 @@ from mrtm.core.clock import Clock, WallClock
 from mrtm.core.droplog import DropLog
 from mrtm.core.errors import (BadArguments, Busy, CatalogueMismatch, ProviderFailed, Timeout,
                               UnknownInterface, UnknownMethod, clip)
-from mrtm.teambus import codec
-from mrtm.teambus.transports import sealer_of
+from mrtm.wire import codec
 
 __all__ = ["RpcEndpoint", "NotAccepted"]
 
@@ -98,13 +97,15 @@ class _DelayedAcks:
 
 
 class RpcEndpoint:
-    """The request/reply protocol for robot ``me`` on ``transport``."""
+    """The request/reply protocol for robot ``me`` on ``transport`` (``sealer``: the team
+    bus's, which seals a call's ``sealed`` arguments)."""
 
     def __init__(self, transport, me: str, prefix: str = channels.TEAM_PREFIX,
                  clock: Clock | None = None, workers: int = 8,
                  counters: BusCounters | None = None, resends: int = 4,
-                 ack_delay: float = ACK_DELAY_S):
+                 ack_delay: float = ACK_DELAY_S, sealer=None):
         self.transport = transport
+        self.sealer = sealer
         self.me = me
         self.prefix = prefix
         self.clock = clock or WallClock()
@@ -134,8 +135,7 @@ class RpcEndpoint:
         The request is resent every ``ack_timeout / (resends + 1)`` until acked, for
         ``ack_window`` seconds (default ``ack_timeout``; a caller with no other provider to
         turn to gives it the time left to the deadline)."""
-        data = codec.encode_request(req, self._fingerprints[req.qualname],
-                                    sealer_of(self.transport))
+        data = codec.encode_request(req, self._fingerprints[req.qualname], self.sealer)
         channel = channels.request(self.prefix, req.target, req.interface, req.method)
         accepted, replied = threading.Event(), threading.Event()
         with self._lock:

@@ -1,5 +1,5 @@
 """What a tour guide shows the others and the interface, and what an operator may ask
-of it: plain values (the LCM edge encodes them, ``mrtm.teambus.collab_codec``)."""
+of it: plain values (the LCM edge encodes them, ``mrtm.wire.collab_codec``)."""
 from __future__ import annotations
 
 import dataclasses

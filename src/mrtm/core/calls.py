@@ -2,7 +2,7 @@
 
 * ``Request`` / ``Reply``: frozen values; ``deadline`` is absolute epoch seconds.
 * ``resolve_method``: the catalogue method a request names, or the named error (the
-  arguments are checked by the wire codec, ``mrtm.teambus.codec``).
+  arguments are checked by the wire codec, ``mrtm.wire.codec``).
 * ``IdGenerator``: ids ``"<caller>-<counter>-<random>"``, unique across restarts.
 * ``ReplyCache`` (provider side): a repeated request (``request_key``: same caller, id,
   method and arguments) is answered from the cache and never executed twice, nor while its

@@ -37,7 +37,7 @@ class Position:
 class Announce:
     """One robot's announce. ``available`` is False while it is allocated to a task;
     ``fingerprints`` maps ``"Escort.escort"`` to the method's fingerprint (on the team
-    bus ``mrtm.teambus.codec.wire_fingerprint``: catalogue signature and LCM structs)."""
+    bus ``mrtm.wire.codec.wire_fingerprint``: catalogue signature and LCM structs)."""
     robot_id: str
     kind: str
     provides: frozenset[str]

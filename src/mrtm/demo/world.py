@@ -17,18 +17,18 @@ from typing import Mapping
 import yaml
 
 from mrtm.bridge.config import derived_config
-from mrtm.teambus.keys import generate_key
+from mrtm.security.keys import generate_key
 from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.collab.status import GuideStatus
 from mrtm.tools.keygen import make_team
-from mrtm.teambus.transports import open_team_bus
+from mrtm.wire.opener import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import Building
 from mrtm.launch import ManagedProcess, Roscore, start_cobot
 from mrtm.launch.browser import CHROMIUM, chromium, log_in
-from mrtm.teambus.listeners import TeamListener
+from mrtm.wire.listeners import TeamListener
 
 __all__ = ["World", "WORLD_PARTS"]
 
@@ -168,8 +168,8 @@ class World:
         self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
         self.bus = open_team_bus(self.bus_of("visitors"), "visitors", str(self.key),
                                  **self._identity("visitors"))
-        self.team = TeamListener(self.bus, me="visitors", status=True,
-                                 on_status=self._on_status)
+        self.team = TeamListener(self.bus.transport, me="visitors", status=True,
+                                 on_status=self._on_status, sealer=self.bus.sealer)
         self.team.probe()
         self.team.wait_for({"tank", "directory", *self.day.guides}, timeout=30)
         # and every guide heard from: the visitors' commands to it reach it (on Zenoh a
@@ -351,25 +351,18 @@ class World:
         }
 
     def bus_log_summary(self) -> dict:
-        import lcm
-        from mrtm.teambus.identity import log_opener
-        from mrtm.teambus.decoders import decode_message
+        from mrtm.wire.logs import log_opener, read_team_log
         log_path = self.out / "team_bus.lcmlog"
         opener = log_opener(self._identity("tank")["roster_file"])
         n = size = undecoded = 0
         kinds: dict[str, int] = {}
-        for event in lcm.EventLog(str(log_path), "r"):
-            if event.channel == "LCM_SELF_TEST":
-                continue
+        for event in read_team_log(log_path, opener):
             n += 1
-            size += len(event.data)
-            try:
-                payload = opener.open(event.channel, event.data).payload
-                kind = decode_message(event.channel, payload)[0]
-            except ValueError:
+            size += event.size
+            if event.kind is None:
                 undecoded += 1
-                continue
-            kinds[kind] = kinds.get(kind, 0) + 1
+            else:
+                kinds[event.kind] = kinds.get(event.kind, 0) + 1
         return {"messages": n, "bytes": size, "log": str(log_path), "undecoded": undecoded,
                 "kinds": kinds}
 

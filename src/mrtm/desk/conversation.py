@@ -19,7 +19,7 @@ from typing import Callable, Sequence
 from mrtm.core.errors import Ambiguous, MrtmError, NotFound, UnknownTask, clip, name_of
 from mrtm.core.scheduler import task_robot
 from mrtm.robot.building import parse_office
-from mrtm.teambus.privacy import pseudonym
+from mrtm.security.privacy import pseudonym
 from mrtm.visitor_profile import profile_args
 
 __all__ = ["Receptionist", "QUESTIONS", "AGAIN", "TRIES", "GIVING_UP"]

@@ -38,7 +38,7 @@ from mrtm.core.clock import shared_sim_clock
 from mrtm.core.errors import BadArguments, MrtmError
 from mrtm.core.scheduler import task_robot
 from mrtm.teambus import channels
-from mrtm.teambus.collab_codec import decode_bookings
+from mrtm.wire.collab_codec import decode_bookings
 from mrtm.desk.conversation import Receptionist
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport

@@ -15,7 +15,7 @@ import threading
 import time
 from collections import OrderedDict
 
-from mrtm.teambus.keys import MAX_KEY_FILE, load_key, parse_key
+from mrtm.security.keys import MAX_KEY_FILE, load_key, parse_key
 
 __all__ = ["OperatorSecret", "Sessions", "LoginLimiter", "bearer_token", "cookie_value",
            "session_cookie", "cleared_cookie", "cookie_name"]

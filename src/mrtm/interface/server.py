@@ -30,10 +30,11 @@ from mrtm.interface.tours import ToursView
 from mrtm.interface.web import InterfaceServer, make_handler
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
-from mrtm.teambus import channels, codec, collab_codec
-from mrtm.teambus.listeners import TeamListener
-from mrtm.teambus.privacy import pseudonym
-from mrtm.teambus.transports import open_team_bus, sealer_of
+from mrtm.teambus import channels
+from mrtm.wire import codec, collab_codec
+from mrtm.wire.listeners import TeamListener
+from mrtm.security.privacy import pseudonym
+from mrtm.wire.opener import open_team_bus
 from mrtm.visitor_profile import profile_args
 
 __all__ = ["GuideInterface", "main"]
@@ -48,10 +49,10 @@ class GuideInterface:
     def __init__(self, bus_url: str, building: Building | None = None,
                  key_file: str | None = None, identity_file: str | None = None,
                  roster_file: str | None = None):
-        self.transport = open_team_bus(bus_url, "guide-interface", key_file,
-                                       identity_file=identity_file, roster_file=roster_file)
-        self.me = getattr(self.transport, "sender", "guide-interface")
-        self.team = TeamListener(self.transport, me=self.me, status=True)
+        self.bus = open_team_bus(bus_url, "guide-interface", key_file,
+                                 identity_file=identity_file, roster_file=roster_file)
+        self.transport, self.me, self.sealer = self.bus.transport, self.bus.sender, self.bus.sealer
+        self.team = TeamListener(self.transport, me=self.me, status=True, sealer=self.sealer)
         self.tours = ToursView(self.me)
         self.transport.subscribe(channels.exactly(channels.RECORD), self._on_record)
         self.view = TeamView(self.team, building, tours=self.tours)
@@ -60,7 +61,7 @@ class GuideInterface:
         if identity_file or not roster_file:
             self.mrtm = Mrtm(parse_config({"robot": self.me, "kind": "agent",
                                            "team_bus": bus_url}, "mrtm-guide-interface"),
-                             self.transport, {}).start()
+                             self.transport, {}, sealer=self.sealer).start()
         self.team.probe()
         self._stop = threading.Event()
         threading.Thread(target=self._ask, daemon=True, name="records").start()
@@ -79,7 +80,7 @@ class GuideInterface:
         if isinstance(cmd, NewVisitor):
             return self.register(cmd)
         self.transport.publish(channels.command(cmd.robot), collab_codec.encode_command(
-            cmd, sealer_of(self.transport)))
+            cmd, self.sealer))
         self._sent(cmd.id, cmd.robot, cmd.command,
                    cmd.participant.id if cmd.participant else "", cmd.topics)
         return {}
@@ -109,7 +110,7 @@ class GuideInterface:
 
     def _on_record(self, channel: str, data: bytes) -> None:
         try:
-            record = collab_codec.decode_record(data, sealer_of(self.transport))
+            record = collab_codec.decode_record(data, self.sealer)
         except codec.DecodeError as exc:
             self.transport.counters.drop(exc.reason)
             return

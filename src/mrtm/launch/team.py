@@ -15,8 +15,8 @@ import time
 from types import SimpleNamespace
 
 from mrtm.core.errors import MrtmError
-from mrtm.teambus.listeners import TeamListener
-from mrtm.teambus.transports import open_team_bus
+from mrtm.wire.listeners import TeamListener
+from mrtm.wire.opener import open_team_bus
 
 __all__ = ["TeamWatcher", "WatcherProcess", "main"]
 
@@ -27,11 +27,11 @@ class TeamWatcher(TeamListener):
 
     def __init__(self, url: str, key_file: str | None = None, status: bool = False,
                  identity_file: str | None = None, roster_file: str | None = None, **kw):
-        transport = open_team_bus(url, "watcher", key_file, identity_file=identity_file,
-                                  roster_file=roster_file)
-        super().__init__(transport, status=status, **kw)
+        bus = open_team_bus(url, "watcher", key_file, identity_file=identity_file,
+                            roster_file=roster_file)
+        super().__init__(bus.transport, status=status, sealer=bus.sealer, **kw)
         try:
-            self.probe(getattr(transport, "sender", "watcher"))
+            self.probe(bus.sender)
         except MrtmError:          # under a roster without an identity: it only listens
             pass
 

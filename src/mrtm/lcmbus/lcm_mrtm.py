@@ -21,12 +21,12 @@ from mrtm.bridge.mrtm import Mrtm
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import MrtmError
-from mrtm.teambus.codec import check_lcm
+from mrtm.wire.codec import check_lcm
 from mrtm.lcmbus.local import LcmProvider
 from mrtm.teambus import channels
-from mrtm.teambus.collab_codec import encode_bookings
+from mrtm.wire.collab_codec import encode_bookings
 from mrtm.teambus.diagnostics import bus_fields
-from mrtm.teambus.transports import open_config_bus
+from mrtm.wire.opener import open_config_bus
 from mrtm.lcmbus.transport import LcmTransport
 
 __all__ = ["LcmMrtm", "main"]
@@ -44,7 +44,8 @@ class LcmMrtm:
         for m in catalogue.methods():
             check_lcm(m)
         self.config = config
-        self.team = open_config_bus(config)
+        self.bus = open_config_bus(config)
+        self.team = self.bus.transport
         self.local = LcmTransport(config.local_bus) if config.local_bus else None
         self.local_rpc = RpcEndpoint(self.local, config.robot, prefix=config.local_prefix) \
             if self.local else None
@@ -57,7 +58,7 @@ class LcmMrtm:
             else:
                 raise ConfigError(f"{config.source}: key 'providers.{iface}': an LCM robot "
                                   "has no ROS; use lcm or builtin")
-        self.mrtm = Mrtm(config, self.team, providers)
+        self.mrtm = Mrtm(config, self.team, providers, sealer=self.bus.sealer)
         if self.local is not None:         # the desk hears where its bookings went
             self.mrtm.keeper.on_change = lambda booking: self.local.publish(
                 channels.bookings(config.local_prefix), encode_bookings(

@@ -13,7 +13,7 @@ from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.calls import IdGenerator, Request
 from mrtm.core.errors import NoProvider
 from mrtm.core.locator import resolve_method
-from mrtm.teambus import codec
+from mrtm.wire import codec
 
 __all__ = ["LocalClient", "LcmProvider", "serve_behaviour"]
 

@@ -30,8 +30,8 @@ from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import MrtmError
 from mrtm.core.registry import Position
 from mrtm.teambus.diagnostics import bus_fields
-from mrtm.teambus.codec import check_lcm
-from mrtm.teambus.transports import open_config_bus
+from mrtm.wire.codec import check_lcm
+from mrtm.wire.opener import open_config_bus
 from mrtm.ros.diagnostics import DropWindow, Thresholds, assess, to_message
 from mrtm.ros.providers import RosServiceProvider
 from mrtm.ros.services import check_srv, offer, service_name
@@ -73,13 +73,13 @@ def main(argv=None) -> None:
             check_lcm(m)
         pool = ThreadPoolExecutor(max_workers=16, thread_name_prefix="provider")
         providers = build_providers(config, pool)
-        transport = open_config_bus(config)
+        bus = open_config_bus(config)
         thresholds = Thresholds.from_param(rospy.get_param("~diagnostics", None),
                                            rospy.resolve_name("~diagnostics"))
     except MrtmError as exc:
         rospy.logfatal("cobot_mrtm: %s", exc)
         sys.exit(2)
-    mrtm = Mrtm(config, transport, providers).start()
+    mrtm = Mrtm(config, bus.transport, providers, sealer=bus.sealer).start()
     from mrtm.msg import RobotPose, RobotState
 
     rospy.Subscriber("behaviours/state", RobotState,
@@ -93,7 +93,7 @@ def main(argv=None) -> None:
         return lambda args: mrtm.call(m.interface, m.name, args)
 
     services = [offer(m, service_name("mrtm", m), serve(m)) for m in catalogue.methods()]
-    rospy.on_shutdown(lambda: (mrtm.stop(), transport.close()))
+    rospy.on_shutdown(lambda: (mrtm.stop(), bus.close()))
     from mrtm.msg import BusDiagnostics
     from diagnostic_msgs.msg import DiagnosticArray
     diag = rospy.Publisher("mrtm/diagnostics", BusDiagnostics, queue_size=1)
@@ -105,7 +105,7 @@ def main(argv=None) -> None:
     def publish_diagnostics(event):
         if libc is not None:
             libc.malloc_trim(0)     # hand the heap freed after a burst of calls back to the OS
-        stamp, fields = rospy.Time.now(), bus_fields(transport)
+        stamp, fields = rospy.Time.now(), bus_fields(bus.transport)
         diag.publish(BusDiagnostics(stamp=stamp, robot=config.robot, **fields))
         now = mrtm.clock.now()
         registry = [(e.robot_id, e.lease_left(now), e.announce.lease_s)

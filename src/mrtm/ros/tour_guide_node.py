@@ -49,10 +49,10 @@ from mrtm.behaviours.cobot import BUSY, WAIT, drive_verdict
 from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
 from mrtm.core.clock import WallClock
-from mrtm.teambus import codec
+from mrtm.wire import codec
 from mrtm.kb import KnowledgeBase
-from mrtm.teambus.listeners import GuideLink
-from mrtm.teambus.transports import open_config_bus, sealer_of
+from mrtm.wire.listeners import GuideLink
+from mrtm.wire.opener import open_config_bus
 from mrtm.ros import params
 from mrtm.ros.markers import guide_markers, planned_path
 from mrtm.ros.navigation import ActionBase
@@ -126,8 +126,9 @@ class TourGuideNode:
         places = BuildingDistances(self.building)
         start_place = rospy.get_param("~start_place", "Elevator-1")
         self.base = ActionBase(self.building, WallClock(), start_place)
-        self.transport = open_config_bus(config, f"{robot}-guide")
-        self.link = GuideLink(self.transport, robot)
+        self.bus = open_config_bus(config, f"{robot}-guide")
+        self.transport, self.sealer = self.bus.transport, self.bus.sealer
+        self.link = GuideLink(self.transport, robot, self.sealer)
         self.say_m = method("Speech", "say")
         self.say_srv = rospy.ServiceProxy("mrtm/Speech/say", srv_class(self.say_m))
         drive = _DriveGate(robot, self.base, lambda task_id: setattr(self, "holds", task_id))
@@ -143,8 +144,7 @@ class TourGuideNode:
         app.on_plan = self.on_plan
         self.link.attach(app.handle, app.on_status, self.on_command, app.on_privacy,
                          app.on_record)
-        self.register_m, self.sealer = method("TourGuide", "registerVisitor"), \
-            sealer_of(self.transport)
+        self.register_m = method("TourGuide", "registerVisitor")
         offer(self.register_m, service_name("tour_guide", self.register_m), self.register)
         from mrtm.srv import Exchange, GuideReport
         rospy.Service("tour_guide/report", GuideReport, self.report)

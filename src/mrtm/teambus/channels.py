@@ -13,7 +13,7 @@ bus (``docs/protocol.md``). ``prefix`` is ``MRTM_`` on the team bus, the robot's
 ``MRTM_GUIDE_CMD.{robot}``                     operator commands to a guide
 ``MRTM_PRIVACY``                               erasure requests and who holds whom
 ``MRTM_GUIDE_RECORD``                          items told, visitors' pictures, and wants
-``MRTM_ROSTER``                                a new team roster (mrtm.teambus.identity)
+``MRTM_ROSTER``                                a new team roster (mrtm.security.identity)
 ``MRTM_BOOKINGS``                              the bookings an MRTM keeps (mrtm.core.bookings)
 """
 from __future__ import annotations
@@ -30,6 +30,7 @@ DIAGNOSTICS = "DIAGNOSTICS"
 PRIVACY = "MRTM_PRIVACY"
 RECORD = "MRTM_GUIDE_RECORD"
 BOOKINGS = "MRTM_BOOKINGS"
+ROSTER = "MRTM_ROSTER"
 #: A robot or caller id: part of channel names.
 ROBOT_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 #: Every channel of the team bus.

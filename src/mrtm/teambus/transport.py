@@ -55,7 +55,7 @@ class Transport(Protocol):
 
 
 #: Largest message a transport must carry: a signed envelope around the largest payload
-#: (mrtm.teambus.signing.MAX_ENVELOPE is under it).
+#: (mrtm.security.signing.MAX_ENVELOPE is under it).
 MAX_MESSAGE = 80 * 1024
 
 

@@ -20,9 +20,9 @@ import sys
 from pathlib import Path
 
 from mrtm.core.errors import MrtmError
-from mrtm.teambus.identity import (KINDS, Roster, load_identity, load_roster, public_hex,
+from mrtm.security.identity import (KINDS, Roster, load_identity, load_roster, public_hex,
                                    write_identity)
-from mrtm.teambus.keys import generate_key
+from mrtm.security.keys import generate_key
 
 __all__ = ["main", "make_team"]
 

@@ -33,10 +33,11 @@ from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import BadArguments, MrtmError, clip, name_of
 from mrtm.core.locator import resolve_method
 from mrtm.collab.status import PrivacyRequest
-from mrtm.teambus import channels, codec, collab_codec
-from mrtm.teambus.identity import load_identity
-from mrtm.teambus.listeners import TeamListener
-from mrtm.teambus.transports import open_team_bus
+from mrtm.teambus import channels
+from mrtm.wire import codec, collab_codec
+from mrtm.security.identity import load_identity
+from mrtm.wire.listeners import TeamListener
+from mrtm.wire.opener import open_team_bus
 from mrtm.timewin import from_iso
 
 DEFAULT_BUS = "udpm://239.255.76.67:7667?ttl=1"
@@ -101,6 +102,7 @@ class Bus:
     robot: str | None = None       # the config's robot, if any
 
     def open(self, me: str):
+        """The team bus as ``me`` (a ``TeamBus``)."""
         return open_team_bus(self.url, me, self.key, identity_file=self.identity,
                              roster_file=self.roster)
 
@@ -116,13 +118,13 @@ def _bus(args) -> Bus:
 
 def list_team(bus: Bus, wait: float, out=sys.stdout) -> int:
     me = f"mrtm-team-{os.getpid()}"
-    team = TeamListener(bus.open(me), me=me)
+    opened = bus.open(me)
+    team = TeamListener(opened.transport, me=me, sealer=opened.sealer)
     team.probe()
     time.sleep(wait / 2)      # a probe again, for peers a link to came up meanwhile
     team.probe()
     time.sleep(wait / 2)
-    bare = getattr(team.transport, "inner", team.transport)
-    missing = bare.missing() if hasattr(bare, "missing") else []
+    missing = opened.unreached()
     team.close()
     rows = team.registry.entries(time.time())
     print(f"{'ROBOT':<12} {'KIND':<13} {'STATE':<10} {'LEASE':>6}  {'POSITION':<24} PROVIDES",
@@ -171,8 +173,8 @@ def call(bus: Bus, qualname: str, words: list[str], wait: float,
             return 2
     config = parse_config({"robot": me, "kind": "agent", "team_bus": bus.url, "lease_s": 4.0,
                            "announce_period_s": 2.0}, "mrtm-team")
-    transport = bus.open(me)
-    mrtm = Mrtm(config, transport, {}).start()
+    opened = bus.open(me)
+    mrtm = Mrtm(config, opened.transport, {}, sealer=opened.sealer).start()
     try:
         mrtm.wait_for(iface, wait)
         result = mrtm.call(iface, meth, call_args, deadline_s=deadline)
@@ -182,7 +184,7 @@ def call(bus: Bus, qualname: str, words: list[str], wait: float,
         return 1
     finally:
         mrtm.stop()
-        transport.close()
+        opened.close()
     for f in m.returns:
         print(f"{f.name}: {result.get(f.name)}")
     if not m.returns:
@@ -239,8 +241,9 @@ def privacy(bus: Bus, kind: str, visitor: str, wait: float, out=sys.stdout) -> i
     me = f"mrtm-team-{os.getpid()}"
     if bus.roster and bus.identity:
         me = load_identity(bus.identity).name
-    transport = bus.open(me)
-    team = TeamListener(transport, me=me, status=True)
+    opened = bus.open(me)
+    transport = opened.transport
+    team = TeamListener(transport, me=me, status=True, sealer=opened.sealer)
     rid = f"{me}-{kind}-{int(time.time() * 1000)}"
     answers: dict[str, PrivacyRequest] = {}
 
@@ -276,7 +279,7 @@ def privacy(bus: Bus, kind: str, visitor: str, wait: float, out=sys.stdout) -> i
 def bookings(bus: Bus, wait: float, out=sys.stdout) -> int:
     """The bookings tables the MRTMs send on MRTM_BOOKINGS (asked for by a probe)."""
     me = f"mrtm-team-{os.getpid()}"
-    transport = bus.open(me)
+    transport = bus.open(me).transport
     tables: dict[str, list[dict]] = {}
 
     def on_table(channel, data):

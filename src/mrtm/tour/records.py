@@ -1,5 +1,5 @@
 """What a guide shows of its tours and keeps of its visitors' pictures (plain Python; on
-the team bus: ``MRTM_GUIDE_RECORD``, ``mrtm.teambus.collab_codec``).
+the team bus: ``MRTM_GUIDE_RECORD``, ``mrtm.wire.collab_codec``).
 
 * A record of every item told (its number, when, where, the topic, who heard it), the
   latest ``TOLD_KEPT`` kept: the Robot Guide Interface lists them, and asks for the ones

@@ -21,7 +21,7 @@ from mrtm.semantic.concepts import Participant
 
 __all__ = ["registration", "PictureStore", "PICTURE_URN", "picture_key", "VISITOR_ID"]
 
-#: A visitor's id: a pseudonym (mrtm.teambus.privacy.pseudonym) or another id of that form.
+#: A visitor's id: a pseudonym (mrtm.security.privacy.pseudonym) or another id of that form.
 VISITOR_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 _TOPIC = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
 PICTURE_URN = "urn:mrtm:picture:"

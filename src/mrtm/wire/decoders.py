@@ -1,8 +1,9 @@
-"""The table of every team-bus decoder: which channels it reads, what it returns, and one
-valid message of each kind it decodes (for tests, the fuzzer and log readers).
+"""The table of every team-bus decoder: which channels it reads, what it returns, what a
+signer under the team roster may say with it (``admit``, read by ``mrtm.wire.admission``),
+and one valid message of each kind it decodes (for tests, the fuzzer and log readers).
 
 ``decode_message(channel, payload)`` decodes any team-bus payload by its channel, as a log
-reader (the demo's, ``mrtm-team record``'s) does; ``DecodeError`` otherwise.
+reader (``mrtm.wire.logs``) does; ``DecodeError`` otherwise.
 """
 from __future__ import annotations
 
@@ -16,10 +17,17 @@ from mrtm.collab.status import (GuideCommand, GuideStatus, Member, Picture, Priv
                                 RecordWant, TourRecord)
 from mrtm.core.calls import Reply, Request
 from mrtm.core.registry import Announce, Position
-from mrtm.teambus import channels, codec, collab_codec
-from mrtm.teambus.codec import DecodeError
+from mrtm.security.identity import COMMANDERS, RosterEntry
+from mrtm.teambus import channels
+from mrtm.wire import codec, collab_codec
+from mrtm.wire.codec import DecodeError, Leaving
 
 __all__ = ["Decoder", "DECODERS", "decoder_for", "decode_message", "samples"]
+
+
+#: ``admit(kind, value, channel, sender, entry)``: why a message its decoder read may not be
+#: taken from ``sender`` (the roster's ``entry`` of the signer), or None.
+Admit = Callable[[str, object, str, str, RosterEntry], "str | None"]
 
 
 @dataclass(frozen=True)
@@ -29,6 +37,51 @@ class Decoder:
     channels: str                    # regex of the channels it reads
     decode: Callable[[bytes, str], object]
     encode_samples: Callable[[], list[tuple[str, bytes]]]
+    admit: Admit
+
+
+def _speaks_for(robot: str, sender: str) -> str | None:
+    return None if robot == sender else "sender_mismatch"
+
+
+def _admit_call(kind, value, channel, sender, entry):
+    """An announce for its signer, offering what the roster grants it; a request from its
+    signer, and one handing a guide visitors' data only from an operator or receptionist; a
+    reply or ack by its signer, a reply only for an interface the roster grants it."""
+    if kind == "announce":
+        robot = value if isinstance(value, Leaving) else value.robot_id
+        if robot != sender:
+            return "sender_mismatch"
+        if not isinstance(value, Leaving) and not value.provides <= entry.interfaces:
+            return "not_granted"
+    elif kind == "request":
+        req = value[0]
+        if req.caller != sender:
+            return "sender_mismatch"
+        if entry.kind not in COMMANDERS and any(
+                f.type == "sealed" for f in catalogue.method(req.interface, req.method).args):
+            return "not_granted"
+    elif kind in ("reply", "ack"):
+        if value.robot != sender:
+            return "sender_mismatch"
+        if kind == "reply" and channel.split(".")[-2] not in entry.interfaces:
+            return "not_granted"
+    return None
+
+
+def _admit_command(kind, value, channel, sender, entry):
+    """Only operators and receptionists command a guide."""
+    return None if entry.kind in COMMANDERS else "not_granted"
+
+
+def _admit_privacy(kind, value, channel, sender, entry):
+    """Answers for their signer; erasure and who-holds-whom asked only by operators and
+    receptionists."""
+    if value.robot != sender:
+        return "sender_mismatch"
+    if value.kind in ("forget", "who") and entry.kind not in COMMANDERS:
+        return "not_granted"
+    return None
 
 
 def _sample_value(t):
@@ -117,19 +170,25 @@ def _bookings_samples() -> list[tuple[str, bytes]]:
 #: Every decoder of the team bus, by the channels it reads.
 DECODERS: tuple[Decoder, ...] = (
     Decoder("call", r"MRTM_(REQ|REP|ACK)\..*|MRTM_ANNOUNCE|MRTM_PROBE",
-            lambda data, channel: codec.decode(data, channel), _call_samples),
+            lambda data, channel: codec.decode(data, channel), _call_samples, _admit_call),
     Decoder("collab", re.escape(channels.COLLAB_PREFIX) + ".*",
-            lambda data, channel: collab_codec.decode(data), _exchange_samples),
+            lambda data, channel: collab_codec.decode(data), _exchange_samples,
+            lambda kind, value, channel, sender, entry: _speaks_for(value.sender, sender)),
     Decoder("guide_status", re.escape(channels.STATUS),
-            lambda data, channel: collab_codec.decode_status(data), _status_samples),
+            lambda data, channel: collab_codec.decode_status(data), _status_samples,
+            lambda kind, value, channel, sender, entry: _speaks_for(value.robot, sender)),
     Decoder("guide_command", re.escape(channels.COMMAND_PREFIX) + ".*",
-            lambda data, channel: collab_codec.decode_command(data), _command_samples),
+            lambda data, channel: collab_codec.decode_command(data), _command_samples,
+            _admit_command),
     Decoder("privacy", re.escape(channels.PRIVACY),
-            lambda data, channel: collab_codec.decode_privacy(data), _privacy_samples),
+            lambda data, channel: collab_codec.decode_privacy(data), _privacy_samples,
+            _admit_privacy),
     Decoder("guide_record", re.escape(channels.RECORD),
-            lambda data, channel: collab_codec.decode_record(data), _record_samples),
+            lambda data, channel: collab_codec.decode_record(data), _record_samples,
+            lambda kind, value, channel, sender, entry: _speaks_for(value.robot, sender)),
     Decoder("bookings", re.escape(channels.BOOKINGS),
-            lambda data, channel: collab_codec.decode_bookings(data), _bookings_samples),
+            lambda data, channel: collab_codec.decode_bookings(data), _bookings_samples,
+            lambda kind, value, channel, sender, entry: _speaks_for(value[0], sender)),
 )
 
 

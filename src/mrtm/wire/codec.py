@@ -17,7 +17,7 @@ from mrtm.catalogue import FIELD_TYPES, MappingError, Method, check_fields
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import BadArguments, MrtmError
 from mrtm.core.registry import Announce, Position
-from mrtm.teambus.privacy import Unsealable, is_sealed, open_text, seal_text
+from mrtm.security.privacy import Unsealable, is_sealed, open_text, seal_text
 from mrtm.timewin import from_iso, to_iso
 
 __all__ = ["DecodeError", "Probe", "Ack", "decode", "encode_request", "encode_reply",

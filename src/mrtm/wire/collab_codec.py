@@ -2,7 +2,7 @@
 records as LCM structs (``collab_t``, ``guide_status_t``, ``guide_command_t``,
 ``guide_record_t``); their channels are in ``mrtm.teambus.channels``.
 
-Every function takes a ``sealer`` (``mrtm.teambus.privacy.Sealer``, or None for a team bus
+Every function takes a ``sealer`` (``mrtm.security.privacy.Sealer``, or None for a team bus
 without a key): participants' profiles and knowledge deltas are sealed on the way out and
 opened on the way in. Decoded without the sealer, a sealed profile reads empty and a sealed
 delta as its ciphertext (what a recorder or lcm-spy sees).
@@ -17,8 +17,8 @@ from mrtm.collab import messages as msgs
 from mrtm.collab.status import (COMMANDS, PRIVACY_KINDS, GuideCommand, GuideStatus, Member,
                                 Picture, PrivacyRequest, RecordWant, TourRecord)
 from mrtm.core.errors import clip
-from mrtm.teambus.codec import DecodeError, decode_exact
-from mrtm.teambus.privacy import Unsealable
+from mrtm.wire.codec import DecodeError, decode_exact
+from mrtm.security.privacy import Unsealable
 
 __all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
            "GuideCommand", "encode_command", "decode_command", "COMMANDS", "encode_privacy",

@@ -1,7 +1,7 @@
 """Signed team-bus messages: an envelope around every payload, with replay, staleness and
 size checks on receive. Version 2 is tagged with HMAC-SHA256 and the team key; version 3
 with the sending robot's own Ed25519 key, checked against the team roster
-(``mrtm.teambus.identity``): the same layout, a 64-byte signature for the 32-byte MAC.
+(``mrtm.security.identity``): the same layout, a 64-byte signature for the 32-byte MAC.
 
 Envelope, version 2 (integers big-endian): a trailer after the payload, so that the
 payload, an LCM struct, still starts the message and lcm-spy and lcm-logger decode it
@@ -142,7 +142,7 @@ class HmacScheme:
 
 class EnvelopeCodec:
     """Seal and open envelopes with a tag scheme: ``HmacScheme`` (the team key; a key given
-    as bytes means this) or ``mrtm.teambus.identity.RobotScheme`` (each robot its own
+    as bytes means this) or ``mrtm.security.identity.RobotScheme`` (each robot its own
     Ed25519 key, under the team roster). The tag covers the channel and everything before
     it."""
 

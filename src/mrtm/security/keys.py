@@ -16,7 +16,7 @@ import string
 import tempfile
 from pathlib import Path
 
-from mrtm.teambus.signing import MIN_KEY_BYTES
+from mrtm.security.signing import MIN_KEY_BYTES
 from mrtm.core.errors import MrtmError
 
 __all__ = ["KeyFileError", "load_key", "parse_key", "generate_key", "write_secret",

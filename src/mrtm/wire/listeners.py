@@ -19,8 +19,8 @@ from typing import Callable
 
 from mrtm.collab.status import GuideCommand, GuideStatus
 from mrtm.core.registry import Announce, Registry
-from mrtm.teambus import channels, codec, collab_codec
-from mrtm.teambus.transports import sealer_of
+from mrtm.teambus import channels
+from mrtm.wire import codec, collab_codec
 
 __all__ = ["TeamListener", "GuideLink"]
 
@@ -39,8 +39,9 @@ class TeamListener:
                  status: bool = False, on_change: Callable[[], None] | None = None,
                  on_status: Callable[[GuideStatus], None] | None = None,
                  registry: Registry | None = None,
-                 on_heard: Callable[[str], None] | None = None):
+                 on_heard: Callable[[str], None] | None = None, sealer=None):
         self.transport = transport
+        self.sealer = sealer
         self.me = me
         self.clock = clock
         self.registry = registry if registry is not None else Registry(codec.wire_fingerprints())
@@ -120,7 +121,7 @@ class TeamListener:
 
     def _on_status(self, channel: str, data: bytes) -> None:
         try:
-            status = collab_codec.decode_status(data, sealer_of(self.transport))
+            status = collab_codec.decode_status(data, self.sealer)
         except codec.DecodeError as exc:
             self.transport.counters.drop(exc.reason)
             return
@@ -132,24 +133,25 @@ class TeamListener:
 
 class GuideLink:
     """Guide ``robot`` on ``transport``: ``send(msg)`` to another guide, ``publish(status)``;
-    ``attach`` hands it what arrives."""
+    ``attach`` hands it what arrives (``sealer``: the team bus's, for visitors' data)."""
 
-    def __init__(self, transport, robot: str):
+    def __init__(self, transport, robot: str, sealer=None):
         self.transport = transport
         self.robot = robot
+        self.sealer = sealer
 
     def send(self, msg) -> None:
         self.transport.publish(channels.collab(msg.to),
-                               collab_codec.encode(msg, sealer_of(self.transport)))
+                               collab_codec.encode(msg, self.sealer))
 
     def publish(self, status: GuideStatus) -> None:
         self.transport.publish(channels.STATUS,
-                               collab_codec.encode_status(status, sealer_of(self.transport)))
+                               collab_codec.encode_status(status, self.sealer))
 
     def publish_record(self, record) -> None:
         """An item told, a picture or a want (``MRTM_GUIDE_RECORD``)."""
         self.transport.publish(channels.RECORD,
-                               collab_codec.encode_record(record, sealer_of(self.transport)))
+                               collab_codec.encode_record(record, self.sealer))
 
     def attach(self, on_message: Callable, on_status: Callable[[GuideStatus], None],
                on_command: Callable[[GuideCommand], None] | None = None,
@@ -160,7 +162,7 @@ class GuideLink:
         (erase a visitor, whom do you hold) to ``on_privacy``, whose answer is published;
         the guides' records and wants to ``on_record``."""
         counters = self.transport.counters
-        sealer = sealer_of(self.transport)
+        sealer = self.sealer
 
         def decoded(decode, handler):
             def receive(channel, data):

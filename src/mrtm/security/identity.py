@@ -8,11 +8,8 @@
   pins from the roster it starts with). A newer roster signed by that authority, heard on
   ``MRTM_ROSTER``, replaces the old one: a robot left out of it (revoked) is dropped.
 * ``RobotScheme``: version-3 envelopes signed with the identity, verified against the
-  roster. ``Admission``: a verified message must speak for its signer (an announce, reply,
-  ack, request, exchange message or status naming another robot is dropped,
-  ``sender_mismatch``), an announce may offer, and a reply answer, only what the roster
-  grants (``not_granted``), and only operators and receptionists command guides or hand
-  them visitors' data (a call with ``sealed`` arguments: TourGuide.registerVisitor).
+  roster. What a verified message may say for its signer is the wire's to judge
+  (``mrtm.wire.admission``), each kind of message by its decoder's rule.
 """
 from __future__ import annotations
 
@@ -31,19 +28,18 @@ from cryptography.hazmat.primitives.serialization import (Encoding, NoEncryption
 
 from mrtm.core.errors import ConfigError
 from mrtm.teambus import channels
-from mrtm.teambus.keys import KeyFileError, load_key, write_secret
-from mrtm.teambus.signing import SIG_LEN, EnvelopeError
+from mrtm.security.keys import KeyFileError, load_key, write_secret
+from mrtm.security.signing import SIG_LEN, EnvelopeError
 
-__all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme", "Admission",
+__all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme",
            "load_identity", "write_identity", "load_roster", "KINDS", "COMMANDERS",
-           "ROSTER_CHANNEL", "public_hex", "log_opener"]
+           "public_hex"]
 
 log = logging.getLogger(__name__)
 
 KINDS = ("companion", "receptionist", "agent", "operator")
 #: The kinds whose members may command a guide (MRTM_GUIDE_CMD).
 COMMANDERS = ("operator", "receptionist")
-ROSTER_CHANNEL = "MRTM_ROSTER"
 
 
 def public_hex(key: Ed25519PublicKey) -> str:
@@ -244,74 +240,3 @@ class RobotScheme:
             entry.key.verify(tag, message)
         except InvalidSignature:
             raise EnvelopeError("bad_signature", f"not {sender}'s signature") from None
-
-
-class Admission:
-    """Whether a verified message may be taken from its signer (``__call__`` returns a
-    drop reason, or None)."""
-
-    def __init__(self, holder: RosterHolder):
-        self.holder = holder
-
-    def __call__(self, channel: str, sender: str, payload: bytes) -> str | None:
-        from mrtm.teambus.codec import DecodeError, Leaving
-        from mrtm.teambus.decoders import decode_message
-        if channel == ROSTER_CHANNEL:
-            return None               # judged by the authority's signature, not the sender
-        try:
-            kind, value = decode_message(channel, payload)
-        except DecodeError:
-            return None               # the receiver's own decoder drops and counts it
-        entry = self.holder.entry(sender)
-        if kind == "announce":
-            robot = value if isinstance(value, Leaving) else value.robot_id
-            if robot != sender:
-                return "sender_mismatch"
-            if not isinstance(value, Leaving) and not value.provides <= entry.interfaces:
-                return "not_granted"
-        elif kind == "request":
-            req = value[0]
-            if req.caller != sender:
-                return "sender_mismatch"
-            if entry.kind not in COMMANDERS and _carries_visitor_data(req):
-                return "not_granted"
-        elif kind in ("reply", "ack"):
-            robot = value.robot
-            if robot != sender:
-                return "sender_mismatch"
-            iface = channel.split(".")[-2] if kind == "reply" else None
-            if iface is not None and iface not in entry.interfaces:
-                return "not_granted"
-        elif kind.startswith("collab:"):
-            if value.sender != sender:
-                return "sender_mismatch"
-        elif kind == "guide_status":
-            if value.robot != sender:
-                return "sender_mismatch"
-        elif kind == "guide_command":
-            if entry.kind not in COMMANDERS:
-                return "not_granted"
-        elif kind == "guide_record":
-            if value.robot != sender:
-                return "sender_mismatch"
-        elif kind == "bookings":
-            if value[0] != sender:
-                return "sender_mismatch"
-        elif kind == "privacy":
-            if value.robot != sender:
-                return "sender_mismatch"
-            if value.kind in ("forget", "who") and entry.kind not in COMMANDERS:
-                return "not_granted"
-        return None
-
-
-def _carries_visitor_data(req) -> bool:
-    from mrtm.catalogue import method
-    return any(f.type == "sealed" for f in method(req.interface, req.method).args)
-
-
-def log_opener(roster_file):
-    """An opener of a recorded team bus's envelopes under a roster: checks each robot's
-    signature, signs nothing (``mrtm.teambus.signing.EnvelopeCodec``)."""
-    from mrtm.teambus.signing import EnvelopeCodec
-    return EnvelopeCodec(RobotScheme(RosterHolder(load_roster(roster_file)), None))

@@ -1,0 +1,53 @@
+"""Reading a recorded team bus (an LCM event log: ``lcm-logger``, ``mrtm-team record``):
+each message with its envelope opened and its payload decoded by its channel. The demo's
+summary and the bandwidth benchmark read logs through it."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterator
+
+from mrtm.security.identity import RobotScheme, RosterHolder, load_roster
+from mrtm.security.signing import EnvelopeCodec
+from mrtm.wire.decoders import decode_message
+
+__all__ = ["LoggedMessage", "read_team_log", "log_opener"]
+
+#: The channel LCM's tools publish their own self test on.
+LCM_SELF_TEST = "LCM_SELF_TEST"
+
+
+@dataclass(frozen=True)
+class LoggedMessage:
+    """One message of a log: its channel, when it was logged (microseconds), its size on the
+    wire, and its payload and decoded ``(kind, value)`` (``kind`` None: it did not open or
+    decode)."""
+    channel: str
+    utime: int
+    size: int
+    payload: bytes
+    kind: str | None
+    value: object
+
+
+def log_opener(roster_file) -> EnvelopeCodec:
+    """An opener of a recorded team bus's envelopes under a roster: checks each robot's
+    signature, signs nothing."""
+    return EnvelopeCodec(RobotScheme(RosterHolder(load_roster(roster_file)), None))
+
+
+def read_team_log(path, opener: EnvelopeCodec | None) -> Iterator[LoggedMessage]:
+    """Every message of the log at ``path``, in order (``opener``: the envelopes' opener;
+    None for an unsigned team bus)."""
+    import lcm
+    for event in lcm.EventLog(str(path), "r"):
+        if event.channel == LCM_SELF_TEST:
+            continue
+        payload, kind, value = b"", None, None
+        try:
+            payload = event.data if opener is None else \
+                opener.open(event.channel, event.data).payload
+            kind, value = decode_message(event.channel, payload)
+        except ValueError:
+            pass
+        yield LoggedMessage(event.channel, event.timestamp, len(event.data), payload, kind,
+                            value)
