@@ -13,7 +13,8 @@ from typing import Callable
 
 from mrtm.core.errors import CatalogueMismatch
 
-__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "MappingError",
+__all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "DEADLINE_FIELD",
+           "MappingError",
            "check_fields", "methods", "method", "catalogue_fingerprint", "method_fingerprint",
            "bind"]
 
@@ -30,6 +31,13 @@ FIELD_TYPES = {
 }
 
 
+#: Every ROS request of the catalogue carries, after its arguments, the call's absolute
+#: deadline (``time``; 0: none given, the callee counts the method's own): ROS has no
+#: per-call metadata to carry it in (``mrtm.core.deadlines``). The LCM structs carry it in
+#: their header. No argument may have this name.
+DEADLINE_FIELD = "deadline"
+
+
 @dataclass(frozen=True)
 class Field:
     name: str
@@ -38,6 +46,8 @@ class Field:
     def __post_init__(self):
         if self.type not in FIELD_TYPES:
             raise ValueError(f"field {self.name!r}: unknown type {self.type!r}")
+        if self.name == DEADLINE_FIELD:
+            raise ValueError(f"field {self.name!r}: the name every ROS request's deadline has")
 
 
 @dataclass(frozen=True)

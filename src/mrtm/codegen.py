@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from mrtm.catalogue import FIELD_TYPES, Method, methods
+from mrtm.catalogue import DEADLINE_FIELD, FIELD_TYPES, Method, methods
 
 __all__ = ["srv_text", "lcm_text", "expected_files", "main"]
 
@@ -24,6 +24,7 @@ def srv_text(m: Method) -> str:
     lines = [f"# {m.qualname}: {m.doc}", f"# {_HEADER}"]
     lines += [f"{FIELD_TYPES[f.type][0]} {f.name}" + (_SEALED_NOTE if f.type == "sealed" else "")
               for f in m.args]
+    lines += [f"time {DEADLINE_FIELD}  # the call's absolute deadline; 0: the method's own"]
     lines += ["---", "bool success", "int8 code       # 0 when success, else the mrtm error code",
               "string error"]
     lines += [f"{FIELD_TYPES[f.type][0]} {f.name}" for f in m.returns]

@@ -6,6 +6,7 @@ import pytest
 
 from mrtm.bridge.config import parse_config
 from mrtm.bridge.mrtm import Mrtm
+from mrtm.core.deadlines import HOP_MARGIN_S
 from mrtm.teambus import MemoryBus
 from mrtm.core.errors import (BadArguments, Busy, NoProvider, ProviderFailed, Timeout,
                               UnknownInterface, UnknownMethod)
@@ -106,11 +107,13 @@ def test_provider_timeout_is_an_error_within_the_deadline(team):
     assert tank.wait_for("Directory", 5)
     t0 = time.monotonic()
     with pytest.raises(Timeout):
-        tank.call("Directory", "people2office", {"personName": "Anna"}, deadline_s=deadline_s)
+        tank.call("Directory", "people2office", {"personName": "Anna"},
+                  deadline=time.time() + deadline_s)
     took = time.monotonic() - t0
     release.set()
-    # it waited for its deadline, and ended long before the provider would have answered
-    assert deadline_s <= took < holds_s / 2
+    # it waited until its deadline less the margin its Timeout needs to travel back,
+    # ended before the deadline, and long before the provider would have answered
+    assert deadline_s - HOP_MARGIN_S <= took < deadline_s
 
 
 def test_bookings_spread_over_two_cobots_then_no_robot_available(team):
@@ -187,5 +190,5 @@ def test_a_booking_is_never_sent_to_a_second_robot_after_silence(team):
     c1.transport._subs.clear()    # deaf: it might have booked, its acks might be lost
     with pytest.raises(Timeout, match="cobot1 did not answer Escort.escort .*may hold"):
         tank.call("Escort", "escort", {"room": "Office-7412", "start": 1.0, "end": 2.0},
-                  deadline_s=0.8)
+                  deadline=time.time() + 0.8)
     assert b2.calls == 0

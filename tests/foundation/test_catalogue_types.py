@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 import mrtm_lcm
-from mrtm.catalogue import FIELD_TYPES, catalogue_fingerprint, method, methods
+from mrtm.catalogue import DEADLINE_FIELD, FIELD_TYPES, catalogue_fingerprint, method, methods
 from mrtm.codegen import expected_files, stale_files
 from mrtm.ros.services import MappingError, check_srv, srv_class
 
@@ -48,7 +48,8 @@ def test_codegen_check_names_a_drifted_file(tmp_path):
 def test_ros_service_type_lines_up(m):
     check_srv(m)
     req = srv_class(m)._request_class()
-    assert list(req.__slots__) == [f.name for f in m.args]
+    # every request carries its call's absolute deadline after the catalogue's arguments
+    assert list(req.__slots__) == [f.name for f in m.args] + [DEADLINE_FIELD]
 
 
 def test_check_srv_names_the_field_that_does_not_line_up():

@@ -15,7 +15,7 @@ from mrtm.bridge.config import parse_config
 from mrtm.security import signing
 from mrtm.core import errors
 from mrtm.wire import codec
-from mrtm.lcmbus.lcm_mrtm import REPLY_MARGIN_S
+from mrtm.core.deadlines import HOP_MARGIN_S
 
 DOC = (Path(__file__).resolve().parents[2] / "docs" / "protocol.md").read_text()
 
@@ -67,7 +67,7 @@ def test_the_timing_and_limits_are_the_code_defaults():
     assert "every **100 ms**" in DOC and "ack timeout, 0.5 s" in DOC
     assert rpc.ACK_DELAY_S == 0.02 and "within **20 ms**" in DOC
     assert rpc.REPLY_TTL_S == 1.0 and "the reply is kept **1 s**" in DOC
-    assert REPLY_MARGIN_S == 0.05 and "less **50 ms**" in DOC
+    assert HOP_MARGIN_S == 0.05 and "less **50 ms**" in DOC
     assert codec.MAX_ID == 128 and "1 to 128 characters" in DOC
     assert signing.MAX_PAYLOAD == 64 * 1024 and "over 64 KiB" in DOC
     assert signing.DEFAULT_WINDOW_S == 10.0 and "more than 10 s away" in DOC

@@ -15,6 +15,7 @@ import threading
 from typing import Callable
 
 from mrtm.core.clock import Clock
+from mrtm.core.deadlines import next_hop
 from mrtm.core.errors import UnknownPlace, UnknownTask
 from mrtm.core.scheduler import Scheduler, Task
 from mrtm.robot.base import NavigationBase
@@ -135,6 +136,15 @@ class CobotBehaviours:
         tour holds the robot there, then where the tour guide is (``guide_at``)."""
         active, _, phase = self.activity()
         return guide_at if active == task.id and phase == HOLDING else task.place
+
+    def register_visitor(self, args: dict, deadline: float, guide) -> dict:
+        """TourGuide.registerVisitor: the tour ``args["taskId"]`` must be this robot's and
+        not over; then its tour guide takes the visitor (``guide(args, deadline)``: the
+        guide's own service, given the next hop's deadline, ``mrtm.core.deadlines``), and
+        the visitor is told where to meet the group."""
+        task = self.tour(args["taskId"])
+        got = guide(args, next_hop(deadline))
+        return {"meetPlace": self.meeting_place(task, got["meetPlace"])}
 
     def visitor_arrived(self, task_id: str) -> None:
         """The visitor of escort ``task_id`` is at the meeting place."""

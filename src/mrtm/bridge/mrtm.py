@@ -18,6 +18,7 @@ from mrtm.bridge.config import BridgeConfig, ConfigError
 from mrtm.bridge.rpc import NotAccepted, RpcEndpoint
 from mrtm.core.calls import IdGenerator, Reply, Request
 from mrtm.core.clock import Clock, WallClock
+from mrtm.core.deadlines import next_hop, of_call
 from mrtm.core.errors import Busy, MrtmError, NoProvider, ProviderFailed, Timeout, clip
 from mrtm.core.locator import Locator, is_booking, resolve_method, task_argument
 from mrtm.core.scheduler import task_robot
@@ -193,12 +194,15 @@ class Mrtm:
     # -- calls ------------------------------------------------------------------------
 
     def call(self, interface: str, method: str, args: Mapping,
-             deadline_s: float | None = None, caller: str = "", keep: bool = True,
+             deadline: float | None = None, caller: str = "", keep: bool = True,
              after: str | None = None) -> dict:
-        """Invoke ``interface.method`` wherever it runs; MrtmError when it cannot. A
-        booking made on another robot is kept (mrtm.bridge.keeper: booked again should that
-        robot die; ``keep=False`` and ``after=`` the dead robot for the keeper's own calls);
-        a call naming a task names the one its booking has now."""
+        """Invoke ``interface.method`` wherever it runs; MrtmError when it cannot.
+        ``deadline``: the caller's, absolute on this MRTM's clock (default: now plus the
+        config's deadline of the method); the provider gets the next hop's
+        (``mrtm.core.deadlines``). A booking made on another robot is kept
+        (mrtm.bridge.keeper: booked again should that robot die; ``keep=False`` and
+        ``after=`` the dead robot for the keeper's own calls); a call naming a task names
+        the one its booking has now."""
         m = resolve_method(interface, method)
         codec.check_args(m, args)
         if task_argument(m):          # a task that moved to another robot is asked there
@@ -206,37 +210,36 @@ class Mrtm:
             args = {**args, "taskId": self.keeper.bookings.current_task(first)}
         if task_argument(m) and m.name == "cancelTask":
             try:
-                result = self._call(m, interface, method, args, deadline_s, after)
+                result = self._call(m, interface, method, args, deadline, after)
             except NoProvider:   # its robot is gone: not to be booked again, nor run
                 self.keeper.bookings.cancelled(first, self.clock.now(), reached=False)
                 raise
             self.keeper.bookings.cancelled(first, self.clock.now())
             return result
-        result = self._call(m, interface, method, args, deadline_s, after)
+        result = self._call(m, interface, method, args, deadline, after)
         robot = task_robot(str(result.get("taskId", ""))) if is_booking(m) else None
         if keep and robot and robot != self.me:
             self.keeper.made(m, args, result, robot, caller)
         return result
 
     def _call(self, m, interface: str, method: str, args: Mapping,
-              deadline_s: float | None, after: str | None = None) -> dict:
-        now = self.clock.now()
-        deadline = now + (deadline_s if deadline_s is not None else self.config.deadline(m))
+              deadline: float | None, after: str | None = None) -> dict:
+        deadline = of_call(self.clock.now(), self.config.deadline(m), deadline)
         plan = self._plan(interface, method, args, deadline, after)
         booking = is_booking(m)
         refusals = []
         while (robot := plan.next_candidate()) is not None:
             try:
                 if robot == self.me:
-                    return self._run_local(m, args, deadline)
+                    return self._run_local(m, args, next_hop(deadline))
                 req = Request(self._ids(), self.me, robot, interface, method, dict(args),
-                              deadline)
+                              next_hop(deadline))
                 now = self.clock.now()
                 ack_by = plan.attempt_deadline(now) - now
                 ack_timeout = min(self.config.ack_timeout_s, max(ack_by, 0.01))
                 # the last robot to try, and the robot asked for a booking, get the
                 # request resent until the deadline
-                window = deadline - now if plan.remaining == 0 or booking else ack_timeout
+                window = req.deadline - now if plan.remaining == 0 or booking else ack_timeout
                 reply = self.rpc.call(req, ack_timeout, window)
                 return dict(reply.unwrap())
             except NotAccepted as exc:
@@ -290,7 +293,13 @@ class Mrtm:
         m = resolve_method(req.interface, req.method)
         if m.interface not in self.providers:
             raise NoProvider(f"{self.me} does not provide {m.interface}")
-        return Reply.success(req, self.me, self._run_local(m, req.args, req.deadline))
+        return Reply.success(req, self.me, self._run_local(m, req.args, next_hop(req.deadline)))
+
+    def serve_app(self, req: Request) -> Reply:
+        """A request of an app on this robot's own bus (Tank's), made wherever it runs with
+        the app's deadline."""
+        return Reply.success(req, self.me, self.call(req.interface, req.method, req.args,
+                                                     deadline=req.deadline, caller=req.caller))
 
     # -- introspection ----------------------------------------------------------------
 

@@ -76,10 +76,13 @@ def shared_sim_clock(default_scale: float = 1.0, environ=None) -> "ScaledClock":
 
 class ManualClock:
     """Deterministic time for tests. ``wait`` on an unset event advances time (running any
-    scheduled actions) until the event is set or the timeout is used up."""
+    scheduled actions) until the event is set or the timeout is used up; with
+    ``real_waits`` it waits that long in real time instead and time stands still (for
+    threads that answer each other while the test reads the clock)."""
 
-    def __init__(self, start: float = 0.0):
+    def __init__(self, start: float = 0.0, real_waits: bool = False):
         self._now = float(start)
+        self._real_waits = real_waits
         self._lock = threading.RLock()
         self._actions: list[tuple[float, int, Callable[[], None]]] = []
         self._order = itertools.count()
@@ -110,6 +113,8 @@ class ManualClock:
             action()
 
     def wait(self, event: threading.Event, timeout: float) -> bool:
+        if self._real_waits:
+            return event.wait(max(0.0, timeout))
         end = self.now() + max(0.0, timeout)
         while not event.is_set():
             with self._lock:

@@ -176,7 +176,7 @@ def main(argv=None) -> int:
         from mrtm.evaluation.generator import TOPICS as topics
     transport = LcmTransport(config.local_bus)
     client = LocalClient(RpcEndpoint(transport, "receptionist", prefix=config.local_prefix),
-                         config.robot, config.ack_timeout_s)
+                         config.robot, config.ack_timeout_s, deadlines=config.deadline)
     booked = BookingsSeen(transport, config.local_prefix)
 
     typed = script is None and sys.stdin.isatty()    # answers typed are on the terminal

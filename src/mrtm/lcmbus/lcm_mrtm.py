@@ -11,7 +11,6 @@ import logging
 import signal
 import sys
 import threading
-import time
 
 import mrtm_lcm
 from mrtm import catalogue
@@ -19,7 +18,6 @@ from mrtm.bridge.builtins import make_builtin
 from mrtm.bridge.config import ConfigError, load_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.bridge.rpc import RpcEndpoint
-from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import MrtmError
 from mrtm.wire.codec import check_lcm
 from mrtm.lcmbus.local import LcmProvider
@@ -33,8 +31,6 @@ __all__ = ["LcmMrtm", "main"]
 
 log = logging.getLogger(__name__)
 
-#: Time kept back from an app's deadline so that an error reply still reaches it in time.
-REPLY_MARGIN_S = 0.05
 
 
 class LcmMrtm:
@@ -62,12 +58,13 @@ class LcmMrtm:
         if self.local is not None:         # the desk hears where its bookings went
             self.mrtm.keeper.on_change = lambda booking: self.local.publish(
                 channels.bookings(config.local_prefix), encode_bookings(
-                    config.robot, int(time.time() * 1e6), self.mrtm.keeper.bookings.rows()))
+                    config.robot, int(self.mrtm.clock.now() * 1e6),
+                    self.mrtm.keeper.bookings.rows()))
 
     def start(self) -> "LcmMrtm":
         self.mrtm.start()
         if self.local_rpc is not None:
-            self.local_rpc.serve(self._serve_app)
+            self.local_rpc.serve(self.mrtm.serve_app)
         return self
 
     def publish_diagnostics(self) -> None:
@@ -76,17 +73,11 @@ class LcmMrtm:
         if self.local is None:
             return
         msg = mrtm_lcm.diagnostics_t()
-        msg.robot, msg.utime = self.config.robot, int(time.time() * 1e6)
+        msg.robot, msg.utime = self.config.robot, int(self.mrtm.clock.now() * 1e6)
         for name, value in bus_fields(self.team, self.local).items():
             setattr(msg, name, value)
         msg.n_drops = len(msg.drop_reasons)
-        self.local.publish(self.config.local_prefix + "DIAGNOSTICS", msg.encode())
-
-    def _serve_app(self, req: Request) -> Reply:
-        left = req.deadline - time.time() - REPLY_MARGIN_S
-        result = self.mrtm.call(req.interface, req.method, req.args, deadline_s=max(left, 0.01),
-                                caller=req.caller)
-        return Reply.success(req, self.config.robot, result)
+        self.local.publish(channels.diagnostics(self.config.local_prefix), msg.encode())
 
     def sweep(self) -> None:
         """Forget the app's old replies when no request comes (the team side's are swept

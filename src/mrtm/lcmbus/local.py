@@ -5,12 +5,13 @@ config's ``local_prefix`` on every channel.
 """
 from __future__ import annotations
 
-import time
 from typing import Mapping
 
 from mrtm import catalogue
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.calls import IdGenerator, Request
+from mrtm.core.clock import Clock
+from mrtm.core.deadlines import of_call
 from mrtm.core.errors import NoProvider
 from mrtm.core.locator import resolve_method
 from mrtm.wire import codec
@@ -34,18 +35,24 @@ class LcmProvider:
 
 
 class LocalClient:
-    """Calls catalogue methods on ``target`` over a local bus, as an app does its MRTM."""
+    """Calls catalogue methods on ``target`` over a local bus, as an app does its MRTM.
+    ``deadlines(method)``: the seconds a call of it may take (an app of the robot passes its
+    bridge config's ``deadline``: per-method deadlines apply to its calls); ``clock``: what
+    the call's absolute deadline is counted on (``mrtm.core.deadlines``)."""
 
-    def __init__(self, endpoint: RpcEndpoint, target: str, ack_timeout: float = 0.5):
+    def __init__(self, endpoint: RpcEndpoint, target: str, ack_timeout: float = 0.5,
+                 deadlines=None, clock: Clock | None = None):
         self._target = LcmProvider(endpoint, target, ack_timeout)
+        self._deadlines = deadlines or (lambda m: m.deadline_s)
+        self.clock = clock or endpoint.clock
 
     def call(self, interface: str, method: str, args: Mapping,
-             deadline_s: float | None = None) -> dict:
+             deadline: float | None = None) -> dict:
+        """The call's result; ``deadline``, absolute on the client's clock, defaults to now
+        plus the method's deadline."""
         m = resolve_method(interface, method)
         codec.check_args(m, args)
-        # the MRTM's own deadline for the method, and a second to reply
-        return self._target(m, args, time.time() + (
-            deadline_s if deadline_s is not None else m.deadline_s + 1.0))
+        return self._target(m, args, of_call(self.clock.now(), self._deadlines(m), deadline))
 
 
 def serve_behaviour(endpoint: RpcEndpoint, interface: str, obj) -> None:

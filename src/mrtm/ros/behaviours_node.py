@@ -26,39 +26,43 @@ ROS interface (names relative to the robot's namespace):
 """
 from __future__ import annotations
 
+import time
+from concurrent.futures import ThreadPoolExecutor
+
 import rospy
 from visualization_msgs.msg import MarkerArray
 
 from mrtm.behaviours.cobot import CobotBehaviours
 from mrtm.catalogue import bind, method
 from mrtm.core.clock import shared_sim_clock
+from mrtm.core.deadlines import left, of_call
 from mrtm.core.errors import ProviderFailed
 from mrtm.ros import params
 from mrtm.ros.markers import building_markers
 from mrtm.ros.navigation import ActionBase
-from mrtm.ros.services import offer, request_from_args, result_from_response, service_name, \
-    srv_class
+from mrtm.ros.providers import RosServiceProvider
+from mrtm.ros.services import at_once, offer, service_name
 
 
-def _tour_guide(robot: str, cobot: CobotBehaviours):
+def _tour_guide(robot: str, cobot: CobotBehaviours, pool: ThreadPoolExecutor):
     """registerVisitor: the tour must be this robot's and not over; then its tour guide
-    node takes the visitor (their data as it came: it opens what is sealed)."""
+    node takes the visitor (their data as it came: it opens what is sealed), by the call's
+    deadline less a hop."""
     m = method("TourGuide", "registerVisitor")
     name = service_name("tour_guide", m)
+    guide = RosServiceProvider("tour_guide", pool)
 
-    def register(args):
-        task = cobot.tour(args["taskId"])
+    def to_guide(args, deadline):
         try:
-            rospy.wait_for_service(name, timeout=1.0)
+            rospy.wait_for_service(name, timeout=min(1.0, left(deadline, time.time())))
         except rospy.ROSException:
             raise ProviderFailed(f"{robot} runs no tour guide to take the visitor "
                                  f"({rospy.resolve_name(name)})") from None
-        try:
-            got = result_from_response(m, rospy.ServiceProxy(name, srv_class(m))(
-                request_from_args(m, args)))
-        except rospy.ServiceException as exc:
-            raise ProviderFailed(f"{robot}'s tour guide: {exc}") from None
-        return {"meetPlace": cobot.meeting_place(task, got["meetPlace"])}
+        return guide(m, args, deadline)
+
+    def register(args, deadline):
+        return cobot.register_visitor(args, of_call(time.time(), m.deadline_s, deadline),
+                                      to_guide)
     return register
 
 
@@ -92,13 +96,14 @@ def main(argv=None) -> None:
 
     cobot.on_change = publish_state
     # a visitor is registered by the tour guide node, once this robot's tour is checked
-    services = [offer(m, service_name("behaviours", m), handler)
+    services = [offer(m, service_name("behaviours", m), at_once(handler))
                 for interface, names in (("Navigation", None), ("Escort", None),
                                          ("TourGuide", ["startTour"]))
                 for m, handler in bind(interface, cobot, names).items()]
     register = method("TourGuide", "registerVisitor")
     services.append(offer(register, service_name("behaviours", register),
-                          _tour_guide(robot, cobot)))
+                          _tour_guide(robot, cobot, ThreadPoolExecutor(
+                              max_workers=4, thread_name_prefix="to-guide"))))
 
     def on_visitor(req):
         try:

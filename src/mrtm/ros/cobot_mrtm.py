@@ -89,8 +89,8 @@ def main(argv=None) -> None:
                                                                   msg.x, msg.y)),
                      queue_size=1)
 
-    def serve(m):
-        return lambda args: mrtm.call(m.interface, m.name, args)
+    def serve(m):     # a ROS caller's deadline, if it gave one; else the config's
+        return lambda args, deadline: mrtm.call(m.interface, m.name, args, deadline=deadline)
 
     services = [offer(m, service_name("mrtm", m), serve(m)) for m in catalogue.methods()]
     rospy.on_shutdown(lambda: (mrtm.stop(), bus.close()))

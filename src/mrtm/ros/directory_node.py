@@ -12,7 +12,7 @@ import rospy
 from mrtm.behaviours.directory import Directory
 from mrtm.catalogue import bind
 from mrtm.paths import config_path
-from mrtm.ros.services import offer, service_name
+from mrtm.ros.services import at_once, offer, service_name
 
 
 def main(argv=None) -> None:
@@ -20,6 +20,6 @@ def main(argv=None) -> None:
     table = rospy.get_param("~table", str(config_path("directory.yaml")))
     directory = Directory.load(table)
     for m, handler in bind("Directory", directory).items():
-        offer(m, service_name("behaviours", m), handler)
+        offer(m, service_name("behaviours", m), at_once(handler))
     rospy.loginfo("directory: %d people from %s", len(directory), table)
     rospy.spin()

@@ -8,6 +8,7 @@ from concurrent.futures import TimeoutError as FutureTimeout
 
 import rospy
 
+from mrtm.core.deadlines import left
 from mrtm.core.errors import ProviderFailed, Timeout
 from mrtm.ros.services import request_from_args, result_from_response, service_name, srv_class
 
@@ -42,11 +43,13 @@ class RosServiceProvider:
                     raise
 
     def __call__(self, m, args, deadline: float) -> dict:
-        req = request_from_args(m, args)
+        """The service's result; it gets ``deadline`` (absolute, on the wall clock), and a
+        Timeout comes at it."""
+        req = request_from_args(m, args, deadline)
         name = rospy.resolve_name(service_name(self.prefix, m))
         future = self._pool.submit(self._call, m, req)
         try:
-            res = future.result(timeout=max(0.0, deadline - time.time()))
+            res = future.result(timeout=left(deadline, time.time()))
         except FutureTimeout:
             raise Timeout(f"{name} did not answer before the deadline") from None
         except rospy.ServiceException as exc:

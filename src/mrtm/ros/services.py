@@ -10,11 +10,12 @@ import logging
 
 import rospy
 
-from mrtm.catalogue import FIELD_TYPES, MappingError, Method, check_fields
+from mrtm.catalogue import DEADLINE_FIELD, FIELD_TYPES, MappingError, Method, check_fields
 from mrtm.core.errors import ProviderFailed, error_from_code, status_of
 
-__all__ = ["srv_class", "check_srv", "args_from_request", "make_response", "offer",
-           "service_name", "MappingError", "request_from_args", "result_from_response"]
+__all__ = ["srv_class", "check_srv", "args_from_request", "at_once", "deadline_of",
+           "make_response", "offer", "service_name", "MappingError", "request_from_args",
+           "result_from_response"]
 
 log = logging.getLogger(__name__)
 
@@ -35,7 +36,7 @@ def _slots(msg_cls) -> dict[str, str]:
 def check_srv(m: Method) -> None:
     """Raise MappingError naming the first field that does not line up."""
     cls = srv_class(m)
-    want_req = {f.name: FIELD_TYPES[f.type][0] for f in m.args}
+    want_req = {**{f.name: FIELD_TYPES[f.type][0] for f in m.args}, DEADLINE_FIELD: "time"}
     want_res = {"success": "bool", "code": "int8", "error": "string",
                 **{f.name: FIELD_TYPES[f.type][0] for f in m.returns}}
     for part, msg_cls, want in (("request", cls._request_class, want_req),
@@ -52,12 +53,19 @@ def args_from_request(m: Method, req) -> dict:
     return out
 
 
-def request_from_args(m: Method, args) -> object:
-    """Catalogue arguments -> a request message of ``m``'s srv."""
+def deadline_of(req) -> float | None:
+    """The absolute deadline a request carries (None: the caller gave none)."""
+    value = getattr(req, DEADLINE_FIELD)
+    return value.to_sec() if not value.is_zero() else None
+
+
+def request_from_args(m: Method, args, deadline: float | None = None) -> object:
+    """Catalogue arguments (and the call's absolute deadline) -> a request of ``m``'s srv."""
     req = srv_class(m)._request_class()
     for f in m.args:
         value = args[f.name]
         setattr(req, f.name, rospy.Time.from_sec(float(value)) if f.type == "time" else value)
+    setattr(req, DEADLINE_FIELD, rospy.Time.from_sec(deadline) if deadline else rospy.Time())
     return req
 
 
@@ -88,14 +96,21 @@ def service_name(prefix: str, m: Method) -> str:
     return f"{prefix}/{m.interface}/{m.name}" if prefix else f"{m.interface}/{m.name}"
 
 
+def at_once(fn):
+    """A behaviour that answers at once (``fn(args)``), as an ``offer`` handler: it has no
+    further hop to hand the deadline to."""
+    return lambda args, deadline: fn(args)
+
+
 def offer(m: Method, name: str, handler) -> "rospy.Service":
-    """Serve ``m`` as ``name``; ``handler(args) -> result dict``. A raising handler
-    becomes ``success: false`` with the error text, never a dead service."""
+    """Serve ``m`` as ``name``; ``handler(args, deadline) -> result dict`` (``deadline``:
+    the one the request carries, None when it carries none). A raising handler becomes
+    ``success: false`` with the error text, never a dead service."""
     check_srv(m)
 
     def _serve(req):
         try:
-            return make_response(m, handler(args_from_request(m, req)))
+            return make_response(m, handler(args_from_request(m, req), deadline_of(req)))
         except Exception as exc:  # the caller gets the reason; the node stays up
             log.debug("%s failed", m.qualname, exc_info=True)
             return make_response(m, error=exc)

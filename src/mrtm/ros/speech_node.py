@@ -10,7 +10,7 @@ import rospy
 
 from mrtm.behaviours.speech import Speaker
 from mrtm.catalogue import bind
-from mrtm.ros.services import offer, service_name
+from mrtm.ros.services import at_once, offer, service_name
 
 
 def main(argv=None) -> None:
@@ -18,5 +18,5 @@ def main(argv=None) -> None:
     robot = rospy.get_namespace().strip("/").split("/")[-1] or "robot"
     speaker = Speaker(robot, rospy.get_param("~wav_dir", "") or None)
     for m, handler in bind("Speech", speaker).items():
-        offer(m, service_name("behaviours", m), handler)
+        offer(m, service_name("behaviours", m), at_once(handler))
     rospy.spin()

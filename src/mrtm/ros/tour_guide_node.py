@@ -39,6 +39,7 @@ from __future__ import annotations
 import logging
 import sys
 import threading
+import time
 
 import rospy
 import yaml
@@ -49,10 +50,8 @@ from mrtm.behaviours.cobot import BUSY, WAIT, drive_verdict
 from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
 from mrtm.core.clock import WallClock
-from mrtm.wire import codec
+from mrtm.core.deadlines import left, of_call
 from mrtm.kb import KnowledgeBase
-from mrtm.wire.listeners import GuideLink
-from mrtm.wire.opener import open_config_bus
 from mrtm.ros import params
 from mrtm.ros.markers import guide_markers, planned_path
 from mrtm.ros.navigation import ActionBase
@@ -60,7 +59,11 @@ from mrtm.ros.services import offer, request_from_args, service_name, srv_class
 from mrtm.robot.distances import BuildingDistances
 from mrtm.tour import GuideSettings, TourGuideApp
 from mrtm.tour.group import load_group
+from mrtm.tour.guide import CONFIRM_WAIT_S
 from mrtm.tour.visitors import registration
+from mrtm.wire import codec
+from mrtm.wire.listeners import GuideLink
+from mrtm.wire.opener import open_config_bus
 
 
 def _list(value):
@@ -174,11 +177,15 @@ class TourGuideNode:
                       self.app.command(cmd))
         self.link.publish(self.app.status())
 
-    def register(self, args) -> dict:
-        """TourGuide.registerVisitor, once the behaviours node checked the tour."""
+    def register(self, args, deadline) -> dict:
+        """TourGuide.registerVisitor, once the behaviours node checked the tour; answered
+        by the call's deadline (Busy, the admission withdrawn, when it cannot be confirmed
+        by then)."""
         visitor, picture = registration(codec.open_args(self.register_m, args, self.sealer))
         meet = self.app.register(visitor, picture)
-        self.app.confirm(visitor.id)       # acknowledged once it would survive this robot
+        deadline = of_call(time.time(), self.register_m.deadline_s, deadline)
+        # acknowledged once it would survive this robot
+        self.app.confirm(visitor.id, min(CONFIRM_WAIT_S, left(deadline, time.time())))
         rospy.loginfo("%s: %s joined the group (tour %s)", self.robot, visitor.id,
                       args["taskId"])
         self.link.publish(self.app.status())

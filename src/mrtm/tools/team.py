@@ -177,7 +177,8 @@ def call(bus: Bus, qualname: str, words: list[str], wait: float,
     mrtm = Mrtm(config, opened.transport, {}, sealer=opened.sealer).start()
     try:
         mrtm.wait_for(iface, wait)
-        result = mrtm.call(iface, meth, call_args, deadline_s=deadline)
+        result = mrtm.call(iface, meth, call_args, deadline=None if deadline is None
+                           else mrtm.clock.now() + deadline)
     except MrtmError as exc:
         print(f"mrtm-team: {qualname} failed: {name_of(exc.code)} ({exc.code}): {exc}",
               file=sys.stderr)
