@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from mrtm.core.errors import CatalogueMismatch
+from mrtm.visitor_profile import REGISTERED
 
 __all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "DEADLINE_FIELD",
            "MappingError",
@@ -108,8 +109,7 @@ _TASK_ID = (Field("taskId", "string"),)
 _STATUS = (Field("status", "int32"),)
 #: A visitor's profile as the receptionist registers it (interests comma-separated; the
 #: picture a data: URI, mrtm.tour.visitors).
-_PROFILE = (Field("visitor", "string"), Field("name", "sealed"), Field("age", "sealed"),
-            Field("origin", "sealed"), Field("interests", "sealed"), Field("picture", "sealed"),
+_PROFILE = (Field("visitor", "string"), *(Field(name, "sealed") for name in REGISTERED),
             Field("consent", "bool"))
 
 

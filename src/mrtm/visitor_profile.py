@@ -1,6 +1,8 @@
-"""A visitor's profile as a receptionist or an operator hands it to their guide
-(TourGuide.registerVisitor): ``profile_args`` (without consent, nothing but the interests),
-and their picture: a ``data:`` URI of a PNG, JPEG or SVG image of at most
+"""A visitor's profile: its fields, once (``PROFILE``: what the catalogue's
+TourGuide.registerVisitor seals, the exchange codec carries and the YAML of a group or a
+desk script gives), each checked by ``check_field``; as a receptionist or an operator hands
+it to their guide (``profile_args``: without consent, nothing but the interests); and their
+picture: a ``data:`` URI of a PNG, JPEG or SVG image of at most
 ``MAX_PICTURE_BYTES`` (a thumbnail: it travels on the team bus), from an image file or a
 generated avatar. The guide checks what it gets (``mrtm.tour.visitors``)."""
 from __future__ import annotations
@@ -8,12 +10,40 @@ from __future__ import annotations
 import base64
 import binascii
 import hashlib
+import re
+from dataclasses import dataclass
 from pathlib import Path
 
 from mrtm.core.errors import BadArguments
 
-__all__ = ["MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_from_file", "avatar",
-           "profile_args"]
+__all__ = ["ProfileField", "PROFILE", "PERSONAL", "REGISTERED", "MAX_TEXT", "TOPIC",
+           "check_field", "MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_from_file",
+           "avatar", "profile_args"]
+
+
+@dataclass(frozen=True)
+class ProfileField:
+    """One field of a visitor's profile: ``kind`` says how it is checked (``check_field``);
+    ``registered``: the desk asks it and registerVisitor seals it (else the guide asks it
+    on the tour)."""
+    name: str
+    kind: str               # text, years, topics or picture
+    registered: bool = True
+
+
+#: A visitor's profile, in its one order.
+PROFILE = (ProfileField("name", "text"), ProfileField("age", "years"),
+           ProfileField("origin", "text"), ProfileField("city", "text", registered=False),
+           ProfileField("interests", "topics"), ProfileField("picture", "picture"))
+#: What the visitor's consent covers: all but the interests.
+PERSONAL = tuple(f.name for f in PROFILE if f.kind != "topics")
+#: The fields TourGuide.registerVisitor carries (sealed).
+REGISTERED = tuple(f.name for f in PROFILE if f.registered)
+#: The longest text of a field.
+MAX_TEXT = 100
+#: A topic's name.
+TOPIC = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
+_BY_NAME = {f.name: f for f in PROFILE}
 
 #: The largest image a picture may hold (bytes, before base64).
 MAX_PICTURE_BYTES = 8192
@@ -47,6 +77,39 @@ def check_picture(uri: str) -> str:
     if not data.lstrip().startswith(TYPES[mime]):
         raise BadArguments(f"the picture's data is not {mime}")
     return uri
+
+
+def check_field(name: str, value):
+    """``value`` of profile field ``name`` as it is kept (text with its spaces collapsed,
+    years as digits, topics a tuple of names, a picture as is; ``""`` or ``()`` for none);
+    BadArguments naming the field and what is wrong."""
+    field = _BY_NAME.get(name)
+    if field is None:
+        raise BadArguments(f"{name!r} is not a profile field (one of {', '.join(_BY_NAME)})")
+    if field.kind == "topics":
+        items = value.split(",") if isinstance(value, str) else list(value or ())
+        topics = tuple(t for t in (str(i).strip() for i in items) if t)
+        bad = [t for t in topics if not TOPIC.fullmatch(t)]
+        if bad:
+            raise BadArguments(f"{name}: {bad[0][:40]!r} is not a topic name")
+        return topics
+    text = "" if value is None else str(value)
+    if field.kind == "picture":
+        if text:
+            try:
+                check_picture(text)
+            except BadArguments as exc:
+                raise BadArguments(f"{name}: {exc}") from None
+        return text
+    if field.kind == "years":
+        text = text.strip()
+        if text and (not text.isdigit() or not 0 < int(text) < 150):
+            raise BadArguments(f"{name} must be a number of years, not {text[:20]!r}")
+        return str(int(text)) if text else ""
+    text = " ".join(text.split())
+    if len(text) > MAX_TEXT:
+        raise BadArguments(f"{name} is longer than {MAX_TEXT} characters")
+    return text
 
 
 def picture_from_file(path) -> str:
@@ -87,8 +150,8 @@ def profile_args(visitor: str, interests, consent: bool, name: str = "", age: st
     """TourGuide.registerVisitor's arguments but ``taskId`` for ``visitor`` (a pseudonym):
     their interests, and with their consent what else they gave, the picture an avatar
     when they gave none; without it nothing else of theirs."""
+    given = {"name": name, "age": age, "origin": origin, "interests": ",".join(interests),
+             "picture": picture or (avatar(visitor, name) if consent else "")}
     if not consent:
-        name = age = origin = picture = ""
-    return {"visitor": visitor, "name": name, "age": age, "origin": origin,
-            "interests": ",".join(interests), "picture": picture or
-            (avatar(visitor, name) if consent else ""), "consent": bool(consent)}
+        given = {k: v if k == "interests" else "" for k, v in given.items()}
+    return {"visitor": visitor, **{k: given[k] for k in REGISTERED}, "consent": bool(consent)}

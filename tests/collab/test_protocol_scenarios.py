@@ -3,7 +3,9 @@ from collab_sim import Net, World
 from mrtm.collab import GIVE, TAKE, Ack, Commit, GuideConfig, owner_of
 from mrtm.semantic.concepts import Participant
 
-CFG = GuideConfig(strategy="interests", timeout=4.0, retry=1.0, beat=1.0, lease=8.0)
+# the bare protocol: a participant handed over may be handed straight back
+CFG = GuideConfig(strategy="interests", timeout=4.0, retry=1.0, beat=1.0, lease=8.0,
+                  settle_in=False)
 
 
 def two(cost=0.0):

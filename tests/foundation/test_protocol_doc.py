@@ -87,8 +87,8 @@ def test_the_deadline_table_is_the_catalogue():
 
 
 def test_the_caller_id_rule_is_the_channel_rule():
-    from mrtm.teambus.channels import ROBOT_ID
-    assert ROBOT_ID.pattern == "[A-Za-z0-9_-]{1,64}" and f"`{ROBOT_ID.pattern}`" in DOC
+    from mrtm.core.ids import ID
+    assert ID.pattern == "[A-Za-z0-9_-]{1,64}" and f"`{ID.pattern}`" in DOC
 
 
 def test_the_directory_rules_are_the_code():

@@ -25,9 +25,9 @@ def test_one_set_of_defaults():
     assert s.strategy == DEFAULT_STRATEGY and s.detail_threshold == DETAIL_THRESHOLD
     config = s.exchange_config()
     defaults = GuideConfig()
-    assert (config.strategy, config.transfer_cost, config.keep_one, config.detail_threshold) \
-        == (defaults.strategy, defaults.transfer_cost, defaults.keep_one,
-            defaults.detail_threshold)
+    assert (config.strategy, config.transfer_cost, config.keep_one, config.detail_threshold,
+            config.settle_in) == (defaults.strategy, defaults.transfer_cost, defaults.keep_one,
+                                  defaults.detail_threshold, defaults.settle_in)
     assert GuideSettings.from_params(lambda name, default: default) == s
 
 

@@ -31,6 +31,7 @@ import tempfile
 from pathlib import Path
 
 from mrtm.paths import ROOT
+from mrtm.teambus import channels
 
 log = logging.getLogger(__name__)
 
@@ -38,11 +39,10 @@ __all__ = ["PAPER_PEAK_BITS_S", "analyse", "run"]
 
 #: The paper's peak, "1Kb/sec", read as a kilobit a second (as a kilobyte it is 1,024 B/s).
 PAPER_PEAK_BITS_S = 1000
-_ROLES = {"MRTM_REQ.": "request", "MRTM_REP.": "reply", "MRTM_ACK.": "ack"}
 
 
 def _role(channel: str) -> str | None:
-    return next((r for head, r in _ROLES.items() if channel.startswith(head)), None)
+    return channels.kind_of_call(channels.TEAM_PREFIX, channel)
 
 
 def _call_key(channel: str, kind: str, value) -> tuple[tuple[str, str], str]:

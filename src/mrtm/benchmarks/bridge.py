@@ -42,6 +42,7 @@ from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.launch import ManagedProcess, Roscore, start_node, unique_lcm_url
 from mrtm.launch.team import TeamWatcher
+from mrtm.teambus import channels
 from mrtm.teambus.transports import open_transport
 from mrtm.zenohbus.team import peer_urls
 
@@ -85,7 +86,7 @@ def _timed_calls(client, n) -> list[float]:
 
 def _throughput(tank_bus: str, seconds: float) -> float:
     transport = LcmTransport(tank_bus)
-    clients = [LocalClient(RpcEndpoint(transport, f"load{i}", prefix="TANK_"), "tank")
+    clients = [LocalClient(RpcEndpoint(transport, f"load{i}", prefix=channels.TANK_PREFIX), "tank")
                for i in range(CALLERS)]
     counts = [0] * CALLERS
     stop = time.monotonic() + seconds
@@ -143,7 +144,7 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
         procs.append(cobot)
         bin_dir = Path(sys.executable).parent
         speech = ManagedProcess([bin_dir / "mrtm-lcm-speech", "--bus", tank_bus, "--prefix",
-                                 "TANK_"], tmp / "speech.log").start()
+                                 channels.TANK_PREFIX], tmp / "speech.log").start()
         tank = ManagedProcess([bin_dir / "mrtm-lcm", _config(tmp, "tank", urls["tank"],
                                                              tank_bus, per_robot)],
                               tmp / "tank.log").start()
@@ -163,7 +164,7 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
                                      "Directory.people2office", n_calls // 2,
                                      "personName=Manuela Veloso", persistent=False)
         transport = LcmTransport(tank_bus)
-        client = LocalClient(RpcEndpoint(transport, "bench", prefix="TANK_"), "tank")
+        client = LocalClient(RpcEndpoint(transport, "bench", prefix=channels.TANK_PREFIX), "tank")
         _timed_calls(client, 20)
         bridged = _timed_calls(client, n_calls)
         transport.close()

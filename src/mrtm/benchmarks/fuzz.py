@@ -19,6 +19,8 @@ import time
 import traceback
 from collections import Counter
 
+from mrtm.teambus import channels as bus_channels
+
 from mrtm.security.signing import (MAX_PAYLOAD, EnvelopeCodec, EnvelopeError, ReplayGuard,
                                SignedTransport)
 
@@ -198,7 +200,8 @@ def fuzz_decoders(n: int, seed: int) -> dict:
     rng = random.Random(seed)
     seeds = samples()
     own_channels = {d.name: [c for c, _ in d.encode_samples()] for d in DECODERS}
-    channels = [c for c, _ in seeds] + ["", "X", "MRTM_REQ.a.b", "MRTM_REP..."]
+    channels = [c for c, _ in seeds] + ["", "X", bus_channels.TEAM_PREFIX + "REQ.a.b",
+                                        bus_channels.TEAM_PREFIX + "REP..."]
     corpus = [d for _, d in seeds]
     classes = _lcm_classes()
     prefixes = list(classes) + [b"MRS\x01"]

@@ -298,13 +298,14 @@ def planning(offices: int = 512, groups=(5, 20, 80), repeat: int = 5) -> dict:
     from mrtm.robot.distances import BuildingDistances
     from mrtm.evaluation.generator import SetConfig, generate_set
     from mrtm.planner import Floorplan, plan_delivery
+    from mrtm.robot.building import START_PLACE
     from mrtm.semantic.concepts import Location, Participant, Robot
     test = generate_set(SetConfig(offices_per_floor=offices), 0)
     topics = test.config.topics
     contents = sorted(test.contents.values(), key=lambda c: c.id)
     topic = max(topics, key=lambda t: len({c.location for c in contents if c.topic == t}))
     group = [Participant(f"p{j}", frozenset(topics)) for j in range(5)]
-    robot = Robot("cobot1", topics=frozenset(topics), location="Elevator-1")
+    robot = Robot("cobot1", topics=frozenset(topics), location=START_PLACE)
     floorplan = Floorplan([Location(p.id, p.floor, p.x, p.y, p.kind)
                            for p in test.building.places()])
 

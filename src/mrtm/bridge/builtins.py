@@ -1,4 +1,6 @@
-"""Providers that run inside the MRTM process itself (``providers: {X: {builtin: name}}``)."""
+"""A robot's providers from its config: the ones that run inside the MRTM process itself
+(``providers: {X: {builtin: name}}``), and the others through the robot's edge (ROS
+services on a CoBot, its local LCM bus on Tank)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,7 +10,7 @@ from mrtm.catalogue import bind
 from mrtm.bridge.config import ConfigError, ProviderConfig
 from mrtm.paths import config_path
 
-__all__ = ["make_builtin", "object_provider"]
+__all__ = ["make_builtin", "object_provider", "build_providers"]
 
 
 def object_provider(interface: str, obj):
@@ -32,3 +34,20 @@ def make_builtin(pc: ProviderConfig, source: str):
             raise ConfigError(f"{source}: key 'providers.{pc.interface}.table': {exc}") from None
     raise ConfigError(f"{source}: key 'providers.{pc.interface}.builtin': unknown "
                       f"{pc.address!r}")
+
+
+def build_providers(config, edge: str, make, robot: str) -> dict:
+    """``{interface: provider}`` of ``config``: a builtin made here, one reached through
+    the robot's ``edge`` (``ros`` or ``lcm``) by ``make(provider_config)``; ConfigError
+    naming the key of any other, ``robot`` saying what kind of robot this is."""
+    providers = {}
+    for iface, pc in config.providers.items():
+        if pc.via == "builtin":
+            providers[iface] = make_builtin(pc, config.source)
+        elif pc.via == edge:
+            providers[iface] = make(pc)
+        else:
+            raise ConfigError(f"{config.source}: key 'providers.{iface}': {robot} reaches "
+                              f"its providers over {edge.upper()} or builtin, not "
+                              f"{pc.via.upper()}")
+    return providers

@@ -28,7 +28,8 @@ from typing import Mapping
 import yaml
 
 from mrtm import catalogue
-from mrtm.teambus.channels import ROBOT_ID
+from mrtm.core.ids import ID
+from mrtm.teambus import channels
 from mrtm.core.errors import ConfigError
 from mrtm.teambus.transports import check_url, scheme
 from mrtm.paths import config_path
@@ -61,7 +62,7 @@ class BridgeConfig:
     ack_timeout_s: float = 0.5
     deadlines: Mapping[str, float] = field(default_factory=dict, hash=False)
     local_bus: str | None = None
-    local_prefix: str = "LOCAL_"
+    local_prefix: str = channels.LOCAL_PREFIX
     team_key_file: str | None = None
     identity_file: str | None = None
     roster_file: str | None = None
@@ -100,7 +101,7 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
     for key in ("robot", "kind", "team_bus"):
         if not isinstance(data.get(key), str) or not data[key]:
             fail(key, "required, a non-empty string")
-    if not ROBOT_ID.fullmatch(data["robot"]):
+    if not ID.fullmatch(data["robot"]):
         fail("robot", "letters, digits, '_' and '-' only (it is part of channel names)")
     if data["kind"] not in KINDS:
         fail("kind", f"one of {', '.join(KINDS)}, not {data['kind']!r}")
@@ -152,7 +153,7 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
             fail(f"{key}.{via}", "a non-empty string")
         if via == "lcm" and "local_bus" not in data:
             fail(f"{key}.lcm", "an LCM provider needs 'local_bus'")
-        if via == "lcm" and not ROBOT_ID.fullmatch(address):
+        if via == "lcm" and not ID.fullmatch(address):
             fail(f"{key}.lcm", "an LCM target id: letters, digits, '_' and '-'")
         if via == "builtin" and address not in BUILTINS:
             fail(f"{key}.builtin", f"one of {', '.join(BUILTINS)}")
@@ -176,9 +177,10 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
     if files["roster_file"] and not files["team_key_file"]:
         fail("team_key_file", "needed with roster_file: visitors' data is sealed with keys "
              "derived from the team key")
-    prefix = data.get("local_prefix", "LOCAL_")
-    if not isinstance(prefix, str) or not prefix or prefix == "MRTM_":
-        fail("local_prefix", "a channel prefix other than the team bus's MRTM_")
+    prefix = data.get("local_prefix", channels.LOCAL_PREFIX)
+    if not isinstance(prefix, str) or not prefix or prefix == channels.TEAM_PREFIX:
+        fail("local_prefix", f"a channel prefix other than the team bus's "
+             f"{channels.TEAM_PREFIX}")
     return BridgeConfig(robot=data["robot"], kind=data["kind"], team_bus=data["team_bus"],
                         providers=types.MappingProxyType(providers),
                         deadlines=types.MappingProxyType(deadlines),

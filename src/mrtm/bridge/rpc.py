@@ -20,6 +20,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 from mrtm import catalogue
+from mrtm.core.ids import ID
 from mrtm.teambus import channels
 from mrtm.teambus.transport import BusCounters
 from mrtm.core.calls import (Claim, PendingCalls, Reply, ReplyCache, Request, request_key,
@@ -225,7 +226,7 @@ class RpcEndpoint:
             self._refuse(channel, None, "wrong_channel", None)
             return
         req, fingerprint = value
-        if not channels.ROBOT_ID.fullmatch(req.caller):
+        if not ID.fullmatch(req.caller):
             self._refuse(channel, None, "bad_caller", None)
             return
         if req.target != self.me or channels.request_method(
@@ -270,7 +271,7 @@ class RpcEndpoint:
         caller = getattr(header, "caller", "") or ""
         rid = getattr(header, "id", "") or ""
         if error is None or not rid or len(rid) > codec.MAX_ID or \
-                not channels.ROBOT_ID.fullmatch(caller):
+                not ID.fullmatch(caller):
             self._drops.note(reason, "%s dropped a request on %s it cannot answer: %s",
                              self.me, clip(channel), reason)
             return

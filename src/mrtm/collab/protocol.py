@@ -118,7 +118,7 @@ class GuideConfig:
     beat: float = 1.0         # heartbeat interval
     lease: float = 10.0       # silence after which a peer incarnation is dead
     #: a participant handed over stays until it has heard something new (no ping-pong)
-    settle_in: bool = False
+    settle_in: bool = True
 
     def __post_init__(self):
         strategy(self.strategy)             # BadArguments naming the known ones

@@ -7,6 +7,8 @@ from pathlib import Path
 import yaml
 
 from mrtm.core.errors import ConfigError
+from mrtm.tour.group import member_from_yaml
+from mrtm.tour.settings import GuideSettings
 
 __all__ = ["Arrival", "Day", "load_day"]
 
@@ -60,14 +62,16 @@ def load_day(path) -> Day:
             arrivals.append(Arrival(float(item["at"]), visitor=v))
         else:
             group = item["tour"]
-            if not isinstance(group, list) or not all(isinstance(m, dict) and "id" in m
-                                                      for m in group):
+            if not isinstance(group, list) or not group:
                 fail(f"{where}.tour", "a list of members with ids")
+            for j, m in enumerate(group):   # each a visitor's profile, and their answers
+                member_from_yaml(m, f"{path}: {where}.tour[{j}]", path.parent,
+                                 ("join", "consent"))
             arrivals.append(Arrival(float(item["at"]), tour=tuple(group)))
     ids = [a.visitor["id"] for a in arrivals if a.visitor] + \
         [m["id"] for a in arrivals for m in a.tour]
     if len(ids) != len(set(ids)):
         fail("day", "visitor ids must be unique")
     return Day(float(data.get("time_scale", 30)), int(data.get("content_seed", 0)), guides,
-               data.get("strategy", "own_knowledge"), data.get("exchange_on", "both"),
+               data.get("strategy", GuideSettings.strategy), data.get("exchange_on", "both"),
                tuple(sorted(arrivals, key=lambda a: a.at_min)), data.get("answers") or {})

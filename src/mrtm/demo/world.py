@@ -25,9 +25,11 @@ from mrtm.collab.status import GuideStatus
 from mrtm.tools.keygen import make_team
 from mrtm.wire.opener import open_team_bus
 from mrtm.paths import ROOT, config_path
-from mrtm.robot.building import Building
+from mrtm.robot.building import START_PLACE, Building
 from mrtm.launch import ManagedProcess, Roscore, start_cobot
 from mrtm.launch.browser import CHROMIUM, chromium, log_in
+from mrtm.teambus import channels
+from mrtm.visitor_profile import REGISTERED
 from mrtm.wire.listeners import TeamListener
 
 __all__ = ["World", "WORLD_PARTS"]
@@ -143,7 +145,7 @@ class World:
             # roslaunch mrtm cobot.launch, recording the robot's bag beside the team bus's
             self.procs.append(start_cobot(
                 core, robot, cfg, guide=True, speech=True, content=content, topics=topics,
-                strategy=self.day.strategy, start_place=spec.get("start", "Elevator-1"),
+                strategy=self.day.strategy, start_place=spec.get("start", START_PLACE),
                 answers=answers, bag=self.bag(robot),
                 params={"tour_guide": {"exchange_on": self.day.exchange_on}},
                 services=["behaviours/Escort/escort", "behaviours/Speech/say",
@@ -151,7 +153,7 @@ class World:
                 log_dir=self.out / "logs", env=self.sim_env, timeout=60))
         self._proc([BIN / "mrtm-lcm", self._config("directory_agent", "directory")],
                    "directory", ready="mrtm-lcm directory")
-        self._proc([BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", "TANK_"],
+        self._proc([BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", channels.TANK_PREFIX],
                    "tank-speech", ready="up on")
         self.tank_config = self._config("tank", "tank")
         self._proc([BIN / "mrtm-lcm", self.tank_config], "tank-mrtm", ready="mrtm-lcm tank")
@@ -280,7 +282,7 @@ class World:
             outcome = self._reception({
                 "name": m.get("name", m["id"]), "wants": "tour", "join": m.get("join", i > 0),
                 "interests": list(m.get("interests", ())), "consent": m.get("consent", True),
-                **{k: m[k] for k in ("age", "origin", "picture") if k in m}})
+                **{k: m[k] for k in REGISTERED if k in m and k not in ("name", "interests")}})
             if outcome["result"] in ("tour_booked", "tour_joined"):
                 self.admitted.append(outcome["visitor"])
                 self.real[outcome["visitor"]] = m["id"]

@@ -18,7 +18,7 @@ from typing import Callable, Sequence
 
 from mrtm.core.errors import Ambiguous, MrtmError, NotFound, UnknownTask, clip, name_of
 from mrtm.core.scheduler import task_robot
-from mrtm.robot.building import parse_office
+from mrtm.robot.building import START_PLACE, parse_office
 from mrtm.security.privacy import pseudonym
 from mrtm.visitor_profile import profile_args
 
@@ -87,7 +87,7 @@ class Receptionist:
     def __init__(self, mrtm, ask: Callable[[str, str], str], log: Callable[[str], None],
                  topics: Sequence[str], note: Callable[[str], None] = _logger.warning,
                  now: Callable[[], float] = time.time, escort_window_s: float = 1800.0,
-                 tour_window_s: float = 3600.0, tour_start: str = "Elevator-1",
+                 tour_window_s: float = 3600.0, tour_start: str = START_PLACE,
                  photo: Callable[[], str] = lambda: "", join_window_s: float = 1800.0,
                  current: Callable[[str], tuple[str, str, str]] | None = None):
         self.mrtm = mrtm

@@ -24,7 +24,7 @@ from rdflib import Graph, Literal
 
 from mrtm.kb.synthetic import counts
 from mrtm.kb.vocab import DATA, GT, RDF, RDFS
-from mrtm.robot.building import Building, elevator_name, generate
+from mrtm.robot.building import START_PLACE, Building, elevator_name, generate
 from mrtm.semantic.concepts import DETAILS, INTRODUCTION, Content, Participant, Robot
 
 log = logging.getLogger(__name__)
@@ -98,7 +98,7 @@ class TestSet:
     contents: dict[str, Content] = field(default_factory=dict)
     robots: list[Robot] = field(default_factory=list)
     participants: dict[str, Participant] = field(default_factory=dict)
-    start: str = "Elevator-1"
+    start: str = START_PLACE
 
     @property
     def building(self) -> Building:

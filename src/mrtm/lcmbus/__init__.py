@@ -1,1 +1,2 @@
-"""The LCM edge: the team bus and Tank's local bus over LCM, and the wire codec."""
+"""The LCM edge: the team bus and a robot's local bus over LCM (``LcmTransport``), Tank's
+MRTM (``lcm_mrtm``), its apps' client and behaviour servers (``local``), and Tank's speech."""

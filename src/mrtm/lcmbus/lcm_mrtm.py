@@ -14,8 +14,8 @@ import threading
 
 import mrtm_lcm
 from mrtm import catalogue
-from mrtm.bridge.builtins import make_builtin
-from mrtm.bridge.config import ConfigError, load_config
+from mrtm.bridge.builtins import build_providers
+from mrtm.bridge.config import load_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.core.errors import MrtmError
@@ -45,15 +45,9 @@ class LcmMrtm:
         self.local = LcmTransport(config.local_bus) if config.local_bus else None
         self.local_rpc = RpcEndpoint(self.local, config.robot, prefix=config.local_prefix) \
             if self.local else None
-        providers = {}
-        for iface, pc in config.providers.items():
-            if pc.via == "lcm":
-                providers[iface] = LcmProvider(self.local_rpc, pc.address, config.ack_timeout_s)
-            elif pc.via == "builtin":
-                providers[iface] = make_builtin(pc, config.source)
-            else:
-                raise ConfigError(f"{config.source}: key 'providers.{iface}': an LCM robot "
-                                  "has no ROS; use lcm or builtin")
+        providers = build_providers(
+            config, "lcm", lambda pc: LcmProvider(self.local_rpc, pc.address,
+                                                  config.ack_timeout_s), "an LCM robot")
         self.mrtm = Mrtm(config, self.team, providers, sealer=self.bus.sealer)
         if self.local is not None:         # the desk hears where its bookings went
             self.mrtm.keeper.on_change = lambda booking: self.local.publish(

@@ -14,13 +14,14 @@ from mrtm.behaviours.speech import Speaker
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.lcmbus.local import serve_behaviour
 from mrtm.lcmbus.transport import LcmTransport
+from mrtm.teambus import channels
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="mrtm-lcm-speech", description=__doc__.splitlines()[0])
     parser.add_argument("--bus", required=True, help="the robot's local LCM URL")
     parser.add_argument("--target", default="speech", help="LCM target id to serve as")
-    parser.add_argument("--prefix", default="LOCAL_", help="local channel prefix")
+    parser.add_argument("--prefix", default=channels.LOCAL_PREFIX, help="local channel prefix")
     parser.add_argument("--wav-dir", help="render each message to a WAV file here")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")

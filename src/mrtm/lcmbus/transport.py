@@ -12,7 +12,7 @@ import threading
 import lcm
 
 from mrtm.core.errors import ConfigError
-from mrtm.teambus.transport import BusCounters, BusError
+from mrtm.teambus.transport import BusCounters, BusError, deliver
 
 __all__ = ["LcmTransport", "check_url", "open_transport", "SCHEMES"]
 
@@ -80,11 +80,7 @@ class LcmTransport:
     def subscribe(self, pattern: str, handler) -> None:
         """``pattern`` is a regex over whole channel names (LCM's own matching)."""
         def on_message(channel, data, handler=handler):
-            self.counters.count_received(channel, len(data))
-            try:
-                handler(channel, data)
-            except Exception:  # a handler bug must not stop the receive loop
-                log.exception("handler for %s raised", channel)
+            deliver(handler, channel, data, self.counters)
         lc = self._lcm
         if self._stop.is_set() or lc is None:
             raise BusError(f"subscribe to {pattern}: the LCM bus {self.url} is closed")

@@ -34,11 +34,13 @@ import yaml
 
 from ..core.errors import ConfigError, UnknownPlace
 
-__all__ = ["Place", "Route", "Building", "generate", "office_name", "parse_office",
+__all__ = ["START_PLACE", "Place", "Route", "Building", "generate", "office_name", "parse_office",
            "elevator_name", "load", "FLOOR_HEIGHT_M"]
 
 #: Default height between two floors in the map frame, metres.
 FLOOR_HEIGHT_M = 4.0
+#: Where a robot stands, and a tour starts, when nothing says otherwise: floor 1's lift.
+START_PLACE = "Elevator-1"
 
 _OFFICE = re.compile(r"^Office-([1-9])(\d{3})$")
 

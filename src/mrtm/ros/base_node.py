@@ -29,6 +29,7 @@ from geometry_msgs.msg import PoseStamped, TransformStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseFeedback, MoveBaseResult
 from nav_msgs.msg import Odometry
 
+from mrtm.robot.building import START_PLACE
 from mrtm.core.clock import shared_sim_clock
 from mrtm.core.errors import UnknownPlace
 from mrtm.robot.sim import Pose, SimRobot
@@ -139,7 +140,7 @@ def main(argv=None) -> None:
     rospy.init_node("base")
     robot, building = params.robot_id(), params.building()
     clock = shared_sim_clock(float(rospy.get_param("~time_scale", 1.0)))
-    sim = SimRobot(building, clock, rospy.get_param("~start_place", "Elevator-1"),
+    sim = SimRobot(building, clock, rospy.get_param("~start_place", START_PLACE),
                    float(rospy.get_param("~speed", 1.0)))
     base = SimulatedBase(robot, sim)
     rospy.loginfo("%s simulated base up at %s, serving %s", robot, sim.pose().place,

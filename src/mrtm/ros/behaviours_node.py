@@ -32,6 +32,7 @@ from concurrent.futures import ThreadPoolExecutor
 import rospy
 from visualization_msgs.msg import MarkerArray
 
+from mrtm.robot.building import START_PLACE
 from mrtm.behaviours.cobot import CobotBehaviours
 from mrtm.catalogue import bind, method
 from mrtm.core.clock import shared_sim_clock
@@ -73,7 +74,7 @@ def main(argv=None) -> None:
     rospy.init_node("behaviours")
     robot, building = params.robot_id(), params.building()
     clock = shared_sim_clock(float(rospy.get_param("~time_scale", 1.0)))
-    start = rospy.get_param("~start_place", "Elevator-1")
+    start = rospy.get_param("~start_place", START_PLACE)
     base = ActionBase(building, clock, start,
                       server_timeout_s=float(rospy.get_param("~server_wait", 10.0)))
     cobot = CobotBehaviours(robot, building, clock, start,

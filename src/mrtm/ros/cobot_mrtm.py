@@ -24,8 +24,8 @@ from concurrent.futures import ThreadPoolExecutor
 import rospy
 
 from mrtm import catalogue
-from mrtm.bridge.builtins import make_builtin
-from mrtm.bridge.config import ConfigError, load_config
+from mrtm.bridge.builtins import build_providers
+from mrtm.bridge.config import load_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.errors import MrtmError
 from mrtm.core.registry import Position
@@ -45,19 +45,6 @@ def _libc():
         return None
 
 
-def build_providers(config, pool):
-    providers = {}
-    for iface, pc in config.providers.items():
-        if pc.via == "ros":
-            providers[iface] = RosServiceProvider(pc.address, pool)
-        elif pc.via == "builtin":
-            providers[iface] = make_builtin(pc, config.source)
-        else:
-            raise ConfigError(f"{config.source}: key 'providers.{iface}': a CoBot reaches "
-                              "its providers over ROS or builtin, not LCM")
-    return providers
-
-
 def main(argv=None) -> None:
     argv = rospy.myargv(sys.argv if argv is None else argv)
     rospy.init_node("mrtm")
@@ -72,7 +59,8 @@ def main(argv=None) -> None:
             check_srv(m)
             check_lcm(m)
         pool = ThreadPoolExecutor(max_workers=16, thread_name_prefix="provider")
-        providers = build_providers(config, pool)
+        providers = build_providers(config, "ros", lambda pc: RosServiceProvider(
+            pc.address, pool), "a CoBot")
         bus = open_config_bus(config)
         thresholds = Thresholds.from_param(rospy.get_param("~diagnostics", None),
                                            rospy.resolve_name("~diagnostics"))

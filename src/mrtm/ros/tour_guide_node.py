@@ -46,6 +46,7 @@ import yaml
 from nav_msgs.msg import Path
 from visualization_msgs.msg import MarkerArray
 
+from mrtm.robot.building import START_PLACE
 from mrtm.behaviours.cobot import BUSY, WAIT, drive_verdict
 from mrtm.bridge.config import load_config
 from mrtm.catalogue import method
@@ -127,7 +128,7 @@ class TourGuideNode:
                 self.answers.update({k: dict(v) for k, v in (yaml.safe_load(f) or {}).items()})
         self.building = params.building()
         places = BuildingDistances(self.building)
-        start_place = rospy.get_param("~start_place", "Elevator-1")
+        start_place = rospy.get_param("~start_place", START_PLACE)
         self.base = ActionBase(self.building, WallClock(), start_place)
         self.bus = open_config_bus(config, f"{robot}-guide")
         self.transport, self.sealer = self.bus.transport, self.bus.sealer

@@ -26,8 +26,8 @@ from cryptography.hazmat.primitives.asymmetric.ed25519 import (Ed25519PrivateKey
 from cryptography.hazmat.primitives.serialization import (Encoding, NoEncryption,
                                                           PrivateFormat, PublicFormat)
 
+from mrtm.core.ids import ID
 from mrtm.core.errors import ConfigError
-from mrtm.teambus import channels
 from mrtm.security.keys import KeyFileError, load_key, write_secret
 from mrtm.security.signing import SIG_LEN, EnvelopeError
 
@@ -70,7 +70,7 @@ class Identity:
 def write_identity(path, name: str, overwrite: bool = False) -> Identity:
     """A new identity for ``name`` in ``path`` (mode 0600): ``name`` on the first line,
     the private key's 32 bytes in hex on the second."""
-    if not channels.ROBOT_ID.fullmatch(name):
+    if not ID.fullmatch(name):
         raise ConfigError(f"robot name {name!r}: letters, digits, '_' and '-' only")
     key = Ed25519PrivateKey.generate()
     raw = key.private_bytes(Encoding.Raw, PrivateFormat.Raw, NoEncryption())
@@ -87,7 +87,7 @@ def load_identity(path) -> Identity:
     except (ValueError, UnicodeDecodeError):
         raise KeyFileError(f"identity file {path}: not NAME and a hex Ed25519 key "
                            "(make one with: mrtm-keygen robot NAME FILE)") from None
-    if not channels.ROBOT_ID.fullmatch(name):
+    if not ID.fullmatch(name):
         raise KeyFileError(f"identity file {path}: {name!r} is not a robot name")
     return Identity(name, key)
 
@@ -138,7 +138,7 @@ class Roster:
             raise ConfigError(f"{where}: version must be a number, members a mapping")
         entries = {}
         for name, m in members.items():
-            if not channels.ROBOT_ID.fullmatch(str(name)) or not isinstance(m, dict) or \
+            if not ID.fullmatch(str(name)) or not isinstance(m, dict) or \
                     m.get("kind") not in KINDS:
                 raise ConfigError(f"{where}: member {str(name)[:64]!r}: a robot name with a "
                                   f"kind of {', '.join(KINDS)}")

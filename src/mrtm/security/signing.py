@@ -53,7 +53,7 @@ from typing import Callable
 
 from mrtm.core.droplog import DropLog
 from mrtm.core.errors import MrtmError, clip
-from mrtm.teambus.transport import BusCounters, Transport
+from mrtm.teambus.transport import BusCounters, Transport, deliver
 
 __all__ = ["SignedTransport", "EnvelopeCodec", "Envelope", "EnvelopeError", "ReplayGuard",
            "MAGIC", "VERSION", "MAX_PAYLOAD", "MAX_SENDER", "MAX_ENVELOPE", "MIN_KEY_BYTES",
@@ -341,10 +341,7 @@ class SignedTransport:
             self.counters.drop("internal_error")
             log.exception("verifying a message on %s", channel)
             return False
-        try:
-            handler(channel, env.payload)
-        except Exception:   # a handler bug must not stop the receive loop
-            log.exception("handler for %s raised", channel)
+        deliver(handler, channel, env.payload)
         return True
 
     def close(self) -> None:

@@ -21,20 +21,39 @@ from __future__ import annotations
 import re
 
 TEAM_PREFIX = "MRTM_"
+#: The local bus's prefix of a robot whose config names none, and Tank's.
+LOCAL_PREFIX = "LOCAL_"
+TANK_PREFIX = "TANK_"
 ANNOUNCE = "MRTM_ANNOUNCE"
 PROBE = "MRTM_PROBE"
 COLLAB_PREFIX = "MRTM_COLLAB."
 STATUS = "MRTM_GUIDE_STATUS"
 COMMAND_PREFIX = "MRTM_GUIDE_CMD."
 DIAGNOSTICS = "DIAGNOSTICS"
+LOCAL_BOOKINGS = "BOOKINGS"
 PRIVACY = "MRTM_PRIVACY"
 RECORD = "MRTM_GUIDE_RECORD"
 BOOKINGS = "MRTM_BOOKINGS"
 ROSTER = "MRTM_ROSTER"
-#: A robot or caller id: part of channel names.
-ROBOT_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
-#: Every channel of the team bus.
+#: Every channel of any bus.
 EVERYTHING = ".*"
+#: Every channel of the team bus (not LCM's own LCM_SELF_TEST, say).
+TEAM = re.escape(TEAM_PREFIX) + ".*"
+#: The channels of the request/reply protocol and the registry on the team bus.
+CALLS = (re.escape(TEAM_PREFIX) + r"(REQ|REP|ACK)\..*|" + re.escape(ANNOUNCE) + "|"
+         + re.escape(PROBE))
+
+
+#: The head of each kind of call channel, as ``kind_of_call`` names it.
+_CALL_KINDS = {"REQ.": "request", "REP.": "reply", "ACK.": "ack"}
+
+
+def kind_of_call(prefix: str, channel: str) -> str | None:
+    """``request``, ``reply`` or ``ack`` for a call channel of ``prefix``, else None."""
+    if not channel.startswith(prefix):
+        return None
+    tail = channel[len(prefix):]
+    return next((kind for head, kind in _CALL_KINDS.items() if tail.startswith(head)), None)
 
 
 def request(prefix: str, target: str, interface: str, method: str) -> str:
@@ -91,7 +110,7 @@ def diagnostics(prefix: str) -> str:
 
 def bookings(prefix: str) -> str:
     """A robot's bookings table on its local bus (the team bus has BOOKINGS)."""
-    return prefix + "BOOKINGS"
+    return prefix + LOCAL_BOOKINGS
 
 
 def exactly(channel: str) -> str:

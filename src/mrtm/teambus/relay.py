@@ -15,10 +15,12 @@ import time
 from collections import Counter
 from typing import Callable
 
+from mrtm.teambus import channels
+
 __all__ = ["Relay", "TEAM_CHANNELS"]
 
 #: What a relay carries: the team bus's channels (not LCM's own LCM_SELF_TEST, say).
-TEAM_CHANNELS = r"MRTM_.*"
+TEAM_CHANNELS = channels.TEAM
 
 
 class _Echoes:

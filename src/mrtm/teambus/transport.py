@@ -88,16 +88,23 @@ class BusCounters:
                     "dropped": dict(self.dropped)}
 
 
+def deliver(handler, channel: str, data: bytes, counters: "BusCounters | None" = None) -> None:
+    """Hand one message to its handler, the one way every transport does: counted as
+    received (when ``counters``), a raising handler logged, never fatal to the receive
+    loop."""
+    if counters is not None:
+        counters.count_received(channel, len(data))
+    try:
+        handler(channel, data)
+    except Exception:  # a handler bug must not stop the receive loop
+        log.exception("handler for %s raised", channel)
+
+
 def dispatch(subs, channel: str, data: bytes, counters: "BusCounters") -> None:
-    """Hand a message to every matching handler, counting each delivery; a raising
-    handler is logged, not fatal."""
+    """Hand a message to every handler whose pattern matches its channel (``deliver``)."""
     for regex, handler in subs:
         if regex.fullmatch(channel):
-            counters.count_received(channel, len(data))
-            try:
-                handler(channel, data)
-            except Exception:  # a handler bug must not stop the receive loop
-                log.exception("handler for %s raised", channel)
+            deliver(handler, channel, data, counters)
 
 
 class MemoryBus:

@@ -7,11 +7,10 @@ import math
 from dataclasses import dataclass, fields
 from typing import Any, Callable
 
-from mrtm.collab.matching import DEFAULT_STRATEGY, strategy
+from mrtm.collab.matching import strategy
 from mrtm.collab.messages import GIVE, TAKE
 from mrtm.collab.protocol import GuideConfig
 from mrtm.core.errors import BadArguments, ConfigError
-from mrtm.planner.selection import DETAIL_THRESHOLD
 
 __all__ = ["GuideSettings", "EXCHANGE_ON"]
 
@@ -22,14 +21,15 @@ EXCHANGE_ON = ("proximity", "start", "both", "never")
 @dataclass(frozen=True)
 class GuideSettings:
     """How a guide matches, exchanges and keeps visitors' data."""
-    strategy: str = DEFAULT_STRATEGY    # a registered one (mrtm.collab.STRATEGIES)
+    # what the exchange reads has the exchange's defaults (GuideConfig), written once
+    strategy: str = GuideConfig.strategy    # a registered one (mrtm.collab.STRATEGIES)
     exchange_on: str = "proximity"      # one of EXCHANGE_ON
     mode: str = TAKE                    # take (B, §5.3.2) or give (A, §5.3.1)
-    detail_threshold: float = DETAIL_THRESHOLD   # share of the group that hears details
-    transfer_cost: float = 0.0          # benefit a transfer must beat
-    keep_one: bool = True               # a taker never empties the owner's group
+    detail_threshold: float = GuideConfig.detail_threshold   # share that hears details
+    transfer_cost: float = GuideConfig.transfer_cost     # benefit a transfer must beat
+    keep_one: bool = GuideConfig.keep_one   # a taker never empties the owner's group
     retention_s: float = 3600.0         # a visitor's data kept after their tour here ended
-    settle_in: bool = True              # a visitor handed over stays till they heard more
+    settle_in: bool = GuideConfig.settle_in  # one handed over stays till they heard more
 
     def __post_init__(self):
         try:

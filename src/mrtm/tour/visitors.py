@@ -11,22 +11,17 @@
 """
 from __future__ import annotations
 
-import re
 import secrets
 from typing import Mapping
 
+from mrtm.core.ids import ID
 from mrtm.core.errors import BadArguments
-from mrtm.visitor_profile import check_picture
+from mrtm.visitor_profile import REGISTERED, check_field
 from mrtm.semantic.concepts import Participant
 
-__all__ = ["registration", "PictureStore", "PICTURE_URN", "picture_key", "VISITOR_ID"]
+__all__ = ["registration", "PictureStore", "PICTURE_URN", "picture_key"]
 
-#: A visitor's id: a pseudonym (mrtm.security.privacy.pseudonym) or another id of that form.
-VISITOR_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
-_TOPIC = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
 PICTURE_URN = "urn:mrtm:picture:"
-#: Longest name or place of origin a profile keeps.
-MAX_TEXT = 100
 
 
 def picture_key(uri: str) -> str:
@@ -38,37 +33,21 @@ def registration(args: Mapping) -> tuple[Participant, str]:
     """``(participant, picture)`` from TourGuide.registerVisitor's opened arguments;
     the picture is a data: URI or ``""``; BadArguments names the field that is wrong."""
     visitor = str(args.get("visitor", ""))
-    if not VISITOR_ID.fullmatch(visitor):
+    if not ID.fullmatch(visitor):
         raise BadArguments("TourGuide.registerVisitor: visitor must be a pseudonymous id "
                            "(letters, digits, _ and -, at most 64)")
-    interests = [t.strip() for t in str(args.get("interests", "")).split(",") if t.strip()]
-    bad = [t for t in interests if not _TOPIC.fullmatch(t)]
-    if bad:
-        raise BadArguments(f"TourGuide.registerVisitor: interests: {bad[0][:40]!r} is not "
-                           "a topic name")
+    # without consent nothing but the interests is looked at
+    names = REGISTERED if args.get("consent") else ("interests",)
+    try:
+        given = {name: check_field(name, args.get(name, "")) for name in names}
+    except BadArguments as exc:
+        raise BadArguments(f"TourGuide.registerVisitor: {exc}") from None
+    interests = frozenset(given.pop("interests"))
     if not args.get("consent"):
-        return Participant(visitor, frozenset(interests), profile={"consent": "false"}), ""
-    profile = {}
-    for key in ("name", "origin"):
-        value = " ".join(str(args.get(key, "")).split())
-        if len(value) > MAX_TEXT:
-            raise BadArguments(f"TourGuide.registerVisitor: {key} is longer than {MAX_TEXT} "
-                               "characters")
-        if value:
-            profile[key] = value
-    age = str(args.get("age", "")).strip()
-    if age:
-        if not age.isdigit() or not 0 < int(age) < 150:
-            raise BadArguments(f"TourGuide.registerVisitor: age must be a number of years, "
-                               f"not {age[:20]!r}")
-        profile["age"] = str(int(age))
-    picture = str(args.get("picture", ""))
-    if picture:
-        try:
-            check_picture(picture)
-        except BadArguments as exc:
-            raise BadArguments(f"TourGuide.registerVisitor: picture: {exc}") from None
-    return Participant(visitor, frozenset(interests), profile=profile), picture
+        return Participant(visitor, interests, profile={"consent": "false"}), ""
+    picture = given.pop("picture")
+    return Participant(visitor, interests, profile={k: v for k, v in given.items() if v}), \
+        picture
 
 
 class PictureStore:

@@ -19,6 +19,7 @@ from mrtm.collab.status import (COMMANDS, PRIVACY_KINDS, GuideCommand, GuideStat
 from mrtm.core.errors import clip
 from mrtm.wire.codec import DecodeError, decode_exact
 from mrtm.security.privacy import Unsealable
+from mrtm.visitor_profile import PROFILE
 
 __all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
            "GuideCommand", "encode_command", "decode_command", "COMMANDS", "encode_privacy",
@@ -31,7 +32,8 @@ KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Cont
 _MAX_DELTA = 1 << 20
 
 
-_PROFILE = ("name", "age", "origin", "city", "interests", "picture")
+#: The profile a participant carries (sealed), by the profile's one list of fields.
+_PROFILE = tuple(f.name for f in PROFILE)
 #: The most pictures one want asks for, and the longest record data.
 MAX_WANTED = 64
 _MAX_RECORD = 48 * 1024
@@ -72,10 +74,10 @@ def _member_from_lcm(raw, robot: str, sealer) -> Member:
         profile = json.loads(data) if data else {}
         if not isinstance(profile, dict):
             raise ValueError
-        return Member(raw.id, *(str(profile.get(k, "")) for k in _PROFILE[:4]),
-                      tuple(str(t) for t in profile.get("interests", ())),
-                      float(raw.coverage), profile.get("consent", True) is not False,
-                      str(profile.get("picture", "")))
+        fields = {k: tuple(str(t) for t in profile.get(k, ())) if k == "interests"
+                  else str(profile.get(k, "")) for k in _PROFILE}
+        return Member(raw.id, coverage=float(raw.coverage),
+                      consent=profile.get("consent", True) is not False, **fields)
     except (ValueError, TypeError):
         raise DecodeError("malformed", f"profile of {raw.id[:64]!r} is not a JSON object") \
             from None

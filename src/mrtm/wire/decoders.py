@@ -169,7 +169,7 @@ def _bookings_samples() -> list[tuple[str, bytes]]:
 
 #: Every decoder of the team bus, by the channels it reads.
 DECODERS: tuple[Decoder, ...] = (
-    Decoder("call", r"MRTM_(REQ|REP|ACK)\..*|MRTM_ANNOUNCE|MRTM_PROBE",
+    Decoder("call", channels.CALLS,
             lambda data, channel: codec.decode(data, channel), _call_samples, _admit_call),
     Decoder("collab", re.escape(channels.COLLAB_PREFIX) + ".*",
             lambda data, channel: collab_codec.decode(data), _exchange_samples,

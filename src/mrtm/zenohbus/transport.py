@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from urllib.parse import parse_qs
 
 from mrtm.core.errors import ConfigError
-from mrtm.teambus.transport import BusCounters, BusError
+from mrtm.teambus.transport import BusCounters, BusError, deliver
 from mrtm.zenohbus.linger import clear_linger
 
 __all__ = ["ZenohOptions", "ZenohTransport", "parse_url", "check_url", "open_transport",
@@ -302,11 +302,7 @@ class ZenohTransport:
             channel = key[len(root):] if key.startswith(root) else key
             if not regex.fullmatch(channel):
                 continue
-            self.counters.count_received(channel, len(data))
-            try:
-                handler(channel, data)
-            except Exception:  # a handler bug must not stop the receive loop
-                log.exception("handler for %s raised", channel)
+            deliver(handler, channel, data, self.counters)
 
 
 def _addr(endpoint: str) -> str:
