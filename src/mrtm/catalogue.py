@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from mrtm.core.errors import CatalogueMismatch
-from mrtm.visitor_profile import REGISTERED
+from mrtm.semantic.profile import REGISTERED
 
 __all__ = ["Field", "Method", "Interface", "CATALOGUE", "FIELD_TYPES", "DEADLINE_FIELD",
            "MappingError",

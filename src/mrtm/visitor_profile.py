@@ -1,6 +1,5 @@
-"""A visitor's profile: its fields, once (``PROFILE``: what the catalogue's
-TourGuide.registerVisitor seals, the exchange codec carries and the YAML of a group or a
-desk script gives), each checked by ``check_field``; as a receptionist or an operator hands
+"""A visitor's profile: its fields (``PROFILE``, written once in
+``mrtm.semantic.profile``), each checked by ``check_field``; as a receptionist or an operator hands
 it to their guide (``profile_args``: without consent, nothing but the interests); and their
 picture: a ``data:`` URI of a PNG, JPEG or SVG image of at most
 ``MAX_PICTURE_BYTES`` (a thumbnail: it travels on the team bus), from an image file or a
@@ -11,34 +10,16 @@ import base64
 import binascii
 import hashlib
 import re
-from dataclasses import dataclass
 from pathlib import Path
 
 from mrtm.core.errors import BadArguments
+from mrtm.semantic.profile import PERSONAL, PROFILE, REGISTERED, ProfileField
 
 __all__ = ["ProfileField", "PROFILE", "PERSONAL", "REGISTERED", "MAX_TEXT", "TOPIC",
            "check_field", "MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_from_file",
            "avatar", "profile_args"]
 
 
-@dataclass(frozen=True)
-class ProfileField:
-    """One field of a visitor's profile: ``kind`` says how it is checked (``check_field``);
-    ``registered``: the desk asks it and registerVisitor seals it (else the guide asks it
-    on the tour)."""
-    name: str
-    kind: str               # text, years, topics or picture
-    registered: bool = True
-
-
-#: A visitor's profile, in its one order.
-PROFILE = (ProfileField("name", "text"), ProfileField("age", "years"),
-           ProfileField("origin", "text"), ProfileField("city", "text", registered=False),
-           ProfileField("interests", "topics"), ProfileField("picture", "picture"))
-#: What the visitor's consent covers: all but the interests.
-PERSONAL = tuple(f.name for f in PROFILE if f.kind != "topics")
-#: The fields TourGuide.registerVisitor carries (sealed).
-REGISTERED = tuple(f.name for f in PROFILE if f.registered)
 #: The longest text of a field.
 MAX_TEXT = 100
 #: A topic's name.

@@ -1,5 +1,5 @@
 """Facts written once: every channel name of a bus in ``mrtm.teambus.channels``, one list of
-a visitor's profile fields (``mrtm.visitor_profile.PROFILE``) behind the catalogue, the
+a visitor's profile fields (``mrtm.semantic.profile.PROFILE``) behind the catalogue, the
 exchange codec and the YAML loaders."""
 import ast
 import re

@@ -18,7 +18,8 @@ from mrtm.core.registry import Announce, Position
 from mrtm.teambus import channels
 from mrtm.wire import codec, collab_codec
 from mrtm.wire.opener import open_team_bus
-from mrtm.tools.keygen import main as keygen, make_team
+from mrtm.security.identity import make_team
+from mrtm.tools.keygen import main as keygen
 from test_tour_guides import _report, _wait
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
 from tests_support import TWO_GUIDES_GROUPS as GROUPS

@@ -20,7 +20,7 @@ T0 = 1_700_000_000          # a whole second, the log's first
 
 @pytest.fixture
 def team(tmp_path):
-    from mrtm.tools.keygen import make_team
+    from mrtm.security.identity import make_team
     roster = make_team(tmp_path / "team", {"tank": ("receptionist", ("Speech",)),
                                            "cobot1": ("companion", ("Speech",))})
     holder = RosterHolder(load_roster(roster))

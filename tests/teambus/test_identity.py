@@ -17,7 +17,8 @@ from mrtm.security.identity import (Roster, load_identity, load_roster,
                                    write_identity)
 from mrtm.security.keys import KeyFileError
 from mrtm.wire.opener import open_team_bus
-from mrtm.tools.keygen import main as keygen, make_team
+from mrtm.security.identity import make_team
+from mrtm.tools.keygen import main as keygen
 
 MEMBERS = {"tank": ("receptionist", ("Speech",)),
            "directory": ("agent", ("Directory",)),

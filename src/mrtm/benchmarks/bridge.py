@@ -35,7 +35,7 @@ import yaml
 from mrtm.benchmarks import lcm_floor, zenoh_floor
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.security.keys import generate_key
-from mrtm.tools.keygen import make_team
+from mrtm.security.identity import make_team
 from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
 from mrtm.lcmbus.local import LocalClient

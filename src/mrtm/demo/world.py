@@ -22,7 +22,7 @@ from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.collab.status import GuideStatus
-from mrtm.tools.keygen import make_team
+from mrtm.security.identity import make_team
 from mrtm.wire.opener import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import START_PLACE, Building

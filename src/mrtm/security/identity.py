@@ -28,12 +28,12 @@ from cryptography.hazmat.primitives.serialization import (Encoding, NoEncryption
 
 from mrtm.core.ids import ID
 from mrtm.core.errors import ConfigError
-from mrtm.security.keys import KeyFileError, load_key, write_secret
+from mrtm.security.keys import KeyFileError, generate_key, load_key, write_secret
 from mrtm.security.signing import SIG_LEN, EnvelopeError
 
 __all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme",
            "load_identity", "write_identity", "load_roster", "KINDS", "COMMANDERS",
-           "public_hex"]
+           "public_hex", "make_team"]
 
 log = logging.getLogger(__name__)
 
@@ -240,3 +240,20 @@ class RobotScheme:
             entry.key.verify(tag, message)
         except InvalidSignature:
             raise EnvelopeError("bad_signature", f"not {sender}'s signature") from None
+
+
+def make_team(folder, members: dict[str, tuple[str, tuple[str, ...]]], team: str = "team",
+              overwrite: bool = False) -> Path:
+    """Every secret of a team in ``folder``: ``members`` maps names to (kind, interfaces).
+    The roster's path."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    generate_key(folder / "team.key", overwrite=overwrite)
+    authority = write_identity(folder / "authority.key", "authority", overwrite)
+    entries = {}
+    for name, (kind, interfaces) in members.items():
+        ident = write_identity(folder / f"{name}.id", name, overwrite)
+        entries[name] = {"kind": kind, "key": ident.public, "interfaces": list(interfaces)}
+    roster = Roster.make(team, 1, authority.key, entries)
+    (folder / "roster.json").write_bytes(roster.to_json())
+    return folder / "roster.json"

@@ -20,30 +20,13 @@ import sys
 from pathlib import Path
 
 from mrtm.core.errors import MrtmError
-from mrtm.security.identity import (KINDS, Roster, load_identity, load_roster, public_hex,
-                                   write_identity)
+from mrtm.security.identity import (KINDS, Roster, load_identity, load_roster, make_team,
+                                   public_hex, write_identity)
 from mrtm.security.keys import generate_key
 
-__all__ = ["main", "make_team"]
+__all__ = ["main"]
 
 _COMMANDS = ("authority", "robot", "roster", "team")
-
-
-def make_team(folder, members: dict[str, tuple[str, tuple[str, ...]]], team: str = "team",
-              overwrite: bool = False) -> Path:
-    """Every secret of a team in ``folder``: ``members`` maps names to (kind, interfaces).
-    The roster's path."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    generate_key(folder / "team.key", overwrite=overwrite)
-    authority = write_identity(folder / "authority.key", "authority", overwrite)
-    entries = {}
-    for name, (kind, interfaces) in members.items():
-        ident = write_identity(folder / f"{name}.id", name, overwrite)
-        entries[name] = {"kind": kind, "key": ident.public, "interfaces": list(interfaces)}
-    roster = Roster.make(team, 1, authority.key, entries)
-    (folder / "roster.json").write_bytes(roster.to_json())
-    return folder / "roster.json"
 
 
 def _roster(args) -> int:
