@@ -16,7 +16,8 @@ from mrtm.core.errors import BadArguments
 from mrtm.semantic.profile import PERSONAL, PROFILE, REGISTERED, ProfileField
 
 __all__ = ["ProfileField", "PROFILE", "PERSONAL", "REGISTERED", "MAX_TEXT", "TOPIC",
-           "check_field", "MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_from_file",
+           "check_field", "MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_image",
+           "picture_from_file",
            "avatar", "profile_args"]
 
 
@@ -58,6 +59,15 @@ def check_picture(uri: str) -> str:
     if not data.lstrip().startswith(TYPES[mime]):
         raise BadArguments(f"the picture's data is not {mime}")
     return uri
+
+
+def picture_image(uri: str) -> tuple[str, bytes]:
+    """``(type, bytes)`` of a picture (``check_picture``), the type one of ``TYPES``'s own
+    strings, never text from ``uri``."""
+    check_picture(uri)
+    head, _, body = uri.partition(",")
+    mime = next(t for t in TYPES if head == f"data:{t};base64")
+    return mime, base64.b64decode(body, validate=True)
 
 
 def check_field(name: str, value):

@@ -93,11 +93,15 @@ def test_one_calls_deadline_through_every_hop(site):
     assert app.call("TourGuide", "registerVisitor", args) == {"meetPlace": "Elevator-7"}
 
     d0, m = T0 + 4.0, HOP_MARGIN_S      # Tank's config gives the method 4 s
-    assert [(hop, round(d, 6)) for hop, d in seen] == [
-        ("TANK_REQ", d0),                    # the app's request, as it set it
-        ("MRTM_REQ", round(d0 - m, 6)),      # Tank's MRTM to cobot1's, one hop less
-        ("ROS request", round(d0 - 2 * m, 6)),   # cobot1's MRTM to its behaviour node
-        ("tour guide", round(d0 - 3 * m, 6))]    # the behaviours to the tour guide
+    # (each tap hears on its own thread: the hops are compared by name, not by the order
+    # the taps happened to append them)
+    assert sorted(hop for hop, _ in seen) == ["MRTM_REQ", "ROS request", "TANK_REQ",
+                                              "tour guide"]          # each hop once
+    assert {hop: round(d, 6) for hop, d in seen} == {
+        "TANK_REQ": d0,                      # the app's request, as it set it
+        "MRTM_REQ": round(d0 - m, 6),        # Tank's MRTM to cobot1's, one hop less
+        "ROS request": round(d0 - 2 * m, 6),     # cobot1's MRTM to its behaviour node
+        "tour guide": round(d0 - 3 * m, 6)}      # the behaviours to the tour guide
     assert clock.now() == T0                 # one clock, read by every hop, unmoved
 
 

@@ -258,3 +258,71 @@ def test_an_unsafe_or_missing_secret_stops_it_before_it_serves(lcm_url, tmp_path
     run = subprocess.run([sys.executable, "-m", "mrtm.interface.server", "--bus", lcm_url],
                          capture_output=True, text=True, timeout=20)
     assert run.returncode == 2 and "--operator-secret" in run.stderr
+
+
+def test_a_hostile_picture_from_the_bus_is_refused_and_pictures_are_only_images(
+        served, lcm_url, tmp_path):
+    from mrtm.collab.status import GuideStatus, Member, Picture
+    from mrtm.visitor_profile import avatar
+    from mrtm.wire.listeners import GuideLink
+
+    bus = open_team_bus(lcm_url, "cobot1", str(tmp_path / "team.key"))
+    other = open_team_bus(lcm_url, "cobot2", str(tmp_path / "team.key"))
+    link = GuideLink(bus.transport, "cobot1", bus.sealer)
+    group = tuple(Member(f"v-{k}", interests=("research",), picture=k)
+                  for k in ("k-evil", "k-good", "k-stolen"))
+    evil = ("data:text/html\r\nX-Injected: 1\r\n\r\n<script>fetch('/api/command')</script>"
+            ";base64,PHN2Zz4=")
+    try:
+        def publish(robot, key, data, via=bus):
+            via.transport.publish(channels.RECORD, collab_codec.encode_record(
+                Picture(robot, key, data), via.sealer))
+
+        def picture(key):
+            return served.ask("GET", f"/api/picture?key={key}", served.bearer())
+
+        link.publish(GuideStatus("cobot1", group=group))
+        assert _until(lambda: json.loads(served.ask("GET", "/api/state", served.bearer())[2])
+                      ["robots"])
+        for _ in range(3):      # the page asks once a second; answer whatever it asked
+            publish("cobot1", "k-evil", evil)
+            publish("cobot1", "k-good", avatar("v-k-good", "Ana"))
+            publish("cobot2", "k-stolen", avatar("v-k-stolen", "Bo"), other)  # not its guide
+            time.sleep(0.4)
+        assert _until(lambda: picture("k-good")[0] == 200)
+        status, headers, body = picture("k-good")
+        assert headers["Content-Type"] == "image/svg+xml" and body.startswith(b"<svg")
+        assert headers["Content-Security-Policy"] == "sandbox"
+        for key in ("k-evil", "k-stolen"):
+            status, headers, body = picture(key)
+            assert status == 404 and "X-Injected" not in headers, key
+            assert headers["Content-Type"] == "application/json"
+    finally:
+        bus.transport.close()
+        other.transport.close()
+
+
+def test_no_header_value_with_a_line_break_is_ever_written():
+    from mrtm.interface.auth import OperatorSecret
+    from mrtm.interface.options import ServeOptions
+    from mrtm.interface.web import make_handler
+
+    class Ui:
+        view = None
+    handler = make_handler(Ui(), ServeOptions("unused"), OperatorSecret(b"\0" * 32))
+    h = handler.__new__(handler)
+    h.request_version, h._headers_buffer = "HTTP/1.1", []
+    for value in ("text/html\r\nX-Injected: 1", "a\nb", "a\0b"):
+        with pytest.raises(ValueError, match="CR, LF or NUL"):
+            h.send_header("Content-Type", value)
+    h.send_header("Content-Type", "image/png")
+    assert h._headers_buffer == [b"Content-Type: image/png\r\n"]
+
+
+def test_the_state_is_valid_json_whatever_numbers_it_holds():
+    from mrtm.interface.web import _finite
+    state = {"robots": [{"x": float("nan"), "y": float("inf"), "floor": 7,
+                         "coverage": [0.5, float("-inf")]}]}
+    text = json.dumps(_finite(state), allow_nan=False)
+    assert json.loads(text) == {"robots": [{"x": None, "y": None, "floor": 7,
+                                            "coverage": [0.5, None]}]}

@@ -37,15 +37,19 @@ def test_it_asks_a_guide_for_what_it_missed_and_any_guide_for_pictures():
     assert tours.wants(status) == []                          # asked: not again at once
     for seq in (1, 2, 3):
         tours.on_record(_record(seq))
-    tours.on_record(Picture("cobot1", "k-anna", avatar("x", "Anna")), {"k-anna": ANNA.id})
+    tours.on_record(Picture("cobot1", "k-anna", avatar("x", "Anna")), {"k-anna": "cobot1"})
     clock.t += ASK_EVERY_S
     assert tours.wants(status) == []                          # nothing missing now
     status["cobot1"] = GuideStatus("cobot1", told=5, group=(ANNA, BOB))
     assert tours.wants(status) == [RecordWant("interface", "cobot1", 3)]
     assert [r.seq for r in tours.records()] == [3, 2, 1]      # the latest told first
-    # a picture nobody shown names is not kept, and one no longer named goes
-    tours.on_record(Picture("cobot2", "k-other", avatar("y")), {"k-anna": ANNA.id})
+    # a picture nobody shown names is not kept, nor one from a guide other than the one
+    # whose status names it; and one no longer named goes
+    tours.on_record(Picture("cobot2", "k-other", avatar("y")), {"k-anna": "cobot1"})
     assert tours.picture("k-other") is None and tours.picture("k-anna")
+    elsewhere = ToursView("interface", clock)
+    elsewhere.on_record(Picture("cobot2", "k-anna", avatar("y")), {"k-anna": "cobot1"})
+    assert elsewhere.picture("k-anna") is None
     tours.wants({"cobot1": GuideStatus("cobot1", told=5, group=(BOB,))})
     assert tours.picture("k-anna") is None
 
@@ -61,7 +65,7 @@ def test_the_page_gets_the_tours_with_who_heard_them_and_each_members_picture():
         time.sleep(0.01)
     view.tours.on_record(_record(1, (ANNA.id, BOB.id)))
     view.tours.on_record(_record(2))
-    view.tours.on_record(Picture("cobot1", "k-anna", avatar("x", "Anna")), {"k-anna": ANNA.id})
+    view.tours.on_record(Picture("cobot1", "k-anna", avatar("x", "Anna")), {"k-anna": "cobot1"})
     snap = view.snapshot()
     assert [t["content"] for t in snap["tours"]] == ["item2", "item1"]
     first = snap["tours"][1]

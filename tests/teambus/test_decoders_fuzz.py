@@ -5,7 +5,7 @@ import json
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mrtm.teambus import MemoryBus
+from mrtm.teambus import MemoryBus, channels
 from mrtm.benchmarks.fuzz import fuzz_decoders, main
 from mrtm.wire import decoders
 from mrtm.security.signing import (REPLAY_WINDOW, Envelope, EnvelopeCodec, EnvelopeError,
@@ -136,3 +136,29 @@ def test_a_decoder_added_to_the_table_is_fuzzed(monkeypatch):
     r = fuzz_decoders(1000, seed=3)     # enough inputs to reach the toy among the samples
     assert "toy" in r["decoders"] and r["crashes"] > 0
     assert any(f["target"] == "toy" for f in r["findings"])
+
+
+def test_a_number_that_is_not_finite_is_refused_where_it_would_reach_the_page():
+    """NaN or an infinity in an announce's position or a member's coverage: malformed,
+    dropped and counted like any other (JSON has no such numbers: the page would stop)."""
+    import math
+
+    import pytest
+
+    from mrtm.collab.status import GuideStatus, Member
+    from mrtm.core.registry import Announce, Position
+    from mrtm.wire import collab_codec
+
+    for bad in (math.nan, math.inf, -math.inf):
+        a = Announce("cobot1", "companion", frozenset(), True, Position("Office-7001", 7, bad,
+                                                                        0.0), 1, 3.0, {}, "")
+        with pytest.raises(codec.DecodeError, match="not a finite") as e:
+            codec.decode(codec.encode_announce(a, 1), channels.ANNOUNCE)
+        assert e.value.reason == "malformed"
+        s = GuideStatus("cobot1", group=(Member("v-1", coverage=bad),))
+        with pytest.raises(codec.DecodeError, match="not a finite") as e:
+            collab_codec.decode_status(collab_codec.encode_status(s))
+        assert e.value.reason == "malformed"
+    ok = Announce("cobot1", "companion", frozenset(), True, Position("Office-7001", 7, 1.5,
+                                                                     -2.0), 1, 3.0, {}, "")
+    assert codec.decode(codec.encode_announce(ok, 1), channels.ANNOUNCE)[1].position.x == 1.5

@@ -106,6 +106,10 @@ def test_each_robot_signs_as_itself_and_is_heard(team):
      lambda: _register("cobot3"), "not_granted"),
     (channels.RECORD, lambda: collab_codec.encode_record(TourRecord(
         "cobot1", 1, 1, "Office-7001", "research", "lab_intro")), "sender_mismatch"),
+    # ... or sending a request that does not decode in another's name: its BadArguments
+    # would tell that caller its call failed
+    (channels.request("MRTM_", "directory", "Directory", "people2office"),
+     lambda: _malformed("tank"), "sender_mismatch"),
 ])
 def test_a_member_cannot_speak_for_another_or_beyond_its_grant(team, channel, payload, reason):
     _, member = team
@@ -115,6 +119,19 @@ def test_a_member_cannot_speak_for_another_or_beyond_its_grant(team, channel, pa
     cobot3.transport.publish(channel, payload())
     assert _quiet(heard)
     assert tank.transport.counters.snapshot()["dropped"].get(reason, 0) == before + 1
+
+
+def _malformed(caller: str) -> bytes:
+    """A people2office request of ``caller`` whose name is not UTF-8."""
+    m = catalogue.method("Directory", "people2office")
+    data = codec.encode_request(Request(f"{caller}-1-aa", caller, "directory", "Directory",
+                                        "people2office", {"personName": "Manuela VeloXX"},
+                                        time.time() + 5), codec.wire_fingerprint(m))
+    bad = data.replace(b"VeloXX", b"Velo\xff\xc3")
+    with pytest.raises(codec.DecodeError) as e:
+        codec.decode(bad, channels.request("MRTM_", "directory", "Directory", "people2office"))
+    assert e.value.header is not None and e.value.header.caller == caller
+    return bad
 
 
 def _register(caller: str) -> bytes:
@@ -205,3 +222,17 @@ def test_files_that_cannot_be_used_are_named(tmp_path):
     (tmp_path / "t" / "roster.json").write_text(tampered)
     with pytest.raises(ConfigError, match="not the team authority's"):
         load_roster(tmp_path / "t" / "roster.json")
+
+
+def test_a_team_on_its_shared_key_never_loads_ed25519():
+    """The MRTMs, the opener and the wire import ``cryptography`` only when a roster or an
+    identity is used (it costs every process 8 MB of RSS)."""
+    import subprocess
+    import sys
+    code = ("import sys; sys.modules['numpy'] = None\n"
+            "import mrtm.lcmbus.lcm_mrtm, mrtm.wire.opener, mrtm.wire.decoders, "
+            "mrtm.wire.admission, mrtm.wire.logs, mrtm.security.identity\n"
+            "print(sorted(m for m in sys.modules if m.startswith('cryptography')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"

@@ -114,7 +114,7 @@ class GuideInterface:
         except codec.DecodeError as exc:
             self.transport.counters.drop(exc.reason)
             return
-        named = {m.picture: m.id for s in self.team.statuses().values() for m in s.group
+        named = {m.picture: s.robot for s in self.team.statuses().values() for m in s.group
                  if m.picture}
         self.tours.on_record(record, named)
 

@@ -5,7 +5,8 @@ A guide publishes a record of every item it tells; the view keeps the latest ``K
 Each second ``wants`` says what to ask for: a guide's records past the newest one heard
 (a guide whose status counts more items told than that: the interface started late, or
 the newest were lost), and the pictures the guides' groups name that the view lacks. A
-picture is kept only while a visitor shown names it. A record lost between two heard ones
+picture is kept only from the guide whose status names it, and only while a visitor shown
+names it. A record lost between two heard ones
 is not asked for again.
 """
 from __future__ import annotations
@@ -38,7 +39,8 @@ class ToursView:
         self._lock = threading.Lock()
 
     def on_record(self, record, named: Mapping[str, str] = {}) -> None:
-        """A record heard; a picture is kept when ``named`` (key -> visitor) names it."""
+        """A record heard; a picture is kept when it comes from the guide ``named`` (key ->
+        the robot whose status names it) gives for its key."""
         with self._lock:
             if isinstance(record, TourRecord):
                 self._records[(record.robot, record.seq)] = record
@@ -46,7 +48,8 @@ class ToursView:
                 while len(self._records) > KEPT:
                     self._records.popitem(last=False)
                 self._newest[record.robot] = max(self._newest.get(record.robot, 0), record.seq)
-            elif isinstance(record, Picture) and record.data and record.key in named:
+            elif isinstance(record, Picture) and record.data and \
+                    named.get(record.key) == record.robot:
                 self._pictures[record.key] = record.data
 
     def wants(self, statuses: Mapping[str, GuideStatus]) -> list[RecordWant]:

@@ -22,7 +22,6 @@ import socket
 import string
 import sys
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-import base64
 from pathlib import Path
 from urllib.parse import parse_qs
 
@@ -33,6 +32,7 @@ from mrtm.interface.auth import (LoginLimiter, OperatorSecret, Sessions, bearer_
 from mrtm.interface.commands import CommandError, parse_command
 from mrtm.interface.guard import Refused
 from mrtm.interface.options import ServeOptions
+from mrtm.visitor_profile import picture_image
 
 __all__ = ["InterfaceServer", "make_handler", "MAX_COMMAND_BYTES", "MAX_LOGIN_BYTES"]
 
@@ -71,6 +71,18 @@ class InterfaceServer(ThreadingHTTPServer):
         log.debug("connection from %s ended: %s", client_address[0], sys.exc_info()[1])
 
 
+def _finite(obj):
+    """``obj`` with every number that JSON cannot hold (NaN, the infinities) as null: the
+    page's JSON.parse would fail on the whole state."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+
+
 def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
                  sessions: Sessions | None = None, limiter: LoginLimiter | None = None):
     """The request handler class serving ``ui`` (``ui.view``, ``ui.send(cmd)``)."""
@@ -89,6 +101,14 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
 
         def log_message(self, fmt, *args):
             log.debug("http %s: " + fmt, self.client_address[0], *args)
+
+        def send_header(self, keyword, value):
+            """Every header of the server: none with CR, LF or NUL in it (a value from
+            outside would write headers of its own)."""
+            text = f"{keyword}{value}"
+            if any(ch in text for ch in "\r\n\0"):
+                raise ValueError(f"header {str(keyword)[:40]!r}: CR, LF or NUL in it")
+            super().send_header(keyword, value)
 
         def end_headers(self):
             for name, value in guard.SECURITY_HEADERS:
@@ -179,7 +199,8 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
             self.wfile.write(data)
 
         def _json(self, obj) -> None:
-            self._send(200, json.dumps(obj).encode(), "application/json")
+            self._send(200, json.dumps(_finite(obj), allow_nan=False).encode(),
+                       "application/json")
 
         def _file(self, name: str) -> None:
             self._send(200, (HERE / name).read_bytes(), _TYPES[Path(name).suffix])
@@ -244,9 +265,11 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
             picture = ui.view.tours.picture(key) if key else None
             if picture is None:
                 raise Refused(404, "no such picture here (yet)")
-            head, _, data = picture.partition(",")
-            self._send(200, base64.b64decode(data), head[len("data:"):-len(";base64")],
-                       (("Content-Security-Policy", "sandbox"),))
+            try:
+                mime, image = picture_image(picture)
+            except BadArguments:
+                raise Refused(404, "no such picture here") from None
+            self._send(200, image, mime, (("Content-Security-Policy", "sandbox"),))
 
     G, P = "GET", "POST"
     #: path -> (public, {method: route})

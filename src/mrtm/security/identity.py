@@ -20,16 +20,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
-from cryptography.exceptions import InvalidSignature
-from cryptography.hazmat.primitives.asymmetric.ed25519 import (Ed25519PrivateKey,
-                                                               Ed25519PublicKey)
-from cryptography.hazmat.primitives.serialization import (Encoding, NoEncryption,
-                                                          PrivateFormat, PublicFormat)
+from functools import cache
+from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 from mrtm.core.ids import ID
 from mrtm.core.errors import ConfigError
 from mrtm.security.keys import KeyFileError, generate_key, load_key, write_secret
 from mrtm.security.signing import SIG_LEN, EnvelopeError
+
+if TYPE_CHECKING:
+    from cryptography.hazmat.primitives.asymmetric.ed25519 import (Ed25519PrivateKey,
+                                                                   Ed25519PublicKey)
 
 __all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme",
            "load_identity", "write_identity", "load_roster", "KINDS", "COMMANDERS",
@@ -42,8 +44,24 @@ KINDS = ("companion", "receptionist", "agent", "operator")
 COMMANDERS = ("operator", "receptionist")
 
 
+@cache
+def _ed25519() -> SimpleNamespace:
+    """``cryptography``'s Ed25519, imported when a roster or an identity is first used: a
+    team on the shared key never loads it (8 MB in every MRTM)."""
+    from cryptography.exceptions import InvalidSignature
+    from cryptography.hazmat.primitives.asymmetric.ed25519 import (Ed25519PrivateKey,
+                                                                   Ed25519PublicKey)
+    from cryptography.hazmat.primitives.serialization import (Encoding, NoEncryption,
+                                                              PrivateFormat, PublicFormat)
+    return SimpleNamespace(InvalidSignature=InvalidSignature, Private=Ed25519PrivateKey,
+                           Public=Ed25519PublicKey, Encoding=Encoding,
+                           NoEncryption=NoEncryption, PrivateFormat=PrivateFormat,
+                           PublicFormat=PublicFormat)
+
+
 def public_hex(key: Ed25519PublicKey) -> str:
-    return key.public_bytes(Encoding.Raw, PublicFormat.Raw).hex()
+    ed = _ed25519()
+    return key.public_bytes(ed.Encoding.Raw, ed.PublicFormat.Raw).hex()
 
 
 def _public(hex_text: str, where: str) -> Ed25519PublicKey:
@@ -51,7 +69,7 @@ def _public(hex_text: str, where: str) -> Ed25519PublicKey:
         raw = bytes.fromhex(hex_text)
         if len(raw) != 32:
             raise ValueError
-        return Ed25519PublicKey.from_public_bytes(raw)
+        return _ed25519().Public.from_public_bytes(raw)
     except (ValueError, TypeError):
         raise ConfigError(f"{where}: not an Ed25519 public key (64 hex digits)") from None
 
@@ -72,8 +90,9 @@ def write_identity(path, name: str, overwrite: bool = False) -> Identity:
     the private key's 32 bytes in hex on the second."""
     if not ID.fullmatch(name):
         raise ConfigError(f"robot name {name!r}: letters, digits, '_' and '-' only")
-    key = Ed25519PrivateKey.generate()
-    raw = key.private_bytes(Encoding.Raw, PrivateFormat.Raw, NoEncryption())
+    ed = _ed25519()
+    key = ed.Private.generate()
+    raw = key.private_bytes(ed.Encoding.Raw, ed.PrivateFormat.Raw, ed.NoEncryption())
     write_secret(path, f"{name}\n{raw.hex()}\n".encode("ascii"), overwrite)
     return Identity(name, key)
 
@@ -83,7 +102,7 @@ def load_identity(path) -> Identity:
     raw = load_key(path, what="identity file", parse=False)
     try:
         name, hexkey = raw.decode("ascii").split()
-        key = Ed25519PrivateKey.from_private_bytes(bytes.fromhex(hexkey))
+        key = _ed25519().Private.from_private_bytes(bytes.fromhex(hexkey))
     except (ValueError, UnicodeDecodeError):
         raise KeyFileError(f"identity file {path}: not NAME and a hex Ed25519 key "
                            "(make one with: mrtm-keygen robot NAME FILE)") from None
@@ -117,7 +136,7 @@ class Roster:
         """ConfigError unless ``authority`` signed this roster."""
         try:
             authority.verify(self.signature, self.body)
-        except InvalidSignature:
+        except _ed25519().InvalidSignature:
             raise ConfigError(f"roster of {self.team} v{self.version}: the signature is not "
                               "the team authority's") from None
 
@@ -238,7 +257,7 @@ class RobotScheme:
             raise EnvelopeError("unknown_sender", f"{sender} is not in the team roster")
         try:
             entry.key.verify(tag, message)
-        except InvalidSignature:
+        except _ed25519().InvalidSignature:
             raise EnvelopeError("bad_signature", f"not {sender}'s signature") from None
 
 

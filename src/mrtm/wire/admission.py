@@ -27,7 +27,10 @@ class Admission:
             return None               # no message travels there: the receiver drops it
         try:
             value = decoder.decode(payload, channel)
-        except DecodeError:
-            return None               # the receiver's own decoder drops and counts it
+        except DecodeError as exc:
+            # a request whose header decoded is answered (BadArguments) to the caller it
+            # names: only to its signer, or a member could fail another's call
+            caller = getattr(exc.header, "caller", sender)
+            return "sender_mismatch" if caller != sender else None
         kind, value = value if decoder.name == "call" else (decoder.name, value)
         return decoder.admit(kind, value, channel, sender, self.holder.entry(sender))

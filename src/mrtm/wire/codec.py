@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import math
 import struct
 
 import mrtm_lcm
@@ -404,6 +405,9 @@ def _announce(msg):
         return Leaving(msg.robot)
     if not 0 < msg.lease_s <= MAX_LEASE_S:   # also refuses NaN
         raise DecodeError("malformed", f"announce of {msg.robot}: lease {msg.lease_s} s")
+    if not (math.isfinite(msg.x) and math.isfinite(msg.y)):
+        raise DecodeError("malformed", f"announce of {msg.robot}: a position that is not a "
+                          "finite number")
     try:
         return Announce(msg.robot, msg.kind, frozenset(msg.provides), msg.available,
                         Position(msg.place, msg.floor, msg.x, msg.y), msg.seq,

@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 
 import mrtm_lcm
 from mrtm.collab import messages as msgs
 from mrtm.collab.status import (COMMANDS, PRIVACY_KINDS, GuideCommand, GuideStatus, Member,
                                 Picture, PrivacyRequest, RecordWant, TourRecord)
-from mrtm.core.errors import clip
+from mrtm.core.errors import BadArguments, clip
 from mrtm.wire.codec import DecodeError, decode_exact
 from mrtm.security.privacy import Unsealable
-from mrtm.visitor_profile import PROFILE
+from mrtm.visitor_profile import PROFILE, check_picture
 
 __all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
            "GuideCommand", "encode_command", "decode_command", "COMMANDS", "encode_privacy",
@@ -60,6 +61,8 @@ def _member_to_lcm(m: Member, robot: str, sealer):
 
 
 def _member_from_lcm(raw, robot: str, sealer) -> Member:
+    if not math.isfinite(raw.coverage):
+        raise DecodeError("malformed", f"coverage of {raw.id[:64]!r} is not a finite number")
     data = bytes(raw.profile)
     if raw.sealing == 1:
         if sealer is None:
@@ -278,9 +281,13 @@ def decode_record(data: bytes, sealer=None) -> TourRecord | Picture | RecordWant
             raise DecodeError("malformed", "a picture without its key")
         opened = _open_data(raw, _aad("picture", raw.pictures[0]), sealer, "picture")
         try:
-            return Picture(raw.robot, raw.pictures[0], (opened or b"").decode("ascii"))
+            text = (opened or b"").decode("ascii")
+            # the check registration makes: a picture from the bus is an image, or nothing
+            return Picture(raw.robot, raw.pictures[0], check_picture(text) if text else "")
         except UnicodeDecodeError:
             raise DecodeError("malformed", "a picture that is not a data: URI") from None
+        except BadArguments as exc:
+            raise DecodeError("malformed", f"picture: {exc}") from None
     if raw.kind != "tour":
         raise DecodeError("malformed", f"guide record of kind {raw.kind[:16]!r}")
     opened = _open_data(raw, _aad("tour", raw.robot, str(raw.seq)), sealer,
