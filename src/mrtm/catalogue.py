@@ -117,12 +117,18 @@ def _iface(name, *methods):
     return Interface(name, tuple(Method(name, *m) for m in methods))
 
 
+#: The method that hands a guide a visitor's data: only a receptionist or an operator
+#: calls it (mrtm.wire.decoders, under a roster).
+VISITOR_HANDOVER = "TourGuide.registerVisitor"
+
+
 CATALOGUE: tuple[Interface, ...] = (
     _iface("Directory",
            ("people2office", (Field("personName", "string"),), (Field("office", "string"),),
             "The office of a person.")),
     _iface("Speech",
-           ("say", (Field("message", "string"),), (),
+           # a sentence may name the visitor it speaks to: sealed like a profile
+           ("say", (Field("message", "sealed"),), (),
             "Speak a message aloud.", 10.0)),
     _iface("Escort",
            ("escort", (Field("room", "string"),) + _WINDOW, _TASK_ID,

@@ -82,7 +82,9 @@ def check_field(name: str, value):
         topics = tuple(t for t in (str(i).strip() for i in items) if t)
         bad = [t for t in topics if not TOPIC.fullmatch(t)]
         if bad:
-            raise BadArguments(f"{name}: {bad[0][:40]!r} is not a topic name")
+            # (the value is a visitor's: never echoed, the error may travel unsealed)
+            raise BadArguments(f"{name}: a topic name is a letter, then letters, digits, "
+                               "_ or -")
         return topics
     text = "" if value is None else str(value)
     if field.kind == "picture":
@@ -95,7 +97,7 @@ def check_field(name: str, value):
     if field.kind == "years":
         text = text.strip()
         if text and (not text.isdigit() or not 0 < int(text) < 150):
-            raise BadArguments(f"{name} must be a number of years, not {text[:20]!r}")
+            raise BadArguments(f"{name} must be a number of years")
         return str(int(text)) if text else ""
     text = " ".join(text.split())
     if len(text) > MAX_TEXT:

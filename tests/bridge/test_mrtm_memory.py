@@ -192,3 +192,47 @@ def test_a_booking_is_never_sent_to_a_second_robot_after_silence(team):
         tank.call("Escort", "escort", {"room": "Office-7412", "start": 1.0, "end": 2.0},
                   deadline=time.time() + 0.8)
     assert b2.calls == 0
+
+
+def test_a_sentence_crosses_a_keyed_team_bus_sealed_and_is_spoken_in_clear():
+    """Speech.say's message may name a visitor: sealed on the team bus, opened by the MRTM
+    that serves it, for its speech provider."""
+    from mrtm.security.privacy import Sealer
+    bus, sealer, heard, wire = MemoryBus(), Sealer(b"k" * 32), [], []
+    tap = bus.transport()
+    tap.subscribe(r"MRTM_REQ\..*", lambda channel, data: wire.append(data))
+    tank = Mrtm(parse_config(_config("tank", "receptionist", ["Speech"]), "tank.yaml"),
+                bus.transport(), {"Speech": lambda m, a, d: heard.append(a["message"]) or {}},
+                sealer=sealer).start()
+    cobot = Mrtm(parse_config(_config("cobot1"), "cobot1.yaml"), bus.transport(), {},
+                 sealer=sealer).start()
+    try:
+        assert cobot.wait_for("Speech", 5)
+        cobot.call("Speech", "say", {"message": "Anna, where are you from?"})
+        assert heard == ["Anna, where are you from?"]
+        end = time.monotonic() + 2          # the tap hears on a thread of its own
+        while not wire and time.monotonic() < end:
+            time.sleep(0.01)
+        assert wire and not any(b"Anna" in data for data in wire)
+    finally:
+        for m in (tank, cobot):
+            m.stop()
+            m.transport.close()
+        tap.close()
+
+
+def test_a_keyed_robot_refuses_a_visitors_data_that_came_in_clear():
+    from mrtm.security.privacy import Sealer
+    bus = MemoryBus()
+    keyed = Mrtm(parse_config(_config("tank", "receptionist", ["Speech"]), "tank.yaml"),
+                 bus.transport(), {"Speech": lambda m, a, d: {}}, sealer=Sealer(b"k" * 32)).start()
+    bare = Mrtm(parse_config(_config("cobot1"), "cobot1.yaml"), bus.transport(), {}).start()
+    try:
+        assert bare.wait_for("Speech", 5)
+        with pytest.raises(BadArguments, match="'message' arrived unsealed on a keyed team"):
+            bare.call("Speech", "say", {"message": "Anna, where are you from?"})
+        assert keyed.rpc.counters.snapshot()["dropped"].get("unsealed") == 1
+    finally:
+        for m in (keyed, bare):
+            m.stop()
+            m.transport.close()

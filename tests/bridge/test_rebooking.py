@@ -147,10 +147,11 @@ def test_a_robot_that_comes_back_drops_the_booking_made_again_elsewhere(team):
     task = _escort(tank)
     c1.announce_now = lambda: None           # cobot1 falls silent, but still listens
     assert _until(lambda: tank.keeper.bookings.get(task).robot == "cobot2")
-    # Tank announces the superseded task; cobot1 hears it and cancels its own copy
-    assert _until(lambda: b1.behaviours.tasks() == [])
+    # Tank announces the superseded task; cobot1 hears it and cancels its own copy (its
+    # keeper notes it dropped once the cancel returned: waited for, not raced)
+    assert _until(lambda: b1.behaviours.tasks() == [] and task in c1.keeper._dropped)
     assert [t.kind for t in b2.behaviours.tasks()] == ["escort"]
-    assert ("cobot1:" in task) and task in c1.keeper._dropped
+    assert "cobot1:" in task
 
 
 def test_without_a_free_robot_the_booking_waits_and_is_tried_again(team):

@@ -98,3 +98,17 @@ def test_speech_renders_wav_files_with_espeak(tmp_path):
     (wav,) = tmp_path.glob("say-*.wav")
     with wave.open(str(wav)) as w:
         assert w.getnframes() / w.getframerate() > 0.5
+
+
+def test_a_sentence_is_spoken_whatever_it_starts_with_and_never_logged(tmp_path, caplog):
+    import logging
+
+    from mrtm.behaviours.speech import Speaker
+    speaker = Speaker("tank", tmp_path)
+    with caplog.at_level(logging.DEBUG, logger="mrtm"):
+        speaker.say("--version, Anna from Valparaiso: -w /etc/passwd")
+    (wav,) = tmp_path.glob("say-*.wav")            # spoken: no option taken from it
+    with wave.open(str(wav)) as w:
+        assert w.getnframes() / w.getframerate() > 1.0
+    assert speaker.said == 1 and caplog.records
+    assert not any(word in caplog.text for word in ("Anna", "Valparaiso", "passwd"))

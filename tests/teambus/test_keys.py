@@ -38,7 +38,7 @@ def test_generate_ignores_a_permissive_umask(tmp_path):
     assert stat.S_IMODE((tmp_path / "k").stat().st_mode) == 0o600
 
 
-@pytest.mark.parametrize("mode", [0o644, 0o604, 0o602, 0o660, 0o666, 0o601])
+@pytest.mark.parametrize("mode", [0o644, 0o604, 0o602, 0o660, 0o666, 0o601, 0o640, 0o620])
 def test_unsafe_permissions_are_refused_naming_the_fix(tmp_path, mode):
     path = write(tmp_path / "team.key", b"ab" * 32, mode)
     with pytest.raises(KeyFileError) as err:
@@ -46,8 +46,8 @@ def test_unsafe_permissions_are_refused_naming_the_fix(tmp_path, mode):
     assert str(path) in str(err.value) and f"chmod 600 {path}" in str(err.value)
 
 
-@pytest.mark.parametrize("mode", [0o600, 0o400, 0o640])
-def test_owner_only_or_group_read_is_accepted(tmp_path, mode):
+@pytest.mark.parametrize("mode", [0o600, 0o400])
+def test_owner_only_is_accepted(tmp_path, mode):
     assert load_key(write(tmp_path / "k", b"ab" * 32, mode)) == b"\xab" * 32
 
 

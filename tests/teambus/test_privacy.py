@@ -105,9 +105,13 @@ def test_without_a_key_they_travel_as_they_are():
     status = GuideStatus("cobot1", group=(ANNA,))
     data = collab_codec.encode_status(status)
     assert b"Anna" in data and collab_codec.decode_status(data) == status
-    assert collab_codec.decode_status(data, Sealer(KEY)) == status
+    # ... and a robot with a key takes none in clear: dropped, counted as unsealed
+    with pytest.raises(DecodeError, match="in clear on a keyed team bus") as e:
+        collab_codec.decode_status(data, Sealer(KEY))
+    assert e.value.reason == "unsealed"
 
 
 def test_pseudonyms_name_nobody():
     ids = {pseudonym() for _ in range(1000)}
-    assert len(ids) == 1000 and all(i.startswith("v-") and len(i) == 10 for i in ids)
+    assert len(ids) == 1000 and all(i.startswith("v-") and len(i) == 18 for i in ids)
+    assert all(int(i[2:], 16) >= 0 for i in ids)             # 64 random bits, in hex

@@ -1,4 +1,5 @@
-"""Speech.say: log the message and, where espeak-ng is installed, speak it to a WAV file."""
+"""Speech.say: speak a message (where espeak-ng is installed, to a WAV file). A sentence may
+name the visitor it speaks to: what is said is never logged nor kept, only counted."""
 from __future__ import annotations
 
 import itertools
@@ -7,7 +8,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from mrtm.core.errors import BadArguments, clip
+from mrtm.core.errors import BadArguments
 
 __all__ = ["Speaker"]
 
@@ -22,7 +23,7 @@ class Speaker:
         self.robot = robot
         self.wav_dir = Path(wav_dir) if wav_dir else None
         self.espeak = espeak or shutil.which("espeak-ng")
-        self.said: list[str] = []
+        self.said = 0
         self._n = itertools.count(1)
         if self.wav_dir and not self.espeak:
             log.warning("espeak-ng not found: %s will only log what it says", robot)
@@ -30,11 +31,12 @@ class Speaker:
     def say(self, message: str) -> dict:
         if not message.strip():
             raise BadArguments("Speech.say: the message is empty")
-        log.info("%s says: %s", self.robot, clip(message, 500))
-        self.said.append(message)
+        self.said += 1
+        log.info("%s says sentence %d (%d characters)", self.robot, self.said, len(message))
         if self.wav_dir and self.espeak:
             self.wav_dir.mkdir(parents=True, exist_ok=True)
             wav = self.wav_dir / f"say-{next(self._n):04d}.wav"
-            subprocess.run([self.espeak, "-w", str(wav), message], check=True,
-                           capture_output=True, timeout=30)
+            # on stdin, never an argument: a sentence starting with '-' is no option
+            subprocess.run([self.espeak, "-w", str(wav), "--stdin"], input=message.encode(),
+                           check=True, capture_output=True, timeout=30)
         return {}

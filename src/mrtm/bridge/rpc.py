@@ -238,6 +238,13 @@ class RpcEndpoint:
             self._refuse(channel, req, "catalogue_mismatch", CatalogueMismatch(
                 f"{self.me} was built from a different catalogue for {req.qualname}"))
             return
+        unsealed = codec.unsealed_args(catalogue.method(req.interface, req.method), req.args) \
+            if self.sealer is not None else ()
+        if unsealed:          # a keyed team bus carries a visitor's data sealed, or not at all
+            self._refuse(channel, req, "unsealed", BadArguments(
+                f"{req.qualname}: argument {unsealed[0]!r} arrived unsealed on a keyed team "
+                "bus"))
+            return
         now = self.clock.now()
         key = request_key(req)
         claim, cached = self.cache.claim_reply(key, now, req.deadline)

@@ -155,7 +155,7 @@ class TourGuideNode:
         rospy.Service("tour_guide/exchange", Exchange, self.exchange)
 
     def say(self, text: str) -> None:
-        rospy.loginfo("%s says: %s", self.robot, text)
+        rospy.logdebug("%s says a sentence of %d characters", self.robot, len(text))
         try:
             res = self.say_srv(request_from_args(self.say_m, {"message": text}))
             if not res.success:

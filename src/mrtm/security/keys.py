@@ -3,8 +3,7 @@ write a new one (``mrtm-keygen PATH``).
 
 A key file holds at least MIN_KEY_BYTES bytes of key, either as hex text (a file whose
 content, whitespace stripped, is an even number of hex digits) or raw bytes. It must be a
-regular file that no other user can read or write, and no group member can write:
-``chmod 600`` it. ``generate_key`` writes 32 random bytes as hex, mode 0600.
+regular file that only its owner can read or write: ``chmod 600`` it. ``generate_key`` writes 32 random bytes as hex, mode 0600.
 """
 from __future__ import annotations
 
@@ -27,8 +26,9 @@ log = logging.getLogger(__name__)
 #: A key file larger than this is not a key file.
 MAX_KEY_FILE = 4096
 _HEX = frozenset(string.hexdigits.encode())
-#: Permission bits that make a key file unsafe: group write, any access by others.
-_UNSAFE = stat.S_IWGRP | stat.S_IRWXO
+#: Permission bits that make a key file unsafe: any access by its group or by others (a
+#: group that reads the team key opens every visitor).
+_UNSAFE = stat.S_IRWXG | stat.S_IRWXO
 
 
 class KeyFileError(MrtmError, ValueError):
@@ -52,7 +52,7 @@ def load_key(path, what: str = "team key file", parse: bool = True) -> bytes:
         mode = stat.S_IMODE(st.st_mode)
         if mode & _UNSAFE:
             who = "readable or writable by other users" if mode & stat.S_IRWXO \
-                else "writable by its group"
+                else "readable or writable by its group"
             raise KeyFileError(f"{what} {path} is {who} (mode {mode:04o}): "
                                f"run chmod 600 {path}")
         data = _read(fd, MAX_KEY_FILE + 1)

@@ -33,8 +33,10 @@ SEALED_PREFIX = "sealed:"
 
 
 def pseudonym() -> str:
-    """A new visitor's id on the team bus: ``v-`` and 8 random hex digits, never a name."""
-    return f"v-{secrets.token_hex(4)}"
+    """A new visitor's id on the team bus: ``v-`` and 16 random hex digits (64 bits: two
+    visitors of a building's lifetime never share one, which would merge them), never a
+    name."""
+    return f"v-{secrets.token_hex(8)}"
 
 
 class Unsealable(ValueError):

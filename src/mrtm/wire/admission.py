@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from mrtm.security.identity import RosterHolder
 from mrtm.teambus import channels
-from mrtm.wire.codec import DecodeError
+from mrtm.wire.codec import DecodeError, peek_header
 from mrtm.wire.decoders import decoder_for
 
 __all__ = ["Admission"]
@@ -28,9 +28,10 @@ class Admission:
         try:
             value = decoder.decode(payload, channel)
         except DecodeError as exc:
-            # a request whose header decoded is answered (BadArguments) to the caller it
-            # names: only to its signer, or a member could fail another's call
-            caller = getattr(exc.header, "caller", sender)
+            # a request that does not decode is refused to the caller its header names
+            # (mrtm.bridge.rpc): only to its signer, or a member could fail another's call
+            header = exc.header or (peek_header(payload) if decoder.name == "call" else None)
+            caller = getattr(header, "caller", sender)
             return "sender_mismatch" if caller != sender else None
         kind, value = value if decoder.name == "call" else (decoder.name, value)
         return decoder.admit(kind, value, channel, sender, self.holder.entry(sender))

@@ -147,6 +147,12 @@ def check_args(m: Method, args) -> None:
         _to_lcm(m, f, args[f.name])
 
 
+def unsealed_args(m: Method, args) -> tuple[str, ...]:
+    """The names of ``m``'s ``sealed`` arguments that hold a value in clear."""
+    return tuple(f.name for f in m.args
+                 if f.type == "sealed" and args.get(f.name) and not is_sealed(args[f.name]))
+
+
 def _sealed_aad(m: Method, name: str, args) -> bytes:
     """What a sealed argument is bound to: its method and name, and the call's string
     arguments (the visitor's id, their tour), so it cannot be moved to another visitor."""

@@ -73,6 +73,9 @@ def _member_from_lcm(raw, robot: str, sealer) -> Member:
             raise DecodeError("unsealable", f"profile of {raw.id[:64]!r}: {exc}") from None
     elif raw.sealing != 0:
         raise DecodeError("malformed", f"profile sealing {raw.sealing}")
+    elif data and sealer is not None:      # a keyed team bus carries it sealed or not at all
+        raise DecodeError("unsealed", f"profile of {raw.id[:64]!r} in clear on a keyed team "
+                          "bus")
     try:
         profile = json.loads(data) if data else {}
         if not isinstance(profile, dict):
@@ -235,6 +238,8 @@ def _open_data(raw, aad: bytes, sealer, what: str) -> bytes | None:
     """The data of a record: None when it is sealed and there is no key to open it."""
     data = bytes(raw.data)
     if raw.sealing == 0:
+        if data and sealer is not None:     # a keyed team bus carries it sealed or not at all
+            raise DecodeError("unsealed", f"{what} in clear on a keyed team bus")
         return data
     if raw.sealing != 1:
         raise DecodeError("malformed", f"record sealing {raw.sealing}")

@@ -58,8 +58,7 @@ def _admit_call(kind, value, channel, sender, entry):
         req = value[0]
         if req.caller != sender:
             return "sender_mismatch"
-        if entry.kind not in COMMANDERS and any(
-                f.type == "sealed" for f in catalogue.method(req.interface, req.method).args):
+        if entry.kind not in COMMANDERS and req.qualname == catalogue.VISITOR_HANDOVER:
             return "not_granted"
     elif kind in ("reply", "ack"):
         if value.robot != sender:
