@@ -81,16 +81,17 @@ def test_failed_logins_wait_per_address():
     assert limiter.wait("10.0.0.1") == 0
 
 
-def test_the_limiter_tracks_few_addresses_and_new_ones_wait_beyond_them():
+def test_the_limiter_tracks_few_addresses_and_a_new_one_takes_the_oldests_place():
     clock = Clock()
     limiter = LoginLimiter(burst=2, every_s=10, addresses=2, clock=clock)
     limiter.failed("a")
+    limiter.failed("a")
     limiter.failed("b")
-    assert limiter.wait("c") == 10                              # the table is full
-    limiter.failed("c")                                         # not tracked, no growth
-    assert limiter.wait("a") == 0 and limiter.wait("c") == 10
-    clock.now += 10                                             # a and b back to full:
-    assert limiter.wait("c") == 0                               # forgotten, room again
+    assert limiter.wait("a") == 10 and limiter.wait("c") == 0  # a new address is heard
+    limiter.failed("c")                                         # a, the oldest, forgotten
+    assert len(limiter._buckets) == 2 and limiter.wait("a") == 0
+    limiter.failed("c")
+    assert limiter.wait("c") == 10 and limiter.wait("b") == 0
 
 
 def headers(*pairs):

@@ -326,3 +326,53 @@ def test_the_state_is_valid_json_whatever_numbers_it_holds():
     text = json.dumps(_finite(state), allow_nan=False)
     assert json.loads(text) == {"robots": [{"x": None, "y": None, "floor": 7,
                                             "coverage": [0.5, None]}]}
+
+
+def test_connections_are_bounded_in_number_and_in_time():
+    import socket
+    import threading
+    from http.server import BaseHTTPRequestHandler
+
+    from mrtm.interface.options import ServeOptions
+    from mrtm.interface.web import InterfaceServer
+
+    class Hello(BaseHTTPRequestHandler):
+        def do_GET(self):
+            self.send_response(200)
+            self.send_header("Content-Length", "2")
+            self.end_headers()
+            self.wfile.write(b"ok")
+
+        def log_message(self, *args):
+            pass
+
+    server = InterfaceServer(ServeOptions("unused", port=0), Hello, deadline_s=1.0,
+                             max_connections=2)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    port = server.server_address[1]
+
+    def connect():
+        s = socket.create_connection(("127.0.0.1", port), timeout=5)
+        s.sendall(b"GET / HTTP/1.0\r\n")            # a request line, then a trickle
+        return s
+    try:
+        held = [connect(), connect()]
+        time.sleep(0.3)
+        third = connect()
+        assert third.recv(100) == b""                # closed at once: two are served
+        t0 = time.monotonic()
+        for s in held:                               # each trickling a byte at a time
+            s.sendall(b"X")
+        for s in held:
+            try:
+                while s.recv(100):
+                    pass
+            except OSError:
+                pass
+        assert time.monotonic() - t0 < 3.0           # cut at their deadline
+        fresh = socket.create_connection(("127.0.0.1", port), timeout=5)
+        fresh.sendall(b"GET / HTTP/1.0\r\n\r\n")
+        assert fresh.recv(1000).endswith(b"ok")      # and the slots are free again
+    finally:
+        server.shutdown()
+        server.server_close()

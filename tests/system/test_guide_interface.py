@@ -343,11 +343,12 @@ def test_the_login_needs_the_operator_secret(processes, lcm_url, tmp_path):
         browser.get(url + "api/state")
         assert "log in first" in browser.page_source
 
-        # five wrong secrets in a row from one address, then it must wait: even the right
-        # secret, as a bearer token, is not looked at
+        # five wrong secrets in a row from one address, then a wrong one must wait; the
+        # right one is never refused (behind a relay every operator has one address)
         for _ in range(4):
             assert try_secret(browser, "not it") == "That is not the operator secret."
         assert try_secret(browser, "not it").startswith("Too many failed logins")
-        assert _api(url, "api/state", secret)[0] == 429
+        assert _api(url, "api/state", wrong)[0] == 429
+        assert _api(url, "api/state", secret)[0] == 200
     finally:
         browser.quit()

@@ -14,9 +14,9 @@ ROOT = Path(__file__).resolve().parents[2]
 HELPER = ROOT / "tests/helpers/relay_echo.py"
 
 
-def _start(host_port: int, nested: bool = True) -> tuple[subprocess.Popen, str]:
+def _start(host_port: int, nested: bool = True, *limits) -> tuple[subprocess.Popen, str]:
     env = dict(os.environ)
-    argv = [sys.executable, HELPER, str(host_port)]
+    argv = [sys.executable, HELPER, str(host_port), *map(str, limits)]
     if nested:
         env.pop("MRTM_ISOLATED")
         argv = [ROOT / "launch_scripts/isolated", *argv]
@@ -69,3 +69,24 @@ def test_nothing_is_relayed_where_the_starter_shares_the_namespace(isolated):
     proc, line = _start(0, nested=False)
     proc.stdin.close()
     assert proc.wait(30) == 0 and line.endswith(" relayed -\n")
+
+
+def test_the_relay_gives_up_a_silent_connection_and_bounds_how_many_it_carries(isolated):
+    import time
+    proc, line = _start(0, True, 1.0, 2)               # idle 1 s, two connections at once
+    try:
+        port = int(re.fullmatch(r"echo \d+ relayed (\S+)\n", line).group(1)
+                   .rsplit(":", 1)[1].strip("/"))
+        held = [socket.create_connection(("127.0.0.1", port), timeout=10) for _ in range(2)]
+        time.sleep(0.3)
+        third = socket.create_connection(("127.0.0.1", port), timeout=10)
+        assert third.recv(10) == b""                    # closed at once: two are carried
+        t0 = time.monotonic()
+        for s in held:                                  # silent: given up after 1 s
+            assert s.recv(10) == b""
+        assert time.monotonic() - t0 < 5.0
+        time.sleep(0.3)
+        assert _round_trip(port, b"hello") == b"hello"  # and there is room again
+    finally:
+        proc.stdin.close()
+        assert proc.wait(30) == 0

@@ -226,19 +226,31 @@ def test_old_boots_are_forgotten_after_the_window():
     clock = Clock()
     g = _guard(clock)
     for i in range(10):
-        g.check(_env(1, boot=bytes([i]) * 8))
+        g.check(_env(1, sender=f"r{i}", boot=bytes([i]) * 8))
     assert len(g) == 10
     clock.t += 5.0 + signing.EXPIRY_MARGIN_S + 0.5
     g.check(_env(1, utime=clock.t, boot=b"N" * 8))
     assert len(g) == 1
 
 
-def test_full_replay_table_refuses_new_boots_not_known_ones():
+def test_full_replay_table_refuses_new_senders_not_known_ones():
     g = _guard(max_peers=2)
-    g.check(_env(1, boot=b"a" * 8))
-    g.check(_env(1, boot=b"b" * 8))
-    assert _takes(g, _env(1, boot=b"c" * 8)) == "too_many_senders"
-    assert _takes(g, _env(2, boot=b"a" * 8)) is True
+    g.check(_env(1, sender="a"))
+    g.check(_env(1, sender="b"))
+    assert _takes(g, _env(1, sender="c")) == "too_many_senders"
+    assert _takes(g, _env(2, sender="a")) is True
+
+
+def test_one_sender_cycling_boot_ids_fills_only_its_own_share():
+    g = _guard(max_peers=signing.BOOTS_PER_SENDER + 1)
+    for i in range(100):                       # a member restarting, or pretending to
+        assert _takes(g, _env(1, utime=NOW + i * 1e-3, sender="cobot3",
+                              boot=i.to_bytes(8, "big"))) is True
+    assert len(g) == signing.BOOTS_PER_SENDER
+    assert _takes(g, _env(1, sender="cobot1", boot=b"R" * 8)) is True   # a restarted robot
+    # the newest boots of the cycling one are kept: its latest messages still not replayable
+    assert _takes(g, _env(1, utime=NOW + 99e-3, sender="cobot3",
+                          boot=(99).to_bytes(8, "big"))) == "replayed"
 
 
 def test_publish_refuses_an_oversized_payload(team):

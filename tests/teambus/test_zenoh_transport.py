@@ -153,3 +153,34 @@ def test_every_link_socket_is_set_not_to_linger(isolated, opened):
             assert onoff == 0, (str(link.src), str(link.dst))
     assert address_of("udp/10.0.0.1:7447") is None            # only TCP streams linger
     assert address_of("tls/[::ffff:10.0.0.1]:7447") == ("10.0.0.1", 7447)
+
+
+def test_an_oversized_message_is_dropped_before_it_is_queued_and_the_queue_is_bounded(
+        isolated, opened):
+    from mrtm.teambus.transport import MAX_MESSAGE_BYTES, RECEIVE_QUEUE
+    port = free_port()
+    rx = opened(f"zenoh:?listen=tcp/127.0.0.1:{port}")
+    tx = opened(f"zenoh:?connect=tcp/127.0.0.1:{port}")
+    assert _hears(tx, rx)
+    heard, release = [], threading.Event()
+    rx.subscribe("BIG", lambda ch, d: heard.append(len(d)))
+    time.sleep(0.3)
+    tx.publish("BIG", bytes(MAX_MESSAGE_BYTES + 1))
+    tx.publish("BIG", bytes(MAX_MESSAGE_BYTES))
+    end = time.monotonic() + 5
+    while not heard and time.monotonic() < end:
+        time.sleep(0.02)
+    assert heard == [MAX_MESSAGE_BYTES] and rx.counters.snapshot()["dropped"]["oversized"] == 1
+    # a handler that does not keep up: the queue holds RECEIVE_QUEUE, the rest is counted
+    rx.subscribe("SLOW", lambda ch, d: release.wait(30))
+    time.sleep(0.3)
+    for i in range(3 * RECEIVE_QUEUE):          # paced: the sender's own queue keeps up
+        tx.publish("SLOW", b"x")
+        if i % 100 == 99:
+            time.sleep(0.005)
+    end = time.monotonic() + 10
+    while not rx.counters.snapshot()["dropped"].get("queue_full") and time.monotonic() < end:
+        time.sleep(0.05)
+    release.set()
+    assert rx.counters.snapshot()["dropped"]["queue_full"] > 0
+    assert rx._inbox.qsize() <= RECEIVE_QUEUE

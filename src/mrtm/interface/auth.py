@@ -82,9 +82,12 @@ class Sessions:
 
 class LoginLimiter:
     """Failed logins per client address, as a token bucket: ``burst`` at once, then one
-    every ``every_s``. ``wait(address)`` is 0 when one more try is allowed, else the seconds
-    to wait; ``failed(address)`` spends a try. At most ``addresses`` are tracked: beyond
-    them a new address waits, so many addresses cannot buy unlimited tries."""
+    every ``every_s``. ``wait(address)`` is 0 when one more wrong try is answered as such,
+    else the seconds to wait; ``failed(address)`` spends a try. The right secret is never
+    refused (the server checks it first): behind a relay every client has one address, and
+    a stranger's wrong tries must not lock the operators out; what guessing needs, the
+    secret's 256 bits deny. At most ``addresses`` are tracked: a new one beyond them takes
+    the place of the one that failed longest ago."""
 
     def __init__(self, burst: int = 5, every_s: float = 12.0, addresses: int = 1024,
                  clock=time.monotonic):
@@ -100,8 +103,6 @@ class LoginLimiter:
         now = self._clock()
         with self._lock:
             self._prune(now)
-            if address not in self._buckets and len(self._buckets) >= self.addresses:
-                return self.every_s
             tokens = self._tokens(address, now)
         return 0.0 if tokens >= 1.0 else (1.0 - tokens) * self.every_s
 
@@ -109,8 +110,10 @@ class LoginLimiter:
         now = self._clock()
         with self._lock:
             tokens = self._tokens(address, now)
-            if address in self._buckets or len(self._buckets) < self.addresses:
-                self._buckets[address] = (max(0.0, tokens - 1.0), now)
+            self._buckets.pop(address, None)
+            if len(self._buckets) >= self.addresses:       # the oldest failure makes room
+                del self._buckets[next(iter(self._buckets))]
+            self._buckets[address] = (max(0.0, tokens - 1.0), now)
 
     def _prune(self, now: float) -> None:
         full = [a for a in self._buckets if self._tokens(a, now) >= self.burst]

@@ -21,6 +21,8 @@ import math
 import socket
 import string
 import sys
+import threading
+import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from urllib.parse import parse_qs
@@ -42,6 +44,10 @@ MAX_COMMAND_BYTES = 65536
 MAX_LOGIN_BYTES = 4096
 #: Seconds a connection may stay silent (a TLS handshake, a request line, a body).
 TIMEOUT_S = 10.0
+#: Seconds a connection may last, however it trickles its bytes.
+CONNECTION_DEADLINE_S = 30.0
+#: Connections served at once; one more is closed at once (each holds a thread).
+MAX_CONNECTIONS = 32
 _TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
           ".css": "text/css; charset=utf-8"}
 _LOGIN = string.Template((HERE / "login.html").read_text())
@@ -52,10 +58,56 @@ class InterfaceServer(ThreadingHTTPServer):
     connection's handshake runs in its own thread, so a slow client holds up no other."""
     daemon_threads = True
 
-    def __init__(self, options: ServeOptions, handler, tls=None):
+    def __init__(self, options: ServeOptions, handler, tls=None,
+                 deadline_s: float = CONNECTION_DEADLINE_S,
+                 max_connections: int = MAX_CONNECTIONS):
         self.address_family = socket.AF_INET6 if ":" in options.host else socket.AF_INET
         self.tls = tls
+        self.deadline_s = deadline_s
+        self._slots = threading.BoundedSemaphore(max_connections)
+        self._open: dict[socket.socket, float] = {}        # connection -> its deadline
+        self._open_lock = threading.Lock()
         super().__init__((options.host, options.port), handler)
+        threading.Thread(target=self._watch, daemon=True, name="http-deadlines").start()
+
+    def process_request(self, request, client_address):
+        if not self._slots.acquire(blocking=False):
+            log.debug("connection from %s closed: %d served at once", client_address[0],
+                      MAX_CONNECTIONS)
+            self.shutdown_request(request)
+            return
+        with self._open_lock:
+            self._open[request] = time.monotonic() + self.deadline_s
+        try:
+            super().process_request(request, client_address)
+        except Exception:
+            self._done(request)
+            raise
+
+    def process_request_thread(self, request, client_address):
+        try:
+            super().process_request_thread(request, client_address)
+        finally:
+            self._done(request)
+
+    def _done(self, request) -> None:
+        with self._open_lock:
+            if self._open.pop(request, None) is None:
+                return
+        self._slots.release()
+
+    def _watch(self) -> None:
+        """Cut the connections past their deadline (a client trickling bytes)."""
+        while True:
+            time.sleep(min(1.0, self.deadline_s / 4))
+            now = time.monotonic()
+            with self._open_lock:
+                late = [s for s, deadline in self._open.items() if deadline <= now]
+            for s in late:
+                try:
+                    s.shutdown(socket.SHUT_RDWR)
+                except OSError:
+                    pass
 
     def finish_request(self, request, client_address):
         request.settimeout(TIMEOUT_S)
@@ -160,13 +212,13 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
         def _operator(self, token: str | None) -> bool:
             if token is None:
                 return sessions.valid(cookie_value(self.headers, cookie))
+            if secret.matches(token):        # the right secret is never refused
+                return True
             address = self.client_address[0]
             wait = limiter.wait(address)
             if wait > 0:
                 raise Refused(429, f"too many failed logins: try again in {math.ceil(wait)} s",
                               (("Retry-After", str(math.ceil(wait))),))
-            if secret.matches(token):
-                return True
             limiter.failed(address)
             raise Refused(401, "the bearer token is not the operator secret",
                           (("WWW-Authenticate", 'Bearer error="invalid_token"'),))
@@ -226,16 +278,16 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
         def post_login(self):
             body = self._body(MAX_LOGIN_BYTES, ("application/x-www-form-urlencoded",))
             address = self.client_address[0]
-            wait = limiter.wait(address)
-            if wait > 0:
-                return self._login_page(429, f"Too many failed logins: try again in "
-                                             f"{math.ceil(wait)} s.",
-                                        (("Retry-After", str(math.ceil(wait))),))
             try:
                 form = parse_qs(body.decode("utf-8", "replace"), max_num_fields=4)
             except ValueError:
                 raise Refused(400, "a login form has one field, secret") from None
             if not secret.matches((form.get("secret") or [""])[0]):
+                wait = limiter.wait(address)       # the right secret is never refused
+                if wait > 0:
+                    return self._login_page(429, f"Too many failed logins: try again in "
+                                                 f"{math.ceil(wait)} s.",
+                                            (("Retry-After", str(math.ceil(wait))),))
                 limiter.failed(address)
                 log.warning("failed login from %s", address)
                 return self._login_page(401, "That is not the operator secret.")

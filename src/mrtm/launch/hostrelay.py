@@ -25,6 +25,10 @@ __all__ = ["HostRelay", "parent_netns", "relay_to_parent"]
 log = logging.getLogger(__name__)
 #: Ports tried after the asked one is taken, before any free port.
 TRIES = 10
+#: Seconds a relayed direction may stay silent before it is given up.
+IDLE_S = 60.0
+#: Connections relayed at once; one more is closed at once (each holds two threads).
+MAX_CONNECTIONS = 64
 
 
 def parent_netns(pid: int | None = None) -> str | None:
@@ -39,14 +43,14 @@ def parent_netns(pid: int | None = None) -> str | None:
     return path
 
 
-def relay_to_parent(url: str, host_port: int) -> tuple[str, "HostRelay | None"]:
+def relay_to_parent(url: str, host_port: int, **limits) -> tuple[str, "HostRelay | None"]:
     """``(the URL that works where this process was started from, the relay)`` for a page
     served here at ``url`` (``http://127.0.0.1:PORT/``); no relay when the parent shares
-    this namespace."""
+    this namespace. ``limits``: ``HostRelay``'s ``idle_s`` and ``max_connections``."""
     netns = parent_netns()
     if netns is None:
         return url, None
-    relay = HostRelay(urlsplit(url).port, host_port, netns)
+    relay = HostRelay(urlsplit(url).port, host_port, netns, **limits)
     return relay.start(), relay
 
 
@@ -55,9 +59,12 @@ class HostRelay:
     taken) and forwards each connection to 127.0.0.1:``target_port`` in the caller's
     namespace. ``start()`` returns the URL that works in ``netns``."""
 
-    def __init__(self, target_port: int, host_port: int, netns: str):
+    def __init__(self, target_port: int, host_port: int, netns: str, idle_s: float = IDLE_S,
+                 max_connections: int = MAX_CONNECTIONS):
         self.target = ("127.0.0.1", target_port)
         self.host_port = host_port
+        self.idle_s = idle_s
+        self._slots = threading.BoundedSemaphore(max_connections)
         self.netns = netns
         self.port: int | None = None
         self._stop = threading.Event()
@@ -106,19 +113,30 @@ class HostRelay:
                 continue
             except OSError:
                 return
-            threading.Thread(target=self._serve, args=(outside,), daemon=True,
+            if not self._slots.acquire(blocking=False):
+                log.debug("relay: %d connections at once: one more closed", MAX_CONNECTIONS)
+                outside.close()
+                continue
+            threading.Thread(target=self._serve_one, args=(outside,), daemon=True,
                              name="relay-conn").start()
 
+    def _serve_one(self, outside: socket.socket) -> None:
+        try:
+            self._serve(outside)
+        finally:
+            self._slots.release()
+
     def _serve(self, outside: socket.socket) -> None:
-        """One connection: made inside (this thread's namespace), copied both ways."""
-        outside.settimeout(None)
+        """One connection: made inside (this thread's namespace), copied both ways, each
+        way given up after ``idle_s`` of silence."""
+        outside.settimeout(self.idle_s)
         try:
             inside = socket.create_connection(self.target, timeout=5)
         except OSError as exc:
             log.warning("relay: cannot reach %s:%d: %s", *self.target, exc)
             outside.close()
             return
-        inside.settimeout(None)
+        inside.settimeout(self.idle_s)
         with self._lock:
             self._open.update((outside, inside))
         back = threading.Thread(target=_copy, args=(inside, outside), daemon=True,

@@ -12,7 +12,7 @@ import threading
 import lcm
 
 from mrtm.core.errors import ConfigError
-from mrtm.teambus.transport import BusCounters, BusError, deliver
+from mrtm.teambus.transport import RECEIVE_QUEUE, BusCounters, BusError, deliver
 
 __all__ = ["LcmTransport", "check_url", "open_transport", "SCHEMES"]
 
@@ -20,7 +20,7 @@ log = logging.getLogger(__name__)
 
 SCHEMES = ("udpm", "memq", "file")
 #: Messages LCM queues per subscription while its handler is busy (then drops).
-QUEUE_CAPACITY = 2000
+QUEUE_CAPACITY = RECEIVE_QUEUE
 #: Socket receive buffer asked of the kernel for a udpm bus (the default, about 200 kB,
 #: holds some 270 small datagrams: a burst on a loaded machine overflows it).
 RECV_BUF_BYTES = 2 * 1024 * 1024

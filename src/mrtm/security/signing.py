@@ -75,6 +75,9 @@ DEFAULT_WINDOW_S = 10.0
 EXPIRY_MARGIN_S = 2.0
 #: Most (sender, boot) states kept; a new one beyond that is refused ("too_many_senders").
 MAX_PEERS = 1024
+#: Most boots of one sender kept: a new one beyond them takes the place of that sender's
+#: quietest, so one member cycling boot ids fills its own share only.
+BOOTS_PER_SENDER = 4
 
 _TAIL = struct.Struct(">8sQqBB3s")     # boot id, sequence, timestamp, L, version, magic
 _CHANNEL_LEN = struct.Struct(">H")
@@ -248,7 +251,10 @@ class ReplayGuard:
                 self._next_sweep = now + 1.0
             peer = self._peers.get(key)
             if peer is None:
-                if len(self._peers) >= self.max_peers:
+                mine = [k for k in self._peers if k[0] == env.sender]
+                if len(mine) >= BOOTS_PER_SENDER:
+                    del self._peers[min(mine, key=lambda k: self._peers[k].newest)]
+                elif len(self._peers) >= self.max_peers:
                     raise EnvelopeError("too_many_senders", f"{len(self._peers)} live boots")
                 self._peers[key] = _Peer(env.seq, env.utime)
                 return

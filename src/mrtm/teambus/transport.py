@@ -88,6 +88,14 @@ class BusCounters:
                     "dropped": dict(self.dropped)}
 
 
+#: Messages a transport queues for its handlers while they are busy (then drops, counted
+#: ``queue_full``): LCM's per subscription, Zenoh's for the session.
+RECEIVE_QUEUE = 2000
+#: The longest message any transport takes (a signed envelope is at most 64 KiB and a
+#: little); a longer one is dropped (``oversized``) before it is queued or verified.
+MAX_MESSAGE_BYTES = 80 * 1024
+
+
 def deliver(handler, channel: str, data: bytes, counters: "BusCounters | None" = None) -> None:
     """Hand one message to its handler, the one way every transport does: counted as
     received (when ``counters``), a raising handler logged, never fatal to the receive

@@ -34,7 +34,8 @@ from dataclasses import dataclass
 from urllib.parse import parse_qs
 
 from mrtm.core.errors import ConfigError
-from mrtm.teambus.transport import BusCounters, BusError, deliver
+from mrtm.teambus.transport import (MAX_MESSAGE_BYTES, RECEIVE_QUEUE, BusCounters,
+                                    BusError, deliver)
 from mrtm.zenohbus.linger import clear_linger
 
 __all__ = ["ZenohOptions", "ZenohTransport", "parse_url", "check_url", "open_transport",
@@ -188,7 +189,7 @@ class ZenohTransport:
         self._links_listener = self._session.info.declare_link_events_listener(
             self._on_link, history=True)
         self._subs = []
-        self._inbox: queue.Queue = queue.Queue()
+        self._inbox: queue.Queue = queue.Queue(RECEIVE_QUEUE)
         self._closed = False
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._run, daemon=True, name="zenoh-rx")
@@ -256,7 +257,13 @@ class ZenohTransport:
         inbox = self._inbox
 
         def on_sample(sample, entry=entry):
-            inbox.put((entry, str(sample.key_expr), sample.payload.to_bytes()))
+            if len(sample.payload) > MAX_MESSAGE_BYTES:   # not copied, queued nor verified
+                self.counters.drop("oversized")
+                return
+            try:
+                inbox.put_nowait((entry, str(sample.key_expr), sample.payload.to_bytes()))
+            except queue.Full:                          # handlers this far behind: LCM's way
+                self.counters.drop("queue_full")
         sub = self._session.declare_subscriber(key_expr_of(self.options.root, pattern),
                                                on_sample)
         with self._lock:
@@ -277,7 +284,7 @@ class ZenohTransport:
             self._session.close()
         except self._zenoh.ZError:
             log.debug("zenoh session close", exc_info=True)
-        self._inbox.put(None)
+        self._inbox.put(None)          # (blocks while full: the receive loop drains it)
         if self._thread is not threading.current_thread():
             self._thread.join(2)
 
