@@ -117,3 +117,70 @@ def test_a_forgotten_visitor_leaves_the_exchange_and_old_tours_are_compacted():
     app.tick()
     assert app.visitor_data.compactions == 1 and app.kb.query(tours) == []
     transport.close()
+
+
+class Unplugged:
+    """A transport on ``bus`` that carries nothing while ``up`` is False (a guide cut off,
+    or down)."""
+
+    def __init__(self, bus):
+        self.t, self.up = bus.transport(), False
+        self.counters = self.t.counters
+
+    def publish(self, channel, data):
+        if self.up:
+            self.t.publish(channel, data)
+
+    def subscribe(self, pattern, handler):
+        self.t.subscribe(pattern, lambda ch, d: handler(ch, d) if self.up else None)
+
+    def close(self):
+        self.t.close()
+
+
+def test_a_guide_away_during_an_erasure_brings_the_visitor_back_to_no_one():
+    bus = MemoryBus()
+    a, ta = _guide(bus, "cobot1")
+    b, tb = _guide(bus, "cobot2")
+    away = Unplugged(bus)
+    kb = KnowledgeBase(robot="cobot3")
+    kb.load(DATA)
+    places = Floorplan(kb.locations())
+    link = GuideLink(away, "cobot3")
+    c = TourGuideApp("cobot3", kb, {"research"}, places, "Elevator-7", drive=lambda p: True,
+                     say=lambda text: None, ask=lambda pid, key, q: "", send=link.send,
+                     publish=link.publish, floor_of=lambda p: places.get(p).floor)
+    link.attach(c.handle, c.on_status, None, c.on_privacy)
+    for g in (a, b):
+        g.visitor_data.publish = GuideLink(bus.transport(), g.robot).publish_privacy
+    c.visitor_data.publish = link.publish_privacy
+    dana = Participant(DANA, frozenset({"research"}), profile={
+        "name": "Dana", "age": "41", "origin": "Denmark", "city": "Aarhus"})
+    a.admit(dana)
+    delta = a.kb.export_delta("cobot3", (DANA,))
+    c.kb.import_delta(delta)                         # cobot3 learnt her before it went away
+    for g in (a, b):                                 # the others know each other
+        g.on_status(g.status())
+        a.on_status(b.status()), b.on_status(a.status())
+    operator = bus.transport()
+    operator.publish(channels.PRIVACY, collab_codec.encode_privacy(
+        PrivacyRequest("forget", "f1", "operator", DANA)))
+    end = time.monotonic() + 5
+    while (a.kb.holds_identity(DANA) or DANA not in b.visitor_data.erased) and \
+            time.monotonic() < end:
+        time.sleep(0.02)
+    assert not a.kb.holds_identity(DANA) and c.kb.holds_identity(DANA)   # cobot3 was away
+    # what cobot3 still holds, coming back in an exchange, is erased again at once
+    b.kb.import_delta(c.kb.export_delta("cobot2", (DANA,)))
+    assert b.kb.holds_identity(DANA)
+    assert b.visitor_data.enforce() == [DANA] and not b.kb.holds_identity(DANA)
+    # cobot3 is back: the first guide to hear it tells it whom they erased
+    away.up = True
+    link.publish(c.status())
+    end = time.monotonic() + 5
+    while c.kb.holds_identity(DANA) and time.monotonic() < end:
+        time.sleep(0.02)
+    assert not c.kb.holds_identity(DANA) and DANA in c.visitor_data.erased
+    assert c.kb.query(NAMES.format(pid=DANA)) == []
+    for t in (ta, tb, away, operator):
+        t.close()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 __all__ = ["Member", "GuideStatus", "GuideCommand", "COMMANDS", "PrivacyRequest",
-           "PRIVACY_KINDS", "TourRecord", "Picture", "RecordWant"]
+           "PRIVACY_KINDS", "MAX_ERASED", "TourRecord", "Picture", "RecordWant"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,7 +65,8 @@ COMMANDS = ("remove", "set_topics")
 @dataclasses.dataclass(frozen=True)
 class PrivacyRequest:
     """On MRTM_PRIVACY: ``forget`` (erase ``visitor`` now) or ``who`` (whom do you hold?),
-    and the answers ``forgot`` (``held``: there was data) and ``holds`` (``visitors``)."""
+    and the answers ``forgot`` (``held``: there was data) and ``holds`` (``visitors``);
+    ``erased``: a guide tells the others whom it erased (``visitors``), that they do too."""
     kind: str
     id: str
     robot: str
@@ -74,7 +75,9 @@ class PrivacyRequest:
     visitors: tuple[str, ...] = ()
 
 
-PRIVACY_KINDS = ("forget", "forgot", "who", "holds")
+PRIVACY_KINDS = ("forget", "forgot", "who", "holds", "erased")
+#: The most visitors one ``erased`` message names.
+MAX_ERASED = 1000
 
 
 @dataclasses.dataclass(frozen=True)

@@ -141,6 +141,7 @@ class TourGuideNode:
             self.ask, self.link.send, self.link.publish,
             lambda p: places.floor(p) if p in places else 0, self.settings)
         app.records.publish = self.link.publish_record
+        app.visitor_data.publish = self.link.publish_privacy
         for p in self.group:
             app.admit(p)
         self.path_pub = rospy.Publisher("tour_guide/path", Path, queue_size=1, latch=True)

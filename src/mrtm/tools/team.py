@@ -253,7 +253,8 @@ def privacy(bus: Bus, kind: str, visitor: str, wait: float, out=sys.stdout) -> i
             got = collab_codec.decode_privacy(data)
         except MrtmError:
             return
-        if got.id == rid and got.kind in ("forgot", "holds"):
+        if got.id == rid and (got.kind == "holds" or
+                              (got.kind == "forgot" and got.visitor == visitor)):
             answers[got.robot] = got
     transport.subscribe(channels.exactly(channels.PRIVACY), on_answer)
     request = collab_codec.encode_privacy(PrivacyRequest(kind, rid, me, visitor))

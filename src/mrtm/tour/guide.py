@@ -212,15 +212,21 @@ class TourGuideApp:
     def handle(self, msg: Message) -> None:
         with self.lock:
             self.guide.handle(msg)
+        if self.visitor_data.erased:        # an exchange may bring an erased visitor back
+            self.visitor_data.enforce()
 
     def on_status(self, status: GuideStatus) -> None:
         if status.robot == self.robot:
             return
         with self.lock:
-            new = status.robot not in self.peers
+            before = self.peers.get(status.robot)
+            new = before is None
             self.peers[status.robot] = status
             if new:
                 self.guide.meet(status.robot)
+        # heard again after half an exchange lease of silence: back from a cut, a restart
+        if new or status.utime - before.utime > self.guide.config.lease * 5e5:
+            self.visitor_data.met_again(status.robot)
 
     def tick(self) -> None:
         with self.lock:

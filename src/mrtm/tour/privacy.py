@@ -6,6 +6,11 @@
 * Erasure on request (``forget``, from any robot's ``mrtm-team forget``): at once; a visitor
   still touring keeps their interests and what they heard (the tour goes on), everything
   identifying goes (``erase_profile``, and their picture). The answer says whether there was anything.
+* Erasure lasts: a guide keeps the visitors it erased (``ERASED_KEPT``, for
+  ``ERASED_TTL_S``) and takes no identifying data of them again (an exchange that brings a
+  profile back has it erased at once, ``enforce``); it tells a guide it hears again after a
+  silence (back from a cut or a restart) whom it erased (``erased``, on MRTM_PRIVACY), and
+  that guide erases them too.
 * ``who``: the visitors this guide holds identifying data of.
 * Compaction: every ``compact_every_s`` the tours older than ``retention_s`` whose visitors
   all left are summarised (``KnowledgeBase.compact``), so that a guide's memory stays flat
@@ -16,14 +21,18 @@ Coverage figures are aggregates of what visitors heard, so erasure leaves them a
 from __future__ import annotations
 
 import logging
+from collections import OrderedDict
 from datetime import datetime, timezone
 from typing import Callable
 
-from mrtm.collab.status import PrivacyRequest
+from mrtm.collab.status import MAX_ERASED, PrivacyRequest
 
-__all__ = ["VisitorData"]
+__all__ = ["VisitorData", "ERASED_KEPT", "ERASED_TTL_S"]
 
 log = logging.getLogger(__name__)
+#: The erasures a guide remembers, and for how long (seconds): far beyond any retention.
+ERASED_KEPT = 10_000
+ERASED_TTL_S = 90 * 24 * 3600.0
 
 
 class VisitorData:
@@ -31,7 +40,8 @@ class VisitorData:
     ``present()`` and ``forgotten(pid)``); ``clock``: seconds."""
 
     def __init__(self, app, retention_s: float, clock: Callable[[], float],
-                 compact_every_s: float = 3600.0):
+                 compact_every_s: float = 3600.0,
+                 publish: Callable[[PrivacyRequest], None] = lambda req: None):
         self.app = app
         self.retention_s = retention_s
         self.clock = clock
@@ -41,6 +51,9 @@ class VisitorData:
         self._members: set[str] = set()
         self._left: dict[str, float] = {}       # visitor -> when they left the group
         self._answered: dict[str, PrivacyRequest] = {}    # a repeated request: same answer
+        self.erased: OrderedDict[str, float] = OrderedDict()   # visitor -> when erased
+        self.publish = publish                  # a privacy message of this guide's own
+        self._told = 0
 
     def tick(self) -> list[str]:
         """Note who left the group; forget those gone past the retention time."""
@@ -75,20 +88,62 @@ class VisitorData:
         log.info("%s: compacted its knowledge base: %s", self.app.robot, done)
         return done
 
+    def _erase(self, visitor: str) -> bool:
+        """Everything identifying ``visitor`` goes, for good; True when there was some."""
+        kb = self.app.kb
+        with self.app.lock:
+            held = kb.holds_identity(visitor)
+            held = self.app.records.pictures.drop(visitor) > 0 or held
+            if visitor in self.app.guide.roster:
+                kb.erase_profile(visitor)
+            else:
+                held = kb.forget_participant(visitor) > 0 or held
+                self._left.pop(visitor, None)
+        self.erased.pop(visitor, None)
+        self.erased[visitor] = self.clock()
+        while len(self.erased) > ERASED_KEPT:
+            self.erased.popitem(last=False)
+        return held
+
+    def enforce(self) -> list[str]:
+        """Erase again the erased visitors something brought back (an exchange with a
+        guide that held them); the ones it found."""
+        now = self.clock()
+        while self.erased and now - next(iter(self.erased.values())) > ERASED_TTL_S:
+            self.erased.popitem(last=False)
+        with self.app.lock:
+            back = [v for v in self.erased if self.app.kb.holds_identity(v)
+                    or self.app.records.pictures.of(v)]
+        for visitor in back:
+            self._erase(visitor)
+            log.info("%s: %s was erased; what came back of them erased again",
+                     self.app.robot, visitor)
+        return back
+
+    def met_again(self, robot: str) -> None:
+        """``robot`` is heard again after a silence: tell it whom this guide erased."""
+        erased = tuple(self.erased)
+        for i in range(0, len(erased), MAX_ERASED):
+            self._told += 1
+            self.publish(PrivacyRequest("erased", f"{self.app.robot}-erased-{self._told}",
+                                        self.app.robot,
+                                        visitors=erased[i:i + MAX_ERASED]))
+
     def handle(self, req: PrivacyRequest) -> PrivacyRequest | None:
         """The answer to a request (None for answers of other robots)."""
-        kb, me = self.app.kb, self.app.robot
+        me = self.app.robot
+        if req.kind == "erased" and req.robot != me:      # another guide's erasures
+            for visitor in req.visitors:
+                if visitor not in self.erased:
+                    held = self._erase(visitor)
+                    log.info("%s: erased %s, as %s did (%s)", me, visitor, req.robot,
+                             "had data" if held else "held nothing")
+            return None
+        kb = self.app.kb
         if req.kind == "forget" and req.id in self._answered:
             return self._answered[req.id]
         if req.kind == "forget":
-            with self.app.lock:
-                held = kb.holds_identity(req.visitor)
-                held = self.app.records.pictures.drop(req.visitor) > 0 or held
-                if req.visitor in self.app.guide.roster:
-                    kb.erase_profile(req.visitor)
-                else:
-                    held = kb.forget_participant(req.visitor) > 0 or held
-                    self._left.pop(req.visitor, None)
+            held = self._erase(req.visitor)
             log.info("%s: erased %s on request %s (%s)", me, req.visitor, req.id,
                      "had data" if held else "held nothing")
             if len(self._answered) > 1000:

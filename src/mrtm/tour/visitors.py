@@ -66,6 +66,10 @@ class PictureStore:
         held = self._pictures.get(key)
         return held[1] if held else None
 
+    def of(self, visitor: str) -> list[str]:
+        """The keys of ``visitor``'s pictures."""
+        return [k for k, (v, _) in self._pictures.items() if v == visitor]
+
     def drop(self, visitor: str) -> int:
         """Forget every picture of ``visitor``; how many went."""
         gone = [k for k, (v, _) in self._pictures.items() if v == visitor]

@@ -15,8 +15,9 @@ import math
 
 import mrtm_lcm
 from mrtm.collab import messages as msgs
-from mrtm.collab.status import (COMMANDS, PRIVACY_KINDS, GuideCommand, GuideStatus, Member,
-                                Picture, PrivacyRequest, RecordWant, TourRecord)
+from mrtm.collab.status import (COMMANDS, MAX_ERASED, PRIVACY_KINDS, GuideCommand,
+                                GuideStatus, Member, Picture, PrivacyRequest, RecordWant,
+                                TourRecord)
 from mrtm.core.errors import BadArguments, clip
 from mrtm.wire.codec import DecodeError, decode_exact
 from mrtm.security.privacy import Unsealable
@@ -224,6 +225,8 @@ def decode_privacy(data: bytes, sealer=None) -> PrivacyRequest:
         raise DecodeError("malformed", f"privacy message {raw.kind[:32]!r} without robot or id")
     if raw.kind in ("forget", "forgot") and not raw.visitor:
         raise DecodeError("malformed", f"{raw.kind} without a visitor")
+    if raw.kind == "erased" and not 0 < raw.n_visitors <= MAX_ERASED:
+        raise DecodeError("malformed", f"erased with {raw.n_visitors} visitors")
     return PrivacyRequest(raw.kind, raw.id, raw.robot, raw.visitor, raw.held,
                           tuple(raw.visitors))
 

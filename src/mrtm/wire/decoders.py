@@ -75,10 +75,12 @@ def _admit_command(kind, value, channel, sender, entry):
 
 def _admit_privacy(kind, value, channel, sender, entry):
     """Answers for their signer; erasure and who-holds-whom asked only by operators and
-    receptionists."""
+    receptionists; a guide's erasures told only by a guide (or one of those)."""
     if value.robot != sender:
         return "sender_mismatch"
     if value.kind in ("forget", "who") and entry.kind not in COMMANDERS:
+        return "not_granted"
+    if value.kind == "erased" and entry.kind not in (*COMMANDERS, "companion"):
         return "not_granted"
     return None
 

@@ -148,6 +148,10 @@ class GuideLink:
         self.transport.publish(channels.STATUS,
                                collab_codec.encode_status(status, self.sealer))
 
+    def publish_privacy(self, req) -> None:
+        """A privacy message of this guide's own (``MRTM_PRIVACY``: whom it erased)."""
+        self.transport.publish(channels.PRIVACY, collab_codec.encode_privacy(req))
+
     def publish_record(self, record) -> None:
         """An item told, a picture or a want (``MRTM_GUIDE_RECORD``)."""
         self.transport.publish(channels.RECORD,
