@@ -2,6 +2,7 @@
 second process joining through the first, and who it cannot reach."""
 import os
 import socket
+import stat
 import struct
 import subprocess
 import threading
@@ -184,3 +185,32 @@ def test_an_oversized_message_is_dropped_before_it_is_queued_and_the_queue_is_bo
     release.set()
     assert rx.counters.snapshot()["dropped"]["queue_full"] > 0
     assert rx._inbox.qsize() <= RECEIVE_QUEUE
+
+
+def test_over_tls_only_a_peer_with_the_teams_certificate_is_linked(isolated, opened,
+                                                                    tmp_path):
+    from mrtm.core.errors import ConfigError
+    from mrtm.tools.keygen import main as keygen
+    assert keygen(["tls", str(tmp_path / "tls"), "--member", "cobot1:127.0.0.1",
+                   "--member", "cobot2:127.0.0.1"]) == 0
+    assert keygen(["tls", str(tmp_path / "other"), "--member", "mallory:127.0.0.1"]) == 0
+    assert stat.S_IMODE((tmp_path / "tls/cobot1/robot.key").stat().st_mode) == 0o600
+    port = free_port()
+    one = opened(f"zenoh:?listen=tls/127.0.0.1:{port}&tls={tmp_path}/tls/cobot1")
+    two = opened(f"zenoh:?connect=tls/127.0.0.1:{port}&tls={tmp_path}/tls/cobot2")
+    assert _hears(one, two) and _hears(two, one)
+    assert all(str(link.dst).startswith("tls/") or str(link.src).startswith("tls/")
+               for link in one._session.info.links())
+    # a peer of another CA, or with none, is never linked
+    mallory = opened(f"zenoh:?connect=tls/127.0.0.1:{port}&tls={tmp_path}/other/mallory")
+    assert not _hears(mallory, one, timeout=3.0)
+    with pytest.raises(ConfigError, match="every endpoint is tls/HOST:PORT"):
+        opened(f"zenoh:?connect=tcp/127.0.0.1:{port}&tls={tmp_path}/tls/cobot2")
+    with pytest.raises(ConfigError, match="no ca.pem, robot.pem, robot.key there"):
+        opened(f"zenoh:?connect=tls/127.0.0.1:{port}&tls={tmp_path}")
+    # in a bridge config the folder is relative to the config's, as its key files are
+    from mrtm.bridge.config import load_config
+    (tmp_path / "cobot2.yaml").write_text(
+        f"robot: cobot2\nkind: companion\nteam_bus: 'zenoh:?connect=tls/127.0.0.1:{port}"
+        "&tls=tls/cobot2'\n")
+    assert load_config(tmp_path / "cobot2.yaml").team_bus.endswith(f"tls={tmp_path}/tls/cobot2")

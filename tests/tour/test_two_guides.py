@@ -257,6 +257,8 @@ def test_pictures_are_named_by_key_and_travel_only_on_request(pair):
     b.kb.add(b.kb.profile_triples(a.kb.participant("v-00000001")))
     b.guide.admit("v-00000002")            # (a stand-in for a hand-over: the roster)
     named = {key: "v-00000001"}
+    b.records.handle(Picture("cobot1", key, picture), named)   # not asked for: not kept
+    assert b.records.pictures.get(key) is None
     want = b.records.want(named)
     assert want == RecordWant("cobot2", pictures=(key,)) and b.records.want(named) is None
     a.records.handle(want, a.pictures_named())

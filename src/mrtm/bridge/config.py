@@ -89,6 +89,18 @@ def load_config(path) -> BridgeConfig:
     return parse_config(data, str(path))
 
 
+def _beside(url: str, source: str) -> str:
+    """``url`` with a relative ``tls=`` folder made relative to the config file ``source``."""
+    head, _, query = url.partition("?")
+    parts = []
+    for part in query.split("&"):
+        name, eq, value = part.partition("=")
+        if name == "tls" and value and not Path(value).is_absolute():
+            value = str(Path(source).parent / value)
+        parts.append(f"{name}{eq}{value}")
+    return f"{head}?{'&'.join(parts)}"
+
+
 def parse_config(data, source: str = "<config>") -> BridgeConfig:
     def fail(key, problem):
         raise ConfigError(f"{source}: key '{key}': {problem}")
@@ -105,6 +117,8 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
         fail("robot", "letters, digits, '_' and '-' only (it is part of channel names)")
     if data["kind"] not in KINDS:
         fail("kind", f"one of {', '.join(KINDS)}, not {data['kind']!r}")
+    if "tls=" in data["team_bus"]:         # a file's folder, as the key files: of the config
+        data = {**data, "team_bus": _beside(data["team_bus"], source)}
     for key in ("team_bus", "local_bus"):
         if key in data:
             try:

@@ -12,6 +12,10 @@
   mrtm-keygen team DIR --member NAME:KIND[:Iface,Iface] ...
                                           a whole team: DIR/team.key, DIR/authority.key,
                                           DIR/NAME.id for each member, DIR/roster.json
+  mrtm-keygen tls DIR --member NAME:HOST[,HOST] ...
+                                          certificates for the team bus on Zenoh over
+                                          TLS (zenoh:?tls=DIR/NAME): DIR/ca.key (keep it
+                                          off the robots) and DIR/NAME/ for each robot
 """
 from __future__ import annotations
 
@@ -23,10 +27,11 @@ from mrtm.core.errors import MrtmError
 from mrtm.security.identity import (KINDS, Roster, load_identity, load_roster, make_team,
                                    public_hex, write_identity)
 from mrtm.security.keys import generate_key
+from mrtm.security.tls import make_tls
 
 __all__ = ["main"]
 
-_COMMANDS = ("authority", "robot", "roster", "team")
+_COMMANDS = ("authority", "robot", "roster", "team", "tls")
 
 
 def _roster(args) -> int:
@@ -117,7 +122,21 @@ def _command(argv) -> int:
     t.add_argument("--member", action="append", required=True)
     t.add_argument("--team", default="team")
     t.add_argument("--force", action="store_true")
+    s = sub.add_parser("tls", help="certificates for Zenoh over TLS, mutually authenticated")
+    s.add_argument("folder")
+    s.add_argument("--member", action="append", required=True, help="NAME:HOST[,HOST]")
+    s.add_argument("--team", default="team")
+    s.add_argument("--force", action="store_true")
     args = parser.parse_args(argv)
+    if args.command == "tls":
+        members = {}
+        for spec in args.member:
+            name, _, hosts = spec.partition(":")
+            members[name] = tuple(h for h in hosts.split(",") if h)
+        make_tls(args.folder, members, args.team, args.force)
+        print(f"wrote the team CA to {args.folder} (keep ca.key off the robots) and "
+              + ", ".join(f"{args.folder}/{n}/" for n in members) + " (mode 0600)")
+        return 0
     if args.command == "authority":
         write_identity(args.file, "authority", args.force)
         print(f"wrote the team authority's key to {args.file} (mode 0600): keep it off the "

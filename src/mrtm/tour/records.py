@@ -46,10 +46,14 @@ class GuideRecords:
 
     def handle(self, record, named: Mapping[str, str]) -> None:
         """A record heard on the bus. ``named``: picture key -> visitor, of the profiles
-        this guide's group holds (a picture is kept only when one of them names it)."""
+        this guide's group holds (a picture is kept only when one of them names it and this
+        guide asked for it)."""
         if isinstance(record, Picture):
-            if record.data and record.key in named and self.pictures.get(record.key) is None:
+            # kept only when asked for (``want``) and still named: nobody sends one unasked
+            if record.data and record.key in named and record.key in self._asked \
+                    and self.pictures.get(record.key) is None:
                 self.pictures.add(named[record.key], record.data, record.key)
+                del self._asked[record.key]
             return
         if not isinstance(record, RecordWant) or record.robot == self.robot:
             return

@@ -10,6 +10,11 @@ multicast cannot reach: Wi-Fi that drops multicast, several subnets, a VPN.
 * A robot's processes (its MRTM, its tour guide) share its config: the first listens on the
   port given, a later one finding it taken on the next free one of the ``PORT_RANGE`` ports
   after it (open them all), and connects to the first: gossip then links it to everyone.
+* ``tls=DIR`` links with TLS and mutual authentication (endpoints ``tls/HOST:PORT``): ``DIR``
+  holds the team's CA certificate ``ca.pem`` and this robot's certificate and key,
+  ``robot.pem`` and ``robot.key``, signed by that CA; a peer without a certificate of the
+  team's CA is refused before it says a word (``mrtm-keygen tls`` makes them). TCP links
+  carry the bus in clear, its signatures aside: on a network others share, use this.
 * ``scout=multicast`` turns Zenoh's multicast scouting on (off by default: Zenoh is here for
   networks where multicast does not work). ``key=ROOT`` (default ``mrtm``) is the root of the
   key expressions, so that two teams can share one Zenoh network.
@@ -27,6 +32,7 @@ import atexit
 import ipaddress
 import json
 import logging
+import os
 import queue
 import re
 import threading
@@ -45,7 +51,9 @@ log = logging.getLogger(__name__)
 
 SCHEMES = ("zenoh",)
 DEFAULT_ROOT = "mrtm"
-_KEYS = ("listen", "connect", "scout", "key")
+_KEYS = ("listen", "connect", "scout", "key", "tls")
+#: The files of a ``tls=DIR``: the team CA's certificate, the robot's certificate and key.
+TLS_FILES = ("ca.pem", "robot.pem", "robot.key")
 _ENDPOINT = re.compile(r"(tcp|udp|tls|quic)/(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+):(\d{1,5})")
 _NOT_IN_KEY = re.compile(r"[/*$?#\s]")
 #: Milliseconds ``open`` waits for the listed peers before going on without them.
@@ -63,6 +71,8 @@ class ZenohOptions:
     connect: tuple[str, ...] = ()
     scout: bool = False
     root: str = DEFAULT_ROOT
+    #: the folder of TLS_FILES, "" for none (mutual TLS on tls/ endpoints)
+    tls: str = ""
 
 
 def parse_url(url: str) -> ZenohOptions:
@@ -94,7 +104,19 @@ def parse_url(url: str) -> ZenohOptions:
     root = query.get("key", [DEFAULT_ROOT])[-1]
     if not re.fullmatch(r"[A-Za-z0-9_-]+", root):
         raise ConfigError(f"{url!r}: key {root!r}: letters, digits, _ and - only")
-    return ZenohOptions(endpoints["listen"], endpoints["connect"], scout == "multicast", root)
+    tls = query.get("tls", [""])[-1]
+    if tls:
+        missing = [f for f in TLS_FILES if not os.path.isfile(os.path.join(tls, f))]
+        if missing:
+            raise ConfigError(f"{url!r}: tls={tls}: no {', '.join(missing)} there (make "
+                              "them with: mrtm-keygen tls)")
+        plain = [e for e in endpoints["listen"] + endpoints["connect"]
+                 if not e.startswith("tls/")]
+        if plain:
+            raise ConfigError(f"{url!r}: with tls, every endpoint is tls/HOST:PORT, not "
+                              f"{plain[0]!r}")
+    return ZenohOptions(endpoints["listen"], endpoints["connect"], scout == "multicast", root,
+                        tls)
 
 
 def check_url(url: str) -> None:
@@ -169,6 +191,14 @@ def _config(zenoh, opts: ZenohOptions, listen: tuple[str, ...], connect: tuple[s
     # (Zenoh's default is 2, allocated as needed) keeps a burst on a healthy link whole
     c.insert_json5("transport/link/tx/queue/size/data", str(TX_QUEUE_BATCHES))
     c.insert_json5("scouting/multicast/enabled", "true" if opts.scout else "false")
+    if opts.tls:
+        ca, cert, key = (json.dumps(os.path.abspath(os.path.join(opts.tls, f)))
+                         for f in TLS_FILES)
+        c.insert_json5("transport/link/tls", "{"
+                       f"root_ca_certificate: {ca}, listen_certificate: {cert}, "
+                       f"listen_private_key: {key}, connect_certificate: {cert}, "
+                       f"connect_private_key: {key}, enable_mtls: true, "
+                       "verify_name_on_connect: true}")
     return c
 
 
