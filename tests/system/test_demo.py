@@ -12,6 +12,7 @@ import lcm
 import pytest
 import yaml
 
+from mrtm.teambus import channels
 from mrtm.wire.logs import log_opener
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -87,6 +88,14 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
                       f"/{robot}/behaviours/state", "/diagnostics", f"/{robot}/tour_guide/path"):
             assert bag["topics"].get(topic, 0) > 0, (robot, topic, bag["topics"])
         _no_personal_data(Path(bag["bag"]).read_bytes())   # captions name no visitor
+    # cobot1 speaks through Tank (sealed on the bus), and no log of the day names anyone
+    assert "Speech" not in yaml.safe_load((out / "config/cobot1.yaml").read_text())["providers"]
+    said = channels.request(channels.TEAM_PREFIX, "tank", "Speech", "say")
+    assert sum(e.channel == said for e in events) >= 3      # the guide's questions, by name
+    logs = [p for p in (out / "logs").rglob("*") if p.is_file()]
+    assert any(p.name == "tank-speech.log" for p in logs) and len(logs) > 10
+    for path in logs:
+        _no_personal_data(path.read_bytes())
     report = (out / "report.html").read_text()
     assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
     table = report[report.index("<table>"):report.index("</table>")]

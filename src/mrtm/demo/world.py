@@ -134,13 +134,16 @@ class World:
         else:
             self._proc([BIN / "lcm-logger", f"--lcm-url={self.bus_of('recorder')}", "-q",
                         log_file], "lcm-logger")
-        for robot, spec in self.day.guides.items():
+        for i, (robot, spec) in enumerate(self.day.guides.items()):
             core = Roscore(self.out / "logs" / f"roscore-{robot}").start()
             self.cores[robot] = core
             cfg = self._config("cobot1", robot)
-            data = yaml.safe_load(cfg.read_text())
-            data["providers"]["Speech"] = {"ros": "behaviours"}
-            cfg.write_text(yaml.safe_dump(data))
+            # the first guide speaks through Tank, as the shipped cobot1.yaml has it: its
+            # sentences (a visitor's name in them) cross the team bus, sealed
+            if i > 0:
+                data = yaml.safe_load(cfg.read_text())
+                data["providers"]["Speech"] = {"ros": "behaviours"}
+                cfg.write_text(yaml.safe_dump(data))
             topics = yaml.safe_dump(list(spec["topics"]), default_flow_style=True).strip()
             # roslaunch mrtm cobot.launch, recording the robot's bag beside the team bus's
             self.procs.append(start_cobot(
