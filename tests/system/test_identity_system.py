@@ -61,7 +61,8 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
 
     def config(name, robot=None, **override):      # every config signs as its robot
         member = robot or {"tank": "tank", "directory_agent": "directory"}.get(name, name)
-        return base(name, robot, team_key_file=str(keys / "team.key"),
+        reader = MEMBERS[member][0] != "agent"      # the directory holds no team key
+        return base(name, robot, team_key_file=str(keys / "team.key") if reader else None,
                     identity_file=str(keys / f"{member}.id"),
                     roster_file=str(keys / "roster.json"), **override)
     d.config = config

@@ -115,3 +115,48 @@ def test_pseudonyms_name_nobody():
     ids = {pseudonym() for _ in range(1000)}
     assert len(ids) == 1000 and all(i.startswith("v-") and len(i) == 18 for i in ids)
     assert all(int(i[2:], 16) >= 0 for i in ids)             # 64 random bits, in hex
+
+
+def test_after_a_rotation_the_old_key_opens_nothing_sealed_since():
+    """A revoked member kept the team key it had: the team rotates it, seals with the new
+    one, and opens what the old one sealed until every robot has the new one."""
+    old, new = Sealer(KEY), Sealer(b"n" * 32, previous=[KEY])
+    status = GuideStatus("cobot1", group=(ANNA,))
+    before = collab_codec.encode_status(status, old)           # sealed before the rotation
+    after = collab_codec.encode_status(status, new)
+    assert collab_codec.decode_status(before, new) == status   # still opened
+    assert collab_codec.decode_status(after, new) == status
+    with pytest.raises(DecodeError, match="does not open") as e:
+        collab_codec.decode_status(after, old)                 # the revoked key: nothing
+    assert e.value.reason == "unsealable"
+
+
+def test_a_member_of_no_reading_kind_reads_no_profile(tmp_path):
+    from mrtm.bridge.config import parse_config
+    from mrtm.core.errors import ConfigError
+    from mrtm.security.identity import make_team
+    from mrtm.wire.opener import open_team_bus
+    make_team(tmp_path, {"directory": ("agent", ("Directory",)),
+                         "cobot1": ("companion", ("Escort",))}, "t")
+    files = {"identity_file": str(tmp_path / "directory.id"),
+             "roster_file": str(tmp_path / "roster.json")}
+    base = {"robot": "directory", "kind": "agent", "team_bus": "udpm://239.255.76.67:7667?ttl=0",
+            **files}
+    with pytest.raises(ConfigError, match="an agent reads no visitor's data"):
+        parse_config({**base, "team_key_file": str(tmp_path / "team.key")})
+    assert parse_config(base).team_key_file is None
+    with pytest.raises(ConfigError, match="directory is a roster agent: it reads no visitor"):
+        open_team_bus("memq://", "directory", str(tmp_path / "team.key"), **files)
+    bus = open_team_bus("memq://", "directory", **files)
+    try:
+        assert bus.sealer is None       # a sealed profile reads empty to it
+        sealed = collab_codec.encode_status(GuideStatus("cobot1", group=(ANNA,)), Sealer(KEY))
+        (member,) = collab_codec.decode_status(sealed, bus.sealer).group
+        assert member.id == ANNA.id and member.name == "" and member.origin == ""
+    finally:
+        bus.close()
+    rotated = parse_config({**base, "kind": "companion", "robot": "cobot1",
+                            "identity_file": str(tmp_path / "cobot1.id"),
+                            "team_key_file": "team-2.key",
+                            "previous_team_key_files": ["team.key"]}, str(tmp_path / "c.yaml"))
+    assert rotated.previous_team_key_files == (str(tmp_path / "team.key"),)

@@ -5,9 +5,12 @@ Every error names the file and the key. Example (config/cobot1.yaml)::
     robot: cobot1
     kind: companion                 # companion | receptionist | agent
     team_bus: udpm://239.255.76.67:7667?ttl=1   # LCM; or zenoh:?listen=...&connect=...
-    team_key_file: ../build/team.key  # HMAC key of the team bus (relative to this file)
+    team_key_file: ../build/team.key  # HMAC key of the team bus (relative to this file),
+                                    # which seals visitors' data; under a roster only a
+                                    # reader holds it (an agent gives none)
     identity_file: ../build/team/cobot1.id  # optional, with roster_file: this robot signs as
     roster_file: ../build/team/roster.json  #   itself, under the team roster
+    previous_team_key_files: [old.key]  # optional: keys before a rotation, opened with
     lease_s: 6.0                    # optional
     announce_period_s: 2.0          # optional
     ack_timeout_s: 0.5              # optional
@@ -66,6 +69,8 @@ class BridgeConfig:
     team_key_file: str | None = None
     identity_file: str | None = None
     roster_file: str | None = None
+    #: team keys before a rotation: what they sealed is still opened, never sealed with
+    previous_team_key_files: tuple[str, ...] = ()
     source: str = "<config>"
 
     def deadline(self, m: catalogue.Method) -> float:
@@ -74,6 +79,7 @@ class BridgeConfig:
 
 
 _KEYS = {"robot", "kind", "team_bus", "providers", "lease_s", "announce_period_s",
+         "previous_team_key_files",
          "ack_timeout_s", "deadlines", "local_bus", "local_prefix", "team_key_file",
          "identity_file", "roster_file"}
 
@@ -188,9 +194,19 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
         fail("identity_file" if files["roster_file"] else "roster_file",
              "identity_file and roster_file go together (each robot signs as itself, "
              "under the team roster)")
-    if files["roster_file"] and not files["team_key_file"]:
+    if files["roster_file"] and data["kind"] == "agent" and files["team_key_file"]:
+        fail("team_key_file", "an agent reads no visitor's data: under a roster it holds no "
+             "team key (the key that seals it)")
+    if files["roster_file"] and data["kind"] != "agent" and not files["team_key_file"]:
         fail("team_key_file", "needed with roster_file: visitors' data is sealed with keys "
              "derived from the team key")
+    previous = data.get("previous_team_key_files") or []
+    if not isinstance(previous, list) or not all(isinstance(p, str) and p for p in previous):
+        fail("previous_team_key_files", "a list of key file paths")
+    if previous and not files["team_key_file"]:
+        fail("previous_team_key_files", "goes with team_key_file (the key now)")
+    previous = tuple(p if Path(p).is_absolute() or source == "<config>"
+                     else str(Path(source).parent / p) for p in previous)
     prefix = data.get("local_prefix", channels.LOCAL_PREFIX)
     if not isinstance(prefix, str) or not prefix or prefix == channels.TEAM_PREFIX:
         fail("local_prefix", f"a channel prefix other than the team bus's "
@@ -199,6 +215,7 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
                         providers=types.MappingProxyType(providers),
                         deadlines=types.MappingProxyType(deadlines),
                         local_bus=data.get("local_bus"), local_prefix=prefix,
+                        previous_team_key_files=previous,
                         source=source, **files,
                         **numbers)
 

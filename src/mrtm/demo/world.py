@@ -22,7 +22,7 @@ from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.collab.status import GuideStatus
-from mrtm.security.identity import make_team
+from mrtm.security.identity import READERS, make_team
 from mrtm.wire.opener import open_team_bus
 from mrtm.paths import ROOT, config_path
 from mrtm.robot.building import START_PLACE, Building
@@ -88,8 +88,10 @@ class World:
         return self.team_bus if isinstance(self.team_bus, str) else self.team_bus[part]
 
     def _config(self, name: str, robot: str, **extra) -> Path:
+        # the team key seals visitors' data: an agent (the directory) is given none
+        key = None if self.kinds[robot] not in READERS else str(self.key)
         return derived_config(name, self.out / "config", robot, self.tank_bus,
-                              team_bus=self.bus_of(robot), team_key_file=str(self.key),
+                              team_bus=self.bus_of(robot), team_key_file=key,
                               **self._identity(robot), **extra)
 
     def _identity(self, member: str) -> dict:
@@ -106,6 +108,7 @@ class World:
         for robot in self.day.guides:
             members[robot] = ("companion", ("Escort", "Navigation", "TourGuide", "Speech"))
         make_team(self.key.parent, members, "demo", overwrite=True)
+        self.kinds = {name: kind for name, (kind, _) in members.items()}
 
     def _proc(self, argv, name, ready=None, timeout=20.0) -> ManagedProcess:
         p = ManagedProcess(argv, self.out / "logs" / f"{name}.log", env=self.env,
@@ -171,7 +174,7 @@ class World:
                          "--operator-secret", self.operator_secret, "--port", str(self.port)],
                         "guide-interface", ready="guide interface on")
         self.interface_url = next(w for w in ui.output().split() if w.startswith("http://"))
-        self.bus = open_team_bus(self.bus_of("visitors"), "visitors", str(self.key),
+        self.bus = open_team_bus(self.bus_of("visitors"), "visitors", None,   # an agent
                                  **self._identity("visitors"))
         self.team = TeamListener(self.bus.transport, me="visitors", status=True,
                                  on_status=self._on_status, sealer=self.bus.sealer)

@@ -34,7 +34,7 @@ if TYPE_CHECKING:
                                                                    Ed25519PublicKey)
 
 __all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme",
-           "load_identity", "write_identity", "load_roster", "KINDS", "COMMANDERS",
+           "load_identity", "write_identity", "load_roster", "KINDS", "COMMANDERS", "READERS",
            "public_hex", "make_team"]
 
 log = logging.getLogger(__name__)
@@ -42,6 +42,9 @@ log = logging.getLogger(__name__)
 KINDS = ("companion", "receptionist", "agent", "operator")
 #: The kinds whose members may command a guide (MRTM_GUIDE_CMD).
 COMMANDERS = ("operator", "receptionist")
+#: The kinds whose members read visitors' data (hold the team key that seals it, under a
+#: roster); an agent (the directory) never does.
+READERS = ("companion", "receptionist", "operator")
 
 
 @cache

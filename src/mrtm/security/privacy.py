@@ -45,12 +45,15 @@ class Unsealable(ValueError):
 
 
 class Sealer:
-    """Seals and opens personal fields with keys derived from ``team_key``."""
+    """Seals and opens personal fields with keys derived from ``team_key``; what was sealed
+    with one of the ``previous`` team keys (before a rotation) it still opens, never seals
+    with."""
 
-    def __init__(self, team_key: bytes):
+    def __init__(self, team_key: bytes, previous=()):
         self._team_key = bytes(team_key)
         self._aead: dict | None = None
         self._lock = threading.Lock()
+        self._previous = [Sealer(k) for k in previous]
 
     def _cipher(self, purpose: str):
         with self._lock:
@@ -74,6 +77,11 @@ class Sealer:
         try:
             return self._cipher(purpose).decrypt(sealed[:NONCE_LEN], sealed[NONCE_LEN:], aad)
         except InvalidTag:
+            for old in self._previous:
+                try:
+                    return old.open(purpose, sealed, aad)
+                except Unsealable:
+                    pass
             raise Unsealable(f"a sealed {purpose} that does not open with this team's "
                              "key") from None
 

@@ -8,7 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mrtm.core.errors import ConfigError
-from mrtm.security.identity import (RobotScheme, RosterHolder, load_identity, load_roster)
+from mrtm.security.identity import (READERS, RobotScheme, RosterHolder, load_identity,
+                                   load_roster)
 from mrtm.security.keys import load_key
 from mrtm.security.privacy import Sealer
 from mrtm.security.signing import SignedTransport
@@ -40,19 +41,27 @@ class TeamBus:
 
 
 def open_team_bus(url: str, sender: str, key_file: str | None = None, *,
-                  identity_file: str | None = None, roster_file: str | None = None) -> TeamBus:
+                  identity_file: str | None = None, roster_file: str | None = None,
+                  previous_key_files=()) -> TeamBus:
     """The team bus of ``sender``. With ``roster_file`` every message is signed by this
     robot (``identity_file``; without one it only listens) and checked against the roster,
     which a newer one heard on the bus replaces; else signed with the team key when
-    ``key_file`` is given; else unsigned. KeyFileError / ConfigError name an unusable file;
+    ``key_file`` is given; else unsigned. Visitors' data is sealed with the team key (what
+    ``previous_key_files``, the keys before a rotation, sealed is still opened); under a
+    roster only a reader kind holds it. KeyFileError / ConfigError name an unusable file;
     BusError a bus that cannot be opened."""
     key = load_key(key_file) if key_file else None
-    sealer = Sealer(key) if key is not None else None
+    sealer = Sealer(key, [load_key(p) for p in previous_key_files]) if key is not None \
+        else None
     if roster_file:
         holder = RosterHolder(load_roster(roster_file))
         me = load_identity(identity_file) if identity_file else None
         if me is not None and holder.entry(me.name) is None:
             raise ConfigError(f"{identity_file}: {me.name} is not in the roster {roster_file}")
+        kind = holder.entry(me.name).kind if me is not None else None
+        if key is not None and kind is not None and kind not in READERS:
+            raise ConfigError(f"{me.name} is a roster {kind}: it reads no visitor's data, "
+                              f"so it holds no team key (drop {key_file} from its config)")
         bare = transports.open_transport(url)
         team = SignedTransport(bare, RobotScheme(holder, me), sender, admit=Admission(holder))
 
@@ -71,4 +80,5 @@ def open_config_bus(config, sender: str | None = None) -> TeamBus:
     """The team bus as a bridge config names it (URL, key, identity, roster), for
     ``sender`` (default: the config's robot)."""
     return open_team_bus(config.team_bus, sender or config.robot, config.team_key_file,
-                         identity_file=config.identity_file, roster_file=config.roster_file)
+                         identity_file=config.identity_file, roster_file=config.roster_file,
+                         previous_key_files=config.previous_team_key_files)
