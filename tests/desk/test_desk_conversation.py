@@ -245,6 +245,7 @@ def test_without_consent_the_guide_gets_only_the_interests():
     register, = [c[2] for c in team.calls if c[1] == "registerVisitor"]
     assert register["name"] == register["picture"] == register["origin"] == ""
     assert QUESTIONS["age"] not in spoken(lines)             # nothing of theirs asked
+    assert "name" not in outcome and outcome["consent"] is False   # nor on the outcome line
 
 
 def test_the_rest_of_the_group_and_a_late_visitor_join_the_running_tour():

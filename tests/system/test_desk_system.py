@@ -22,8 +22,11 @@ def test_scripted_visitors_play_every_turn_of_the_desk(deployment):
     d.watcher.wait_for({"cobot1", "cobot2", "directory", "tank"})
     visitors = yaml.safe_load((ROOT / "config/desk_visitors.yaml").read_text())["visitors"]
     log = d.tmp / "desk.log"
-    got = {o["name"]: o for o in d.receptionist(visitors, timeout=120, log=log)}
-    assert list(got) == [v["name"] for v in visitors]
+    outcomes = d.receptionist(visitors, timeout=120, log=log)
+    assert len(outcomes) == len(visitors)               # served in order, one outcome each
+    got = {v["name"]: o for v, o in zip(visitors, outcomes)}
+    for v, o in got.items():    # a touring visitor without consent is not even named there
+        assert ("name" in o) == (o.get("consent") is not False) and o.get("name", v) == v
     said = [line[6:] for line in d.transcript.splitlines() if line.startswith("TANK: ")]
     assert not [s for s in said if any(word in s for word in INSIDE)], said
 

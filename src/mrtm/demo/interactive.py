@@ -67,8 +67,9 @@ def main(argv=None) -> int:
                 continue
             outcome = json.loads(line.split(":", 1)[1])
             if outcome.get("result") in ("tour_booked", "tour_joined"):
-                world.real[outcome["visitor"]] = outcome["name"]   # on the bus: a pseudonym
-                print(f"({outcome['name']} meets {outcome['robot']} at {outcome['meet']} and "
+                who = outcome.get("name", "The visitor")   # (not named without consent)
+                world.real[outcome["visitor"]] = who             # on the bus: a pseudonym
+                print(f"({who} meets {outcome['robot']} at {outcome['meet']} and "
                       "joins the tour)", flush=True)
             elif outcome.get("result") == "escorted":
                 world.escort_visitor(outcome)

@@ -244,6 +244,7 @@ class World:
                 outcome = json.loads(line.split(":", 1)[1])
             else:
                 self.transcript.append(line)
+        outcome.setdefault("name", visitor.get("name"))   # (the visitor the day sent)
         outcome["at_min"] = round(self.sim_minutes(), 1)
         self.outcomes.append(outcome)
         log.info("min %5.1f  reception: %s", self.sim_minutes(),

@@ -123,7 +123,8 @@ class Receptionist:
             self.say(f"I am sorry, {name}, I did not understand. The front office will help "
                      "you.")
             outcome = {"wants": "", "result": "not_understood"}
-        outcome["name"] = name
+        if outcome.get("consent") is not False:    # without consent, not even on the desk's
+            outcome["name"] = name                 # own outcome line (its pseudonym is there)
         self.outcomes.append(outcome)
         return outcome
 
