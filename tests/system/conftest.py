@@ -61,7 +61,8 @@ class Deployment:
 
     def tank(self):
         self.speech = self.processes.start(
-            [VENV_BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", "TANK_"],
+            [VENV_BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", "TANK_",
+             "--echo"],                  # the tests read what Tank says
             ready="speech speech up", name="tank-speech")
         return self.processes.start(
             [self.processes.python, ROOT / "tests/helpers/no_ros.py", "mrtm.lcmbus.lcm_mrtm",

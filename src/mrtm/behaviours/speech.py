@@ -19,8 +19,9 @@ class Speaker:
     """Says messages. With ``wav_dir``, each message is also rendered by espeak-ng into
     ``wav_dir/say-NNNN.wav`` (skipped, with one warning, when espeak-ng is missing)."""
 
-    def __init__(self, robot: str, wav_dir=None, espeak: str | None = None):
+    def __init__(self, robot: str, wav_dir=None, espeak: str | None = None, echo=None):
         self.robot = robot
+        self.echo = echo            # shows each sentence (a display beside the speaker)
         self.wav_dir = Path(wav_dir) if wav_dir else None
         self.espeak = espeak or shutil.which("espeak-ng")
         self.said = 0
@@ -33,6 +34,8 @@ class Speaker:
             raise BadArguments("Speech.say: the message is empty")
         self.said += 1
         log.info("%s says sentence %d (%d characters)", self.robot, self.said, len(message))
+        if self.echo is not None:
+            self.echo(message)
         if self.wav_dir and self.espeak:
             self.wav_dir.mkdir(parents=True, exist_ok=True)
             wav = self.wav_dir / f"say-{next(self._n):04d}.wav"

@@ -1,6 +1,10 @@
 """Tank's speech: serves Speech.say on the robot's local LCM bus.
 
-``mrtm-lcm-speech --bus URL --target speech [--wav-dir DIR]``
+``mrtm-lcm-speech --bus URL --target speech [--wav-dir DIR] [--echo]``
+
+``--echo`` prints every sentence spoken on standard output, as a screen beside the speaker
+would show it (off by default: a sentence may name a visitor, and what is said is never
+logged).
 """
 from __future__ import annotations
 
@@ -23,10 +27,14 @@ def main(argv=None) -> int:
     parser.add_argument("--target", default="speech", help="LCM target id to serve as")
     parser.add_argument("--prefix", default=channels.LOCAL_PREFIX, help="local channel prefix")
     parser.add_argument("--wav-dir", help="render each message to a WAV file here")
+    parser.add_argument("--echo", action="store_true",
+                        help="print every sentence spoken on stdout (a display, not a log)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     transport = LcmTransport(args.bus)
-    speaker = Speaker(args.target, args.wav_dir)
+    speaker = Speaker(args.target, args.wav_dir,
+                      echo=(lambda text: print(f"SAYS: {text}", flush=True)) if args.echo
+                      else None)
     serve_behaviour(RpcEndpoint(transport, args.target, prefix=args.prefix), "Speech", speaker)
     done = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
