@@ -48,12 +48,15 @@ def _until(cond, timeout, what):
 
 def _act(action, what, timeout=10.0):
     """Run a browser action again when the live page re-rendered under it."""
-    from selenium.common.exceptions import NoSuchElementException, StaleElementReferenceException
+    from selenium.common.exceptions import (ElementNotInteractableException,
+                                            NoSuchElementException,
+                                            StaleElementReferenceException)
     end = time.monotonic() + timeout
     while True:
         try:
             return action()
-        except (StaleElementReferenceException, NoSuchElementException):
+        except (StaleElementReferenceException, NoSuchElementException,
+                ElementNotInteractableException):   # (chromedriver's word for a detached one)
             if time.monotonic() > end:
                 raise AssertionError(f"timed out: {what}") from None
             time.sleep(0.1)
@@ -176,8 +179,11 @@ def test_guide_interface_shows_the_guide_and_its_commands_reach_it(deployment, p
 
         # ... and changes the robot's topics
         def set_topics():
+            from selenium.webdriver.common.keys import Keys
             topics = browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .topics-form input")
-            topics.clear()
+            # typed over, as a person does: WebDriver's clear() leaves the field without the
+            # focus, and the live page may then redraw the card before the keys arrive
+            topics.send_keys(Keys.CONTROL, "a")
             topics.send_keys("people")
             browser.find_element(By.CSS_SELECTOR, "#robot-cobot1 .topics-form button").click()
         _act(set_topics, "the topics form")
