@@ -41,6 +41,11 @@ log = logging.getLogger("mrtm.demo")
 BIN = Path(sys.executable).parent
 #: Real seconds every guide must stay idle (no topic, nothing new told) to end the day.
 IDLE_TO_END_S = 4.0
+#: Simulated seconds an escort waits for its visitor on the demo day: the day's visitor
+#: tells the robot it arrived with a ``rosservice call`` (a process started, 1 to 2 real
+#: seconds under load), which at the day's time scale is minutes; the shipped 300 s
+#: (2.5 real seconds at 120x) was missed now and then.
+VISITOR_WAIT_S = 1200.0
 #: Real seconds the desk may take with one visitor.
 DESK_TIMEOUT_S = 60.0
 
@@ -153,7 +158,8 @@ class World:
                 core, robot, cfg, guide=True, speech=True, content=content, topics=topics,
                 strategy=self.day.strategy, start_place=spec.get("start", START_PLACE),
                 answers=answers, bag=self.bag(robot),
-                params={"tour_guide": {"exchange_on": self.day.exchange_on}},
+                params={"tour_guide": {"exchange_on": self.day.exchange_on},
+                        "behaviours": {"visitor_wait": VISITOR_WAIT_S}},
                 services=["behaviours/Escort/escort", "behaviours/Speech/say",
                           "mrtm/Escort/escort", "tour_guide/report"],
                 log_dir=self.out / "logs", env=self.sim_env, timeout=60))
