@@ -16,9 +16,15 @@ from mrtm.launch.processes import ManagedProcess, free_port
 class Roscore:
     """A roscore with its own port, ROS_HOME and log folder; ``env`` points clients at it."""
 
+    #: Ports tried: a free port may be taken by another process before roscore binds it.
+    TRIES = 3
+
     def __init__(self, workdir: Path):
         self.workdir = Path(workdir)
-        self.port = free_port()
+        self._on(free_port())
+
+    def _on(self, port: int) -> None:
+        self.port = port
         self.uri = f"http://127.0.0.1:{self.port}"
         home = self.workdir / "ros_home"
         self.env = dict(os.environ, ROS_MASTER_URI=self.uri, ROS_HOME=str(home),
@@ -28,23 +34,40 @@ class Roscore:
                                       self.workdir / "roscore.log", env=self.env)
 
     def start(self, timeout: float = 30.0) -> "Roscore":
-        self.process.start()
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if self.online() and self._has_node("/rosout"):
-                return self
-            if not self.process.alive():
-                break
-            time.sleep(0.1)
-        out = self.process.output()
-        self.process.stop()
-        raise RuntimeError(f"roscore on port {self.port} did not come up:\n{out[-3000:]}")
+        for attempt in range(self.TRIES):
+            self.process.start()
+            end = time.monotonic() + timeout
+            while time.monotonic() < end:
+                if self.online() and self._has_node("/rosout"):
+                    return self
+                if not self.process.alive():
+                    break
+                time.sleep(0.1)
+            out = self.process.output()
+            self.process.stop()
+            if attempt + 1 < self.TRIES and self._taken():
+                self._on(free_port())       # another server took the port first: again
+                continue
+            raise RuntimeError(f"roscore on port {self.port} did not come up:\n{out[-3000:]}")
+        raise AssertionError("unreachable")
+
+    def _taken(self) -> bool:
+        """Whether another server answers on this roscore's port."""
+        try:
+            self._master().getPid("/mrtm_test")
+            return True
+        except xmlrpc.client.Fault:
+            return True
+        except OSError:
+            return False
 
     def online(self) -> bool:
+        """Whether a master answers on the port (another XML-RPC server there, a node's
+        or a roslaunch's, is not one)."""
         try:
             code, _, _ = self._master().getPid("/mrtm_test")
             return code == 1
-        except OSError:
+        except (OSError, xmlrpc.client.Fault):
             return False
 
     def _master(self):
