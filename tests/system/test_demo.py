@@ -95,7 +95,9 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     logs = [p for p in (out / "logs").rglob("*") if p.is_file()]
     assert any(p.name == "tank-speech.log" for p in logs) and len(logs) > 10
     for path in logs:
-        _no_personal_data(path.read_bytes())
+        data = path.read_bytes()
+        if b"\0" not in data:  # text; a binary recording's random bytes may hold any 4-byte
+            _no_personal_data(data)    # base64 form (the team bus's is scanned above)
     report = (out / "report.html").read_text()
     assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
     table = report[report.index("<table>"):report.index("</table>")]
