@@ -45,30 +45,25 @@ class Roscore:
                 time.sleep(0.1)
             out = self.process.output()
             self.process.stop()
-            if attempt + 1 < self.TRIES and self._taken():
-                self._on(free_port())       # another server took the port first: again
-                continue
-            raise RuntimeError(f"roscore on port {self.port} did not come up:\n{out[-3000:]}")
-        raise AssertionError("unreachable")
+            if attempt + 1 == self.TRIES or self._answer() is None:
+                raise RuntimeError(f"roscore on port {self.port} did not come up:\n"
+                                   f"{out[-3000:]}")
+            self._on(free_port())           # another server took the port first: again
 
-    def _taken(self) -> bool:
-        """Whether another server answers on this roscore's port."""
-        try:
-            self._master().getPid("/mrtm_test")
-            return True
-        except xmlrpc.client.Fault:
-            return True
-        except OSError:
-            return False
-
-    def online(self) -> bool:
-        """Whether a master answers on the port (another XML-RPC server there, a node's
-        or a roslaunch's, is not one)."""
+    def _answer(self) -> bool | None:
+        """Who answers on the port: True a master, False another XML-RPC server (a node's
+        or a roslaunch's), None nobody."""
         try:
             code, _, _ = self._master().getPid("/mrtm_test")
             return code == 1
-        except (OSError, xmlrpc.client.Fault):
+        except xmlrpc.client.Fault:
             return False
+        except OSError:
+            return None
+
+    def online(self) -> bool:
+        """Whether a master answers on the port."""
+        return self._answer() is True
 
     def _master(self):
         return xmlrpc.client.ServerProxy(self.uri)
