@@ -372,7 +372,10 @@ def test_connections_are_bounded_in_number_and_in_time():
         assert time.monotonic() - t0 < 3.0           # cut at their deadline
         fresh = socket.create_connection(("127.0.0.1", port), timeout=5)
         fresh.sendall(b"GET / HTTP/1.0\r\n\r\n")
-        assert fresh.recv(1000).endswith(b"ok")      # and the slots are free again
+        answer = b""                                 # headers and body may come apart
+        while chunk := fresh.recv(1000):
+            answer += chunk
+        assert answer.endswith(b"ok")                # and the slots are free again
     finally:
         server.shutdown()
         server.server_close()
