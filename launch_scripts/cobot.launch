@@ -53,7 +53,9 @@
       <remap from="pose" to="$(arg pose)"/>
     </node>
 
-    <node pkg="mrtm" type="speech" name="speech" output="$(arg output)" if="$(arg speech)"/>
+    <node pkg="mrtm" type="speech" name="speech" output="$(arg output)" if="$(arg speech)">
+      <param name="config" value="$(arg config)"/>
+    </node>
 
     <node pkg="mrtm" type="cobot_mrtm" name="mrtm" output="$(arg output)">
       <param name="config" value="$(arg config)"/>

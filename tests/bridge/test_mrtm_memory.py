@@ -4,10 +4,12 @@ import time
 
 import pytest
 
+from mrtm import catalogue
 from mrtm.bridge.config import parse_config
 from mrtm.bridge.mrtm import Mrtm
 from mrtm.core.deadlines import HOP_MARGIN_S
 from mrtm.teambus import MemoryBus
+from mrtm.wire import codec
 from mrtm.core.errors import (BadArguments, Busy, NoProvider, ProviderFailed, Timeout,
                               UnknownInterface, UnknownMethod)
 
@@ -195,30 +197,50 @@ def test_a_booking_is_never_sent_to_a_second_robot_after_silence(team):
 
 
 def test_a_sentence_crosses_a_keyed_team_bus_sealed_and_is_spoken_in_clear():
-    """Speech.say's message may name a visitor: sealed on the team bus, opened by the MRTM
-    that serves it, for its speech provider."""
-    from mrtm.security.privacy import Sealer
-    bus, sealer, heard, wire = MemoryBus(), Sealer(b"k" * 32), [], []
+    """Speech.say's message may name a visitor: sealed on the team bus, routed by both MRTMs
+    as it came, opened by the speech that speaks it."""
+    from mrtm.behaviours.speech import Speaker
+    from mrtm.security.privacy import Sealer, is_sealed
+    bus, heard, wire, received = MemoryBus(), [], [], []
+    speaker = Speaker("tank", echo=heard.append, sealer=Sealer(b"k" * 32))
     tap = bus.transport()
     tap.subscribe(r"MRTM_REQ\..*", lambda channel, data: wire.append(data))
+    tank_sealer, cobot_sealer = Sealer(b"k" * 32), Sealer(b"k" * 32)
     tank = Mrtm(parse_config(_config("tank", "receptionist", ["Speech"]), "tank.yaml"),
-                bus.transport(), {"Speech": lambda m, a, d: heard.append(a["message"]) or {}},
-                sealer=sealer).start()
+                bus.transport(), {"Speech": lambda m, a, d: received.append(a["message"])
+                                  or speaker.say(a["message"])}, sealer=tank_sealer).start()
     cobot = Mrtm(parse_config(_config("cobot1"), "cobot1.yaml"), bus.transport(), {},
-                 sealer=sealer).start()
+                 sealer=cobot_sealer).start()
     try:
         assert cobot.wait_for("Speech", 5)
-        cobot.call("Speech", "say", {"message": "Anna, where are you from?"})
-        assert heard == ["Anna, where are you from?"]
+        cobot.call("Speech", "say", {"message": "Anna, where are you from?"})   # sealed here
+        guide = codec.seal_args(catalogue.method("Speech", "say"),            # by the guide
+                                {"message": "Anna, this is the lab."}, Sealer(b"k" * 32))
+        cobot.call("Speech", "say", guide)
+        assert heard == ["Anna, where are you from?", "Anna, this is the lab."]
+        assert all(is_sealed(text) for text in received)     # Tank's MRTM opened nothing
+        assert tank_sealer._aead is None                      # nor loaded the cipher
         end = time.monotonic() + 2          # the tap hears on a thread of its own
-        while not wire and time.monotonic() < end:
+        while len(wire) < 2 and time.monotonic() < end:
             time.sleep(0.01)
-        assert wire and not any(b"Anna" in data for data in wire)
+        assert len(wire) == 2 and not any(b"Anna" in data for data in wire)
     finally:
         for m in (tank, cobot):
             m.stop()
             m.transport.close()
         tap.close()
+
+
+def test_a_speaker_without_the_key_refuses_a_sealed_sentence():
+    from mrtm.behaviours.speech import Speaker
+    from mrtm.security.privacy import Sealer
+    sealed = codec.seal_args(catalogue.method("Speech", "say"), {"message": "Anna"},
+                             Sealer(b"k" * 32))["message"]
+    with pytest.raises(BadArguments, match="'message' is sealed and this robot has no team"):
+        Speaker("tank").say(sealed)
+    with pytest.raises(BadArguments, match="'message': a sealed profile that does not open"):
+        Speaker("tank", sealer=Sealer(b"x" * 32)).say(sealed)
+    assert Speaker("tank").said == 0
 
 
 def test_a_keyed_robot_refuses_a_visitors_data_that_came_in_clear():

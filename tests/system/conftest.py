@@ -62,6 +62,7 @@ class Deployment:
     def tank(self):
         self.speech = self.processes.start(
             [VENV_BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", "TANK_",
+             "--config", self.config("tank"),     # its team key opens sealed sentences
              "--echo"],                  # the tests read what Tank says
             ready="speech speech up", name="tank-speech")
         return self.processes.start(

@@ -102,7 +102,8 @@ class Site:
     def tank(self):
         """Tank's speech, Tank's MRTM and the directory agent, on the tank host."""
         self._lcm_process("tank", "tank-speech", [VENV_BIN / "mrtm-lcm-speech", "--bus",
-                          self.tank_bus, "--prefix", "TANK_"], "speech speech up")
+                          self.tank_bus, "--prefix", "TANK_", "--config", self.config("tank")],
+                          "speech speech up")
         self._lcm_process("tank", "tank-mrtm", [sys.executable, ROOT / "tests/helpers/no_ros.py",
                           "mrtm.lcmbus.lcm_mrtm", self.config("tank")], "mrtm-lcm tank")
         self._lcm_process("tank", "directory", [VENV_BIN / "mrtm-lcm",
@@ -265,9 +266,11 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
     time.sleep(2 * COLLAB_BEAT_S)
     before = _groups(site)
     assert _each_once(before), before
-    topic = site.rosservice("cobot1", "tour_guide/report", "participant: ''")["topic"]
+    # its group is known from launch; its tour starts once its base answers and its
+    # first questions are asked (sentences spoken through Tank)
+    topic = _wait(lambda: site.rosservice("cobot1", "tour_guide/report",
+                                          "participant: ''")["topic"], 30, "cobot1 touring")
     print("groups before the kill:", before, "cobot1 on topic", repr(topic))
-    assert topic, "cobot1's tour is already over"
 
     site.procs["cobot1"].kill()                        # a robot losing power mid-tour
     killed = time.monotonic()

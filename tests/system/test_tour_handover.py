@@ -57,7 +57,10 @@ def test_a_visitor_at_tanks_desk_is_in_the_booked_guides_group(deployment):
         assert member.interests == ("people",)
         assert (member.name, member.age, member.origin) == ("Nia", "31", "Kenya")
         assert member.picture                    # the avatar Tank drew for her
-        assert guides.statuses()["cobot1"].tour == outcome["task"]
+        # the tour it holds, as behaviours/state says: a topic of its own, which may reach
+        # the guide after the registration did
+        _until(lambda: guides.statuses()["cobot1"].tour == outcome["task"], 10,
+               "cobot1's status naming the tour it holds")
         state = d.state("cobot1")                # the one booking: the tour
         assert state["task_ids"] == [outcome["task"]] and state["task_kinds"] == ["tour"]
         # cobot1's first topic is one she wants, though it knows research too

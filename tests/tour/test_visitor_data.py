@@ -184,3 +184,19 @@ def test_a_guide_away_during_an_erasure_brings_the_visitor_back_to_no_one():
     assert c.kb.query(NAMES.format(pid=DANA)) == []
     for t in (ta, tb, away, operator):
         t.close()
+
+
+def test_the_visitors_held_are_found_from_the_profiles_held_not_by_asking_each_id():
+    """enforce meets the erased with what is held: kb.identified() is exactly the ids for
+    which holds_identity is true, however many visitors were erased."""
+    app, _ = _guide(MemoryBus(), "cobot1")
+    ids = [f"v-{i:016x}" for i in range(4)]
+    for pid, profile in zip(ids, ({"name": "Dana"}, {"city": "Aarhus"}, {}, {"age": "41"})):
+        app.admit(Participant(pid, frozenset({"research"}), profile=profile))
+    app.kb.erase_profile(ids[3])
+    assert app.kb.identified() == {p for p in ids if app.kb.holds_identity(p)} \
+        == {ids[0], ids[1]}
+    app.records.pictures.add(ids[2], "data:image/png;base64,AA==")
+    app.visitor_data.erased.update((f"v-{i:016x}", time.time()) for i in range(10_000))
+    assert app.visitor_data.enforce() == ids[:3]
+    assert not app.kb.identified() and not app.records.pictures.visitors()

@@ -5,8 +5,9 @@ node, its MRTM) and Tank (LCM MRTM, speech) as real processes on an isolated tea
   service, the baseline; direct_ros_default_proxy_rtt_ms: the same with rospy's default
   proxy, a new connection per call;
 * tank_to_cobot_rtt_ms: an app on Tank's local bus -> Tank MRTM -> team bus -> CoBot MRTM
-  -> the same service; cobot_to_tank_rtt_ms: rospy client -> CoBot MRTM Speech.say ->
-  team bus -> Tank MRTM -> Tank's speech;
+  -> the same service; cobot_to_tank_rtt_ms: rospy client sealing the sentence (as the tour
+  guide does) -> CoBot MRTM Speech.say -> team bus -> Tank MRTM -> Tank's speech, which
+  opens it;
 * lcm_round_trip_ms: one bare LCM request/reply between two Python processes
   (``lcm_floor``); bridged_floor_ms = direct + 2 of them (Tank's app <-> its MRTM, Tank
   <-> CoBot MRTM), the least the bridged path can cost however lean the MRTMs are;
@@ -67,10 +68,12 @@ def _config(tmp: Path, name: str, team: str, local: str | None, per_robot: bool)
                           team_key_file=str(tmp / "team.key"), **extra)
 
 
-def _ros_client(core, service, qualname, n, *args, persistent=True) -> list[float]:
+def _ros_client(core, service, qualname, n, *args, persistent=True, seal=None) -> list[float]:
+    env = dict(core.env, MRTM_BENCH_PERSISTENT=str(int(persistent)))
+    if seal:
+        env["MRTM_BENCH_SEAL_CONFIG"] = str(seal)
     out = subprocess.run([sys.executable, "-m", "mrtm.benchmarks.ros_client", service, qualname,
-                          str(n), *args], env=dict(core.env, MRTM_BENCH_PERSISTENT=str(int(
-                              persistent))), capture_output=True, text=True, timeout=300,
+                          str(n), *args], env=env, capture_output=True, text=True, timeout=300,
                          check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -143,11 +146,11 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
                            services=["mrtm/Directory/people2office"], log_dir=tmp)
         procs.append(cobot)
         bin_dir = Path(sys.executable).parent
+        tank_cfg = _config(tmp, "tank", urls["tank"], tank_bus, per_robot)
         speech = ManagedProcess([bin_dir / "mrtm-lcm-speech", "--bus", tank_bus, "--prefix",
-                                 channels.TANK_PREFIX], tmp / "speech.log").start()
-        tank = ManagedProcess([bin_dir / "mrtm-lcm", _config(tmp, "tank", urls["tank"],
-                                                             tank_bus, per_robot)],
-                              tmp / "tank.log").start()
+                                 channels.TANK_PREFIX, "--config", tank_cfg],
+                                tmp / "speech.log").start()
+        tank = ManagedProcess([bin_dir / "mrtm-lcm", tank_cfg], tmp / "tank.log").start()
         procs += [speech, tank]
         speech.wait_for_output("up on", 15)
         tank.wait_for_output("mrtm-lcm tank", 15)
@@ -170,8 +173,9 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
         transport.close()
         floor_rtt = (lcm_floor.round_trips(unique_lcm_url(), n_calls) if team_transport == "lcm"
                      else zenoh_floor.round_trips(n_calls))
+        # sealed by the caller, as the tour guide seals what it says; opened by Tank's speech
         reverse = _ros_client(core, "/cobot1/mrtm/Speech/say", "Speech.say", n_calls // 2,
-                              "message=bench")
+                              "message=bench", seal=cobot_cfg)
         throughput = _throughput(tank_bus, LOAD_S)
         time.sleep(REPLY_TTL_S + 2.0)    # the replies of the burst leave the caches
         rss = {"tank": round(rss_mb(tank.pid), 1), "cobot": round(rss_mb(cobot.pid), 1)}

@@ -1,5 +1,7 @@
 """A plain rospy client timing one service: ``python -m mrtm.benchmarks.ros_client
-SERVICE INTERFACE.METHOD N ARG=VALUE...``; prints the round-trip times (s) as JSON."""
+SERVICE INTERFACE.METHOD N ARG=VALUE...``; prints the round-trip times (s) as JSON. With
+``MRTM_BENCH_SEAL_CONFIG`` (a bridge config) each call's sealed arguments are sealed with
+its team key inside the timed call, as the tour guide seals what it says."""
 from __future__ import annotations
 
 import json
@@ -21,13 +23,26 @@ def main(argv=None) -> int:
     rospy.wait_for_service(service, timeout=20)
     persistent = os.environ.get("MRTM_BENCH_PERSISTENT", "1") == "1"
     proxy = rospy.ServiceProxy(service, srv_class(m), persistent=persistent)
-    req = request_from_args(m, args)
+    seal = os.environ.get("MRTM_BENCH_SEAL_CONFIG")
+    if seal:
+        from mrtm.bridge.config import load_config
+        from mrtm.wire.codec import seal_args
+        from mrtm.wire.opener import config_sealer
+        sealer = config_sealer(load_config(seal))
+
+        def request():
+            return request_from_args(m, seal_args(m, args, sealer))
+    else:
+        plain = request_from_args(m, args)
+
+        def request():
+            return plain
     for _ in range(20):                  # warm-up: connection, first imports
-        result_from_response(m, proxy.call(req))
+        result_from_response(m, proxy.call(request()))
     samples = []
     for _ in range(n):
         t0 = time.perf_counter()
-        result_from_response(m, proxy.call(req))
+        result_from_response(m, proxy.call(request()))
         samples.append(time.perf_counter() - t0)
     print(json.dumps(samples))
     return 0

@@ -293,11 +293,10 @@ class Mrtm:
         m = resolve_method(req.interface, req.method)
         if m.interface not in self.providers:
             raise NoProvider(f"{self.me} does not provide {m.interface}")
-        # a visitor handed over travels sealed to the guide that holds them; any other
-        # sealed argument (a sentence to speak) is opened here, for the provider
-        args = req.args if m.qualname == catalogue.VISITOR_HANDOVER else \
-            codec.open_args(m, req.args, self.rpc.sealer)
-        return Reply.success(req, self.me, self._run_local(m, args, next_hop(req.deadline)))
+        # sealed arguments reach the provider as they came: the guide that keeps a visitor
+        # opens their profile, the speech that speaks a sentence opens it (an MRTM that
+        # only routes visitors' data never loads the cipher's memory)
+        return Reply.success(req, self.me, self._run_local(m, req.args, next_hop(req.deadline)))
 
     def serve_app(self, req: Request) -> Reply:
         """A request of an app on this robot's own bus (Tank's), made wherever it runs with

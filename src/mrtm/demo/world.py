@@ -165,9 +165,10 @@ class World:
                 log_dir=self.out / "logs", env=self.sim_env, timeout=60))
         self._proc([BIN / "mrtm-lcm", self._config("directory_agent", "directory")],
                    "directory", ready="mrtm-lcm directory")
-        self._proc([BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix", channels.TANK_PREFIX],
-                   "tank-speech", ready="up on")
         self.tank_config = self._config("tank", "tank")
+        self._proc([BIN / "mrtm-lcm-speech", "--bus", self.tank_bus, "--prefix",
+                    channels.TANK_PREFIX, "--config", self.tank_config],   # opens sentences
+                   "tank-speech", ready="up on")
         self._proc([BIN / "mrtm-lcm", self.tank_config], "tank-mrtm", ready="mrtm-lcm tank")
         if desk:
             self.desk = self._desk()

@@ -428,6 +428,12 @@ class KnowledgeBase:
         return any(True for key, prop in PROFILE_FIELDS.items() if key != "consent"
                    for _ in self.engine.objects(u, prop))
 
+    def identified(self) -> set[str]:
+        """The participants this knowledge base holds anything identifying of (as
+        ``holds_identity``), found from the profile facts held, not from a list of ids."""
+        return {self.id_of(s) for key, prop in PROFILE_FIELDS.items() if key != "consent"
+                for s, _, _ in self.engine.match(p=prop)}
+
     def forget_participant(self, participant: str) -> int:
         """Erase a participant: every fact naming it, its summary, what was sent of it.
         Returns the number of facts that left (its tours stay, without it)."""

@@ -158,7 +158,9 @@ class TourGuideNode:
     def say(self, text: str) -> None:
         rospy.logdebug("%s says a sentence of %d characters", self.robot, len(text))
         try:
-            res = self.say_srv(request_from_args(self.say_m, {"message": text}))
+            # sealed here, opened where it is spoken: the MRTMs between only route it
+            res = self.say_srv(request_from_args(self.say_m, codec.seal_args(
+                self.say_m, {"message": text}, self.sealer)))
             if not res.success:
                 rospy.logwarn("%s: Speech.say: %s", self.robot, res.error)
         except rospy.ServiceException as exc:

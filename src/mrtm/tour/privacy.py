@@ -111,9 +111,9 @@ class VisitorData:
         now = self.clock()
         while self.erased and now - next(iter(self.erased.values())) > ERASED_TTL_S:
             self.erased.popitem(last=False)
-        with self.app.lock:
-            back = [v for v in self.erased if self.app.kb.holds_identity(v)
-                    or self.app.records.pictures.of(v)]
+        with self.app.lock:     # what is held, met with the erased: bounded by the KB's size
+            held = self.app.kb.identified() | self.app.records.pictures.visitors()
+            back = sorted(held.intersection(self.erased))
         for visitor in back:
             self._erase(visitor)
             log.info("%s: %s was erased; what came back of them erased again",

@@ -70,6 +70,10 @@ class PictureStore:
         """The keys of ``visitor``'s pictures."""
         return [k for k, (v, _) in self._pictures.items() if v == visitor]
 
+    def visitors(self) -> set[str]:
+        """Whose pictures are kept."""
+        return {v for v, _ in self._pictures.values()}
+
     def drop(self, visitor: str) -> int:
         """Forget every picture of ``visitor``; how many went."""
         gone = [k for k, (v, _) in self._pictures.items() if v == visitor]

@@ -16,7 +16,7 @@ from mrtm.security.signing import SignedTransport
 from mrtm.teambus import channels, transports
 from mrtm.wire.admission import Admission
 
-__all__ = ["TeamBus", "open_team_bus", "open_config_bus"]
+__all__ = ["TeamBus", "open_team_bus", "open_config_bus", "config_sealer"]
 
 
 @dataclass(frozen=True)
@@ -51,8 +51,7 @@ def open_team_bus(url: str, sender: str, key_file: str | None = None, *,
     roster only a reader kind holds it. KeyFileError / ConfigError name an unusable file;
     BusError a bus that cannot be opened."""
     key = load_key(key_file) if key_file else None
-    sealer = Sealer(key, [load_key(p) for p in previous_key_files]) if key is not None \
-        else None
+    sealer = _sealer(key, previous_key_files)
     if roster_file:
         holder = RosterHolder(load_roster(roster_file))
         me = load_identity(identity_file) if identity_file else None
@@ -82,3 +81,15 @@ def open_config_bus(config, sender: str | None = None) -> TeamBus:
     return open_team_bus(config.team_bus, sender or config.robot, config.team_key_file,
                          identity_file=config.identity_file, roster_file=config.roster_file,
                          previous_key_files=config.previous_team_key_files)
+
+
+def _sealer(key: bytes | None, previous_key_files) -> Sealer | None:
+    return Sealer(key, [load_key(p) for p in previous_key_files]) if key is not None else None
+
+
+def config_sealer(config) -> Sealer | None:
+    """What opens the visitors' data a bridge config's robot is sent (its team key, and the
+    keys before a rotation), for a behaviour beside its MRTM (the speech that speaks a
+    sealed sentence); None without a team key. KeyFileError names an unusable file."""
+    key = load_key(config.team_key_file) if config.team_key_file else None
+    return _sealer(key, config.previous_team_key_files)
