@@ -41,10 +41,8 @@ log = logging.getLogger("mrtm.demo")
 BIN = Path(sys.executable).parent
 #: Real seconds every guide must stay idle (no topic, nothing new told) to end the day.
 IDLE_TO_END_S = 4.0
-#: Simulated seconds an escort waits for its visitor on the demo day: the day's visitor
-#: tells the robot it arrived with a ``rosservice call`` (a process started, 1 to 2 real
-#: seconds under load), which at the day's time scale is minutes; the shipped 300 s
-#: (2.5 real seconds at 120x) was missed now and then.
+#: Simulated seconds an escort waits for its visitor on the demo day (10 real seconds at
+#: 120x): a loaded machine may take a real second or two to pass the visitor's press on.
 VISITOR_WAIT_S = 1200.0
 #: Real seconds the desk may take with one visitor.
 DESK_TIMEOUT_S = 60.0
@@ -70,6 +68,7 @@ class World:
         self.admitted: list[str] = []             # the pseudonyms the desk handed to guides
         self.real: dict[str, str] = {}            # a pseudonym -> the visitor's id in the day
         self.escorts: dict[str, dict] = {}
+        self.arrivals: dict[str, tuple[subprocess.Popen, threading.Lock]] = {}   # by robot
         self._threads: list[threading.Thread] = []
         self._lock = threading.Lock()
         self.opening = None
@@ -163,6 +162,7 @@ class World:
                 services=["behaviours/Escort/escort", "behaviours/Speech/say",
                           "mrtm/Escort/escort", "tour_guide/report"],
                 log_dir=self.out / "logs", env=self.sim_env, timeout=60))
+            self._visitors_of(robot, core)
         self._proc([BIN / "mrtm-lcm", self._config("directory_agent", "directory")],
                    "directory", ready="mrtm-lcm directory")
         self.tank_config = self._config("tank", "tank")
@@ -263,21 +263,35 @@ class World:
         if outcome["result"] == "escorted":
             self.escort_visitor(outcome)
 
+    def _visitors_of(self, robot: str, core: Roscore) -> None:
+        """The screen the day's visitors press on ``robot`` (mrtm.demo.arrivals)."""
+        with open(self.out / "logs" / f"{robot}-arrivals.log", "w") as err:
+            proc = subprocess.Popen([sys.executable, "-m", "mrtm.demo.arrivals", robot],
+                                    env=dict(core.env, PYTHONUNBUFFERED="1"), cwd=ROOT,
+                                    stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=err,
+                                    text=True)
+        if proc.stdout.readline().strip() != "ready":
+            proc.kill()
+            raise RuntimeError(f"the visitors' screen of {robot} did not start (see "
+                               f"{robot}-arrivals.log)")
+        self.arrivals[robot] = (proc, threading.Lock())
+
     def _walk_to_escort(self, outcome: dict) -> None:
         """The visitor reaches the elevator area, tells the robot, and is led to the room."""
         robot, task = outcome["robot"], outcome["task"]
         core = self.cores[robot]
         self.escorts[task] = {"robot": robot, "delivered": False}
         end = time.monotonic() + 60
-        while time.monotonic() < end:
-            run = subprocess.run(["rosservice", "call", f"/{robot}/behaviours/visitor_arrived",
-                                  f"taskId: '{task}'"], env=core.env, capture_output=True,
-                                 text=True, timeout=30)
-            if "success: True" in run.stdout:
-                log.info("min %5.1f  %s met %s at the elevator", self.sim_minutes(),
-                         outcome["name"], robot)
-                break
-            time.sleep(0.5)
+        proc, lock = self.arrivals[robot]
+        with lock:                        # one visitor at a time at a robot's screen
+            proc.stdin.write(task + "\n")
+            proc.stdin.flush()
+            answer = proc.stdout.readline().strip()
+        if answer == f"ok {task}":
+            log.info("min %5.1f  %s met %s at the elevator", self.sim_minutes(),
+                     outcome["name"], robot)
+        else:
+            log.warning("%s never met %s: %s", outcome["name"], robot, answer or "no answer")
         while time.monotonic() < end:
             state = subprocess.run(["rostopic", "echo", "-n", "1", f"/{robot}/behaviours/state"],
                                    env=core.env, capture_output=True, text=True, timeout=30)
@@ -408,6 +422,12 @@ class World:
                 desk.kill()
         if getattr(self, "bus", None) is not None:
             self.bus.close()
+        for proc, _ in self.arrivals.values():
+            proc.stdin.close()
+            try:
+                proc.wait(5)
+            except subprocess.TimeoutExpired:
+                proc.kill()
         for p in reversed(self.procs):
             p.stop()
         for core in self.cores.values():
