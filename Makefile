@@ -24,7 +24,7 @@ LCM_FILES := $(wildcard lcmtypes/*.lcm)
 ROS_FILES := package.xml CMakeLists.txt setup.py $(wildcard srv/*.srv msg/*.msg nodes/*) \
 	tests/rostest/cobot_interfaces
 
-.PHONY: help setup test demo bench eval mutate docs check-generated clean
+.PHONY: help setup test demo bench eval mutate docs check-generated catalogues clean
 help:
 	@echo "make test    set up everything needed (first run: a few minutes), then run every test"
 	@echo "make demo    a day of reception and tours (about 2 minutes) -> results/demo/"
@@ -34,10 +34,11 @@ help:
 	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"
 	@echo "make mutate  mutation testing of the pure rooms, write results/mutation.json (long)"
 	@echo "make docs    write the tables in docs/ from the committed results/"
+	@echo "make catalogues  the desk's new or changed sentences into its .po files"
 	@echo "make clean   remove build/ and .venv/"
 
 setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm build/team.key \
-	build/operator.key $(STAMP)/pycache
+	build/operator.key $(STAMP)/catalogues $(STAMP)/pycache
 
 $(STAMP)/apt: Makefile
 	@mkdir -p $(STAMP)
@@ -125,6 +126,21 @@ eval: setup
 
 # Mutation testing (mutmut) of core, collab, planner and the kb rule engine, niced, module by
 # module -> results/mutation.json; MUTATE_ARGS="--modules core/calls.py" for some of them.
+# The desk's sentences: gettext catalogues, .po sources compiled to .mo (Babel's pybabel).
+LOCALE     := src/mrtm/desk/locale
+CATALOGUES := $(wildcard $(LOCALE)/*/LC_MESSAGES/mrtm_desk.po)
+$(STAMP)/catalogues: $(STAMP)/venv $(CATALOGUES)
+	$(VENV)/bin/pybabel compile -d $(LOCALE) -D mrtm_desk
+	@touch $@
+
+# After changing the desk's sentences: the template from the code, then each language's
+# file updated from it (new sentences untranslated, for a translator; make test says which).
+catalogues: $(STAMP)/venv
+	$(VENV)/bin/pybabel extract --no-default-keywords -k N_ -k t -k ngettext:1,2 \
+		--no-location --omit-header -o $(LOCALE)/mrtm_desk.pot src/mrtm/desk/conversation.py
+	$(VENV)/bin/pybabel update -i $(LOCALE)/mrtm_desk.pot -d $(LOCALE) -D mrtm_desk \
+		--no-fuzzy-matching --ignore-obsolete -w 96
+
 $(STAMP)/mutmut: $(STAMP)/venv tests/mutation/requirements.txt
 	$(PY) -m pip install -q --disable-pip-version-check -r tests/mutation/requirements.txt
 	@touch $@

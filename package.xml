@@ -33,6 +33,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rdflib</exec_depend>
   <exec_depend>python3-cryptography</exec_depend>
+  <!-- the desk's gettext catalogues are compiled with Babel's pybabel -->
+  <build_depend>python3-babel</build_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>

@@ -18,49 +18,55 @@ from typing import Callable, Sequence
 
 from mrtm.core.errors import Ambiguous, MrtmError, NotFound, UnknownTask, clip, name_of
 from mrtm.core.scheduler import task_robot
+from mrtm.desk.languages import N_, language_named, plain, translation, words
 from mrtm.robot.building import START_PLACE, parse_office
 from mrtm.security.privacy import pseudonym
 from mrtm.visitor_profile import profile_args
 
-__all__ = ["Receptionist", "QUESTIONS", "AGAIN", "TRIES", "GIVING_UP"]
+__all__ = ["Receptionist", "QUESTIONS", "AGAIN", "TRIES", "GIVING_UP", "LANGUAGE"]
 
 _logger = logging.getLogger("mrtm.desk")
 
+#: The first question, in every language the desk speaks (an empty answer: English).
+LANGUAGE = "Hello! Hola! Bonjour! English, español or français? [en/es/fr]"
+#: The questions, in the source language (mrtm.desk.languages translates them).
 QUESTIONS = {
-    "name": "Hello, I am Tank, the receptionist. What is your name?",
-    "wants": "Are you here to visit someone, or for a tour? [visit/tour]",
-    "person": "Whom are you visiting?",
-    "escort": "Shall a robot escort you there? [yes/no]",
-    "interests": "What would you like to hear about? ({topics})",
-    "consent": "May your guide keep your name, age, picture and where you are from during "
-               "the tour? They are forgotten after it. [yes/no]",
-    "age": "How old are you? (press Enter to skip)",
-    "origin": "Where are you from? (press Enter to skip)",
-    "join": "A tour with {robot} started {minutes} ago and is still on. Are you joining it? "
-            "[yes/no]",
+    "name": N_("Hello, I am Tank, the receptionist. What is your name?"),
+    "wants": N_("Are you here to visit someone, or for a tour? [visit/tour]"),
+    "person": N_("Whom are you visiting?"),
+    "escort": N_("Shall a robot escort you there? [yes/no]"),
+    "interests": N_("What would you like to hear about? ({topics})"),
+    "consent": N_("May your guide keep your name, age, picture and where you are from "
+                  "during the tour? They are forgotten after it. [yes/no]"),
+    "age": N_("How old are you? (press Enter to skip)"),
+    "origin": N_("Where are you from? (press Enter to skip)"),
+    "join": N_("A tour with {robot} started {minutes} ago and is still on. Are you joining "
+               "it? [yes/no]"),
 }
 #: The same questions, asked again.
 AGAIN = {
-    "wants": "Sorry, I did not catch that. Are you here to visit someone, or for a tour? "
-             "[visit/tour]",
-    "person": "Whom are you visiting? A first name or a surname will do; say 'never mind' "
-              "to give up.",
-    "escort": "Please say yes or no: shall a robot escort you there?",
-    "interests": "What else would you like to hear about? ({topics}; press Enter if that is "
-                 "all)",
-    "consent": "Please say yes or no: may your guide keep your name, age, picture and where "
-               "you are from during the tour?",
-    "join": "Please say yes or no: are you joining the tour with {robot}?",
+    "name": N_("Sorry, I did not catch your name. What is your name?"),
+    "wants": N_("Sorry, I did not catch that. Are you here to visit someone, or for a tour? "
+                "[visit/tour]"),
+    "person": N_("Whom are you visiting? A first name or a surname will do; say 'never "
+                 "mind' to give up."),
+    "escort": N_("Please say yes or no: shall a robot escort you there?"),
+    "interests": N_("What else would you like to hear about? ({topics}; press Enter if that "
+                    "is all)"),
+    "consent": N_("Please say yes or no: may your guide keep your name, age, picture and "
+                  "where you are from during the tour?"),
+    "join": N_("Please say yes or no: are you joining the tour with {robot}?"),
 }
 #: How often a question is asked before the desk sends the visitor to the front office.
 TRIES = 3
-#: Answers with which a visitor gives up a question (an empty answer too).
-GIVING_UP = frozenset({"", "never mind", "nevermind", "nobody", "no one", "give up", "cancel",
-                       "quit", "nothing", "none", "bye", "goodbye"})
-WANTS = {"visit": "visit", "v": "visit", "meet": "visit", "see": "visit", "tour": "tour",
-         "t": "tour"}
-YES_NO = {"yes": True, "y": True, "yeah": True, "sure": True, "ok": True, "okay": True,
-          "please": True, "no": False, "n": False, "nope": False}
+#: The answers taken as each choice: word lists, one message a list (translated per
+#: language, the English words taken in every language as well).
+GIVING_UP = N_("never mind, nevermind, nobody, no one, give up, cancel, quit, nothing, "
+               "none, bye, goodbye")
+_YES = N_("yes, y, yeah, sure, ok, okay, please")
+_NO = N_("no, n, nope")
+_VISIT = N_("visit, v, meet, see")
+_TOUR = N_("tour, t")
 
 
 @dataclass(frozen=True)
@@ -104,6 +110,24 @@ class Receptionist:
         self.join_window_s = join_window_s
         self.tours: list[BookedTour] = []
         self.outcomes: list[dict] = []
+        self.speak_in("en")
+
+    def speak_in(self, language: str) -> None:
+        """Speak ``language`` from now on (mrtm.desk.languages.LANGUAGES)."""
+        self.language = language
+        self._catalogue = catalogue = translation(language)
+        self._giving_up = words(catalogue, GIVING_UP) | {""}
+        self._yes_no = {**{w: True for w in words(catalogue, _YES)},
+                        **{w: False for w in words(catalogue, _NO)}}
+        self._wants = {**{w: "visit" for w in words(catalogue, _VISIT)},
+                       **{w: "tour" for w in words(catalogue, _TOUR)}}
+
+    def t(self, message: str, **fill) -> str:
+        """``message`` in the visitor's language, its ``{fields}`` filled."""
+        return self._catalogue.gettext(message).format(**fill)
+
+    def gave_up(self, answer: str) -> bool:
+        return plain(answer) in self._giving_up
 
     def say(self, text: str) -> None:
         self.log(f"TANK: {text}")
@@ -113,16 +137,23 @@ class Receptionist:
             self._failed("Speech.say", exc)
 
     def serve(self) -> dict:
-        name = self._ask("name") or "visitor"
-        wants = self._choose("wants", WANTS)
+        self._choose_language()
+        name = self._ask("name")
+        for _ in range(TRIES - 1):           # an empty answer is no name: asked again
+            if name:
+                break
+            name = self._ask("name", again=True)
+        name = name or self.t("visitor")
+        wants = self._choose("wants", self._wants)
         if wants == "tour":
             outcome = self._tour(name)
         elif wants == "visit":
             outcome = self._visit(name)
         else:
-            self.say(f"I am sorry, {name}, I did not understand. The front office will help "
-                     "you.")
+            self.say(self.t("I am sorry, {name}, I did not understand. The front office will "
+                            "help you.", name=name))
             outcome = {"wants": "", "result": "not_understood"}
+        outcome["language"] = self.language
         if outcome.get("consent") is not False:    # without consent, not even on the desk's
             outcome["name"] = name                 # own outcome line (its pseudonym is there)
         self.outcomes.append(outcome)
@@ -134,8 +165,9 @@ class Receptionist:
         asked = []
         for attempt in range(TRIES):
             answer = self._ask("person", again=attempt > 0)
-            if answer.casefold() in GIVING_UP:
-                self.say(f"Very well, {name}. I am here if you remember the name.")
+            if self.gave_up(answer):
+                self.say(self.t("Very well, {name}. I am here if you remember the name.",
+                                name=name))
                 return {"wants": "visit", "result": "gave_up", "asked": asked}
             asked.append(answer)
             try:
@@ -143,22 +175,23 @@ class Receptionist:
                                         {"personName": answer})["office"]
             except Ambiguous as exc:
                 self._failed("Directory.people2office", exc)
-                self.say("I know more than one person by that name. " + (
-                    f"Did you mean {_listed(exc.candidates, 'or')}?" if exc.candidates
-                    else "Please tell me their full name."))
+                self.say(self.t("I know more than one person by that name.") + " " + (
+                    self.t("Did you mean {names}?", names=self._listed(exc.candidates, "or"))
+                    if exc.candidates else self.t("Please tell me their full name.")))
             except NotFound as exc:
                 self._failed("Directory.people2office", exc)
-                self.say(f"I am sorry, I cannot find {_spoken(answer)} in the directory.")
+                self.say(self.t("I am sorry, I cannot find {person} in the directory.",
+                                person=_spoken(answer)))
             except MrtmError as exc:
                 self._failed("Directory.people2office", exc)
-                self.say(f"I am sorry, {name}, I cannot reach the directory just now. The "
-                         "front office will help you.")
+                self.say(self.t("I am sorry, {name}, I cannot reach the directory just now. "
+                                "The front office will help you.", name=name))
                 return {"wants": "visit", "result": "no_directory", "asked": asked,
                         "error": str(exc)}
             else:
                 return self._escort(name, _spoken(answer), office, asked)
-        self.say(f"I am sorry, {name}, I cannot find whom you are visiting. The front office "
-                 "will help you.")
+        self.say(self.t("I am sorry, {name}, I cannot find whom you are visiting. The front "
+                        "office will help you.", name=name))
         return {"wants": "visit", "result": "unknown_person", "asked": asked}
 
     def _escort(self, name: str, person: str, office: str, asked: list[str]) -> dict:
@@ -170,30 +203,31 @@ class Receptionist:
                                                           "end": now + self.escort_window_s})
         except MrtmError as exc:
             self._failed("Escort.escort", exc)
-            way = f"the elevator to floor {floor}" if floor else "the elevator"
-            self.say(f"{person} is in {office}. No robot is free to take you there just now; "
-                     f"please take {way}.")
+            self.say(self.t("{person} is in {office}.", person=person, office=office) + " "
+                     + self._no_robot(floor))
             return {**outcome, "result": "no_escort", "error": str(exc)}
         task = booked["taskId"]
         robot = task_robot(task)
         outcome.update(task=task, robot=robot)
-        self.say(f"{person} is in {office}.")
-        if self._choose("escort", YES_NO):
-            where = f"the elevator on floor {floor}" if floor else "the elevator"
+        self.say(self.t("{person} is in {office}.", person=person, office=office))
+        if self._choose("escort", self._yes_no):
             robot = self._still_booked(robot, task)
             if robot is None:
-                self.say(f"No robot is free to take you there just now; please take "
-                         f"{where.replace('the elevator on', 'the elevator to')}.")
+                self.say(self._no_robot(floor))
                 return {**outcome, "result": "no_escort", "error": "its robot was lost"}
-            self.say(f"Please take the elevator; {robot} will meet you at {where} and take "
-                     f"you to {office}.")
+            self.say(self.t("Please take the elevator; {robot} will meet you at the elevator "
+                            "on floor {floor} and take you to {office}.", robot=robot,
+                            floor=floor, office=office) if floor else
+                     self.t("Please take the elevator; {robot} will meet you at the elevator "
+                            "and take you to {office}.", robot=robot, office=office))
             return {**outcome, "robot": robot, "result": "escorted"}
         try:
             status = self.mrtm.call("Escort", "cancelTask", {"taskId": task})["status"]
         except MrtmError as exc:
             self._failed("Escort.cancelTask", exc)
             status = exc.code
-        self.say(f"Very well, {name}. {office} is yours to find. Have a good visit.")
+        self.say(self.t("Very well, {name}. {office} is yours to find. Have a good visit.",
+                        name=name, office=office))
         return {**outcome, "result": "declined", "cancel_status": status}
 
     # -- a tour -------------------------------------------------------------------------
@@ -202,8 +236,9 @@ class Receptionist:
         tour = self._running_tour()
         if tour is not None:
             minutes = max(1, round((self.now() - tour.booked) / 60))
-            fill = {"robot": tour.robot, "minutes": f"{minutes} minute{'s' * (minutes > 1)}"}
-            if self._choose("join", YES_NO, fill) is not True:
+            fill = {"robot": tour.robot, "minutes": self._catalogue.ngettext(
+                "{n} minute", "{n} minutes", minutes).format(n=minutes)}
+            if self._choose("join", self._yes_no, fill) is not True:
                 tour = None
         joined = tour is not None
         if tour is None:
@@ -211,7 +246,7 @@ class Receptionist:
             if tour is None:
                 return {"wants": "tour", "result": "no_guide"}
         interests = self._interests()
-        consent = self._choose("consent", YES_NO) is True    # no answer: nothing kept
+        consent = self._choose("consent", self._yes_no) is True   # no answer: nothing kept
         visitor = pseudonym()
         profile = profile_args(visitor, interests, consent, **self._profile(name, consent))
         outcome = {"wants": "tour", "visitor": visitor, "interests": interests,
@@ -232,14 +267,14 @@ class Receptionist:
             return {**outcome, "result": "no_guide"}
         robot = self._still_booked(tour.robot, tour.task)
         if robot is None:
-            self.say(f"I am sorry, {name}, no tour guide is free right now. Please ask me "
-                     "again in a few minutes.")
+            self.say(self._no_guide(name))
             return {**outcome, "result": "no_guide", "error": "its guide was lost"}
         if joined:
-            self.say(f"Your group is with {robot}; please meet it at {meet}. Enjoy the "
-                     "tour!")
+            self.say(self.t("Your group is with {robot}; please meet it at {meet}. Enjoy the "
+                            "tour!", robot=robot, meet=meet))
         else:
-            self.say(f"Your guide {robot} will meet you at {meet}. Enjoy the tour!")
+            self.say(self.t("Your guide {robot} will meet you at {meet}. Enjoy the tour!",
+                            robot=robot, meet=meet))
         return {**outcome, "result": "tour_joined" if joined else "tour_booked",
                 "task": tour.task, "robot": robot, "meet": meet}
 
@@ -257,8 +292,7 @@ class Receptionist:
                 "startPlace": self.tour_start, "start": now, "end": now + self.tour_window_s})
         except MrtmError as exc:
             self._failed("TourGuide.startTour", exc)
-            self.say(f"I am sorry, {name}, no tour guide is free right now. Please ask me "
-                     "again in a few minutes.")
+            self.say(self._no_guide(name))
             return None
         tour = BookedTour(got["taskId"], task_robot(got["taskId"]), got["meetPlace"], now,
                           now + self.tour_window_s)
@@ -274,7 +308,7 @@ class Receptionist:
         origin = self._ask("origin")
         return {"name": name if name != "visitor" else "",
                 "age": age if age.isdigit() else "",
-                "origin": "" if origin.casefold() in GIVING_UP else clip(origin, 60),
+                "origin": "" if self.gave_up(origin) else clip(origin, 60),
                 "picture": self.photo()}
 
     def _register(self, tour: BookedTour, profile: dict) -> str:
@@ -291,8 +325,8 @@ class Receptionist:
                 self.mrtm.call("Navigation", "cancelTask", {"taskId": booked.task})
             except MrtmError as cancel:
                 self._failed("Navigation.cancelTask", cancel)
-        self.say(f"I am sorry, {name}, I cannot reach your guide just now. Please ask me "
-                 "again in a few minutes.")
+        self.say(self.t("I am sorry, {name}, I cannot reach your guide just now. Please ask "
+                        "me again in a few minutes.", name=name))
         return None
 
     def _still_booked(self, robot: str, task: str) -> str | None:
@@ -301,11 +335,12 @@ class Receptionist:
         now, state, reason = self.current(task)
         if state in ("waiting", "given_up", "cancelled"):
             self.note(f"booking {task} is {state}: {reason}")
-            self.say(f"I am sorry: {robot} cannot come after all.")
+            self.say(self.t("I am sorry: {robot} cannot come after all.", robot=robot))
             return None
         if now and now != robot:
             self.note(f"booking {task} moved to {now}: {reason}")
-            self.say(f"A change of plan: {robot} cannot come after all; {now} will.")
+            self.say(self.t("A change of plan: {robot} cannot come after all; {now} will.",
+                            robot=robot, now=now))
             return now
         return robot
 
@@ -314,10 +349,12 @@ class Receptionist:
         chosen: list[str] = []
         for attempt in range(TRIES):
             answer = self._ask("interests", again=attempt > 0)
-            if answer.casefold() in GIVING_UP:
+            if self.gave_up(answer):
                 break
             unknown = []
-            for item in answer.replace(";", ",").replace(" and ", ",").split(","):
+            listed = answer.replace(";", ",").replace(" and ", ",").replace(
+                f" {self.t(N_('and'))} ", ",")
+            for item in listed.split(","):
                 if not item.strip():
                     continue
                 topic = _closest(item, self.topics)
@@ -327,17 +364,30 @@ class Receptionist:
                     chosen.append(topic)
             if not unknown:
                 break
-            noted = f"I have noted {_listed(chosen, 'and')}. " if chosen else ""
-            self.say(f"{noted}I am afraid our guides know nothing about "
-                     f"{_listed(unknown, 'or')}; they speak about "
-                     f"{_listed(self.topics, 'and')}.")
+            noted = self.t("I have noted {topics}.", topics=self._listed(chosen, "and")) + " " \
+                if chosen else ""
+            self.say(noted + self.t("I am afraid our guides know nothing about {unknown}; they "
+                                    "speak about {topics}.",
+                                    unknown=self._listed(unknown, "or"),
+                                    topics=self._listed(self.topics, "and")))
         return chosen
 
     # -- asking -------------------------------------------------------------------------
 
-    def _ask(self, key: str, again: bool = False, fill: dict | None = None) -> str:
-        question = (AGAIN if again else QUESTIONS)[key].format(topics=", ".join(self.topics),
-                                                               **(fill or {}))
+    def _choose_language(self) -> None:
+        """The visitor's language, from the first answer (English when it names none)."""
+        for _ in range(2):
+            answer = self._ask("language", question=LANGUAGE)
+            language = language_named(answer) if answer else "en"
+            if language is not None:
+                break
+        self.speak_in(language or "en")
+
+    def _ask(self, key: str, again: bool = False, fill: dict | None = None,
+             question: str | None = None) -> str:
+        if question is None:
+            question = self.t((AGAIN if again else QUESTIONS)[key],
+                              topics=", ".join(self.topics), **(fill or {}))
         self.log(f"TANK: {question}")
         answer = " ".join(self.ask(key, question).split())
         self.log(f"VISITOR: {clip(answer, 200)}")
@@ -347,14 +397,33 @@ class Receptionist:
         """The choice the visitor's answer names, asking again when it names none; None
         when they never do (or give up)."""
         for attempt in range(TRIES):
-            answer = self._ask(key, again=attempt > 0, fill=fill).casefold()
-            if answer in GIVING_UP:
+            answer = plain(self._ask(key, again=attempt > 0, fill=fill))
+            if self.gave_up(answer):
                 return None
+            if answer in choices:            # a choice of several words ("visita guiada")
+                return choices[answer]
             for word in answer.replace(",", " ").split():
                 picked = _closest(word, choices)
                 if picked is not None:
                     return choices[picked]
         return None
+
+    def _no_robot(self, floor) -> str:
+        return self.t("No robot is free to take you there just now; please take the "
+                      "elevator to floor {floor}.", floor=floor) if floor else \
+            self.t("No robot is free to take you there just now; please take the elevator.")
+
+    def _no_guide(self, name: str) -> str:
+        return self.t("I am sorry, {name}, no tour guide is free right now. Please ask me "
+                      "again in a few minutes.", name=name)
+
+    def _listed(self, items, conjunction: str) -> str:
+        """``a, b and c`` (or ``or``), in the visitor's language."""
+        items = list(items)
+        if len(items) <= 1:
+            return "".join(items)
+        word = self.t(N_("and")) if conjunction == "and" else self.t(N_("or"))
+        return f"{', '.join(items[:-1])} {word} {items[-1]}"
 
     def _failed(self, what: str, exc: MrtmError) -> None:
         self.note(f"{what}: {name_of(exc.code)} ({exc.code}): {clip(str(exc), 200)}")
@@ -368,14 +437,6 @@ def _closest(word: str, options) -> str | None:
         return by_fold[word]
     close = difflib.get_close_matches(word, [o for o in by_fold if len(o) > 1], 1, 0.75)
     return by_fold[close[0]] if close else None
-
-
-def _listed(items, conjunction: str) -> str:
-    """``a, b and c`` (or ``or``)."""
-    items = list(items)
-    if len(items) <= 1:
-        return "".join(items)
-    return f"{', '.join(items[:-1])} {conjunction} {items[-1]}"
 
 
 def _spoken(name: str) -> str:

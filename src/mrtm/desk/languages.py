@@ -1,0 +1,66 @@
+"""The languages Tank's desk speaks. Its sentences are gettext messages: English in the
+code (the source), each other language in ``locale/LANG/LC_MESSAGES/mrtm_desk.po``,
+compiled to ``.mo`` by ``make setup`` (``pybabel compile``). A word list (the answers
+taken as yes, as no, as giving up) is one message, its words separated by commas, so a
+translator gives each language its own words.
+"""
+from __future__ import annotations
+
+import gettext
+import unicodedata
+from pathlib import Path
+
+from mrtm.core.errors import ConfigError
+
+__all__ = ["DOMAIN", "LOCALE_DIR", "LANGUAGES", "SOURCE", "N_", "translation",
+           "language_named", "words", "plain"]
+
+DOMAIN = "mrtm_desk"
+LOCALE_DIR = Path(__file__).resolve().parent / "locale"
+SOURCE = "en"
+#: The desk's languages: code -> its name in itself, and the names a visitor may give it.
+LANGUAGES = {"en": ("English", ("english", "inglés", "anglais", "en")),
+             "es": ("español", ("español", "spanish", "castellano", "espagnol", "es")),
+             "fr": ("français", ("français", "french", "francés", "fr"))}
+
+
+def N_(message: str) -> str:
+    """Marks ``message`` for the catalogues; it is translated where it is said."""
+    return message
+
+
+def translation(language: str) -> gettext.NullTranslations:
+    """The desk's catalogue of ``language`` (the source language's is the code's own);
+    ConfigError for a language the desk does not speak or a catalogue not compiled."""
+    if language not in LANGUAGES:
+        raise ConfigError(f"the desk speaks {', '.join(LANGUAGES)}, not {language!r}")
+    if language == SOURCE:
+        return gettext.NullTranslations()
+    try:
+        return gettext.translation(DOMAIN, LOCALE_DIR, languages=[language])
+    except OSError:
+        raise ConfigError(f"the desk's {language} catalogue is not compiled "
+                          f"({LOCALE_DIR}/{language}/LC_MESSAGES/{DOMAIN}.mo): run make "
+                          "setup") from None
+
+
+def plain(text: str) -> str:
+    """Letters without their accents, folded: "Español" is "espanol"."""
+    return "".join(c for c in unicodedata.normalize("NFKD", text.casefold())
+                   if not unicodedata.combining(c))
+
+
+def language_named(answer: str) -> str | None:
+    """The language a visitor's answer names ("es", "Español", "french"), or None."""
+    for word in plain(answer).replace(",", " ").split():
+        for code, (_, names) in LANGUAGES.items():
+            if word in {plain(n) for n in names}:
+                return code
+    return None
+
+
+def words(catalogue: gettext.NullTranslations, message: str) -> frozenset[str]:
+    """The words of a word-list message in ``catalogue``'s language, with the source
+    language's (a visitor may answer "ok" in any of them), folded and without accents."""
+    return frozenset(plain(w).strip() for text in (message, catalogue.gettext(message))
+                     for w in text.split(",") if w.strip())
