@@ -35,10 +35,6 @@ class Ledger:
     def get(self, pid: str) -> Key | None:
         return self._keys.get(pid)
 
-    def epoch(self, pid: str) -> int:
-        key = self._keys.get(pid)
-        return key[0] if key else 0
-
     def items(self):
         """(participant id, key) pairs, a copy sorted by id."""
         return sorted(self._keys.items())
