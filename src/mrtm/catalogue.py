@@ -127,9 +127,10 @@ CATALOGUE: tuple[Interface, ...] = (
            ("people2office", (Field("personName", "string"),), (Field("office", "string"),),
             "The office of a person.")),
     _iface("Speech",
-           # a sentence may name the visitor it speaks to: sealed like a profile
-           ("say", (Field("message", "sealed"),), (),
-            "Speak a message aloud.", 10.0)),
+           # a sentence may name the visitor it speaks to: sealed like a profile; its
+           # language a code ("es"), "" the speaker's own
+           ("say", (Field("message", "sealed"), Field("language", "string")), (),
+            "Speak a message aloud, in a language.", 10.0)),
     _iface("Escort",
            ("escort", (Field("room", "string"),) + _WINDOW, _TASK_ID,
             "Book an escort to a room in a time window; returns the task id."),

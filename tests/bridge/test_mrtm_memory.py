@@ -97,7 +97,7 @@ def test_errors_are_replies(team):
     with pytest.raises(BadArguments, match="'personName' is missing"):
         tank.call("Directory", "people2office", {})
     with pytest.raises(NoProvider, match="no robot available for Speech.say"):
-        tank.call("Speech", "say", {"message": "hello"})
+        tank.call("Speech", "say", {"message": "hello", "language": ""})
 
 
 def test_provider_timeout_is_an_error_within_the_deadline(team):
@@ -202,22 +202,26 @@ def test_a_sentence_crosses_a_keyed_team_bus_sealed_and_is_spoken_in_clear():
     from mrtm.behaviours.speech import Speaker
     from mrtm.security.privacy import Sealer, is_sealed
     bus, heard, wire, received = MemoryBus(), [], [], []
-    speaker = Speaker("tank", echo=heard.append, sealer=Sealer(b"k" * 32))
+    speaker = Speaker("tank", echo=lambda text, language: heard.append((text, language)),
+                      sealer=Sealer(b"k" * 32))
     tap = bus.transport()
     tap.subscribe(r"MRTM_REQ\..*", lambda channel, data: wire.append(data))
     tank_sealer, cobot_sealer = Sealer(b"k" * 32), Sealer(b"k" * 32)
     tank = Mrtm(parse_config(_config("tank", "receptionist", ["Speech"]), "tank.yaml"),
                 bus.transport(), {"Speech": lambda m, a, d: received.append(a["message"])
-                                  or speaker.say(a["message"])}, sealer=tank_sealer).start()
+                                  or speaker.say(**a)}, sealer=tank_sealer).start()
     cobot = Mrtm(parse_config(_config("cobot1"), "cobot1.yaml"), bus.transport(), {},
                  sealer=cobot_sealer).start()
     try:
         assert cobot.wait_for("Speech", 5)
-        cobot.call("Speech", "say", {"message": "Anna, where are you from?"})   # sealed here
+        cobot.call("Speech", "say", {"message": "Anna, where are you from?",       # sealed here
+                                     "language": ""})
         guide = codec.seal_args(catalogue.method("Speech", "say"),            # by the guide
-                                {"message": "Anna, this is the lab."}, Sealer(b"k" * 32))
+                                {"message": "Anna, esto es el laboratorio.",
+                                 "language": "es"}, Sealer(b"k" * 32))
         cobot.call("Speech", "say", guide)
-        assert heard == ["Anna, where are you from?", "Anna, this is the lab."]
+        assert heard == [("Anna, where are you from?", "en"),
+                         ("Anna, esto es el laboratorio.", "es")]
         assert all(is_sealed(text) for text in received)     # Tank's MRTM opened nothing
         assert tank_sealer._aead is None                      # nor loaded the cipher
         end = time.monotonic() + 2          # the tap hears on a thread of its own
@@ -234,7 +238,7 @@ def test_a_sentence_crosses_a_keyed_team_bus_sealed_and_is_spoken_in_clear():
 def test_a_speaker_without_the_key_refuses_a_sealed_sentence():
     from mrtm.behaviours.speech import Speaker
     from mrtm.security.privacy import Sealer
-    sealed = codec.seal_args(catalogue.method("Speech", "say"), {"message": "Anna"},
+    sealed = codec.seal_args(catalogue.method("Speech", "say"), {"message": "Anna", "language": ""},
                              Sealer(b"k" * 32))["message"]
     with pytest.raises(BadArguments, match="'message' is sealed and this robot has no team"):
         Speaker("tank").say(sealed)
@@ -252,7 +256,8 @@ def test_a_keyed_robot_refuses_a_visitors_data_that_came_in_clear():
     try:
         assert bare.wait_for("Speech", 5)
         with pytest.raises(BadArguments, match="'message' arrived unsealed on a keyed team"):
-            bare.call("Speech", "say", {"message": "Anna, where are you from?"})
+            bare.call("Speech", "say", {"message": "Anna, where are you from?",
+                                        "language": ""})
         assert keyed.rpc.counters.snapshot()["dropped"].get("unsealed") == 1
     finally:
         for m in (keyed, bare):

@@ -5,6 +5,7 @@ import time
 import wave
 from pathlib import Path
 
+import pytest
 import yaml
 
 from tests_support import tank_client
@@ -80,13 +81,19 @@ def test_receptionist_at_the_keyboard(deployment):
     d.watcher.wait_for({"cobot1", "directory", "tank"})
     run = subprocess.run([d.processes.python, ROOT / "tests/helpers/no_ros.py",
                           "mrtm.desk.receptionist", d.config("tank")],
-                         input="Dana\nvisit\nManuela Veloso\nno\nEve\ntour\nhistory\nyes\n"
-                               "\n\n",         # Eve's age and origin: skipped
+                         # each visitor names a language first (Enter: English)
+                         input="\nDana\nvisit\nManuela Veloso\nno\n\nEve\ntour\nhistory\nyes\n"
+                               "\n\n"           # Eve's age and origin: skipped
+                               "español\nLuis\nvisita\nReid Simmons\nno\n",
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert "TANK: Manuela Veloso is in Office-7002." in run.stdout
     assert "Very well, Dana." in run.stdout
     assert "Your guide cobot1 will meet you at Elevator-1." in run.stdout
+    # Luis is answered in Spanish, and Tank's speech says it with its Spanish voice
+    assert "TANK: Reid Simmons está en Office-3001." in run.stdout
+    d.speech.wait_for_output("SAYS [es]: Reid Simmons está en Office-3001.", 5)
+    d.speech.wait_for_output("SAYS [en]: Manuela Veloso is in Office-7002.", 5)
     assert [t[:1] for t in d.state("cobot1")["task_kinds"]] == ["t"]
 
 
@@ -112,3 +119,23 @@ def test_a_sentence_is_spoken_whatever_it_starts_with_and_never_logged(tmp_path,
         assert w.getnframes() / w.getframerate() > 1.0
     assert speaker.said == 1 and caplog.records
     assert not any(word in caplog.text for word in ("Anna", "Valparaiso", "passwd"))
+
+
+def test_speech_speaks_each_language_with_its_own_voice_and_refuses_others(tmp_path):
+    """The language picks espeak-ng's voice (the same sentence sounds different in
+    Spanish and in English); a language the speaker lacks is a clear BadArguments."""
+    from mrtm.behaviours.speech import Speaker
+    from mrtm.core.errors import BadArguments
+    speaker = Speaker("tank", tmp_path, languages=("en", "es"))
+    sentence = "Bienvenidos al laboratorio de robótica."
+    speaker.say(sentence, "es")
+    speaker.say(sentence, "")                 # the speaker's own: English
+    spanish, english = sorted(tmp_path.glob("say-*.wav"))
+    assert spanish.read_bytes() != english.read_bytes()
+    with pytest.raises(BadArguments, match=r"tank speaks en, es, not 'fr'"):
+        speaker.say(sentence, "fr")
+    with pytest.raises(BadArguments, match=r"not '-w /etc/passwd'"):
+        speaker.say(sentence, "-w /etc/passwd")
+    assert speaker.said == 2
+    with pytest.raises(ValueError, match="no voice for"):
+        Speaker("tank", languages=("tlh",))

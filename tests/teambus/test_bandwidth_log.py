@@ -43,7 +43,7 @@ def test_calls_and_seconds_of_a_known_log(tmp_path, team):
         sizes.setdefault(what, []).append(len(data))
 
     say = catalogue.method("Speech", "say")
-    req = encode_request(Request("7", "tank", "cobot1", "Speech", "say", {"message": "hello"},
+    req = encode_request(Request("7", "tank", "cobot1", "Speech", "say", {"message": "hello", "language": ""},
                                  T0 + 10.0), wire_fingerprints()["Speech.say"])
     write(0.1, channels.PROBE, "tank", encode_probe("tank", int(T0 * 1e6)), "probe")
     write(1.2, channels.request("MRTM_", "cobot1", "Speech", "say"), "tank", req, "request")

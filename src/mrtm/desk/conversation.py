@@ -132,7 +132,7 @@ class Receptionist:
     def say(self, text: str) -> None:
         self.log(f"TANK: {text}")
         try:
-            self.mrtm.call("Speech", "say", {"message": text})
+            self.mrtm.call("Speech", "say", {"message": text, "language": self.language})
         except MrtmError as exc:
             self._failed("Speech.say", exc)
 

@@ -42,7 +42,8 @@ def main(argv=None) -> int:
     sealer = config_sealer(load_config(args.config)) if args.config else None
     transport = LcmTransport(args.bus)
     speaker = Speaker(args.target, args.wav_dir,
-                      echo=(lambda text: print(f"SAYS: {text}", flush=True)) if args.echo
+                      echo=(lambda text, language: print(f"SAYS [{language}]: {text}",
+                                                         flush=True)) if args.echo
                       else None, sealer=sealer)
     serve_behaviour(RpcEndpoint(transport, args.target, prefix=args.prefix), "Speech", speaker)
     done = threading.Event()

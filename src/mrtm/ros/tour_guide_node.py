@@ -160,7 +160,7 @@ class TourGuideNode:
         try:
             # sealed here, opened where it is spoken: the MRTMs between only route it
             res = self.say_srv(request_from_args(self.say_m, codec.seal_args(
-                self.say_m, {"message": text}, self.sealer)))
+                self.say_m, {"message": text, "language": ""}, self.sealer)))
             if not res.success:
                 rospy.logwarn("%s: Speech.say: %s", self.robot, res.error)
         except rospy.ServiceException as exc:
