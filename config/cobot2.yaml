@@ -6,6 +6,7 @@ team_key_file: ../build/team.key    # made by make setup (mrtm-keygen); 0600, ne
 lease_s: 6.0
 announce_period_s: 2.0
 ack_timeout_s: 0.5
+languages: [en, fr]     # what its guide speaks (a group of another language goes elsewhere)
 providers:
   Navigation: {ros: behaviours}   # behaviours/Navigation/goto, .../cancelTask
   Escort: {ros: behaviours}

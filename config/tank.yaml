@@ -9,6 +9,7 @@ local_prefix: TANK_
 lease_s: 6.0
 announce_period_s: 2.0
 ack_timeout_s: 0.5
+languages: [en, es, fr]           # its desk and speech speak each (mrtm.core.languages)
 deadlines:
   Speech.say: 15
 providers:

@@ -142,9 +142,11 @@ CATALOGUE: tuple[Interface, ...] = (
            ("cancelTask", _TASK_ID, _STATUS,
             "Cancel a booked trip; status 0 when it was freed.")),
     _iface("TourGuide",
-           ("startTour", (Field("startPlace", "string"),) + _WINDOW,
+           ("startTour", (Field("startPlace", "string"),) + _WINDOW
+            + (Field("language", "string"),),
             _TASK_ID + (Field("meetPlace", "string"),),
-            "Book a tour guide; returns the task id and where to meet it."),
+            "Book a tour guide that speaks the group's language ('' any); returns the task "
+            "id and where to meet it."),
            ("registerVisitor", _TASK_ID + _PROFILE, (Field("meetPlace", "string"),),
             "Add a visitor (pseudonymous id, profile) to the group of tour taskId; returns "
             "where to meet the group now.", 5.0)),

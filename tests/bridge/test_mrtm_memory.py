@@ -207,7 +207,8 @@ def test_a_sentence_crosses_a_keyed_team_bus_sealed_and_is_spoken_in_clear():
     tap = bus.transport()
     tap.subscribe(r"MRTM_REQ\..*", lambda channel, data: wire.append(data))
     tank_sealer, cobot_sealer = Sealer(b"k" * 32), Sealer(b"k" * 32)
-    tank = Mrtm(parse_config(_config("tank", "receptionist", ["Speech"]), "tank.yaml"),
+    tank = Mrtm(parse_config(_config("tank", "receptionist", ["Speech"],
+                                     languages=["en", "es"]), "tank.yaml"),
                 bus.transport(), {"Speech": lambda m, a, d: received.append(a["message"])
                                   or speaker.say(**a)}, sealer=tank_sealer).start()
     cobot = Mrtm(parse_config(_config("cobot1"), "cobot1.yaml"), bus.transport(), {},

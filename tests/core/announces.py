@@ -8,10 +8,12 @@ from mrtm.wire import codec
 
 
 def announce(robot: str, kind: str, provides, available: bool = True,
-             position: Position = Position(), seq: int = 1, lease_s: float = 3.0) -> Announce:
+             position: Position = Position(), seq: int = 1, lease_s: float = 3.0,
+             languages=("en",)) -> Announce:
     provides = frozenset(provides)
     return Announce(robot, kind, provides, available, position, seq, lease_s,
-                    codec.wire_fingerprints(provides), catalogue.catalogue_fingerprint())
+                    codec.wire_fingerprints(provides), catalogue.catalogue_fingerprint(),
+                    languages=tuple(languages))
 
 
 def registry() -> Registry:

@@ -47,6 +47,29 @@ def test_allocated_robots_are_last_for_plain_calls_and_excluded_for_bookings():
     assert busy_local.candidates("Speech", "say", 1.0)[0] == "cobot1"
 
 
+def test_a_call_naming_a_language_goes_only_to_robots_that_speak_it():
+    """A tour for a Spanish-speaking group is booked with a guide that speaks Spanish, even
+    when another is free first; none speaking it is a NoProvider saying so."""
+    reg = registry()
+    for seq, (rid, langs) in enumerate((("cobot1", ("en",)), ("cobot2", ("en", "es")),
+                                        ("tank", ("en", "es", "fr")))):
+        reg.update(announce(rid, "cobot", COBOT if rid != "tank" else ("Speech",), True,
+                            Position(), seq, 5.0, languages=langs), 0.0)
+    loc = Locator(reg, "tank", {"Speech"}, local_languages=("en", "es", "fr"))
+    window = {"startPlace": "Elevator-1", "start": 1.0, "end": 2.0}
+    assert loc.candidates("TourGuide", "startTour", 1.0, {**window, "language": ""}) == \
+        ["cobot1", "cobot2"]
+    assert loc.candidates("TourGuide", "startTour", 1.0, {**window, "language": "es"}) == \
+        ["cobot2"]
+    with pytest.raises(NoProvider, match="no robot speaking 'fr' available for "
+                                         "TourGuide.startTour"):
+        loc.plan("TourGuide", "startTour", 1.0, {**window, "language": "fr"})
+    assert loc.candidates("Speech", "say", 1.0, {"message": "", "language": "fr"}) == ["tank"]
+    cobot = Locator(reg, "cobot1", COBOT, local_languages=("en",))
+    assert cobot.candidates("Speech", "say", 1.0, {"message": "", "language": "es"}) == \
+        ["cobot2", "tank"]
+
+
 def test_no_provider_error_says_no_robot_available():
     loc = Locator(team(("cobot1", COBOT, False)), "tank", {"Speech"})
     with pytest.raises(NoProvider, match="no robot available for Escort.escort"):

@@ -108,3 +108,26 @@ def test_no_language_named_is_english_and_an_empty_name_is_asked_again():
     assert said.count(QUESTIONS["name"]) == 1
     assert "Sorry, I did not catch your name. What is your name?" in said
     assert outcome["name"] if outcome.get("consent") else "name" not in outcome
+
+
+def test_a_group_is_toured_in_one_language_and_the_booking_asks_for_it():
+    """The desk books a tour in the visitor's language (the locator then picks a guide that
+    speaks it); a visitor of another language is not offered to join that group."""
+    spanish, _, _, team = serve({"language": "es", "name": "Lucía", "wants": "tour",
+                                 "interests": "research", "consent": "no"})
+    assert spanish["result"] == "tour_booked"
+    books = [args for iface, method, args in team.calls if method == "startTour"]
+    assert books[-1]["language"] == "es"
+    french, lines, _, _ = serve({"language": "fr", "name": "Élise", "wants": "visite",
+                                 "interests": "research", "consent": "non"}, team)
+    assert not any("rejoindre" in s for s in spoken(lines))       # not offered the join
+    books = [args for iface, method, args in team.calls if method == "startTour"]
+    assert len(books) == 2 and books[-1]["language"] == "fr"
+    english, lines, _, _ = serve({"language": "", "name": "Ann", "wants": "tour",
+                                  "join": "no", "interests": "research", "consent": "no"},
+                                 team)
+    assert len([1 for _, method, _ in team.calls if method == "startTour"]) == 3
+    spanish2, lines, _, _ = serve({"language": "es", "name": "Pablo", "wants": "tour",
+                                   "join": "sí", "interests": "people", "consent": "no"},
+                                  team)
+    assert spanish2["result"] == "tour_joined" and spanish2["task"] == spanish["task"]

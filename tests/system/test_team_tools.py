@@ -31,6 +31,7 @@ def test_mrtm_team_lists_and_calls(deployment):
     assert "Elevator-1 (floor 1)" in rows["cobot1"]
     assert "Escort, Navigation, TourGuide" in rows["cobot1"]
     assert "receptionist" in rows["tank"] and rows["tank"].endswith("Speech")
+    assert " en,es,fr " in rows["tank"] and " en,es " in rows["cobot1"]    # what each speaks
 
     got = _team(d, "call", "Directory.people2office", "Manuela Veloso")
     assert got.returncode == 0, got.stderr

@@ -96,7 +96,9 @@ class CobotBehaviours:
     def escort(self, room: str, start: float, end: float) -> dict:
         return {"taskId": self._book("escort", self._place(room), start, end).id}
 
-    def start_tour(self, startPlace: str, start: float, end: float) -> dict:
+    def start_tour(self, startPlace: str, start: float, end: float, language: str = "") -> dict:
+        # the language chose this robot (mrtm.core.locator); its guide learns each
+        # visitor's from their registration
         place = self._place(startPlace)
         task = self._book("tour", place, start, end)
         return {"taskId": task.id, "meetPlace": place}

@@ -15,6 +15,8 @@ Every error names the file and the key. Example (config/cobot1.yaml)::
     announce_period_s: 2.0          # optional
     ack_timeout_s: 0.5              # optional
     deadlines: {Speech.say: 15}     # optional, seconds, per catalogue method
+    languages: [en, es]             # optional: what its guide speaks to visitors
+                                    # (mrtm.core.languages; default [en])
     providers:                      # interfaces this robot performs itself
       Navigation: {ros: behaviours} # ROS services behaviours/Navigation/<method>
       Speech: {lcm: speech}         # LCM target "speech" on local_bus
@@ -34,6 +36,7 @@ from mrtm import catalogue
 from mrtm.core.ids import ID
 from mrtm.teambus import channels
 from mrtm.core.errors import ConfigError
+from mrtm.core.languages import SPOKEN
 from mrtm.teambus.transports import check_url, scheme
 from mrtm.paths import config_path
 
@@ -71,6 +74,8 @@ class BridgeConfig:
     roster_file: str | None = None
     #: team keys before a rotation: what they sealed is still opened, never sealed with
     previous_team_key_files: tuple[str, ...] = ()
+    #: the languages this robot speaks to visitors, announced (a booking asks for one)
+    languages: tuple[str, ...] = ("en",)
     source: str = "<config>"
 
     def deadline(self, m: catalogue.Method) -> float:
@@ -81,7 +86,7 @@ class BridgeConfig:
 _KEYS = {"robot", "kind", "team_bus", "providers", "lease_s", "announce_period_s",
          "previous_team_key_files",
          "ack_timeout_s", "deadlines", "local_bus", "local_prefix", "team_key_file",
-         "identity_file", "roster_file"}
+         "identity_file", "roster_file", "languages"}
 
 
 def load_config(path) -> BridgeConfig:
@@ -207,6 +212,11 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
         fail("previous_team_key_files", "goes with team_key_file (the key now)")
     previous = tuple(p if Path(p).is_absolute() or source == "<config>"
                      else str(Path(source).parent / p) for p in previous)
+    languages = data.get("languages", ["en"])
+    if not isinstance(languages, list) or not languages or not all(
+            isinstance(code, str) and code in SPOKEN for code in languages):
+        fail("languages", f"a list of the languages the team speaks ({', '.join(SPOKEN)}), "
+             f"not {languages!r}")
     prefix = data.get("local_prefix", channels.LOCAL_PREFIX)
     if not isinstance(prefix, str) or not prefix or prefix == channels.TEAM_PREFIX:
         fail("local_prefix", f"a channel prefix other than the team bus's "
@@ -216,6 +226,7 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
                         deadlines=types.MappingProxyType(deadlines),
                         local_bus=data.get("local_bus"), local_prefix=prefix,
                         previous_team_key_files=previous,
+                        languages=tuple(dict.fromkeys(languages)),
                         source=source, **files,
                         **numbers)
 

@@ -64,7 +64,7 @@ class Mrtm:
         self.counters = transport.counters
         self.registry = Registry(codec.wire_fingerprints())
         self.locator = Locator(self.registry, self.me, self.providers,
-                               lambda now: self._available)
+                               lambda now: self._available, config.languages)
         self.rpc = RpcEndpoint(transport, self.me, clock=self.clock, counters=self.counters,
                                sealer=sealer)
         self._ids = IdGenerator(self.me)
@@ -151,7 +151,8 @@ class Mrtm:
                             self._available, self._position, self._seq, self.config.lease_s,
                             codec.wire_fingerprints(self.providers),
                             catalogue.catalogue_fingerprint(),
-                            self.keeper.bookings.superseded(self.clock.now()))
+                            self.keeper.bookings.superseded(self.clock.now()),
+                            self.config.languages)
 
     def _announcer(self) -> None:
         while not self._stop.is_set():

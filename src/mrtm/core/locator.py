@@ -15,6 +15,10 @@ Candidate order, for ``Locator.plan``:
 5. A booking made again for a robot that died (``after=`` that robot) tries the robots in
    the ring after it (mrtm.core.ring), the local one included, and that robot itself last:
    the guide that re-homes the dead guide's group is asked first for its tour.
+6. A call naming a ``language`` (a tour for a Spanish-speaking group, a sentence in
+   French) goes only to robots that speak it (their announce's ``languages``, the local
+   robot's config); with none the caller gets ``NoProvider("no robot speaking 'es'
+   available for TourGuide.startTour")``.
 
 A ``CallPlan`` walks the candidates. The bridge moves to the next one only after
 ``mark_failed(robot, executed=False)``: the robot certainly did not perform the call (no
@@ -34,7 +38,8 @@ from .errors import CatalogueMismatch, MrtmError, NoProvider, Timeout, UnknownTa
 from .registry import Registry
 from .scheduler import task_robot
 
-__all__ = ["Locator", "CallPlan", "is_booking", "task_argument", "resolve_method"]
+__all__ = ["Locator", "CallPlan", "is_booking", "task_argument", "resolve_method",
+           "asked_language"]
 
 log = logging.getLogger(__name__)
 
@@ -43,6 +48,13 @@ def is_booking(m: catalogue.Method) -> bool:
     """A method that books the robot for a time window."""
     names = {f.name for f in m.args if f.type == "time"}
     return {"start", "end"} <= names
+
+
+def asked_language(m: catalogue.Method, args) -> str:
+    """The language a call of ``m`` asks for ("" when it takes or names none)."""
+    if args is None or not any(f.name == "language" for f in m.args):
+        return ""
+    return str(args.get("language") or "")
 
 
 def task_argument(m: catalogue.Method) -> str | None:
@@ -104,15 +116,18 @@ class CallPlan:
 
 class Locator:
     """Resolves calls against a registry. ``local_provides`` is the set of interfaces this
-    robot's own providers serve; ``local_available(now)`` tells whether it is allocated."""
+    robot's own providers serve; ``local_available(now)`` tells whether it is allocated;
+    ``local_languages`` what it speaks."""
 
     def __init__(self, registry: Registry, local_id: str,
                  local_provides: Iterable[str] = (),
-                 local_available: Callable[[float], bool] = lambda now: True):
+                 local_available: Callable[[float], bool] = lambda now: True,
+                 local_languages: Iterable[str] = ("en",)):
         self.registry = registry
         self.local_id = local_id
         self.local_provides = frozenset(local_provides)
         self._local_available = local_available
+        self.local_languages = frozenset(local_languages)
 
     def candidates(self, interface: str, method: str, now: float,
                    args: Mapping[str, object] | None = None,
@@ -120,10 +135,13 @@ class Locator:
         """Robot ids to try, best first; may be empty. Unknown names raise."""
         m = resolve_method(interface, method)
         booking = is_booking(m)
+        language = asked_language(m, args)
         local = interface in self.local_provides and (
-            not booking or self._local_available(now))
+            not booking or self._local_available(now)) and (
+            not language or language in self.local_languages)
         remote = [a for a in self.registry.providers_of(interface, method, now)
-                  if a.robot_id != self.local_id and (a.available or not booking)]
+                  if a.robot_id != self.local_id and (a.available or not booking)
+                  and (not language or language in a.languages)]
         remote.sort(key=lambda a: (not a.available, a.robot_id))
         order = ([self.local_id] if local else []) + [a.robot_id for a in remote]
         if after is not None:
@@ -153,5 +171,8 @@ class Locator:
             if drifted:
                 raise CatalogueMismatch(f"no robot available for {qualname}: "
                                         f"{', '.join(drifted)} built from another catalogue")
+            language = asked_language(resolve_method(interface, method), args)
+            if language:
+                raise NoProvider(f"no robot speaking {language!r} available for {qualname}")
             raise NoProvider(f"no robot available for {qualname}")
         return CallPlan(qualname, order, deadline)

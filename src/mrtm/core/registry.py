@@ -49,6 +49,8 @@ class Announce:
     catalogue_fingerprint: str = ""
     #: task ids it booked elsewhere and booked again on another robot (mrtm.core.bookings)
     superseded: tuple[str, ...] = ()
+    #: the languages it speaks to visitors (mrtm.core.languages codes)
+    languages: tuple[str, ...] = ()
 
     def __post_init__(self):
         object.__setattr__(self, "provides", frozenset(self.provides))

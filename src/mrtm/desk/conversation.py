@@ -71,12 +71,14 @@ _TOUR = N_("tour, t")
 
 @dataclass(frozen=True)
 class BookedTour:
-    """A tour the desk booked: its task, guide, meeting place, when and until when."""
+    """A tour the desk booked: its task, guide, meeting place, when and until when, and
+    the language of its group."""
     task: str
     robot: str
     meet: str
     booked: float
     end: float
+    language: str = "en"
 
 
 class Receptionist:
@@ -279,23 +281,26 @@ class Receptionist:
                 "task": tour.task, "robot": robot, "meet": meet}
 
     def _running_tour(self) -> BookedTour | None:
-        """The latest tour this desk booked within the join window that is not over."""
+        """The latest tour this desk booked within the join window that is not over, in
+        the visitor's language (a group is toured in one language: a visitor of another is
+        booked a guide of their own)."""
         now = self.now()
         self.tours = [t for t in self.tours if t.end > now]
-        return next((t for t in reversed(self.tours) if now - t.booked <= self.join_window_s),
-                    None)
+        return next((t for t in reversed(self.tours) if now - t.booked <= self.join_window_s
+                     and t.language == self.language), None)
 
     def _book(self, name: str) -> BookedTour | None:
         now = self.now()
         try:
             got = self.mrtm.call("TourGuide", "startTour", {
-                "startPlace": self.tour_start, "start": now, "end": now + self.tour_window_s})
+                "startPlace": self.tour_start, "start": now, "end": now + self.tour_window_s,
+                "language": self.language})
         except MrtmError as exc:
             self._failed("TourGuide.startTour", exc)
             self.say(self._no_guide(name))
             return None
         tour = BookedTour(got["taskId"], task_robot(got["taskId"]), got["meetPlace"], now,
-                          now + self.tour_window_s)
+                          now + self.tour_window_s, self.language)
         self.tours.append(tour)
         return tour
 

@@ -2,7 +2,8 @@
 whatever carries it (LCM or Zenoh).
 
   mrtm-team [--bus URL | --config FILE] [--wait S]     robots, kind, what each provides,
-                                                       available or allocated, lease, position;
+                                                       available or allocated, lease, position,
+                                                       the languages it speaks;
                                                        Zenoh peers listed but not reached
   mrtm-team call Interface.method [ARG ...]            call a behaviour wherever it runs;
                                                        ARG is name=value or positional, times
@@ -127,14 +128,15 @@ def list_team(bus: Bus, wait: float, out=sys.stdout) -> int:
     missing = opened.unreached()
     team.close()
     rows = team.registry.entries(time.time())
-    print(f"{'ROBOT':<12} {'KIND':<13} {'STATE':<10} {'LEASE':>6}  {'POSITION':<24} PROVIDES",
-          file=out)
+    print(f"{'ROBOT':<12} {'KIND':<13} {'STATE':<10} {'LEASE':>6}  {'POSITION':<24} "
+          f"{'SPEAKS':<9} PROVIDES", file=out)
     for e in rows:
         a = e.announce
         pos = f"{a.position.place or '-'} (floor {a.position.floor})" if a.position.place else "-"
         state = "available" if a.available else "allocated"
         line = (f"{a.robot_id:<12} {a.kind:<13} {state:<10} {e.lease_left(time.time()):5.1f}s"
-                f"  {pos:<24} {', '.join(sorted(a.provides)) or '-'}")
+                f"  {pos:<24} {','.join(a.languages) or '-':<9} "
+                f"{', '.join(sorted(a.provides)) or '-'}")
         if e.mismatches:
             line += f"   DRIFT, not called: {', '.join(e.mismatches)}"
         print(line, file=out)

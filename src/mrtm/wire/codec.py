@@ -17,6 +17,7 @@ from mrtm import catalogue
 from mrtm.catalogue import FIELD_TYPES, MappingError, Method, check_fields
 from mrtm.core.calls import Reply, Request
 from mrtm.core.errors import BadArguments, MrtmError
+from mrtm.core.languages import SPOKEN
 from mrtm.core.registry import Announce, Position
 from mrtm.security.privacy import Unsealable, is_sealed, open_text, seal_text
 from mrtm.timewin import from_iso, to_iso
@@ -258,6 +259,8 @@ def encode_announce(a: Announce, utime: int, leaving: bool = False) -> bytes:
     msg.n_methods = len(msg.methods)
     msg.superseded = list(a.superseded)
     msg.n_superseded = len(msg.superseded)
+    msg.languages = list(a.languages)
+    msg.n_languages = len(msg.languages)
     return msg.encode()
 
 
@@ -414,11 +417,14 @@ def _announce(msg):
     if not (math.isfinite(msg.x) and math.isfinite(msg.y)):
         raise DecodeError("malformed", f"announce of {msg.robot}: a position that is not a "
                           "finite number")
+    if any(code not in SPOKEN for code in msg.languages):
+        raise DecodeError("malformed", f"announce of {msg.robot}: a language the team does "
+                          "not speak")
     try:
         return Announce(msg.robot, msg.kind, frozenset(msg.provides), msg.available,
                         Position(msg.place, msg.floor, msg.x, msg.y), msg.seq,
                         float(msg.lease_s), {i.qualname: i.fingerprint for i in msg.methods},
-                        msg.catalogue_fp, tuple(msg.superseded))
+                        msg.catalogue_fp, tuple(msg.superseded), tuple(msg.languages))
     except ValueError as exc:
         raise DecodeError("malformed", f"announce of {msg.robot}: {exc}") from None
 
