@@ -131,8 +131,9 @@ def test_the_demo_day_with_three_cobots(tmp_path, isolated):
 def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
     run = subprocess.run([ROOT / "launch_scripts/receptionist", "--out", tmp_path / "desk",
                           "--port", "0"],
-                         input="Dana\ntour\nresearch, history\nyes\n29\nGreece\n"
-                               "Ed\nvisit\nManuela Veloso\nyes\n",
+                         # each visitor first names a language (Enter: English)
+                         input="\nDana\ntour\nresearch, history\nyes\n29\nGreece\n"
+                               "\nEd\nvisit\nManuela Veloso\nyes\n",
                          capture_output=True, text=True, timeout=180)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     out = run.stdout
