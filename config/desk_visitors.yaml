@@ -15,7 +15,7 @@ visitors:
   # the whole name, escorted
   - {name: Alice, wants: visit, person: Manuela Veloso, escort: yes}
   # a topic no guide knows, asked again keeping the known one
-  - {name: Hana, wants: tour, interests: [[robots, histroy], [architecture]]}
+  - {name: Hana, wants: tour, interests: [[football, histroy], [architecture]]}
   # joining the tour Hana's guide holds, with their details for it
   - {name: Jo, wants: tour, join: yes, interests: [history], consent: yes, age: 30,
      origin: Peru}

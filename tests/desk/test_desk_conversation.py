@@ -164,11 +164,11 @@ def test_three_misses_send_the_visitor_to_the_front_office():
 
 def test_an_unknown_topic_is_asked_again_keeping_the_known_ones():
     outcome, lines, _, team = serve({"name": "Hana", "wants": "tour",
-                                     "interests": [["robots", "histroy"], ["architecture"]]})
+                                     "interests": [["football", "histroy"], ["architecture"]]})
     assert outcome["result"] == "tour_booked" and outcome["robot"] == "cobot1"
     assert outcome["interests"] == ["history", "architecture"]
     said = spoken(lines)
-    assert ("I have noted history. I am afraid our guides know nothing about robots; they "
+    assert ("I have noted history. I am afraid our guides know nothing about football; they "
             "speak about architecture, history, people and research.") in said
     assert AGAIN["interests"].format(topics=", ".join(TOPICS)) in said
     assert said[-1] == "Your guide cobot1 will meet you at Elevator-1. Enjoy the tour!"
@@ -176,7 +176,7 @@ def test_an_unknown_topic_is_asked_again_keeping_the_known_ones():
 
 
 def test_a_visitor_may_give_up_on_topics_and_still_take_the_tour():
-    outcome, _, _, _ = serve({"name": "Ivo", "wants": "tour", "interests": [["robots"], []]})
+    outcome, _, _, _ = serve({"name": "Ivo", "wants": "tour", "interests": [["football"], []]})
     assert outcome["result"] == "tour_booked" and outcome["interests"] == []
 
 

@@ -84,7 +84,8 @@ def test_a_spanish_visitor_is_met_asked_and_answered_in_spanish():
     said = spoken(lines)
     assert said[0] == LANGUAGE
     assert said[1] == "Hola, soy Tank, el recepcionista. ¿Cómo se llama?"
-    assert "¿De qué le gustaría oír hablar? (architecture, history, people, research)" in said
+    assert "¿De qué le gustaría oír hablar? (arquitectura, historia, personas, investigación)" \
+        in said
     assert outcome["language"] == "es" and outcome["result"] == "tour_booked", (outcome, notes)
     assert outcome["consent"] is True
     assert said[-1] == "Su guía cobot1 le esperará en Elevator-1. ¡Disfrute de la visita!"
@@ -131,3 +132,29 @@ def test_a_group_is_toured_in_one_language_and_the_booking_asks_for_it():
                                    "join": "sí", "interests": "people", "consent": "no"},
                                   team)
     assert spanish2["result"] == "tour_joined" and spanish2["task"] == spanish["task"]
+
+
+@pytest.mark.parametrize("language, said, topics", [
+    ("", "robots and old buildings", ["research", "architecture"]),
+    ("en", "the people who work here; heritage", ["people", "history"]),
+    ("es", "robótica y edificios antiguos", ["research", "architecture"]),
+    ("fr", "les chercheurs et le patrimoine", ["people", "history"]),
+    ("fr", "Recherche", ["research"]),
+])
+def test_interests_in_the_visitors_own_words(language, said, topics):
+    """A visitor names what they would like to hear about as they would say it: the desk
+    matches it against the topics' SKOS labels (ontologies/topics.ttl) in their language."""
+    outcome, lines, _, _ = serve({"language": language, "name": "Kim", "wants": "tour",
+                                  "interests": said, "consent": "no"})
+    assert outcome["interests"] == topics, spoken(lines)
+
+
+def test_topic_labels_name_each_topic_in_each_language():
+    from mrtm.semantic.labels import TopicLabels
+    labels = TopicLabels.load()
+    for topic in ("architecture", "history", "people", "research"):
+        for language in LANGUAGES:
+            assert labels.name(topic, language), (topic, language)
+    assert labels.name("research", "fr") == "recherche"
+    assert labels.topic("investigacion", "es", ["research"]) == "research"   # accents folded
+    assert labels.topic("robots", "en", ["people"]) is None     # only the guides' topics

@@ -21,6 +21,7 @@ from mrtm.core.scheduler import task_robot
 from mrtm.desk.languages import N_, language_named, plain, translation, words
 from mrtm.robot.building import START_PLACE, parse_office
 from mrtm.security.privacy import pseudonym
+from mrtm.semantic.labels import TopicLabels
 from mrtm.visitor_profile import profile_args
 
 __all__ = ["Receptionist", "QUESTIONS", "AGAIN", "TRIES", "GIVING_UP", "LANGUAGE"]
@@ -97,8 +98,10 @@ class Receptionist:
                  now: Callable[[], float] = time.time, escort_window_s: float = 1800.0,
                  tour_window_s: float = 3600.0, tour_start: str = START_PLACE,
                  photo: Callable[[], str] = lambda: "", join_window_s: float = 1800.0,
-                 current: Callable[[str], tuple[str, str, str]] | None = None):
+                 current: Callable[[str], tuple[str, str, str]] | None = None,
+                 labels: TopicLabels | None = None):
         self.mrtm = mrtm
+        self.labels = labels or TopicLabels.load()     # topics as visitors name them
         self.current = current or (lambda task: (task_robot(task), "under_way", ""))
         self.ask = ask
         self.log = log
@@ -362,19 +365,19 @@ class Receptionist:
             for item in listed.split(","):
                 if not item.strip():
                     continue
-                topic = _closest(item, self.topics)
+                topic = self.labels.topic(item, self.language, self.topics)
                 if topic is None:
                     unknown.append(clip(item.strip(), 40))
                 elif topic not in chosen:
                     chosen.append(topic)
             if not unknown:
                 break
-            noted = self.t("I have noted {topics}.", topics=self._listed(chosen, "and")) + " " \
-                if chosen else ""
+            noted = self.t("I have noted {topics}.", topics=self._listed(
+                self._names(chosen), "and")) + " " if chosen else ""
             self.say(noted + self.t("I am afraid our guides know nothing about {unknown}; they "
                                     "speak about {topics}.",
                                     unknown=self._listed(unknown, "or"),
-                                    topics=self._listed(self.topics, "and")))
+                                    topics=self._listed(self._names(self.topics), "and")))
         return chosen
 
     # -- asking -------------------------------------------------------------------------
@@ -392,7 +395,7 @@ class Receptionist:
              question: str | None = None) -> str:
         if question is None:
             question = self.t((AGAIN if again else QUESTIONS)[key],
-                              topics=", ".join(self.topics), **(fill or {}))
+                              topics=", ".join(self._names(self.topics)), **(fill or {}))
         self.log(f"TANK: {question}")
         answer = " ".join(self.ask(key, question).split())
         self.log(f"VISITOR: {clip(answer, 200)}")
@@ -412,6 +415,10 @@ class Receptionist:
                 if picked is not None:
                     return choices[picked]
         return None
+
+    def _names(self, topics) -> list[str]:
+        """The topics as the visitor's language names them."""
+        return [self.labels.name(t, self.language) for t in topics]
 
     def _no_robot(self, floor) -> str:
         return self.t("No robot is free to take you there just now; please take the "
