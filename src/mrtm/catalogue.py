@@ -127,9 +127,10 @@ CATALOGUE: tuple[Interface, ...] = (
            ("people2office", (Field("personName", "string"),), (Field("office", "string"),),
             "The office of a person.")),
     _iface("Speech",
-           # a sentence may name the visitor it speaks to: sealed like a profile
-           ("say", (Field("message", "sealed"),), (),
-            "Speak a message aloud.", 10.0)),
+           # a sentence may name the visitor it speaks to: sealed like a profile; its
+           # language a code ("es"), "" the speaker's own
+           ("say", (Field("message", "sealed"), Field("language", "string")), (),
+            "Speak a message aloud, in a language.", 10.0)),
     _iface("Escort",
            ("escort", (Field("room", "string"),) + _WINDOW, _TASK_ID,
             "Book an escort to a room in a time window; returns the task id."),
@@ -141,9 +142,11 @@ CATALOGUE: tuple[Interface, ...] = (
            ("cancelTask", _TASK_ID, _STATUS,
             "Cancel a booked trip; status 0 when it was freed.")),
     _iface("TourGuide",
-           ("startTour", (Field("startPlace", "string"),) + _WINDOW,
+           ("startTour", (Field("startPlace", "string"),) + _WINDOW
+            + (Field("language", "string"),),
             _TASK_ID + (Field("meetPlace", "string"),),
-            "Book a tour guide; returns the task id and where to meet it."),
+            "Book a tour guide that speaks the group's language ('' any); returns the task "
+            "id and where to meet it."),
            ("registerVisitor", _TASK_ID + _PROFILE, (Field("meetPlace", "string"),),
             "Add a visitor (pseudonymous id, profile) to the group of tour taskId; returns "
             "where to meet the group now.", 5.0)),
