@@ -40,6 +40,10 @@ def _no_personal_data(log: bytes) -> None:
     tokens = {str(p[k]) for p in people for k in ("id", "name", "origin") if k in p}
     tokens |= {str(a[k]) for a in day["answers"].values() for k in ("origin", "city")}
     punct = rb"[ -/:-@\[-`{-~]"
+    # a sealed field's base64 is ciphertext (that it opens only with the key is tested
+    # apart): random base64 text holds any 4-character form now and then (found once:
+    # 'b3Jn', the base64 of "org" of George, inside a sealed sentence), so it is not read
+    log = re.sub(rb"sealed:[A-Za-z0-9+/]+=*", b"sealed:", log)
     for token in sorted(tokens):
         for form in _forms(token):
             if len(form) >= 4:      # random bytes (signatures, ciphertext) hold no 4-byte word

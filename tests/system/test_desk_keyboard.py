@@ -69,12 +69,13 @@ def test_a_person_plays_a_visit_at_the_keyboard(tmp_path, isolated):
     term = Terminal(tmp_path, command)
     robots_netns = None
     try:
-        screen = term.wait_for("What is your name?", timeout=180)
+        screen = term.wait_for("English, español or français?", timeout=180)
         robots_netns = next(n for n in map(netns_inode, term.child_pids())
                             if n != netns_inode(os.getpid()))
         url = re.search(r"open (http://127\.0\.0\.1:\d+/) in your browser", screen).group(1)
         with urllib.request.urlopen(url + "login", timeout=10) as page:   # out here
             assert page.status == 200 and b"secret" in page.read()
+        term.answer("English, español or français?", "en")
         term.answer("What is your name?", "Ed")
         term.answer("visit someone, or for a tour?", "visit")
         term.answer("Whom are you visiting?", "Nemo")
@@ -87,7 +88,8 @@ def test_a_person_plays_a_visit_at_the_keyboard(tmp_path, isolated):
         assert re.search(r"\(Ed walks to the elevator; cobot[12] takes them to Office-7002\)",
                          screen)
         # and the desk greets the next visitor
-        screen = term.wait_for("What is your name?", after=screen.index("walks to the elevator"))
+        screen = term.wait_for("English, español or français?",
+                               after=screen.index("walks to the elevator"))
         assert not [w for w in ("NotFound", "(12)", "No one called") if w in screen], screen
         term.keys("C-d")
         screen = term.wait_for("SESSION-ENDED-0", timeout=90)
