@@ -232,13 +232,16 @@ def _other_site(folder: Path, ui_url: str) -> ThreadingHTTPServer:
     return server
 
 
-def _statuses(browser, url) -> list[tuple[str, int]]:
+def _statuses(browser, url, but_of: str = "") -> list[tuple[str, int]]:
     """Every answer the browser got from ``url``, as DevTools saw it (also those it kept
-    from the page): ``(method path, status)``."""
+    from the page): ``(method path, status)``; with ``but_of``, not the requests the page
+    at that address made itself (its polls), only navigations to it and others' requests."""
     requests, statuses = {}, {}
     for entry in browser.get_log("performance"):
         msg = json.loads(entry["message"])["message"]
         params = msg.get("params", {})
+        if but_of and params.get("documentURL") == but_of and params.get("type") != "Document":
+            continue
         if msg["method"] == "Network.requestWillBeSent":
             requests[params["requestId"]] = (params["request"]["method"],
                                              params["request"]["url"])
@@ -273,7 +276,8 @@ def test_another_sites_page_and_a_rebinding_page_are_refused(deployment, process
             browser.execute_script("return window.results")), 15, "the other site's requests")
         assert results["state"].startswith("failed"), results       # nothing to read ...
         time.sleep(1.0)
-        answers = _statuses(browser, url)
+        # (the operator's own page may have polled once more as the browser left it)
+        answers = _statuses(browser, url, but_of=url)
         # ... and the server refused all three: the browser's own record of the answers
         assert sorted(answers) == [("GET /api/state", 403), ("POST /api/command", 403),
                                    ("POST /api/command", 403)], answers
