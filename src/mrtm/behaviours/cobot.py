@@ -97,8 +97,7 @@ class CobotBehaviours:
         return {"taskId": self._book("escort", self._place(room), start, end).id}
 
     def start_tour(self, startPlace: str, start: float, end: float, language: str = "") -> dict:
-        # the language chose this robot (mrtm.core.locator); its guide learns each
-        # visitor's from their registration
+        # the language only chose this robot (mrtm.core.locator): nothing here uses it
         place = self._place(startPlace)
         task = self._book("tour", place, start, end)
         return {"taskId": task.id, "meetPlace": place}

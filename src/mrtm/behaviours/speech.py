@@ -11,6 +11,7 @@ from pathlib import Path
 
 from mrtm.catalogue import method
 from mrtm.core.errors import BadArguments
+from mrtm.core.languages import SPOKEN
 from mrtm.wire.codec import open_args
 
 __all__ = ["Speaker", "VOICES"]
@@ -30,7 +31,7 @@ class Speaker:
     the first when a call names none; another is refused (BadArguments)."""
 
     def __init__(self, robot: str, wav_dir=None, espeak: str | None = None, echo=None,
-                 sealer=None, languages=("en", "es", "fr")):
+                 sealer=None, languages=tuple(SPOKEN)):
         unknown = [lang for lang in languages if lang not in VOICES]
         if unknown or not languages:
             raise ValueError(f"no voice for {unknown or 'no language'}: a speaker speaks "

@@ -36,7 +36,7 @@ from mrtm import catalogue
 from mrtm.core.ids import ID
 from mrtm.teambus import channels
 from mrtm.core.errors import ConfigError
-from mrtm.core.languages import SPOKEN
+from mrtm.core.languages import DEFAULT, SPOKEN
 from mrtm.teambus.transports import check_url, scheme
 from mrtm.paths import config_path
 
@@ -75,7 +75,7 @@ class BridgeConfig:
     #: team keys before a rotation: what they sealed is still opened, never sealed with
     previous_team_key_files: tuple[str, ...] = ()
     #: the languages this robot speaks to visitors, announced (a booking asks for one)
-    languages: tuple[str, ...] = ("en",)
+    languages: tuple[str, ...] = DEFAULT
     source: str = "<config>"
 
     def deadline(self, m: catalogue.Method) -> float:
@@ -212,7 +212,7 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
         fail("previous_team_key_files", "goes with team_key_file (the key now)")
     previous = tuple(p if Path(p).is_absolute() or source == "<config>"
                      else str(Path(source).parent / p) for p in previous)
-    languages = data.get("languages", ["en"])
+    languages = data.get("languages", list(DEFAULT))
     if not isinstance(languages, list) or not languages or not all(
             isinstance(code, str) and code in SPOKEN for code in languages):
         fail("languages", f"a list of the languages the team speaks ({', '.join(SPOKEN)}), "

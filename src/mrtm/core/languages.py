@@ -1,20 +1,21 @@
 """The languages the team speaks, by code: what a visitor chooses at the desk, a guide
 announces it speaks (its config's ``languages``) and a booking asks for
-(``TourGuide.startTour``'s ``language``). The one list; each robot speaks some of it."""
+(``TourGuide.startTour``'s ``language``). The one list; each robot speaks some of it.
+``fold`` is how what a visitor says is compared, in any of them."""
 from __future__ import annotations
 
-from .errors import BadArguments
+import unicodedata
 
-__all__ = ["SPOKEN", "check_language"]
+__all__ = ["SPOKEN", "DEFAULT", "fold"]
 
 #: code -> the language's name in itself
 SPOKEN = {"en": "English", "es": "español", "fr": "français"}
+#: What a robot speaks when its config names nothing.
+DEFAULT = ("en",)
 
 
-def check_language(code: str, where: str) -> str:
-    """``code`` when it is one of SPOKEN ("" too: no language asked for); BadArguments
-    naming ``where`` otherwise."""
-    if code and code not in SPOKEN:
-        raise BadArguments(f"{where}: {code[:16]!r} is not a language the team speaks "
-                           f"({', '.join(SPOKEN)})")
-    return code
+def fold(text: str) -> str:
+    """``text`` case-folded, without accents, its spaces single: "  Edificios  Antiguos"
+    is "edificios antiguos", "Español" is "espanol"."""
+    return " ".join("".join(c for c in unicodedata.normalize("NFKD", text.casefold())
+                            if not unicodedata.combining(c)).split())

@@ -35,6 +35,7 @@ from .. import catalogue
 from . import ring
 from .calls import resolve_method
 from .errors import CatalogueMismatch, MrtmError, NoProvider, Timeout, UnknownTask
+from .languages import DEFAULT
 from .registry import Registry
 from .scheduler import task_robot
 
@@ -122,7 +123,7 @@ class Locator:
     def __init__(self, registry: Registry, local_id: str,
                  local_provides: Iterable[str] = (),
                  local_available: Callable[[float], bool] = lambda now: True,
-                 local_languages: Iterable[str] = ("en",)):
+                 local_languages: Iterable[str] = DEFAULT):
         self.registry = registry
         self.local_id = local_id
         self.local_provides = frozenset(local_provides)
@@ -171,7 +172,7 @@ class Locator:
             if drifted:
                 raise CatalogueMismatch(f"no robot available for {qualname}: "
                                         f"{', '.join(drifted)} built from another catalogue")
-            language = asked_language(resolve_method(interface, method), args)
+            language = asked_language(m, args)
             if language:
                 raise NoProvider(f"no robot speaking {language!r} available for {qualname}")
             raise NoProvider(f"no robot available for {qualname}")

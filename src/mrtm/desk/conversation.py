@@ -361,7 +361,7 @@ class Receptionist:
                 break
             unknown = []
             listed = answer.replace(";", ",").replace(" and ", ",").replace(
-                f" {self.t(N_('and'))} ", ",")
+                f" {self.t('and')} ", ",")
             for item in listed.split(","):
                 if not item.strip():
                     continue
@@ -434,7 +434,7 @@ class Receptionist:
         items = list(items)
         if len(items) <= 1:
             return "".join(items)
-        word = self.t(N_("and")) if conjunction == "and" else self.t(N_("or"))
+        word = self.t("and") if conjunction == "and" else self.t("or")
         return f"{', '.join(items[:-1])} {word} {items[-1]}"
 
     def _failed(self, what: str, exc: MrtmError) -> None:

@@ -7,10 +7,10 @@ translator gives each language its own words.
 from __future__ import annotations
 
 import gettext
-import unicodedata
 from pathlib import Path
 
 from mrtm.core.errors import ConfigError
+from mrtm.core.languages import SPOKEN, fold as plain
 
 __all__ = ["DOMAIN", "LOCALE_DIR", "LANGUAGES", "SOURCE", "N_", "translation",
            "language_named", "words", "plain"]
@@ -18,10 +18,12 @@ __all__ = ["DOMAIN", "LOCALE_DIR", "LANGUAGES", "SOURCE", "N_", "translation",
 DOMAIN = "mrtm_desk"
 LOCALE_DIR = Path(__file__).resolve().parent / "locale"
 SOURCE = "en"
-#: The desk's languages: code -> its name in itself, and the names a visitor may give it.
-LANGUAGES = {"en": ("English", ("english", "inglés", "anglais", "en")),
-             "es": ("español", ("español", "spanish", "castellano", "espagnol", "es")),
-             "fr": ("français", ("français", "french", "francés", "fr"))}
+#: The desk's languages (the team's, mrtm.core.languages): code -> the names a visitor may
+#: give it, its own name and code among them, folded.
+_OTHER_NAMES = {"en": ("inglés", "anglais"), "es": ("spanish", "castellano", "espagnol"),
+                "fr": ("french", "francés")}
+LANGUAGES = {code: frozenset(plain(n) for n in (name, code, *_OTHER_NAMES[code]))
+             for code, name in SPOKEN.items()}
 
 
 def N_(message: str) -> str:
@@ -44,17 +46,11 @@ def translation(language: str) -> gettext.NullTranslations:
                           "setup") from None
 
 
-def plain(text: str) -> str:
-    """Letters without their accents, folded: "Español" is "espanol"."""
-    return "".join(c for c in unicodedata.normalize("NFKD", text.casefold())
-                   if not unicodedata.combining(c))
-
-
 def language_named(answer: str) -> str | None:
     """The language a visitor's answer names ("es", "Español", "french"), or None."""
     for word in plain(answer).replace(",", " ").split():
-        for code, (_, names) in LANGUAGES.items():
-            if word in {plain(n) for n in names}:
+        for code, names in LANGUAGES.items():
+            if word in names:
                 return code
     return None
 

@@ -6,20 +6,15 @@ topic without a label in a language is named by its English label, then its id."
 from __future__ import annotations
 
 import difflib
-import unicodedata
 from pathlib import Path
 
+from mrtm.core.languages import fold as _fold
 from mrtm.paths import ontology_path
 
 __all__ = ["TopicLabels", "TOPICS_FILE"]
 
 TOPICS_FILE = ontology_path("topics.ttl")
 _GT = "http://example.org/mrtm/guided_tour#"
-
-
-def _fold(text: str) -> str:
-    return " ".join("".join(c for c in unicodedata.normalize("NFKD", text.casefold())
-                            if not unicodedata.combining(c)).split())
 
 
 class TopicLabels:
