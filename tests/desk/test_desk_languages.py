@@ -158,3 +158,15 @@ def test_topic_labels_name_each_topic_in_each_language():
     assert labels.name("research", "fr") == "recherche"
     assert labels.topic("investigacion", "es", ["research"]) == "research"   # accents folded
     assert labels.topic("robots", "en", ["people"]) is None     # only the guides' topics
+
+
+def test_a_visitor_who_gives_no_name_is_registered_without_one_in_any_language():
+    """The desk calls a visitor who gives no name "visitor" in their language; that word is
+    never handed to the guide as their name."""
+    for language in ("en", "es"):
+        outcome, _, _, team = serve({"language": language, "name": "", "wants": "tour",
+                                     "interests": "research", "consent": "yes" if
+                                     language == "en" else "sí", "age": "", "origin": ""})
+        assert outcome["result"] == "tour_booked", outcome
+        (registered,) = [a for _, method, a in team.calls if method == "registerVisitor"]
+        assert registered["name"] == "", (language, registered["name"])

@@ -314,7 +314,7 @@ class Receptionist:
             return {}
         age = self._ask("age")
         origin = self._ask("origin")
-        return {"name": name if name != "visitor" else "",
+        return {"name": name if name != self.t("visitor") else "",   # not given: none
                 "age": age if age.isdigit() else "",
                 "origin": "" if self.gave_up(origin) else clip(origin, 60),
                 "picture": self.photo()}
