@@ -93,3 +93,33 @@ def test_one_robot_cut_off_or_slow_leaves_the_others_heard(fault, tmp_path, isol
         print(f"{fault} of c for {end - start:.1f} s: longest silences {silences}; "
               f"c heard again {back:.2f} s after")
         assert all(v < LONGEST_SILENCE_S for v in silences.values()), silences
+
+
+def test_a_lost_link_between_two_robots_guides_comes_back(tmp_path, isolated):
+    """Each robot runs two processes (its MRTM, its guide: the second listens on the next
+    port). Only the link between two guides is lost, for longer than Zenoh's lease, while
+    every other link stays up. Zenoh makes a link it found by gossip again only when a new
+    link brings news of it, and here none does: before each process connected to every
+    robot's two ports, the guides never heard each other again (25 s watched)."""
+    with Network() as net:
+        net.block_multicast()
+        hosts = {name: net.add_host(name) for name in ("a", "c")}
+        urls = peer_urls(hosts, {n: h.ip for n, h in hosts.items()}, step=0)
+        procs = {}
+        for n, h in hosts.items():
+            for role in ("mrtm", "guide"):          # in order: the guide takes the next port
+                procs[n + role] = h.popen([sys.executable, HELPER, n + role, urls[n], 1000],
+                                          tmp_path / f"{n}{role}.log")
+                procs[n + role].wait_for_output("ready", 20)
+        _wait_heard(procs.values(), procs, time.monotonic(), 20)
+        guide_port = int(urls["c"].split("&")[0].rsplit(":", 1)[1]) + 1
+        rule = ["-p", "tcp", "-m", "multiport", "--ports", str(guide_port), "-j", "DROP"]
+        c = hosts["c"]
+        for chain in ("INPUT", "OUTPUT"):     # c's guide's own listener: its link to a's guide
+            c.run(["iptables", "-A", chain, *rule], check=True)
+        time.sleep(ZENOH_LINK_LEASE_S + 3)
+        for chain in ("INPUT", "OUTPUT"):
+            c.run(["iptables", "-D", chain, *rule], check=True)
+        healed = time.monotonic()
+        back = _wait_heard([procs["aguide"]], ["cguide"], healed, 5)
+        print(f"a's guide hears c's guide {back:.2f} s after the link could come back")

@@ -45,10 +45,11 @@ class Roscore:
                 time.sleep(0.1)
             out = self.process.output()
             self.process.stop()
-            if attempt + 1 == self.TRIES or self._answer() is None:
+            if attempt + 1 == self.TRIES:
                 raise RuntimeError(f"roscore on port {self.port} did not come up:\n"
                                    f"{out[-3000:]}")
-            self._on(free_port())           # another server took the port first: again
+            # Another server took the port first (it may have closed again since): a new one.
+            self._on(free_port())
 
     def _answer(self) -> bool | None:
         """Who answers on the port: True a master, False another XML-RPC server (a node's

@@ -9,7 +9,11 @@ multicast cannot reach: Wi-Fi that drops multicast, several subnets, a VPN.
   unreachable peer is no error: the connection is retried in the background.
 * A robot's processes (its MRTM, its tour guide) share its config: the first listens on the
   port given, a later one finding it taken on the next free one of the ``PORT_RANGE`` ports
-  after it (open them all), and connects to the first: gossip then links it to everyone.
+  after it (open them all), and connects to the first. Every process connects to the first
+  ``ROBOT_PROCESSES`` ports of each robot in ``connect`` (a robot's MRTM and its guide), and
+  Zenoh retries those links until they are up, after any cut. Other processes (a
+  ``mrtm-team`` watcher) are linked by gossip, which Zenoh renews only when a new link
+  brings news of them.
 * ``tls=DIR`` links with TLS and mutual authentication (endpoints ``tls/HOST:PORT``): ``DIR``
   holds the team's CA certificate ``ca.pem`` and this robot's certificate and key,
   ``robot.pem`` and ``robot.key``, signed by that CA; a peer without a certificate of the
@@ -62,6 +66,10 @@ CONNECT_WAIT_MS = 500
 TX_QUEUE_BATCHES = 16
 #: A robot's later processes listen on the next of this many ports after the given one.
 PORT_RANGE = 9
+#: The processes of a robot every other process links to by address (its MRTM and its tour
+#: guide, on the robot's port and the next): Zenoh retries those links for ever, while a link
+#: it found by gossip is not made again once lost unless a new link brings news of it.
+ROBOT_PROCESSES = 2
 _SPECIAL = set(".^$*+?{}[]|()\\")
 
 
@@ -232,10 +240,12 @@ class ZenohTransport:
         """The session: listening on the given endpoints, or, when another process of this
         robot holds them, on the next free ports, connected to that process too."""
         zenoh, opts = self._zenoh, self.options
+        robots = tuple(_shifted(e, i) for e in opts.connect for i in range(ROBOT_PROCESSES))
         for shift in range(PORT_RANGE + 1 if opts.listen else 1):
             listen = tuple(_shifted(e, shift) for e in opts.listen)
-            connect = opts.connect if shift == 0 else tuple(dict.fromkeys(
-                opts.connect + tuple(_local(e) for e in opts.listen)))
+            own = tuple(_local(_shifted(e, i)) for e in opts.listen
+                        for i in range(min(shift, ROBOT_PROCESSES)))
+            connect = tuple(dict.fromkeys(robots + own))
             try:
                 session = zenoh.open(_config(zenoh, opts, listen, connect))
             except zenoh.ZError as exc:
