@@ -13,9 +13,10 @@ import re
 from pathlib import Path
 
 from mrtm.core.errors import BadArguments
-from mrtm.semantic.profile import PERSONAL, PROFILE, REGISTERED, ProfileField
+from mrtm.core.languages import SPOKEN
+from mrtm.semantic.profile import ALWAYS, PERSONAL, PROFILE, REGISTERED, ProfileField
 
-__all__ = ["ProfileField", "PROFILE", "PERSONAL", "REGISTERED", "MAX_TEXT", "TOPIC",
+__all__ = ["ProfileField", "PROFILE", "PERSONAL", "ALWAYS", "REGISTERED", "MAX_TEXT", "TOPIC",
            "check_field", "MAX_PICTURE_BYTES", "TYPES", "check_picture", "picture_image",
            "picture_from_file",
            "avatar", "profile_args"]
@@ -87,6 +88,11 @@ def check_field(name: str, value):
                                "_ or -")
         return topics
     text = "" if value is None else str(value)
+    if field.kind == "language":
+        if text and text not in SPOKEN:
+            raise BadArguments(f"{name} is a language the team speaks: one of "
+                               f"{', '.join(SPOKEN)}")
+        return text
     if field.kind == "picture":
         if text:
             try:
@@ -139,12 +145,13 @@ def avatar(seed: str, name: str = "") -> str:
 
 
 def profile_args(visitor: str, interests, consent: bool, name: str = "", age: str = "",
-                 origin: str = "", picture: str = "") -> dict:
+                 origin: str = "", picture: str = "", language: str = "") -> dict:
     """TourGuide.registerVisitor's arguments but ``taskId`` for ``visitor`` (a pseudonym):
-    their interests, and with their consent what else they gave, the picture an avatar
-    when they gave none; without it nothing else of theirs."""
+    their interests and language, and with their consent what else they gave, the picture
+    an avatar when they gave none; without it nothing else of theirs."""
     given = {"name": name, "age": age, "origin": origin, "interests": ",".join(interests),
-             "picture": picture or (avatar(visitor, name) if consent else "")}
+             "picture": picture or (avatar(visitor, name) if consent else ""),
+             "language": language}
     if not consent:
-        given = {k: v if k == "interests" else "" for k, v in given.items()}
+        given = {k: v if k in ALWAYS else "" for k, v in given.items()}
     return {"visitor": visitor, **{k: given[k] for k in REGISTERED}, "consent": bool(consent)}

@@ -89,7 +89,7 @@ def test_one_calls_deadline_through_every_hop(site):
     app = LocalClient(RpcEndpoint(local.transport(), "desk", prefix="TANK_", clock=clock),
                       "tank", deadlines=tank_cfg.deadline)
     args = {"taskId": tour, "visitor": "v-0000beef", "name": "", "age": "", "origin": "",
-            "interests": "robots", "picture": "", "consent": False}
+            "interests": "robots", "picture": "", "language": "", "consent": False}
     assert app.call("TourGuide", "registerVisitor", args) == {"meetPlace": "Elevator-7"}
 
     d0, m = T0 + 4.0, HOP_MARGIN_S      # Tank's config gives the method 4 s

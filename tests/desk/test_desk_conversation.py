@@ -26,14 +26,16 @@ CONTENT = Path(__file__).resolve().parents[1] / "tour" / "two_guides.ttl"
 
 
 def _guide(robot):
-    """cobot1's tour guide, as its node runs it, that never drives or speaks."""
+    """cobot1's tour guide, as its node runs it, that never drives or speaks (and would
+    speak every language the desk does)."""
     kb = KnowledgeBase(robot=robot)
     kb.load(CONTENT)
     places = Floorplan(kb.locations())
     return TourGuideApp(robot, kb, ("research", "people"), places, "Elevator-1",
-                        drive=lambda place: True, say=lambda text: None,
+                        drive=lambda place: True, say=lambda text, language: None,
                         ask=lambda pid, key, q: "", send=lambda msg: None,
-                        publish=lambda status: None, floor_of=lambda place: 1)
+                        publish=lambda status: None, floor_of=lambda place: 1,
+                        languages=("en", "es", "fr"))
 
 
 class Team:
@@ -227,7 +229,7 @@ def test_a_tour_hands_the_visitor_to_the_guide_that_holds_it(tmp_path):
     nia = team.app.kb.participant(pid)
     assert nia.interests == {"research", "people"}
     key = picture_key(nia.profile.pop("picture"))
-    assert nia.profile == {"name": "Nia", "age": "31", "origin": "Kenya"}
+    assert nia.profile == {"name": "Nia", "age": "31", "origin": "Kenya", "language": "en"}
     assert team.app.records.pictures.get(key) == "data:image/png;base64," + \
         base64.b64encode(PNG).decode()
     said = spoken(lines)
@@ -241,7 +243,7 @@ def test_without_consent_the_guide_gets_only_the_interests():
     outcome, lines, _, team = serve({"name": "Oz", "wants": "tour", "interests": ["people"],
                                      "consent": False, "age": 50, "origin": "Fiji"})
     oz = team.app.kb.participant(outcome["visitor"])
-    assert oz.profile == {"consent": "false"} and oz.interests == {"people"}
+    assert oz.profile == {"consent": "false", "language": "en"} and oz.interests == {"people"}
     register, = [c[2] for c in team.calls if c[1] == "registerVisitor"]
     assert register["name"] == register["picture"] == register["origin"] == ""
     assert QUESTIONS["age"] not in spoken(lines)             # nothing of theirs asked

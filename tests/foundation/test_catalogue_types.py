@@ -23,7 +23,7 @@ def test_catalogue_is_the_papers_module_and_the_hand_over():
     assert [(f.name, f.type) for f in register.args] == [
         ("taskId", "string"), ("visitor", "string"), ("name", "sealed"), ("age", "sealed"),
         ("origin", "sealed"), ("interests", "sealed"), ("picture", "sealed"),
-        ("consent", "bool")]
+        ("language", "sealed"), ("consent", "bool")]
     assert [f.type for f in method("Escort", "escort").args] == ["string", "time", "time"]
     assert len(catalogue_fingerprint()) == 16
 

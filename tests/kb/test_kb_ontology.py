@@ -14,7 +14,7 @@ OBJECT_PROPERTIES = ["hasDetails", "hasMetadata", "onLocation", "hasContent", "h
                      "hasActivity", "hasTourParticipant", "hasParticipant", "hasInterest",
                      "hasKnowledge", "hasTourKnowledge"]
 DATA_PROPERTIES = ["tourInformation", "timestamp", "name", "age", "picture", "placeOfOrigin",
-                   "city"]
+                   "city", "language"]
 
 
 def _graph() -> Graph:

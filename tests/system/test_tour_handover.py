@@ -73,7 +73,7 @@ def test_a_visitor_at_tanks_desk_is_in_the_booked_guides_group(deployment):
         transport, tank = tank_client(d)
         try:
             args = {"visitor": "v-00000001", "name": "", "age": "", "origin": "",
-                    "interests": "people", "picture": "", "consent": False}
+                    "interests": "people", "picture": "", "language": "", "consent": False}
             with pytest.raises(UnknownTask, match="cobot1 has no task 'cobot1:nope-1'"):
                 tank.call("TourGuide", "registerVisitor", {"taskId": "cobot1:nope-1", **args})
             with pytest.raises(NoProvider, match="cobot9"):

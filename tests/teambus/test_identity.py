@@ -137,7 +137,7 @@ def _malformed(caller: str) -> bytes:
 def _register(caller: str) -> bytes:
     m = catalogue.method("TourGuide", "registerVisitor")
     args = {"taskId": "cobot1:ab-1", "visitor": "v-00000001", "name": "", "age": "",
-            "origin": "", "interests": "people", "picture": "", "consent": False}
+            "origin": "", "interests": "people", "picture": "", "language": "", "consent": False}
     return codec.encode_request(Request(f"{caller}-1-aa", caller, "cobot1", "TourGuide",
                                         "registerVisitor", args, time.time() + 5),
                                 codec.wire_fingerprint(m))

@@ -47,7 +47,7 @@ REGISTER = catalogue.method("TourGuide", "registerVisitor")
 PICTURE = "data:image/svg+xml;base64,PHN2Zz48dGV4dD5BPC90ZXh0Pjwvc3ZnPg=="
 PROFILE = {"taskId": "cobot1:ab12cd-1", "visitor": ANNA.id, "name": "Anna", "age": "34",
            "origin": "Spain", "interests": "research,people", "picture": PICTURE,
-           "consent": True}
+           "language": "es", "consent": True}
 
 
 def _register(args, sealer):

@@ -72,7 +72,7 @@ def _guide(places):
     kb.load(DATA)
     link = GuideLink(MemoryBus().transport(), "cobot1")
     app = TourGuideApp("cobot1", kb, {"research"}, places, "Elevator-7",
-                       drive=lambda p: True, say=lambda text: None,
+                       drive=lambda p: True, say=lambda text, language: None,
                        ask=lambda pid, key, q: "", send=link.send, publish=link.publish,
                        floor_of=lambda p: 7)
     app.admit(Participant("anna", frozenset({"research"})))

@@ -29,7 +29,7 @@ def _guide(bus, robot, topics, settings, transcript, answers):
     app = TourGuideApp(
         robot, kb, topics, places, "Elevator-7",
         drive=lambda place: True,
-        say=lambda text: transcript.append((robot, text)),
+        say=lambda text, language: transcript.append((robot, text)),
         ask=lambda pid, key, q: answers.get(pid, {}).get(key, ""),
         send=link.send, publish=link.publish,
         floor_of=lambda place: places.get(place).floor, settings=settings)
@@ -140,7 +140,8 @@ def test_a_guide_plans_topics_until_nothing_is_left(pair):
 def _registered(visitor, consent=True, **profile):
     """TourGuide.registerVisitor's arguments, as the guide's node has them opened."""
     args = {"taskId": "cobot1:ab12cd-1", "visitor": visitor, "name": "", "age": "",
-            "origin": "", "interests": "", "picture": "", "consent": consent, **profile}
+            "origin": "", "interests": "", "picture": "", "language": "", "consent": consent,
+            **profile}
     return registration(args)
 
 
@@ -150,11 +151,13 @@ def test_a_registered_visitor_joins_and_operator_commands_change_the_guide(pair)
         "Elevator-7"                  # where to meet the group: the guide is there
     assert "eve" in a.members()
     eve = a.kb.participant("eve")
-    assert eve.profile == {"name": "Eve", "age": "29"} and eve.interests == {"people"}
+    # toured in the group's language, as she named none
+    assert eve.profile == {"name": "Eve", "age": "29", "language": "en"}
+    assert eve.interests == {"people"}
     # registered again (an operator correcting it): one profile, replaced
     a.register(*_registered("eve", name="Eve", origin="Peru", interests="people,research"))
     eve = a.kb.participant("eve")
-    assert eve.profile == {"name": "Eve", "origin": "Peru"}
+    assert eve.profile == {"name": "Eve", "origin": "Peru", "language": "en"}
     assert eve.interests == {"people", "research"} and a.members().count("eve") == 1
     a.publish_status(a.status())           # the guides meet: cobot2 hears whom cobot1 holds
     b.publish_status(b.status())
@@ -230,10 +233,13 @@ def test_a_visitor_without_consent_is_asked_nothing_and_kept_as_interests(pair):
     a.converse()
     assert not any("v-0d4a0d4a" in line or "Dana" in line for _, line in transcript)
     kept = a.kb.participant("v-0d4a0d4a")
-    assert kept.profile == {"consent": "false"} and kept.interests == {"architecture"}
+    # the interests and the language they are toured in, nothing of themselves
+    assert kept.profile == {"consent": "false", "language": "en"}
+    assert kept.interests == {"architecture"}
     shown = next(m for m in a.status().group if m.id == "v-0d4a0d4a")
     assert not shown.consent and shown.name == shown.origin == ""
-    # what travels to another guide names nobody: no profile beyond the refusal itself
+    # what travels to another guide names nobody: no profile beyond the refusal and the
+    # language
     a.publish_status(a.status())
     b.publish_status(b.status())
     assert _wait(lambda: "cobot2" in a.peers)

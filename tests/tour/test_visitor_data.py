@@ -31,7 +31,7 @@ def _guide(bus, robot, clock=time.time, retention_s=3600.0):
     transport = bus.transport()
     link = GuideLink(transport, robot)
     app = TourGuideApp(robot, kb, {"research"}, places, "Elevator-7", drive=lambda p: True,
-                       say=lambda text: None, ask=lambda pid, key, q: "", send=link.send,
+                       say=lambda text, language: None, ask=lambda pid, key, q: "", send=link.send,
                        publish=link.publish, floor_of=lambda p: places.get(p).floor,
                        settings=GuideSettings(retention_s=retention_s), clock=clock)
     link.attach(app.handle, app.on_status, None, app.on_privacy)
@@ -148,7 +148,7 @@ def test_a_guide_away_during_an_erasure_brings_the_visitor_back_to_no_one():
     places = Floorplan(kb.locations())
     link = GuideLink(away, "cobot3")
     c = TourGuideApp("cobot3", kb, {"research"}, places, "Elevator-7", drive=lambda p: True,
-                     say=lambda text: None, ask=lambda pid, key, q: "", send=link.send,
+                     say=lambda text, language: None, ask=lambda pid, key, q: "", send=link.send,
                      publish=link.publish, floor_of=lambda p: places.get(p).floor)
     link.attach(c.handle, c.on_status, None, c.on_privacy)
     for g in (a, b):

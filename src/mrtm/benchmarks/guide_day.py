@@ -96,7 +96,7 @@ class _Day:
             return True
         return drive
 
-    def _say(self, text: str) -> None:
+    def _say(self, text: str, language: str) -> None:
         self.sleep(ITEM_S)
 
     def _deliver(self) -> None:

@@ -36,7 +36,9 @@ with an empty group: the move that would empty it is not made. The result is in 
 order of the moves. Participants are compared by id; an unknown strategy, or a group
 holding one id twice, is BadArguments. ``choose_moves(strategy, owner, peers, contents)``
 does the same over several guides at once: each move is the largest gain over every peer,
-so a participant goes straight to the guide that serves it best.
+so a participant goes straight to the guide that serves it best. A participant moves only
+to a guide that speaks their language (``Participant.language``, ``GuideView.languages``)
+and whose group, if it has one, is toured in it (``mrtm.core.languages.group_language``).
 
 Under ``others_knowledge`` each group is kept as counts, per (topic, location) with
 details, of its members still keen on them, with bit masks of the locations reaching each
@@ -52,6 +54,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from mrtm.core.errors import BadArguments
+from mrtm.core.languages import DEFAULT, group_language
 from mrtm.planner import DETAIL_THRESHOLD
 from mrtm.planner.selection import exact_share
 from mrtm.semantic.concepts import DETAILS, INTRODUCTION, Content, Participant
@@ -118,11 +121,22 @@ def strategy(name: str) -> Strategy:
 
 @dataclass(frozen=True)
 class GuideView:
-    """What matching needs to know of a guide: its topics and its group."""
+    """What matching needs to know of a guide: its topics, its group and its languages."""
     robot: str
     topics: frozenset[str]            # topics the guide knows / talks about
     group: tuple[Participant, ...]    # its current participants
     covered: frozenset[str] = frozenset()   # content ids it told on its tours
+    #: the languages it speaks to visitors (empty: the default)
+    languages: tuple[str, ...] = ()
+
+    def speaks(self) -> tuple[str, ...]:
+        return self.languages or DEFAULT
+
+    def language(self) -> str | None:
+        """The language its group is toured in (mrtm.core.languages.group_language); None
+        with no group."""
+        return group_language([p.language for p in self.group], self.speaks()) \
+            if self.group else None
 
 
 def _check(name: str) -> Strategy:
@@ -357,6 +371,9 @@ def choose_moves(strategy: str, owner: GuideView, peers, contents: Mapping[str, 
         return []
     model = _Model(contents, detail_threshold)
     scorers = [strategy_scorer(strategy, owner, p, model) for p in peers]
+    # a participant goes only to a guide that speaks their language and whose group (once
+    # it has one) is toured in it
+    tongues = [peer.language() for peer in peers]
     fixed = None if _check(strategy).group_dependent else [
         {p.id: sc(p) for p in owner.group if p.id not in stay} for sc in scorers]
     moves: list[tuple[str, str]] = []
@@ -367,6 +384,9 @@ def choose_moves(strategy: str, owner: GuideView, peers, contents: Mapping[str, 
             if p.id in stay:
                 continue
             for k, sc in enumerate(scorers):
+                if p.language not in peers[k].speaks() or tongues[k] not in (None,
+                                                                            p.language):
+                    continue
                 now, then = fixed[k][p.id] if fixed is not None else sc(p)
                 gain = then - now
                 if gain > transfer_cost or (now == 0 and gain > 0):
@@ -380,6 +400,7 @@ def choose_moves(strategy: str, owner: GuideView, peers, contents: Mapping[str, 
             break
         _, p, k = best
         staying.remove(p)
+        tongues[k] = tongues[k] or p.language
         for j, sc in enumerate(scorers):
             if j == k:
                 sc.move(p)

@@ -22,6 +22,8 @@ class Member:
     consent: bool = True
     #: the key of their picture (``Picture``), "" for none
     picture: str = ""
+    #: the language they are toured in (mrtm.core.languages), "" for the default
+    language: str = ""
 
 
 @dataclasses.dataclass(frozen=True)

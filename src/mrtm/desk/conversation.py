@@ -253,7 +253,8 @@ class Receptionist:
         interests = self._interests()
         consent = self._choose("consent", self._yes_no) is True   # no answer: nothing kept
         visitor = pseudonym()
-        profile = profile_args(visitor, interests, consent, **self._profile(name, consent))
+        profile = profile_args(visitor, interests, consent, **self._profile(name, consent),
+                               language=self.language)
         outcome = {"wants": "tour", "visitor": visitor, "interests": interests,
                    "consent": consent}
         try:

@@ -155,7 +155,8 @@ class TestSet:
             g.add((s, GT.hasMetadata, GT[c.topic]))
             g.add((s, GT.hasMetadata, GT[c.level]))
             g.add((s, GT.onLocation, DATA[c.location]))
-            g.add((s, GT.tourInformation, Literal(c.information)))
+            for lang, text in c.texts:
+                g.add((s, GT.tourInformation, Literal(text, lang=lang)))
             for d in c.details:
                 g.add((s, GT.hasDetails, DATA[d]))
         for r in self.robots:
@@ -192,9 +193,23 @@ def _add(contents: dict, rng: random.Random, office: str, topic: str, cfg: SetCo
     if rng.random() < cfg.p_details:
         details = (f"C{n + 1:05d}",)
     contents[intro] = Content(intro, topic, INTRODUCTION, office,
-                              f"Introduction to {topic} at {office}.", details)
+                              _texts(INTRODUCTION, topic, office), details)
     for d in details:
-        contents[d] = Content(d, topic, DETAILS, office, f"Details on {topic} at {office}.")
+        contents[d] = Content(d, topic, DETAILS, office, _texts(DETAILS, topic, office))
+
+
+#: What a generated item says, in each language the team speaks (mrtm.core.languages).
+_SAYS = {INTRODUCTION: {"en": "Introduction to {topic} at {office}.",
+                        "es": "Introducción a {topic} en {office}.",
+                        "fr": "Introduction à {topic} au {office}."},
+         DETAILS: {"en": "Details on {topic} at {office}.",
+                   "es": "Detalles sobre {topic} en {office}.",
+                   "fr": "Détails sur {topic} au {office}."}}
+
+
+def _texts(level: str, topic: str, office: str) -> tuple[tuple[str, str], ...]:
+    return tuple((lang, says.format(topic=topic, office=office))
+                 for lang, says in _SAYS[level].items())
 
 
 def generate_set(config: SetConfig = SetConfig(), seed: int = 0) -> TestSet:

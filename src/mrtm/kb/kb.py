@@ -37,9 +37,13 @@ log = logging.getLogger(__name__)
 __all__ = ["KnowledgeBase", "PROFILE_FIELDS"]
 
 PROFILE_FIELDS = {"name": GT.name, "age": GT.age, "picture": GT.picture,
-                  "origin": GT.placeOfOrigin, "city": GT.city, "consent": GT.profileConsent}
+                  "origin": GT.placeOfOrigin, "city": GT.city, "consent": GT.profileConsent,
+                  "language": GT.language}
 """Participant.profile keys and the data properties they are stored in (``consent``:
 "false" for a visitor who keeps their profile to themselves)."""
+#: The profile keys that identify a visitor: all but their consent and the language they
+#: are toured in (kept without consent, and after an erasure while they tour).
+IDENTIFYING = tuple(k for k in PROFILE_FIELDS if k not in ("consent", "language"))
 
 _GT = str(GT)
 _KINDS = ((GT.Elevator, "elevator"), (GT.Floor, "floor"), (GT.Building, "building"),
@@ -257,15 +261,23 @@ class KnowledgeBase:
         else:
             level = DETAILS if self.engine.subjects(GT.hasDetails, term) else INTRODUCTION
         loc = self._obj(term, GT.onLocation)
-        info = self._obj(term, GT.tourInformation)
+        # one text a language (untagged: English); none at all is an English item untold
+        texts = {}
+        for info in sorted(self.engine.objects(term, GT.tourInformation), key=str):
+            texts.setdefault(getattr(info, "language", None) or "en", str(info))
         return Content(self.id_of(term), topics[0] if topics else "", level,
                        self.id_of(loc) if loc is not None else "",
-                       str(info) if info is not None else "",
+                       tuple(texts.items()) or (("en", ""),),
                        tuple(self._ids(term, GT.hasDetails)))
 
     def contents(self) -> list[Content]:
         """Every Content, sorted by id."""
         return [self.content(t) for t in self._instances(GT.Content)]
+
+    def languages(self, robot: str) -> tuple[str, ...]:
+        """The languages a robot speaks to visitors, as its profile says (sorted; empty
+        when it says none)."""
+        return tuple(sorted(str(o) for o in self.engine.objects(self.iri(robot), GT.language)))
 
     def participant(self, ident: str) -> Participant:
         """The Participant (a User) of that id, with interests, knowledge and profile
@@ -412,11 +424,11 @@ class KnowledgeBase:
 
     def erase_profile(self, participant: str) -> int:
         """Erase what identifies a participant who is still touring (name, age, picture,
-        origin, city), keeping their interests and knowledge, and mark that they keep
-        their profile to themselves from now on. The number of facts that left."""
+        origin, city), keeping their interests, language and knowledge, and mark that they
+        keep their profile to themselves from now on. The number of facts that left."""
         u = self.iri(participant)
-        facts = [(u, prop, o) for key, prop in PROFILE_FIELDS.items() if key != "consent"
-                 for o in list(self.engine.objects(u, prop))]
+        facts = [(u, PROFILE_FIELDS[key], o) for key in IDENTIFYING
+                 for o in list(self.engine.objects(u, PROFILE_FIELDS[key]))]
         gone = self.remove(facts) if facts else []
         if not any(True for _ in self.engine.objects(u, GT.profileConsent)):
             self.add([(u, GT.profileConsent, Literal("false", datatype=XSD.boolean))])
@@ -425,14 +437,14 @@ class KnowledgeBase:
     def holds_identity(self, participant: str) -> bool:
         """Whether this knowledge base holds anything identifying the participant."""
         u = self.iri(participant)
-        return any(True for key, prop in PROFILE_FIELDS.items() if key != "consent"
-                   for _ in self.engine.objects(u, prop))
+        return any(True for key in IDENTIFYING
+                   for _ in self.engine.objects(u, PROFILE_FIELDS[key]))
 
     def identified(self) -> set[str]:
         """The participants this knowledge base holds anything identifying of (as
         ``holds_identity``), found from the profile facts held, not from a list of ids."""
-        return {self.id_of(s) for key, prop in PROFILE_FIELDS.items() if key != "consent"
-                for s, _, _ in self.engine.match(p=prop)}
+        return {self.id_of(s) for key in IDENTIFYING
+                for s, _, _ in self.engine.match(p=PROFILE_FIELDS[key])}
 
     def forget_participant(self, participant: str) -> int:
         """Erase a participant: every fact naming it, its summary, what was sent of it.

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import yaml
 
+from mrtm.core.languages import SPOKEN
 from mrtm.semantic.concepts import LEVELS, Content, Location, Participant, Robot
 from mrtm.planner.delivery import Stop, plan_delivery
 from mrtm.planner.errors import ScenarioError
@@ -157,9 +158,15 @@ def _content(i: int, raw, locations: Mapping[str, Location]) -> Content:
     if where not in locations:
         raise ScenarioError(f"{f.where}: unknown location {where!r}")
     information = f.data.get("information", "")
-    if not isinstance(information, str):
-        raise f.wrong("information", "a string", information)
-    return Content(ident, f.text("topic"), level, where, information=information,
+    if isinstance(information, str):
+        texts = {"en": information}
+    elif isinstance(information, dict) and information and all(
+            lang in SPOKEN and isinstance(t, str) for lang, t in information.items()):
+        texts = information
+    else:
+        raise f.wrong("information", "a string (English) or a mapping of language code "
+                      f"({', '.join(SPOKEN)}) to text", information)
+    return Content(ident, f.text("topic"), level, where, texts=tuple(texts.items()),
                    details=tuple(f.texts("details", [])))
 
 

@@ -139,7 +139,8 @@ class TourGuideNode:
         self.app = app = TourGuideApp(
             robot, kb, rospy.get_param("~topics", []), places, start_place, drive, self.say,
             self.ask, self.link.send, self.link.publish,
-            lambda p: places.floor(p) if p in places else 0, self.settings)
+            lambda p: places.floor(p) if p in places else 0, self.settings,
+            languages=config.languages)
         app.records.publish = self.link.publish_record
         app.visitor_data.publish = self.link.publish_privacy
         for p in self.group:
@@ -155,12 +156,13 @@ class TourGuideNode:
         rospy.Service("tour_guide/report", GuideReport, self.report)
         rospy.Service("tour_guide/exchange", Exchange, self.exchange)
 
-    def say(self, text: str) -> None:
-        rospy.logdebug("%s says a sentence of %d characters", self.robot, len(text))
+    def say(self, text: str, language: str) -> None:
+        rospy.logdebug("%s says a sentence of %d characters in %s", self.robot, len(text),
+                       language)
         try:
             # sealed here, opened where it is spoken: the MRTMs between only route it
             res = self.say_srv(request_from_args(self.say_m, codec.seal_args(
-                self.say_m, {"message": text, "language": ""}, self.sealer)))
+                self.say_m, {"message": text, "language": language}, self.sealer)))
             if not res.success:
                 rospy.logwarn("%s: Speech.say: %s", self.robot, res.error)
         except rospy.ServiceException as exc:

@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from mrtm.core.languages import DEFAULT
+
 INTRODUCTION = "introduction"
 DETAILS = "details"
 LEVELS = (INTRODUCTION, DETAILS)
@@ -36,12 +38,30 @@ class Content:
     topic: str
     level: str               # INTRODUCTION | DETAILS
     location: str            # Location.id
-    information: str = ""    # tourInformation text, what the robot says
+    #: (language, tourInformation text) sorted by language: what the robot says, in each
+    #: language it can be told in (an untagged text is English; a str is the English text)
+    texts: tuple[tuple[str, str], ...] = (("en", ""),)
     details: tuple[str, ...] = ()   # ids of the details items of an introduction
 
     def __post_init__(self):
         if self.level not in LEVELS:
             raise ValueError(f"content {self.id!r}: level {self.level!r} is not one of {LEVELS}")
+        texts = {"en": self.texts} if isinstance(self.texts, str) else dict(self.texts)
+        object.__setattr__(self, "texts", tuple(sorted(texts.items())))
+
+    @property
+    def languages(self) -> frozenset[str]:
+        """The languages it can be told in."""
+        return frozenset(lang for lang, _ in self.texts)
+
+    def text(self, language: str) -> str | None:
+        """What the robot says in ``language`` (None: not told in it)."""
+        return dict(self.texts).get(language)
+
+    @property
+    def information(self) -> str:
+        """Its English text ("" when it has none)."""
+        return self.text("en") or ""
 
 
 @dataclass
@@ -51,6 +71,11 @@ class Participant:
     interests: frozenset[str] = frozenset()
     knowledge: frozenset[str] = frozenset()
     profile: dict[str, str] = field(default_factory=dict)   # name, age, picture, origin, city
+
+    @property
+    def language(self) -> str:
+        """The language they are toured in (their profile's, else the default)."""
+        return self.profile.get("language") or DEFAULT[0]
 
 
 @dataclass

@@ -56,4 +56,4 @@ class KbContext:
             topics = frozenset()
         return GuideView(robot, topics,
                          tuple(self.kb.participant(p) for p in members),
-                         self.kb.covered(robot))
+                         self.kb.covered(robot), self.kb.languages(robot))

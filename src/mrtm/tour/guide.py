@@ -35,7 +35,8 @@ from mrtm.collab.protocol import Guide
 from mrtm.kb import KnowledgeBase
 from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
-from mrtm.core.errors import Busy, ConfigError
+from mrtm.core.errors import BadArguments, Busy, ConfigError
+from mrtm.core.languages import DEFAULT, group_language
 from mrtm.tour.records import GuideRecords
 from mrtm.tour.visitors import PICTURE_URN, picture_key
 from mrtm.collab.status import GuideCommand, GuideStatus, Member, Picture
@@ -60,7 +61,8 @@ TOLD_KEPT = 200
 
 
 class TourGuideApp:
-    """``drive(place) -> bool`` moves the robot (True on arrival); ``say(text)`` speaks;
+    """``drive(place) -> bool`` moves the robot (True on arrival); ``say(text, language)``
+    speaks (a language code, mrtm.core.languages); ``languages`` are the ones it speaks;
     ``ask(pid, key, question) -> str`` is the visitor's answer; ``send(msg)`` and
     ``publish(status)`` reach the other guides; ``floor_of(place)`` and the planner's
     ``places`` (a ``Distances``: the deployed guide's are the building graph's, as its base
@@ -75,9 +77,11 @@ class TourGuideApp:
                  ask: Callable[[str, str, str], str], send: Callable[[Message], None],
                  publish: Callable[[GuideStatus], None], floor_of: Callable[[str], int],
                  settings: GuideSettings = GuideSettings(),
-                 clock: Callable[[], float] = time.time, incarnation: int | None = None):
+                 clock: Callable[[], float] = time.time, incarnation: int | None = None,
+                 languages: tuple[str, ...] = DEFAULT):
         self.robot = robot
         self.kb = kb
+        self.languages = tuple(languages)
         self.topics = frozenset(topics)
         self.places = places
         self.location = start_place
@@ -89,7 +93,8 @@ class TourGuideApp:
         self.lock = threading.RLock()
         r = kb.iri(robot)
         kb.add([(r, RDF.type, GT.Companion)]
-               + [(r, GT.hasInterest, kb.topic_iri(t)) for t in sorted(self.topics)])
+               + [(r, GT.hasInterest, kb.topic_iri(t)) for t in sorted(self.topics)]
+               + [(r, GT.language, Literal(lang)) for lang in self.languages])
         self.context = KbContext(kb)
         nowhere = sorted(f"{c.id} at {c.location}" for c in self.context.contents.values()
                          if c.location not in places)
@@ -122,8 +127,16 @@ class TourGuideApp:
 
     def register(self, visitor: Participant, picture: str = "") -> str:
         """A visitor handed to this guide (``mrtm.tour.visitors.registration``) joins its
-        group; one already in it has their profile replaced. Where to meet the group now
-        (where the guide is, or its next stop). BadArguments when another guide holds them."""
+        group; one already in it has their profile replaced. A visitor who names no language
+        is toured in the group's. Where to meet the group now (where the guide is, or its
+        next stop). BadArguments when another guide holds them, or for a language this
+        guide does not speak."""
+        language = visitor.profile.get("language") or self.language()
+        if language not in self.languages:
+            raise BadArguments(f"{self.robot} speaks {', '.join(self.languages)}, not "
+                               f"{language!r}: a tour in it goes to a guide that does")
+        visitor = Participant(visitor.id, visitor.interests, visitor.knowledge,
+                              {**visitor.profile, "language": language})
         with self.lock:
             known = visitor.id in self.guide.roster.members()
             if not known:
@@ -189,6 +202,14 @@ class TourGuideApp:
         with self.lock:
             return [self.kb.participant(p) for p in self.guide.roster.members()]
 
+    def language(self) -> str:
+        """The language the group is toured in: the one most of its members chose (a tie:
+        the first of this guide's languages among them); with no group, the guide's
+        first."""
+        with self.lock:
+            chosen = [self.kb.participant(p).language for p in self.guide.roster.members()]
+        return group_language(chosen, self.languages)
+
     def converse(self) -> None:
         """Talk with the members met for the first time: ask what no guide asked yet."""
         for p in self.group():
@@ -201,7 +222,7 @@ class TourGuideApp:
             for key in ("origin", "city"):
                 if key in p.profile:
                     continue
-                self.say(f"{name}, {QUESTIONS[key].lower()}")
+                self.say(f"{name}, {QUESTIONS[key].lower()}", self.language())
                 answer = self.ask(p.id, key, QUESTIONS[key]).strip()
                 if answer:
                     with self.lock:
@@ -252,15 +273,18 @@ class TourGuideApp:
                            self.transfers_in(), self.tour, joining)
 
     def coverage(self, p: Participant) -> float:
-        """Share of the building's content on ``p``'s interests that ``p`` has heard."""
-        relevant = {c.id for c in self.context.contents.values() if c.topic in p.interests}
+        """Share of the building's content on ``p``'s interests, told in their language,
+        that ``p`` has heard."""
+        relevant = {c.id for c in self.context.contents.values()
+                    if c.topic in p.interests and p.language in c.languages}
         return len(relevant & p.knowledge) / len(relevant) if relevant else 1.0
 
     def _member(self, p: Participant) -> Member:
         pr = p.profile
         return Member(p.id, pr.get("name", ""), pr.get("age", ""), pr.get("origin", ""),
                       pr.get("city", ""), tuple(sorted(p.interests)), self.coverage(p),
-                      pr.get("consent") != "false", picture_key(pr.get("picture", "")))
+                      pr.get("consent") != "false", picture_key(pr.get("picture", "")),
+                      pr.get("language", ""))
 
     def transfers_in(self) -> int:
         """Participants this guide has received from other guides (or re-homed)."""
@@ -320,10 +344,12 @@ class TourGuideApp:
             return self.exchanges - before
 
     def plan(self):
-        """The topic and stops for the group as it is now (None when nothing is left)."""
+        """The topic and stops for the group as it is now (None when nothing is left), of
+        the content told in the group's language."""
+        language = self.language()
         with self.lock:
             group = [self.kb.participant(p) for p in self.guide.roster.members()]
-            contents = list(self.context.contents.values())
+            contents = [c for c in self.context.contents.values() if language in c.languages]
         if not group:
             return None, ()
         me = Robot(self.robot, topics=self.topics, location=self.location)
@@ -352,7 +378,7 @@ class TourGuideApp:
             self.publish_status(self.status())
             return None
         self.stalled = False
-        self.say(f"Let us talk about {topic}.")
+        self.say(f"Let us talk about {topic}.", self.language())
         remaining = list(stops)
         while remaining:
             stop = self._next_stop(remaining)
@@ -388,9 +414,13 @@ class TourGuideApp:
     def tell(self, stop) -> None:
         members = self.members()
         self._planned_for = members
+        language = self.language()
         for cid in stop.contents:
             content = self.context.contents[cid]
-            self.say(content.information or f"This is {cid}.")
+            text = content.text(language)
+            if text is None:            # the group's language changed since the plan
+                continue
+            self.say(text or f"This is {cid}.", language)
             with self.lock:
                 self.told_count += 1
                 now = self.clock()

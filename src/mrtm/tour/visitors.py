@@ -1,8 +1,8 @@
 """A visitor handed to a guide (TourGuide.registerVisitor), and the pictures it holds.
 
 * ``registration(args)``: the method's arguments, opened, as a Participant and their
-  picture; BadArguments naming the field. Without consent only the interests are kept:
-  nothing else of theirs is looked at.
+  picture; BadArguments naming the field. Without consent only the interests and the
+  language are kept: nothing else of theirs is looked at.
 * ``PictureStore``: the pictures of the visitors whose profile this guide holds, by key (a
   random token, never derived from the picture or the visitor). The knowledge base names
   a picture ``urn:mrtm:picture:<key>`` in the visitor's profile, so an exchange carries the
@@ -16,7 +16,7 @@ from typing import Mapping
 
 from mrtm.core.ids import ID
 from mrtm.core.errors import BadArguments
-from mrtm.visitor_profile import REGISTERED, check_field
+from mrtm.visitor_profile import ALWAYS, REGISTERED, check_field
 from mrtm.semantic.concepts import Participant
 
 __all__ = ["registration", "PictureStore", "PICTURE_URN", "picture_key"]
@@ -36,15 +36,16 @@ def registration(args: Mapping) -> tuple[Participant, str]:
     if not ID.fullmatch(visitor):
         raise BadArguments("TourGuide.registerVisitor: visitor must be a pseudonymous id "
                            "(letters, digits, _ and -, at most 64)")
-    # without consent nothing but the interests is looked at
-    names = REGISTERED if args.get("consent") else ("interests",)
+    # without consent nothing but the interests and the language is looked at
+    names = REGISTERED if args.get("consent") else ALWAYS
     try:
         given = {name: check_field(name, args.get(name, "")) for name in names}
     except BadArguments as exc:
         raise BadArguments(f"TourGuide.registerVisitor: {exc}") from None
     interests = frozenset(given.pop("interests"))
     if not args.get("consent"):
-        return Participant(visitor, interests, profile={"consent": "false"}), ""
+        kept = {k: v for k, v in given.items() if v}
+        return Participant(visitor, interests, profile={**kept, "consent": "false"}), ""
     picture = given.pop("picture")
     return Participant(visitor, interests, profile={k: v for k, v in given.items() if v}), \
         picture
