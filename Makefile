@@ -34,7 +34,7 @@ help:
 	@echo "make eval    the paper's evaluation, write results/eval/ (results.json, figures)"
 	@echo "make mutate  mutation testing of the pure rooms, write results/mutation.json (long)"
 	@echo "make docs    write the tables in docs/ from the committed results/"
-	@echo "make catalogues  the desk's new or changed sentences into its .po files"
+	@echo "make catalogues  the desk's and the guide's new or changed sentences into .po files"
 	@echo "make clean   remove build/ and .venv/"
 
 setup: $(STAMP)/apt $(STAMP)/venv check-generated $(STAMP)/catkin $(STAMP)/lcm build/team.key \
@@ -126,20 +126,28 @@ eval: setup
 
 # Mutation testing (mutmut) of core, collab, planner and the kb rule engine, niced, module by
 # module -> results/mutation.json; MUTATE_ARGS="--modules core/calls.py" for some of them.
-# The desk's sentences: gettext catalogues, .po sources compiled to .mo (Babel's pybabel).
-LOCALE     := src/mrtm/desk/locale
-CATALOGUES := $(wildcard $(LOCALE)/*/LC_MESSAGES/mrtm_desk.po)
+# The desk's and the tour guide's sentences: gettext catalogues, .po sources compiled to .mo
+# (Babel's pybabel).
+LOCALE       := src/mrtm/desk/locale
+GUIDE_LOCALE := src/mrtm/tour/locale
+CATALOGUES   := $(wildcard $(LOCALE)/*/LC_MESSAGES/mrtm_desk.po \
+	$(GUIDE_LOCALE)/*/LC_MESSAGES/mrtm_guide.po)
 $(STAMP)/catalogues: $(STAMP)/venv $(CATALOGUES)
 	$(VENV)/bin/pybabel compile -d $(LOCALE) -D mrtm_desk
+	$(VENV)/bin/pybabel compile -d $(GUIDE_LOCALE) -D mrtm_guide
 	@touch $@
 
-# After changing the desk's sentences: the template from the code, then each language's
-# file updated from it (new sentences untranslated, for a translator; make test says which).
+# After changing the sentences: each template from the code, then each language's file
+# updated from it (new sentences untranslated, for a translator; make test says which).
 catalogues: $(STAMP)/venv
 	$(VENV)/bin/pybabel extract --no-default-keywords -k N_ -k t -k ngettext:1,2 \
 		--no-location --omit-header -o $(LOCALE)/mrtm_desk.pot src/mrtm/desk/conversation.py
 	$(VENV)/bin/pybabel update -i $(LOCALE)/mrtm_desk.pot -d $(LOCALE) -D mrtm_desk \
 		--no-fuzzy-matching --ignore-obsolete -w 96
+	$(VENV)/bin/pybabel extract --no-default-keywords -k N_ --no-location --omit-header \
+		-o $(GUIDE_LOCALE)/mrtm_guide.pot src/mrtm/tour/sentences.py
+	$(VENV)/bin/pybabel update -i $(GUIDE_LOCALE)/mrtm_guide.pot -d $(GUIDE_LOCALE) \
+		-D mrtm_guide --no-fuzzy-matching --ignore-obsolete -w 96
 
 $(STAMP)/mutmut: $(STAMP)/venv tests/mutation/requirements.txt
 	$(PY) -m pip install -q --disable-pip-version-check -r tests/mutation/requirements.txt

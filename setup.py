@@ -26,8 +26,11 @@ except ImportError:  # pip without Debian's catkin_pkg: same fields, by hand
 setup(**generate_distutils_setup(
     packages=find_packages(os.path.join(HERE, "src")),
     package_data={"mrtm.interface": ["page.html", "page.js", "style.css", "login.html"],
-                  # the desk's catalogues: .po sources, and the .mo make setup compiles
+                  # the desk's and the guide's catalogues: .po sources, and the .mo
+                  # make setup compiles
                   "mrtm.desk": ["locale/*.pot", "locale/*/LC_MESSAGES/*.po",
+                                "locale/*/LC_MESSAGES/*.mo"],
+                  "mrtm.tour": ["locale/*.pot", "locale/*/LC_MESSAGES/*.po",
                                 "locale/*/LC_MESSAGES/*.mo"]},
     package_dir={"": "src"},
     data_files=_shared_files(),

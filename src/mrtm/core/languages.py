@@ -4,14 +4,20 @@ announces it speaks (its config's ``languages``) and a booking asks for
 ``fold`` is how what a visitor says is compared, in any of them."""
 from __future__ import annotations
 
+import gettext
 import unicodedata
+from pathlib import Path
 
-__all__ = ["SPOKEN", "DEFAULT", "fold", "group_language"]
+from mrtm.core.errors import ConfigError
+
+__all__ = ["SPOKEN", "DEFAULT", "SOURCE", "fold", "group_language", "catalogue"]
 
 #: code -> the language's name in itself
 SPOKEN = {"en": "English", "es": "español", "fr": "français"}
 #: What a robot speaks when its config names nothing.
 DEFAULT = ("en",)
+#: The language of the sentences in the code (the gettext source language).
+SOURCE = "en"
 
 
 def fold(text: str) -> str:
@@ -31,3 +37,19 @@ def group_language(chosen, spoken=DEFAULT) -> str:
     order = {lang: i for i, lang in enumerate(spoken)}
     return min(set(chosen), key=lambda lang: (-chosen.count(lang), order.get(lang, len(order)),
                                               lang))
+
+
+def catalogue(domain: str, folder: Path, language: str) -> gettext.NullTranslations:
+    """The gettext catalogue of ``domain`` in ``language`` (``folder/LANG/LC_MESSAGES/
+    DOMAIN.mo``; the source language's is the code's own); ConfigError for a language the
+    team does not speak or a catalogue not compiled."""
+    if language not in SPOKEN:
+        raise ConfigError(f"the team speaks {', '.join(SPOKEN)}, not {language!r}")
+    if language == SOURCE:
+        return gettext.NullTranslations()
+    try:
+        return gettext.translation(domain, folder, languages=[language])
+    except OSError:
+        raise ConfigError(f"the {language} catalogue of {domain} is not compiled "
+                          f"({folder}/{language}/LC_MESSAGES/{domain}.mo): run make "
+                          "setup") from None

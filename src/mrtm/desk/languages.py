@@ -9,15 +9,13 @@ from __future__ import annotations
 import gettext
 from pathlib import Path
 
-from mrtm.core.errors import ConfigError
-from mrtm.core.languages import SPOKEN, fold as plain
+from mrtm.core.languages import SOURCE, SPOKEN, catalogue, fold as plain
 
 __all__ = ["DOMAIN", "LOCALE_DIR", "LANGUAGES", "SOURCE", "N_", "translation",
            "language_named", "words", "plain"]
 
 DOMAIN = "mrtm_desk"
 LOCALE_DIR = Path(__file__).resolve().parent / "locale"
-SOURCE = "en"
 #: The desk's languages (the team's, mrtm.core.languages): code -> the names a visitor may
 #: give it, its own name and code among them, folded.
 _OTHER_NAMES = {"en": ("inglés", "anglais"), "es": ("spanish", "castellano", "espagnol"),
@@ -34,16 +32,7 @@ def N_(message: str) -> str:
 def translation(language: str) -> gettext.NullTranslations:
     """The desk's catalogue of ``language`` (the source language's is the code's own);
     ConfigError for a language the desk does not speak or a catalogue not compiled."""
-    if language not in LANGUAGES:
-        raise ConfigError(f"the desk speaks {', '.join(LANGUAGES)}, not {language!r}")
-    if language == SOURCE:
-        return gettext.NullTranslations()
-    try:
-        return gettext.translation(DOMAIN, LOCALE_DIR, languages=[language])
-    except OSError:
-        raise ConfigError(f"the desk's {language} catalogue is not compiled "
-                          f"({LOCALE_DIR}/{language}/LC_MESSAGES/{DOMAIN}.mo): run make "
-                          "setup") from None
+    return catalogue(DOMAIN, LOCALE_DIR, language)
 
 
 def language_named(answer: str) -> str | None:

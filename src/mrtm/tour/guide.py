@@ -44,7 +44,9 @@ from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
 from mrtm.tour.privacy import VisitorData
+from mrtm.tour.sentences import sentence
 from mrtm.tour.settings import GuideSettings
+from mrtm.semantic.labels import TopicLabels
 
 __all__ = ["TourGuideApp", "QUESTIONS"]
 
@@ -82,6 +84,9 @@ class TourGuideApp:
         self.robot = robot
         self.kb = kb
         self.languages = tuple(languages)
+        for language in self.languages:
+            sentence("topic", language, topic="")   # ConfigError now if not compiled
+        self.labels = TopicLabels.load()         # topics named in the group's language
         self.topics = frozenset(topics)
         self.places = places
         self.location = start_place
@@ -222,7 +227,8 @@ class TourGuideApp:
             for key in ("origin", "city"):
                 if key in p.profile:
                     continue
-                self.say(f"{name}, {QUESTIONS[key].lower()}", self.language())
+                language = self.language()
+                self.say(sentence(key, language, name=name), language)
                 answer = self.ask(p.id, key, QUESTIONS[key]).strip()
                 if answer:
                     with self.lock:
@@ -378,7 +384,9 @@ class TourGuideApp:
             self.publish_status(self.status())
             return None
         self.stalled = False
-        self.say(f"Let us talk about {topic}.", self.language())
+        language = self.language()
+        self.say(sentence("topic", language, topic=self.labels.name(topic, language)),
+                 language)
         remaining = list(stops)
         while remaining:
             stop = self._next_stop(remaining)
@@ -420,7 +428,7 @@ class TourGuideApp:
             text = content.text(language)
             if text is None:            # the group's language changed since the plan
                 continue
-            self.say(text or f"This is {cid}.", language)
+            self.say(text or sentence("item", language, item=cid), language)
             with self.lock:
                 self.told_count += 1
                 now = self.clock()
