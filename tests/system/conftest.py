@@ -48,12 +48,14 @@ class Deployment:
 
     def cobot(self, robot: str, core: Roscore | None = None, team_bus: str | None = None,
               services=("behaviours/Escort/escort", "mrtm/Escort/escort"),
-              params: dict | None = None, **args):
+              params: dict | None = None, languages: list[str] | None = None, **args):
         """The CoBot through ``roslaunch mrtm cobot.launch`` (on ``team_bus`` when given,
         else the team's): its simulated base, behaviours and MRTM, and with ``guide=True``
         its tour guide; ``args`` are the launch file's, ``params`` the nodes' private
-        parameters that differ from config/cobot_params.yaml."""
-        cfg = self.config("cobot1", robot, **({"team_bus": team_bus} if team_bus else {}))
+        parameters that differ from config/cobot_params.yaml, ``languages`` what it speaks
+        when not cobot1's."""
+        cfg = self.config("cobot1", robot, **({"team_bus": team_bus} if team_bus else {}),
+                          **({"languages": languages} if languages else {}))
         proc = start_cobot(core or self.roscore, robot, cfg, services=services,
                            params=params, log_dir=self.tmp / "nodes", **args)
         self.launched.append(proc)
@@ -93,6 +95,15 @@ class Deployment:
                              env=core.env, capture_output=True, text=True, timeout=30)
         assert run.returncode == 0, run.stderr
         return yaml.safe_load(run.stdout.split("\n---")[0])
+
+    def rosservice(self, robot: str, service: str, request: str,
+                   core: Roscore | None = None) -> dict:
+        """``rosservice call /ROBOT/SERVICE REQUEST``: the reply, as YAML."""
+        core = core or self.roscore
+        run = subprocess.run(["rosservice", "call", f"/{robot}/{service}", request],
+                             env=core.env, capture_output=True, text=True, timeout=30)
+        assert run.returncode == 0, run.stderr
+        return yaml.safe_load(run.stdout)
 
     def close(self):
         self.watcher.close()

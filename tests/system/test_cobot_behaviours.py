@@ -92,8 +92,8 @@ def test_receptionist_at_the_keyboard(deployment):
     assert "Your guide cobot1 will meet you at Elevator-1." in run.stdout
     # Luis is answered in Spanish, and Tank's speech says it with its Spanish voice
     assert "TANK: Reid Simmons está en Office-3001." in run.stdout
-    d.speech.wait_for_output("SAYS [es]: Reid Simmons está en Office-3001.", 5)
-    d.speech.wait_for_output("SAYS [en]: Manuela Veloso is in Office-7002.", 5)
+    d.speech.wait_for_output("SAYS [es, voice es]: Reid Simmons está en Office-3001.", 5)
+    d.speech.wait_for_output("SAYS [en, voice en-gb]: Manuela Veloso is in Office-7002.", 5)
     assert [t[:1] for t in d.state("cobot1")["task_kinds"]] == ["t"]
 
 

@@ -18,10 +18,12 @@ import pytest
 
 from mrtm.launch.netns import Network
 from mrtm.zenohbus.team import peer_urls
+from mrtm.zenohbus.transport import CONNECT_RETRY_MAX_MS, LINK_LEASE_MS
 
 HELPER = Path(__file__).resolve().parents[1] / "helpers" / "zenoh_beats.py"
-#: Zenoh's link lease (transport/link/tx/lease, its default): past it, links are dropped.
-ZENOH_LINK_LEASE_S = 10.0
+#: Zenoh's link lease (transport/link/tx/lease, as the team bus sets it): past it, links
+#: are dropped.
+ZENOH_LINK_LEASE_S = LINK_LEASE_MS / 1000
 #: Other traffic of each stand-in, bytes a second (a busy guide: statuses, exchanges).
 BULK_B_S = 50_000
 #: The longest two live robots may go unheard: a third of the tests' 3 s MRTM lease.
@@ -123,3 +125,27 @@ def test_a_lost_link_between_two_robots_guides_comes_back(tmp_path, isolated):
         healed = time.monotonic()
         back = _wait_heard([procs["aguide"]], ["cguide"], healed, 5)
         print(f"a's guide hears c's guide {back:.2f} s after the link could come back")
+
+
+def test_a_robot_is_heard_again_soon_after_a_cut_heals(tmp_path, isolated):
+    """A link that outlives a cut is not used again before its lease runs out: with Zenoh's
+    10 s lease, c was heard again 10.1 s after a cut began however early it healed (3.1 s
+    after a 7 s cut, 2.1 s after 8 s, 1.1 s after 9 s). A link closed in the cut (the team
+    bus's 3 s lease) is opened again on the next connect retry, at most
+    CONNECT_RETRY_MAX_MS later (0.1-0.7 s measured)."""
+    with Network() as net:
+        net.block_multicast()
+        hosts = {name: net.add_host(name) for name in ("a", "c")}
+        urls = peer_urls(hosts, {n: h.ip for n, h in hosts.items()}, step=0)
+        procs = {n: h.popen([sys.executable, HELPER, n, urls[n], 1000], tmp_path / f"{n}.log")
+                 for n, h in hosts.items()}
+        for proc in procs.values():
+            proc.wait_for_output("ready", 20)
+        _wait_heard(procs.values(), hosts, time.monotonic(), 20)
+        hosts["c"].cut()
+        time.sleep(7.0)
+        hosts["c"].heal()
+        healed = time.monotonic()
+        back = _wait_heard([procs["a"]], ["c"], healed, 15)
+        print(f"c heard again {back:.2f} s after the heal")
+        assert back < CONNECT_RETRY_MAX_MS / 1000 + 0.8, back      # 2.8 s

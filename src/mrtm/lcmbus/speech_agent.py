@@ -18,7 +18,7 @@ import signal
 import sys
 import threading
 
-from mrtm.behaviours.speech import Speaker
+from mrtm.behaviours.speech import VOICES, Speaker
 from mrtm.bridge.config import load_config
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.lcmbus.local import serve_behaviour
@@ -42,8 +42,9 @@ def main(argv=None) -> int:
     sealer = config_sealer(load_config(args.config)) if args.config else None
     transport = LcmTransport(args.bus)
     speaker = Speaker(args.target, args.wav_dir,
-                      echo=(lambda text, language: print(f"SAYS [{language}]: {text}",
-                                                         flush=True)) if args.echo
+                      echo=(lambda text, language: print(
+                          f"SAYS [{language}, voice {VOICES[language]}]: {text}", flush=True))
+                      if args.echo
                       else None, sealer=sealer)
     serve_behaviour(RpcEndpoint(transport, args.target, prefix=args.prefix), "Speech", speaker)
     done = threading.Event()

@@ -64,6 +64,14 @@ _NOT_IN_KEY = re.compile(r"[/*$?#\s]")
 CONNECT_WAIT_MS = 500
 #: Batches a link's transmit queue holds (Zenoh's most): a burst waits there, not dropped.
 TX_QUEUE_BATCHES = 16
+#: Milliseconds a link may go unheard before Zenoh closes it (its default is 10 s; a
+#: keep-alive goes every quarter of it). A link that outlives a cut waits for TCP's
+#: retransmission, whose back-off doubles: after a 6 s cut the first packet through came
+#: up to 6.4 s after the heal. A link closed within the cut is opened again on the next
+#: connect retry (CONNECT_RETRY_MAX_MS): a robot is heard again within about 2 s of a heal.
+LINK_LEASE_MS = 3000
+#: The longest wait between two tries to open a link.
+CONNECT_RETRY_MAX_MS = 2000
 #: A robot's later processes listen on the next of this many ports after the given one.
 PORT_RANGE = 9
 #: The processes of a robot every other process links to by address (its MRTM and its tour
@@ -193,8 +201,9 @@ def _config(zenoh, opts: ZenohOptions, listen: tuple[str, ...], connect: tuple[s
     c.insert_json5("connect/endpoints", json.dumps(list(connect)))
     c.insert_json5("connect/timeout_ms", str(CONNECT_WAIT_MS))
     c.insert_json5("connect/exit_on_failure", "false")
-    c.insert_json5("connect/retry", "{period_init_ms: 250, period_max_ms: 2000, "
-                                    "period_increase_factor: 2}")
+    c.insert_json5("connect/retry", "{period_init_ms: 250, "
+                   f"period_max_ms: {CONNECT_RETRY_MAX_MS}, period_increase_factor: 2}}")
+    c.insert_json5("transport/link/tx/lease", str(LINK_LEASE_MS))
     # puts drop rather than block (ZenohTransport.publish): a queue of 16 batches a link
     # (Zenoh's default is 2, allocated as needed) keeps a burst on a healthy link whole
     c.insert_json5("transport/link/tx/queue/size/data", str(TX_QUEUE_BATCHES))
