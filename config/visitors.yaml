@@ -3,7 +3,8 @@
 # visitor comes to Tank's desk (mrtm-receptionist) with these answers: a tour group's
 # first visitor books a guide, the others join that tour (`join`: yes unless said);
 # `consent: no` keeps all but the interests from the guides; `picture: FILE` is a photo
-# (else Tank draws an avatar).
+# (else Tank draws an avatar); `language: es` (or fr) is the answer to Tank's first
+# question, and Tank speaks it from then on (English when not given).
 time_scale: 120
 content_seed: 3               # the building's content (mrtm.evaluation.generator)
 guides:                       # the CoBot tour guides and the topics each knows
@@ -15,7 +16,8 @@ day:
   - at: 0
     visitor: {id: alice, name: Alice, wants: visit, person: Manuela Veloso, escort: yes}
   - at: 1
-    visitor: {id: bob, name: Bob, wants: visit, person: Reid Simmons, escort: no}
+    visitor: {id: bob, name: Bob, wants: visit, person: Reid Simmons, escort: no,
+              language: es}
   - at: 2
     tour:
       - {id: anna, name: Anna, age: 34, origin: Spain, interests: [research, people]}

@@ -127,3 +127,18 @@ def test_registration_keeps_the_language_without_consent_and_checks_it():
     assert visitor.profile == {"consent": "false", "language": "es"} and visitor.language == "es"
     with pytest.raises(BadArguments, match="language is a language the team speaks"):
         registration({"taskId": "t", **profile_args("v-1", ["research"], True, language="de")})
+
+
+def test_a_guide_refuses_a_participant_it_cannot_speak_to(tmp_path):
+    """An owner that did not know the peer's languages yet may offer it one it cannot
+    guide: the peer refuses the Give, and the participant stays with the owner."""
+    from mrtm.collab.messages import Give, Refuse
+    app, _ = _guide(tmp_path, languages=("fr",))
+    sent = []
+    app.guide._send = sent.append
+    app.kb.add(app.kb.profile_triples(_p("ana", "es")))
+    app.guide.handle(Give("cobot2", 7, "cobot1", app.guide.inc, "cobot2#7:1", "ana", 1, b""))
+    assert [type(m) for m in sent] == [Refuse] and sent[0].reason == "language"
+    app.kb.add(app.kb.profile_triples(_p("luc", "fr")))
+    app.guide.handle(Give("cobot2", 7, "cobot1", app.guide.inc, "cobot2#7:2", "luc", 1, b""))
+    assert type(sent[-1]).__name__ == "Accept"

@@ -42,7 +42,9 @@ live owner may still commit; any other Commit is refused, unacked). Before the c
 nothing changes ownership: a Give without Accept before ``timeout`` is abandoned and the
 owner keeps the participant; a Take is honoured only for the epoch it names. After the commit the owner resends Commit until Ack; it never rolls
 back. A Context leads to a decision only when it answers an outstanding request, once; with
-``keep_one`` the owner never commits its last member.
+``keep_one`` the owner never commits its last member. A guide refuses a Give of a
+participant whose language it does not speak (the matching already sends none, unless the
+owner did not know its languages yet).
 
 **Crashes.** A guide incarnation not heard for ``lease`` seconds, or superseded by a higher
 incarnation (a restart comes back empty), is dead: it is *fenced* (nothing it sends is taken
@@ -425,9 +427,21 @@ class Guide(TeamMember):
             return
         if msg.delta:
             self._context.import_(msg.sender, msg.delta)
+        if not self._speaks_to(msg.pid):
+            self._post(Refuse, msg.sender, tid=msg.tid, pid=msg.pid, reason="language")
+            return
         self._accepted[msg.tid] = self._post(Accept, msg.sender, tid=msg.tid, pid=msg.pid,
                                              epoch=msg.epoch)
         self._promised[msg.tid] = (msg.sender, msg.pid, msg.epoch)
+
+    def _speaks_to(self, pid: str) -> bool:
+        """Whether this guide speaks the language of ``pid`` (as its data says: an owner
+        that did not know this guide's languages yet may offer one it cannot guide)."""
+        try:
+            view = self._context.view(self.robot, (pid,))
+        except Exception:           # noqa: BLE001 - its data has not reached us: as asked
+            return True
+        return not view.group or view.group[0].language in view.speaks()
 
     def _on_accept(self, msg: Accept) -> None:
         out = self._out.get(msg.tid)

@@ -51,7 +51,7 @@ def load_group(path) -> tuple[list[Participant], dict[str, dict[str, str]]]:
     for i, item in enumerate(items):
         given = member_from_yaml(item, f"{path}: participants[{i}]", path.parent,
                                  ("knowledge", "answers"))
-        profile = {k: given[k] for k in PERSONAL if given.get(k)}
+        profile = {k: given[k] for k in (*PERSONAL, "language") if given.get(k)}
         people.append(Participant(item["id"], frozenset(given.get("interests", ())),
                                   frozenset(item.get("knowledge", [])), profile))
         answers[item["id"]] = {k: str(v) for k, v in (item.get("answers") or {}).items()}
