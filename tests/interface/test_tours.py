@@ -10,7 +10,8 @@ from mrtm.teambus import MemoryBus
 from mrtm.wire.listeners import GuideLink, TeamListener
 from mrtm.visitor_profile import avatar
 
-ANNA = Member("v-0000000a", "Anna", interests=("research",), picture="k-anna")
+ANNA = Member("v-0000000a", "Anna", interests=("research",), picture="k-anna",
+              language="es")
 BOB = Member("v-0000000b", "", interests=("people",), consent=False)
 
 
@@ -76,3 +77,4 @@ def test_the_page_gets_the_tours_with_who_heard_them_and_each_members_picture():
     anna, bob = guide["group"]
     assert anna["picture"] == "/api/picture?key=k-anna" and bob["picture"] == ""
     assert anna["heard"] == ["item1", "item2"] and bob["heard"] == ["item1"]
+    assert anna["language"] == "es" and bob["language"] == ""      # the page shows it

@@ -49,12 +49,12 @@ function card(r) {
   if (g) {
     html += `<div>topic: <b class="topic">${esc(g.topic || "-")}</b>, next ${esc(g.next || "-")}; items told: <b class="told">${esc(g.told)}</b>; visitors taken over from other guides: ${esc(g.transfers_in)}</div>`;
     html += `<form class="topics-form"><input name="topics" size="30" value="${esc(g.topics.join(", "))}"> <button>Set topics</button></form>`;
-    html += `<table><tr><th></th><th>id</th><th>name</th><th>age</th><th>origin</th><th>city</th><th>interests</th><th>coverage</th><th>heard</th><th></th></tr>`;
+    html += `<table><tr><th></th><th>id</th><th>name</th><th>age</th><th>origin</th><th>city</th><th>language</th><th>interests</th><th>coverage</th><th>heard</th><th></th></tr>`;
     for (const m of g.group) {
       const pct = Math.round(m.coverage * 100);
       const picture = m.picture ? `<img class="picture" src="${esc(m.picture)}" alt="${esc(m.name || m.id)}">` : `<span class="picture none" title="no picture"></span>`;
       const heard = m.heard.length ? `<details><summary class="heard">${m.heard.length}</summary>${esc(m.heard.join(", "))}</details>` : `<span class="heard">0</span>`;
-      html += `<tr class="member" data-id="${esc(m.id)}"><td>${picture}</td><td>${esc(m.id)}</td><td>${esc(m.name)}</td><td>${esc(m.age)}</td><td>${esc(m.origin)}</td><td>${esc(m.city)}</td><td>${esc(m.interests.join(", "))}</td><td><span class="bar"><span data-pct="${pct}"></span></span> <span class="coverage">${pct}%</span></td><td>${heard}</td><td><button class="remove" data-id="${esc(m.id)}">remove</button></td></tr>`;
+      html += `<tr class="member" data-id="${esc(m.id)}"><td>${picture}</td><td>${esc(m.id)}</td><td>${esc(m.name)}</td><td>${esc(m.age)}</td><td>${esc(m.origin)}</td><td>${esc(m.city)}</td><td>${esc(m.language)}</td><td>${esc(m.interests.join(", "))}</td><td><span class="bar"><span data-pct="${pct}"></span></span> <span class="coverage">${pct}%</span></td><td>${heard}</td><td><button class="remove" data-id="${esc(m.id)}">remove</button></td></tr>`;
     }
     html += `</table>`;
     if (g.joining && g.joining.length)
