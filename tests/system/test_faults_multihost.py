@@ -30,6 +30,7 @@ from mrtm.zenohbus.team import peer_urls
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
 from tests_support import TWO_GUIDES_GROUPS as GROUPS
 from tests_support import TWO_GUIDES_TOPICS as TOPICS
+from tests_support import until as _wait
 
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = ROOT / ".venv" / "bin"
@@ -42,16 +43,6 @@ EVERYONE = sorted(p["id"] for g in GROUPS.values() for p in g)
 GROUPS3 = {**GROUPS, "cobot3": [{"id": "dana", "name": "Dana", "interests": ["people"],
                                  "answers": {"origin": "Denmark", "city": "Aarhus"}}]}
 TOPICS3 = {**TOPICS, "cobot3": ["people", "architecture"]}
-
-
-def _wait(cond, timeout, what, step=0.2):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        got = cond()
-        if got:
-            return got
-        time.sleep(step)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 class Site:

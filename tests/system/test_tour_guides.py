@@ -2,13 +2,13 @@
 bus: they meet on a floor, exchange only deltas, and a participant moves to the guide
 that matches them better; both knowledge bases then agree on what they know."""
 import subprocess
-import time
 
 import yaml
 
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
 from tests_support import TWO_GUIDES_GROUPS as GROUPS
 from tests_support import TWO_GUIDES_TOPICS as TOPICS
+from tests_support import until as _wait
 
 
 def _report(core, robot, participant=""):
@@ -26,16 +26,6 @@ def _guide(d, robot, core):
                    content=CONTENT, group=group, strategy="interests",
                    topics=yaml.safe_dump(TOPICS[robot], default_flow_style=True).strip(),
                    services=["tour_guide/report"])
-
-
-def _wait(cond, timeout, what):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        got = cond()
-        if got:
-            return got
-        time.sleep(0.3)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def test_two_guides_meet_exchange_deltas_and_move_a_participant(deployment):

@@ -3,7 +3,6 @@
 MRTM and hands the visitor to it (TourGuide.registerVisitor). The booked guide's group then
 holds that visitor with those interests, and its first topic is one the visitor wants.
 Every part a real process: the CoBot (roslaunch), Tank's MRTM and speech, the desk."""
-import time
 
 import pytest
 
@@ -12,19 +11,10 @@ from mrtm.launch.team import TeamWatcher
 from mrtm.teambus.transports import open_transport
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
 from tests_support import tank_client
+from tests_support import until as _until
 
 NIA = {"name": "Nia", "wants": "tour", "interests": ["people"], "consent": True, "age": 31,
        "origin": "Kenya"}
-
-
-def _until(cond, timeout, what):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        got = cond()
-        if got:
-            return got
-        time.sleep(0.1)
-    raise AssertionError(f"timed out: {what}")
 
 
 def test_a_visitor_at_tanks_desk_is_in_the_booked_guides_group(deployment):

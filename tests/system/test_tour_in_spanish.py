@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from mrtm.desk.conversation import LANGUAGE
+from tests_support import until as _until
 
 CONTENT = Path(__file__).with_name("spanish_tour.ttl")
 VISITORS = [
@@ -18,16 +19,6 @@ VISITORS = [
      "interests": "investigación, personas", "consent": "no"},
 ]
 SAYS = re.compile(r"SAYS \[(\w+), voice ([\w-]+)\]: (.*)")
-
-
-def _until(cond, timeout, what):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        got = cond()
-        if got:
-            return got
-        time.sleep(0.2)
-    raise AssertionError(f"timed out: {what}")
 
 
 def _said(d):

@@ -1,9 +1,22 @@
 """Helpers shared by the system tests."""
+import time
 from pathlib import Path
 
 from mrtm.bridge.rpc import RpcEndpoint
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
+
+
+def until(cond, timeout, what, step=0.2):
+    """``cond()``'s first true value, asked every ``step`` s; AssertionError naming ``what``
+    after ``timeout`` s."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        got = cond()
+        if got:
+            return got
+        time.sleep(step)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 def tank_client(d, app: str = "test-app"):

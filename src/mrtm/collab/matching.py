@@ -132,6 +132,10 @@ class GuideView:
     def speaks(self) -> tuple[str, ...]:
         return self.languages or DEFAULT
 
+    def speaks_to(self, p: Participant) -> bool:
+        """Whether it speaks ``p``'s language."""
+        return p.language in self.speaks()
+
     def language(self) -> str | None:
         """The language its group is toured in (mrtm.core.languages.group_language); None
         with no group."""
@@ -384,8 +388,7 @@ def choose_moves(strategy: str, owner: GuideView, peers, contents: Mapping[str, 
             if p.id in stay:
                 continue
             for k, sc in enumerate(scorers):
-                if p.language not in peers[k].speaks() or tongues[k] not in (None,
-                                                                            p.language):
+                if not peers[k].speaks_to(p) or tongues[k] not in (None, p.language):
                     continue
                 now, then = fixed[k][p.id] if fixed is not None else sc(p)
                 gain = then - now

@@ -441,7 +441,7 @@ class Guide(TeamMember):
             view = self._context.view(self.robot, (pid,))
         except Exception:           # noqa: BLE001 - its data has not reached us: as asked
             return True
-        return not view.group or view.group[0].language in view.speaks()
+        return all(view.speaks_to(p) for p in view.group)
 
     def _on_accept(self, msg: Accept) -> None:
         out = self._out.get(msg.tid)

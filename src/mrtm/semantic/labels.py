@@ -6,6 +6,7 @@ topic without a label in a language is named by its English label, then its id."
 from __future__ import annotations
 
 import difflib
+from functools import lru_cache
 from pathlib import Path
 
 from mrtm.core.languages import fold as _fold
@@ -28,19 +29,9 @@ class TopicLabels:
 
     @classmethod
     def load(cls, path: str | Path = TOPICS_FILE) -> "TopicLabels":
-        from rdflib import Graph
-        from rdflib.namespace import SKOS
-        graph = Graph().parse(str(path), format="turtle")
-        preferred: dict[str, dict[str, str]] = {}
-        words: dict[str, dict[str, str]] = {}
-        for prop in (SKOS.prefLabel, SKOS.altLabel):
-            for s, _, label in graph.triples((None, prop, None)):
-                topic = str(s)[len(_GT):] if str(s).startswith(_GT) else str(s)
-                language = label.language or "en"
-                if prop == SKOS.prefLabel:
-                    preferred.setdefault(language, {})[topic] = str(label)
-                words.setdefault(language, {})[_fold(str(label))] = topic
-        return cls(preferred, words)
+        """The labels of a Turtle file, read once a process (its desks and guides share
+        them; none changes them)."""
+        return _load(str(Path(path).resolve()))
 
     def name(self, topic: str, language: str) -> str:
         """How ``topic`` is said in ``language``."""
@@ -68,3 +59,20 @@ class TopicLabels:
             if len(word) > 2 and f" {word} " in padded:
                 return table[word]
         return None
+
+
+@lru_cache(maxsize=None)
+def _load(path: str) -> TopicLabels:
+    from rdflib import Graph
+    from rdflib.namespace import SKOS
+    graph = Graph().parse(path, format="turtle")
+    preferred: dict[str, dict[str, str]] = {}
+    words: dict[str, dict[str, str]] = {}
+    for prop in (SKOS.prefLabel, SKOS.altLabel):
+        for s, _, label in graph.triples((None, prop, None)):
+            topic = str(s)[len(_GT):] if str(s).startswith(_GT) else str(s)
+            language = label.language or "en"
+            if prop == SKOS.prefLabel:
+                preferred.setdefault(language, {})[topic] = str(label)
+            words.setdefault(language, {})[_fold(str(label))] = topic
+    return TopicLabels(preferred, words)

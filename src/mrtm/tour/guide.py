@@ -211,9 +211,7 @@ class TourGuideApp:
         """The language the group is toured in: the one most of its members chose (a tie:
         the first of this guide's languages among them); with no group, the guide's
         first."""
-        with self.lock:
-            chosen = [self.kb.participant(p).language for p in self.guide.roster.members()]
-        return group_language(chosen, self.languages)
+        return group_language([p.language for p in self.group()], self.languages)
 
     def converse(self) -> None:
         """Talk with the members met for the first time: ask what no guide asked yet."""
@@ -352,9 +350,9 @@ class TourGuideApp:
     def plan(self):
         """The topic and stops for the group as it is now (None when nothing is left), of
         the content told in the group's language."""
-        language = self.language()
+        group = self.group()
+        language = group_language([p.language for p in group], self.languages)
         with self.lock:
-            group = [self.kb.participant(p) for p in self.guide.roster.members()]
             contents = [c for c in self.context.contents.values() if language in c.languages]
         if not group:
             return None, ()
