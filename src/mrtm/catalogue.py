@@ -60,6 +60,9 @@ class Method:
     doc: str
     #: Default deadline of a call, seconds.
     deadline_s: float = 2.0
+    #: Asked of every free provider at once (a quote): the caller gets the best answer
+    #: by the deadline (mrtm.core.bids); a provider that has not answered is passed over.
+    each: bool = False
 
     @property
     def qualname(self) -> str:
@@ -124,8 +127,9 @@ VISITOR_HANDOVER = "TourGuide.registerVisitor"
 
 CATALOGUE: tuple[Interface, ...] = (
     _iface("Directory",
-           ("people2office", (Field("personName", "string"),), (Field("office", "string"),),
-            "The office of a person.")),
+           ("people2office", (Field("personName", "string"),),
+            (Field("office", "string"), Field("person", "string")),
+            "The office of a person, and their name as the directory writes it.")),
     _iface("Speech",
            # a sentence may name the visitor it speaks to: sealed like a profile; its
            # language a code ("es"), "" the speaker's own
@@ -143,10 +147,18 @@ CATALOGUE: tuple[Interface, ...] = (
             "Cancel a booked trip; status 0 when it was freed.")),
     _iface("TourGuide",
            ("startTour", (Field("startPlace", "string"),) + _WINDOW
-            + (Field("language", "string"),),
+            + (Field("language", "string"), Field("guide", "string")),
             _TASK_ID + (Field("meetPlace", "string"),),
-            "Book a tour guide that speaks the group's language ('' any); returns the task "
-            "id and where to meet it."),
+            "Book a tour guide that speaks the group's language ('' any), the robot guide "
+            "names ('' any: a quote's winner); returns the task id and where to meet it."),
+           ("quote", (Field("startPlace", "string"),) + _WINDOW
+            + (Field("interests", "string"), Field("language", "string")),
+            (Field("guide", "string"), Field("coverage", "int32"), Field("arrival", "time")),
+            "What a free guide offers a group (its interests comma-separated, its "
+            "language; no one's data): the share, per mille, of the building's content on "
+            "those interests in that language it can tell, and when it can be at startPlace. "
+            "Asked of every free guide; the caller gets the best by the bids rule.", 1.0,
+            True),
            ("registerVisitor", _TASK_ID + _PROFILE, (Field("meetPlace", "string"),),
             "Add a visitor (pseudonymous id, profile) to the group of tour taskId; returns "
             "where to meet the group now.", 5.0)),

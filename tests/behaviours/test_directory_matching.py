@@ -29,7 +29,7 @@ SHIPPED = Directory.load(config_path("directory.yaml"))
     ("Reed Simmons", "Office-3001"),
 ])
 def test_a_name_as_a_visitor_gives_it_finds_the_person(name, office):
-    assert SHIPPED.people2office(name) == {"office": office}
+    assert SHIPPED.people2office(name)["office"] == office
 
 
 @pytest.mark.parametrize("name", ["Manu", "Manuell"])
@@ -57,8 +57,8 @@ def test_a_shared_first_name_offers_everyone_who_has_it():
         d.people2office("anna")
     assert caught.value.candidates == ["Anna Berg", "Anna Cole", "Anna Diaz", "Anna Egan",
                                        "Anna Ford"][:MAX_CANDIDATES]
-    assert d.people2office("Anna Gray") == {"office": "Office-1006"}
-    assert d.people2office("gray") == {"office": "Office-1006"}
+    assert d.people2office("Anna Gray") == {"office": "Office-1006", "person": "Anna Gray"}
+    assert d.people2office("gray") == {"office": "Office-1006", "person": "Anna Gray"}
 
 
 @pytest.mark.parametrize("name", ["Nobody", "Smith", "Bob", "an", "Manuela Smith"])

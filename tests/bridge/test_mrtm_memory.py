@@ -79,7 +79,7 @@ def test_remote_call_looks_local(team):
     team("agent", {"Directory": _office}, kind="agent")
     assert tank.wait_for("Directory", 5)
     assert tank.call("Directory", "people2office", {"personName": "Anna"}) == \
-        {"office": "Office-7412"}
+        {"office": "Office-7412", "person": ""}
 
 
 def test_errors_are_replies(team):
@@ -149,7 +149,7 @@ def test_a_silent_robot_leaves_the_registry_and_calls_go_to_the_other(team):
     a = team("agent1", {"Directory": lambda m, a, d: {"office": "from-1"}}, kind="agent")
     team("agent2", {"Directory": lambda m, a, d: {"office": "from-2"}}, kind="agent")
     assert tank.wait_for("Directory", 5, "agent1") and tank.wait_for("Directory", 5, "agent2")
-    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-1"}
+    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-1", "person": ""}
     a._stop.set()                 # silent from now on: no leaving announce
     a.transport.close()
     t0 = time.monotonic()
@@ -157,7 +157,7 @@ def test_a_silent_robot_leaves_the_registry_and_calls_go_to_the_other(team):
         # the lease (1 s) and the expiry sweep (every 0.2 s), with room for a loaded machine
         assert time.monotonic() - t0 < 5 * LEASE_S, "agent1 still registered past its lease"
         time.sleep(0.05)
-    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-2"}
+    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-2", "person": ""}
 
 
 def test_an_unanswering_robot_is_skipped_when_it_did_not_execute(team):
@@ -166,7 +166,7 @@ def test_an_unanswering_robot_is_skipped_when_it_did_not_execute(team):
     team("agent2", {"Directory": lambda m, a, d: {"office": "from-2"}}, kind="agent")
     assert tank.wait_for("Directory", 5, "agent1") and tank.wait_for("Directory", 5, "agent2")
     a.transport._subs.clear()    # deaf, but its last announce is still live
-    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-2"}
+    assert tank.call("Directory", "people2office", {"personName": "x"}) == {"office": "from-2", "person": ""}
 
 
 def test_a_repeated_request_id_is_executed_once(team):

@@ -129,7 +129,7 @@ def test_a_dead_guides_tour_is_booked_again_on_the_next_guide_in_the_ring(team):
     assert tank.wait_for("TourGuide", 5, robot="cobot3")
     now = time.time()
     tours = [tank.call("TourGuide", "startTour", {"startPlace": "Elevator-7", "start": now,
-                                                  "end": now + 1800, "language": ""})["taskId"]
+                                                  "end": now + 1800, "language": "", "guide": ""})["taskId"]
              for _ in range(2)]
     assert [task_robot(t) for t in tours] == ["cobot1", "cobot2"]
     tank.call("Escort", "cancelTask", {"taskId": tours[0]})       # cobot1 is free again

@@ -24,6 +24,7 @@ def team(*robots, now=0.0):
 def test_booking_and_task_methods_come_from_the_catalogue():
     assert {m.qualname for m in catalogue.methods() if is_booking(m)} == \
         {"Escort.escort", "Navigation.goto", "TourGuide.startTour"}
+    assert {m.qualname for m in catalogue.methods() if m.each} == {"TourGuide.quote"}
     assert {m.qualname for m in catalogue.methods() if task_argument(m)} == \
         {"Escort.cancelTask", "Navigation.cancelTask", "TourGuide.registerVisitor"}
 

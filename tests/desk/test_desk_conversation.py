@@ -59,6 +59,7 @@ class Team:
         if guide:
             self.table[("TourGuide", "startTour")] = self.cobot.start_tour
             self.table[("TourGuide", "registerVisitor")] = self.register
+            self.table[("TourGuide", "quote")] = self.quote
         self.tour_guide = tour_guide
         self._app = None
 
@@ -74,6 +75,12 @@ class Team:
             raise NoProvider("cobot1 runs no tour guide")
         guide_at = self.app.register(*registration(args))
         return {"meetPlace": self.cobot.meeting_place(task, guide_at)}
+
+    def quote(self, startPlace, start, end, interests, language):
+        if not self.tour_guide:
+            raise NoProvider("no guide quoted for TourGuide.quote by its deadline")
+        coverage = self.app.offer(set(interests.split(",")), language)
+        return self.cobot.quote(startPlace, start, end, coverage)
 
     def call(self, iface, method, args):
         self.calls.append((iface, method, args))
@@ -111,14 +118,15 @@ def test_a_full_name_finds_the_office_and_books_the_escort():
     assert [t.kind for t in team.cobot.tasks()] == ["escort"] and not notes
 
 
-@pytest.mark.parametrize("given, said", [("manuela", "Manuela"), ("VELOSO", "Veloso"),
-                                         ("Manuela Velosso", "Manuela Velosso"),
-                                         ("m. veloso", "M. Veloso")])
-def test_a_first_name_surname_or_misspelling_is_enough(given, said):
+@pytest.mark.parametrize("given", ["manuela", "VELOSO", "Manuela Velosso", "m. veloso"])
+def test_a_first_name_surname_or_misspelling_is_enough_and_told_as_the_directory_writes_it(
+        given):
     outcome, lines, _, _ = serve({"name": "Ed", "wants": "visit", "person": given,
                                   "escort": False})
     assert outcome["office"] == "Office-7002" and outcome["result"] == "declined"
-    assert f"{said} is in Office-7002." in spoken(lines)
+    assert outcome["person"] == "Manuela Veloso" and outcome["asked"] == [given]
+    assert "Manuela Veloso is in Office-7002." in spoken(lines)
+    assert not any(given in line for line in spoken(lines))
 
 
 def test_a_miss_asks_again_whom_keeping_the_name_and_the_errand():
@@ -193,7 +201,7 @@ def test_failures_inside_the_system_are_told_as_sentences_and_logged_as_details(
     outcome, lines, notes, _ = serve({"name": "Kim", "wants": "visit", "person": "Reid"},
                                      Team(escort=False))
     assert outcome["result"] == "no_escort" and outcome["office"] == "Office-3001"
-    assert spoken(lines)[-1] == ("Reid is in Office-3001. No robot is free to take you there "
+    assert spoken(lines)[-1] == ("Reid Simmons is in Office-3001. No robot is free to take you there "
                                  "just now; please take the elevator to floor 3.")
     assert notes == ["Escort.escort: NoProvider (4): no robot available for Escort.escort"]
     outcome, lines, notes, _ = serve({"name": "Lea", "wants": "tour"}, Team(guide=False))
@@ -289,7 +297,9 @@ def test_a_guide_that_cannot_take_the_visitor_frees_the_booking():
     assert outcome["result"] == "no_guide" and team.cobot.tasks() == []
     assert spoken(lines)[-1] == ("I am sorry, Uma, I cannot reach your guide just now. "
                                  "Please ask me again in a few minutes.")
-    assert notes == ["TourGuide.registerVisitor: NoProvider (4): cobot1 runs no tour guide"]
+    assert notes == ["TourGuide.quote: NoProvider (4): no guide quoted for TourGuide.quote by "
+                     "its deadline",
+                     "TourGuide.registerVisitor: NoProvider (4): cobot1 runs no tour guide"]
 
 
 # -- a booking whose robot died before the visitor left the desk -----------------------
@@ -322,3 +332,68 @@ def test_a_visitor_is_told_plainly_when_no_robot_is_free_any_more():
     assert said[-2:] == ["I am sorry: cobot1 cannot come after all.",
                          "I am sorry, Bob, no tour guide is free right now. Please ask me "
                          "again in a few minutes."]
+
+
+# -- bids ---------------------------------------------------------------------------------
+
+class Bidders(Team):
+    """Tank's MRTM as the desk sees it with two free guides: a quote names the winner
+    (cobot2), a tour goes to the guide it names (any: cobot1, the first free)."""
+
+    def __init__(self, winner="cobot2", winner_taken=False):
+        super().__init__()
+        self.winner, self.winner_taken = winner, winner_taken
+        self.table[("TourGuide", "quote")] = lambda **a: {
+            "guide": self.winner, "coverage": 800, "arrival": a["start"] + 60}
+        self.table[("TourGuide", "startTour")] = self.start_tour
+
+    def start_tour(self, guide, **args):
+        if guide and self.winner_taken:
+            raise NoProvider(f"{guide} is not available for TourGuide.startTour")
+        robot = guide or "cobot1"
+        return {"taskId": f"{robot}:b-1", "meetPlace": args["startPlace"]}
+
+    def register(self, **args):
+        return {"meetPlace": "Elevator-1"}
+
+
+def test_a_new_tour_goes_to_the_guide_whose_quote_won_asked_with_the_visitors_interests():
+    team = Bidders()
+    outcome, lines, notes, _ = serve({"name": "Ona", "wants": "tour", "language": "es",
+                                      "interests": ["investigación"], "consent": False}, team)
+    assert outcome["result"] == "tour_booked" and outcome["robot"] == "cobot2", (outcome, notes)
+    assert outcome["booked_by"] == "bids" and not notes
+    asked = [(m, a) for i, m, a in team.calls if i == "TourGuide"]
+    assert [m for m, _ in asked] == ["quote", "startTour", "registerVisitor"]
+    assert asked[0][1]["interests"] == "research" and asked[0][1]["language"] == "es"
+    assert set(asked[0][1]) == {"startPlace", "start", "end", "interests", "language"}
+    assert asked[1][1]["guide"] == "cobot2"
+    # what the visitor is interested in is asked before any guide is booked
+    said = spoken(lines)
+    assert said.index(QUESTIONS_ES_INTERESTS) < said.index("Su guía cobot2 le esperará en "
+                                                           "Elevator-1. ¡Disfrute de la visita!")
+
+
+QUESTIONS_ES_INTERESTS = ("¿De qué le gustaría oír hablar? (arquitectura, historia, personas, "
+                          "investigación)")
+
+
+def test_a_winner_taken_meanwhile_leaves_the_first_free_guide():
+    team = Bidders(winner_taken=True)
+    outcome, _, notes, _ = serve({"name": "Ian", "wants": "tour", "interests": ["research"],
+                                  "consent": False}, team)
+    assert outcome["robot"] == "cobot1" and outcome["booked_by"] == "first_free"
+    assert notes == ["TourGuide.startTour: NoProvider (4): cobot2 is not available for "
+                     "TourGuide.startTour"]
+
+
+def test_first_free_booking_asks_no_quote():
+    team = Bidders()
+    team.desk = Receptionist(team, lambda k, q: "", lambda line: None, TOPICS,
+                             now=team.clock.now, booking="first_free")
+    outcome, _, _, _ = serve({"name": "Al", "wants": "tour", "interests": ["research"],
+                              "consent": False}, team)
+    assert outcome["robot"] == "cobot1" and outcome["booked_by"] == "first_free"
+    assert ("TourGuide", "quote") not in {(i, m) for i, m, _ in team.calls}
+    with pytest.raises(ValueError, match="booking 'cheapest': one of bids, first_free"):
+        Receptionist(team, lambda k, q: "", print, TOPICS, booking="cheapest")

@@ -17,7 +17,7 @@ def test_catalogue_is_the_papers_module_and_the_hand_over():
     # the paper's Slice module, and Tank handing its visitors to their guide (Fig. 1)
     assert [m.qualname for m in ALL] == [
         "Directory.people2office", "Speech.say", "Escort.escort", "Escort.cancelTask",
-        "Navigation.goto", "Navigation.cancelTask", "TourGuide.startTour",
+        "Navigation.goto", "Navigation.cancelTask", "TourGuide.startTour", "TourGuide.quote",
         "TourGuide.registerVisitor"]
     register = method("TourGuide", "registerVisitor")
     assert [(f.name, f.type) for f in register.args] == [

@@ -33,7 +33,7 @@ def _table(heading_cell: str) -> list[list[str]]:
 
 
 def test_the_worked_example_computes_as_written():
-    sig = "Directory.people2office(string personName)->(string office)"
+    sig = "Directory.people2office(string personName)->(string office,string person)"
     method_fp = hashlib.sha256(sig.encode()).hexdigest()[:16]
     req = mrtm_lcm.directory_people2office_req_t._get_packed_fingerprint()
     rep = mrtm_lcm.directory_people2office_rep_t._get_packed_fingerprint()
@@ -99,8 +99,9 @@ def test_the_directory_rules_are_the_code():
     assert directory.MAX_CANDIDATES == 5 and "at most five candidates" in DOC
     assert directory.LONGEST == 100 and "over 100 characters is only compared whole" in DOC
     shipped = directory.Directory.load(config_path("directory.yaml"))
-    assert shipped.people2office("manuela") == {"office": "Office-7002"}
-    assert shipped.people2office("Manuel") == {"office": "Office-4010"}
+    assert shipped.people2office("manuela") == {"office": "Office-7002",
+                                                "person": "Manuela Veloso"}
+    assert shipped.people2office("Manuel") == {"office": "Office-4010", "person": "Manuel Ruiz"}
     for name in ("Manu", "Manuell"):
         try:
             shipped.people2office(name)

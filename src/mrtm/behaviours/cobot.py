@@ -16,7 +16,7 @@ from typing import Callable
 
 from mrtm.core.clock import Clock
 from mrtm.core.deadlines import next_hop
-from mrtm.core.errors import UnknownPlace, UnknownTask
+from mrtm.core.errors import BadArguments, Overlap, UnknownPlace, UnknownTask
 from mrtm.core.scheduler import Scheduler, Task
 from mrtm.robot.base import NavigationBase
 from mrtm.robot.building import Building
@@ -68,6 +68,7 @@ class CobotBehaviours:
         self.building = building
         self.clock = clock
         self.base = base or SimRobot(building, clock, start_place, speed_mps)
+        self.speed_mps = float(speed_mps)
         self.scheduler = Scheduler(robot_id)
         self.visitor_wait_s = visitor_wait_s
         self.say = say or (lambda text: log.info("%s: %s", robot_id, text))
@@ -96,11 +97,29 @@ class CobotBehaviours:
     def escort(self, room: str, start: float, end: float) -> dict:
         return {"taskId": self._book("escort", self._place(room), start, end).id}
 
-    def start_tour(self, startPlace: str, start: float, end: float, language: str = "") -> dict:
-        # the language only chose this robot (mrtm.core.locator): nothing here uses it
+    def start_tour(self, startPlace: str, start: float, end: float, language: str = "",
+                   guide: str = "") -> dict:
+        # the language and the guide only chose this robot (mrtm.core.locator)
         place = self._place(startPlace)
         task = self._book("tour", place, start, end)
         return {"taskId": task.id, "meetPlace": place}
+
+    def quote(self, startPlace: str, start: float, end: float, coverage: int) -> dict:
+        """TourGuide.quote: this robot, ``coverage`` (its tour guide's, per mille), and when
+        it can be at ``startPlace`` for a tour in ``start``-``end``: from where it is now,
+        over the building's distances (elevators included) at its speed, leaving no
+        earlier than ``start``. Overlap when a booking of its own is in that window."""
+        place = self._place(startPlace)
+        if not start < end:
+            raise BadArguments(f"time window ends before it starts ({start} >= {end})")
+        now = self.clock.now()
+        for task in self.scheduler.upcoming(now):
+            if task.overlaps(start, end):
+                raise Overlap(f"{self.robot_id} is booked in that window by task {task.id}",
+                              conflict=task.id)
+        metres = self.building.distance(self.pose().place, place)
+        return {"guide": self.robot_id, "coverage": int(coverage),
+                "arrival": max(start, now) + metres / self.speed_mps}
 
     def cancel_task(self, taskId: str) -> dict:
         status = self.scheduler.cancel(taskId)

@@ -82,14 +82,15 @@ class Directory:
             raise ConfigError(f"{path}: offices: {exc}") from None
 
     def people2office(self, personName: str) -> dict:
-        """``{"office": ...}`` of the one person ``personName`` means; Ambiguous offering
+        """``{"office": ..., "person": ...}`` of the one person ``personName`` means (their
+        name as the directory writes it: "Reid Simmmons" is Reid Simmons); Ambiguous offering
         the candidates when it may mean several, NotFound when no one, BadArguments for an
         empty name."""
         if not personName.strip():
             raise BadArguments("Directory.people2office: the person's name is empty")
         found = self.lookup(personName)
         if len(found) == 1:
-            return {"office": self._people[fold(found[0])][1]}
+            return {"office": self._people[fold(found[0])][1], "person": found[0]}
         if found:
             raise Ambiguous.offering(found[:MAX_CANDIDATES])
         raise NotFound(f"No one called {clip(personName.strip())!r} is in the directory.")

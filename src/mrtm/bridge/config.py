@@ -17,6 +17,8 @@ Every error names the file and the key. Example (config/cobot1.yaml)::
     deadlines: {Speech.say: 15}     # optional, seconds, per catalogue method
     languages: [en, es]             # optional: what its guide speaks to visitors
                                     # (mrtm.core.languages; default [en])
+    bids: {rule: coverage}          # optional: how the best quote is chosen
+                                    # (mrtm.core.bids: coverage | wait | score)
     providers:                      # interfaces this robot performs itself
       Navigation: {ros: behaviours} # ROS services behaviours/Navigation/<method>
       Speech: {lcm: speech}         # LCM target "speech" on local_bus
@@ -33,6 +35,7 @@ from typing import Mapping
 import yaml
 
 from mrtm import catalogue
+from mrtm.core.bids import BidRule, parse_rule
 from mrtm.core.ids import ID
 from mrtm.teambus import channels
 from mrtm.core.errors import ConfigError
@@ -76,6 +79,8 @@ class BridgeConfig:
     previous_team_key_files: tuple[str, ...] = ()
     #: the languages this robot speaks to visitors, announced (a booking asks for one)
     languages: tuple[str, ...] = DEFAULT
+    #: how this robot's callers' quotes are ranked (TourGuide.quote, mrtm.core.bids)
+    bids: BidRule = BidRule()
     source: str = "<config>"
 
     def deadline(self, m: catalogue.Method) -> float:
@@ -86,7 +91,7 @@ class BridgeConfig:
 _KEYS = {"robot", "kind", "team_bus", "providers", "lease_s", "announce_period_s",
          "previous_team_key_files",
          "ack_timeout_s", "deadlines", "local_bus", "local_prefix", "team_key_file",
-         "identity_file", "roster_file", "languages"}
+         "identity_file", "roster_file", "languages", "bids"}
 
 
 def load_config(path) -> BridgeConfig:
@@ -217,6 +222,7 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
             isinstance(code, str) and code in SPOKEN for code in languages):
         fail("languages", f"a list of the languages the team speaks ({', '.join(SPOKEN)}), "
              f"not {languages!r}")
+    bids = parse_rule(data.get("bids"), f"{source}: key 'bids'")
     prefix = data.get("local_prefix", channels.LOCAL_PREFIX)
     if not isinstance(prefix, str) or not prefix or prefix == channels.TEAM_PREFIX:
         fail("local_prefix", f"a channel prefix other than the team bus's "
@@ -226,7 +232,7 @@ def parse_config(data, source: str = "<config>") -> BridgeConfig:
                         deadlines=types.MappingProxyType(deadlines),
                         local_bus=data.get("local_bus"), local_prefix=prefix,
                         previous_team_key_files=previous,
-                        languages=tuple(dict.fromkeys(languages)),
+                        languages=tuple(dict.fromkeys(languages)), bids=bids,
                         source=source, **files,
                         **numbers)
 

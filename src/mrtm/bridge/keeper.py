@@ -104,6 +104,8 @@ class BookingKeeper:
     def _rebook(self, b: Booking, now: float) -> None:
         interface, method = b.qualname.split(".")
         args = {**b.args, "start": max(b.start, now), "end": b.end}
+        if "guide" in args:         # the guide it named is the one that died: any other
+            args["guide"] = ""
         try:
             reply = self.mrtm.call(interface, method, args, keep=False, after=b.robot)
         except Timeout as exc:      # it may have booked: asked again next round, not another

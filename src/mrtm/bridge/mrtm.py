@@ -10,12 +10,14 @@ import logging
 import random
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Mapping, Protocol
 
 from mrtm import catalogue
 from mrtm.teambus import channels
 from mrtm.bridge.config import BridgeConfig, ConfigError
 from mrtm.bridge.rpc import NotAccepted, RpcEndpoint
+from mrtm.core import bids
 from mrtm.core.calls import IdGenerator, Reply, Request
 from mrtm.core.clock import Clock, WallClock
 from mrtm.core.deadlines import next_hop, of_call
@@ -82,6 +84,7 @@ class Mrtm:
                                         name=f"announce-{self.me}")
         self.on_change: Callable[[], None] | None = None
         self.keeper = BookingKeeper(self)
+        self._each_pool: ThreadPoolExecutor | None = None
 
     # -- life cycle -------------------------------------------------------------------
 
@@ -108,6 +111,8 @@ class Mrtm:
                 self._announce(), self._utime(), leaving=True))
         except Exception:  # the bus may already be gone at shutdown
             log.debug("leaving announce not sent", exc_info=True)
+        if self._each_pool is not None:
+            self._each_pool.shutdown(wait=False, cancel_futures=True)
         self.rpc.close()
 
     def wait_for(self, interface: str, timeout: float = 10.0, robot: str | None = None) -> bool:
@@ -206,6 +211,8 @@ class Mrtm:
         the one its booking has now."""
         m = resolve_method(interface, method)
         codec.check_args(m, args)
+        if m.each:
+            return self._best_quote(m, args, deadline)
         if task_argument(m):          # a task that moved to another robot is asked there
             first = str(args["taskId"])
             args = {**args, "taskId": self.keeper.bookings.current_task(first)}
@@ -259,6 +266,73 @@ class Mrtm:
         if refusals and not any(r.endswith("no answer") for r in refusals):
             raise NoProvider(f"no robot available for {m.qualname} ({'; '.join(refusals)})")
         raise plan.error()
+
+    def call_each(self, interface: str, method: str, args: Mapping,
+                  deadline: float | None = None) -> dict[str, dict | MrtmError]:
+        """Ask every robot the locator gives for the call at once (the local one too);
+        each robot's result, or its error, as they stand at ``deadline`` (absolute on this
+        MRTM's clock; default now plus the method's deadline). A robot that has not
+        answered by then is left out: it is never waited for past the deadline."""
+        m = resolve_method(interface, method)
+        codec.check_args(m, args)
+        deadline = of_call(self.clock.now(), self.config.deadline(m), deadline)
+        plan = self._plan(interface, method, args, deadline)
+        if self._each_pool is None:
+            self._each_pool = ThreadPoolExecutor(max_workers=16,
+                                                 thread_name_prefix=f"each-{self.me}")
+        answers: dict[str, dict | MrtmError] = {}
+        lock, all_in = threading.Lock(), threading.Event()
+
+        def ask(robot: str) -> None:
+            try:
+                got: dict | MrtmError = self._ask_one(m, robot, args, deadline)
+            except MrtmError as exc:
+                got = exc
+            with lock:
+                answers[robot] = got
+                if len(answers) == len(plan.candidates):
+                    all_in.set()
+        for robot in plan.candidates:
+            self._each_pool.submit(ask, robot)
+        self.clock.wait(all_in, max(0.0, deadline - self.clock.now()))
+        with lock:
+            return dict(answers)
+
+    def _ask_one(self, m: catalogue.Method, robot: str, args: Mapping, deadline: float) -> dict:
+        if robot == self.me:
+            return self._run_local(m, args, next_hop(deadline))
+        req = Request(self._ids(), self.me, robot, m.interface, m.name, dict(args),
+                      next_hop(deadline))
+        now = self.clock.now()
+        ack_timeout = min(self.config.ack_timeout_s, max(req.deadline - now, 0.01))
+        return dict(self.rpc.call(req, ack_timeout, req.deadline - now).unwrap())
+
+    def _best_quote(self, m: catalogue.Method, args: Mapping, deadline: float | None) -> dict:
+        """A quote of every free guide (``call_each``); the best by the config's rule
+        (mrtm.core.bids). A quote out of range is dropped and counted."""
+        answers = self.call_each(m.interface, m.name, args, deadline)
+        start, end = float(args["start"]), float(args["end"])
+        quotes, passed = [], []
+        for robot, got in sorted(answers.items()):
+            if isinstance(got, MrtmError):
+                passed.append(f"{robot}: {type(got).__name__}")
+                continue
+            quote = bids.check_quote(robot, got, start, end)
+            if quote is None:
+                self.counters.drop("bad_quote")
+                passed.append(f"{robot}: quote out of range")
+            else:
+                quotes.append(quote)
+        win = bids.best(quotes, self.config.bids, start)
+        log.info("%s: %s: %d quotes (%s)%s -> %s by %s", self.me, m.qualname, len(quotes),
+                 ", ".join(f"{q.guide} {q.coverage}/1000 in {q.arrival - start:.0f} s"
+                           for q in quotes),
+                 f"; passed over {', '.join(passed)}" if passed else "",
+                 win.guide if win else "none", self.config.bids.rule)
+        if win is None:
+            raise NoProvider(f"no guide quoted for {m.qualname} by its deadline"
+                             + (f" ({'; '.join(passed)})" if passed else ""))
+        return {"guide": win.guide, "coverage": win.coverage, "arrival": win.arrival}
 
     def _plan(self, interface, method, args, deadline, after=None):
         """The locator's plan. A robot that has just joined has not heard everyone yet: it

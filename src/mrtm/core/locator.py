@@ -8,8 +8,8 @@ Candidate order, for ``Locator.plan``:
 3. Then the other robots in the registry that provide it with a matching fingerprint
    (drifted robots are left out), available before allocated, ties broken by robot id in
    string order (``"cobot1" < "cobot2"``).
-4. A *booking* method (one with a ``start``/``end`` time window: escort, goto, startTour)
-   never goes to an allocated robot, the local one included; with none left the caller
+4. A *booking* method (one with a ``start``/``end`` time window: escort, goto, startTour),
+   and a quote for one (TourGuide.quote), never goes to an allocated robot, the local one included; with none left the caller
    gets ``NoProvider("no robot available for Escort.escort")`` (``CatalogueMismatch`` when
    the only robots offering it were built from another catalogue).
 5. A booking made again for a robot that died (``after=`` that robot) tries the robots in
@@ -18,6 +18,9 @@ Candidate order, for ``Locator.plan``:
 6. A call naming a ``language`` (a tour for a Spanish-speaking group, a sentence in
    French) goes only to robots that speak it (their announce's ``languages``, the local
    robot's config); with none the caller gets ``NoProvider("no robot speaking 'es'
+   available for TourGuide.startTour")``.
+7. A call naming a ``guide`` (a tour booked with the guide whose quote won, mrtm.core.bids)
+   goes only to that robot, when rules 2-6 leave it; else ``NoProvider("cobot2 is not
    available for TourGuide.startTour")``.
 
 A ``CallPlan`` walks the candidates. The bridge moves to the next one only after
@@ -40,15 +43,21 @@ from .registry import Registry
 from .scheduler import task_robot
 
 __all__ = ["Locator", "CallPlan", "is_booking", "task_argument", "resolve_method",
-           "asked_language"]
+           "asked_language", "asked_guide"]
 
 log = logging.getLogger(__name__)
 
 
 def is_booking(m: catalogue.Method) -> bool:
-    """A method that books the robot for a time window."""
+    """A method that books the robot for a time window (and returns its task id)."""
     names = {f.name for f in m.args if f.type == "time"}
-    return {"start", "end"} <= names
+    return {"start", "end"} <= names and any(f.name == "taskId" for f in m.returns)
+
+
+def for_free_robots(m: catalogue.Method) -> bool:
+    """A method only a robot that is not allocated is asked: a booking, or a quote for
+    one."""
+    return is_booking(m) or m.each
 
 
 def asked_language(m: catalogue.Method, args) -> str:
@@ -56,6 +65,13 @@ def asked_language(m: catalogue.Method, args) -> str:
     if args is None or not any(f.name == "language" for f in m.args):
         return ""
     return str(args.get("language") or "")
+
+
+def asked_guide(m: catalogue.Method, args) -> str:
+    """The robot a call of ``m`` names as the one to take it ("" when any may)."""
+    if args is None or not any(f.name == "guide" for f in m.args):
+        return ""
+    return str(args.get("guide") or "")
 
 
 def task_argument(m: catalogue.Method) -> str | None:
@@ -135,7 +151,7 @@ class Locator:
                    after: str | None = None) -> list[str]:
         """Robot ids to try, best first; may be empty. Unknown names raise."""
         m = resolve_method(interface, method)
-        booking = is_booking(m)
+        booking = for_free_robots(m)
         language = asked_language(m, args)
         local = interface in self.local_provides and (
             not booking or self._local_available(now)) and (
@@ -153,6 +169,9 @@ class Locator:
             if owner is None:
                 raise UnknownTask(f"{args.get(key)!r} is not a task id")
             order = [r for r in order if r == owner]
+        guide = asked_guide(m, args)
+        if guide:
+            order = [r for r in order if r == guide]
         return order
 
     def plan(self, interface: str, method: str, now: float,
@@ -172,6 +191,9 @@ class Locator:
             if drifted:
                 raise CatalogueMismatch(f"no robot available for {qualname}: "
                                         f"{', '.join(drifted)} built from another catalogue")
+            guide = asked_guide(m, args)
+            if guide:
+                raise NoProvider(f"{guide} is not available for {qualname}")
             language = asked_language(m, args)
             if language:
                 raise NoProvider(f"no robot speaking {language!r} available for {qualname}")

@@ -16,7 +16,8 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from mrtm.core.errors import Ambiguous, MrtmError, NotFound, UnknownTask, clip, name_of
+from mrtm.core.errors import (Ambiguous, Busy, MrtmError, NoProvider, NotFound, UnknownTask,
+                              clip, name_of)
 from mrtm.core.scheduler import task_robot
 from mrtm.desk.languages import N_, language_named, plain, translation, words
 from mrtm.robot.building import START_PLACE, parse_office
@@ -58,6 +59,8 @@ AGAIN = {
                   "where you are from during the tour?"),
     "join": N_("Please say yes or no: are you joining the tour with {robot}?"),
 }
+#: How the desk chooses a new tour's guide (Receptionist).
+BOOKINGS = ("bids", "first_free")
 #: How often a question is asked before the desk sends the visitor to the front office.
 TRIES = 3
 #: The answers taken as each choice: word lists, one message a list (translated per
@@ -72,14 +75,15 @@ _TOUR = N_("tour, t")
 
 @dataclass(frozen=True)
 class BookedTour:
-    """A tour the desk booked: its task, guide, meeting place, when and until when, and
-    the language of its group."""
+    """A tour the desk booked: its task, guide, meeting place, when and until when, the
+    language of its group, and how its guide was chosen."""
     task: str
     robot: str
     meet: str
     booked: float
     end: float
     language: str = "en"
+    booked_by: str = "first_free"       # or "bids": the guide whose quote won
 
 
 class Receptionist:
@@ -91,7 +95,9 @@ class Receptionist:
     within ``join_window_s`` and not over is offered to the next visitors for a tour.
     ``current(task)`` is ``(robot, state, reason)`` of the booking a task id was given for,
     as Tank's MRTM keeps it (mrtm.core.bookings): re-booked on another robot when its own
-    died, the visitor still at the desk hears so."""
+    died, the visitor still at the desk hears so. ``booking``: how a new tour's guide is
+    chosen, ``bids`` (the best quote, mrtm.core.bids) or ``first_free`` (the locator's
+    first free guide that speaks the visitor's language)."""
 
     def __init__(self, mrtm, ask: Callable[[str, str], str], log: Callable[[str], None],
                  topics: Sequence[str], note: Callable[[str], None] = _logger.warning,
@@ -99,7 +105,10 @@ class Receptionist:
                  tour_window_s: float = 3600.0, tour_start: str = START_PLACE,
                  photo: Callable[[], str] = lambda: "", join_window_s: float = 1800.0,
                  current: Callable[[str], tuple[str, str, str]] | None = None,
-                 labels: TopicLabels | None = None):
+                 labels: TopicLabels | None = None, booking: str = "bids"):
+        if booking not in BOOKINGS:
+            raise ValueError(f"booking {booking!r}: one of {', '.join(BOOKINGS)}")
+        self.booking = booking
         self.mrtm = mrtm
         self.labels = labels or TopicLabels.load()     # topics as visitors name them
         self.current = current or (lambda task: (task_robot(task), "under_way", ""))
@@ -176,8 +185,7 @@ class Receptionist:
                 return {"wants": "visit", "result": "gave_up", "asked": asked}
             asked.append(answer)
             try:
-                office = self.mrtm.call("Directory", "people2office",
-                                        {"personName": answer})["office"]
+                found = self.mrtm.call("Directory", "people2office", {"personName": answer})
             except Ambiguous as exc:
                 self._failed("Directory.people2office", exc)
                 self.say(self.t("I know more than one person by that name.") + " " + (
@@ -193,8 +201,9 @@ class Receptionist:
                                 "The front office will help you.", name=name))
                 return {"wants": "visit", "result": "no_directory", "asked": asked,
                         "error": str(exc)}
-            else:
-                return self._escort(name, _spoken(answer), office, asked)
+            else:        # said as the directory writes it, not as typed
+                return self._escort(name, clip(found.get("person") or _spoken(answer), 60),
+                                    found["office"], asked)
         self.say(self.t("I am sorry, {name}, I cannot find whom you are visiting. The front "
                         "office will help you.", name=name))
         return {"wants": "visit", "result": "unknown_person", "asked": asked}
@@ -246,11 +255,11 @@ class Receptionist:
             if self._choose("join", self._yes_no, fill) is not True:
                 tour = None
         joined = tour is not None
+        interests = self._interests()      # before a guide is booked: bids are on them
         if tour is None:
-            tour = self._book(name)
+            tour = self._book(name, interests)
             if tour is None:
                 return {"wants": "tour", "result": "no_guide"}
-        interests = self._interests()
         consent = self._choose("consent", self._yes_no) is True   # no answer: nothing kept
         visitor = pseudonym()
         profile = profile_args(visitor, interests, consent, **self._profile(name, consent),
@@ -262,7 +271,7 @@ class Receptionist:
         except UnknownTask as exc:           # the tour joined ended meanwhile: a new one
             self._failed("TourGuide.registerVisitor", exc)
             self.tours.remove(tour)
-            joined, tour = False, self._book(name)
+            joined, tour = False, self._book(name, interests)
             try:
                 meet = self._register(tour, profile) if tour else None
             except MrtmError as exc:
@@ -282,7 +291,7 @@ class Receptionist:
             self.say(self.t("Your guide {robot} will meet you at {meet}. Enjoy the tour!",
                             robot=robot, meet=meet))
         return {**outcome, "result": "tour_joined" if joined else "tour_booked",
-                "task": tour.task, "robot": robot, "meet": meet}
+                "task": tour.task, "robot": robot, "meet": meet, "booked_by": tour.booked_by}
 
     def _running_tour(self) -> BookedTour | None:
         """The latest tour this desk booked within the join window that is not over, in
@@ -293,18 +302,35 @@ class Receptionist:
         return next((t for t in reversed(self.tours) if now - t.booked <= self.join_window_s
                      and t.language == self.language), None)
 
-    def _book(self, name: str) -> BookedTour | None:
+    def _book(self, name: str, interests: Sequence[str]) -> BookedTour | None:
+        """A guide for the visitor's group: with bids, the one whose quote wins
+        (TourGuide.quote: every free guide asked, the best by Tank's rule); the first free
+        when none quotes, or when the winner was taken meanwhile."""
         now = self.now()
-        try:
-            got = self.mrtm.call("TourGuide", "startTour", {
-                "startPlace": self.tour_start, "start": now, "end": now + self.tour_window_s,
-                "language": self.language})
-        except MrtmError as exc:
-            self._failed("TourGuide.startTour", exc)
+        window = {"startPlace": self.tour_start, "start": now,
+                  "end": now + self.tour_window_s, "language": self.language}
+        guide, booked_by = "", "first_free"
+        if self.booking == "bids":
+            try:
+                guide = self.mrtm.call("TourGuide", "quote", {
+                    **window, "interests": ",".join(interests)})["guide"]
+            except MrtmError as exc:
+                self._failed("TourGuide.quote", exc)
+        got = None
+        for asked in dict.fromkeys((guide, "")):
+            try:
+                got = self.mrtm.call("TourGuide", "startTour", {**window, "guide": asked})
+                booked_by = "bids" if asked else "first_free"
+                break
+            except MrtmError as exc:
+                self._failed("TourGuide.startTour", exc)
+                if not isinstance(exc, (NoProvider, Busy)):
+                    break     # it may hold the booking (a Timeout): no other is asked
+        if got is None:
             self.say(self._no_guide(name))
             return None
         tour = BookedTour(got["taskId"], task_robot(got["taskId"]), got["meetPlace"], now,
-                          now + self.tour_window_s, self.language)
+                          now + self.tour_window_s, self.language, booked_by)
         self.tours.append(tour)
         return tour
 

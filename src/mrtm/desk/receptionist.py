@@ -1,7 +1,8 @@
 """Tank's receptionist application (paper §6.1): greets visitors, finds offices, books
 escorts and tour guides through its MRTM, over Tank's local LCM bus.
 
-``mrtm-receptionist CONFIG.yaml [--script VISITORS.yaml | --script -] [--log FILE]``:
+``mrtm-receptionist CONFIG.yaml [--script VISITORS.yaml | --script -] [--log FILE]
+[--booking bids|first_free]``:
 without a script, a person plays the visitor at the keyboard. A script lists visitors and
 their answers (keys: the questions of ``mrtm.desk.conversation.QUESTIONS``); a list gives
 the answers to a question Tank asks again, in order (``interests``: a list of topics is
@@ -39,7 +40,7 @@ from mrtm.core.errors import BadArguments, MrtmError
 from mrtm.core.scheduler import task_robot
 from mrtm.teambus import channels
 from mrtm.wire.collab_codec import decode_bookings
-from mrtm.desk.conversation import Receptionist
+from mrtm.desk.conversation import BOOKINGS, Receptionist
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.visitor_profile import picture_from_file
@@ -155,6 +156,10 @@ def main(argv=None) -> int:
                                          "on stdin); else the keyboard")
     parser.add_argument("--log", help="where what went wrong inside the system is written "
                                       "(default: stderr)")
+    parser.add_argument("--booking", choices=BOOKINGS, default="bids",
+                        help="how a new tour's guide is chosen: the best quote of the free "
+                             "guides by the config's bids rule, or the first free (default: "
+                             "bids)")
     parser.add_argument("--topics", help="what the guides speak about, comma-separated "
                                          "(default: the Guided Tour ontology's subjects)")
     args = parser.parse_args(argv)
@@ -192,7 +197,7 @@ def main(argv=None) -> int:
     if script is None:
         prompt = "> " if sys.stdout.isatty() else ""
         tank = Receptionist(client, lambda key, q: input(prompt), log, topics, now=now,
-                            current=booked.current)
+                            current=booked.current, booking=args.booking)
         try:
             while True:
                 served(tank)
@@ -200,7 +205,7 @@ def main(argv=None) -> int:
             pass
     else:
         tank = Receptionist(client, script.answer, log, topics, now=now, photo=script.photo,
-                            current=booked.current)
+                            current=booked.current, booking=args.booking)
         for visitor in _stream(sys.stdin) if args.script == "-" else script.visitors:
             script.begin(visitor)
             served(tank)

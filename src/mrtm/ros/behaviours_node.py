@@ -10,6 +10,9 @@ ROS interface (names relative to the robot's namespace):
             behaviours/TourGuide/startTour,
             behaviours/TourGuide/registerVisitor (mrtm/<Interface><Method>): a visitor for a
               tour this robot holds, handed to its tour guide (tour_guide/TourGuide/...)
+            behaviours/TourGuide/quote: when this robot can meet a group (its position,
+              bookings and the building's distances at the base's ~speed, base/speed),
+              with its tour guide's coverage of the group's interests
             behaviours/visitor_arrived           (mrtm/VisitorArrived)
   action    move_base (move_base_msgs/MoveBaseAction, client)
   topics    pose              (geometry_msgs/PoseStamped, in): where the base is, in map
@@ -67,6 +70,25 @@ def _tour_guide(robot: str, cobot: CobotBehaviours, pool: ThreadPoolExecutor):
     return register
 
 
+def _quote(robot: str, cobot: CobotBehaviours, pool: ThreadPoolExecutor):
+    """quote: the robot's arrival at the meeting place, with its tour guide node's
+    coverage of the group (a CoBot without a guide gives no quote), by the deadline."""
+    m = method("TourGuide", "quote")
+    name = service_name("tour_guide", m)
+    guide = RosServiceProvider("tour_guide", pool)
+
+    def quote(args, deadline):
+        deadline = of_call(time.time(), m.deadline_s, deadline)
+        try:
+            rospy.wait_for_service(name, timeout=max(0.01, min(0.5, left(deadline, time.time()))))
+        except rospy.ROSException:
+            raise ProviderFailed(f"{robot} runs no tour guide to quote "
+                                 f"({rospy.resolve_name(name)})") from None
+        coverage = guide(m, args, deadline)["coverage"]
+        return cobot.quote(args["startPlace"], args["start"], args["end"], coverage)
+    return quote
+
+
 def main(argv=None) -> None:
     from mrtm.msg import RobotPose, RobotState
     from mrtm.srv import VisitorArrived, VisitorArrivedResponse
@@ -79,7 +101,7 @@ def main(argv=None) -> None:
                       server_timeout_s=float(rospy.get_param("~server_wait", 10.0)))
     cobot = CobotBehaviours(robot, building, clock, start,
                             visitor_wait_s=float(rospy.get_param("~visitor_wait", 300.0)),
-                            base=base)
+                            base=base, speed_mps=float(rospy.get_param("base/speed", 1.0)))
     state_pub = rospy.Publisher("behaviours/state", RobotState, queue_size=10, latch=True)
     pose_pub = rospy.Publisher("behaviours/pose", RobotPose, queue_size=10)
     rospy.Publisher("building_markers", MarkerArray, queue_size=1, latch=True).publish(
@@ -102,9 +124,13 @@ def main(argv=None) -> None:
                                          ("TourGuide", ["startTour"]))
                 for m, handler in bind(interface, cobot, names).items()]
     register = method("TourGuide", "registerVisitor")
+    to_guide = ThreadPoolExecutor(max_workers=4, thread_name_prefix="to-guide")
     services.append(offer(register, service_name("behaviours", register),
-                          _tour_guide(robot, cobot, ThreadPoolExecutor(
-                              max_workers=4, thread_name_prefix="to-guide"))))
+                          _tour_guide(robot, cobot, to_guide)))
+    quote = method("TourGuide", "quote")
+    # a guide that hangs holds a quote's worker, never a registration's
+    services.append(offer(quote, service_name("behaviours", quote), _quote(
+        robot, cobot, ThreadPoolExecutor(max_workers=4, thread_name_prefix="quote"))))
 
     def on_visitor(req):
         try:

@@ -6,6 +6,9 @@ ROS interface (relative to the robot's namespace):
             behaviours/state says the robot is its to drive (its tour holds it, or no task)
   calls     mrtm/Speech/say (mrtm/SpeechSay): speaks, wherever Speech runs
   services  tour_guide/report (mrtm/GuideReport), tour_guide/exchange (mrtm/Exchange),
+            tour_guide/TourGuide/quote (mrtm/TourGuideQuote): the share of the group's
+              interests in its language this guide can tell (the behaviours node answers
+              the team's quote with it),
             tour_guide/TourGuide/registerVisitor (mrtm/TourGuideRegisterVisitor): a visitor
             joins the group (called by the behaviours node, which checks the tour); sealed
             arguments are opened here; answered once every live guide knows the visitor
@@ -152,6 +155,8 @@ class TourGuideNode:
                          app.on_record)
         self.register_m = method("TourGuide", "registerVisitor")
         offer(self.register_m, service_name("tour_guide", self.register_m), self.register)
+        quote = method("TourGuide", "quote")
+        offer(quote, service_name("tour_guide", quote), self.quote)
         from mrtm.srv import Exchange, GuideReport
         rospy.Service("tour_guide/report", GuideReport, self.report)
         rospy.Service("tour_guide/exchange", Exchange, self.exchange)
@@ -196,6 +201,12 @@ class TourGuideNode:
                       args["taskId"])
         self.link.publish(self.app.status())
         return {"meetPlace": meet}
+
+    def quote(self, args, deadline) -> dict:
+        """TourGuide.quote's coverage (the behaviours node adds when the robot can come)."""
+        interests = {t.strip() for t in args["interests"].split(",") if t.strip()}
+        return {"guide": self.robot, "coverage": self.app.offer(interests, args["language"]),
+                "arrival": args["start"]}
 
     def report(self, req):
         from mrtm.srv import GuideReportResponse

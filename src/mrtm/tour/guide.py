@@ -283,6 +283,19 @@ class TourGuideApp:
                     if c.topic in p.interests and p.language in c.languages}
         return len(relevant & p.knowledge) / len(relevant) if relevant else 1.0
 
+    def offer(self, interests, language: str) -> int:
+        """What this guide can tell a group of ``interests`` in ``language`` ('' its
+        first): per mille of the building's content on them in that language that is on
+        its topics; 0 for a language it does not speak, or nothing to tell."""
+        language = language or self.languages[0]
+        if language not in self.languages:
+            return 0
+        with self.lock:
+            relevant = [c for c in self.context.contents.values()
+                        if c.topic in interests and language in c.languages]
+            told = sum(1 for c in relevant if c.topic in self.topics)
+        return round(1000 * told / len(relevant)) if relevant else 0
+
     def _member(self, p: Participant) -> Member:
         pr = p.profile
         return Member(p.id, pr.get("name", ""), pr.get("age", ""), pr.get("origin", ""),
