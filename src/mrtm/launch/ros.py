@@ -141,6 +141,17 @@ class LaunchedProcess(ManagedProcess):
         _kill(nodes)
         return code
 
+    def node(self, name: str) -> int:
+        """The pid of the node this launch started as ``name`` (its ``__name:=``)."""
+        for pid, _ in _descendants(self.proc.pid) if self.proc is not None else []:
+            try:
+                args = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+            except OSError:
+                continue
+            if f"__name:={name}".encode() in args:
+                return pid
+        raise LookupError(f"no node {name!r} under launch {self.proc and self.proc.pid}")
+
 
 def _descendants(pid: int) -> list[tuple[int, str]]:
     """(pid, start time) of every process below ``pid``."""
