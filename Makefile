@@ -121,7 +121,7 @@ bench: setup
 # Table 1 is measured once: taken from results/bench.json when make bench has written it.
 TABLE1_FROM = $(if $(shell grep -qs '"table1"' results/bench.json && echo y),--table1-from results/bench.json)
 eval: setup
-	$(VENV)/bin/mrtm-eval --out results/eval --seeds 10 --beyond --differences $(TABLE1_FROM) \
+	$(VENV)/bin/mrtm-eval --out results/eval --seeds 10 --beyond --differences --bids $(TABLE1_FROM) \
 		$(EVAL_ARGS)
 
 # Mutation testing (mutmut) of core, collab, planner and the kb rule engine, niced, module by

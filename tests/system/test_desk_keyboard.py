@@ -83,7 +83,7 @@ def test_a_person_plays_a_visit_at_the_keyboard(tmp_path, isolated):
         term.answer("A first name or a surname will do", "manuela")
         term.answer("Shall a robot escort you there?", "yes")
         screen = term.wait_for("and take you to Office-7002.")
-        assert "TANK: Manuela is in Office-7002." in screen
+        assert "TANK: Manuela Veloso is in Office-7002." in screen
         screen = term.wait_for("walks to the elevator")
         assert re.search(r"\(Ed walks to the elevator; cobot[12] takes them to Office-7002\)",
                          screen)

@@ -31,7 +31,7 @@ def test_scripted_visitors_play_every_turn_of_the_desk(deployment):
     assert not [s for s in said if any(word in s for word in INSIDE)], said
 
     assert (got["Bob"]["office"], got["Bob"]["result"]) == ("Office-3001", "declined")
-    assert "Reid is in Office-3001." in said
+    assert "Reid Simmons is in Office-3001." in said
     assert (got["Cleo"]["office"], got["Cleo"]["result"]) == ("Office-3001", "declined")
     assert got["Dana"]["office"] == "Office-4010" and got["Dana"]["asked"] == ["Manu",
                                                                              "Manuel Ruiz"]

@@ -8,7 +8,9 @@ evaluation on K disjoint blocks of N sets (``mrtm.evaluation.seeds``): results.j
 ``strategies`` and the figures average all K x N sets, its ``seeds`` gives each strategy's
 spread over the seeds and how often each of the paper's relations holds. ``--beyond`` adds
 ``DIR/beyond.json``, ``DIR/fig_tradeoff.png`` and ``DIR/fig_fairness.png``;
-``--differences`` adds ``DIR/differences.json`` (``mrtm.evaluation.differences``).
+``--differences`` adds ``DIR/differences.json`` (``mrtm.evaluation.differences``);
+``--bids`` adds ``DIR/bids.json``: a day at the desk, first-free against bids, over
+``--sets`` x ``--seeds`` days (``mrtm.evaluation.day``).
 """
 from __future__ import annotations
 
@@ -22,7 +24,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from mrtm.evaluation import beyond, differences, figures, seeds, table1
+from mrtm.evaluation import beyond, day, differences, figures, seeds, table1
 from mrtm.evaluation.experiments import aggregate, run_experiments
 from mrtm.evaluation.generator import SetConfig
 from mrtm.evaluation.simulation import experiment_names, SimConfig
@@ -66,6 +68,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--differences", action="store_true",
                    help="also measure each of the simulation's differences from the paper "
                         "against the alternative, on every set of every seed")
+    p.add_argument("--bids", action="store_true",
+                   help="also a day at the desk: groups with languages and interests booked "
+                        "first-free or by the guides' quotes, one day a set")
     p.add_argument("-v", "--verbose", action="store_true")
     return p
 
@@ -125,6 +130,12 @@ def main(argv: list[str] | None = None) -> int:
         (out / "differences.json").write_text(json.dumps(diff, indent=2) + "\n")
         print(differences.format_table(diff))
         print(f"differences in {diff['measure_s']} s")
+    if args.bids:
+        days = day.run_days(day.DayConfig(floors=args.floors, offices_per_floor=args.offices),
+                            args.sets * args.seeds, args.seed)
+        (out / "bids.json").write_text(json.dumps(days, indent=2) + "\n")
+        print(day.format_table(days))
+        print(f"bids: {args.sets * args.seeds} days in {days['measure_s']} s")
     if not args.no_table1:
         t1 = _table1(args)
         (out / "table1.json").write_text(json.dumps(t1, indent=2) + "\n")

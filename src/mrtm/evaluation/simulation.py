@@ -83,6 +83,7 @@ class SimConfig:
     ontology: str | None = None          # the robots' ontology file (None: Guided Tour)
     detail_threshold: float = DETAIL_THRESHOLD
     max_events: int = 200_000
+    max_time_s: float | None = None      # a tour window: no stop is started after it
 
     def __post_init__(self):
         if self.strategy not in experiment_names():
@@ -118,6 +119,7 @@ class TourResult:
     kbs: dict[str, KnowledgeBase] = field(default_factory=dict, repr=False)
     relevant_strict: dict[str, frozenset[str]] = field(default_factory=dict)
     rerouted: int = 0                        # stops changed by the overlap rule
+    locations: dict[str, str] = field(default_factory=dict)    # where each robot ended
 
     def coverage(self, participant: str, strict: bool = False) -> float:
         """Share of the participant's relevant content it heard (1.0 if nothing relevant);
@@ -404,6 +406,8 @@ class _Tour:
             g = self.guides[rid]
             if seq != g.pending:
                 continue
+            if self.cfg.max_time_s is not None and t > self.cfg.max_time_s:
+                continue        # the window is over: no stop reached after it is told
             self.now = t
             n += 1
             if n > self.cfg.max_events:
@@ -422,7 +426,8 @@ class _Tour:
                           self.now, self.exchanges, self.delta_bytes, self.tours_shipped,
                           self.update_ms, self.delta_ms,
                           {g.id: g.kb for g in self.guides.values() if g.kb is not None},
-                          self.relevant_strict, self.rerouted)
+                          self.relevant_strict, self.rerouted,
+                          {g.id: g.location for g in self.guides.values()})
 
 
 _DISTANCES: dict[int, BuildingDistances] = {}

@@ -29,6 +29,7 @@ class Results:
 
     FILES = {"bench": "bench.json", "eval": "eval/results.json",
              "differences": "eval/differences.json", "beyond": "eval/beyond.json",
+             "bids": "eval/bids.json",
              "demo": "demo/summary.json", "mutation": "mutation.json"}
 
     def __init__(self, root: Path):
@@ -339,6 +340,31 @@ def differences(r: Results) -> str:
                    "coverage: ours -> it", "points", "tour (min): ours -> it"], rows)
 
 
+_BOOKINGS = {"first_free_any": "first free, whatever it speaks (before languages)",
+             "first_free": "first free that speaks the group's language",
+             "bids": "bids (the guides' quotes, coverage first)",
+             "bids_planned": "bids on planned tours (the most a quote can pick)"}
+
+
+def eval_bids(r: Results) -> str:
+    """docs/evaluation.md: a day at the desk, by booking."""
+    b = r.file("bids")
+    days = (b.get("config") or {}).get("seeds")
+    rows = [[_BOOKINGS.get(name, name),
+             f"{_pct(e['coverage'])} [{_pct(e['coverage_min'])}, {_pct(e['coverage_max'])}]",
+             f"{e['mean_wait_s'] / 60:.1f} min", f"{e['worst_wait_s'] / 60:.1f} min",
+             _pct(e["in_language"]), _pct(e["with_a_choice"], 0)]
+            for name, e in (b.get("bookings") or {}).items()]
+    d = b.get("bids_over_first_free")
+    if d:
+        rows.append(["bids over first free in the language", f"{d['coverage_points']:+.1f} "
+                     f"points (ahead on {d['days_ahead']} of {d['days']} days)",
+                     f"{d['mean_wait_s']:+.0f} s", "", "", ""])
+    return _table([f"booking ({_n(days)} days)", "coverage in their language [days' min, max]",
+                   "mean wait", "worst wait", "toured in their language",
+                   "bookings with a choice"], rows)
+
+
 # -- the demo and mutation testing -----------------------------------------------------
 
 def demo(r: Results) -> str:
@@ -364,8 +390,8 @@ def mutation(r: Results) -> str:
 
 TABLES: dict[str, Callable[[Results], str]] = {
     f.__name__: f for f in (bench, security_modes, table1, exchange, traffic, scale,
-                            eval_strategies, eval_relations, eval_beyond, differences, demo,
-                            mutation)}
+                            eval_strategies, eval_relations, eval_beyond, eval_bids,
+                            differences, demo, mutation)}
 
 
 def render(name: str, results: Results) -> str:
