@@ -47,3 +47,34 @@ def test_the_report_compares_bids_with_first_free():
     assert 0 <= b["with_a_choice"] <= 1 and f["worst_wait_s"] >= f["mean_wait_s"]
     with pytest.raises(ValueError, match="booking 'cheapest'"):
         simulate_day(SMALL, 0, "cheapest")
+
+
+def test_an_exchange_that_knows_languages_keeps_everyone_in_theirs():
+    from mrtm.evaluation.day import exchange_languages
+    from mrtm.evaluation.generator import SetConfig
+    x = exchange_languages(3, 0, SetConfig(floors=3, offices_per_floor=8))
+    aware, blind = x["ways"]["language_aware"], x["ways"]["language_blind"]
+    assert aware["in_language_at_end"] == 1.0
+    assert blind["in_language_at_end"] <= 1.0
+    assert 0 < aware["coverage"] <= 1 and 0 < blind["coverage"] <= 1
+
+
+def test_a_member_toured_in_another_language_hears_nothing_but_is_planned_for_as_told():
+    from mrtm.evaluation.generator import SetConfig, generate_set
+    from mrtm.evaluation.simulation import SimConfig, simulate
+    from mrtm.semantic.concepts import Participant
+    test = generate_set(SetConfig(floors=3, offices_per_floor=8), 2)
+    group = test.robots[0].participants
+    lone = group[0]
+    for pid in group:                        # one French visitor in a Spanish group
+        p = test.participants[pid]
+        test.participants[pid] = Participant(p.id, p.interests, p.knowledge, {
+            **p.profile, "language": "fr" if pid == lone else "es"})
+    for pid in test.robots[1].participants:
+        p = test.participants[pid]
+        test.participants[pid] = Participant(p.id, p.interests, p.knowledge,
+                                             {**p.profile, "language": "en"})
+    cfg = SimConfig(strategy="ordered", knowledge="ledger", languages=(("es",), ("en",)))
+    result = simulate(test, cfg)          # ends: what was told counts as told in the plan
+    assert result.heard[lone] == set()
+    assert all(result.heard[p] for p in group if p != lone)

@@ -10,7 +10,8 @@ spread over the seeds and how often each of the paper's relations holds. ``--bey
 ``DIR/beyond.json``, ``DIR/fig_tradeoff.png`` and ``DIR/fig_fairness.png``;
 ``--differences`` adds ``DIR/differences.json`` (``mrtm.evaluation.differences``);
 ``--bids`` adds ``DIR/bids.json``: a day at the desk, first-free against bids, over
-``--sets`` x ``--seeds`` days (``mrtm.evaluation.day``).
+``--sets`` x ``--seeds`` days, and the exchange with and without languages on as many
+sets (``mrtm.evaluation.day``).
 """
 from __future__ import annotations
 
@@ -133,6 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.bids:
         days = day.run_days(day.DayConfig(floors=args.floors, offices_per_floor=args.offices),
                             args.sets * args.seeds, args.seed)
+        days["exchange"] = day.exchange_languages(args.sets * args.seeds, args.seed, config)
         (out / "bids.json").write_text(json.dumps(days, indent=2) + "\n")
         print(day.format_table(days))
         print(f"bids: {args.sets * args.seeds} days in {days['measure_s']} s")

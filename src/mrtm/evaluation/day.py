@@ -41,12 +41,14 @@ import time
 from dataclasses import dataclass, replace
 
 from mrtm.core.bids import BidRule, Quote, best
+from mrtm.core.languages import group_language
 from mrtm.evaluation.generator import SetConfig, TestSet, generate_set
 from mrtm.evaluation.simulation import SimConfig, simulate, _distances
 from mrtm.robot.building import START_PLACE
 from mrtm.semantic.concepts import Participant, Robot
 
-__all__ = ["BOOKING_WAYS", "DayConfig", "simulate_day", "run_days"]
+__all__ = ["BOOKING_WAYS", "DayConfig", "simulate_day", "run_days", "exchange_languages",
+           "format_table"]
 
 BOOKING_WAYS = ("first_free_any", "first_free", "bids", "bids_planned")
 #: The guides' languages, in turn (cobot1 the first).
@@ -234,4 +236,55 @@ def format_table(data: dict) -> str:
                 f"wait {d['mean_wait_s']:+.0f} s, ahead on {d['days_ahead']} of {d['days']} "
                 f"days (target +5 points, at most +30 s: {'met' if d['met'] else 'NOT met'}); "
                 f"planned quotes: {d['ceiling_points']:+.1f} points")
+    for way, e in (data.get("exchange") or {}).get("ways", {}).items():
+        rows.append(f"exchange, {way.replace('_', ' ')}: coverage {100 * e['coverage']:.1f}% "
+                    f"in their language, {e['transfers_per_participant']:.2f} transfers a "
+                    f"participant, {100 * e['in_language_at_end']:.1f}% in their language "
+                    "at the end")
     return "\n".join(rows)
+
+
+#: The exchange experiment's guides: two, each speaking English and one other language.
+EXCHANGE_LANGUAGES = (("en", "es"), ("en", "fr"))
+
+
+def exchange_languages(sets: int, seed: int = 0, set_config: SetConfig = SetConfig()) -> dict:
+    """Two guides ``EXCHANGE_LANGUAGES`` touring the evaluation's sets with others'
+    knowledge, each group booked in one language its guide speaks (English or its other,
+    at even odds), and the exchange knowing languages (the live rule: a participant moves
+    only to a guide that speaks their language and whose group is toured in it) or not.
+    Per way: coverage in the visitors' languages (an item heard while their group was
+    toured in their language), transfers a participant, the share of participants whose
+    group is toured in their language at the end."""
+    started = time.perf_counter()
+    out: dict = {"sets": sets, "seed": seed, "languages": [list(x) for x in EXCHANGE_LANGUAGES],
+                 "strategy": "others_knowledge", "ways": {}}
+    for aware in (True, False):
+        heard = relevant = moved = people = at_end = 0
+        for k in range(seed, seed + sets):
+            test = generate_set(set_config, k)
+            rng = random.Random(f"exchange-languages-{k}")
+            for i, r in enumerate(test.robots):
+                language = rng.choice(EXCHANGE_LANGUAGES[i % len(EXCHANGE_LANGUAGES)])
+                for pid in r.participants:
+                    p = test.participants[pid]
+                    test.participants[pid] = Participant(p.id, p.interests, p.knowledge,
+                                                         {**p.profile, "language": language})
+            sim = SimConfig(strategy="others_knowledge", knowledge="ledger",
+                            languages=EXCHANGE_LANGUAGES, language_aware=aware)
+            result = simulate(test, sim)
+            for pid in test.participants:
+                rel = result.relevant[pid]
+                relevant += len(rel)
+                heard += len(result.heard[pid] & rel)
+            moved += len(result.transfers)
+            people += len(test.participants)
+            for i, (robot, group) in enumerate(sorted(result.groups.items())):
+                spoken = group_language([test.participants[p].language for p in group],
+                                        EXCHANGE_LANGUAGES[i % len(EXCHANGE_LANGUAGES)])
+                at_end += sum(1 for p in group if test.participants[p].language == spoken)
+        out["ways"]["language_aware" if aware else "language_blind"] = {
+            "coverage": heard / max(1, relevant), "transfers_per_participant": moved / people,
+            "in_language_at_end": at_end / people}
+    out["measure_s"] = round(time.perf_counter() - started, 1)
+    return out

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
 from mrtm.collab.matching import STRATEGIES, strategy
+from mrtm.core.languages import group_language
 from mrtm.robot.distances import BuildingDistances
 from mrtm.evaluation.generator import TestSet
 from mrtm.kb import KnowledgeBase
@@ -84,6 +85,10 @@ class SimConfig:
     detail_threshold: float = DETAIL_THRESHOLD
     max_events: int = 200_000
     max_time_s: float | None = None      # a tour window: no stop is started after it
+    #: the robots' languages, in turn (None: no languages, everyone hears everything);
+    #: a member hears an item only when their group is toured in their language
+    languages: tuple[tuple[str, ...], ...] | None = None
+    language_aware: bool = True          # the exchange knows languages (the live rule)
 
     def __post_init__(self):
         if self.strategy not in experiment_names():
@@ -141,8 +146,10 @@ class TourResult:
 
 
 class _Guide:
-    def __init__(self, robot: Robot, kb: KnowledgeBase | None, start: str):
+    def __init__(self, robot: Robot, kb: KnowledgeBase | None, start: str,
+                 languages: tuple[str, ...] = ()):
         self.id = robot.id
+        self.languages = languages
         self.topics = frozenset(robot.topics)
         self.kb = kb
         self.group: list[str] = list(robot.participants)
@@ -170,10 +177,13 @@ class _Tour:
         self.content_list = sorted(test.contents.values(), key=lambda c: c.id)
         self.people = test.participants
         self.heard = {p: set(self.people[p].knowledge) for p in self.people}
+        # what was told to each participant's group: the same as heard, but for a member
+        # whose group is toured in another language (who hears nothing of it)
+        self.told_to = {p: set(self.people[p].knowledge) for p in self.people}
         self.relevant = {p: test.relevant(p) for p in self.people}
         self.relevant_strict = {p: test.relevant_strict(p) for p in self.people}
         self.guides: dict[str, _Guide] = {}
-        for r in test.robots:
+        for i, r in enumerate(test.robots):
             kb = None
             if cfg.knowledge == "kb":
                 # one short-lived process per tour: a fixed origin keeps the deltas
@@ -183,7 +193,8 @@ class _Tour:
                     kb.add_graph(test.to_graph())
                 for pid in r.participants:
                     kb.add(kb.profile_triples(self.people[pid]))
-            self.guides[r.id] = _Guide(r, kb, test.start)
+            self.guides[r.id] = _Guide(r, kb, test.start, () if cfg.languages is None else
+                                       cfg.languages[i % len(cfg.languages)])
         self.events: list[tuple[float, str, int, str]] = []
         self.seq = 0
         self.provided_log: list[tuple[float, int]] = []
@@ -205,12 +216,22 @@ class _Tour:
 
     def knowledge(self, g: _Guide, pid: str) -> frozenset[str]:
         if self.cfg.knowledge == "ledger":
-            return frozenset(self.heard[pid])
+            return frozenset(self.told_to[pid])
         return g.kb.knowledge(pid)
 
     def participants(self, g: _Guide, ids) -> tuple[Participant, ...]:
-        return tuple(Participant(pid, self.people[pid].interests, self.knowledge(g, pid))
+        aware = self.cfg.languages is not None and self.cfg.language_aware
+        return tuple(Participant(pid, self.people[pid].interests, self.knowledge(g, pid),
+                                 {"language": self.people[pid].language} if aware else {})
                      for pid in ids)
+
+    def hearers(self, g: _Guide) -> list[str]:
+        """Who of g's group hears what it tells: with languages, the members whose
+        language the group is toured in (the others are told it, in another)."""
+        if self.cfg.languages is None:
+            return list(g.group)
+        spoken = group_language([self.people[p].language for p in g.group], g.languages)
+        return [p for p in g.group if self.people[p].language == spoken]
 
     def check_groups(self) -> None:
         seen = [p for g in self.guides.values() for p in g.group]
@@ -260,6 +281,7 @@ class _Tour:
         """Record the stop's tours in g's KB; return how long the telling takes."""
         stamp = (_EPOCH + timedelta(seconds=int(t))).isoformat()
         duration = 0.0
+        hearers = self.hearers(g)
         for cid in stop.contents:
             g.tours += 1
             g.told.add(cid)
@@ -268,7 +290,9 @@ class _Tour:
                                             stamp))
                 self.update_ms.append(g.kb.last_update_ms)
             gain = 0
-            for pid in g.group:
+            for pid in g.group:          # what the guides believe told (they plan on it)
+                self.told_to[pid].add(cid)
+            for pid in hearers:
                 if cid not in self.heard[pid]:
                     self.heard[pid].add(cid)
                     gain += cid in self.relevant[pid]
@@ -281,8 +305,9 @@ class _Tour:
     def view(self, at: _Guide, of: _Guide):
         """``of`` as ``at`` knows it after the exchange of context."""
         covered = frozenset(of.told) if at.kb is None else at.kb.covered(of.id)
+        aware = self.cfg.languages is not None and self.cfg.language_aware
         return self.matching.GuideView(of.id, of.topics, self.participants(at, of.group),
-                                       covered)
+                                       covered, of.languages if aware else ())
 
     def exchange(self, a: _Guide, b: _Guide, t: float) -> int:
         """Deltas both ways, then each robot takes over the other's better-fitting

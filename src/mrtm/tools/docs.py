@@ -365,6 +365,16 @@ def eval_bids(r: Results) -> str:
                    "bookings with a choice"], rows)
 
 
+def eval_exchange_languages(r: Results) -> str:
+    """docs/evaluation.md: the exchange knowing languages, or not."""
+    x = r.get("bids", "exchange") or {}
+    rows = [[way.replace("_", " "), _pct(e["coverage"]), _n(e["transfers_per_participant"], 2),
+             _pct(e["in_language_at_end"])] for way, e in (x.get("ways") or {}).items()]
+    return _table([f"the exchange ({_n(x.get('sets'))} sets, others' knowledge)",
+                   "coverage in their language", "transfers a participant",
+                   "in their language at the end"], rows)
+
+
 # -- the demo and mutation testing -----------------------------------------------------
 
 def demo(r: Results) -> str:
@@ -391,6 +401,7 @@ def mutation(r: Results) -> str:
 TABLES: dict[str, Callable[[Results], str]] = {
     f.__name__: f for f in (bench, security_modes, table1, exchange, traffic, scale,
                             eval_strategies, eval_relations, eval_beyond, eval_bids,
+                            eval_exchange_languages,
                             differences, demo, mutation)}
 
 
