@@ -193,7 +193,7 @@ public class TankApp implements LCMSubscriber {
     Result people2office(String name) throws Exception {
         directory_people2office_req_t req = new directory_people2office_req_t();
         req.header = header("Directory", "people2office", fingerprint(
-                "Directory.people2office(string personName)->(string office)",
+                "Directory.people2office(string personName)->(string office,string person)",
                 directory_people2office_req_t.LCM_FINGERPRINT,
                 directory_people2office_rep_t.LCM_FINGERPRINT), 3.0);
         req.personName = name;

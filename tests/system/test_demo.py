@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from mrtm.teambus import channels
-from mrtm.wire.logs import log_opener
+from mrtm.wire.logs import log_opener, read_team_log
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -32,8 +32,13 @@ def _forms(token: str) -> set[bytes]:
     return {f for f in out if len(f) >= 3}
 
 
-def _no_personal_data(log: bytes) -> None:
-    """None of the day's visitors' names, origins or cities is on the team bus."""
+def _no_personal_data(log: bytes, shortest: int = 4) -> None:
+    """None of the day's visitors' names, origins or cities is in ``log``, in any form of
+    ``shortest`` bytes or more (shorter ones: as a word, between punctuation). A recording's
+    raw bytes are scanned with ``shortest=8``: its signatures and numbers are random bytes,
+    which hold any 4-byte form now and then (found: 'aXRy', base64 of "itr" of Dmitri, in a
+    recorded probe's signature), never an 8-byte one; what its messages say is scanned
+    decoded, as text, down to the shortest."""
     day = yaml.safe_load((ROOT / "config" / "visitors.yaml").read_text())
     people = [v for item in day["day"] for v in ([item["visitor"]] if "visitor" in item
                                                   else item["tour"])]
@@ -46,10 +51,18 @@ def _no_personal_data(log: bytes) -> None:
     log = re.sub(rb"sealed:[A-Za-z0-9+/]+=*", b"sealed:", log)
     for token in sorted(tokens):
         for form in _forms(token):
-            if len(form) >= 4:      # random bytes (signatures, ciphertext) hold no 4-byte word
-                assert form not in log, (token, form)
+            if len(form) >= 4:
+                if len(form) >= shortest:
+                    assert form not in log, (token, form)
             else:                   # a short one: as a word, between punctuation
                 assert not re.search(punct + re.escape(form) + punct, log), (token, form)
+
+
+def _said_in_bag(path: Path) -> bytes:
+    """Every message of a rosbag, as text (each field by name, as rostopic echo prints it)."""
+    import rosbag
+    with rosbag.Bag(str(path)) as bag:
+        return "\n".join(str(msg) for _, msg, _ in bag.read_messages()).encode()
 
 
 @pytest.mark.parametrize("team_bus", ["lcm", "zenoh"])
@@ -84,14 +97,17 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     events = [e for e in lcm.EventLog(str(log), "r") if e.channel != "LCM_SELF_TEST"]
     assert len(events) == s["team_bus"]["messages"]
     assert all(opener.open(e.channel, e.data) for e in events)     # every one signed
-    _no_personal_data(log.read_bytes())
+    _no_personal_data(log.read_bytes(), shortest=8)
+    decoded = "\n".join(repr(m.value) for m in read_team_log(log, opener)).encode()
+    _no_personal_data(decoded)       # every message decoded: what the robots said, as text
     for robot in ("cobot1", "cobot2"):         # a rosbag per CoBot, beside the team bus's log
         bag = s["bags"][robot]
         assert Path(bag["bag"]) == out / f"{robot}.bag"
         for topic in ("/tf", "/tf_static", f"/{robot}/pose", f"/{robot}/odom",
                       f"/{robot}/behaviours/state", "/diagnostics", f"/{robot}/tour_guide/path"):
             assert bag["topics"].get(topic, 0) > 0, (robot, topic, bag["topics"])
-        _no_personal_data(Path(bag["bag"]).read_bytes())   # captions name no visitor
+        _no_personal_data(Path(bag["bag"]).read_bytes(), shortest=8)
+        _no_personal_data(_said_in_bag(Path(bag["bag"])))   # captions name no visitor
     # cobot1 speaks through Tank (sealed on the bus), and no log of the day names anyone
     assert "Speech" not in yaml.safe_load((out / "config/cobot1.yaml").read_text())["providers"]
     said = channels.request(channels.TEAM_PREFIX, "tank", "Speech", "say")
@@ -100,8 +116,8 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     assert any(p.name == "tank-speech.log" for p in logs) and len(logs) > 10
     for path in logs:
         data = path.read_bytes()
-        if b"\0" not in data:  # text; a binary recording's random bytes may hold any 4-byte
-            _no_personal_data(data)    # base64 form (the team bus's is scanned above)
+        # text down to the shortest form; a binary recording's raw bytes (random in part)
+        _no_personal_data(data, shortest=4 if b"\0" not in data else 8)
     report = (out / "report.html").read_text()
     assert "A day of reception and tours" in report and report.count("data:image/png") >= 3
     table = report[report.index("<table>"):report.index("</table>")]

@@ -102,7 +102,7 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
             mallory.transport.publish(channels.reply("MRTM_", "tank", "Directory", "people2office"),
                             codec.encode_reply(catalogue.method("Directory", "people2office"),
                                                Reply("tank-1-x", "cobot3", 0, "",
-                                                     {"office": "Office-0000"})))
+                                                     {"office": "Office-0000", "person": ""})))
             mallory.transport.publish(channels.ack("MRTM_", "cobot1"), codec.encode_ack("c-1", "tank"))
         # ... and commits cobot1's participant to cobot2
         anna = GROUPS["cobot1"][0]["id"]
@@ -117,7 +117,7 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
         assert grew["sender_mismatch"] >= 3 and grew["not_granted"] >= 3, (before, after)
         # the team is unaffected: the directory answers, cobot3 provides nothing it may not
         assert app.call("Directory", "people2office",
-                        {"personName": "Manuela Veloso"}) == {"office": "Office-7002"}
+                        {"personName": "Manuela Veloso"})["office"] == "Office-7002"
         assert "Directory" not in team.robots().get("cobot3", Announce(
             "cobot3", "companion", frozenset(), True, Position(), 0, 1.0)).provides
         assert anna in _report(core1, "cobot1")["members"]
@@ -136,7 +136,7 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
         time.sleep(1.5)
         assert _drops(d.tank_bus).get("unknown_sender", 0) >= before + 3
         assert app.call("Directory", "people2office",
-                        {"personName": "Reid Simmons"}) == {"office": "Office-3001"}
+                        {"personName": "Reid Simmons"})["office"] == "Office-3001"
         team.close()
 
         # the operator has Anna erased everywhere at once; every guide says what it did

@@ -35,7 +35,7 @@ def test_mrtm_team_lists_and_calls(deployment):
 
     got = _team(d, "call", "Directory.people2office", "Manuela Veloso")
     assert got.returncode == 0, got.stderr
-    assert got.stdout.strip() == "office: Office-7002"
+    assert got.stdout.strip() == "office: Office-7002\nperson: Manuela Veloso"
     booked = _team(d, "call", "Escort.escort", "room=Office-7412", "now", "now+10m")
     assert booked.returncode == 0, booked.stderr
     assert booked.stdout.startswith("taskId: cobot1:")
@@ -116,7 +116,7 @@ def test_garbage_on_the_bus_is_dropped_and_the_team_keeps_working(deployment):
     transport, client = tank_client(d)
     try:
         assert client.call("Directory", "people2office", {"personName": "Reid Simmons"}) == \
-            {"office": "Office-3001"}
+            {"office": "Office-3001", "person": "Reid Simmons"}
     finally:
         transport.close()
     assert "Traceback" not in tank.output()
