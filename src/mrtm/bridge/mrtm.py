@@ -288,6 +288,9 @@ class Mrtm:
                 got: dict | MrtmError = self._ask_one(m, robot, args, deadline)
             except MrtmError as exc:
                 got = exc
+            except Exception as exc:   # a fault here must not lose the other answers
+                log.exception("%s: asking %s for %s", self.me, robot, m.qualname)
+                got = ProviderFailed(f"{robot}: {type(exc).__name__}")
             with lock:
                 answers[robot] = got
                 if len(answers) == len(plan.candidates):
