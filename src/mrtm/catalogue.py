@@ -159,9 +159,11 @@ CATALOGUE: tuple[Interface, ...] = (
             "those interests in that language it can tell, and when it can be at startPlace. "
             "Asked of every free guide; the caller gets the best by the bids rule.", 1.0,
             True),
-           ("registerVisitor", _TASK_ID + _PROFILE, (Field("meetPlace", "string"),),
+           ("registerVisitor", _TASK_ID + _PROFILE,
+            (Field("meetPlace", "string"), Field("heardBefore", "int32")),
             "Add a visitor (pseudonymous id, profile) to the group of tour taskId; returns "
-            "where to meet the group now.", 5.0)),
+            "where to meet the group now, and how many items a returning visitor (an r- "
+            "id) heard on earlier visits that the guide knows of.", 5.0)),
 )
 
 

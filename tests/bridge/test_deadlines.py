@@ -90,7 +90,8 @@ def test_one_calls_deadline_through_every_hop(site):
                       "tank", deadlines=tank_cfg.deadline)
     args = {"taskId": tour, "visitor": "v-0000beef", "name": "", "age": "", "origin": "",
             "interests": "robots", "picture": "", "language": "", "consent": False}
-    assert app.call("TourGuide", "registerVisitor", args) == {"meetPlace": "Elevator-7"}
+    assert app.call("TourGuide", "registerVisitor", args) == {"meetPlace": "Elevator-7",
+                                                              "heardBefore": 0}
 
     d0, m = T0 + 4.0, HOP_MARGIN_S      # Tank's config gives the method 4 s
     # (each tap hears on its own thread: the hops are compared by name, not by the order

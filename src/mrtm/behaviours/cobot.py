@@ -164,7 +164,8 @@ class CobotBehaviours:
         the visitor is told where to meet the group."""
         task = self.tour(args["taskId"])
         got = guide(args, next_hop(deadline))
-        return {"meetPlace": self.meeting_place(task, got["meetPlace"])}
+        return {"meetPlace": self.meeting_place(task, got["meetPlace"]),
+                "heardBefore": int(got.get("heardBefore", 0))}
 
     def visitor_arrived(self, task_id: str) -> None:
         """The visitor of escort ``task_id`` is at the meeting place."""

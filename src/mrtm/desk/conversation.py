@@ -22,6 +22,7 @@ from mrtm.core.scheduler import task_robot
 from mrtm.desk.languages import N_, language_named, plain, translation, words
 from mrtm.robot.building import START_PLACE, parse_office
 from mrtm.security.privacy import pseudonym
+from mrtm.security.returncodes import ReturnCodes, new_code, parse, show
 from mrtm.semantic.labels import TopicLabels
 from mrtm.visitor_profile import profile_args
 
@@ -44,6 +45,10 @@ QUESTIONS = {
     "origin": N_("Where are you from? (press Enter to skip)"),
     "join": N_("A tour with {robot} started {minutes} ago and is still on. Are you joining "
                "it? [yes/no]"),
+    "return_code": N_("Have you toured with us before? Your return code, please (press Enter "
+                      "if not)."),
+    "remember": N_("May we remember which items you heard, so that your next tour tells you "
+                   "new ones? You would get a code to give us then. [yes/no]"),
 }
 #: The same questions, asked again.
 AGAIN = {
@@ -58,6 +63,9 @@ AGAIN = {
     "consent": N_("Please say yes or no: may your guide keep your name, age, picture and "
                   "where you are from during the tour?"),
     "join": N_("Please say yes or no: are you joining the tour with {robot}?"),
+    "return_code": N_("That is not a return code: six letters and digits, a dash and one more "
+                      "(K7Q2M9-X). Please check it, or press Enter."),
+    "remember": N_("Please say yes or no: may we remember which items you heard?"),
 }
 #: How the desk chooses a new tour's guide (Receptionist).
 BOOKINGS = ("bids", "first_free")
@@ -97,7 +105,10 @@ class Receptionist:
     as Tank's MRTM keeps it (mrtm.core.bookings): re-booked on another robot when its own
     died, the visitor still at the desk hears so. ``booking``: how a new tour's guide is
     chosen, ``bids`` (the best quote, mrtm.core.bids) or ``first_free`` (the locator's
-    first free guide that speaks the visitor's language)."""
+    first free guide that speaks the visitor's language). ``codes`` (the team key's): a
+    visitor may give a return code and be toured as the one who heard what they heard
+    before, or choose to be remembered and get one (mrtm.security.returncodes); without,
+    every visit starts afresh."""
 
     def __init__(self, mrtm, ask: Callable[[str, str], str], log: Callable[[str], None],
                  topics: Sequence[str], note: Callable[[str], None] = _logger.warning,
@@ -105,7 +116,10 @@ class Receptionist:
                  tour_window_s: float = 3600.0, tour_start: str = START_PLACE,
                  photo: Callable[[], str] = lambda: "", join_window_s: float = 1800.0,
                  current: Callable[[str], tuple[str, str, str]] | None = None,
-                 labels: TopicLabels | None = None, booking: str = "bids"):
+                 labels: TopicLabels | None = None, booking: str = "bids",
+                 codes: ReturnCodes | None = None):
+        self.codes = codes
+        self._heard_before = 0
         if booking not in BOOKINGS:
             raise ValueError(f"booking {booking!r}: one of {', '.join(BOOKINGS)}")
         self.booking = booking
@@ -247,6 +261,7 @@ class Receptionist:
     # -- a tour -------------------------------------------------------------------------
 
     def _tour(self, name: str) -> dict:
+        returning = self._return_code()     # the visitor's pseudonym from their code, or None
         tour = self._running_tour()
         if tour is not None:
             minutes = max(1, round((self.now() - tour.booked) / 60))
@@ -261,11 +276,16 @@ class Receptionist:
             if tour is None:
                 return {"wants": "tour", "result": "no_guide"}
         consent = self._choose("consent", self._yes_no) is True   # no answer: nothing kept
-        visitor = pseudonym()
+        code = None
+        if returning is None and self.codes is not None and \
+                self._choose("remember", self._yes_no) is True:
+            code = new_code()
+        visitor = returning or (self.codes.pseudonym(code) if code else pseudonym())
         profile = profile_args(visitor, interests, consent, **self._profile(name, consent),
                                language=self.language)
         outcome = {"wants": "tour", "visitor": visitor, "interests": interests,
-                   "consent": consent}
+                   "consent": consent, "returning": returning is not None,
+                   "return_code": code is not None}
         try:
             meet = self._register(tour, profile)
         except UnknownTask as exc:           # the tour joined ended meanwhile: a new one
@@ -284,14 +304,41 @@ class Receptionist:
         if robot is None:
             self.say(self._no_guide(name))
             return {**outcome, "result": "no_guide", "error": "its guide was lost"}
+        if returning is not None:
+            heard = self._heard_before
+            self.say(self._catalogue.ngettext(
+                "Welcome back! Your guide knows the {n} item you heard before, and tells you "
+                "new ones.", "Welcome back! Your guide knows the {n} items you heard before, and "
+                "tells you new ones.", heard).format(n=heard) if heard else
+                self.t("I have no record of an earlier visit with that code: it was forgotten, "
+                       "or that visit was too long ago. Your tour starts afresh."))
+            outcome["heard_before"] = heard
         if joined:
             self.say(self.t("Your group is with {robot}; please meet it at {meet}. Enjoy the "
                             "tour!", robot=robot, meet=meet))
         else:
             self.say(self.t("Your guide {robot} will meet you at {meet}. Enjoy the tour!",
                             robot=robot, meet=meet))
+        if code is not None:
+            self.say(self.t("Your return code is {code}. Please give it at the desk on your "
+                            "next visit.", code=show(code)))
         return {**outcome, "result": "tour_joined" if joined else "tour_booked",
                 "task": tour.task, "robot": robot, "meet": meet, "booked_by": tour.booked_by}
+
+    def _return_code(self) -> str | None:
+        """A returning visitor's pseudonym, from the code they give (asked again while it
+        is not one); None for a first visit, or a desk without the team key."""
+        if self.codes is None:
+            return None
+        for attempt in range(TRIES):
+            answer = self._ask("return_code", again=attempt > 0)
+            if not answer or self.gave_up(answer) or plain(answer) in {
+                    w for w, yes in self._yes_no.items() if not yes}:
+                return None
+            code = parse(answer)
+            if code is not None:
+                return self.codes.pseudonym(code)
+        return None
 
     def _running_tour(self) -> BookedTour | None:
         """The latest tour this desk booked within the join window that is not over, in
@@ -347,9 +394,11 @@ class Receptionist:
                 "picture": self.photo()}
 
     def _register(self, tour: BookedTour, profile: dict) -> str:
-        """Hand the visitor to the guide holding ``tour``; where to meet it."""
-        return self.mrtm.call("TourGuide", "registerVisitor",
-                              {"taskId": tour.task, **profile})["meetPlace"]
+        """Hand the visitor to the guide holding ``tour``; where to meet it (and, in
+        ``_heard_before``, how many items a returning visitor heard before)."""
+        got = self.mrtm.call("TourGuide", "registerVisitor", {"taskId": tour.task, **profile})
+        self._heard_before = int(got.get("heardBefore", 0))
+        return got["meetPlace"]
 
     def _not_registered(self, name: str, booked: BookedTour | None, exc: MrtmError) -> None:
         """The guide could not take the visitor: a tour booked for them is cancelled."""

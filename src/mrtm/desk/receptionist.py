@@ -43,6 +43,8 @@ from mrtm.wire.collab_codec import decode_bookings
 from mrtm.desk.conversation import BOOKINGS, Receptionist
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
+from mrtm.security.keys import load_key
+from mrtm.security.returncodes import ReturnCodes
 from mrtm.visitor_profile import picture_from_file
 
 _logger = logging.getLogger("mrtm.desk")
@@ -183,6 +185,8 @@ def main(argv=None) -> int:
     client = LocalClient(RpcEndpoint(transport, "receptionist", prefix=config.local_prefix),
                          config.robot, config.ack_timeout_s, deadlines=config.deadline)
     booked = BookingsSeen(transport, config.local_prefix)
+    # return codes stand for pseudonyms under the team key: without one, none is given
+    codes = ReturnCodes(load_key(config.team_key_file)) if config.team_key_file else None
 
     typed = script is None and sys.stdin.isatty()    # answers typed are on the terminal
 
@@ -197,7 +201,7 @@ def main(argv=None) -> int:
     if script is None:
         prompt = "> " if sys.stdout.isatty() else ""
         tank = Receptionist(client, lambda key, q: input(prompt), log, topics, now=now,
-                            current=booked.current, booking=args.booking)
+                            current=booked.current, booking=args.booking, codes=codes)
         try:
             while True:
                 served(tank)
@@ -205,7 +209,7 @@ def main(argv=None) -> int:
             pass
     else:
         tank = Receptionist(client, script.answer, log, topics, now=now, photo=script.photo,
-                            current=booked.current, booking=args.booking)
+                            current=booked.current, booking=args.booking, codes=codes)
         for visitor in _stream(sys.stdin) if args.script == "-" else script.visitors:
             script.begin(visitor)
             served(tank)

@@ -200,7 +200,7 @@ class TourGuideNode:
         rospy.loginfo("%s: %s joined the group (tour %s)", self.robot, visitor.id,
                       args["taskId"])
         self.link.publish(self.app.status())
-        return {"meetPlace": meet}
+        return {"meetPlace": meet, "heardBefore": self.app.heard_before.get(visitor.id, 0)}
 
     def quote(self, args, deadline) -> dict:
         """TourGuide.quote's coverage (the behaviours node adds when the robot can come)."""

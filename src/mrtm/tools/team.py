@@ -13,7 +13,8 @@ whatever carries it (LCM or Zenoh).
   mrtm-team relay URL [--seconds S]                    one team across two transports: carry
                                                        every message both ways, unchanged
   mrtm-team forget VISITOR                             every guide erases that visitor's data
-                                                       now, and says so
+                                                       now, and says so (VISITOR: an id, or
+                                                       a return code, with the team key)
   mrtm-team holders                                    which guide holds whom
   mrtm-team bookings                                   the bookings each MRTM keeps for its
                                                        callers, with the robot each has now
@@ -36,7 +37,9 @@ from mrtm.core.locator import resolve_method
 from mrtm.collab.status import PrivacyRequest
 from mrtm.teambus import channels
 from mrtm.wire import codec, collab_codec
+from mrtm.security import returncodes
 from mrtm.security.identity import load_identity
+from mrtm.security.keys import load_key
 from mrtm.wire.listeners import TeamListener
 from mrtm.wire.opener import open_team_bus
 from mrtm.timewin import from_iso
@@ -226,9 +229,18 @@ def main(argv=None) -> int:
         return call(bus, args.method, args.args, max(args.wait, 2.0), args.deadline)
     if args.command in ("forget", "holders"):
         if args.command == "forget" and not args.method:
-            parser.error("forget needs VISITOR (a visitor's id, as mrtm-team holders lists)")
+            parser.error("forget needs VISITOR (a visitor's id, as mrtm-team holders lists, "
+                         "or their return code)")
+        visitor = args.method or ""
+        if args.command == "forget" and returncodes.parse(visitor) is not None:
+            if not bus.key:          # a code stands for a pseudonym under the team key
+                print("mrtm-team: forget CODE needs the team key (--key or --config)",
+                      file=sys.stderr)
+                return 2
+            visitor = returncodes.ReturnCodes(load_key(bus.key)).pseudonym(
+                returncodes.parse(visitor))
         return privacy(bus, "forget" if args.command == "forget" else "who",
-                       args.method or "", max(args.wait, 2.0))
+                       visitor, max(args.wait, 2.0))
     if args.command == "bookings":
         return bookings(bus, max(args.wait, 1.0))
     if args.command in ("record", "mirror", "relay"):

@@ -37,15 +37,17 @@ from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
 from mrtm.core.errors import BadArguments, Busy, ConfigError
 from mrtm.core.languages import DEFAULT, group_language
+from mrtm.tour.history import ReturnHistory
 from mrtm.tour.records import GuideRecords
 from mrtm.tour.visitors import PICTURE_URN, picture_key
-from mrtm.collab.status import GuideCommand, GuideStatus, Member, Picture
+from mrtm.collab.status import GuideCommand, GuideStatus, Member, Picture, TourRecord
 from mrtm.planner import Coverage, plan_delivery, replan_next, select_topic
 from mrtm.semantic.concepts import GuidedTour, Participant, Robot
 from mrtm.tour.context import KbContext
 from mrtm.tour.privacy import VisitorData
 from mrtm.tour.sentences import sentence
 from mrtm.tour.settings import GuideSettings
+from mrtm.security.returncodes import is_returning
 from mrtm.semantic.labels import TopicLabels
 
 __all__ = ["TourGuideApp", "QUESTIONS"]
@@ -122,6 +124,8 @@ class TourGuideApp:
         self.stalled = False               # the last topic stopped: the robot could not drive
         self.on_plan: Callable[[list[str]], None] = lambda places: None
         self.visitor_data = VisitorData(self, settings.retention_s, clock)
+        self.history = ReturnHistory(settings.return_retention_s)   # returning visitors'
+        self.heard_before: dict[str, int] = {}      # items a returning visitor came with
 
     # -- visitors ---------------------------------------------------------------------
     def admit(self, participant: Participant) -> None:
@@ -156,7 +160,21 @@ class TourGuideApp:
                 self.kb.remove([(u, prop, o) for prop in (*PROFILE_FIELDS.values(), GT.hasInterest)
                                 for o in list(self.kb.engine.objects(u, prop))])
             self.kb.add(self.kb.profile_triples(visitor))
+            if not known and is_returning(visitor.id):
+                self.heard_before[visitor.id] = self._remember(visitor.id)
             return self.next_location or self.location
+
+    def _remember(self, pid: str) -> int:
+        """A returning visitor knows what the team heard them hear on earlier visits (the
+        items still in the building): recorded as those tours; how many."""
+        now = self.clock()
+        stamp = datetime.fromtimestamp(now, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%S")
+        earlier = [(cid, guide) for cid, guide in sorted(self.history.of(pid, now).items())
+                   if cid in self.context.contents]
+        for n, (cid, guide) in enumerate(earlier, 1):
+            self.kb.record_tour(GuidedTour(f"{self.robot}_earlier_{pid}_{n}", cid, guide,
+                                           (pid,), stamp))
+        return len(earlier)
 
     def confirm(self, pid: str, timeout_s: float = CONFIRM_WAIT_S, poll_s: float = 0.02) -> None:
         """Return once the admission of ``pid`` would survive this guide's death (every
@@ -176,9 +194,18 @@ class TourGuideApp:
             time.sleep(poll_s)
 
     def on_record(self, record) -> None:
-        """A guide record or want heard on the bus (``mrtm.tour.records``)."""
+        """A guide record or want heard on the bus (``mrtm.tour.records``); an item another
+        guide told a returning visitor goes into their history."""
+        if isinstance(record, TourRecord) and record.robot != self.robot:
+            self._heard(record.members, record.content, record.robot)
+            return
         self.records.handle(record, self.pictures_named() if isinstance(record, Picture)
                             else {})
+
+    def _heard(self, members, content: str, guide: str) -> None:
+        with self.lock:
+            self.history.heard([p for p in members if p not in self.visitor_data.erased],
+                               content, guide, self.clock())
 
     def pictures_named(self) -> dict[str, str]:
         """Picture key -> visitor, of the pictures this guide's group's profiles name."""
@@ -202,6 +229,7 @@ class TourGuideApp:
             self.records.pictures.drop(pid)
             self.greeted.discard(pid)
             self._toured.discard(pid)
+            self.heard_before.pop(pid, None)
 
     def group(self) -> list[Participant]:
         with self.lock:
@@ -447,6 +475,7 @@ class TourGuideApp:
                 self.kb.record_tour(_tour(tour_id, cid, self.robot, members, now))
             self.records.told_item(self.told_count, int(now * 1e6), self.location,
                                    content.topic, cid, members)
+            self._heard(members, cid, self.robot)
         self.publish_status(self.status())
 
     def run(self, stop: threading.Event, idle_wait: float = 1.0) -> None:

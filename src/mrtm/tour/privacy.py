@@ -5,7 +5,9 @@
   base (``KnowledgeBase.forget_participant``), and their picture goes.
 * Erasure on request (``forget``, from any robot's ``mrtm-team forget``): at once; a visitor
   still touring keeps their interests and what they heard (the tour goes on), everything
-  identifying goes (``erase_profile``, and their picture). The answer says whether there was anything.
+  identifying goes (``erase_profile``, and their picture), and so does what a returning
+  visitor heard on earlier visits (``mrtm.tour.history``): their code finds nothing any
+  more. The answer says whether there was anything.
 * Erasure lasts: a guide keeps the visitors it erased (``ERASED_KEPT``, for
   ``ERASED_TTL_S``) and takes no identifying data of them again (an exchange that brings a
   profile back has it erased at once, ``enforce``); it tells a guide it hears again after a
@@ -94,6 +96,7 @@ class VisitorData:
         with self.app.lock:
             held = kb.holds_identity(visitor)
             held = self.app.records.pictures.drop(visitor) > 0 or held
+            held = self.app.history.drop(visitor) or held     # a returning visitor's past
             if visitor in self.app.guide.roster:
                 kb.erase_profile(visitor)
             else:

@@ -29,6 +29,8 @@ class GuideSettings:
     transfer_cost: float = GuideConfig.transfer_cost     # benefit a transfer must beat
     keep_one: bool = GuideConfig.keep_one   # a taker never empties the owner's group
     retention_s: float = 3600.0         # a visitor's data kept after their tour here ended
+    #: what a returning visitor heard (not who they are) kept after last heard: 90 days
+    return_retention_s: float = 90 * 24 * 3600.0
     settle_in: bool = GuideConfig.settle_in  # one handed over stays till they heard more
 
     def __post_init__(self):
@@ -44,8 +46,9 @@ class GuideSettings:
             raise ConfigError(f"detail_threshold {self.detail_threshold!r}: a share in [0, 1]")
         if not (math.isfinite(self.transfer_cost) and self.transfer_cost >= 0):
             raise ConfigError(f"transfer_cost {self.transfer_cost!r}: not negative")
-        if not self.retention_s >= 0:
-            raise ConfigError(f"retention_s {self.retention_s!r}: seconds, not negative")
+        for name in ("retention_s", "return_retention_s"):
+            if not getattr(self, name) >= 0:
+                raise ConfigError(f"{name} {getattr(self, name)!r}: seconds, not negative")
 
     @classmethod
     def from_params(cls, get: Callable[[str, Any], Any]) -> "GuideSettings":
