@@ -534,6 +534,28 @@ def test_admit_start_and_dismiss_check_their_arguments():
     assert owner_of("kim", [c1.roster, c2.roster]) is None
 
 
+def test_a_visitor_who_left_may_be_admitted_again_above_their_departure():
+    # a returning visitor (their return code gives them their id again) joins another guide
+    p, c1, c2 = _pair()
+    with pytest.raises(BadArguments, match="kim is already known"):
+        c2.admit("kim")                                   # held by c1: only by hand-over
+    assert c1.dismiss("kim")
+    p.now = CFG.beat
+    c1.tick()                                             # the departure, in c1's beat
+    p.deliver_all(c1, c2)
+    assert c2.ledger.get("kim") == (2, "", 0)             # c2 knows kim left
+    c2.admit("kim")
+    assert c2.roster.record("kim") == Record(3, "c2", 1, HELD) and c2.received == 0
+    p.now += CFG.beat
+    c2.tick()
+    p.deliver_all(c1, c2)
+    assert owner_of("kim", [c1.roster, c2.roster]) == ("c2", 1)
+    assert c1.ledger.get("kim") == (3, "c2", 1) and c1.roster.record("kim").state == LEFT
+    assert c1.dismiss("ann")
+    c1.admit("ann")                                       # back with the same guide
+    assert c1.roster.record("ann") == Record(3, "c1", 1, HELD)
+
+
 def test_meet_greets_a_guide_with_this_group():
     p, c1, c2 = _pair()
     c1.meet("c3")

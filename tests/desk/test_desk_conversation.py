@@ -74,7 +74,8 @@ class Team:
         if not self.tour_guide:
             raise NoProvider("cobot1 runs no tour guide")
         guide_at = self.app.register(*registration(args))
-        return {"meetPlace": self.cobot.meeting_place(task, guide_at)}
+        return {"meetPlace": self.cobot.meeting_place(task, guide_at),
+                "heardBefore": self.app.heard_before.get(args["visitor"], 0)}
 
     def quote(self, startPlace, start, end, interests, language):
         if not self.tour_guide:
@@ -397,3 +398,72 @@ def test_first_free_booking_asks_no_quote():
     assert ("TourGuide", "quote") not in {(i, m) for i, m, _ in team.calls}
     with pytest.raises(ValueError, match="booking 'cheapest': one of bids, first_free"):
         Receptionist(team, lambda k, q: "", print, TOPICS, booking="cheapest")
+
+
+# -- returning visitors -------------------------------------------------------------------
+
+def _coded_team():
+    from mrtm.security.returncodes import ReturnCodes
+    team = Team()
+    team.desk = Receptionist(team, lambda k, q: "", lambda line: None, TOPICS,
+                             now=team.clock.now, codes=ReturnCodes(b"k" * 32))
+    return team
+
+
+def _code_said(lines):
+    import re
+    said = [m.group(1) for line in spoken(lines)
+            if (m := re.search(r"Your return code is (\w{6}-\w)\.", line))]
+    assert len(said) == 1, spoken(lines)
+    return said[0]
+
+
+def test_a_visitor_who_chooses_to_be_remembered_gets_a_code_and_comes_back_by_it():
+    from mrtm.collab.status import TourRecord
+    team = _coded_team()
+    first, lines, _, _ = serve({"name": "Rui", "wants": "tour", "return_code": "",
+                                "interests": ["research"], "consent": False,
+                                "remember": True}, team)
+    assert first["result"] == "tour_booked" and first["return_code"] is True
+    assert first["visitor"].startswith("r-") and not first["returning"]
+    code = _code_said(lines)
+    assert code.replace("-", "") not in first["visitor"]
+    # another guide told Rui an item (the team bus's record of it), and the tour ended
+    team.app.on_record(TourRecord("cobot2", 1, 0, "Office-7001", "research", "lab_intro",
+                                  (first["visitor"],)))
+    data = team.app.visitor_data
+    data.tick()                                   # Rui is in the group
+    team.cobot.cancel_task(first["task"])
+    team.app.guide.dismiss(first["visitor"])
+    data.retention_s = 0.0                        # the retention time went by: forgotten
+    assert data.tick() == [first["visitor"]]
+    assert team.app.kb.knowledge(first["visitor"]) == frozenset()
+    back, lines, _, _ = serve({"name": "Rui", "wants": "tour", "return_code": code.lower(),
+                               "join": "no", "interests": ["research"], "consent": False},
+                              team)
+    assert back["returning"] is True and back["visitor"] == first["visitor"]
+    assert back["heard_before"] == 1 and QUESTIONS["remember"] not in spoken(lines)
+    assert "Welcome back! Your guide knows the 1 item you heard before, and tells you new " \
+           "ones." in spoken(lines)
+    assert "lab_intro" in team.app.kb.knowledge(back["visitor"])
+
+
+def test_a_wrong_code_is_told_as_wrong_and_an_unknown_one_plainly():
+    from mrtm.security.returncodes import new_code
+    team = _coded_team()
+    code = new_code()
+    wrong = code[:-1] + ("2" if code[-1] != "2" else "3")
+    out, lines, _, _ = serve({"name": "Ada", "wants": "tour", "return_code": [wrong, code],
+                              "interests": ["research"], "consent": False}, team)
+    assert AGAIN["return_code"] in spoken(lines)
+    assert out["returning"] is True and out["heard_before"] == 0
+    assert ("I have no record of an earlier visit with that code: it was forgotten, or that "
+            "visit was too long ago. Your tour starts afresh.") in spoken(lines)
+
+
+def test_without_the_team_key_no_code_is_asked_or_given():
+    outcome, lines, _, _ = serve({"name": "Bo", "wants": "tour", "interests": ["research"],
+                                  "consent": False, "remember": True})
+    assert not outcome["returning"] and not outcome["return_code"]
+    assert outcome["visitor"].startswith("v-")
+    assert QUESTIONS["return_code"] not in spoken(lines)

@@ -196,10 +196,15 @@ class Guide(TeamMember):
     # -- public ---------------------------------------------------------------------
     def admit(self, pid: str) -> None:
         """A new visitor joins this guide's group (from the receptionist), epoch 1; it is
-        confirmed (``confirmed``) once every live peer knows it."""
-        if self.roster.record(pid) is not None or pid in self.ledger:
+        confirmed (``confirmed``) once every live peer knows it. One who left the tour
+        (a returning visitor, known again by their return code) joins again above the
+        epoch of their departure, which every guide's ledger then gives way to."""
+        rec, key = self.roster.record(pid), self.ledger.get(pid)
+        if (rec is not None and rec.state == HELD) or \
+                (key is not None and tuple(key[1:]) != LEFT):
             raise BadArguments(f"{pid} is already known; it moves only by hand-over")
-        self._hold(pid, 1)
+        epoch = 1 + max(key[0] if key is not None else 0, rec.epoch if rec is not None else 0)
+        self._hold(pid, epoch, handed=False)
         self._pending[pid] = self.ledger.changed(pid)
         self._confirm()
         if pid in self._pending:        # tell the peers now: confirmed in a round trip
@@ -331,11 +336,12 @@ class Guide(TeamMember):
                 self._takes[tid] = (take, deadline, now + cfg.retry)
                 self._send(take)
 
-    def _hold(self, pid: str, epoch: int) -> None:
+    def _hold(self, pid: str, epoch: int, handed: bool = True) -> None:
         self.roster._hold(pid, epoch)
         self._believe(pid, (epoch, self.robot, self.inc))
-        self.received += epoch > 1
-        if epoch > 1 and self.config.settle_in:
+        handed = handed and epoch > 1           # not an admission (a return's is above 1)
+        self.received += handed
+        if handed and self.config.settle_in:
             self._arrived[pid] = self._heard_count(pid)
         self.log.append(f"hold {pid} {epoch}")
 
