@@ -22,4 +22,5 @@ tour_guide:
   exchange_on: proximity    # proximity | start | both | never
   mode: take                # take | give
   retention_s: 3600.0       # a visitor is forgotten this long after their tour ended
+  return_retention_s: 7776000.0  # what a returning visitor heard: 90 days after last heard
   autostart: true
