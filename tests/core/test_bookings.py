@@ -116,3 +116,55 @@ def test_a_listener_that_fails_never_stops_the_table():
     b = table.made("Escort.escort", ESCORT, "cobot1:a-1", "cobot1", 100.0, 900.0, now=1.0)
     table.cancelled(b.task, now=2.0)
     assert table.get(b.id).state == CANCELLED
+
+
+# -- what the second mutation run left alive -------------------------------------------
+
+def test_a_booking_made_without_a_caller_has_none():
+    b = Bookings().made("Escort.escort", ESCORT, "cobot1:a-1", "cobot1", 100.0, 900.0, 1.0)
+    assert b.caller == ""
+
+
+def test_only_bookings_under_way_or_waiting_can_be_orphans_and_a_window_ending_is_stamped():
+    table, b, _ = _table()
+    table.cancelled(b.task, now=60.0)
+    assert table.orphans(lambda robot: False, now=200.0) == []      # cancelled: not again
+    assert table.get(b.id).changed == 60.0
+    other, c, _ = _table()
+    other.orphans(lambda robot: True, now=900.0)
+    assert (other.get(c.id).state, other.get(c.id).changed) == (DONE, 900.0)
+
+
+def test_a_rebooking_starts_unseen_though_the_old_robot_was_seen_allocated():
+    table, b, _ = _table()
+    table.robot_state("cobot1", available=False, now=55.0)
+    assert table.get(b.id).seen_allocated
+    moved = table.rebooked(table.get(b.id), "cobot2:b-1", "cobot2", now=60.0)
+    assert moved.seen_allocated is False
+
+
+def test_a_robots_state_reaches_its_bookings_past_others_and_leaves_finished_ones_alone():
+    table = Bookings()
+    table.made("Escort.escort", ESCORT, "cobot2:b-1", "cobot2", 100.0, 900.0, now=1.0)
+    table.made("Escort.escort", ESCORT, "cobot1:a-1", "cobot1", 200.0, 900.0, now=1.0)
+    table.robot_state("cobot1", available=False, now=2.0)   # the first row is cobot2's
+    assert table.get("cobot1:a-1").seen_allocated
+    table.robot_state("cobot1", available=True, now=3.0)
+    assert table.get("cobot1:a-1").state == DONE
+    table.robot_state("cobot1", available=True, now=4.0)    # done: not stamped again
+    assert table.get("cobot1:a-1").changed == 3.0
+
+
+def test_a_sweep_unindexes_every_task_of_a_booking_it_drops():
+    table, b, _ = _table()
+    table.rebooked(b, "cobot2:b-1", "cobot2", now=60.0)
+    table.cancelled("cobot2:b-1", now=70.0)
+    table.sweep(70.0 + KEEP_S + 1)
+    assert table._by_task == {} and table.rows() == []
+
+
+def test_waiting_for_the_reason_a_booking_already_gives_still_makes_it_wait():
+    table, b, _ = _table()
+    moved = table.rebooked(b, "cobot2:b-1", "cobot2", now=60.0)
+    waiting = table.waiting(moved, moved.reason, now=61.0)       # under way, same reason
+    assert (waiting.state, waiting.changed) == (WAITING, 61.0)
