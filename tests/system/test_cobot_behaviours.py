@@ -82,7 +82,9 @@ def test_receptionist_at_the_keyboard(deployment):
     run = subprocess.run([d.processes.python, ROOT / "tests/helpers/no_ros.py",
                           "mrtm.desk.receptionist", d.config("tank")],
                          # each visitor names a language first (Enter: English)
-                         input="\nDana\nvisit\nManuela Veloso\nno\n\nEve\ntour\nhistory\nyes\n"
+                         input="\nDana\nvisit\nManuela Veloso\nno\n\nEve\ntour\n"
+                               "\n"             # Eve has no return code
+                               "history\nyes\nno\n"   # ... and wants none
                                "\n\n"           # Eve's age and origin: skipped
                                "español\nLuis\nvisita\nReid Simmons\nno\n",
                          capture_output=True, text=True, timeout=60)

@@ -152,13 +152,15 @@ def test_a_person_at_the_keyboard_plays_the_visitor(isolated, tmp_path):
     run = subprocess.run([ROOT / "launch_scripts/receptionist", "--out", tmp_path / "desk",
                           "--port", "0"],
                          # each visitor first names a language (Enter: English)
-                         input="\nDana\ntour\nresearch, history\nyes\n29\nGreece\n"
+                         # Dana has no return code, and wants one
+                         input="\nDana\ntour\n\nresearch, history\nyes\nyes\n29\nGreece\n"
                                "\nEd\nvisit\nManuela Veloso\nyes\n",
                          capture_output=True, text=True, timeout=180)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     out = run.stdout
     assert "TANK: Your guide cobot1 will meet you at Elevator-1." in out
     assert "(Dana meets cobot1 at Elevator-1 and joins the tour)" in out
+    assert re.search(r"TANK: Your return code is \w{6}-\w\. Please give it at the desk", out)
     assert "TANK: Manuela Veloso is in Office-7002." in out
     assert "cobot2 will meet you at the elevator on floor 7" in out
     assert "cobot1: group Dana;" in out
