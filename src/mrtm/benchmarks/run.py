@@ -3,7 +3,7 @@
 Run it through ``make bench`` (inside a private network namespace, as the bridge part
 starts a roscore, ROS nodes and LCM buses). ``--only PART`` runs one part (bridge,
 bridge_zenoh, security_modes, reasoning, security, load, load_zenoh, scale, guide_day,
-bandwidth, discovery); the file keeps the other parts of an earlier run. ``bandwidth`` plays the demo
+bandwidth, discovery, returning); the file keeps the other parts of an earlier run. ``bandwidth`` plays the demo
 day and reads its team-bus log (``mrtm.benchmarks.bandwidth``). ``reasoning`` is Table 1, measured by
 ``mrtm.evaluation.table1``: it writes ``reasoning``, ``exchange`` and ``table1``, which
 ``make eval`` reuses. Each transport's figures are measured in the same run as the
@@ -43,7 +43,7 @@ def main(argv=None) -> int:
     parser.add_argument("--only", choices=["bridge", "bridge_zenoh", "security_modes",
                                            "reasoning", "load", "load_zenoh", "security",
                                            "scale", "guide_day", "bandwidth",
-                                           "discovery"])
+                                           "discovery", "returning"])
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
     faulthandler.enable()               # a crash in a C extension names its Python stack
@@ -99,6 +99,10 @@ def main(argv=None) -> int:
         result["bandwidth"] = bandwidth.run()
         print("bandwidth:", json.dumps({k: v for k, v in result["bandwidth"].items()
                                         if k != "by_method"}), flush=True)
+    if args.only in (None, "returning"):
+        from mrtm.benchmarks import returning
+        result["returning"] = returning.run()
+        print("returning:", json.dumps(result["returning"]), flush=True)
     if args.only in (None, "discovery"):
         from mrtm.benchmarks import discovery
         result["discovery"] = discovery.run()

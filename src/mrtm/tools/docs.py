@@ -340,6 +340,18 @@ def differences(r: Results) -> str:
                    "coverage: ours -> it", "points", "tour (min): ours -> it"], rows)
 
 
+def returning(r: Results) -> str:
+    """docs/benchmarks.md: what one guide keeps of returning visitors over a month."""
+    b = r.get("bench", "returning") or {}
+    return _table(["a month of 20 guides, every visitor returning", "kept by one guide",
+                   "a record noted (p50)"], [
+        [f"{_n(b.get('visitors'))} visitors of {_n(b.get('items_each'))} items: the history",
+         _n(b.get("history_mb"), 1, " MB"), _n(b.get("record_us_p50"), 1, " µs")],
+        ["the same as a mapping of mappings (baseline, same run)",
+         _n(b.get("baseline_plain_mb"), 1, " MB"), _n(b.get("baseline_record_us_p50"), 1,
+                                                       " µs")]])
+
+
 _BOOKINGS = {"first_free_any": "first free, whatever it speaks (before languages)",
              "first_free": "first free that speaks the group's language",
              "bids": "bids (the guides' quotes, coverage first)",
@@ -399,7 +411,7 @@ def mutation(r: Results) -> str:
 
 
 TABLES: dict[str, Callable[[Results], str]] = {
-    f.__name__: f for f in (bench, security_modes, table1, exchange, traffic, scale,
+    f.__name__: f for f in (bench, security_modes, table1, exchange, traffic, scale, returning,
                             eval_strategies, eval_relations, eval_beyond, eval_bids,
                             eval_exchange_languages,
                             differences, demo, mutation)}

@@ -31,7 +31,8 @@ MAX_ITEMS = 2_000
 class ReturnHistory:
     """Returning visitor -> the (content id, guide) pairs they heard, with when they were
     last heard. Compact: each distinct pair is numbered once, a visitor keeps an array of
-    2-byte numbers (20,000 visitors of 100 items each: 11.8 MB, measured with tracemalloc)."""
+    2-byte numbers: a month of 20 guides, 6,000 visitors of 200 items each, in 14.4 MB
+    (mrtm.benchmarks.returning; 61.6 MB as a mapping of mappings)."""
 
     def __init__(self, retention_s: float = RETENTION_S, max_visitors: int = MAX_VISITORS):
         self.retention_s = retention_s
@@ -56,11 +57,11 @@ class ReturnHistory:
                 continue
             _, items = self._heard.pop(pid, (now, None))
             items = items if items is not None else array("H")
-            if len(items) < MAX_ITEMS and not any(self._pairs[i][0] == content
-                                                  for i in items):
-                n = self._pair(content, guide)
-                if n is not None:
-                    items.append(n)
+            n = self._pair(content, guide)
+            # the same item told again by its guide is kept once (a search in C); told by
+            # another guide, it is kept again and read back once (``of``)
+            if n is not None and len(items) < MAX_ITEMS and n not in items:
+                items.append(n)
             self._heard[pid] = (now, items)
         while len(self._heard) > self.max_visitors:
             self._heard.popitem(last=False)
@@ -70,7 +71,11 @@ class ReturnHistory:
         kept, or it is older than the retention)."""
         self.expire(now)
         entry = self._heard.get(pid)
-        return dict(self._pairs[i] for i in entry[1]) if entry else {}
+        told: dict[str, str] = {}
+        for i in entry[1] if entry else ():
+            content, guide = self._pairs[i]
+            told.setdefault(content, guide)          # its first teller
+        return told
 
     def expire(self, now: float) -> int:
         """Drop the visitors unheard for longer than the retention; how many went."""
