@@ -301,3 +301,60 @@ def test_with_settle_in_a_participant_that_just_arrived_stays_until_it_heard_mor
     g["c1"].start("c2", TAKE)                  # it heard something: it may move again
     p.deliver_all(g["c1"], g["c2"])
     assert arrived[0] not in g["c2"].roster
+
+
+# -- what the mutation run of rounds left alive ----------------------------------------
+
+def test_with_settle_in_a_guide_giving_keeps_who_just_arrived():
+    config = GuideConfig(**{**CFG.__dict__, "settle_in": True, "transfer_cost": -5.0})
+    p, g = _team(robots=("c1", "c2"), groups={"c1": ("ann", "bob", "kim")}, config=config)
+    g["c2"].start("c1", TAKE)
+    p.deliver_all(g["c1"], g["c2"])
+    arrived = g["c2"].roster.members()
+    assert arrived
+    g["c2"].start("c1", GIVE)                  # would give them back, on old information
+    p.deliver_all(g["c1"], g["c2"])
+    assert g["c2"].roster.members() == arrived
+
+
+def test_taking_from_several_owners_each_participant_goes_to_its_best_guide_of_all():
+    # ann wants people and architecture: c3 knows both, c1 only people, her owner c2 none
+    people = {"ann": Participant("ann", frozenset({"people", "architecture"})),
+              "kim": Participant("kim", frozenset({"research"}))}
+    topics = {"c1": frozenset({"people", "research"}), "c2": frozenset(),
+              "c3": frozenset({"people", "architecture"})}
+    config = GuideConfig(**{**CFG.__dict__, "keep_one": False})
+    p, g = _team(groups={"c2": ("ann", "kim"), "c3": ()}, people=people, topics=topics,
+                 config=config)
+    g["c1"].start(["c2", "c3"], TAKE)
+    for r in p.sent("c1"):
+        g[r.to].handle(r)
+    for robot in ("c2", "c3"):
+        for ctx in p.sent(robot):
+            g["c1"].handle(ctx)
+    assert [t.pid for t in p.sent("c1", kind=Take)] == ["kim"]   # ann is c3's to take
+
+
+def test_a_dead_guides_request_ends_its_round_without_its_answer():
+    p, g = _team(topics={"c1": frozenset({"research"}), "c2": frozenset({"people"}),
+                         "c3": frozenset({"people"})})
+    g["c3"].start(["c1", "c2"], TAKE)
+    reqs = {r.to: r for r in p.sent("c3")}
+    g["c1"].handle(reqs["c1"])
+    g["c3"].handle(p.sent("c1")[0])            # c1 answered; c2 did not yet
+    g["c3"]._rounds.forget_peer("c1")           # c1 dies: its answer does not count
+    assert g["c3"]._rounds.busy() and p.sent("c3", kind=Take) == []     # c2's request still stands
+    g["c3"]._rounds.forget_peer("c2")           # c2 dies too: the round ends, deciding nothing
+    assert not g["c3"]._rounds.busy() and p.sent("c3", kind=Take) == []
+
+
+def test_a_dead_guide_that_never_answered_lets_the_round_decide_over_the_others():
+    p, g = _team(topics={"c1": frozenset({"research"}), "c2": frozenset({"people"}),
+                         "c3": frozenset({"people"})})
+    g["c3"].start(["c1", "c2"], TAKE)
+    reqs = {r.to: r for r in p.sent("c3")}
+    g["c1"].handle(reqs["c1"])
+    g["c3"].handle(p.sent("c1")[0])
+    g["c3"]._rounds.forget_peer("c2")           # c2 dies before answering
+    assert not g["c3"]._rounds.busy()
+    assert [t.pid for t in p.sent("c3", kind=Take)] == ["ann"]    # c1 keeps one
