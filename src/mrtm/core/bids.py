@@ -23,7 +23,7 @@ from typing import Mapping
 
 from .errors import ConfigError
 
-__all__ = ["RULES", "BidRule", "Quote", "best", "check_quote", "parse_rule"]
+__all__ = ["RULES", "BidRule", "Quote", "best", "check_quote", "parse_rule", "offered"]
 
 RULES = ("coverage", "wait", "score")
 #: How far before the window's start an arrival may be (clocks differ a little), seconds.
@@ -59,6 +59,15 @@ class BidRule:
             tied = q.arrival <= first_arrival + self.tie_s
             return (not tied, -q.coverage if tied else wait, q.guide)
         return (-(q.coverage - self.per_minute * wait / 60.0), q.guide)
+
+
+def offered(contents, topics, interests, language: str | None = None) -> int:
+    """A quote's coverage: per mille of ``contents`` on ``interests`` (told in
+    ``language``; None: every item counts) that are on ``topics``; 0 when none is."""
+    relevant = [c for c in contents
+                if c.topic in interests and (language is None or language in c.languages)]
+    told = sum(1 for c in relevant if c.topic in topics)
+    return round(1000 * told / len(relevant)) if relevant else 0
 
 
 def check_quote(robot: str, reply: Mapping, start: float, end: float) -> Quote | None:

@@ -40,7 +40,7 @@ import random
 import time
 from dataclasses import dataclass, replace
 
-from mrtm.core.bids import BidRule, Quote, best
+from mrtm.core.bids import BidRule, Quote, best, offered
 from mrtm.core.languages import group_language
 from mrtm.evaluation.generator import SetConfig, TestSet, generate_set
 from mrtm.evaluation.simulation import SimConfig, simulate, _distances
@@ -121,9 +121,7 @@ def _day(cfg: DayConfig, seed: int) -> tuple[TestSet, list[_Guide], list[_Group]
 
 def _offer(test: TestSet, guide: _Guide, interests) -> int:
     """TourGuideApp.offer over the generated content (every item in every language)."""
-    relevant = [c for c in test.contents.values() if c.topic in interests]
-    told = sum(1 for c in relevant if c.topic in guide.topics)
-    return round(1000 * told / len(relevant)) if relevant else 0
+    return offered(test.contents.values(), guide.topics, interests)
 
 
 def _tour(test: TestSet, guide: _Guide, group: _Group, sim: SimConfig):

@@ -36,6 +36,7 @@ from mrtm.kb import KnowledgeBase
 from mrtm.kb.kb import PROFILE_FIELDS
 from mrtm.kb.vocab import GT, RDF
 from mrtm.core.errors import BadArguments, Busy, ConfigError
+from mrtm.core.bids import offered
 from mrtm.core.languages import DEFAULT, group_language
 from mrtm.tour.history import ReturnHistory
 from mrtm.tour.records import GuideRecords
@@ -319,10 +320,7 @@ class TourGuideApp:
         if language not in self.languages:
             return 0
         with self.lock:
-            relevant = [c for c in self.context.contents.values()
-                        if c.topic in interests and language in c.languages]
-            told = sum(1 for c in relevant if c.topic in self.topics)
-        return round(1000 * told / len(relevant)) if relevant else 0
+            return offered(self.context.contents.values(), self.topics, interests, language)
 
     def _member(self, p: Participant) -> Member:
         pr = p.profile
