@@ -73,8 +73,9 @@ def _ros_client(core, service, qualname, n, *args, persistent=True, seal=None) -
     if seal:
         env["MRTM_BENCH_SEAL_CONFIG"] = str(seal)
     out = subprocess.run([sys.executable, "-m", "mrtm.benchmarks.ros_client", service, qualname,
-                          str(n), *args], env=env, capture_output=True, text=True, timeout=300,
-                         check=True)
+                          str(n), *args], env=env, capture_output=True, text=True, timeout=300)
+    if out.returncode:
+        raise RuntimeError(f"the timing client of {service} failed: {out.stderr.strip()[-2000:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -175,7 +176,7 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
                      else zenoh_floor.round_trips(n_calls))
         # sealed by the caller, as the tour guide seals what it says; opened by Tank's speech
         reverse = _ros_client(core, "/cobot1/mrtm/Speech/say", "Speech.say", n_calls // 2,
-                              "message=bench", seal=cobot_cfg)
+                              "message=bench", "language=en", seal=cobot_cfg)
         throughput = _throughput(tank_bus, LOAD_S)
         time.sleep(REPLY_TTL_S + 2.0)    # the replies of the burst leave the caches
         rss = {"tank": round(rss_mb(tank.pid), 1), "cobot": round(rss_mb(cobot.pid), 1)}

@@ -62,7 +62,8 @@ _ENDPOINT = re.compile(r"(tcp|udp|tls|quic)/(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+):
 _NOT_IN_KEY = re.compile(r"[/*$?#\s]")
 #: Milliseconds ``open`` waits for the listed peers before going on without them.
 CONNECT_WAIT_MS = 500
-#: Batches a link's transmit queue holds (Zenoh's most): a burst waits there, not dropped.
+#: Batches a link's transmit queue holds (Zenoh's most; messages that find the link busy
+#: share one): a burst waits there, not dropped.
 TX_QUEUE_BATCHES = 16
 #: Milliseconds a link may go unheard before Zenoh closes it (its default is 10 s; a
 #: keep-alive goes every quarter of it). A link that outlives a cut waits for TCP's
@@ -295,7 +296,12 @@ class ZenohTransport:
             # BLOCK would hold the publisher, and every robot it talks to, for as long as
             # the slowest peer takes (up to 5 s before Zenoh closes that link): measured
             # with one robot's link at 20 kbit/s, the others went 1.2 s unheard.
-            self._session.put(key, bytes(data), express=True,
+            # Not express: Zenoh batches what finds the link busy, so a burst takes a batch
+            # or two of the queue. Express took a batch a message: with the CPU busy (the
+            # whole suite on 2 cores) the link's thread fell 1 ms behind a burst of 40,
+            # and what passed the 16 batches was dropped (1 run in 8). Measured the same
+            # run on loopback: round trip p50 0.31 ms either way.
+            self._session.put(key, bytes(data),
                               congestion_control=self._zenoh.CongestionControl.DROP)
         except self._zenoh.ZError as exc:
             raise BusError(f"publish on {channel}: {exc}") from None
