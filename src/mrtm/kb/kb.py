@@ -271,8 +271,10 @@ class KnowledgeBase:
                        tuple(self._ids(term, GT.hasDetails)))
 
     def contents(self) -> list[Content]:
-        """Every Content, sorted by id."""
-        return [self.content(t) for t in self._instances(GT.Content)]
+        """Every Content with a place, sorted by id (an item told once stays a Content by
+        inference from its tours; retired, it has no place: ``mrtm.kb.changes``)."""
+        return [self.content(t) for t in self._instances(GT.Content)
+                if self._obj(t, GT.onLocation) is not None]
 
     def languages(self, robot: str) -> tuple[str, ...]:
         """The languages a robot speaks to visitors, as its profile says (sorted; empty

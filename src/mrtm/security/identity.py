@@ -35,7 +35,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme",
            "load_identity", "write_identity", "load_roster", "KINDS", "COMMANDERS", "READERS",
-           "public_hex", "make_team"]
+           "public_hex", "make_team", "signature_ok"]
 
 log = logging.getLogger(__name__)
 
@@ -60,6 +60,15 @@ def _ed25519() -> SimpleNamespace:
                            Public=Ed25519PublicKey, Encoding=Encoding,
                            NoEncryption=NoEncryption, PrivateFormat=PrivateFormat,
                            PublicFormat=PublicFormat)
+
+
+def signature_ok(key: Ed25519PublicKey, signature: bytes, data: bytes) -> bool:
+    """Whether ``signature`` is ``key``'s of ``data``."""
+    try:
+        key.verify(signature, data)
+        return True
+    except (_ed25519().InvalidSignature, ValueError):
+        return False
 
 
 def public_hex(key: Ed25519PublicKey) -> str:

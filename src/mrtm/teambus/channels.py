@@ -15,6 +15,7 @@ bus (``docs/protocol.md``). ``prefix`` is ``MRTM_`` on the team bus, the robot's
 ``MRTM_GUIDE_RECORD``                          items told, visitors' pictures, and wants
 ``MRTM_ROSTER``                                a new team roster (mrtm.security.identity)
 ``MRTM_BOOKINGS``                              the bookings an MRTM keeps (mrtm.core.bookings)
+``MRTM_CONTENT``                               content changes, and what each guide has
 """
 from __future__ import annotations
 
@@ -35,6 +36,7 @@ PRIVACY = "MRTM_PRIVACY"
 RECORD = "MRTM_GUIDE_RECORD"
 BOOKINGS = "MRTM_BOOKINGS"
 ROSTER = "MRTM_ROSTER"
+CONTENT = "MRTM_CONTENT"
 #: Every channel of any bus.
 EVERYTHING = ".*"
 #: Every channel of the team bus (not LCM's own LCM_SELF_TEST, say).

@@ -36,6 +36,10 @@ class KbContext:
         self.deltas_sent: deque[int] = deque(maxlen=DELTAS_KEPT)   # sizes of the latest
         self.deltas_count = 0
 
+    def reload(self) -> None:
+        """Read the content items again (after a content change)."""
+        self.contents = {c.id: c for c in self.kb.contents()}
+
     def export(self, peer: str, participants: tuple[str, ...]) -> bytes:
         data = self.kb.export_delta(peer, participants, max_bytes=DELTA_BYTES)
         self.bytes_sent += len(data)

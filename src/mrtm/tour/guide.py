@@ -127,6 +127,7 @@ class TourGuideApp:
         self.visitor_data = VisitorData(self, settings.retention_s, clock)
         self.history = ReturnHistory(settings.return_retention_s)   # returning visitors'
         self.heard_before: dict[str, int] = {}      # items a returning visitor came with
+        self.content_changed = False       # a content change came: plan again (tour.content)
 
     # -- visitors ---------------------------------------------------------------------
     def admit(self, participant: Participant) -> None:
@@ -414,6 +415,7 @@ class TourGuideApp:
         if joined:                        # a new group (or newcomers) starts its tour
             self._toured |= joined
             self.maybe_exchange(at_start=True)
+        self.content_changed = False
         topic, stops = self.plan()
         self.topic = topic
         self.on_plan([self.location, *(s.location for s in stops)] if topic else [])
@@ -438,8 +440,8 @@ class TourGuideApp:
             self.tell(stop)
             self.maybe_exchange()
             self.converse()
-            if set(self.members()) != set(self._planned_for):
-                break                     # the group changed: plan again for the new one
+            if set(self.members()) != set(self._planned_for) or self.content_changed:
+                break                     # the group or the content changed: plan again
         self.next_location = ""
         return topic
 
@@ -461,10 +463,10 @@ class TourGuideApp:
         self._planned_for = members
         language = self.language()
         for cid in stop.contents:
-            content = self.context.contents[cid]
-            text = content.text(language)
-            if text is None:            # the group's language changed since the plan
-                continue
+            content = self.context.contents.get(cid)
+            text = content.text(language) if content is not None else None
+            if text is None:            # retired, or the group's language changed, since
+                continue                # the plan
             self.say(text or sentence("item", language, item=cid), language)
             with self.lock:
                 self.told_count += 1

@@ -26,7 +26,7 @@ from mrtm.visitor_profile import PROFILE, check_picture
 __all__ = ["encode", "decode", "Member", "GuideStatus", "encode_status", "decode_status",
            "GuideCommand", "encode_command", "decode_command", "COMMANDS", "encode_privacy",
            "decode_privacy", "encode_record", "decode_record", "encode_bookings",
-           "decode_bookings"]
+           "decode_bookings", "encode_content", "decode_content"]
 
 KINDS = {cls.__name__: cls for cls in (msgs.Beat, msgs.ContextRequest, msgs.Context,
                                        msgs.Give, msgs.Accept, msgs.Refuse, msgs.Take,
@@ -338,3 +338,57 @@ def decode_bookings(data: bytes, sealer=None) -> tuple[str, int, list[dict]]:
                  state=b.state, reason=b.reason, start=b.start_utime / 1e6,
                  end=b.end_utime / 1e6, tasks=tuple(b.tasks)) for b in raw.bookings]
     return raw.holder, raw.utime, rows
+
+
+#: The most authors a content have names.
+MAX_AUTHORS = 256
+
+
+def encode_content(m) -> bytes:
+    """A content change, have or ask (``mrtm.kb.changes``)."""
+    from mrtm.kb.changes import ContentChange
+    out = mrtm_lcm.content_t()
+    out.team = out.author = ""
+    out.seq = out.utime = 0
+    out.turtle, out.retired, out.signature, out.authors, out.seqs = b"", [], b"", [], []
+    if isinstance(m, ContentChange):
+        out.robot, out.kind = m.author, "change"
+        out.team, out.author, out.seq, out.utime = m.team, m.author, m.seq, m.utime
+        out.turtle, out.retired, out.signature = m.turtle.encode(), list(m.retire), m.signature
+    else:
+        out.robot, out.kind = m.robot, "ask" if m.ask else "have"
+        out.authors = [a for a, _ in m.version]
+        out.seqs = [s for _, s in m.version]
+    out.turtle_len, out.n_retired = len(out.turtle), len(out.retired)
+    out.signature_len, out.n_authors = len(out.signature), len(out.authors)
+    return out.encode()
+
+
+def decode_content(data: bytes, sealer=None):
+    """A ``ContentChange`` or a ``ContentHave``; DecodeError otherwise (its Turtle not
+    UTF-8, sizes out of range). The message's ``robot`` (who sent or passed on a change)
+    is not kept: a change is its author's, by its signature."""
+    from mrtm.core.ids import ID
+    from mrtm.kb.changes import MAX_RETIRED, MAX_TURTLE_BYTES, ContentChange, ContentHave
+    raw = _decode_struct(mrtm_lcm.content_t, data)
+    if not ID.fullmatch(raw.robot):
+        raise DecodeError("malformed", "content message without a robot")
+    if raw.kind in ("have", "ask"):
+        if raw.n_authors > MAX_AUTHORS or not all(ID.fullmatch(a) for a in raw.authors) \
+                or not all(s > 0 for s in raw.seqs):
+            raise DecodeError("malformed", f"content {raw.kind} with bad authors or seqs")
+        return ContentHave(raw.robot, tuple(sorted(zip(raw.authors, raw.seqs))),
+                           raw.kind == "ask")
+    if raw.kind != "change":
+        raise DecodeError("malformed", f"content message of kind {raw.kind[:16]!r}")
+    if not ID.fullmatch(raw.author) or not ID.fullmatch(raw.team) or raw.seq < 1 \
+            or raw.signature_len != 64 or raw.turtle_len > MAX_TURTLE_BYTES \
+            or raw.n_retired > MAX_RETIRED or not all(ID.fullmatch(r) for r in raw.retired):
+        raise DecodeError("malformed", "content change with a bad author, team, seq, "
+                          "signature or size")
+    try:
+        turtle = bytes(raw.turtle).decode("utf-8")
+    except UnicodeDecodeError:
+        raise DecodeError("malformed", "content change whose Turtle is not UTF-8") from None
+    return ContentChange(raw.team, raw.author, raw.seq, raw.utime, turtle,
+                         tuple(raw.retired), bytes(raw.signature))

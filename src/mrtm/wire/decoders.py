@@ -168,6 +168,24 @@ def _bookings_samples() -> list[tuple[str, bytes]]:
     return [(channels.BOOKINGS, collab_codec.encode_bookings("tank", 1323000000000000, [b]))]
 
 
+def _content_samples() -> list[tuple[str, bytes]]:
+    from mrtm.kb.changes import ContentChange, ContentHave
+    turtle = ('@prefix gt: <http://example.org/mrtm/guided_tour#> . '
+              '@prefix : <http://example.org/mrtm/data#> . :Lab a gt:Content ; '
+              'gt:onLocation :Office-7412 ; gt:hasMetadata gt:research , gt:introduction ; '
+              'gt:tourInformation "The lab."@en .')
+    return [(channels.CONTENT, collab_codec.encode_content(m)) for m in (
+        ContentChange("gates", "op1", 2, 1323000000000000, turtle, ("Old_lab",), bytes(64)),
+        ContentHave("cobot1", (("op1", 2),)), ContentHave("op1", (), ask=True))]
+
+
+def _admit_content(kind, value, channel, sender, entry):
+    """A have or an ask for its signer; a change from anyone, by its author's signature
+    (checked by each guide: ``mrtm.kb.changes.roster_verifier``)."""
+    from mrtm.kb.changes import ContentHave
+    return _speaks_for(value.robot, sender) if isinstance(value, ContentHave) else None
+
+
 #: Every decoder of the team bus, by the channels it reads.
 DECODERS: tuple[Decoder, ...] = (
     Decoder("call", channels.CALLS,
@@ -190,6 +208,9 @@ DECODERS: tuple[Decoder, ...] = (
     Decoder("bookings", re.escape(channels.BOOKINGS),
             lambda data, channel: collab_codec.decode_bookings(data), _bookings_samples,
             lambda kind, value, channel, sender, entry: _speaks_for(value[0], sender)),
+    Decoder("content", re.escape(channels.CONTENT),
+            lambda data, channel: collab_codec.decode_content(data), _content_samples,
+            _admit_content),
 )
 
 

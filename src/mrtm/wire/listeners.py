@@ -157,14 +157,20 @@ class GuideLink:
         self.transport.publish(channels.RECORD,
                                collab_codec.encode_record(record, self.sealer))
 
+    def publish_content(self, message) -> None:
+        """A content change passed on, or what this guide has (``MRTM_CONTENT``)."""
+        self.transport.publish(channels.CONTENT, collab_codec.encode_content(message))
+
     def attach(self, on_message: Callable, on_status: Callable[[GuideStatus], None],
                on_command: Callable[[GuideCommand], None] | None = None,
                on_privacy: Callable | None = None,
-               on_record: Callable | None = None) -> None:
+               on_record: Callable | None = None,
+               on_content: Callable | None = None) -> None:
         """Exchange messages to this guide go to ``on_message``, every guide's status to
         ``on_status``, operator commands for this guide to ``on_command``; privacy requests
         (erase a visitor, whom do you hold) to ``on_privacy``, whose answer is published;
-        the guides' records and wants to ``on_record``."""
+        the guides' records and wants to ``on_record``; content changes and haves to
+        ``on_content``."""
         counters = self.transport.counters
         sealer = self.sealer
 
@@ -191,6 +197,9 @@ class GuideLink:
         if on_record is not None:
             self.transport.subscribe(channels.exactly(channels.RECORD),
                                      decoded(collab_codec.decode_record, on_record))
+        if on_content is not None:
+            self.transport.subscribe(channels.exactly(channels.CONTENT),
+                                     decoded(collab_codec.decode_content, on_content))
         if on_privacy is not None:
             def privacy(req) -> None:
                 answer = on_privacy(req)
