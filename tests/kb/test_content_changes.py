@@ -297,3 +297,20 @@ def test_a_retired_item_once_told_is_no_longer_content_but_still_heard(tmp_path,
     assert "lab_arm" not in app.context.contents
     assert "lab_arm" in app.kb.participant("ann").knowledge
     assert (app.kb.iri("lab_arm"), RDF.type, GT.Content) in app.kb.engine.facts
+
+
+def test_a_publisher_needs_an_operator_a_roster_and_a_guide_that_answers(team):
+    from mrtm.tools.content import ContentPublisher
+    folder, roster_path = team
+    holder = RosterHolder(load_roster(roster_path))
+    transport = MemoryBus().transport()
+    with pytest.raises(ChangeError, match="no roster, so no operator"):
+        ContentPublisher(transport, load_identity(folder / "alice.id"), None)
+    with pytest.raises(ChangeError, match="as tank: its author is not an operator"):
+        ContentPublisher(transport, load_identity(folder / "tank.id"), holder)
+    publisher = ContentPublisher(transport, load_identity(folder / "alice.id"), holder,
+                                 PLACES)
+    with pytest.raises(ChangeError, match="the building has no place 'Office-9999'"):
+        publisher.publish(NEW_ITEM.replace("Office-7003", "Office-9999"))
+    with pytest.raises(ChangeError, match="no guide answered on the team bus within 0.3 s"):
+        publisher.publish(NEW_ITEM, wait_s=0.3)

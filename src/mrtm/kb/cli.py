@@ -1,4 +1,6 @@
 """``mrtm-kb --query SPARQL [FILE.ttl ...]``: answer a SELECT over a robot's knowledge.
+``mrtm-kb publish FILE.ttl ...``: publish a content change to the guides
+(``mrtm.tools.content``).
 
 Loads the shipped Guided Tour ontology (or ``--ontology``) and the data files, runs the
 inference, and prints one row a line, values tab-separated, IRIs in full, literals as
@@ -37,6 +39,10 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit status."""
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["publish"]:
+        from mrtm.tools.content import main as publish
+        return publish(argv[1:])
     args = _parser().parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
                         format="%(name)s: %(message)s")

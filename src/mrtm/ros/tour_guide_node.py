@@ -20,7 +20,9 @@ ROS interface (relative to the robot's namespace):
   LCM       MRTM_COLLAB.<robot> (exchange), MRTM_GUIDE_STATUS (out, 1 Hz and on change),
             MRTM_GUIDE_CMD.<robot> (operator commands from the Robot Guide Interface),
             MRTM_PRIVACY (erasure requests and whom it holds, answered),
-            MRTM_GUIDE_RECORD (each item told, out; pictures and wants, both ways)
+            MRTM_GUIDE_RECORD (each item told, out; pictures and wants, both ways),
+            MRTM_CONTENT (operators' content changes, taken when the roster's operator
+            signed them, and passed on; what this guide has, every 5 s)
   params    ~config      the robot's bridge config (robot id, team bus)
             ~topics      topics this guide knows (list)
             ~content     Turtle file(s) with the building's content (list or one path)
@@ -30,6 +32,8 @@ ROS interface (relative to the robot's namespace):
             ~start_place where the guide starts (default Elevator-1)
             ~building    building YAML (default: the package's config/building.yaml)
             ~autostart   start touring at once (default true)
+            ~content_log a file the content changes taken are kept in, read back at start
+                         (default none: a restarted guide has them from the others)
             and the fields of mrtm.tour.GuideSettings, with its defaults: ~strategy (a
             registered matching strategy), ~exchange_on (proximity | start | both | never),
             ~mode (take | give), ~detail_threshold, ~transfer_cost, ~keep_one,
@@ -63,6 +67,8 @@ from mrtm.ros.services import offer, request_from_args, service_name, srv_class
 from mrtm.robot.distances import BuildingDistances
 from mrtm.tour import GuideSettings, TourGuideApp
 from mrtm.tour.group import load_group
+from mrtm.kb.changes import roster_verifier
+from mrtm.tour.content import GuideContent
 from mrtm.tour.guide import CONFIRM_WAIT_S
 from mrtm.tour.visitors import registration
 from mrtm.wire import codec
@@ -151,8 +157,13 @@ class TourGuideNode:
         self.path_pub = rospy.Publisher("tour_guide/path", Path, queue_size=1, latch=True)
         self.markers_pub = rospy.Publisher("tour_guide/markers", MarkerArray, queue_size=1)
         app.on_plan = self.on_plan
+        self.content = GuideContent(app, roster_verifier(self.bus.roster),
+                                    self.link.publish_content,
+                                    rospy.get_param("~content_log", "") or None)
+        self.content.report = rospy.loginfo
         self.link.attach(app.handle, app.on_status, self.on_command, app.on_privacy,
-                         app.on_record)
+                         app.on_record, self.content.handle)
+        self.content.start()
         self.register_m = method("TourGuide", "registerVisitor")
         offer(self.register_m, service_name("tour_guide", self.register_m), self.register)
         quote = method("TourGuide", "quote")
@@ -236,6 +247,7 @@ class TourGuideNode:
         while not rospy.is_shutdown():
             app.tour = self.holds
             app.tick()
+            self.content.tick()
             beat += 1
             if beat % 20 == 0:
                 status = app.status()

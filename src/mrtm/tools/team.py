@@ -111,7 +111,7 @@ class Bus:
                              roster_file=self.roster)
 
 
-def _bus(args) -> Bus:
+def bus_from_args(args) -> Bus:
     if args.config:
         cfg = load_config(args.config)
         return Bus(cfg.team_bus, cfg.team_key_file, args.identity or cfg.identity_file,
@@ -219,7 +219,7 @@ def main(argv=None) -> int:
     parser.add_argument("args", nargs="*", help="arguments, for call")
     args = parser.parse_args(argv)
     try:
-        bus = _bus(args)
+        bus = bus_from_args(args)
     except MrtmError as exc:
         print(f"mrtm-team: {exc}", file=sys.stderr)
         return 2

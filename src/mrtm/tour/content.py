@@ -19,7 +19,8 @@ class GuideContent:
     one heard on ``MRTM_CONTENT``, ``tick()`` says what it has every ``HAVE_EVERY_S``;
     ``publish(message)`` puts one on the bus. ``verify(change)``: why the team refuses
     it (``roster_verifier``), or None. ``path``: the file changes are kept in across
-    restarts (None: only the other guides keep them)."""
+    restarts (None: only the other guides keep them). ``report(fmt, *args)`` logs each
+    change applied (the node's: rospy's)."""
 
     def __init__(self, app, verify: Callable[[ContentChange], str | None],
                  publish: Callable[[object], None], path=None,
@@ -30,6 +31,7 @@ class GuideContent:
         self.log = ContentLog(app.robot, verify, path, check=self._check)
         self._next_have = 0.0
         self.applied = 0
+        self.report = log.info
 
     def _check(self, change: ContentChange) -> None:
         check_items(change.turtle, self.app.places, change.retire)
@@ -76,7 +78,7 @@ class GuideContent:
                       exc)
             return
         self.applied += 1
-        log.info("%s: content change %s: %d item(s) described (%s), %d retired (%s); "
+        self.report("%s: content change %s: %d item(s) described (%s), %d retired (%s); "
                  "content now %s", app.robot, change.summary(), len(described),
                  ", ".join(sorted(described)[:5]), len(retired), ", ".join(sorted(retired)[:5]),
                  version_text(self.version()))
