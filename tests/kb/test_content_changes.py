@@ -314,3 +314,26 @@ def test_a_publisher_needs_an_operator_a_roster_and_a_guide_that_answers(team):
         publisher.publish(NEW_ITEM.replace("Office-7003", "Office-9999"))
     with pytest.raises(ChangeError, match="no guide answered on the team bus within 0.3 s"):
         publisher.publish(NEW_ITEM, wait_s=0.3)
+
+
+def test_the_forms_item_is_serialised_so_no_text_ends_its_literal():
+    from mrtm.interface.commands import CommandError, parse_content
+    hostile = 'x" ; gt:onLocation :Office-7002 . :evil a gt:Content ; gt:tourInformation "'
+    turtle, retire = parse_content({"item": {
+        "id": "drone_cage", "place": "Office-7004", "topic": "research",
+        "texts": {"en": hostile, "es": "La jaula.", "fr": " "}}, "retire": "old_a, old_b"})
+    items, triples = check_items(turtle, PLACES | {"Office-7004"}, retire)
+    assert items == {"drone_cage"} and retire == ("old_a", "old_b")
+    texts = {str(o) for _, p, o in triples if p == GT.tourInformation}
+    assert texts == {hostile, "La jaula."}                   # the empty French text left out
+    for body, message in (({}, "nothing to publish"),
+                          ({"item": {"id": "a b", "place": "P", "topic": "t",
+                                     "texts": {"en": "x"}}}, "id 'a b': letters"),
+                          ({"item": {"id": "a", "place": "P", "topic": "t", "level": "x",
+                                     "texts": {"en": "x"}}}, "level 'x' is not one of"),
+                          ({"item": {"id": "a", "place": "P", "topic": "t", "texts": {}}},
+                           "a text in at least one language"),
+                          ({"item": {"id": "a", "place": "P", "topic": "t",
+                                     "texts": {"de": "hallo"}}}, "a text in 'de'")):
+        with pytest.raises(CommandError, match=message):
+            parse_content(body)

@@ -1,7 +1,8 @@
 """Content that changes while the robots run, every part a real process: two guides and
 Tank under a team roster. cobot2's tour guide is stopped; the operator alice publishes a
 new research item at Office-7004 (ahead of cobot1's group) with ``mrtm-kb publish``, then
-retires the vision group, while cobot1 drives to its first stop. cobot1 tells the new item
+retires the vision group in the Robot Guide Interface's content form (a browser), while
+cobot1 drives to its first stop. cobot1 tells the new item
 in its next plan and never the retired one; cobot2's guide, started again, has both
 changes from cobot1 (no file of its own). A receptionist cannot publish."""
 import re
@@ -13,6 +14,8 @@ from pathlib import Path
 import yaml
 
 from mrtm.kb.changes import ContentHave
+from mrtm.launch.browser import chromium, log_in
+from mrtm.security.keys import generate_key
 from mrtm.security.identity import make_team
 from mrtm.teambus import channels
 from mrtm.wire import codec, collab_codec
@@ -68,6 +71,23 @@ class ContentWatch:
             return [c for r, c in self.told if r == robot]
 
 
+def retire_in_the_form(url, secret, item):
+    """An operator fills in the interface's content form: retire ``item``."""
+    from selenium.webdriver.common.by import By
+    browser = chromium()
+    try:
+        log_in(browser, url, secret)
+        form = until(lambda: browser.find_element(By.ID, "content-form"), 20, "the form")
+        form.find_element(By.NAME, "retire").send_keys(item)
+        form.find_element(By.TAG_NAME, "button").click()
+        status = until(lambda: browser.find_element(By.ID, "content-status").text, 20,
+                       "the interface's answer")
+        assert status.startswith("published alice#2: 0 item(s) described, 1 retired; "
+                                 "taken by cobot1"), status
+    finally:
+        browser.quit()
+
+
 def test_an_operator_changes_the_content_while_the_guides_run(deployment):
     d = deployment
     keys = d.tmp / "team"
@@ -111,6 +131,8 @@ def test_an_operator_changes_the_content_while_the_guides_run(deployment):
              "--identity", keys / f"{identity}.id"],
             capture_output=True, text=True, timeout=60)
 
+    secret = d.tmp / "operator.secret"
+    generate_key(secret)
     drones = d.tmp / "drones.ttl"
     drones.write_text(DRONES)
     # a receptionist is no operator: refused before anything is sent
@@ -118,6 +140,12 @@ def test_an_operator_changes_the_content_while_the_guides_run(deployment):
     assert refused.returncode == 2 and "tank: its author is not an operator" in refused.stderr, \
         refused.stderr
 
+    ui = d.processes.start(
+        [VENV_BIN / "mrtm-guide-interface", "--bus", d.team_bus, "--key", keys / "team.key",
+         "--roster", keys / "roster.json", "--identity", keys / "alice.id",
+         "--operator-secret", secret, "--port", "0"],
+        ready="guide interface on", name="guide-interface")
+    ui_url = next(w for w in ui.output().split() if w.startswith("http://"))
     start_guide("cobot1", cores["cobot1"], "[research]",
                 [{"id": "anna", "name": "Anna", "interests": ["research"]}])
     until(lambda: watch.has("cobot1") == {}, 20, "cobot1 saying it has no change yet")
@@ -126,9 +154,8 @@ def test_an_operator_changes_the_content_while_the_guides_run(deployment):
     added = publish(drones)
     assert added.returncode == 0, added.stdout + added.stderr
     assert "published alice#1: 1 item(s) described, 0 retired; taken by cobot1" in added.stdout
-    retired = publish("--retire", "vision_intro")
-    assert retired.returncode == 0, retired.stdout + retired.stderr
-    assert "published alice#2: 0 item(s) described, 1 retired" in retired.stdout
+    # ... and the operator retires the vision group from the interface's content form
+    retire_in_the_form(ui_url, secret, "vision_intro")
     assert watch.has("cobot1") == {"alice": 2}
     assert watch.told_by("cobot1") == [], "the changes came after the first stop was told"
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from mrtm.collab.status import COMMANDS, GuideCommand, Member
 from mrtm.core.errors import BadArguments
 
-__all__ = ["CommandError", "NewVisitor", "parse_command"]
+__all__ = ["CommandError", "NewVisitor", "parse_command", "parse_content"]
 
 _ids = itertools.count(1)
 
@@ -73,3 +73,27 @@ def parse_command(body) -> GuideCommand | NewVisitor:
     if command == "set_topics" and not topics:
         raise CommandError("'topics' must list at least one topic")
     return GuideCommand(robot, command, member, topics, f"ui-{next(_ids)}")
+
+
+def parse_content(body) -> tuple[str, tuple[str, ...]]:
+    """``{"item": {"id", "place", "topic", "level", "texts": {LANG: TEXT}, "label"},
+    "retire": [ID, ...]}`` (either, or both) as a content change's Turtle and the ids it
+    retires; CommandError names what is wrong."""
+    from mrtm.kb.changes import ChangeError, item_turtle
+    if not isinstance(body, dict):
+        raise CommandError("a JSON object is expected")
+    item, retire = body.get("item"), _words(body.get("retire") or [], "retire")
+    if not item and not retire:
+        raise CommandError("nothing to publish: give an 'item', ids to 'retire', or both")
+    turtle = ""
+    if item:
+        if not isinstance(item, dict) or not isinstance(item.get("texts", {}), dict):
+            raise CommandError("'item' must be an object, its 'texts' an object of "
+                               "language: text")
+        try:
+            turtle = item_turtle(item.get("id"), item.get("place"), item.get("topic"),
+                                 item.get("level", "introduction"), item.get("texts", {}),
+                                 str(item.get("label", "")))
+        except ChangeError as exc:
+            raise CommandError(str(exc)) from None
+    return turtle, retire

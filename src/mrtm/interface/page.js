@@ -113,4 +113,16 @@ async function poll() {
   setTimeout(poll, 500);
 }
 
+// A content change, published as this interface's operator (an item, ids to retire, or both).
+document.getElementById("content-form").onsubmit = async e => {
+  e.preventDefault();
+  const f = e.target, body = {retire: f.retire.value};
+  if (f.id.value.trim())
+    body.item = {id: f.id.value.trim(), place: f.place.value.trim(), topic: f.topic.value.trim(), level: f.level.value, texts: {en: f.text_en.value, es: f.text_es.value, fr: f.text_fr.value}};
+  const res = await api("/api/content", {method: "POST", headers: {"Content-Type": "application/json"}, body: JSON.stringify(body)});
+  const out = await res.json();
+  typedAt = 0;
+  document.getElementById("content-status").textContent = res.ok ? out.text : "error: " + out.error;
+};
+
 api("/api/floors").then(r => r.json()).then(f => { floors = f; poll(); });

@@ -1,7 +1,8 @@
 """``mrtm-guide-interface``: serves the Robot Guide Interface to operators and relays their
 commands to the guides over the team bus: a change to a guide on its command channel, a
 visitor to add to its tour through the interface's own MRTM (TourGuide.registerVisitor, as
-Tank's desk does). It keeps the guides' records (the tours given, visitors' pictures) and
+Tank's desk does), a content change signed as the interface's operator (under a roster:
+``mrtm.tools.content``). It keeps the guides' records (the tours given, visitors' pictures) and
 asks the guides for what it lacks, once a second.
 
   mrtm-guide-interface --bus URL [--key FILE] --operator-secret FILE [--host 127.0.0.1]
@@ -28,6 +29,10 @@ from mrtm.interface.options import ServeOptions
 from mrtm.interface.state import TeamView
 from mrtm.interface.tours import ToursView
 from mrtm.interface.web import InterfaceServer, make_handler
+from mrtm.kb.changes import ChangeError
+from mrtm.robot.distances import BuildingDistances
+from mrtm.security.identity import load_identity
+from mrtm.tools.content import ContentPublisher
 from mrtm.paths import config_path
 from mrtm.robot.building import Building
 from mrtm.teambus import channels
@@ -62,6 +67,16 @@ class GuideInterface:
             self.mrtm = Mrtm(parse_config({"robot": self.me, "kind": "agent",
                                            "team_bus": bus_url}, "mrtm-guide-interface"),
                              self.transport, {}, sealer=self.sealer).start()
+        self.publisher, self.no_publisher = None, (
+            "this interface publishes content only under a team roster, as an operator "
+            "(--roster, --identity)")
+        if identity_file and roster_file:
+            try:
+                self.publisher = ContentPublisher(
+                    self.transport, load_identity(identity_file), self.bus.roster,
+                    BuildingDistances(building) if building is not None else None)
+            except ChangeError as exc:
+                self.no_publisher = str(exc)
         self.team.probe()
         self._stop = threading.Event()
         threading.Thread(target=self._ask, daemon=True, name="records").start()

@@ -11,6 +11,10 @@ GET  /api/floors    the building's floor plans
 GET  /api/picture?key=KEY   a visitor's picture (sandboxed: an image, never a page)
 POST /api/command   application/json, see ``mrtm.interface.commands``; adding a visitor
                     answers 409 when the guide could not take them (holds no tour ...)
+POST /api/content   application/json, a content change (``parse_content``): published to
+                    every guide as the interface's operator; 400 for an item that is not
+                    content, 403 when the interface is no operator, 409 when no guide
+                    answered
 """
 from __future__ import annotations
 
@@ -31,7 +35,7 @@ from mrtm.core.errors import BadArguments, MrtmError, name_of
 from mrtm.interface import guard
 from mrtm.interface.auth import (LoginLimiter, OperatorSecret, Sessions, bearer_token,
                                  cleared_cookie, cookie_name, cookie_value, session_cookie)
-from mrtm.interface.commands import CommandError, parse_command
+from mrtm.interface.commands import CommandError, parse_command, parse_content
 from mrtm.interface.guard import Refused
 from mrtm.interface.options import ServeOptions
 from mrtm.visitor_profile import picture_image
@@ -312,6 +316,24 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
                               f"{name_of(exc.code)}: {exc}") from None
             self._json({"sent": cmd.id, **answer})
 
+        def post_content(self):
+            from mrtm.kb.changes import ChangeError
+            body = self._body(MAX_COMMAND_BYTES, ("application/json",))
+            try:
+                turtle, retire = parse_content(json.loads(body or b"{}"))
+            except (CommandError, ValueError, RecursionError) as exc:
+                raise Refused(400, str(exc)) from None
+            if ui.publisher is None:
+                raise Refused(403, ui.no_publisher)
+            try:
+                done = ui.publisher.publish(turtle, retire)
+            except ChangeError as exc:
+                raise Refused(409 if "no guide answered" in str(exc) else 400, str(exc)) \
+                    from None
+            log.info("operator published content change %s", done.change.summary())
+            self._json({"published": done.change.summary(), "text": done.text(),
+                        "taken_by": list(done.taken_by), "missing": list(done.missing)})
+
         def get_picture(self):
             key = (parse_qs(self.path.partition("?")[2]).get("key") or [""])[0]
             picture = ui.view.tours.picture(key) if key else None
@@ -335,5 +357,6 @@ def make_handler(ui, options: ServeOptions, secret: OperatorSecret,
         "/api/floors": (False, {G: lambda h: h._json(ui.view.floors())}),
         "/api/picture": (False, {G: Handler.get_picture}),
         "/api/command": (False, {P: Handler.post_command}),
+        "/api/content": (False, {P: Handler.post_content}),
     }
     return Handler

@@ -39,6 +39,7 @@ from mrtm.kb.tbox import parse_turtle
 from mrtm.kb.vocab import DATA, GT, RDF, RDFS
 
 __all__ = ["ContentChange", "ContentHave", "ContentLog", "ChangeError", "check_items",
+           "item_turtle",
            "apply_change", "roster_verifier", "MAX_TURTLE_BYTES", "HAVE_EVERY_S",
            "MAX_KEPT", "ITEM_PREDICATES"]
 
@@ -169,6 +170,41 @@ def check_items(turtle: str, places: Container[str] | None = None,
     if clash:
         raise ChangeError(f"{clash[0]}: both described and retired by the change")
     return frozenset(items), triples
+
+
+def item_turtle(ident: str, place: str, topic: str, level: str, texts: Mapping[str, str],
+                label: str = "") -> str:
+    """One item as Turtle (what the interface's content form sends): serialised by rdflib,
+    so that no text can end a literal. ChangeError names a field that cannot be one."""
+    from rdflib import Graph
+    from mrtm.semantic.concepts import LEVELS
+    for name, value in (("id", ident), ("place", place), ("topic", topic)):
+        if not isinstance(value, str) or not ID.fullmatch(value):
+            raise ChangeError(f"the item's {name} {str(value)[:64]!r}: letters, digits, _ "
+                              "and - only")
+    if level not in LEVELS:
+        raise ChangeError(f"the item's level {str(level)[:32]!r} is not one of "
+                          f"{', '.join(LEVELS)}")
+    said = {lang: text.strip() for lang, text in texts.items()
+            if isinstance(text, str) and text.strip()}
+    if not said:
+        raise ChangeError("the item needs a text in at least one language")
+    g = Graph()
+    g.bind("gt", GT)
+    g.bind("", DATA)
+    s = DATA[ident]
+    g.add((s, RDF.type, GT.Content))
+    g.add((s, GT.onLocation, DATA[place]))
+    g.add((s, GT.hasMetadata, GT[topic]))
+    g.add((s, GT.hasMetadata, GT[level]))
+    if label.strip():
+        g.add((s, RDFS.label, Literal(label.strip())))
+    for lang, text in sorted(said.items()):
+        if lang not in SPOKEN:
+            raise ChangeError(f"a text in {lang[:16]!r}: the team speaks "
+                              f"{', '.join(SPOKEN)}")
+        g.add((s, GT.tourInformation, Literal(text, lang=lang)))
+    return g.serialize(format="turtle")
 
 
 def apply_change(kb, change: ContentChange, places: Container[str] | None = None
