@@ -4,7 +4,9 @@
 # first visitor books a guide, the others join that tour (`join`: yes unless said);
 # `consent: no` keeps all but the interests from the guides; `picture: FILE` is a photo
 # (else Tank draws an avatar); `language: es` (or fr) is the answer to Tank's first
-# question, and Tank speaks it from then on (English when not given).
+# question, and Tank speaks it from then on (English when not given); `remember: yes`
+# asks for a return code, which a later visitor who `returns:` that one gives at the desk;
+# `leaves: ID` is a visitor leaving their tour (an operator removes them).
 time_scale: 120
 content_seed: 3               # the building's content (mrtm.evaluation.generator)
 guides:                       # the CoBot tour guides and the topics each knows
@@ -20,7 +22,8 @@ day:
               language: es}
   - at: 2
     tour:
-      - {id: anna, name: Anna, age: 34, origin: Spain, interests: [research, people]}
+      - {id: anna, name: Anna, age: 34, origin: Spain, interests: [research, people],
+         remember: yes}
       - {id: carlos, name: Carlos, age: 27, origin: Portugal, interests: [architecture, history]}
       - {id: dmitri, name: Dmitri, age: 45, interests: [architecture], consent: no}
       - {id: emma, name: Emma, age: 19, origin: Belgium, interests: [research, history]}
@@ -32,6 +35,19 @@ day:
       - {id: farah, name: Farah, age: 52, interests: [people, research]}
       - {id: george, name: George, age: 61, origin: USA, interests: [architecture, people]}
       - {id: hana, name: Hana, age: 23, origin: Japan, interests: [history, research]}
+  - at: 20                    # Anna leaves her tour (an operator removes her)
+    leaves: anna
+  - at: 30                    # Anna comes back with her return code and joins a running
+    tour:                     # tour: nothing she heard is told to her again
+      - {id: anna_again, name: Anna, returns: anna, interests: [research, people, history],
+         join: yes}
+content:                      # an operator's changes, from the Robot Guide Interface's form
+  - at: 3
+    item: {id: robot_arm_lab, place: Office-2004, topic: research, level: introduction,
+           texts: {en: "The new robot arm lab opened this week.",
+                   es: "El nuevo laboratorio de brazos robóticos abrió esta semana.",
+                   fr: "Le nouveau laboratoire de bras robotiques a ouvert cette semaine."}}
+    retire: [C00017]
 answers:                      # what visitors answer when a guide asks (origin, city)
   anna: {origin: Spain, city: Madrid}
   carlos: {origin: Portugal, city: Porto}

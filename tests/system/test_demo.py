@@ -44,7 +44,7 @@ def _no_personal_data(log: bytes, shortest: int = 4, hex_forms: bool = True) -> 
     any short hex form now and then (found: '757361', hex of "usa", in a pseudonym)."""
     day = yaml.safe_load((ROOT / "config" / "visitors.yaml").read_text())
     people = [v for item in day["day"] for v in ([item["visitor"]] if "visitor" in item
-                                                  else item["tour"])]
+                                                  else item.get("tour", []))]
     tokens = {str(p[k]) for p in people for k in ("id", "name", "origin") if k in p}
     tokens |= {str(a[k]) for a in day["answers"].values() for k in ("origin", "city")}
     punct = rb"[ -/:-@\[-`{-~]"
@@ -77,20 +77,33 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
                          capture_output=True, text=True, timeout=240, cwd=ROOT)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     s = json.loads((out / "summary.json").read_text())
-    assert s["visitors"] == 10 and s["escorted"] == 1 and s["escorts_declined"] == 1
-    assert s["toured"] == 8 and s["robots"] == ["tank", "cobot1", "cobot2"]
+    assert s["visitors"] == 11 and s["escorted"] == 1 and s["escorts_declined"] == 1
+    assert s["toured"] == 9 and s["robots"] == ["tank", "cobot1", "cobot2"]   # Anna twice
     assert s["participants_lost"] == 0 and s["participants_duplicated"] == 0
     assert sorted(p for g in s["groups"].values() for p in g) == sorted(
         ["anna", "carlos", "dmitri", "emma", "farah", "george", "hana", "ivan"])
     # every visitor of a tour came through Tank's desk: a group's first booked the guide,
     # the others and Ivan, who came late, joined that tour
-    results = {o["name"]: (o["result"], o.get("task")) for o in s["reception"]
-               if o["wants"] == "tour"}
+    results = {}                      # each visitor's first time at the desk
+    for o in s["reception"]:
+        if o["wants"] == "tour":
+            results.setdefault(o["name"], (o["result"], o.get("task")))
     assert results["Anna"][0] == results["Farah"][0] == "tour_booked"
     assert {results[n] for n in ("Anna", "Carlos", "Dmitri", "Emma", "Ivan")} == \
         {("tour_booked", results["Anna"][1]), ("tour_joined", results["Anna"][1])}
     assert results["Farah"][1] != results["Anna"][1]
     assert 0.5 < s["coverage"] <= 1.0 and s["transfers"] >= 1
+    # Anna left and came back with her code: her guide knew what she had heard, and told
+    # her again only what others of her group had not heard
+    anna, = s["returning"]
+    assert anna["visitor"] == "anna" and anna["heard_before"] > 0, anna
+    assert anna["first_visit"] and set(anna["second_visit"]) - set(anna["first_visit"])
+    assert anna["told_again_for_nobody"] == [], anna
+    # the operator's content change from the interface's form: taken by both guides, the
+    # new item told, the retired one never again
+    change, = s["content_changes"]
+    assert change["published"] == "interface#1" and change["taken_by"] == ["cobot1", "cobot2"]
+    assert change["item_told_by"] and change["retired_told_after"] == 0, change
     assert s["team_bus"]["messages"] > 100 and s["team_bus"]["undecoded"] == 0
     assert s["team_bus"]["kinds"]["collab:Commit"] >= 1
     log = Path(s["team_bus"]["log"])

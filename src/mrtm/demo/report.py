@@ -80,6 +80,22 @@ def summary_rows(s: dict) -> list[tuple[str, str]]:
         rows.append((f"{robot}'s group at the end", _names(members)))
     if s.get("told"):
         rows.append(("Items told", _counts(s["told"], "items")))
+    for r in s.get("returning", []):
+        rows.append((f"{r['visitor']} came back", f"at minute {r['came_back_at_min']:g} with "
+                     f"a return code: {len(r['first_visit'])} items heard on the first visit "
+                     f"({r['heard_before']} known to the desk's guide), "
+                     f"{len(r['second_visit'])} on the second, "
+                     f"{len(r['told_again_for_the_group'])} of them heard before, told for "
+                     f"others of the group new to them; told again when nobody in the "
+                     f"group was new to it: {len(r['told_again_for_nobody'])}"))
+    for c in s.get("content_changes", []):
+        what = ", ".join(filter(None, [c["item"] and f"adds {c['item']}",
+                                       c["retired"] and f"retires {', '.join(c['retired'])}"]))
+        rows.append((f"Content change at minute {c['at_min']:g}",
+                     f"{c.get('published', 'refused: ' + str(c.get('error')))}: {what}; taken by "
+                     f"{_names(c.get('taken_by', []))}; the new item told by "
+                     f"{_names(c['item_told_by'])}; retired items told after: "
+                     f"{c['retired_told_after']}"))
     rows.append(("Day", f"{s['simulated_minutes']:g} simulated minutes, played "
                         f"{s['time_scale']:g} times faster than real time"))
     if bus:
@@ -180,3 +196,62 @@ border-bottom:1px solid #ddd;font-size:.9em}}pre{{background:#f4f4f4;padding:.5e
     path = out / "report.html"
     path.write_text(page)
     return path
+
+
+def followups(log_path, roster_file, key_file, returning, changes,
+              ended: float = float("inf")) -> dict:
+    """The returning visitors (what they heard on each visit, any item twice) and the
+    content changes (who told each new item, any retired item told after), from every
+    tour record the team bus's log holds (opened with the team key). ``returning``: (the
+    day's id, pseudonym, minute, items heard before, epoch s) of each return; ``changes``:
+    the content changes published (``World._publish``); ``ended``: the day's end (epoch s),
+    after which the robots are stopping (a guide left alone takes the others' visitors)."""
+    from mrtm.collab.status import TourRecord
+    from mrtm.security.keys import load_key
+    from mrtm.security.privacy import Sealer
+    from mrtm.wire import collab_codec
+    from mrtm.wire.codec import DecodeError
+    from mrtm.wire.logs import log_opener, read_team_log
+    sealer = Sealer(load_key(key_file))
+    records: dict[tuple[str, int], TourRecord] = {}
+    for event in read_team_log(log_path, log_opener(roster_file)):
+        if event.kind == "guide_record":
+            try:
+                r = collab_codec.decode_record(event.payload, sealer)
+            except DecodeError:
+                continue
+            if isinstance(r, TourRecord) and r.utime <= ended * 1e6:
+                records[(r.robot, r.seq)] = r        # a record sent again counts once
+    told = sorted(records.values(), key=lambda r: r.utime)
+    back = []
+    heard_by: dict[str, set] = {}           # who had heard each item, as the day went
+    gained: dict[tuple[str, int], bool] = {}  # a telling: someone of its group new to it
+    for r in told:
+        before = heard_by.setdefault(r.content, set())
+        gained[(r.robot, r.seq)] = bool(set(r.members) - before)
+        before |= set(r.members)
+    for first, pid, at_min, heard_before, came in returning:
+        heard, once, again = [r for r in told if pid in r.members], set(), []
+        for r in heard:
+            if r.content in once:
+                again.append(r)
+            once.add(r.content)
+        back.append({"visitor": first, "came_back_at_min": at_min,
+                     "heard_before": heard_before,
+                     "first_visit": [r.content for r in heard if r.utime < came * 1e6],
+                     "second_visit": [r.content for r in heard if r.utime >= came * 1e6],
+                     # told to the group again, for others in it who had not heard it ...
+                     "told_again_for_the_group": sorted({r.content for r in again}),
+                     # ... or when nobody in it was new to it: the guide did not plan
+                     # around what the group had heard
+                     "told_again_for_nobody": sorted({r.content for r in again
+                                                      if not gained[(r.robot, r.seq)]})})
+    done = []
+    for c in changes:
+        after = [r for r in told if r.utime >= c["utime"]]
+        done.append({k: c[k] for k in ("at_min", "status", "published", "item",
+                                          "retired", "taken_by", "missing", "error")
+                        if k in c} | {
+            "item_told_by": sorted({r.robot for r in after if r.content == c["item"]}),
+            "retired_told_after": sum(1 for r in after if r.content in c["retired"])})
+    return {"returning": back, "content_changes": done}

@@ -98,6 +98,7 @@ def main(argv=None) -> int:
         if relay is not None:
             relay.close()
         world.stop()
+    summary.update(world.followups())
     summary["team_bus"] = dict(world.bus_log_summary())
     summary["team_bus"]["log"] = _shown(summary["team_bus"]["log"])
     bags = {robot: (world.bag(robot), read_bag(world.bag(robot), robot, world.building))

@@ -6,6 +6,7 @@ import json
 import logging
 import os
 import queue
+import re
 import subprocess
 import sys
 import threading
@@ -19,7 +20,7 @@ import yaml
 from mrtm.bridge.config import derived_config
 from mrtm.security.keys import generate_key
 from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
-from mrtm.demo.day import Arrival, Day
+from mrtm.demo.day import Arrival, ContentEvent, Day
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.collab.status import GuideStatus
 from mrtm.security.identity import READERS, make_team
@@ -38,6 +39,8 @@ __all__ = ["World", "WORLD_PARTS"]
 WORLD_PARTS = ("tank", "directory", "interface", "visitors", "recorder")
 
 log = logging.getLogger("mrtm.demo")
+#: How Tank says a return code.
+_CODE = re.compile(r"Your return code is (\w{6}-\w)\.")
 BIN = Path(sys.executable).parent
 #: Real seconds every guide must stay idle (no topic, nothing new told) to end the day.
 IDLE_TO_END_S = 4.0
@@ -73,6 +76,11 @@ class World:
         self._lock = threading.Lock()
         self.opening = None
         self.desk: subprocess.Popen | None = None     # Tank's desk (start)
+        self.codes: dict[str, str] = {}           # the day's visitor id -> their return code
+        self.pids: dict[str, str] = {}            # the day's visitor id -> their pseudonym
+        self.returning: list[tuple] = []  # (first id, pseudonym, at_min, heard before, when)
+        self.changes: list[dict] = []             # the content changes published
+        self.ended = float("inf")                 # when the day ended (summary)
 
     # -- time -------------------------------------------------------------------------
     def sim_now(self) -> float:
@@ -204,16 +212,21 @@ class World:
 
     # -- the day ----------------------------------------------------------------------
     def play(self, deadline: float) -> None:
-        for arrival in self.day.arrivals:
-            while self.sim_minutes() < arrival.at_min and time.monotonic() < deadline:
+        events = sorted([*self.day.arrivals, *self.day.changes], key=lambda e: e.at_min)
+        for event in events:
+            while self.sim_minutes() < event.at_min and time.monotonic() < deadline:
                 time.sleep(0.05)
             if time.monotonic() >= deadline:
                 log.warning("the day ran out of time before every arrival")
                 break
-            if arrival.visitor:
-                self._visit(arrival)
+            if isinstance(event, ContentEvent):
+                self._publish(event)
+            elif event.leaves:
+                self._leave(event.leaves)
+            elif event.visitor:
+                self._visit(event)
             else:
-                self._tour(arrival)
+                self._tour(event)
         for t in self._threads:
             t.join(max(0.0, deadline - time.monotonic()))
         self._wait_idle(deadline)
@@ -307,17 +320,69 @@ class World:
         say they join one: a late visitor), the others join it; the desk hands each to the
         guide."""
         for i, m in enumerate(arrival.tour):
+            said = len(self.transcript)
             outcome = self._reception({
                 "name": m.get("name", m["id"]), "wants": "tour", "join": m.get("join", i > 0),
                 "interests": list(m.get("interests", ())), "consent": m.get("consent", True),
+                # a returning visitor gives the code they were told; others press Enter
+                "return_code": self.codes.get(m.get("returns"), ""),
+                "remember": "yes" if m.get("remember") else "no",
                 **{k: m[k] for k in REGISTERED if k in m and k not in ("name", "interests")}})
+            code = next((c.group(1) for line in self.transcript[said:]
+                         if (c := _CODE.search(line))), None)
+            if code:
+                self.codes[m["id"]] = code
             if outcome["result"] in ("tour_booked", "tour_joined"):
+                self.pids.setdefault(m["id"], outcome["visitor"])
                 self.admitted.append(outcome["visitor"])
-                self.real[outcome["visitor"]] = m["id"]
+                self.real.setdefault(outcome["visitor"], m.get("returns") or m["id"])
+                if m.get("returns"):
+                    self.returning.append((m["returns"], outcome["visitor"], outcome["at_min"],
+                                           outcome.get("heard_before", 0), time.time()))
             else:
                 log.warning("%s got no guide (%s)", m["id"], outcome["result"])
         log.info("min %5.1f  %d visitors at the desk for a tour", self.sim_minutes(),
                  len(arrival.tour))
+
+    def _leave(self, visitor: str) -> None:
+        """The day's ``visitor`` leaves the group that holds them (an operator removes them
+        in the interface)."""
+        pid = self.pids.get(visitor)
+        held = lambda: [r for r, st in self.team.statuses().items()   # noqa: E731
+                        if pid in (*st.members, *st.joining)]
+        for robot in held():
+            self._api("/api/command", {"robot": robot, "command": "remove",
+                                       "participant": {"id": pid}})
+        end = time.monotonic() + 15
+        while held() and time.monotonic() < end:
+            time.sleep(0.2)
+        log.info("min %5.1f  %s left the tour", self.sim_minutes(), visitor)
+
+    def _publish(self, event: ContentEvent) -> None:
+        """An operator's content change, from the Robot Guide Interface's form."""
+        body = {"retire": list(event.retire), **({"item": event.item} if event.item else {})}
+        status, answer = self._api("/api/content", body)
+        done = {"at_min": round(self.sim_minutes(), 1), "status": status,
+                "item": (event.item or {}).get("id", ""), "retired": list(event.retire),
+                "utime": int(time.time() * 1e6), **answer}
+        self.changes.append(done)
+        log.info("min %5.1f  content change: %s", self.sim_minutes(),
+                 answer.get("text") or answer.get("error"))
+
+    def _api(self, path: str, body=None) -> tuple[int, dict]:
+        """``(status, JSON)`` of the interface's API, as an operator (bearer token)."""
+        import urllib.error
+        import urllib.request
+        req = urllib.request.Request(
+            self.interface_url.rstrip("/") + path,
+            data=None if body is None else json.dumps(body).encode(),
+            headers={"Authorization": f"Bearer {self.operator_secret.read_text().strip()}",
+                     **({"Content-Type": "application/json"} if body is not None else {})})
+        try:
+            with urllib.request.urlopen(req, timeout=30) as res:
+                return res.status, json.load(res)
+        except urllib.error.HTTPError as exc:
+            return exc.code, json.load(exc)
 
     def escort_visitor(self, outcome: dict) -> threading.Thread:
         """The escorted visitor walks to the meeting place (in the background)."""
@@ -347,6 +412,7 @@ class World:
     # -- results ----------------------------------------------------------------------
     def summary(self) -> dict:
         time.sleep(1.5)                  # one more status from every guide
+        self.ended = time.time()         # the day's end (the robots stop after it)
         with self._lock:
             latest = dict(self.latest)
         real = lambda pid: self.real.get(pid, pid)      # noqa: E731 - the day's names back
@@ -379,6 +445,13 @@ class World:
             "simulated_minutes": round(self.sim_minutes(), 1),
             "time_scale": self.day.time_scale,
         }
+
+    def followups(self) -> dict:
+        """The returning visitors and the content changes of the day, from the team bus's
+        log (``mrtm.demo.report.followups``)."""
+        from mrtm.demo.report import followups
+        return followups(self.out / "team_bus.lcmlog", self._identity("tank")["roster_file"],
+                         self.key, self.returning, self.changes, self.ended)
 
     def bus_log_summary(self) -> dict:
         from mrtm.wire.logs import log_opener, read_team_log
@@ -432,3 +505,4 @@ class World:
             p.stop()
         for core in self.cores.values():
             core.stop()
+

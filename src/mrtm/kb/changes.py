@@ -50,7 +50,7 @@ MAX_TURTLE_BYTES = 48 * 1024
 #: The most items one change retires.
 MAX_RETIRED = 256
 #: Seconds between two ``ContentHave`` of a guide (and one on every change it takes).
-HAVE_EVERY_S = 5.0
+HAVE_EVERY_S = 10.0
 #: How many changes a guide keeps to pass on; one further behind restarts with the
 #: building's current content file.
 MAX_KEPT = 1000

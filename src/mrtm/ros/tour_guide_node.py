@@ -22,7 +22,7 @@ ROS interface (relative to the robot's namespace):
             MRTM_PRIVACY (erasure requests and whom it holds, answered),
             MRTM_GUIDE_RECORD (each item told, out; pictures and wants, both ways),
             MRTM_CONTENT (operators' content changes, taken when the roster's operator
-            signed them, and passed on; what this guide has, every 5 s)
+            signed them, and passed on; what this guide has, every 10 s)
   params    ~config      the robot's bridge config (robot id, team bus)
             ~topics      topics this guide knows (list)
             ~content     Turtle file(s) with the building's content (list or one path)
