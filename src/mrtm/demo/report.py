@@ -83,7 +83,7 @@ def summary_rows(s: dict) -> list[tuple[str, str]]:
     for r in s.get("returning", []):
         rows.append((f"{r['visitor']} came back", f"at minute {r['came_back_at_min']:g} with "
                      f"a return code: {len(r['first_visit'])} items heard on the first visit "
-                     f"({r['heard_before']} known to the desk's guide), "
+                     f"({r['heard_before']} known to her guide when she came back), "
                      f"{len(r['second_visit'])} on the second, "
                      f"{len(r['told_again_for_the_group'])} of them heard before, told for "
                      f"others of the group new to them; told again when nobody in the "
