@@ -81,7 +81,7 @@ class Peers:
             return                  # an older incarnation of ours: announced, no peer
         peer = self._peers.get(robot)
         if peer is None:
-            peer = self._peers[robot] = Peer(inc, now, dead={inc})
+            peer = self._peers[robot] = Peer(inc, now)
         peer.dead.add(inc)
 
     def revive(self, robot: str, inc: int) -> None:
@@ -113,10 +113,8 @@ class Peers:
         for d in [d for d in self.fenced if d not in still and self.flushed(d)]:
             del self.fenced[d]
 
-    def successor(self, robot: str) -> str | None:
+    def successor(self, robot: str) -> str:
         """The live guide that re-homes what ``robot``'s dead incarnation held."""
-        live = {self.me} | {r for r, _ in self.live()}
-        others = ring.after(live, robot)
-        if not others:
-            return robot if robot in live else None
-        return others[0]
+        others = ring.after({self.me} | {r for r, _ in self.live()}, robot)
+        # none: ``robot`` is this guide and no peer is live (this guide is always live)
+        return others[0] if others else robot
