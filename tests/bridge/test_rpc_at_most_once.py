@@ -31,7 +31,10 @@ class Served:
     and holds the ones named ``slow`` until released, and what came back to 'tank'."""
 
     def __init__(self, cache_size=None, ack_delay=0.0):
-        self.clock = ManualClock(time.time())
+        # whole seconds: a deadline travels in microseconds (int(t * 1e6)), and t * 1e6 of
+        # an arbitrary epoch float may round up past t, so a copy sent at "the deadline
+        # itself" was, now and then, a fraction of a microsecond before it
+        self.clock = ManualClock(float(int(time.time())))
         self.bus = MemoryBus()
         self.server_t, self.raw = self.bus.transport(), self.bus.transport()
         self.runs = collections.Counter()
