@@ -105,7 +105,7 @@ build/team.key build/operator.key: | $(STAMP)/venv
 # pytest-xdist workers (each in a namespace of its own), handed one test at a time.
 TEST_JOBS ?= 3
 test: setup
-	launch_scripts/isolated $(PY) -m pytest -n $(TEST_JOBS) --dist load --maxschedchunk 1 \
+	launch_scripts/isolated $(PY) -m pytest -n $(TEST_JOBS) --dist load --maxschedchunk 1 --durations=15 \
 		$(or $(TESTS),tests) $(PYTEST_ARGS)
 
 # A day of reception and tours, every part a real process -> results/demo/.
