@@ -49,18 +49,22 @@ def test_a_returning_visitor_hears_nothing_twice_and_a_forgotten_code_finds_no_o
         first, said = _visit(d, return_code="", remember="yes")
         assert first["result"] == "tour_booked" and first["return_code"], first
         rui, guide = first["visitor"], first["robot"]
+
+        def end_tour(robot, task, command_id):
+            """The tour ends: the operator takes Rui out of the group, the booking is
+            cancelled, and the guide forgets Rui after the retention time."""
+            bus.transport.publish(channels.command(robot), collab_codec.encode_command(
+                GuideCommand(robot, "remove", Member(rui), id=command_id), bus.sealer))
+            d.rosservice(robot, "mrtm/Navigation/cancelTask", f"taskId: '{task}'")
+            until(lambda: not d.rosservice(robot, "tour_guide/report",
+                                           f"participant: '{rui}'")["knowledge"], 30,
+                  f"{robot} forgetting Rui after the retention time")
         code = re.search(r"Your return code is (\w{6}-\w)\.", said).group(1)
         assert code.replace("-", "") not in rui
         heard = until(lambda: {r.content for r in told if rui in r.members}
                       if len({r.content for r in told if rui in r.members}) >= 2 else None,
                       60, "Rui hearing two items")
-        # the tour ends: the operator takes Rui out of the group, the booking is cancelled
-        bus.transport.publish(channels.command(guide), collab_codec.encode_command(
-            GuideCommand(guide, "remove", Member(rui), id="op-1"), bus.sealer))
-        d.rosservice(guide, "mrtm/Navigation/cancelTask", f"taskId: '{first['task']}'")
-        until(lambda: not d.rosservice(guide, "tour_guide/report",
-                                       f"participant: '{rui}'")["knowledge"], 30,
-              f"{guide} forgetting Rui after the retention time")
+        end_tour(guide, first["task"], "op-1")
         heard = {r.content for r in told if rui in r.members}
         other = "cobot2" if guide == "cobot1" else "cobot1"
         # the guide of the first visit is booked for another group: the other takes Rui
@@ -93,12 +97,7 @@ def test_a_returning_visitor_hears_nothing_twice_and_a_forgotten_code_finds_no_o
                               d.key_file, "forget", code.lower()], capture_output=True,
                              text=True, timeout=60)
         assert run.returncode == 0 and f"erased {rui}" in run.stdout, run.stdout + run.stderr
-        bus.transport.publish(channels.command(other), collab_codec.encode_command(
-            GuideCommand(other, "remove", Member(rui), id="op-2"), bus.sealer))
-        d.rosservice(other, "mrtm/Navigation/cancelTask", f"taskId: '{back['task']}'")
-        until(lambda: not d.rosservice(other, "tour_guide/report",
-                                       f"participant: '{rui}'")["knowledge"], 30,
-              f"{other} forgetting Rui")
+        end_tour(other, back["task"], "op-2")
         again, said = _visit(d, return_code=code)
         assert again.get("returning") and again["heard_before"] == 0, (
             again, (d.tmp / "desk.log").read_text())

@@ -238,18 +238,11 @@ class Mrtm:
         refusals = []
         while (robot := plan.next_candidate()) is not None:
             try:
-                if robot == self.me:
-                    return self._run_local(m, args, next_hop(deadline))
-                req = Request(self._ids(), self.me, robot, interface, method, dict(args),
-                              next_hop(deadline))
-                now = self.clock.now()
-                ack_by = plan.attempt_deadline(now) - now
-                ack_timeout = min(self.config.ack_timeout_s, max(ack_by, 0.01))
                 # the last robot to try, and the robot asked for a booking, get the
                 # request resent until the deadline
-                window = req.deadline - now if plan.remaining == 0 or booking else ack_timeout
-                reply = self.rpc.call(req, ack_timeout, window)
-                return dict(reply.unwrap())
+                return self._ask_one(m, robot, args, deadline,
+                                     plan.attempt_deadline(self.clock.now()),
+                                     to_the_end=plan.remaining == 0 or booking)
             except NotAccepted as exc:
                 if booking:
                     # its acks may all have been lost after it booked: asking another robot
@@ -301,14 +294,20 @@ class Mrtm:
         with lock:
             return dict(answers)
 
-    def _ask_one(self, m: catalogue.Method, robot: str, args: Mapping, deadline: float) -> dict:
+    def _ask_one(self, m: catalogue.Method, robot: str, args: Mapping, deadline: float,
+                 ack_by: float | None = None, to_the_end: bool = True) -> dict:
+        """``robot``'s result of the call (this MRTM's own, run here). An ack is awaited
+        until ``ack_by`` (absolute; default the next hop's deadline) at most; the request
+        is resent until the deadline (``to_the_end``) or only within that wait."""
         if robot == self.me:
             return self._run_local(m, args, next_hop(deadline))
         req = Request(self._ids(), self.me, robot, m.interface, m.name, dict(args),
                       next_hop(deadline))
         now = self.clock.now()
-        ack_timeout = min(self.config.ack_timeout_s, max(req.deadline - now, 0.01))
-        return dict(self.rpc.call(req, ack_timeout, req.deadline - now).unwrap())
+        ack_timeout = min(self.config.ack_timeout_s,
+                          max((req.deadline if ack_by is None else ack_by) - now, 0.01))
+        window = req.deadline - now if to_the_end else ack_timeout
+        return dict(self.rpc.call(req, ack_timeout, window).unwrap())
 
     def _best_quote(self, m: catalogue.Method, args: Mapping, deadline: float | None) -> dict:
         """A quote of every free guide (``call_each``); the best by the config's rule
