@@ -21,6 +21,7 @@ from mrtm.bridge.config import derived_config
 from mrtm.security.keys import generate_key
 from mrtm.core.clock import SIM_EPOCH_ENV, SIM_SCALE_ENV
 from mrtm.demo.day import Arrival, ContentEvent, Day
+from mrtm.demo.operator import interface_api
 from mrtm.evaluation.generator import SetConfig, generate_set
 from mrtm.collab.status import GuideStatus
 from mrtm.security.identity import READERS, make_team
@@ -370,19 +371,7 @@ class World:
                  answer.get("text") or answer.get("error"))
 
     def _api(self, path: str, body=None) -> tuple[int, dict]:
-        """``(status, JSON)`` of the interface's API, as an operator (bearer token)."""
-        import urllib.error
-        import urllib.request
-        req = urllib.request.Request(
-            self.interface_url.rstrip("/") + path,
-            data=None if body is None else json.dumps(body).encode(),
-            headers={"Authorization": f"Bearer {self.operator_secret.read_text().strip()}",
-                     **({"Content-Type": "application/json"} if body is not None else {})})
-        try:
-            with urllib.request.urlopen(req, timeout=30) as res:
-                return res.status, json.load(res)
-        except urllib.error.HTTPError as exc:
-            return exc.code, json.load(exc)
+        return interface_api(self.interface_url, self.operator_secret, path, body)
 
     def escort_visitor(self, outcome: dict) -> threading.Thread:
         """The escorted visitor walks to the meeting place (in the background)."""
