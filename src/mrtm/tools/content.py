@@ -79,15 +79,20 @@ class ContentPublisher:
     def haves(self, wait_s: float) -> dict[str, ContentHave]:
         """What each guide says it has: asked, then heard for ``ANSWERS_S`` after the first
         answer (``wait_s`` at most without one)."""
+        with self._heard:
+            self._haves.clear()
         self.transport.publish(channels.CONTENT, collab_codec.encode_content(
             ContentHave(self.identity.name, ask=True)))
-        end = time.monotonic() + wait_s
         with self._heard:
-            while not self._haves and self._heard.wait(max(0.0, end - time.monotonic())):
-                pass
-        time.sleep(ANSWERS_S if self._haves else 0)
+            answered = self._heard.wait_for(lambda: self._haves, wait_s)
+        time.sleep(ANSWERS_S if answered else 0)
         with self._heard:
             return dict(self._haves)
+
+    def _lacking(self, guides, change: ContentChange) -> set[str]:
+        """Those of ``guides`` whose latest have lacks ``change`` (under ``_heard``)."""
+        return {g for g in guides
+                if dict(self._haves[g].version).get(change.author, 0) < change.seq}
 
     def publish(self, turtle: str, retire=(), wait_s: float = 5.0) -> Published:
         """Check, number, sign and send a change; return once every guide that answered has
@@ -95,8 +100,6 @@ class ContentPublisher:
         guide answers."""
         retire = tuple(retire)
         items, _ = check_items(turtle, self.places, retire)
-        with self._heard:
-            self._haves.clear()
         guides = self.haves(min(wait_s, 3.0))
         if not guides:
             raise ChangeError("no guide answered on the team bus within "
@@ -107,16 +110,12 @@ class ContentPublisher:
                                int(time.time() * 1e6), turtle, retire).signed(self.identity)
         data = collab_codec.encode_content(change)
         end = time.monotonic() + wait_s
-        waiting = set(guides)
         while True:
             self.transport.publish(channels.CONTENT, data)
-            until = min(end, time.monotonic() + RESEND_S)
             with self._heard:
-                while True:
-                    waiting = {g for g in waiting
-                               if dict(self._haves[g].version).get(change.author, 0) < seq}
-                    if not waiting or not self._heard.wait(max(0.0, until - time.monotonic())):
-                        break
+                self._heard.wait_for(lambda: not self._lacking(guides, change),
+                                     max(0.0, min(RESEND_S, end - time.monotonic())))
+                waiting = self._lacking(guides, change)
             if not waiting or time.monotonic() >= end:
                 break
         return Published(change, items, tuple(sorted(set(guides) - waiting)),
