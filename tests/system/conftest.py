@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from mrtm.bridge.config import derived_config
+from mrtm.security.identity import make_team
 from mrtm.security.keys import generate_key
 from mrtm.launch import Roscore, start_cobot, unique_lcm_url
 from mrtm.launch.processes import stop_all
@@ -40,6 +41,24 @@ class Deployment:
         return derived_config(name, self.tmp, robot, self.tank_bus, **{
             **TEST_TIMING, "team_bus": self.team_bus, "team_key_file": str(self.key_file),
             **override})
+
+    def under_roster(self, members: dict, team: str) -> Path:
+        """From now on every config signs as its robot, under a team roster of ``members``
+        (name -> (kind, interfaces)) made in ``tmp/team``; an agent (the directory) holds
+        no team key. The folder of the team's files."""
+        keys = self.tmp / "team"
+        make_team(keys, members, team)
+        self.key_file = keys / "team.key"
+        base = self.config
+
+        def config(name, robot=None, **override):
+            member = robot or {"tank": "tank", "directory_agent": "directory"}.get(name, name)
+            reader = members[member][0] != "agent"
+            return base(name, robot, team_key_file=str(self.key_file) if reader else None,
+                        identity_file=str(keys / f"{member}.id"),
+                        roster_file=str(keys / "roster.json"), **override)
+        self.config = config
+        return keys
 
     def own_roscore(self) -> Roscore:
         core = Roscore(self.tmp / f"roscore{len(self.cores)}").start()

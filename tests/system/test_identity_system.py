@@ -18,7 +18,6 @@ from mrtm.core.registry import Announce, Position
 from mrtm.teambus import channels
 from mrtm.wire import codec, collab_codec
 from mrtm.wire.opener import open_team_bus
-from mrtm.security.identity import make_team
 from mrtm.tools.keygen import main as keygen
 from test_tour_guides import _report, _wait
 from tests_support import TWO_GUIDES_CONTENT as CONTENT
@@ -54,18 +53,7 @@ def _announce(robot, provides):
 
 def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
     d = deployment
-    keys = d.tmp / "team"
-    make_team(keys, MEMBERS, "test")
-    d.key_file = keys / "team.key"
-    base = d.config
-
-    def config(name, robot=None, **override):      # every config signs as its robot
-        member = robot or {"tank": "tank", "directory_agent": "directory"}.get(name, name)
-        reader = MEMBERS[member][0] != "agent"      # the directory holds no team key
-        return base(name, robot, team_key_file=str(keys / "team.key") if reader else None,
-                    identity_file=str(keys / f"{member}.id"),
-                    roster_file=str(keys / "roster.json"), **override)
-    d.config = config
+    keys = d.under_roster(MEMBERS, "test")      # every config signs as its robot
     d.directory()
     d.tank()
     core1, core2 = d.own_roscore(), d.own_roscore()
@@ -73,7 +61,7 @@ def test_a_member_cannot_be_another_and_a_revoked_one_is_not_heard(deployment):
         d.cobot(robot, core, time_scale=1.0, start_place="Elevator-7")
         group = d.tmp / f"{robot}-group.yaml"
         group.write_text(yaml.safe_dump({"participants": GROUPS[robot]}))
-        d.nodes.start(core, "tour_guide", f"_config:={config('cobot1', robot)}",
+        d.nodes.start(core, "tour_guide", f"_config:={d.config('cobot1', robot)}",
                       f"_content:={CONTENT}", f"_group:={group}",
                       f"_topics:={yaml.safe_dump(TOPICS[robot], default_flow_style=True).strip()}",
                       "_exchange_on:=never", "_start_place:=Elevator-7",

@@ -16,7 +16,6 @@ import yaml
 from mrtm.kb.changes import ContentHave
 from mrtm.launch.browser import chromium, log_in
 from mrtm.security.keys import generate_key
-from mrtm.security.identity import make_team
 from mrtm.teambus import channels
 from mrtm.wire import codec, collab_codec
 from mrtm.wire.opener import open_team_bus
@@ -90,17 +89,7 @@ def retire_in_the_form(url, secret, item):
 
 def test_an_operator_changes_the_content_while_the_guides_run(deployment):
     d = deployment
-    keys = d.tmp / "team"
-    make_team(keys, MEMBERS, "gates")
-    d.key_file = keys / "team.key"
-    base = d.config
-
-    def config(name, robot=None, **override):      # every config signs as its robot
-        member = robot or {"tank": "tank"}.get(name, name)
-        return base(name, robot, team_key_file=str(keys / "team.key"),
-                    identity_file=str(keys / f"{member}.id"),
-                    roster_file=str(keys / "roster.json"), **override)
-    d.config = config
+    keys = d.under_roster(MEMBERS, "gates")     # every config signs as its robot
     d.tank()
     guides = {}
 
@@ -108,7 +97,7 @@ def test_an_operator_changes_the_content_while_the_guides_run(deployment):
         path = d.tmp / f"{robot}-group.yaml"
         path.write_text(yaml.safe_dump({"participants": group}))
         guides[robot] = d.nodes.start(
-            core, "tour_guide", f"_config:={config('cobot1', robot)}", f"_content:={CONTENT}",
+            core, "tour_guide", f"_config:={d.config('cobot1', robot)}", f"_content:={CONTENT}",
             f"_group:={path}", f"_topics:={topics}", "_exchange_on:=never",
             "_start_place:=Elevator-7", namespace=f"/{robot}", services=["tour_guide/report"])
 
