@@ -370,11 +370,20 @@ def test_connections_are_bounded_in_number_and_in_time():
             except OSError:
                 pass
         assert time.monotonic() - t0 < 3.0           # cut at their deadline
-        fresh = socket.create_connection(("127.0.0.1", port), timeout=5)
-        fresh.sendall(b"GET / HTTP/1.0\r\n\r\n")
-        answer = b""                                 # headers and body may come apart
-        while chunk := fresh.recv(1000):
-            answer += chunk
+
+        def fresh() -> bytes:
+            s = socket.create_connection(("127.0.0.1", port), timeout=5)
+            s.sendall(b"GET / HTTP/1.0\r\n\r\n")
+            answer = b""                             # headers and body may come apart
+            while chunk := s.recv(1000):
+                answer += chunk
+            s.close()
+            return answer
+        # The client sees the cut before the handler's thread has ended and given its
+        # slot back, so a loaded machine may refuse the first fresh connection.
+        t1 = time.monotonic()
+        while not (answer := fresh()).endswith(b"ok") and time.monotonic() - t1 < 2.0:
+            time.sleep(0.05)
         assert answer.endswith(b"ok")                # and the slots are free again
     finally:
         server.shutdown()
