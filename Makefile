@@ -118,10 +118,12 @@ bench: setup
 
 # The paper's evaluation (Fig. 9, Fig. 10, Table 1) and beyond -> results/eval/: 10 seeds of
 # 10 sets (the seeds' spread and relations), each difference from the paper measured.
+# Each strategy against the best possible (mrtm.evaluation.bound), and in tour windows.
 # Table 1 is measured once: taken from results/bench.json when make bench has written it.
 TABLE1_FROM = $(if $(shell grep -qs '"table1"' results/bench.json && echo y),--table1-from results/bench.json)
 eval: setup
-	$(VENV)/bin/mrtm-eval --out results/eval --seeds 10 --beyond --differences --bids $(TABLE1_FROM) \
+	$(VENV)/bin/mrtm-eval --out results/eval --seeds 10 --beyond --differences --bids \
+		--window 30 --window 60 --window 120 $(TABLE1_FROM) \
 		$(EVAL_ARGS)
 
 # Mutation testing (mutmut) of core, collab, planner and the kb rule engine, niced, module by

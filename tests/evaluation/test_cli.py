@@ -30,7 +30,7 @@ def run(tmp_path_factory, kb_cache, bench_json):
     out = tmp_path_factory.mktemp("eval")
     argv = [sys.executable, "-m", "mrtm.evaluation.cli", "--sets", "2", "--robots", "2",
             "--participants", "3", "--seed", "5", "--out", str(out), "--floors", "3",
-            "--offices", "6", "--jobs", "2", "--beyond", "--beyond-sets", "1",
+            "--offices", "6", "--jobs", "2", "--beyond", "--beyond-sets", "1", "--window", "10",
             "--table1-from", str(bench_json)]
     proc = subprocess.run(argv, capture_output=True, text=True, timeout=240,
                           env=dict(os.environ, MRTM_CACHE_DIR=str(kb_cache)))
@@ -75,6 +75,57 @@ def test_results_json_matches_the_spec(run):
         assert ys[-1] == pytest.approx(s["coverage"], abs=1e-3)
     assert data["strategies"]["random"]["transfers_per_participant"] == 0.0
     _nulls_have_reasons(data)
+
+
+def test_each_strategy_is_reported_against_the_best_possible(run):
+    out, stdout = run
+    data = json.loads((out / "results.json").read_text())
+    bound = data["bound"]
+    models = bound["models"]
+    assert set(models) == {"moves", "fixed", "given"}
+    for m in models.values():
+        assert len(m["coverage_per_set"]) == 2 and m["exact_sets"] == 2
+        assert m["solve_s_max"] >= m["solve_s_mean"] > 0
+    # no window: moving at will hears every relevant item; the rest are below it
+    assert models["moves"]["coverage_per_set"] == [1.0, 1.0]
+    for a, b in zip(models["given"]["coverage_per_set"], models["fixed"]["coverage_per_set"]):
+        assert a <= b <= 1.0
+    for name in SIX:
+        s, cov = bound["strategies"][name], data["strategies"][name]["coverage"]
+        assert s["share_of_best"] == pytest.approx(cov, abs=1e-3)
+        assert s["points_below_best"] == pytest.approx(100 * (1 - cov), abs=0.01)
+        assert len(s["share_of_best_per_seed"]) == 1
+        own = models[s["own_bound"]]["coverage_per_set"]
+        per_set = data["strategies"][name]["coverage_per_set"]
+        assert all(c <= b + 1e-4 for c, b in zip(per_set, own)), (name, per_set, own)
+    assert bound["strategies"]["ordered"]["own_bound"] == "given"
+    assert bound["strategies"]["interests"]["own_bound"] == "fixed"
+    assert data["targets"]["others_knowledge_points_below_best"] == \
+        bound["strategies"]["others_knowledge"]["points_below_best"]
+    assert "best possible: moves 100.0%" in stdout
+    assert "exact on 2 of 2 sets" in stdout
+    rule = bound["detail_rule"]       # every detail told: others' knowledge at the bound
+    assert rule["coverage"] == pytest.approx(data["strategies"]["others_knowledge"]["coverage"],
+                                             abs=1e-4)
+    assert rule["coverage_all_details"] == 1.0
+    assert rule["tour_length_all_details_s"] > 0 and rule["tour_length_s"] > 0
+
+
+def test_a_tour_window_is_measured_against_the_bound_with_that_window(run):
+    out, stdout = run
+    study = json.loads((out / "window.json").read_text())
+    w = study["windows"]["10"]
+    assert w["window_s"] == 600.0
+    low, high = w["items_per_guide"]
+    assert 20 < low <= high <= 20 + 4          # 20 items of 30 s and the fullest office
+    for name in SIX:
+        s = w["strategies"][name]
+        assert 0 < s["told_per_guide"] <= high
+        assert s["coverage"] <= w["bound"]["moves"]["coverage"] + 1e-4
+        assert 0 < s["share_of_best"] <= s["share_of_own_bound"] + 1e-4 <= 1.0 + 2e-4
+    assert w["bound"]["given"]["coverage"] <= w["bound"]["fixed"]["coverage"] <= \
+        w["bound"]["moves"]["coverage"] <= 1.0
+    assert "10 min window: best possible" in stdout
 
 
 def test_figures_are_written_and_table1_is_the_benchmarks(run, bench_json):

@@ -8,6 +8,10 @@ evaluation on K disjoint blocks of N sets (``mrtm.evaluation.seeds``): results.j
 ``strategies`` and the figures average all K x N sets, its ``seeds`` gives each strategy's
 spread over the seeds and how often each of the paper's relations holds. ``--beyond`` adds
 ``DIR/beyond.json``, ``DIR/fig_tradeoff.png`` and ``DIR/fig_fairness.png``;
+results.json's ``bound`` is the best coverage any strategy could reach on each set
+(``mrtm.evaluation.bound``) and each strategy's share of it; the figures draw it.
+``--window MIN`` (repeatable) adds ``DIR/window.json``: every strategy and the bound with
+no stop started after MIN minutes (``mrtm.evaluation.window``).
 ``--differences`` adds ``DIR/differences.json`` (``mrtm.evaluation.differences``);
 ``--bids`` adds ``DIR/bids.json``: a day at the desk, first-free against bids, over
 ``--sets`` x ``--seeds`` days, and the exchange with and without languages on as many
@@ -25,7 +29,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from mrtm.evaluation import beyond, day, differences, figures, seeds, table1
+from mrtm.evaluation import (beyond, bound, day, differences, figures, seeds, table1,
+                             window)
 from mrtm.evaluation.experiments import aggregate, run_experiments
 from mrtm.evaluation.generator import SetConfig
 from mrtm.evaluation.simulation import experiment_names, SimConfig
@@ -72,6 +77,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--bids", action="store_true",
                    help="also a day at the desk: groups with languages and interests booked "
                         "first-free or by the guides' quotes, one day a set")
+    p.add_argument("--window", type=float, action="append", default=[], metavar="MINUTES",
+                   help="also every strategy and the bound with no stop started after "
+                        "MINUTES (repeatable), on every set: window.json")
     p.add_argument("-v", "--verbose", action="store_true")
     return p
 
@@ -98,6 +106,14 @@ def main(argv: list[str] | None = None) -> int:
     strategies = {name: aggregate(rows) for name, rows in runs.items()}
     spread = seeds.summarize(runs, args.sets, args.seed)
     eval_s = time.perf_counter() - started
+    best = bound.evaluate(config, runs, args.sets, args.jobs)
+    best["detail_rule"] = window.detail_rule(config, args.sets * args.seeds, args.seed,
+                                             "others_knowledge", args.jobs)
+    targets = seeds.targets(strategies)
+    targets["others_knowledge_points_below_best"] = \
+        best["strategies"]["others_knowledge"]["points_below_best"]
+    targets["others_knowledge_within_5_of_best"] = \
+        targets["others_knowledge_points_below_best"] <= 5.0
     results = {
         "config": {"sets": args.sets, "robots": args.robots,
                    "participants_per_robot": args.participants, "floors": args.floors,
@@ -106,20 +122,45 @@ def main(argv: list[str] | None = None) -> int:
                                   if k != "strategy" and v is not None},
                    "jobs": args.jobs},
         "strategies": strategies,
-        "targets": seeds.targets(strategies),
+        "targets": targets,
         "seeds": spread,
+        "bound": best,
         "paper": PAPER,
         "timing": {"evaluation_s": round(eval_s, 2),
                    "cpus": os.cpu_count(), "python": platform.python_version()},
     }
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
-    figures.fig9(strategies, out / "fig9.png")
-    figures.fig10(strategies, out / "fig10.png")
+    lines = {m: best["models"][m]["coverage"] for m in bound.MODELS}
+    figures.fig9(strategies, out / "fig9.png", lines)
+    figures.fig10(strategies, out / "fig10.png", lines)
     for name in experiment_names():
         s = strategies[name]
         print(f"{name:19s} coverage {100 * s['coverage']:5.1f}% (strict "
               f"{100 * s['coverage_strict']:5.1f}%)  transfers/participant "
-              f"{s['transfers_per_participant']:.2f}  curve area {s['curve_area']:.3f}")
+              f"{s['transfers_per_participant']:.2f}  curve area {s['curve_area']:.3f}  "
+              f"of the best possible {100 * best['strategies'][name]['share_of_best']:5.1f}%")
+    exact = min(best["models"][m]["exact_sets"] for m in bound.MODELS)
+    print("best possible: " + ", ".join(f"{m} {100 * lines[m]:.1f}%" for m in bound.MODELS)
+          + f" ({best['solver']}; exact on {exact} of {args.sets * args.seeds} sets, "
+          f"{best['solve_s']} s)")
+    rule = best["detail_rule"]
+    print(f"others' knowledge with every detail told: {100 * rule['coverage_all_details']:.1f}% "
+          f"(with the rule {100 * rule['coverage']:.1f}%), tours "
+          f"{rule['tour_length_all_details_s']:.0f} s (with the rule {rule['tour_length_s']:.0f} s)")
+    if args.window:
+        started = time.perf_counter()
+        study = window.windows(config, args.sets * args.seeds, args.seed, args.window,
+                               args.jobs)
+        study_s = round(time.perf_counter() - started, 1)
+        (out / "window.json").write_text(json.dumps({"windows": study, "measure_s": study_s,
+                                                     "sets": args.sets * args.seeds,
+                                                     "seed": args.seed},
+                                                    indent=2) + "\n")
+        for m, w in study.items():
+            print(f"{m} min window: best possible {100 * w['bound']['moves']['coverage']:.1f}%; "
+                  + ", ".join(f"{n} {100 * s['coverage']:.1f}%"
+                              for n, s in w["strategies"].items()))
+        print(f"windows in {study_s} s")
     if args.seeds > 1:
         print(seeds.format_table(spread, figures.label))
     print(f"evaluation: {args.seeds} x {args.sets} sets x {len(experiment_names())} strategies "

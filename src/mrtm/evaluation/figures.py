@@ -39,10 +39,20 @@ STYLES = {"random": ("tab:gray", "--"), "ordered": ("tab:blue", "-"),
           "others_knowledge": ("tab:red", ":"), "own_knowledge_paper": ("tab:orange", "--")}
 
 
+#: The bounds' labels (mrtm.evaluation.bound's models), as the figures draw them.
+BOUND_LABELS = {"moves": "best possible, moving at will", "fixed": "best with groups "
+                "chosen at the start", "given": "best with the groups as they come"}
+
+
 def curve_figure(strategies: dict, names: tuple[str, ...], path: str | Path,
-                 title: str) -> Path:
-    """Curves of ``names`` from results.json's ``strategies`` into ``path`` (PNG)."""
+                 title: str, bounds: dict[str, float] | None = None) -> Path:
+    """Curves of ``names`` from results.json's ``strategies`` into ``path`` (PNG), and
+    ``bounds`` (model -> coverage) as level lines: what a curve could end at, at most."""
     fig, ax = plt.subplots(figsize=(6.0, 4.2), dpi=120)
+    for i, (model, value) in enumerate((bounds or {}).items()):
+        ax.axhline(100 * value, color="black", linewidth=0.8, alpha=0.7,
+                   linestyle=("-", "--", ":")[i % 3],
+                   label=f"{BOUND_LABELS.get(model, model)} ({100 * value:.1f}%)")
     for name in names:
         if name not in strategies:
             continue
@@ -54,10 +64,10 @@ def curve_figure(strategies: dict, names: tuple[str, ...], path: str | Path,
     ax.set_xlabel("Provided content (% of the content provided by the end of the tour)")
     ax.set_ylabel("ContentGain (% of relevant content the robots know)")
     ax.set_xlim(0, 100)
-    ax.set_ylim(0, 100)
+    ax.set_ylim(0, 102)             # a bound at 100% stays in sight above the frame's edge
     ax.grid(True, alpha=0.3)
     ax.set_title(title, fontsize=10)
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="lower right", fontsize=7)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path)
@@ -65,17 +75,26 @@ def curve_figure(strategies: dict, names: tuple[str, ...], path: str | Path,
     return path
 
 
-def fig9(strategies: dict, path: str | Path) -> Path:
-    """Fig. 9: random against ordered, and a one-off exchange by interests."""
+def _pick(bounds: dict[str, float] | None, models: tuple[str, ...]) -> dict[str, float]:
+    return {m: bounds[m] for m in models if bounds and m in bounds}
+
+
+def fig9(strategies: dict, path: str | Path, bounds: dict[str, float] | None = None) -> Path:
+    """Fig. 9: random against ordered, and a one-off exchange by interests; with the
+    bounds of their groups (given, chosen at the start) and of moving at will."""
     return curve_figure(strategies, ("random", "ordered", "interests"), path,
-                        "Fig. 9: random, ordered and exchange by interests")
+                        "Fig. 9: random, ordered and exchange by interests",
+                        _pick(bounds, ("moves", "fixed", "given")))
 
 
-def fig10(strategies: dict, path: str | Path) -> Path:
-    """Fig. 10: the three exchange strategies, and own knowledge by the paper's rule."""
+def fig10(strategies: dict, path: str | Path, bounds: dict[str, float] | None = None
+          ) -> Path:
+    """Fig. 10: the three exchange strategies, and own knowledge by the paper's rule;
+    with the bound of moving at will and that of a one-off exchange."""
     return curve_figure(strategies, ("interests", "own_knowledge", "others_knowledge",
                                      "own_knowledge_paper"), path,
-                        "Fig. 10: exchange by interests, own and others' knowledge")
+                        "Fig. 10: exchange by interests, own and others' knowledge",
+                        _pick(bounds, ("moves", "fixed")))
 
 
 def tradeoff_figure(points: dict[str, list[dict]], path: str | Path) -> Path:

@@ -29,7 +29,7 @@ class Results:
 
     FILES = {"bench": "bench.json", "eval": "eval/results.json",
              "differences": "eval/differences.json", "beyond": "eval/beyond.json",
-             "bids": "eval/bids.json",
+             "bids": "eval/bids.json", "window": "eval/window.json",
              "demo": "demo/summary.json", "mutation": "mutation.json"}
 
     def __init__(self, root: Path):
@@ -283,6 +283,38 @@ def eval_strategies(r: Results) -> str:
                    "least-served participant"], rows)
 
 
+def eval_bound(r: Results) -> str:
+    """docs/evaluation.md: each strategy against the best coverage possible on its sets."""
+    b = r.get("eval", "bound") or {}
+    models = b.get("models") or {}
+    rows = []
+    for name, s in (b.get("strategies") or {}).items():
+        per_seed = s["share_of_best_per_seed"]
+        own = models.get(s["own_bound"], {})
+        rows.append([_LABELS.get(name, name), _pct(s["share_of_best"]),
+                     f"[{100 * min(per_seed):.1f}, {100 * max(per_seed):.1f}]",
+                     f"{s['points_below_best']:.1f}",
+                     f"{s['own_bound']} ({_pct(own.get('coverage'))}): "
+                     f"{_pct(s['share_of_own_bound'])}"])
+    head = f"strategy ({len(models.get('moves', {}).get('coverage_per_set', []))} sets)"
+    return _table([head, "share of the best possible", "per seed [min, max]",
+                   "points below it", "share of its own bound"], rows)
+
+
+def eval_window(r: Results) -> str:
+    """docs/evaluation.md: each strategy in tour windows, against the travel-free bound."""
+    study = r.get("window", "windows") or {}
+    names = list(next(iter(study.values()))["strategies"]) if study else []
+    rows = []
+    for m, w in study.items():
+        told = max(s["told_per_guide"] for s in w["strategies"].values())
+        rows.append([f"{m} min", _pct(w["bound"]["moves"]["coverage"]),
+                     f"{told:.0f} of {w['items_per_guide'][1]}",
+                     *(_pct(w["strategies"][n]["coverage"]) for n in names)])
+    return _table(["window", "bound (no travel)", "items a guide tells (most), of the "
+                   "bound's", *(_LABELS.get(n, n).split(",")[0] for n in names)], rows)
+
+
 def eval_relations(r: Results) -> str:
     """docs/evaluation.md: how often each of the paper's relations holds, and the gaps."""
     seeds = r.get("eval", "seeds") or {}
@@ -412,7 +444,7 @@ def mutation(r: Results) -> str:
 
 TABLES: dict[str, Callable[[Results], str]] = {
     f.__name__: f for f in (bench, security_modes, table1, exchange, traffic, scale, returning,
-                            eval_strategies, eval_relations, eval_beyond, eval_bids,
+                            eval_strategies, eval_bound, eval_window, eval_relations, eval_beyond, eval_bids,
                             eval_exchange_languages,
                             differences, demo, mutation)}
 
