@@ -237,6 +237,7 @@ def _each_once(groups: dict) -> bool:
 
 def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_rehomed(site):
     site.tank()
+    launched = time.monotonic()
     site.guide("cobot1", time_scale=1.0)      # real time: still touring at the kill
     site.guide("cobot2", time_scale=1.0)
     watchers = site.watch("tank", "cobot2")
@@ -259,9 +260,14 @@ def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_reh
     assert _each_once(before), before
     # its group is known from launch; its tour starts once its base answers and its
     # first questions are asked (sentences spoken through Tank)
-    topic = _wait(lambda: site.rosservice("cobot1", "tour_guide/report",
-                                          "participant: ''")["topic"], 30, "cobot1 touring")
-    print("groups before the kill:", before, "cobot1 on topic", repr(topic))
+    try:
+        topic = _wait(lambda: site.rosservice("cobot1", "tour_guide/report",
+                                              "participant: ''")["topic"], 30, "cobot1 touring")
+    except AssertionError as e:     # what the guide did instead (its nodes' own words)
+        raise AssertionError(f"{e}; cobot1's launch said:\n"
+                             f"{site.procs['cobot1'].output()[-8000:]}") from None
+    print("groups before the kill:", before, "cobot1 on topic", repr(topic),
+          f"{time.monotonic() - launched:.1f} s after its launch")
 
     site.procs["cobot1"].kill()                        # a robot losing power mid-tour
     killed = time.monotonic()

@@ -24,6 +24,7 @@ of the LCM one.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -33,12 +34,13 @@ from pathlib import Path
 
 import yaml
 
-from mrtm.benchmarks import lcm_floor, zenoh_floor
+from mrtm.benchmarks import hops, lcm_floor, zenoh_floor
 from mrtm.benchmarks.stats import rss_mb, run_timed, summary_ms
 from mrtm.security.keys import generate_key
 from mrtm.security.identity import make_team
 from mrtm.bridge.config import derived_config
 from mrtm.bridge.rpc import REPLY_TTL_S, RpcEndpoint
+from mrtm.core import trace
 from mrtm.lcmbus.local import LocalClient
 from mrtm.lcmbus.transport import LcmTransport
 from mrtm.launch import ManagedProcess, Roscore, start_node, unique_lcm_url
@@ -48,6 +50,10 @@ from mrtm.teambus.transports import open_transport
 from mrtm.zenohbus.team import peer_urls
 
 __all__ = ["run"]
+
+#: The bench's marks by the STEPS kinds of mrtm.benchmarks.hops.
+TRACE_NAMES = {"bench@TANK_": "app@TANK_", "tank@TANK_": "mrtm@TANK_",
+               "tank@team-bus": "mrtm@team-bus", "cobot1@team-bus": "peer@team-bus"}
 
 N_CALLS = 1000
 CALLERS = 8
@@ -133,25 +139,30 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
     else:
         generate_key(tmp / "team.key")
     core = Roscore(tmp).start()
+    traces = tmp / "trace"                # every process marks its hops (mrtm.core.trace)
+    traces.mkdir()
+    traced = {trace.ENV: str(traces)}
     procs = []
     try:
         procs.append(start_node(core, "behaviours", namespace="/cobot1",
                                 services=["behaviours/Escort/escort"], log_dir=tmp))
         procs.append(start_node(core, "directory", namespace="/cobot1",
-                                services=["behaviours/Directory/people2office"], log_dir=tmp))
+                                services=["behaviours/Directory/people2office"], log_dir=tmp,
+                                env=traced))
         cobot_cfg = _config(tmp, "cobot1", urls["cobot1"], None, per_robot)
         data = yaml.safe_load(cobot_cfg.read_text())
         data["providers"]["Directory"] = {"ros": "behaviours"}
         cobot_cfg.write_text(yaml.safe_dump(data))
         cobot = start_node(core, "cobot_mrtm", str(cobot_cfg), namespace="/cobot1",
-                           services=["mrtm/Directory/people2office"], log_dir=tmp)
+                           services=["mrtm/Directory/people2office"], log_dir=tmp, env=traced)
         procs.append(cobot)
         bin_dir = Path(sys.executable).parent
         tank_cfg = _config(tmp, "tank", urls["tank"], tank_bus, per_robot)
         speech = ManagedProcess([bin_dir / "mrtm-lcm-speech", "--bus", tank_bus, "--prefix",
                                  channels.TANK_PREFIX, "--config", tank_cfg],
                                 tmp / "speech.log").start()
-        tank = ManagedProcess([bin_dir / "mrtm-lcm", tank_cfg], tmp / "tank.log").start()
+        tank = ManagedProcess([bin_dir / "mrtm-lcm", tank_cfg], tmp / "tank.log",
+                              env=dict(os.environ, **traced)).start()
         procs += [speech, tank]
         speech.wait_for_output("up on", 15)
         tank.wait_for_output("mrtm-lcm tank", 15)
@@ -170,7 +181,10 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
         transport = LcmTransport(tank_bus)
         client = LocalClient(RpcEndpoint(transport, "bench", prefix=channels.TANK_PREFIX), "tank")
         _timed_calls(client, 20)
+        trace.start(traces)                    # the app's own marks: the bridged calls only
         bridged = _timed_calls(client, n_calls)
+        trace.write()
+        trace.stop()
         transport.close()
         floor_rtt = (lcm_floor.round_trips(unique_lcm_url(), n_calls) if team_transport == "lcm"
                      else zenoh_floor.round_trips(n_calls))
@@ -186,7 +200,7 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
         lcm_p50 = floor_ms["p50"] if team_transport == "lcm" else summary_ms(
             lcm_floor.round_trips(unique_lcm_url(), n_calls))["p50"]
         floor_p50 = direct_ms["p50"] + lcm_p50 + floor_ms["p50"]
-        return {
+        result = {
             "direct_ros_rtt_ms": direct_ms,
             # rospy's default ServiceProxy (a new connection per call), for context
             "direct_ros_default_proxy_rtt_ms": summary_ms(direct_default),
@@ -204,3 +218,6 @@ def run(team_transport: str = "lcm", n_calls: int = N_CALLS,
         for p in reversed(procs):
             p.stop()
         core.stop()
+    # the processes wrote their marks as they exited
+    result["breakdown"] = hops.breakdown(trace.read(traces), "bench@TANK_", TRACE_NAMES)
+    return result

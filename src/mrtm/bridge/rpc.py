@@ -20,6 +20,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 from mrtm import catalogue
+from mrtm.core import trace
 from mrtm.core.ids import ID
 from mrtm.teambus import channels
 from mrtm.teambus.transport import BusCounters
@@ -125,6 +126,7 @@ class RpcEndpoint:
         self._ack_delay = ack_delay
         self._delayed: _DelayedAcks | None = None
         self._drops = DropLog(log, "requests dropped or refused")
+        self._where = f"{me}@{'team-bus' if prefix == channels.TEAM_PREFIX else prefix}"
         transport.subscribe(channels.replies_to(prefix, me), self._on_reply)
         transport.subscribe(channels.acks_to(prefix, me), self._on_ack)
 
@@ -136,6 +138,7 @@ class RpcEndpoint:
         The request is resent every ``ack_timeout / (resends + 1)`` until acked, for
         ``ack_window`` seconds (default ``ack_timeout``; a caller with no other provider to
         turn to gives it the time left to the deadline)."""
+        trace.mark(self._where, "call")
         data = codec.encode_request(req, self._fingerprints[req.qualname], self.sealer)
         channel = channels.request(self.prefix, req.target, req.interface, req.method)
         accepted, replied = threading.Event(), threading.Event()
@@ -149,6 +152,7 @@ class RpcEndpoint:
             step = ack_timeout / (self.resends + 1)
             while True:
                 self.transport.publish(channel, data)
+                trace.mark(self._where, "sent")
                 left = ack_by - self.clock.now()
                 if left <= 0 or self.clock.wait(accepted, min(step, left)):
                     break
@@ -167,7 +171,9 @@ class RpcEndpoint:
                     break
                 self.transport.publish(channel, data)
                 step = min(2 * step, ack_timeout)
-            return self.pending.wait(req.id)
+            reply = self.pending.wait(req.id)
+            trace.mark(self._where, "done")
+            return reply
         finally:
             with self._lock:
                 self._acks.pop(req.id, None)
@@ -188,6 +194,7 @@ class RpcEndpoint:
         event.set()
 
     def _on_reply(self, channel: str, data: bytes) -> None:
+        trace.mark(self._where, "reply in")
         reply = self._decode(data, "reply", channel)
         if reply is not None:
             self._resolve(reply)
@@ -214,6 +221,7 @@ class RpcEndpoint:
         self.transport.subscribe(channels.requests_to(self.prefix, self.me), self._on_request)
 
     def _on_request(self, channel: str, data: bytes) -> None:
+        trace.mark(self._where, "request in")
         try:
             kind, value = codec.decode(data, channel)
         except codec.DecodeError as exc:
@@ -265,6 +273,7 @@ class RpcEndpoint:
             self._send_error(req.caller, req.interface, req.method, req.id,
                              Busy(f"{self.me} is serving too many calls"))
         elif self._delayed is not None:
+            trace.mark(self._where, "to worker")
             self._pool.submit(self._execute, req, key, self._delayed.arm(req))
         else:
             self._publish_ack(req)
@@ -298,11 +307,13 @@ class RpcEndpoint:
             self._send_error(caller, m.interface, m.name, rid, error)
 
     def _execute(self, req: Request, key: int, replied: threading.Event | None = None) -> None:
+        trace.mark(self._where, "worker")
         try:
             reply = self._handler(req)
         except Exception as exc:  # a provider failure is a reply, never a crash
             log.debug("%s from %s failed", req.qualname, req.caller, exc_info=True)
             reply = Reply.failure(req, self.me, exc)
+        trace.mark(self._where, "handled")
         try:
             data = self._encode_reply(req, reply)
         except Exception:   # not even a failure reply encodes: it ran, nothing to send
@@ -312,7 +323,9 @@ class RpcEndpoint:
         self.cache.complete(key, data, self.clock.now())   # kept encoded: compact
         if replied is not None:
             replied.set()          # the reply is the ack
+        trace.mark(self._where, "reply")
         self._send_reply(req, data)
+        trace.mark(self._where, "replied")
 
     def _publish_ack(self, req: Request) -> None:
         self.transport.publish(channels.ack(self.prefix, req.caller),

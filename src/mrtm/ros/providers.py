@@ -8,6 +8,7 @@ from concurrent.futures import TimeoutError as FutureTimeout
 
 import rospy
 
+from mrtm.core import trace
 from mrtm.core.deadlines import left
 from mrtm.core.errors import ProviderFailed, Timeout
 from mrtm.ros.services import request_from_args, result_from_response, service_name, srv_class
@@ -35,7 +36,10 @@ class RosServiceProvider:
                 proxy = proxies[m.qualname] = rospy.ServiceProxy(
                     service_name(self.prefix, m), srv_class(m), persistent=True)
             try:
-                return proxy.call(req)
+                trace.mark("ros-client", "call")
+                res = proxy.call(req)
+                trace.mark("ros-client", "returned")
+                return res
             except (rospy.ServiceException, rospy.exceptions.TransportException, OSError):
                 proxies.pop(m.qualname, None)
                 proxy.close()
@@ -47,9 +51,11 @@ class RosServiceProvider:
         Timeout comes at it."""
         req = request_from_args(m, args, deadline)
         name = rospy.resolve_name(service_name(self.prefix, m))
+        trace.mark("ros-client", "to worker")
         future = self._pool.submit(self._call, m, req)
         try:
             res = future.result(timeout=left(deadline, time.time()))
+            trace.mark("ros-client", "back")
         except FutureTimeout:
             raise Timeout(f"{name} did not answer before the deadline") from None
         except rospy.ServiceException as exc:

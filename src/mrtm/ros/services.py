@@ -11,6 +11,7 @@ import logging
 import rospy
 
 from mrtm.catalogue import DEADLINE_FIELD, FIELD_TYPES, MappingError, Method, check_fields
+from mrtm.core import trace
 from mrtm.core.errors import ProviderFailed, error_from_code, status_of
 
 __all__ = ["srv_class", "check_srv", "args_from_request", "at_once", "deadline_of",
@@ -109,8 +110,11 @@ def offer(m: Method, name: str, handler) -> "rospy.Service":
     check_srv(m)
 
     def _serve(req):
+        trace.mark("ros-service", "serve")
         try:
-            return make_response(m, handler(args_from_request(m, req), deadline_of(req)))
+            res = make_response(m, handler(args_from_request(m, req), deadline_of(req)))
+            trace.mark("ros-service", "served")
+            return res
         except Exception as exc:  # the caller gets the reason; the node stays up
             log.debug("%s failed", m.qualname, exc_info=True)
             return make_response(m, error=exc)

@@ -51,6 +51,7 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
+from mrtm.core import trace
 from mrtm.core.droplog import DropLog
 from mrtm.core.errors import MrtmError, clip
 from mrtm.teambus.transport import BusCounters, Transport, deliver
@@ -310,16 +311,20 @@ class SignedTransport:
         self.url = getattr(inner, "url", "")
         self._seq = 0
         self._lock = threading.Lock()
+        self._where = f"{sender}@team-bus"
         ReplayGuard(window_s, clock)        # validate window_s now, not at subscribe
 
     def publish(self, channel: str, data: bytes) -> None:
         """Sign and publish; EnvelopeError ("oversized") for a payload over MAX_PAYLOAD."""
+        trace.mark(self._where, "sign")
         with self._lock:
             self._seq += 1
             seq = self._seq
             utime = int(self.clock() * 1e6)
-        self.inner.publish(channel, self._codec.seal(channel, self.sender, self.boot_id,
-                                                     seq, utime, bytes(data)))
+        sealed = self._codec.seal(channel, self.sender, self.boot_id, seq, utime, bytes(data))
+        trace.mark(self._where, "publish")
+        self.inner.publish(channel, sealed)
+        trace.mark(self._where, "published")
 
     def subscribe(self, pattern: str, handler: Handler) -> None:
         """Deliver verified payloads of channels matching ``pattern`` to ``handler``."""
@@ -332,6 +337,7 @@ class SignedTransport:
     def receive(self, channel: str, data: bytes, handler: Handler, guard: ReplayGuard) -> bool:
         """Verify one message; hand its payload to ``handler`` (True) or count a drop
         (False). Never raises."""
+        trace.mark(self._where, "verify")
         try:
             env = self._codec.open(channel, data)
             guard.check(env)
@@ -347,6 +353,7 @@ class SignedTransport:
             self.counters.drop("internal_error")
             log.exception("verifying a message on %s", channel)
             return False
+        trace.mark(self._where, "verified")
         deliver(handler, channel, env.payload)
         return True
 
