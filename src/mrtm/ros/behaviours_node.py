@@ -30,7 +30,6 @@ ROS interface (names relative to the robot's namespace):
 from __future__ import annotations
 
 import time
-from concurrent.futures import ThreadPoolExecutor
 
 import rospy
 from visualization_msgs.msg import MarkerArray
@@ -44,17 +43,17 @@ from mrtm.core.errors import ProviderFailed
 from mrtm.ros import params
 from mrtm.ros.markers import building_markers
 from mrtm.ros.navigation import ActionBase
-from mrtm.ros.providers import RosServiceProvider
+from mrtm.ros.providers import RosServiceProvider, Watchdog
 from mrtm.ros.services import at_once, offer, service_name
 
 
-def _tour_guide(robot: str, cobot: CobotBehaviours, pool: ThreadPoolExecutor):
+def _tour_guide(robot: str, cobot: CobotBehaviours, watchdog: Watchdog):
     """registerVisitor: the tour must be this robot's and not over; then its tour guide
     node takes the visitor (their data as it came: it opens what is sealed), by the call's
     deadline less a hop."""
     m = method("TourGuide", "registerVisitor")
     name = service_name("tour_guide", m)
-    guide = RosServiceProvider("tour_guide", pool)
+    guide = RosServiceProvider("tour_guide", watchdog)
 
     def to_guide(args, deadline):
         try:
@@ -70,12 +69,12 @@ def _tour_guide(robot: str, cobot: CobotBehaviours, pool: ThreadPoolExecutor):
     return register
 
 
-def _quote(robot: str, cobot: CobotBehaviours, pool: ThreadPoolExecutor):
+def _quote(robot: str, cobot: CobotBehaviours, watchdog: Watchdog):
     """quote: the robot's arrival at the meeting place, with its tour guide node's
     coverage of the group (a CoBot without a guide gives no quote), by the deadline."""
     m = method("TourGuide", "quote")
     name = service_name("tour_guide", m)
-    guide = RosServiceProvider("tour_guide", pool)
+    guide = RosServiceProvider("tour_guide", watchdog)
 
     def quote(args, deadline):
         deadline = of_call(time.time(), m.deadline_s, deadline)
@@ -124,13 +123,13 @@ def main(argv=None) -> None:
                                          ("TourGuide", ["startTour"]))
                 for m, handler in bind(interface, cobot, names).items()]
     register = method("TourGuide", "registerVisitor")
-    to_guide = ThreadPoolExecutor(max_workers=4, thread_name_prefix="to-guide")
+    # a guide that hangs holds each call to it until that call's deadline, no longer
+    watchdog = Watchdog()
     services.append(offer(register, service_name("behaviours", register),
-                          _tour_guide(robot, cobot, to_guide)))
+                          _tour_guide(robot, cobot, watchdog)))
     quote = method("TourGuide", "quote")
-    # a guide that hangs holds a quote's worker, never a registration's
     services.append(offer(quote, service_name("behaviours", quote), _quote(
-        robot, cobot, ThreadPoolExecutor(max_workers=4, thread_name_prefix="quote"))))
+        robot, cobot, watchdog)))
 
     def on_visitor(req):
         try:

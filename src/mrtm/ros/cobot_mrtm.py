@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import logging
 import sys
-from concurrent.futures import ThreadPoolExecutor
 
 import rospy
 
@@ -33,7 +32,7 @@ from mrtm.teambus.diagnostics import bus_fields
 from mrtm.wire.codec import check_lcm
 from mrtm.wire.opener import open_config_bus
 from mrtm.ros.diagnostics import DropWindow, Thresholds, assess, to_message
-from mrtm.ros.providers import RosServiceProvider
+from mrtm.ros.providers import RosServiceProvider, Watchdog
 from mrtm.ros.services import check_srv, offer, service_name
 
 
@@ -58,9 +57,9 @@ def main(argv=None) -> None:
         for m in catalogue.methods():
             check_srv(m)
             check_lcm(m)
-        pool = ThreadPoolExecutor(max_workers=16, thread_name_prefix="provider")
+        watchdog = Watchdog()
         providers = build_providers(config, "ros", lambda pc: RosServiceProvider(
-            pc.address, pool), "a CoBot")
+            pc.address, watchdog), "a CoBot")
         bus = open_config_bus(config)
         thresholds = Thresholds.from_param(rospy.get_param("~diagnostics", None),
                                            rospy.resolve_name("~diagnostics"))
