@@ -113,12 +113,13 @@ def test_each_robot_signs_as_itself_and_is_heard(team):
 ])
 def test_a_member_cannot_speak_for_another_or_beyond_its_grant(team, channel, payload, reason):
     _, member = team
-    tank, cobot3 = member("tank"), member("cobot3")
-    heard = Heard(tank.transport)
-    before = tank.transport.counters.snapshot()["dropped"].get(reason, 0)
+    # a call's message is checked by the robot it is addressed to (its tag is theirs)
+    receiver, cobot3 = member(channels.addressee(channel) or "tank"), member("cobot3")
+    heard = Heard(receiver.transport)
+    before = receiver.transport.counters.snapshot()["dropped"].get(reason, 0)
     cobot3.transport.publish(channel, payload())
     assert _quiet(heard)
-    assert tank.transport.counters.snapshot()["dropped"].get(reason, 0) == before + 1
+    assert receiver.transport.counters.snapshot()["dropped"].get(reason, 0) == before + 1
 
 
 def _malformed(caller: str) -> bytes:
@@ -236,3 +237,84 @@ def test_a_team_on_its_shared_key_never_loads_ed25519():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
     assert out.strip() == "[]"
+
+
+def _version(data: bytes, tag_len: int) -> int:
+    return data[len(data) - tag_len - 4]
+
+
+def test_a_calls_messages_carry_the_pairs_mac_and_only_its_addressee_checks_them(team):
+    from mrtm.security.signing import MAC_LEN
+    _, member = team
+    tank, cobot1, cobot3 = member("tank"), member("cobot1"), member("cobot3")
+    wire = Heard(cobot1.bare)                      # the envelopes as they travel
+    heard, overheard = Heard(cobot1.transport), Heard(cobot3.transport)
+    m = catalogue.method("Directory", "people2office")
+    channel = channels.request("MRTM_", "cobot1", "Directory", "people2office")
+    req = codec.encode_request(Request("tank-1-aa", "tank", "cobot1", "Directory",
+                                       "people2office", {"personName": "Reid"},
+                                       time.time() + 5), codec.wire_fingerprint(m))
+    tank.transport.publish(channel, req)
+    assert heard.wait() and heard.items == [(channel, req)]
+    envelope = wire.items[0][1]
+    assert _version(envelope, MAC_LEN) == 4                 # 32 bytes of MAC, not 64 of
+    tank.transport.publish(channels.ANNOUNCE, _announce("tank", {"Speech"}))
+    assert wire.wait(2)
+    assert _version(wire.items[1][1], 64) == 3              # what all verify stays signed
+    # a third member hears the call's bytes but cannot check them: dropped, named so
+    assert [ch for ch, _ in overheard.wait()] == [channels.ANNOUNCE]
+    assert cobot3.transport.counters.snapshot()["dropped"]["not_addressed"] == 1
+
+
+def test_a_member_cannot_tag_a_call_as_another_with_its_own_pair_key(team):
+    from mrtm.security.identity import Identity, RobotScheme
+    from mrtm.security.signing import EnvelopeCodec
+    folder, member = team
+    cobot1 = member("cobot1")
+    heard = Heard(cobot1.transport)
+    # cobot3 writes an envelope naming tank as its sender, with the key it shares with
+    # cobot1 (the only pair key it has with cobot1): not tank's
+    scheme = RobotScheme(cobot1.roster, load_identity(folder / "cobot3.id"))
+    scheme.identity = Identity("tank", scheme.identity.key)  # "tank", with cobot3's key
+    forged = EnvelopeCodec(scheme).seal(
+        channels.ack("MRTM_", "cobot1"), "tank", b"bootboot", 1, int(time.time() * 1e6),
+        codec.encode_ack("cobot1-1-aa", "tank"))
+    cobot1.bare.publish(channels.ack("MRTM_", "cobot1"), forged)
+    assert _quiet(heard)
+    assert cobot1.transport.counters.snapshot()["dropped"]["bad_signature"] == 1
+
+
+def test_a_revoked_robots_calls_are_dropped_at_once(team):
+    folder, member = team
+    tank, cobot3, op = member("tank"), member("cobot3"), member("operator")
+    heard = Heard(tank.transport)
+    channel = channels.ack("MRTM_", "tank")
+    cobot3.transport.publish(channel, codec.encode_ack("tank-1-aa", "cobot3"))
+    assert heard.wait()
+    assert keygen(["roster", str(folder / "roster.json"), "--authority",
+                   str(folder / "authority.key"), "revoke", "cobot3"]) == 0
+    op.transport.publish(channels.ROSTER, (folder / "roster.json").read_bytes())
+    end = time.monotonic() + 2
+    while tank.roster.entry("cobot3") is not None and time.monotonic() < end:
+        time.sleep(0.01)
+    heard.items.clear()
+    cobot3.transport.publish(channel, codec.encode_ack("tank-2-aa", "cobot3"))
+    assert _quiet(heard)
+    assert tank.transport.counters.snapshot()["dropped"]["unknown_sender"] == 1
+
+
+def test_a_pair_key_is_the_same_from_either_side_and_its_own_for_each_pair():
+    from mrtm.security.identity import _ed25519, public_raw
+    from mrtm.security.pairwise import PairKeyError, pair_key
+    ed = _ed25519()
+    keys = {n: ed.Private.generate() for n in ("a", "b", "c")}
+    seed = {n: k.private_bytes(ed.Encoding.Raw, ed.PrivateFormat.Raw, ed.NoEncryption())
+            for n, k in keys.items()}
+    pub = {n: public_raw(k.public_key()) for n, k in keys.items()}
+    ab = pair_key(seed["a"], pub["b"], "t", "a", "b")
+    assert ab == pair_key(seed["b"], pub["a"], "t", "b", "a") and len(ab) == 32
+    assert ab != pair_key(seed["a"], pub["c"], "t", "a", "c")
+    assert ab != pair_key(seed["a"], pub["b"], "other team", "a", "b")
+    low_order = ((2 ** 255 - 19) - 1).to_bytes(32, "little")      # y = -1: u = 0
+    with pytest.raises(PairKeyError):
+        pair_key(seed["a"], low_order, "t", "a", "x")

@@ -13,6 +13,8 @@
 """
 from __future__ import annotations
 
+import hashlib
+import hmac
 import json
 import logging
 import threading
@@ -27,7 +29,8 @@ from typing import TYPE_CHECKING
 from mrtm.core.ids import ID
 from mrtm.core.errors import ConfigError
 from mrtm.security.keys import KeyFileError, generate_key, load_key, write_secret
-from mrtm.security.signing import SIG_LEN, EnvelopeError
+from mrtm.security.pairwise import PairKeyError, pair_key
+from mrtm.security.signing import MAC_LEN, SIG_LEN, EnvelopeError
 
 if TYPE_CHECKING:
     from cryptography.hazmat.primitives.asymmetric.ed25519 import (Ed25519PrivateKey,
@@ -38,6 +41,9 @@ __all__ = ["Identity", "RosterEntry", "Roster", "RosterHolder", "RobotScheme",
            "public_hex", "make_team", "signature_ok"]
 
 log = logging.getLogger(__name__)
+
+#: Pair keys a robot keeps (one per peer it talks to; past this, it starts again).
+MAX_PAIRS = 4096
 
 KINDS = ("companion", "receptionist", "agent", "operator")
 #: The kinds whose members may command a guide (MRTM_GUIDE_CMD).
@@ -71,9 +77,13 @@ def signature_ok(key: Ed25519PublicKey, signature: bytes, data: bytes) -> bool:
         return False
 
 
-def public_hex(key: Ed25519PublicKey) -> str:
+def public_raw(key: Ed25519PublicKey) -> bytes:
     ed = _ed25519()
-    return key.public_bytes(ed.Encoding.Raw, ed.PublicFormat.Raw).hex()
+    return key.public_bytes(ed.Encoding.Raw, ed.PublicFormat.Raw)
+
+
+def public_hex(key: Ed25519PublicKey) -> str:
+    return public_raw(key).hex()
 
 
 def _public(hex_text: str, where: str) -> Ed25519PublicKey:
@@ -95,6 +105,12 @@ class Identity:
     @property
     def public(self) -> str:
         return public_hex(self.key.public_key())
+
+    def seed(self) -> bytes:
+        """The private key's 32 bytes (for the pair keys, ``mrtm.security.pairwise``)."""
+        ed = _ed25519()
+        return self.key.private_bytes(ed.Encoding.Raw, ed.PrivateFormat.Raw,
+                                      ed.NoEncryption())
 
 
 def write_identity(path, name: str, overwrite: bool = False) -> Identity:
@@ -248,22 +264,69 @@ class RosterHolder:
 
 
 class RobotScheme:
-    """Version-3 envelope tags: signed with ``identity`` (None: this process only listens),
-    checked with the public key the roster lists for the sender."""
+    """Envelope tags of a robot speaking as itself (``identity``; None: this process only
+    listens), under the roster. Version 3: signed with the identity, checked by anyone with
+    the public key the roster lists for the sender. Version 4, a call's request, ack and
+    reply (addressed to one robot, ``mrtm.teambus.channels.addressee``): an HMAC-SHA256
+    with the key the sender and the addressee share (``mrtm.security.pairwise``), checked
+    by the addressee alone; ``pairwise=False`` signs those too."""
     version = 3
     tag_len = SIG_LEN
+    tag_lens = {3: SIG_LEN, 4: MAC_LEN}
 
-    def __init__(self, holder: RosterHolder, identity: Identity | None):
+    def __init__(self, holder: RosterHolder, identity: Identity | None,
+                 pairwise: bool = True):
         self.holder = holder
         self.identity = identity
+        self.pairwise = pairwise and identity is not None
+        self._pairs: dict[tuple[str, bytes], hmac.HMAC] = {}   # (peer, its key) -> MAC
+        self._seed = identity.seed() if self.pairwise else b""
 
-    def tag(self, sender: str, message: bytes) -> bytes:
+    def version_for(self, sender: str, to: str | None) -> int:
+        return 4 if self.pairwise and to is not None and self.holder.entry(to) is not None \
+            else 3
+
+    def _mac(self, peer: str) -> hmac.HMAC:
+        """The keyed MAC this robot shares with ``peer`` as the roster lists it now."""
+        entry = self.holder.entry(peer)
+        if entry is None:
+            raise EnvelopeError("unknown_sender", f"{peer} is not in the team roster")
+        key = (peer, public_raw(entry.key))
+        mac = self._pairs.get(key)
+        if mac is None:
+            try:
+                secret = pair_key(self._seed, key[1], self.holder.roster.team,
+                                  self.identity.name, peer)
+            except PairKeyError as exc:
+                raise EnvelopeError("bad_signature", str(exc)) from None
+            if len(self._pairs) >= MAX_PAIRS:
+                self._pairs.clear()
+            mac = self._pairs[key] = hmac.new(secret, digestmod=hashlib.sha256)
+        return mac.copy()
+
+    def tag(self, sender: str, message: bytes, version: int = 3, to: str | None = None
+            ) -> bytes:
         if self.identity is None or sender != self.identity.name:
             raise EnvelopeError("unknown_sender", f"this process has no identity to sign as "
                                 f"{sender!r} (identity_file)")
+        if version == 4:
+            mac = self._mac(to)
+            mac.update(message)
+            return mac.digest()
         return self.identity.key.sign(message)
 
-    def check(self, sender: str, message: bytes, tag: bytes) -> None:
+    def check(self, sender: str, message: bytes, tag: bytes, version: int = 3,
+              to: str | None = None) -> None:
+        if version == 4:
+            if not self.pairwise or to != self.identity.name:
+                raise EnvelopeError("not_addressed", f"a pairwise tag between {sender} and "
+                                    f"{to}: only {to} can check it")
+            mac = self._mac(sender)
+            mac.update(message)
+            if not hmac.compare_digest(mac.digest(), tag):
+                raise EnvelopeError("bad_signature", f"not the key {sender} shares with "
+                                    f"{to}")
+            return
         entry = self.holder.entry(sender)
         if entry is None:
             raise EnvelopeError("unknown_sender", f"{sender} is not in the team roster")

@@ -54,6 +54,7 @@ from typing import Callable
 from mrtm.core import trace
 from mrtm.core.droplog import DropLog
 from mrtm.core.errors import MrtmError, clip
+from mrtm.teambus import channels
 from mrtm.teambus.transport import BusCounters, Transport, deliver
 
 __all__ = ["SignedTransport", "EnvelopeCodec", "Envelope", "EnvelopeError", "ReplayGuard",
@@ -94,6 +95,8 @@ REASONS = {
     "garbage": "envelope trailer invalid (sender length, sender text)",
     "oversized": "longer than MAX_ENVELOPE, or a payload length above MAX_PAYLOAD",
     "bad_signature": "MAC or signature mismatch: wrong key, other channel, altered bytes",
+    "not_addressed": "a call's pairwise tag (version 4) that only the robot it is addressed "
+                     "to can check",
     "unknown_sender": "signed as a robot the team roster does not list (or has revoked)",
     "sender_mismatch": "the message speaks for another robot than the one that signed it",
     "not_granted": "offers or answers for an interface the roster does not grant its robot",
@@ -125,21 +128,32 @@ class Envelope:
 
 class HmacScheme:
     """Version 2: an HMAC-SHA256 tag with the team key (any key holder may sign as anyone).
-    The MAC state is keyed once, then copied."""
+    The MAC state is keyed once, then copied.
+
+    A tag scheme gives ``tag_lens`` (version -> tag length), ``version_for(sender, to)``
+    (the version of a message to ``to``, the robot a call channel is addressed to, or
+    None), ``tag(sender, message, version, to)`` and ``check(sender, message, tag,
+    version, to)`` (EnvelopeError when it does not hold)."""
     version = 2
     tag_len = MAC_LEN
+    tag_lens = {2: MAC_LEN}
 
     def __init__(self, key: bytes):
         if not isinstance(key, (bytes, bytearray)) or len(key) < MIN_KEY_BYTES:
             raise ValueError(f"team key must be at least {MIN_KEY_BYTES} bytes")
         self._mac = hmac.new(bytes(key), digestmod=hashlib.sha256)
 
-    def tag(self, sender: str, message: bytes) -> bytes:
+    def version_for(self, sender: str, to: str | None) -> int:
+        return 2
+
+    def tag(self, sender: str, message: bytes, version: int = 2, to: str | None = None
+            ) -> bytes:
         mac = self._mac.copy()
         mac.update(message)
         return mac.digest()
 
-    def check(self, sender: str, message: bytes, tag: bytes) -> None:
+    def check(self, sender: str, message: bytes, tag: bytes, version: int = 2,
+              to: str | None = None) -> None:
         if not hmac.compare_digest(self.tag(sender, message), tag):
             raise EnvelopeError("bad_signature", "MAC mismatch")
 
@@ -152,8 +166,9 @@ class EnvelopeCodec:
 
     def __init__(self, scheme):
         self.scheme = HmacScheme(scheme) if isinstance(scheme, (bytes, bytearray)) else scheme
-        self._fixed = _TAIL.size + self.scheme.tag_len      # the trailer but the sender id
-        self.max_envelope = MAX_PAYLOAD + MAX_SENDER + self._fixed
+        self._tags = sorted(self.scheme.tag_lens.items())   # (version, tag length)
+        self.max_envelope = MAX_PAYLOAD + MAX_SENDER + _TAIL.size + max(
+            n for _, n in self._tags)
 
     @staticmethod
     def _message(channel: bytes, signed: bytes) -> bytes:
@@ -170,22 +185,41 @@ class EnvelopeCodec:
                                 f"is over MAX_PAYLOAD ({MAX_PAYLOAD})")
         if len(boot) != 8:
             raise ValueError("boot id must be 8 bytes")
-        signed = b"".join((payload, name, _TAIL.pack(boot, seq, utime, len(name),
-                                                     self.scheme.version, MAGIC)))
-        return signed + self.scheme.tag(sender, self._message(_channel_bytes(channel), signed))
+        to = channels.addressee(channel)
+        version = self.scheme.version_for(sender, to)
+        signed = b"".join((payload, name, _TAIL.pack(boot, seq, utime, len(name), version,
+                                                     MAGIC)))
+        return signed + self.scheme.tag(sender, self._message(_channel_bytes(channel), signed),
+                                        version, to)
 
-    def open(self, channel: str, data: bytes) -> Envelope:
-        """Check layout and tag (not freshness nor replay); EnvelopeError otherwise."""
-        n, tag_len, fixed = len(data), self.scheme.tag_len, self._fixed
+    def _layout(self, data: bytes) -> tuple[int, int]:
+        """``(version, tag length)`` of the envelope: the first of the scheme's whose
+        magic and version byte stand where that tag length puts them."""
+        n, found = len(data), None
+        for version, tag_len in self._tags:
+            if n >= tag_len + 3 and bytes(data[n - tag_len - 3:n - tag_len]) == MAGIC:
+                if n >= tag_len + 4 and data[n - tag_len - 4] == version:
+                    return version, tag_len
+                found = found or (data[n - tag_len - 4] if n >= tag_len + 4 else None,
+                                  tag_len)
+        if found is None:
+            raise EnvelopeError("unsigned", "no envelope magic at the end")
+        if n < _TAIL.size + found[1] + 1:
+            raise EnvelopeError("truncated", f"{n}-byte envelope")
+        raise EnvelopeError("bad_version", f"envelope version {found[0]}")
+
+    def open(self, channel: str, data: bytes, check: bool = True) -> Envelope:
+        """Check layout and tag (not freshness nor replay); EnvelopeError otherwise.
+        ``check=False`` reads the envelope without its tag (a recorded bus, where a pairwise
+        tag cannot be checked by a third party)."""
+        n = len(data)
         if n > self.max_envelope:
             raise EnvelopeError("oversized", f"{n} bytes, over the largest envelope")
-        if n < tag_len + 3 or bytes(data[n - tag_len - 3:n - tag_len]) != MAGIC:
-            raise EnvelopeError("unsigned", "no envelope magic at the end")
+        version, tag_len = self._layout(data)
+        fixed = _TAIL.size + tag_len
         if n < fixed + 1:
             raise EnvelopeError("truncated", f"{n}-byte envelope")
         boot, seq, utime, slen, version, _ = _TAIL.unpack_from(data, n - fixed)
-        if version != self.scheme.version:
-            raise EnvelopeError("bad_version", f"envelope version {version}")
         if not 1 <= slen <= MAX_SENDER:
             raise EnvelopeError("garbage", f"sender id length {slen}")
         start = n - fixed - slen
@@ -201,8 +235,9 @@ class EnvelopeCodec:
             sender = bytes(data[start:start + slen]).decode("utf-8")
         except UnicodeDecodeError:
             raise EnvelopeError("garbage", "sender id is not UTF-8") from None
-        self.scheme.check(sender, self._message(chan, bytes(data[:n - tag_len])),
-                          bytes(data[n - tag_len:]))
+        if check:
+            self.scheme.check(sender, self._message(chan, bytes(data[:n - tag_len])),
+                              bytes(data[n - tag_len:]), version, channels.addressee(channel))
         return Envelope(sender, bytes(boot), seq, utime, bytes(data[:start]))
 
 

@@ -70,6 +70,15 @@ def ack(prefix: str, caller: str) -> str:
     return f"{prefix}ACK.{caller}"
 
 
+def addressee(channel: str) -> str | None:
+    """The robot a call channel of the team bus is addressed to (a request's target, a
+    reply's or an ack's caller), None for any other channel: what only that robot reads."""
+    if not channel.startswith(TEAM_PREFIX) or kind_of_call(TEAM_PREFIX, channel) is None:
+        return None
+    robot = channel[len(TEAM_PREFIX) + 4:].partition(".")[0]
+    return robot or None
+
+
 def requests_to(prefix: str, robot: str) -> str:
     """Regex of every request channel addressed to ``robot`` (any tail: a request for an
     unknown method is answered too)."""

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import Iterator
 
 from mrtm.security.identity import RobotScheme, RosterHolder, load_roster
-from mrtm.security.signing import EnvelopeCodec
+from mrtm.security.signing import EnvelopeCodec, EnvelopeError
 from mrtm.wire.decoders import decode_message
 
 __all__ = ["LoggedMessage", "read_team_log", "log_opener"]
@@ -31,8 +31,20 @@ class LoggedMessage:
 
 def log_opener(roster_file) -> EnvelopeCodec:
     """An opener of a recorded team bus's envelopes under a roster: checks each robot's
-    signature, signs nothing."""
+    signature (a call's pairwise tag it cannot: ``read_team_log`` reads those unchecked),
+    signs nothing."""
     return EnvelopeCodec(RobotScheme(RosterHolder(load_roster(roster_file)), None))
+
+
+def _open(opener: EnvelopeCodec, event) -> bytes:
+    """The payload of a logged envelope; a call's pairwise tag (only its two robots can
+    check it) is read unchecked, as the log's reader is neither of them."""
+    try:
+        return opener.open(event.channel, event.data).payload
+    except EnvelopeError as exc:
+        if exc.reason != "not_addressed":
+            raise
+        return opener.open(event.channel, event.data, check=False).payload
 
 
 def read_team_log(path, opener: EnvelopeCodec | None) -> Iterator[LoggedMessage]:
@@ -44,8 +56,7 @@ def read_team_log(path, opener: EnvelopeCodec | None) -> Iterator[LoggedMessage]
             continue
         payload, kind, value = b"", None, None
         try:
-            payload = event.data if opener is None else \
-                opener.open(event.channel, event.data).payload
+            payload = event.data if opener is None else _open(opener, event)
             kind, value = decode_message(event.channel, payload)
         except ValueError:
             pass
