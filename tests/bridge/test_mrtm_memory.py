@@ -264,3 +264,26 @@ def test_a_keyed_robot_refuses_a_visitors_data_that_came_in_clear():
         for m in (keyed, bare):
             m.stop()
             m.transport.close()
+
+
+def test_an_mrtm_announces_in_full_at_start_every_fifth_time_and_after_a_probe(team):
+    from mrtm.bridge.mrtm import FULL_EVERY
+    from mrtm.teambus import channels
+    bus_watch = []
+    cobot = team("cobot1", {"Directory": _office})
+    cobot.transport.subscribe(channels.exactly(channels.ANNOUNCE),
+                              lambda ch, data: bus_watch.append(codec.decode(data)[1]))
+    end = time.monotonic() + 5
+    while len(bus_watch) < 2 * FULL_EVERY and time.monotonic() < end:
+        time.sleep(0.02)
+    full = [a.seq for a in bus_watch if a.fingerprints]
+    assert full and all(seq % FULL_EVERY == 1 for seq in full)
+    assert [a.seq for a in bus_watch if not a.fingerprints]        # and compact between
+    assert all(dict(a.fingerprints) == codec.wire_fingerprints(["Directory"])
+               for a in bus_watch if a.fingerprints)
+    bus_watch.clear()
+    cobot.transport.publish(channels.PROBE, codec.encode_probe("newcomer", 0))
+    end = time.monotonic() + 2
+    while not bus_watch and time.monotonic() < end:
+        time.sleep(0.01)
+    assert bus_watch[0].fingerprints                              # the answer is in full

@@ -205,3 +205,20 @@ def test_joining_and_drift_are_logged_once_per_change(caplog):
     lines = [r.getMessage() for r in caplog.records]
     assert lines == ["robot tank was built from a different catalogue; not calling Speech.say",
                      "robot tank joined (tank)", "robot cobot1 joined (cobot)"]
+
+
+def test_a_compact_announce_keeps_the_drift_its_robots_last_full_one_showed():
+    reg = registry()
+    fps = codec.wire_fingerprints(["Escort", "Navigation"])
+    fps["Escort.escort"] = "0123456789abcdef"          # built from another catalogue
+    reg.update(ann("cobot2", seq=1, fingerprints=fps, catalogue_fingerprint="other"), 0.0)
+    assert reg.mismatches("cobot2") == ["Escort.escort"]
+    reg.update(ann("cobot2", seq=2, fingerprints={}, catalogue_fingerprint="other"), 0.5)
+    assert reg.mismatches("cobot2") == ["Escort.escort"]          # not every method
+    # of yet another catalogue, compact: nothing known of it, every method drifted
+    reg.update(ann("cobot2", seq=3, fingerprints={}, catalogue_fingerprint="newer"), 1.0)
+    assert len(reg.mismatches("cobot2")) == len(codec.wire_fingerprints(["Escort",
+                                                                         "Navigation"]))
+    # compact, of our own catalogue: no drift
+    reg.update(ann("cobot1", fingerprints={}), 0.0)
+    assert reg.mismatches("cobot1") == []

@@ -12,7 +12,7 @@ from collections import Counter
 
 from mrtm.benchmarks.stats import summary_ms
 
-__all__ = ["STEPS", "calls", "breakdown", "describe", "group"]
+__all__ = ["STEPS", "SECURITY", "KINDS", "calls", "breakdown", "describe", "group"]
 
 #: What happens between two marks, by (where-kind, point) -> (where-kind, point): the
 #: where-kinds are the marks' robot stripped ("app", "tank", "cobot", ...) by ``_kind``.
@@ -33,27 +33,39 @@ STEPS = {
     ("peer@team-bus", "request in", "peer@team-bus", "to worker"):
         "CoBot MRTM: decode, check, claim",
     ("peer@team-bus", "to worker", "peer@team-bus", "worker"): "CoBot MRTM: hand-off to a worker",
-    ("peer@team-bus", "worker", "ros-client", "to worker"): "CoBot MRTM: resolve the provider",
-    ("ros-client", "to worker", "ros-client", "call"): "CoBot MRTM: hand-off to the ROS client",
+    ("peer@team-bus", "worker", "ros-client", "call"):
+        "CoBot MRTM: resolve the provider, build the ROS request",
     ("ros-client", "call", "ros-service", "serve"): "ROS: request to the service",
     ("ros-service", "serve", "ros-service", "served"): "the behaviour",
     ("ros-service", "served", "ros-client", "returned"): "ROS: response back",
-    ("ros-client", "returned", "ros-client", "back"): "CoBot MRTM: hand-back from the ROS client",
-    ("ros-client", "back", "peer@team-bus", "handled"): "CoBot MRTM: the result",
+    ("ros-client", "returned", "peer@team-bus", "handled"): "CoBot MRTM: the result",
     ("peer@team-bus", "handled", "peer@team-bus", "reply"): "CoBot MRTM: encode the reply",
     ("peer@team-bus", "reply", "peer@team-bus", "sign"): "CoBot MRTM: to the bus",
     ("peer@team-bus", "sign", "peer@team-bus", "publish"): "CoBot MRTM: sign",
     ("peer@team-bus", "publish", "peer@team-bus", "published"): "CoBot MRTM: publish",
-    ("peer@team-bus", "published", "mrtm@team-bus", "verify"): "team bus, CoBot to Tank",
+    ("peer@team-bus", "published", "peer@team-bus", "replied"): "CoBot MRTM: after publish",
+    ("peer@team-bus", "replied", "mrtm@team-bus", "verify"): "team bus, CoBot to Tank",
     ("mrtm@team-bus", "verify", "mrtm@team-bus", "verified"): "Tank MRTM: verify",
     ("mrtm@team-bus", "verified", "mrtm@team-bus", "reply in"): "Tank MRTM: deliver",
     ("mrtm@team-bus", "reply in", "mrtm@team-bus", "done"):
         "Tank MRTM: decode, wake the waiting worker",
     ("mrtm@team-bus", "done", "mrtm@TANK_", "handled"): "Tank MRTM: the result",
     ("mrtm@TANK_", "handled", "mrtm@TANK_", "reply"): "Tank MRTM: encode the reply",
-    ("mrtm@TANK_", "reply", "app@TANK_", "reply in"): "Tank's local bus (LCM), MRTM to app",
+    ("mrtm@TANK_", "reply", "mrtm@TANK_", "replied"): "Tank MRTM: publish the reply",
+    ("mrtm@TANK_", "replied", "app@TANK_", "reply in"): "Tank's local bus (LCM), MRTM to app",
     ("app@TANK_", "reply in", "app@TANK_", "done"): "app: decode, wake the caller",
 }
+
+
+#: The steps that sign or verify a message (``group``'s kinds).
+SECURITY = {"security": (": sign", ": verify")}
+#: Where the time of a call goes, roughly: each step by the first kind whose words it has.
+KINDS = {"buses (both LCM and the team bus)": ("bus",),
+         "signing and verifying": (": sign", ": verify"),
+         "thread hand-offs and wake-ups": ("hand-off", "hand-back", "wake"),
+         "ROS and the behaviour": ("ROS:", "the behaviour"),
+         "MRTM work (decode, check, plan, encode, publish)": ("MRTM",),
+         "the app": ("app:",)}
 
 
 def calls(marks: list[tuple[int, str, str]], app: str) -> list[list[tuple[int, str, str]]]:

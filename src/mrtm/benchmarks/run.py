@@ -56,13 +56,16 @@ def main(argv=None) -> int:
             result[part] = bridge.run(transport)
             print(f"{part}:", json.dumps(result[part]), flush=True)
     if args.only in (None, "security_modes"):
-        from mrtm.benchmarks import bridge
+        from mrtm.benchmarks import bridge, hops
         modes = {"team_hmac": result["bridge"] if args.only is None else bridge.run(),
                  "per_robot": bridge.run(security="per_robot")}
         result["security_modes"] = {name: {
             "p50_ms": r["tank_to_cobot_rtt_ms"]["p50"], "p99_ms": r["tank_to_cobot_rtt_ms"]["p99"],
             "calls_s": r["throughput_calls_s"], "cobot_rss_mb": r["mrtm_rss_mb"]["cobot"],
-            "tank_rss_mb": r["mrtm_rss_mb"]["tank"]} for name, r in modes.items()}
+            "tank_rss_mb": r["mrtm_rss_mb"]["tank"],
+            # a call's four signatures and four verifications, from its breakdown
+            "sign_and_verify_p50_ms": hops.group(r["breakdown"]["steps"], hops.SECURITY)[
+                "security"]} for name, r in modes.items()}
         print("security_modes:", json.dumps(result["security_modes"]), flush=True)
     if "bridge" in result and "bridge_zenoh" in result:
         result["bridge_zenoh"]["p50_over_lcm"] = round(

@@ -39,6 +39,9 @@ PROBE_ANSWER_SPACING_S = 0.02
 PROBE_SPREAD_PER_ROBOT_S = 0.01
 #: How long after start-up the answers to this robot's probe are waited for.
 PROBE_SETTLE_S = 0.25
+#: Every this many announces one lists each method's fingerprint (and the first, and an
+#: answer to a probe); the others carry the catalogue's alone (mrtm.core.registry).
+FULL_EVERY = 5
 
 log = logging.getLogger(__name__)
 
@@ -73,6 +76,7 @@ class Mrtm:
         self._available = True
         self._position = Position()
         self._seq = 0
+        self._full_next = True
         self._lock = threading.Lock()
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -150,11 +154,16 @@ class Mrtm:
                                codec.encode_announce(self._announce(), self._utime()))
 
     def _announce(self) -> Announce:
+        """The next announce: in full (every method's fingerprint) at start, every
+        FULL_EVERY announces and after a probe; compact (the catalogue's only) otherwise,
+        which a robot of the same catalogue needs no more than (mrtm.core.registry)."""
         with self._lock:
             self._seq += 1
+            full = self._full_next or self._seq % FULL_EVERY == 1
+            self._full_next = False
             return Announce(self.me, self.config.kind, frozenset(self.providers),
                             self._available, self._position, self._seq, self.config.lease_s,
-                            codec.wire_fingerprints(self.providers),
+                            codec.wire_fingerprints(self.providers) if full else {},
                             catalogue.catalogue_fingerprint(),
                             self.keeper.bookings.superseded(self.clock.now()),
                             self.config.languages)
@@ -186,6 +195,8 @@ class Mrtm:
             # probes is one announce
             spread = min(self.config.announce_period_s / 2, self.probe_spread_per_robot_s
                          * (len(self.registry.entries(self.clock.now())) + 1))
+            with self._lock:
+                self._full_next = True          # a newcomer: it may be of another catalogue
             self.announce_soon(PROBE_ANSWER_SPACING_S + random.uniform(0.0, spread))
             self.keeper.publish_soon()
 

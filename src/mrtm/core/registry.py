@@ -6,8 +6,10 @@ an entry has expired any sequence number is accepted again (a restarted robot co
 0). Each announce carries the fingerprint of every method the robot provides; a method
 whose fingerprint differs from the local catalogue's is *drifted* and never offered from
 that robot. A *compact* announce leaves the per-method fingerprints out and carries only
-the catalogue fingerprint: equal to ours means no drift, different means every method of
-its interfaces is drifted (which ones cannot be told).
+the catalogue fingerprint: equal to ours means no drift; different, the drift found in
+that robot's last announce of the same catalogue holds, and with none every method of its
+interfaces is drifted (which ones cannot be told). An MRTM announces in full at start,
+every ``FULL_EVERY`` announces and in answer to a probe, compactly otherwise.
 """
 from __future__ import annotations
 
@@ -97,7 +99,7 @@ class Registry:
             old = self._entries.get(announce.robot_id)
             if old is not None and now < old.expires and announce.seq <= old.announce.seq:
                 return False
-            drift = self._drift(announce)
+            drift = self._drift(announce, old)
             if drift and (old is None or old.mismatches != drift):
                 log.warning("robot %s was built from a different catalogue; not calling %s",
                             announce.robot_id, ", ".join(drift))
@@ -150,10 +152,14 @@ class Registry:
             e = self._entries.get(robot_id)
         return [] if e is None else list(e.mismatches)
 
-    def _drift(self, announce: Announce) -> tuple[str, ...]:
+    def _drift(self, announce: Announce, old: Entry | None = None) -> tuple[str, ...]:
         theirs = announce.fingerprints
         if not theirs and announce.catalogue_fingerprint == self._local_catalogue:
             return ()
+        if not theirs and old is not None and \
+                old.announce.catalogue_fingerprint == announce.catalogue_fingerprint:
+            # compact, of the catalogue it announced before: what that showed still holds
+            return old.mismatches
         drift = set()
         for qualname, fp in self._local.items():
             if qualname.split(".", 1)[0] in announce.provides and theirs.get(qualname) != fp:

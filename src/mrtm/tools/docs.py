@@ -144,13 +144,38 @@ def security_modes(r: Results) -> str:
     """docs/benchmarks.md and operators.md: a bridged call under the team key and under
     per-robot identity."""
     modes = r.get("bench", "security_modes") or {}
-    labels = {"team_hmac": "team key (HMAC-SHA256)", "per_robot": "per-robot identity (Ed25519)"}
+    labels = {"team_hmac": "team key (HMAC-SHA256)", "per_robot": "per-robot identity (Ed25519; a call's messages: "
+              "the pair's HMAC)"}
     base = (modes.get("team_hmac") or {}).get("p50_ms")
     rows = [[labels.get(name, name), _ms(m.get("p50_ms")), _ms(m.get("p99_ms")),
              _n(m.get("calls_s")), _n(m.get("cobot_rss_mb"), 1) + " MB",
-             _x(m.get("p50_ms"), base)] for name, m in modes.items()]
+             _x(m.get("p50_ms"), base), _ms(m.get("sign_and_verify_p50_ms"))]
+            for name, m in modes.items()]
     return _table(["team bus signed by", "p50", "p99", "calls/s", "CoBot RSS",
-                   "p50 / team key's"], rows)
+                   "p50 / team key's", "its signing and verifying (breakdown)"], rows)
+
+
+def breakdown(r: Results) -> str:
+    """docs/benchmarks.md: where a bridged call's time goes, step by step, on both buses."""
+    from mrtm.benchmarks import hops
+    runs = {"LCM": r.get("bench", "bridge", "breakdown") or {},
+            "Zenoh": r.get("bench", "bridge_zenoh", "breakdown") or {}}
+    steps: dict[str, dict[str, float]] = {}
+    for name, b in runs.items():
+        for step in b.get("steps") or ():
+            steps.setdefault(step["step"], {})[name] = step["ms"]["p50"]
+    rows = [[step, *(_ms(by.get(name)) for name in runs)] for step, by in steps.items()]
+    kinds = {name: hops.group(b.get("steps") or [], hops.KINDS) for name, b in runs.items()}
+    for kind in [*hops.KINDS, "other"]:
+        if any(kinds[name].get(kind) for name in runs):
+            rows.append([f"**all {kind}**", *(_ms(kinds[name].get(kind)) for name in runs)])
+    rows.append(["**the steps' medians, added**",
+                 *(_ms(b.get("sum_of_step_p50_ms")) for b in runs.values())])
+    rows.append(["**the traced calls' median** (calls on the common path, of all)",
+                 *(f"{_ms((b.get('call_ms') or {}).get('p50'))} "
+                   f"({_n(b.get('on_the_common_path'))} of {_n(b.get('calls'))})"
+                   for b in runs.values())])
+    return _table(["step of a Tank -> CoBot call (p50)", *runs], rows)
 
 
 def table1(r: Results) -> str:
@@ -443,9 +468,9 @@ def mutation(r: Results) -> str:
 
 
 TABLES: dict[str, Callable[[Results], str]] = {
-    f.__name__: f for f in (bench, security_modes, table1, exchange, traffic, scale, returning,
-                            eval_strategies, eval_bound, eval_window, eval_relations, eval_beyond, eval_bids,
-                            eval_exchange_languages,
+    f.__name__: f for f in (bench, security_modes, breakdown, table1, exchange, traffic,
+                            scale, returning, eval_strategies, eval_bound, eval_window,
+                            eval_relations, eval_beyond, eval_bids, eval_exchange_languages,
                             differences, demo, mutation)}
 
 
