@@ -13,6 +13,8 @@ import pytest
 import yaml
 
 from mrtm.teambus import channels
+from mrtm.security.identity import RobotScheme, RosterHolder, load_identity, load_roster
+from mrtm.security.signing import EnvelopeCodec
 from mrtm.wire.logs import log_opener, read_team_log
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -108,11 +110,22 @@ def test_the_demo_day(tmp_path, isolated, team_bus):
     assert s["team_bus"]["kinds"]["collab:Commit"] >= 1
     log = Path(s["team_bus"]["log"])
     assert log == out / "team_bus.lcmlog"
-    # every robot signed as itself, under the day's roster
+    # every robot spoke as itself, under the day's roster: what all check is signed, a
+    # call's message carries its pair's MAC, which its addressee's identity checks
     opener = log_opener(out / "roster.json")
     events = [e for e in lcm.EventLog(str(log), "r") if e.channel != "LCM_SELF_TEST"]
     assert len(events) == s["team_bus"]["messages"]
-    assert all(opener.open(e.channel, e.data) for e in events)     # every one signed
+    holder = RosterHolder(load_roster(out / "roster.json"))
+    addressees = {}
+    for e in events:
+        to = channels.addressee(e.channel)
+        if to is None:
+            assert opener.open(e.channel, e.data)
+            continue
+        if to not in addressees:
+            addressees[to] = EnvelopeCodec(RobotScheme(holder, load_identity(out / f"{to}.id")))
+        assert addressees[to].open(e.channel, e.data)
+    assert {"tank", "directory"} <= set(addressees)
     _no_personal_data(log.read_bytes(), shortest=8)
     decoded = "\n".join(repr(m.value) for m in read_team_log(log, opener)).encode()
     _no_personal_data(decoded, hex_forms=False)   # every message decoded, as text
