@@ -238,8 +238,11 @@ def _each_once(groups: dict) -> bool:
 def test_a_cobot_killed_mid_tour_leaves_its_tasks_fail_over_and_its_group_is_rehomed(site):
     site.tank()
     launched = time.monotonic()
-    site.guide("cobot1", time_scale=1.0)      # real time: still touring at the kill
-    site.guide("cobot2", time_scale=1.0)
+    # a quarter speed: still touring at the kill. At real time the tour of 7 items could end
+    # before a loaded machine got through the set-up below (seen on a fresh clone: no stop
+    # after the second, 15 s after launch, and the check after the set-up found no topic)
+    site.guide("cobot1", time_scale=0.25)
+    site.guide("cobot2", time_scale=0.25)
     watchers = site.watch("tank", "cobot2")
     for w in watchers.values():
         w.wait_for({"tank", "directory", "cobot1", "cobot2"}, timeout=15)
