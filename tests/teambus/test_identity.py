@@ -287,8 +287,8 @@ def test_a_member_cannot_tag_a_call_as_another_with_its_own_pair_key(team):
 def test_a_revoked_robots_calls_are_dropped_at_once(team):
     folder, member = team
     tank, cobot3, op = member("tank"), member("cobot3"), member("operator")
-    heard = Heard(tank.transport)
     channel = channels.ack("MRTM_", "tank")
+    heard = Heard(tank.transport, channels.exactly(channel))    # (not the roster's copies)
     cobot3.transport.publish(channel, codec.encode_ack("tank-1-aa", "cobot3"))
     assert heard.wait()
     assert keygen(["roster", str(folder / "roster.json"), "--authority",
