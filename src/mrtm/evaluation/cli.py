@@ -108,7 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     eval_s = time.perf_counter() - started
     best = bound.evaluate(config, runs, args.sets, args.jobs)
     best["detail_rule"] = window.detail_rule(config, args.sets * args.seeds, args.seed,
-                                             "others_knowledge", args.jobs)
+                                             "others_knowledge", runs["others_knowledge"],
+                                             args.jobs)
     targets = seeds.targets(strategies)
     targets["others_knowledge_points_below_best"] = \
         best["strategies"]["others_knowledge"]["points_below_best"]

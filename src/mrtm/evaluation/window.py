@@ -8,7 +8,7 @@ only where half the group wants them, and what it costs in tour length.
 on the evaluation's sets, against the bounds with the same window
 (``mrtm.evaluation.bound``). The bound leaves travel out, so it is far above any route a
 guide can drive; ``told_per_guide`` against ``items_per_guide`` says how much.
-Both plan from the simulation's ledger (the same plans as the knowledge bases', tested).
+The runs they add plan from the simulation's ledger (the same plans as the knowledge bases', tested).
 """
 from __future__ import annotations
 
@@ -26,16 +26,13 @@ def _mean(rows, key) -> float:
     return statistics.fmean(getattr(r, key) for r in rows)
 
 
-def detail_rule(config: SetConfig, sets: int, seed: int, strategy: str, jobs: int = 1,
-                runs: list | None = None) -> dict:
-    """``strategy`` with and without the detail rule on sets ``seed``.. ``seed+sets-1``
-    (``runs``: its RunSummary list with the rule, when already made)."""
+def detail_rule(config: SetConfig, sets: int, seed: int, strategy: str, rule: list,
+                jobs: int = 1) -> dict:
+    """``strategy`` without the detail rule on sets ``seed``.. ``seed+sets-1``, beside
+    ``rule``, its RunSummary list with the rule on the same sets."""
     sims = {"all_details": SimConfig(strategy=strategy, knowledge="ledger",
                                      detail_threshold=0.0)}
-    if runs is None:
-        sims["rule"] = SimConfig(strategy=strategy, knowledge="ledger")
     got = run_experiments(config, sets, seed, sims, jobs)
-    rule = runs if runs is not None else got["rule"]
     return {"strategy": strategy,
             "coverage": round(_mean(rule, "coverage"), 4),
             "coverage_all_details": round(_mean(got["all_details"], "coverage"), 4),
