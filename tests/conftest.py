@@ -2,7 +2,9 @@
 helpers that start nodes (rosrun) and LCM processes as real processes."""
 from __future__ import annotations
 
+import fcntl
 import os
+import shutil
 import signal
 import sys
 from pathlib import Path
@@ -44,6 +46,29 @@ def private_kb_cache(tmp_path_factory):
     mp.setenv("MRTM_CACHE_DIR", str(folder))
     yield folder
     mp.undo()
+
+
+@pytest.fixture(scope="session")
+def shared_once(tmp_path_factory):
+    """``shared_once(name, make)``: a folder that ``make(folder)`` fills once in the whole
+    run, however many parallel workers ask for it (the first makes it, the others wait
+    for it under a file lock, then take it); an expensive module fixture (a whole
+    mrtm-eval) is then run once, not once per worker its tests land on."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent                  # the run's folder, above each worker's own
+
+    def once(name: str, make) -> Path:
+        folder = root / f"shared-{name}"
+        with open(root / f"shared-{name}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not (folder / ".made").exists():
+                shutil.rmtree(folder, ignore_errors=True)   # an attempt that failed
+                folder.mkdir()
+                make(folder)
+                (folder / ".made").touch()
+        return folder
+    return once
 
 
 @pytest.fixture

@@ -14,28 +14,32 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def bench_json(tmp_path_factory, kb_cache):
-    """A results/bench.json whose Table 1 was measured on a small building."""
-    from mrtm.evaluation import table1
-    from mrtm.evaluation.generator import SetConfig
-    path = tmp_path_factory.mktemp("bench") / "bench.json"
-    t1 = table1.measure(sets=1, config=SetConfig(floors=2, offices_per_floor=8),
-                        ontology_tours=2, baseline_tours=1)
-    path.write_text(json.dumps({"table1": t1, **table1.bench_sections(t1)}))
-    return path
+def bench_json(shared_once, kb_cache):
+    """A results/bench.json whose Table 1 was measured on a small building (once a run)."""
+    def make(folder):
+        from mrtm.evaluation import table1
+        from mrtm.evaluation.generator import SetConfig
+        t1 = table1.measure(sets=1, config=SetConfig(floors=2, offices_per_floor=8),
+                            ontology_tours=2, baseline_tours=1)
+        (folder / "bench.json").write_text(json.dumps({"table1": t1,
+                                                       **table1.bench_sections(t1)}))
+    return shared_once("eval-bench", make) / "bench.json"
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory, kb_cache, bench_json):
-    out = tmp_path_factory.mktemp("eval")
-    argv = [sys.executable, "-m", "mrtm.evaluation.cli", "--sets", "2", "--robots", "2",
-            "--participants", "3", "--seed", "5", "--out", str(out), "--floors", "3",
-            "--offices", "6", "--jobs", "2", "--beyond", "--beyond-sets", "1", "--window", "10",
-            "--table1-from", str(bench_json)]
-    proc = subprocess.run(argv, capture_output=True, text=True, timeout=240,
-                          env=dict(os.environ, MRTM_CACHE_DIR=str(kb_cache)))
-    assert proc.returncode == 0, proc.stderr
-    return out, proc.stdout
+def run(shared_once, kb_cache, bench_json):
+    """One mrtm-eval run for every test that reads it (once a run): its folder, stdout."""
+    def make(folder):
+        argv = [sys.executable, "-m", "mrtm.evaluation.cli", "--sets", "2", "--robots", "2",
+                "--participants", "3", "--seed", "5", "--out", str(folder / "eval"),
+                "--floors", "3", "--offices", "6", "--jobs", "2", "--beyond",
+                "--beyond-sets", "1", "--window", "10", "--table1-from", str(bench_json)]
+        proc = subprocess.run(argv, capture_output=True, text=True, timeout=240,
+                              env=dict(os.environ, MRTM_CACHE_DIR=str(kb_cache)))
+        assert proc.returncode == 0, proc.stderr
+        (folder / "stdout.txt").write_text(proc.stdout, encoding="utf-8")
+    folder = shared_once("eval-run", make)
+    return folder / "eval", (folder / "stdout.txt").read_text(encoding="utf-8")
 
 
 def _nulls_have_reasons(obj, where="results"):

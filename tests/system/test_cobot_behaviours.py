@@ -52,7 +52,10 @@ def test_goto_travels_the_building_in_simulated_time(deployment):
 
 def test_escort_waits_for_the_visitor_then_leads_to_the_room(deployment):
     d = deployment
-    d.cobot("cobot1", time_scale=50.0)
+    # it waits an hour of simulated time (72 s here): the test's checks and its
+    # visitor_arrived call (three ROS command-line tools) may take 6 s on a loaded machine,
+    # the default wait of 300 simulated seconds at 50x
+    d.cobot("cobot1", time_scale=50.0, params={"behaviours": {"visitor_wait": 3600.0}})
     d.tank()
     d.watcher.wait_for({"cobot1", "tank"})
     transport, tank = tank_client(d)

@@ -285,3 +285,25 @@ def test_pictures_are_named_by_key_and_travel_only_on_request(pair):
     from mrtm.collab.status import PrivacyRequest
     assert a.on_privacy(PrivacyRequest("forget", "f1", "operator", "v-00000001")).held
     assert a.records.pictures.get(key) is None
+
+
+def test_what_another_guide_told_a_visitor_it_handed_over_is_not_told_again(pair):
+    a, b, transcript = pair
+    # cobot2 told Anna an item after the exchange's delta left (she was still walking with
+    # it), and Dana, who joins cobot1 later: its record is heard before and after she comes
+    now_us = int(time.time() * 1e6)
+    a.on_record(TourRecord("cobot2", 41, now_us, "Office-7001", "research", "lab_intro",
+                           ("anna", "dana")))
+    a.admit(Participant("dana", frozenset({"research"}), profile={"name": "Dana"}))
+    assert "lab_intro" not in a.kb.knowledge("anna")
+    assert a.run_topic() == "research"
+    told = [r for r in a.records.told]
+    assert "lab_intro" not in {r.content for r in told}            # nobody of the group
+    assert {"lab_projects", "vision_intro"} <= {r.content for r in told}
+    assert {"anna", "dana"} <= {p for r in told for p in r.members}
+    assert "lab_intro" in a.kb.knowledge("anna") and "lab_intro" in a.kb.knowledge("dana")
+    assert "lab_intro" not in a.kb.knowledge("bob")                # not named by it
+    # heard again (a guide's records sent again on a want): nothing new to record
+    a.on_record(TourRecord("cobot2", 41, now_us, "Office-7001", "research", "lab_intro",
+                           ("anna",)))
+    assert a.records.unheard(a.group(), a.context.contents) == []

@@ -200,6 +200,8 @@ class TourGuideApp:
         guide told a returning visitor goes into their history."""
         if isinstance(record, TourRecord) and record.robot != self.robot:
             self._heard(record.members, record.content, record.robot)
+            with self.lock:
+                self.records.heard.append(record)
             return
         self.records.handle(record, self.pictures_named() if isinstance(record, Picture)
                             else {})
@@ -389,8 +391,18 @@ class TourGuideApp:
 
     def plan(self):
         """The topic and stops for the group as it is now (None when nothing is left), of
-        the content told in the group's language."""
+        the content told in the group's language; what other guides told its members
+        lately counts as known (a visitor handed over while their last guide told an item
+        after the exchange's delta left)."""
         group = self.group()
+        with self.lock:                 # what others told them lately, and this KB lacks
+            missed = self.records.unheard(group, self.context.contents)
+            for r, pids in missed:
+                pids = [p for p in pids if p not in self.visitor_data.erased]
+                if pids:
+                    self.kb.record_tour(_tour(f"{self.robot}_heard_{r.robot}_{r.seq}",
+                                              r.content, r.robot, pids, r.utime / 1e6))
+        group = self.group() if missed else group
         language = group_language([p.language for p in group], self.languages)
         with self.lock:
             contents = [c for c in self.context.contents.values() if language in c.languages]

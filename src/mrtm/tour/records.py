@@ -3,7 +3,9 @@ the team bus: ``MRTM_GUIDE_RECORD``, ``mrtm.wire.collab_codec``).
 
 * A record of every item told (its number, when, where, the topic, who heard it), the
   latest ``TOLD_KEPT`` kept: the Robot Guide Interface lists them, and asks for the ones
-  it missed (a ``RecordWant`` naming this guide).
+  it missed (a ``RecordWant`` naming this guide). The latest ``TOLD_KEPT`` of the other
+  guides' are kept too (``heard``): what a visitor handed over heard from their last guide
+  after the exchange's delta left (``unheard``).
 * The pictures of its visitors (``mrtm.tour.visitors.PictureStore``): given to whoever
   asks for one by its key; one its group's profiles name and it lacks (a visitor handed
   over by another guide) it asks for, every ``WANT_EVERY_S`` at most.
@@ -34,6 +36,7 @@ class GuideRecords:
         self.publish = publish
         self.clock = clock
         self.told: deque[TourRecord] = deque(maxlen=TOLD_KEPT)
+        self.heard: deque[TourRecord] = deque(maxlen=TOLD_KEPT)   # the others' latest
         self.pictures = PictureStore()
         self._asked: dict[str, float] = {}
 
@@ -43,6 +46,19 @@ class GuideRecords:
         self.told.append(record)
         self.publish(record)
         return record
+
+    def unheard(self, group, contents) -> list[tuple[TourRecord, tuple[str, ...]]]:
+        """Of the latest items other guides told (``heard``, still among ``contents``),
+        each with the members of ``group`` (Participants) who heard it and whose knowledge
+        here lacks it: a visitor handed over while their last guide was telling it."""
+        out = []
+        for r in self.heard:
+            if r.content in contents:
+                pids = tuple(p.id for p in group
+                             if p.id in r.members and r.content not in p.knowledge)
+                if pids:
+                    out.append((r, pids))
+        return out
 
     def handle(self, record, named: Mapping[str, str]) -> None:
         """A record heard on the bus. ``named``: picture key -> visitor, of the profiles
