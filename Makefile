@@ -102,8 +102,9 @@ build/team.key build/operator.key: | $(STAMP)/venv
 	$(VENV)/bin/mrtm-keygen $@
 
 # The whole suite, in a private network namespace with multicast on loopback; TEST_JOBS
-# pytest-xdist workers (each in a namespace of its own), handed one test at a time.
-TEST_JOBS ?= 3
+# pytest-xdist workers (each in a namespace of its own), handed one test at a time. Four on
+# two cores: the system tests mostly wait on the processes they start (docs/testing.md).
+TEST_JOBS ?= 4
 test: setup
 	launch_scripts/isolated $(PY) -m pytest -n $(TEST_JOBS) --dist load --maxschedchunk 1 --durations=15 \
 		$(or $(TESTS),tests) $(PYTEST_ARGS)
