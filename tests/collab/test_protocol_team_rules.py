@@ -9,7 +9,7 @@ from __future__ import annotations
 from mrtm.collab import GIVE, TAKE, Beat, Commit, Context, GuideConfig, Take, choose_transfers
 from mrtm.collab.matching import GuideView, choose_moves
 from mrtm.collab.peers import Peers
-from mrtm.collab.roster import GIVEN, HELD, Record
+from mrtm.collab.roster import GIVEN, HELD, LEFT, Record
 from mrtm.semantic.concepts import Participant
 from test_protocol_rules import CFG, Pair
 
@@ -224,6 +224,19 @@ def test_a_guide_held_dead_goes_on_as_a_new_incarnation_keeping_its_group():
     _run(p, g, p.now + 4)
     held = {pid: [r for r in g if pid in g[r].roster] for pid in ("ann", "bob", "kim", "eve")}
     assert held == {"ann": ["c2"], "bob": ["c2"], "kim": ["c2"], "eve": ["c1"]}
+
+
+def test_a_new_incarnation_keeps_the_tombstones_of_whom_it_gave_and_who_left():
+    p, g = _team()
+    c1 = g["c1"]
+    assert c1.dismiss("bob")                                 # left the tour
+    c1.roster._give("ann", c1.roster.epoch("ann") + 1, "c2", 1)   # as a Commit does
+    given, left = c1.roster.record("ann"), c1.roster.record("bob")
+    assert (given.state, left.state) == (GIVEN, LEFT)
+    c1._reincarnate("c2")                                    # held dead by c2
+    assert c1.inc == 2 and c1.roster.incarnation == 2
+    # a late message of ann's or bob's old hand-over finds them gone, as before
+    assert c1.roster.records() == {"ann": given, "bob": left}
 
 
 # -- matching over every guide that answered -------------------------------------------
