@@ -7,7 +7,7 @@ entry per module, so that a run of some modules keeps the others' figures. A sur
 mutant is either killed by a test or listed in ``docs/mutation.md`` with why it is
 equivalent; the JSON marks which survivors that file explains.
 
-    python tests/mutation/mutate.py [--modules core/calls.py,...] [--children N]
+    python tests/mutation/mutate.py [--modules core/calls.py,...] [--children N] [--resume]
 """
 from __future__ import annotations
 
@@ -121,14 +121,22 @@ def explained() -> dict[str, str]:
 
 
 def run_module(module: str, children: int, only: list[str] | None = None,
-               before: dict | None = None) -> dict:
+               before: dict | None = None, resume: bool = False) -> dict:
     """Mutate one module; with ``only``, test just those mutants (the survivors of
     ``before``, an earlier entry of the same source) and keep the earlier verdicts of the
-    rest."""
+    rest. ``resume``: go on with a run that stopped (its copy, its tests and the verdicts
+    it reached are kept; mutmut tests only the mutants it had not), when the module's
+    source is still the one it copied."""
     tests = MODULES[module]
     name = "mrtm." + module[:-3].replace("/", ".")
     work = WORK / module[:-3].replace("/", ".")
-    _copy(work, tests)
+    copied = work / "src" / "mrtm" / module
+    if resume and copied.exists():
+        if copied.read_bytes() != (ROOT / "src" / "mrtm" / module).read_bytes():
+            raise MutationError(f"{module} changed since the run being resumed: run it "
+                                "whole")
+    else:
+        _copy(work, tests)
     (work / "setup.cfg").write_text(_setup_cfg(module, tests), encoding="utf-8")
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     mutmut = Path(sys.executable).with_name("mutmut")
@@ -176,6 +184,7 @@ def run_module(module: str, children: int, only: list[str] | None = None,
             "unexplained": sum(1 for s in surviving if not s["equivalent_because"]),
             "run_s": round(took, 1),
             **({"survivors_rerun_s": round(rerun, 1)} if rerun is not None else {}),
+            **({"resumed": True} if resume and only is None else {}),   # run_s: its last part
             "surviving": surviving}
 
 
@@ -192,6 +201,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=RESULTS)
     ap.add_argument("--survivors", action="store_true",
                     help="test again only the survivors in --out (after new tests)")
+    ap.add_argument("--resume", action="store_true",
+                    help="go on with a run that stopped (a module whose source is unchanged)")
     ap.add_argument("--explain", action="store_true",
                     help="only read docs/mutation.md again into --out (no mutants run)")
     args = ap.parse_args(argv)
@@ -213,7 +224,7 @@ def main(argv=None) -> int:
             if not only:
                 continue
         try:
-            entry = run_module(module, args.children, only, before)
+            entry = run_module(module, args.children, only, before, args.resume)
         except MutationError as exc:
             print(exc, file=sys.stderr, flush=True)
             failed.append(module)
