@@ -239,6 +239,51 @@ def test_a_new_incarnation_keeps_the_tombstones_of_whom_it_gave_and_who_left():
     assert c1.roster.records() == {"ann": given, "bob": left}
 
 
+def test_a_fenced_incarnation_that_speaks_is_told_it_is_dead_at_most_once_a_beat():
+    p, g = _team()
+    _beats(p, g, 0.0)
+    _run(p, g, LEASE + 3, live=("c2", "c3"))        # c1 cut off: fenced by c2
+    c2 = g["c2"]
+    assert c2.peers.is_dead("c1", 1)
+    _sent(c2)
+
+    def told():
+        return [m for m in _sent(c2) if isinstance(m, Beat) and m.to == "c1"
+                and ("c1", 1) in m.dead]
+    c2._tell_dead("c1", 1)                           # c1#1 spoke (twice in a moment)
+    c2._tell_dead("c1", 1)
+    assert len(told()) == 1
+    first = p.now
+    p.now = first + CFG.beat / 2
+    c2._tell_dead("c1", 1)
+    assert told() == []
+    p.now = first + CFG.beat                         # a beat later: told again
+    c2._tell_dead("c1", 1)
+    assert len(told()) == 1
+    c2._tell_dead("c1", 0)                           # an older incarnation: never
+    p.now += 2 * CFG.beat
+    c2._tell_dead("c1", 0)
+    assert told() == [] and not [m for m in _sent(c2) if isinstance(m, Beat)]
+
+
+def test_an_admission_under_way_as_a_guide_goes_on_as_a_new_incarnation_waits_again():
+    p, g = _team()
+    _beats(p, g, 0.0)
+    _deliver(g)
+    c1 = g["c1"]
+    c1.admit("eve")                                  # told to c2 and c3, not yet heard
+    _sent(c1)
+    assert c1.pending() == ("eve",)
+    c1._reincarnate("c2")                            # held dead: it goes on as c1#2
+    c1.tick()
+    # what the peers acknowledged of c1#1 counts nothing for c1#2: eve waits for them
+    assert c1.pending() == ("eve",) and not c1.confirmed("eve")
+    _beats(p, g, p.now + CFG.beat)
+    _deliver(g)
+    assert c1.confirmed("eve") and c1.pending() == ()
+    assert all(x.ledger.get("eve") == c1.ledger.get("eve") for x in g.values())
+
+
 # -- matching over every guide that answered -------------------------------------------
 
 def _views():
