@@ -20,7 +20,7 @@ STEPS = {
     ("app@TANK_", "call", "app@TANK_", "sent"): "app: encode and publish the request",
     ("app@TANK_", "sent", "mrtm@TANK_", "request in"): "Tank's local bus (LCM), app to MRTM",
     ("mrtm@TANK_", "request in", "mrtm@TANK_", "to worker"): "Tank MRTM: decode, check, claim",
-    ("mrtm@TANK_", "to worker", "mrtm@TANK_", "worker"): "Tank MRTM: hand-off to the work",
+    ("mrtm@TANK_", "to worker", "mrtm@TANK_", "worker"): "Tank MRTM: hand-off to a worker",
     ("mrtm@TANK_", "worker", "mrtm@team-bus", "call"): "Tank MRTM: check, plan (locator)",
     ("mrtm@team-bus", "call", "mrtm@team-bus", "sign"): "Tank MRTM: encode the request",
     ("mrtm@team-bus", "sign", "mrtm@team-bus", "publish"): "Tank MRTM: sign",
@@ -32,8 +32,7 @@ STEPS = {
     ("peer@team-bus", "verified", "peer@team-bus", "request in"): "CoBot MRTM: deliver",
     ("peer@team-bus", "request in", "peer@team-bus", "to worker"):
         "CoBot MRTM: decode, check, claim",
-    ("peer@team-bus", "to worker", "peer@team-bus", "worker"):
-        "CoBot MRTM: hand-off to the work (Zenoh: to a worker)",
+    ("peer@team-bus", "to worker", "peer@team-bus", "worker"): "CoBot MRTM: hand-off to a worker",
     ("peer@team-bus", "worker", "ros-client", "call"):
         "CoBot MRTM: resolve the provider, build the ROS request",
     ("ros-client", "call", "ros-service", "serve"): "ROS: request to the service",

@@ -23,7 +23,7 @@ from mrtm import catalogue
 from mrtm.core import trace
 from mrtm.core.ids import ID
 from mrtm.teambus import channels
-from mrtm.teambus.transport import BusCounters, run_after
+from mrtm.teambus.transport import BusCounters
 from mrtm.core.calls import (Claim, PendingCalls, Reply, ReplyCache, Request, request_key,
                              resolve_method)
 from mrtm.core.clock import Clock, WallClock
@@ -274,16 +274,10 @@ class RpcEndpoint:
                              Busy(f"{self.me} is serving too many calls"))
         elif self._delayed is not None:
             trace.mark(self._where, "to worker")
-            self._spawn(self._execute, req, key, self._delayed.arm(req))
+            self._pool.submit(self._execute, req, key, self._delayed.arm(req))
         else:
             self._publish_ack(req)
-            self._spawn(self._execute, req, key)
-
-    def _spawn(self, fn, *args) -> None:
-        """``fn(*args)`` on this receive thread once another reads the bus (leader and
-        followers, ``run_after``), else on the pool."""
-        if not run_after(lambda: fn(*args)):
-            self._pool.submit(fn, *args)
+            self._pool.submit(self._execute, req, key)
 
     def _refuse(self, channel: str, header, reason: str, error) -> None:
         """A request that is not executed: counted; answered with ``error`` when the

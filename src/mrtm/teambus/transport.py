@@ -13,7 +13,7 @@ from typing import Callable, Protocol
 from mrtm.core.errors import MrtmError
 
 __all__ = ["Transport", "MemoryBus", "MemoryTransport", "BusCounters", "BusError",
-           "MAX_MESSAGE", "dispatch", "run_after"]
+           "MAX_MESSAGE", "dispatch"]
 
 log = logging.getLogger(__name__)
 
@@ -94,18 +94,6 @@ RECEIVE_QUEUE = 2000
 #: The longest message any transport takes (a signed envelope is at most 64 KiB and a
 #: little); a longer one is dropped (``oversized``) before it is queued or verified.
 MAX_MESSAGE_BYTES = 80 * 1024
-
-
-_receiving = threading.local()        # .loop: the transport whose receive thread this is
-
-
-def run_after(fn: Callable[[], None]) -> bool:
-    """Run ``fn`` on this thread once its receive loop has let another thread read the bus
-    (leader and followers: ``LcmTransport``'s receive threads), so a handler's long work
-    costs no hand-off to a worker and still blocks no message; False when this thread is
-    not such a loop, or it has no follower to spare (the caller hands ``fn`` to a pool)."""
-    loop = getattr(_receiving, "loop", None)
-    return loop is not None and loop.defer(fn)
 
 
 def deliver(handler, channel: str, data: bytes, counters: "BusCounters | None" = None) -> None:
