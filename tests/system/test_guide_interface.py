@@ -335,6 +335,7 @@ def test_the_login_needs_the_operator_secret(processes, lcm_url, tmp_path):
     try:
         browser.get(url)                                   # no session: the login page
         assert browser.current_url == url + "login"
+        first_wrong = time.monotonic()
         assert try_secret(browser, wrong.read_text().strip()) == \
             "That is not the operator secret."
         assert browser.get_cookies() == []
@@ -357,7 +358,13 @@ def test_the_login_needs_the_operator_secret(processes, lcm_url, tmp_path):
         # right one is never refused (behind a relay every operator has one address)
         for _ in range(4):
             assert try_secret(browser, "not it") == "That is not the operator secret."
-        assert try_secret(browser, "not it").startswith("Too many failed logins")
+        # the limiter gives a try back every 12 s (auth.LoginLimiter): a loaded machine may
+        # take that long over the tries above, and each try given back is answered once more
+        answers = []
+        while not (answers and answers[-1].startswith("Too many failed logins")):
+            assert len(answers) <= (time.monotonic() - first_wrong) / 12.0, answers
+            answers.append(try_secret(browser, "not it"))
+        assert set(answers[:-1]) <= {"That is not the operator secret."}
         assert _api(url, "api/state", wrong)[0] == 429
         assert _api(url, "api/state", secret)[0] == 200
     finally:
