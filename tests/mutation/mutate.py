@@ -131,7 +131,8 @@ def run_module(module: str, children: int, only: list[str] | None = None,
     name = "mrtm." + module[:-3].replace("/", ".")
     work = WORK / module[:-3].replace("/", ".")
     copied = work / "src" / "mrtm" / module
-    if resume and copied.exists():
+    resumed = resume and copied.exists()       # else there is nothing to go on with
+    if resumed:
         if copied.read_bytes() != (ROOT / "src" / "mrtm" / module).read_bytes():
             raise MutationError(f"{module} changed since the run being resumed: run it "
                                 "whole")
@@ -184,7 +185,7 @@ def run_module(module: str, children: int, only: list[str] | None = None,
             "unexplained": sum(1 for s in surviving if not s["equivalent_because"]),
             "run_s": round(took, 1),
             **({"survivors_rerun_s": round(rerun, 1)} if rerun is not None else {}),
-            **({"resumed": True} if resume and only is None else {}),   # run_s: its last part
+            **({"resumed": True} if resumed and only is None else {}),   # run_s: its last part
             "surviving": surviving}
 
 
